@@ -1,0 +1,40 @@
+#pragma once
+// Shared pieces of the obspace CLI: option groups, output helpers, the example distribution.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <obspace/obstacle_space/obstacle_space.hpp>
+
+namespace obspace::cli {
+
+/// Adds the KDE and frame-search options shared by every generating subcommand.
+void addGeneratorOptions(CLI::App& app, GeneratorConfig& config);
+
+/// {"method", "alpha", "vertices": [[x, y], ...], "area"} for one polygon.
+nlohmann::json polygonJson(const std::string& method, double alpha, const ConvexPolygon& polygon);
+
+/// Writes JSON to a file, or to stdout for "-"; throws InvalidInput if the file cannot be written.
+void writeJson(const std::string& path, const nlohmann::json& json);
+
+/// Parses "0.8,0.9" into alphas, each checked to lie in (0, 1).
+std::vector<double> parseAlphas(const std::string& list);
+
+/// Milliseconds since an arbitrary epoch (steady clock).
+double nowMs();
+
+/// n samples of the bundled example distribution (docs/method.md): positions of an aircraft-like
+/// obstacle 20 s into a turn (radius about 1.2 km) flown with uncertain speed and turn rate [m].
+PointMatrix exampleSamples(int n, std::uint64_t seed);
+
+int runGenerate(const GeneratorConfig& config, const std::string& method, double alpha,
+                const std::string& input, const std::string& json);
+int runCompare(const GeneratorConfig& config, const std::string& input, const std::string& alphas,
+               const std::string& methods, const std::string& json);
+int runExample(int n, std::uint64_t seed, const std::string& out);
+
+}  // namespace obspace::cli

@@ -1,0 +1,74 @@
+#pragma once
+/// \file
+/// The generator interface (samples + alpha -> convex polygon) and the registry by name.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <obspace/obstacle_space/kde.hpp>
+#include <obspace/obstacle_space/polygon.hpp>
+#include <obspace/obstacle_space/samples.hpp>
+
+namespace obspace {
+
+/// Builds a probabilistic obstacle space: a convex polygon meant to hold share alpha of the
+/// distribution that the samples were drawn from.
+///
+/// const methods are thread-safe: one generator may serve several threads at once.
+class Generator {
+ public:
+  virtual ~Generator() = default;
+  /// The obstacle space of the samples at confidence alpha in (0, 1); throws InvalidInput on a
+  /// bad alpha. Deterministic: the same samples and alpha give the same polygon.
+  virtual ConvexPolygon generate(const Samples& samples, double alpha) const = 0;
+  /// Registry name ("bb", "ilp", ...).
+  virtual std::string_view name() const = 0;
+};
+
+using GeneratorPtr = std::shared_ptr<const Generator>;
+
+/// Settings shared by the registry's factories; every field has a documented default.
+struct GeneratorConfig {
+  KdeOptions kde{};                ///< KDE used by bb, ilp, expert and optimal
+  int ilp_frames = 1;              ///< ilp: frames searched (1: the principal-axes rectangle)
+  int optimal_frames = 128;        ///< optimal: frames searched (frameFamily)
+  int expert_frames = 16;          ///< expert: frames tried by generate(), smallest kept
+  double expert_tolerance = 0.005; ///< expert: coverage may exceed alpha by at most this
+};
+
+/// Registry of generators by name. The built-in ones (bb, ilp, expert, optimal, gauss) are
+/// present from the start; add() registers more (the learned generator registers itself there).
+class GeneratorRegistry {
+ public:
+  using Factory = std::function<GeneratorPtr(const GeneratorConfig&)>;
+
+  /// The process-wide registry.
+  static GeneratorRegistry& instance();
+
+  /// Registers a factory; throws InvalidInput if the name is taken.
+  void add(std::string name, std::string description, Factory factory);
+  /// A generator by name; throws InvalidInput naming the known ones if the name is unknown.
+  GeneratorPtr make(std::string_view name, const GeneratorConfig& config = {}) const;
+  /// Registered names, sorted.
+  std::vector<std::string> names() const;
+  /// One-line description of a registered name.
+  std::string description(std::string_view name) const;
+
+ private:
+  GeneratorRegistry();
+  struct Entry {
+    std::string name;
+    std::string description;
+    Factory factory;
+  };
+  std::vector<Entry> entries_;
+};
+
+/// Convenience: GeneratorRegistry::instance().make(name, config).
+GeneratorPtr makeGenerator(std::string_view name, const GeneratorConfig& config = {});
+
+}  // namespace obspace

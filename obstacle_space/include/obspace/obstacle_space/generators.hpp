@@ -1,0 +1,110 @@
+#pragma once
+/// \file
+/// The classical generators: bb, ilp (paper Algorithm 1), expert, optimal and gauss.
+
+#include <cstdint>
+#include <vector>
+
+#include <obspace/obstacle_space/frame.hpp>
+#include <obspace/obstacle_space/generator.hpp>
+
+namespace obspace {
+
+/// Result of the paper's ILP heuristic (Algorithm 1) on one KDE grid.
+struct BoxApproxResult {
+  int i0, j0, i1, j1;  ///< the box, inclusive cell ranges along u and v
+  double mass;         ///< KDE mass inside the box
+  int iterations;      ///< cells taken, densest first
+};
+
+/// Paper Algorithm 1 (BoxApprox): start at the densest cell; take cells in decreasing weight,
+/// growing the box to hold each; stop once the box holds mass_target of the total.
+BoxApproxResult boxApprox(const KdeGrid& grid, double mass_target);
+
+/// The exact minimum-area box of cells whose KDE mass is at least mass_target (2-D prefix sums
+/// and a two-pointer sweep over columns for each pair of rows: O(N^3) for an N x N grid).
+BoxApproxResult minimumAreaBox(const KdeGrid& grid, double mass_target);
+
+/// bb: the axis-aligned bounding box of the KDE's alpha highest-density region (paper baseline).
+class BoundingBoxGenerator final : public Generator {
+ public:
+  explicit BoundingBoxGenerator(KdeOptions kde = {});
+  ConvexPolygon generate(const Samples& samples, double alpha) const override;
+  std::string_view name() const override { return "bb"; }
+
+ private:
+  KdeOptions kde_;
+};
+
+/// ilp: paper Algorithm 1 with mass target alpha, in the principal-axes frame of the samples, or
+/// the smallest result over frameFamily(principal angle, frames) when frames > 1.
+class IlpGenerator final : public Generator {
+ public:
+  explicit IlpGenerator(KdeOptions kde = {}, int frames = 1);
+  ConvexPolygon generate(const Samples& samples, double alpha) const override;
+  std::string_view name() const override { return "ilp"; }
+
+ private:
+  KdeOptions kde_;
+  int frames_;
+};
+
+/// One fine-tuned expert parallelogram.
+struct ExpertSpace {
+  ConvexPolygon polygon;
+  Frame frame;
+  double coverage;     ///< share of the given samples inside
+  double mass_target;  ///< the tuned Algorithm-1 stopping mass
+  bool within_tolerance;  ///< coverage in [alpha, alpha + tolerance]
+};
+
+/// expert: the fine-tuned ILP heuristic that labels training data. Given many samples of the
+/// true distribution it runs Algorithm 1 with an internal mass target tuned by bisection until
+/// the polygon's coverage of those same samples is alpha (never below, at most `tolerance`
+/// above where the grid allows; see docs/method.md).
+class ExpertGenerator final : public Generator {
+ public:
+  explicit ExpertGenerator(KdeOptions kde = {}, int frames = 16, double tolerance = 0.005);
+  /// The smallest tuned parallelogram over frameFamily(principal angle, frames).
+  ConvexPolygon generate(const Samples& samples, double alpha) const override;
+  std::string_view name() const override { return "expert"; }
+
+  /// The tuned parallelogram in one frame.
+  ExpertSpace tune(const Samples& samples, double alpha, const Frame& frame) const;
+  /// count tuned parallelograms in randomFrames(count, seed), sorted by increasing area.
+  std::vector<ExpertSpace> generateMany(const Samples& samples, double alpha, int count,
+                                        std::uint64_t seed) const;
+
+ private:
+  KdeOptions kde_;
+  int frames_;
+  double tolerance_;
+};
+
+/// optimal: the reference "smallest convex quadrilateral with coverage alpha": in each frame of
+/// frameFamily(principal angle, frames) the exact minimum-area box with KDE mass >= alpha,
+/// smallest over frames.
+class OptimalGenerator final : public Generator {
+ public:
+  explicit OptimalGenerator(KdeOptions kde = {}, int frames = 128);
+  ConvexPolygon generate(const Samples& samples, double alpha) const override;
+  std::string_view name() const override { return "optimal"; }
+  /// Area [m^2] of the KDE's alpha highest-density region: a lower bound for any region
+  /// holding KDE mass alpha, convex or not.
+  double hdrArea(const Samples& samples, double alpha) const;
+
+ private:
+  KdeOptions kde_;
+  int frames_;
+};
+
+/// gauss: what most planners do today: fit the sample mean and covariance, take the chi-square
+/// confidence ellipse for alpha (r^2 = -2 ln(1 - alpha), two degrees of freedom) and return its
+/// tight rectangle along the principal axes.
+class GaussGenerator final : public Generator {
+ public:
+  ConvexPolygon generate(const Samples& samples, double alpha) const override;
+  std::string_view name() const override { return "gauss"; }
+};
+
+}  // namespace obspace

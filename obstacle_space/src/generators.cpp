@@ -1,0 +1,200 @@
+#include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/generators.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+
+#include "box_search.hpp"
+
+namespace obspace {
+namespace {
+
+void requireFrames(int frames, const char* what) {
+  if (frames < 1 || frames > 100000) {
+    throw InvalidInput(std::string(what) + " frame count must be in [1, 100000], got " +
+                       std::to_string(frames));
+  }
+}
+
+// The smallest polygon from running `in_frame` over frameFamily(principal angle, count).
+template <typename InFrame>
+ConvexPolygon smallestOverFrames(const Samples& samples, int count, InFrame&& in_frame) {
+  const Frame principal = Frame::principalAxes(samples);
+  std::optional<ConvexPolygon> best;
+  for (const Frame& frame : frameFamily(principal.theta(), count)) {
+    ConvexPolygon candidate = in_frame(frame);
+    if (!best || candidate.area() < best->area()) best = std::move(candidate);
+  }
+  return *best;
+}
+
+}  // namespace
+
+// ---- bb -----------------------------------------------------------------------------------------
+
+BoundingBoxGenerator::BoundingBoxGenerator(KdeOptions kde) : kde_(kde) { validate(kde_); }
+
+ConvexPolygon BoundingBoxGenerator::generate(const Samples& samples, double alpha) const {
+  requireAlpha(alpha);
+  const KdeGrid grid(samples, Frame::axisAligned(), kde_);
+  const int n = grid.size();
+  int i0 = n, j0 = n, i1 = -1, j1 = -1;
+  double mass = 0.0;
+  for (int c : grid.cellsByWeight()) {
+    if (mass >= alpha) break;
+    mass += grid.weights()[c];
+    i0 = std::min(i0, c / n);
+    i1 = std::max(i1, c / n);
+    j0 = std::min(j0, c % n);
+    j1 = std::max(j1, c % n);
+  }
+  return grid.boxPolygon(i0, j0, i1, j1);
+}
+
+// ---- ilp ----------------------------------------------------------------------------------------
+
+IlpGenerator::IlpGenerator(KdeOptions kde, int frames) : kde_(kde), frames_(frames) {
+  validate(kde_);
+  requireFrames(frames_, "ilp");
+}
+
+ConvexPolygon IlpGenerator::generate(const Samples& samples, double alpha) const {
+  requireAlpha(alpha);
+  return smallestOverFrames(samples, frames_, [&](const Frame& frame) {
+    const KdeGrid grid(samples, frame, kde_);
+    const BoxApproxResult box = boxApprox(grid, alpha);
+    return grid.boxPolygon(box.i0, box.j0, box.i1, box.j1);
+  });
+}
+
+// ---- expert -------------------------------------------------------------------------------------
+
+ExpertGenerator::ExpertGenerator(KdeOptions kde, int frames, double tolerance)
+    : kde_(kde), frames_(frames), tolerance_(tolerance) {
+  validate(kde_);
+  requireFrames(frames_, "expert");
+  if (!std::isfinite(tolerance_) || tolerance_ <= 0.0 || tolerance_ >= 0.5) {
+    throw InvalidInput("expert tolerance must lie in (0, 0.5)");
+  }
+}
+
+ExpertSpace ExpertGenerator::tune(const Samples& samples, double alpha, const Frame& frame) const {
+  requireAlpha(alpha);
+  const KdeGrid grid(samples, frame, kde_);
+  const std::vector<detail::BoxStep> steps = detail::boxSequence(grid);
+  const PointMatrix q = frame.toFrame(samples.points());
+  const double* q0 = q.col(0).data();
+  const double* q1 = q.col(1).data();
+  const Eigen::Index n = q.rows();
+  const Point2 lo = grid.lo();
+  const Point2 d = grid.cell();
+
+  // The box of Algorithm 1 as a continuous function of its stopping mass tau: between two
+  // consecutive distinct boxes (masses m_k < m_k+1) the edges move linearly with tau, so the box,
+  // and with it the coverage, grows monotonically in tau and can be bisected to sub-cell precision.
+  struct FrameBox {
+    double a0, b0, a1, b1;  // frame-coordinate extent
+  };
+  auto edges = [&](const detail::BoxStep& s) {
+    return FrameBox{lo.x() + s.i0 * d.x(), lo.y() + s.j0 * d.y(), lo.x() + (s.i1 + 1) * d.x(),
+                    lo.y() + (s.j1 + 1) * d.y()};
+  };
+  auto boxAt = [&](double tau) {
+    auto it = std::lower_bound(steps.begin(), steps.end(), tau,
+                               [](const detail::BoxStep& s, double t) { return s.mass < t; });
+    if (it == steps.begin()) return edges(steps.front());
+    if (it == steps.end()) return edges(steps.back());
+    const FrameBox a = edges(*(it - 1));
+    const FrameBox b = edges(*it);
+    const double t = (tau - (it - 1)->mass) / (it->mass - (it - 1)->mass);
+    return FrameBox{a.a0 + t * (b.a0 - a.a0), a.b0 + t * (b.b0 - a.b0), a.a1 + t * (b.a1 - a.a1),
+                    a.b1 + t * (b.b1 - a.b1)};
+  };
+  auto coverageOf = [&](const FrameBox& box) {
+    Eigen::Index inside = 0;
+    for (Eigen::Index s = 0; s < n; ++s) {
+      inside += (q0[s] >= box.a0) & (q0[s] <= box.a1) & (q1[s] >= box.b0) & (q1[s] <= box.b1);
+    }
+    return static_cast<double>(inside) / static_cast<double>(n);
+  };
+
+  double tau_lo = 0.0, tau_hi = 1.0;
+  FrameBox best = boxAt(tau_hi);
+  double best_cov = coverageOf(best);
+  double best_tau = tau_hi;
+  for (int iter = 0; iter < 64; ++iter) {
+    const double tau = 0.5 * (tau_lo + tau_hi);
+    const FrameBox box = boxAt(tau);
+    const double cov = coverageOf(box);
+    if (cov >= alpha) {
+      best = box;
+      best_cov = cov;
+      best_tau = tau;
+      tau_hi = tau;
+      if (cov <= alpha + tolerance_) break;
+    } else {
+      tau_lo = tau;
+    }
+  }
+  const Point2 corner = frame.toWorld(Point2(best.a0, best.b0));
+  const Point2 e1 = frame.toWorld(Point2(best.a1 - best.a0, 0.0));
+  const Point2 e2 = frame.toWorld(Point2(0.0, best.b1 - best.b0));
+  return ExpertSpace{ConvexPolygon::parallelogram(corner, e1, e2), frame, best_cov, best_tau,
+                     best_cov >= alpha && best_cov <= alpha + tolerance_};
+}
+
+ConvexPolygon ExpertGenerator::generate(const Samples& samples, double alpha) const {
+  requireAlpha(alpha);
+  return smallestOverFrames(samples, frames_,
+                            [&](const Frame& frame) { return tune(samples, alpha, frame).polygon; });
+}
+
+std::vector<ExpertSpace> ExpertGenerator::generateMany(const Samples& samples, double alpha,
+                                                       int count, std::uint64_t seed) const {
+  requireAlpha(alpha);
+  std::vector<ExpertSpace> out;
+  for (const Frame& frame : randomFrames(count, seed)) out.push_back(tune(samples, alpha, frame));
+  std::stable_sort(out.begin(), out.end(), [](const ExpertSpace& a, const ExpertSpace& b) {
+    return a.polygon.area() < b.polygon.area();
+  });
+  return out;
+}
+
+// ---- optimal ------------------------------------------------------------------------------------
+
+OptimalGenerator::OptimalGenerator(KdeOptions kde, int frames) : kde_(kde), frames_(frames) {
+  validate(kde_);
+  requireFrames(frames_, "optimal");
+}
+
+ConvexPolygon OptimalGenerator::generate(const Samples& samples, double alpha) const {
+  requireAlpha(alpha);
+  return smallestOverFrames(samples, frames_, [&](const Frame& frame) {
+    const KdeGrid grid(samples, frame, kde_);
+    const BoxApproxResult box = minimumAreaBox(grid, alpha);
+    return grid.boxPolygon(box.i0, box.j0, box.i1, box.j1);
+  });
+}
+
+double OptimalGenerator::hdrArea(const Samples& samples, double alpha) const {
+  return KdeGrid(samples, Frame::axisAligned(), kde_).hdrArea(alpha);
+}
+
+// ---- gauss --------------------------------------------------------------------------------------
+
+ConvexPolygon GaussGenerator::generate(const Samples& samples, double alpha) const {
+  requireAlpha(alpha);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(samples.covariance());
+  const double r2 = -2.0 * std::log1p(-alpha);  // chi-square quantile, 2 degrees of freedom
+  const Eigen::Vector2d half = (r2 * eig.eigenvalues().array()).sqrt();
+  const Eigen::Vector2d e1 = eig.eigenvectors().col(0) * half(0);
+  const Eigen::Vector2d e2 = eig.eigenvectors().col(1) * half(1);
+  return ConvexPolygon::parallelogram(samples.mean() - e1 - e2, 2.0 * e1, 2.0 * e2);
+}
+
+}  // namespace obspace

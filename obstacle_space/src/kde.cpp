@@ -1,0 +1,205 @@
+#include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/kde.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <numeric>
+#include <string>
+#include <utility>
+
+#include <fftw3.h>
+
+namespace obspace {
+namespace {
+
+// FFTW plans for one padded size, made once and reused with fftw_execute_dft_* on fresh
+// fftw_malloc'd (so equally aligned) arrays; executing a plan that way is thread-safe, making one
+// is not, hence the mutex around the cache.
+struct FftPlans {
+  int n0 = 0, n1 = 0;
+  fftw_plan forward = nullptr;
+  fftw_plan backward = nullptr;
+  ~FftPlans() {
+    if (forward) fftw_destroy_plan(forward);
+    if (backward) fftw_destroy_plan(backward);
+  }
+};
+
+struct FftwDeleter {
+  void operator()(void* p) const { fftw_free(p); }
+};
+template <typename T>
+using FftwBuffer = std::unique_ptr<T[], FftwDeleter>;
+
+template <typename T>
+FftwBuffer<T> fftwAlloc(std::size_t count) {
+  void* p = fftw_malloc(sizeof(T) * count);
+  if (!p) throw std::bad_alloc();
+  return FftwBuffer<T>(static_cast<T*>(p));
+}
+
+const FftPlans& plansFor(int n0, int n1) {
+  static std::mutex mutex;
+  static std::map<std::pair<int, int>, std::unique_ptr<FftPlans>> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto& slot = cache[{n0, n1}];
+  if (!slot) {
+    auto plans = std::make_unique<FftPlans>();
+    plans->n0 = n0;
+    plans->n1 = n1;
+    const std::size_t nreal = static_cast<std::size_t>(n0) * n1;
+    const std::size_t ncomplex = static_cast<std::size_t>(n0) * (n1 / 2 + 1);
+    auto real = fftwAlloc<double>(nreal);
+    auto spec = fftwAlloc<fftw_complex>(ncomplex);
+    plans->forward = fftw_plan_dft_r2c_2d(n0, n1, real.get(), spec.get(), FFTW_ESTIMATE);
+    plans->backward = fftw_plan_dft_c2r_2d(n0, n1, spec.get(), real.get(), FFTW_ESTIMATE);
+    if (!plans->forward || !plans->backward) throw std::runtime_error("FFTW could not plan");
+    slot = std::move(plans);
+  }
+  return *slot;
+}
+
+// Smallest size >= n whose prime factors are 2, 3 and 5 (fast for FFTW).
+int fftSize(int n) {
+  for (int m = std::max(n, 1);; ++m) {
+    int r = m;
+    for (int p : {2, 3, 5}) {
+      while (r % p == 0) r /= p;
+    }
+    if (r == 1) return m;
+  }
+}
+
+}  // namespace
+
+void validate(const KdeOptions& options) {
+  if (options.grid_size < 16 || options.grid_size > 2048) {
+    throw InvalidInput("KDE grid size must be in [16, 2048], got " +
+                       std::to_string(options.grid_size));
+  }
+  if (!std::isfinite(options.bandwidth_scale) || options.bandwidth_scale <= 0.0) {
+    throw InvalidInput("KDE bandwidth scale must be a positive number");
+  }
+  if (!std::isfinite(options.padding) || options.padding < 3.0 || options.padding > 20.0) {
+    throw InvalidInput("KDE padding must be in [3, 20] kernel standard deviations");
+  }
+}
+
+Eigen::Matrix2d bandwidthMatrix(const Samples& samples, const KdeOptions& options) {
+  // Scott (d = 2): h = n^(-1/6); Silverman: (4 / (d + 2))^(1/(d+4)) n^(-1/(d+4)), also n^(-1/6).
+  const double n = static_cast<double>(samples.size());
+  const double h = options.bandwidth_scale * std::pow(n, -1.0 / 6.0);
+  return h * h * samples.covariance();
+}
+
+KdeGrid::KdeGrid(const Samples& samples, const Frame& frame, const KdeOptions& options)
+    : frame_(frame), n_(options.grid_size) {
+  validate(options);
+  const PointMatrix q = frame.toFrame(samples.points());
+  const Eigen::Matrix2d binv = frame.basis().inverse();
+  const Eigen::Matrix2d h_frame = binv * bandwidthMatrix(samples, options) * binv.transpose();
+  const Point2 sigma(std::sqrt(h_frame(0, 0)), std::sqrt(h_frame(1, 1)));
+
+  const Point2 qmin = q.colwise().minCoeff().transpose();
+  const Point2 qmax = q.colwise().maxCoeff().transpose();
+  lo_ = qmin - options.padding * sigma;
+  const Point2 hi = qmax + options.padding * sigma;
+  cell_ = (hi - lo_) / static_cast<double>(n_);
+
+  // Linear binning onto cell centres: each sample splits its unit weight over the 4 nearest.
+  const int n = n_;
+  std::vector<double> binned(static_cast<std::size_t>(n) * n, 0.0);
+  for (Eigen::Index s = 0; s < q.rows(); ++s) {
+    const double t0 = (q(s, 0) - lo_.x()) / cell_.x() - 0.5;
+    const double t1 = (q(s, 1) - lo_.y()) / cell_.y() - 0.5;
+    const int i = std::clamp(static_cast<int>(std::floor(t0)), 0, n - 2);
+    const int j = std::clamp(static_cast<int>(std::floor(t1)), 0, n - 2);
+    const double f0 = std::clamp(t0 - i, 0.0, 1.0);
+    const double f1 = std::clamp(t1 - j, 0.0, 1.0);
+    binned[static_cast<std::size_t>(i) * n + j] += (1 - f0) * (1 - f1);
+    binned[static_cast<std::size_t>(i + 1) * n + j] += f0 * (1 - f1);
+    binned[static_cast<std::size_t>(i) * n + j + 1] += (1 - f0) * f1;
+    binned[static_cast<std::size_t>(i + 1) * n + j + 1] += f0 * f1;
+  }
+
+  // Kernel on cell offsets within 4 standard deviations per axis, normalised to unit sum.
+  const int k0 = std::min(n, static_cast<int>(std::ceil(4.0 * sigma.x() / cell_.x())));
+  const int k1 = std::min(n, static_cast<int>(std::ceil(4.0 * sigma.y() / cell_.y())));
+  const int l0 = fftSize(n + 2 * k0);
+  const int l1 = fftSize(n + 2 * k1);
+  const int c1 = l1 / 2 + 1;
+  const Eigen::Matrix2d hinv = h_frame.inverse();
+  const std::size_t nreal = static_cast<std::size_t>(l0) * l1;
+  const std::size_t ncomplex = static_cast<std::size_t>(l0) * c1;
+  auto data = fftwAlloc<double>(nreal);
+  auto kern = fftwAlloc<double>(nreal);
+  auto data_hat = fftwAlloc<fftw_complex>(ncomplex);
+  auto kern_hat = fftwAlloc<fftw_complex>(ncomplex);
+  std::fill(data.get(), data.get() + nreal, 0.0);
+  std::fill(kern.get(), kern.get() + nreal, 0.0);
+  for (int i = 0; i < n; ++i) {
+    std::copy_n(&binned[static_cast<std::size_t>(i) * n], n, &data[static_cast<std::size_t>(i) * l1]);
+  }
+  for (int a = -k0; a <= k0; ++a) {
+    for (int b = -k1; b <= k1; ++b) {
+      const Eigen::Vector2d d(a * cell_.x(), b * cell_.y());
+      const double v = std::exp(-0.5 * d.dot(hinv * d));
+      kern[static_cast<std::size_t>((a + l0) % l0) * l1 + (b + l1) % l1] = v;
+    }
+  }
+  const FftPlans& plans = plansFor(l0, l1);
+  fftw_execute_dft_r2c(plans.forward, data.get(), data_hat.get());
+  fftw_execute_dft_r2c(plans.forward, kern.get(), kern_hat.get());
+  for (std::size_t k = 0; k < ncomplex; ++k) {
+    const double re = data_hat[k][0] * kern_hat[k][0] - data_hat[k][1] * kern_hat[k][1];
+    const double im = data_hat[k][0] * kern_hat[k][1] + data_hat[k][1] * kern_hat[k][0];
+    data_hat[k][0] = re;
+    data_hat[k][1] = im;
+  }
+  fftw_execute_dft_c2r(plans.backward, data_hat.get(), data.get());
+
+  // FFTW's inverse is unnormalised (factor l0 * l1); the kernel sum and the sample count make
+  // the cell masses a probability. Round-off can leave tiny negatives: clamp them.
+  weights_.assign(static_cast<std::size_t>(n) * n, 0.0);
+  double total = 0.0;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const double v = std::max(0.0, data[static_cast<std::size_t>(i) * l1 + j]);
+      weights_[static_cast<std::size_t>(i) * n + j] = v;
+      total += v;
+    }
+  }
+  for (double& w : weights_) w /= total;
+}
+
+ConvexPolygon KdeGrid::boxPolygon(int i0, int j0, int i1, int j1) const {
+  const Point2 q0(lo_.x() + i0 * cell_.x(), lo_.y() + j0 * cell_.y());
+  const Point2 q1(lo_.x() + (i1 + 1) * cell_.x(), lo_.y() + (j1 + 1) * cell_.y());
+  const Point2 corner = frame_.toWorld(q0);
+  const Point2 e1 = frame_.toWorld(Point2(q1.x() - q0.x(), 0.0));
+  const Point2 e2 = frame_.toWorld(Point2(0.0, q1.y() - q0.y()));
+  return ConvexPolygon::parallelogram(corner, e1, e2);
+}
+
+std::vector<int> KdeGrid::cellsByWeight() const {
+  std::vector<int> order(weights_.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [this](int a, int b) { return weights_[a] > weights_[b]; });
+  return order;
+}
+
+double KdeGrid::hdrArea(double alpha) const {
+  requireAlpha(alpha);
+  std::vector<double> w = weights_;
+  std::sort(w.begin(), w.end(), std::greater<>());
+  double mass = 0.0;
+  std::size_t cells = 0;
+  while (cells < w.size() && mass < alpha) mass += w[cells++];
+  return static_cast<double>(cells) * cellArea();
+}
+
+}  // namespace obspace

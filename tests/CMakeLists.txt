@@ -1,0 +1,20 @@
+include(GoogleTest)
+
+add_executable(obspace_tests
+  test_samples.cpp
+  test_polygon.cpp
+  test_kde.cpp
+  test_generators.cpp
+  test_csv.cpp
+)
+target_link_libraries(obspace_tests PRIVATE obspace::obstacle_space GTest::gtest_main obspace_warnings)
+gtest_discover_tests(obspace_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# End-to-end tests of the CLI: run the real binary, check exit codes, stdout and stderr.
+add_executable(obspace_cli_tests test_cli.cpp)
+target_link_libraries(obspace_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json
+                                                obspace_warnings)
+target_compile_definitions(obspace_cli_tests PRIVATE
+  OBSPACE_BIN="$<TARGET_FILE:obspace>"
+  OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(obspace_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
