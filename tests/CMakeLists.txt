@@ -8,6 +8,7 @@ add_executable(obspace_tests
   test_csv.cpp
 )
 target_link_libraries(obspace_tests PRIVATE obspace::obstacle_space GTest::gtest_main obspace_warnings)
+target_compile_definitions(obspace_tests PRIVATE OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(obspace_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # End-to-end tests of the CLI: run the real binary, check exit codes, stdout and stderr.

@@ -1,1 +1,135 @@
+// End-to-end tests of the obspace binary: exit codes, stdout and one-line stderr errors.
+
 #include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Result run(const std::string& args) {
+  static int counter = 0;
+  const auto dir = std::filesystem::temp_directory_path();
+  const auto out = dir / ("obspace_cli_out_" + std::to_string(++counter));
+  const auto err = dir / ("obspace_cli_err_" + std::to_string(counter));
+  const std::string cmd = std::string(OBSPACE_BIN) + " " + args + " >" + out.string() + " 2>" +
+                          err.string() + " </dev/null";
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128, slurp(out), slurp(err)};
+}
+
+std::string file(const std::string& name, const std::string& text) {
+  const auto p = std::filesystem::temp_directory_path() / ("obspace_cli_" + name);
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+const std::string kExample =
+    std::string(OBSPACE_SOURCE_DIR) + "/scenarios/examples/motion_arc_2000.csv";
+
+// A clean failure: non-zero exit, nothing on stdout, exactly one line on stderr naming the cause.
+void expectCleanError(const std::string& args, const std::string& needle) {
+  const Result r = run(args);
+  EXPECT_NE(r.code, 0) << args;
+  EXPECT_LT(r.code, 64) << args << ": crashed? " << r.err;
+  EXPECT_TRUE(r.out.empty()) << args << ": " << r.out;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << args << ": " << r.err;
+}
+
+TEST(Cli, HelpOnEverySubcommand) {
+  for (const char* sub : {"", "generate ", "compare ", "example "}) {
+    const Result r = run(std::string(sub) + "--help");
+    EXPECT_EQ(r.code, 0) << sub;
+    EXPECT_NE(r.out.find("--"), std::string::npos) << sub;
+  }
+}
+
+TEST(Cli, GenerateWritesJsonForEveryMethod) {
+  for (const char* method : {"bb", "ilp", "expert", "optimal", "gauss"}) {
+    const Result r = run(std::string("generate --method ") + method + " --alpha 0.9 --input " +
+                         kExample + " --json -");
+    ASSERT_EQ(r.code, 0) << method << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.at("method"), method);
+    EXPECT_DOUBLE_EQ(j.at("alpha").get<double>(), 0.9);
+    EXPECT_EQ(j.at("vertices").size(), 4u);
+    EXPECT_GT(j.at("area").get<double>(), 0.0);
+  }
+}
+
+TEST(Cli, GeneratePrintsPolygonAndWritesJsonFile) {
+  const std::string out =
+      (std::filesystem::temp_directory_path() / "obspace_cli_poly.json").string();
+  const Result r = run("generate --method ilp --alpha 0.8 --input " + kExample + " --json " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("ilp alpha=0.8"), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(slurp(out)).at("vertices").size(), 4u);
+}
+
+TEST(Cli, CompareTable) {
+  const Result r = run("compare --input " + kExample + " --alphas 0.9");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* m : {"| bb ", "| ilp ", "| expert ", "| optimal ", "| gauss "}) {
+    EXPECT_NE(r.out.find(m), std::string::npos) << m;
+  }
+  EXPECT_NE(r.out.find("highest-density region"), std::string::npos);
+}
+
+TEST(Cli, ExampleIsSeeded) {
+  const Result a = run("example --n 50 --seed 3"), b = run("example --n 50 --seed 3");
+  const Result c = run("example --n 50 --seed 4");
+  ASSERT_EQ(a.code, 0);
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_NE(a.out, c.out);
+}
+
+TEST(Cli, BadInputFailsCleanly) {
+  const std::string gen = "generate --method bb --alpha 0.9 --input ";
+  expectCleanError(gen + "/nonexistent.csv", "no such file");
+  expectCleanError(gen + file("empty.csv", ""), "no samples");
+  expectCleanError(gen + file("malformed.csv", "x,y\n1,2\n3,four\n"), ":3: malformed");
+  expectCleanError(gen + file("nan.csv", "1,2\nNaN,3\n"), "NaN or infinite");
+  expectCleanError(gen + file("inf.csv", "1,2\n3,-inf\n"), "NaN or infinite");
+  expectCleanError(gen + file("few.csv", "1,2\n3,4\n5,7\n"), "at least 10 samples");
+  std::string same, line;
+  for (int i = 0; i < 30; ++i) {
+    same += "2.5,-1\n";
+    line += std::to_string(i) + "," + std::to_string(3 * i) + "\n";
+  }
+  expectCleanError(gen + file("same.csv", same), "identical");
+  expectCleanError(gen + file("line.csv", line), "one line");
+  for (const char* alpha : {"0", "1", "1.5", "-0.1", "nan"}) {
+    expectCleanError("generate --method bb --alpha " + std::string(alpha) + " --input " + kExample,
+                     "alpha");
+  }
+  expectCleanError("generate --method bb --alpha abc --input " + kExample, "alpha");
+  expectCleanError("generate --method magic --alpha 0.9 --input " + kExample, "unknown method");
+  expectCleanError("generate --method bb --alpha 0.9 --bogus --input " + kExample, "--bogus");
+  expectCleanError("compare --input " + kExample + " --alphas 0.9,2", "alpha");
+  expectCleanError("generate --alpha 0.9 --input " + kExample, "--method");
+  expectCleanError("frobnicate", "frobnicate");
+}
+
+}  // namespace

@@ -1,1 +1,105 @@
 #include <gtest/gtest.h>
+
+#include "test_util.hpp"
+
+namespace obspace {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+TEST(Kde, WeightsFormAProbability) {
+  const Samples s(test::mixture(800, 2));
+  const KdeGrid grid(s, Frame(0.3, 1.2));
+  double total = 0.0;
+  for (double w : grid.weights()) {
+    ASSERT_GE(w, 0.0);
+    total += w;
+  }
+  EXPECT_NEAR(total, 1.0, 1e-12);
+  EXPECT_EQ(grid.size(), 128);
+}
+
+// The KDE's mean equals the sample mean: binning and a symmetric kernel keep the first moment.
+TEST(Kde, KeepsTheSampleMean) {
+  const Samples s(test::mixture(2000, 6));
+  for (const Frame& f : {Frame::axisAligned(), Frame(0.7, 1.0)}) {
+    const KdeGrid grid(s, f);
+    Point2 q = Point2::Zero();
+    for (int i = 0; i < grid.size(); ++i) {
+      for (int j = 0; j < grid.size(); ++j) {
+        q += grid.weight(i, j) *
+             (grid.lo() + Point2((i + 0.5) * grid.cell().x(), (j + 0.5) * grid.cell().y()));
+      }
+    }
+    EXPECT_LT((f.toWorld(q) - s.mean()).norm(), 1e-6 * 30.0);
+  }
+}
+
+// For a correlated Gaussian the alpha highest-density region is the ellipse of area
+// pi * chi2_2(alpha) * sqrt(det Sigma), chi2_2(alpha) = -2 ln(1 - alpha).
+TEST(Kde, HighestDensityAreaMatchesGaussianEllipse) {
+  const Eigen::Matrix2d cov = test::correlatedCov();
+  const Samples s(test::gaussian(50000, Point2(100, -40), cov, 13));
+  const KdeGrid axis(s, Frame::axisAligned());
+  const KdeGrid skewed(s, Frame(1.1, 0.9));
+  for (double alpha : {0.5, 0.8, 0.9, 0.95, 0.99}) {
+    const double ellipse = kPi * -2.0 * std::log1p(-alpha) * std::sqrt(cov.determinant());
+    EXPECT_NEAR(axis.hdrArea(alpha) / ellipse, 1.0, 0.05) << "alpha " << alpha;
+    EXPECT_NEAR(skewed.hdrArea(alpha) / ellipse, 1.0, 0.05) << "alpha " << alpha;
+  }
+}
+
+TEST(Kde, BandwidthRules) {
+  const Samples s(test::mixture(1000, 1));
+  KdeOptions scott, silverman, half;
+  silverman.rule = BandwidthRule::kSilverman;
+  half.bandwidth_scale = 0.5;
+  const Eigen::Matrix2d hs = bandwidthMatrix(s, scott);
+  EXPECT_LT((hs - std::pow(1000.0, -1.0 / 3.0) * s.covariance()).norm(), 1e-9);
+  EXPECT_LT((bandwidthMatrix(s, silverman) - hs).norm(), 1e-12);  // the same in 2-D
+  EXPECT_LT((bandwidthMatrix(s, half) - 0.25 * hs).norm(), 1e-12);
+}
+
+TEST(Kde, RejectsBadOptions) {
+  const Samples s(test::mixture(100, 1));
+  KdeOptions o;
+  o.grid_size = 4;
+  EXPECT_THROW(KdeGrid(s, Frame::axisAligned(), o), InvalidInput);
+  o = {};
+  o.bandwidth_scale = -1.0;
+  EXPECT_THROW(KdeGrid(s, Frame::axisAligned(), o), InvalidInput);
+  o = {};
+  o.padding = 1.0;
+  EXPECT_THROW(KdeGrid(s, Frame::axisAligned(), o), InvalidInput);
+  EXPECT_THROW(Frame(0.0, 0.0), InvalidInput);
+  EXPECT_THROW(Frame(0.0, kPi), InvalidInput);
+}
+
+TEST(Frame, FamilyStartsAtPrincipalAxesAndSpreads) {
+  const auto frames = frameFamily(0.4, 64);
+  ASSERT_EQ(frames.size(), 64u);
+  EXPECT_DOUBLE_EQ(frames[0].theta(), 0.4);
+  EXPECT_DOUBLE_EQ(frames[0].skew(), kPi / 2);
+  double min_skew = kPi, max_skew = 0.0;
+  for (const Frame& f : frames) {
+    EXPECT_GT(f.areaScale(), 0.0);
+    min_skew = std::min(min_skew, f.skew());
+    max_skew = std::max(max_skew, f.skew());
+  }
+  EXPECT_LT(min_skew, kPi / 4 + 0.1);
+  EXPECT_GT(max_skew, kPi / 2 - 0.1);
+  const Samples s(test::gaussian(2000, Point2::Zero(), test::correlatedCov(), 3));
+  EXPECT_NEAR(Frame::principalAxes(s).theta(), kPi / 6, 0.05);
+}
+
+TEST(Frame, RandomFramesAreSeeded) {
+  const auto a = randomFrames(10, 5), b = randomFrames(10, 5), c = randomFrames(10, 6);
+  for (int k = 0; k < 10; ++k) {
+    EXPECT_EQ(a[k].theta(), b[k].theta());
+    EXPECT_EQ(a[k].skew(), b[k].skew());
+  }
+  EXPECT_NE(a[0].theta(), c[0].theta());
+}
+
+}  // namespace
+}  // namespace obspace

@@ -29,7 +29,8 @@ PointMatrix mixture(Eigen::Index n, std::uint64_t seed) {
 void generator(benchmark::State& state, const char* name) {
   const Samples samples(mixture(state.range(0), 7));
   const GeneratorPtr g = makeGenerator(name);
-  for (auto _ : state) benchmark::DoNotOptimize(g->generate(samples, 0.9));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(g->generate(samples, 0.9));
   state.SetLabel(name);
 }
 
@@ -37,14 +38,16 @@ void kde(benchmark::State& state) {
   const Samples samples(mixture(state.range(0), 7));
   KdeOptions options;
   options.grid_size = static_cast<int>(state.range(1));
-  for (auto _ : state) benchmark::DoNotOptimize(KdeGrid(samples, Frame::axisAligned(), options));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(KdeGrid(samples, Frame::axisAligned(), options));
 }
 
 void coverage(benchmark::State& state) {
   const PointMatrix truth = mixture(100000, 11);
   const ConvexPolygon box =
       ConvexPolygon::parallelogram(Point2(-10, -8), Point2(35, 5), Point2(-4, 22));
-  for (auto _ : state) benchmark::DoNotOptimize(box.coverage(truth));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(box.coverage(truth));
   state.SetItemsProcessed(state.iterations() * truth.rows());
 }
 
@@ -53,9 +56,16 @@ void coverage(benchmark::State& state) {
 BENCHMARK_CAPTURE(generator, bb, "bb")->Arg(100)->Arg(2000)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(generator, ilp, "ilp")->Arg(100)->Arg(2000)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(generator, expert, "expert")->Arg(100)->Arg(2000)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(generator, optimal, "optimal")->Arg(100)->Arg(2000)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(generator, optimal, "optimal")
+    ->Arg(100)
+    ->Arg(2000)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(generator, gauss, "gauss")->Arg(100)->Arg(2000)->Unit(benchmark::kMillisecond);
-BENCHMARK(kde)->Args({100, 128})->Args({2000, 128})->Args({2000, 256})->Unit(benchmark::kMillisecond);
+BENCHMARK(kde)
+    ->Args({100, 128})
+    ->Args({2000, 128})
+    ->Args({2000, 256})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(coverage)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

@@ -11,9 +11,11 @@ int runCompare(const GeneratorConfig& config, const std::string& input, const st
   const std::vector<double> levels = parseAlphas(alphas);
   std::vector<std::string> names;
   std::stringstream ss(methods);
-  for (std::string m; std::getline(ss, m, ',');) names.push_back(m);
+  for (std::string m; std::getline(ss, m, ',');)
+    names.push_back(m);
   std::vector<GeneratorPtr> generators;
-  for (const std::string& m : names) generators.push_back(makeGenerator(m, config));
+  for (const std::string& m : names)
+    generators.push_back(makeGenerator(m, config));
   const Samples samples(readPointsCsv(input));
   const OptimalGenerator bound(config.kde, config.optimal_frames);
 
@@ -28,7 +30,8 @@ int runCompare(const GeneratorConfig& config, const std::string& input, const st
       const double t0 = nowMs();
       polygons.push_back(generators[k]->generate(samples, alpha));
       ms.push_back(nowMs() - t0);
-      if (names[k] == "optimal") optimal_area = polygons.back().area();
+      if (names[k] == "optimal")
+        optimal_area = polygons.back().area();
     }
     const double hdr = bound.hdrArea(samples, alpha);
     std::printf("\nalpha = %.3f   (KDE %.3f highest-density region: %.1f m^2, a lower bound)\n",
@@ -41,7 +44,8 @@ int runCompare(const GeneratorConfig& config, const std::string& input, const st
       const double area = polygons[k].area();
       const double coverage = polygons[k].coverage(samples.points());
       char ratio[32] = "-";
-      if (optimal_area > 0.0) std::snprintf(ratio, sizeof ratio, "%.3f", area / optimal_area);
+      if (optimal_area > 0.0)
+        std::snprintf(ratio, sizeof ratio, "%.3f", area / optimal_area);
       std::printf("| %-8s | %8zu | %12.1f | %10s | %9.2f%% | %10.2f |\n", names[k].c_str(),
                   polygons[k].size(), area, ratio, 100.0 * coverage, ms[k]);
       nlohmann::json row = polygonJson(names[k], alpha, polygons[k]);
@@ -52,7 +56,8 @@ int runCompare(const GeneratorConfig& config, const std::string& input, const st
     }
   }
   std::printf("\ncoverage: share of the input samples inside each polygon (in-sample).\n");
-  if (!json.empty()) writeJson(json, {{"input", input}, {"rows", rows}});
+  if (!json.empty())
+    writeJson(json, {{"input", input}, {"rows", rows}});
   return 0;
 }
 

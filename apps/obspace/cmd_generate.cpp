@@ -12,12 +12,13 @@ int runGenerate(const GeneratorConfig& config, const std::string& method, double
   const Samples samples(readPointsCsv(input));
   const ConvexPolygon polygon = generator->generate(samples, alpha);
   if (json != "-") {
-    std::cout << std::setprecision(10) << method << " alpha=" << alpha
-              << " area=" << polygon.area() << " coverage_of_input="
-              << polygon.coverage(samples.points()) << '\n';
-    for (const Point2& v : polygon.vertices()) std::cout << v.x() << ',' << v.y() << '\n';
+    std::cout << std::setprecision(10) << method << " alpha=" << alpha << " area=" << polygon.area()
+              << " coverage_of_input=" << polygon.coverage(samples.points()) << '\n';
+    for (const Point2& v : polygon.vertices())
+      std::cout << v.x() << ',' << v.y() << '\n';
   }
-  if (!json.empty()) writeJson(json, polygonJson(method, alpha, polygon));
+  if (!json.empty())
+    writeJson(json, polygonJson(method, alpha, polygon));
   return 0;
 }
 

@@ -34,7 +34,8 @@ void addGeneratorOptions(CLI::App& app, GeneratorConfig& config) {
 
 nlohmann::json polygonJson(const std::string& method, double alpha, const ConvexPolygon& polygon) {
   nlohmann::json vertices = nlohmann::json::array();
-  for (const Point2& v : polygon.vertices()) vertices.push_back({v.x(), v.y()});
+  for (const Point2& v : polygon.vertices())
+    vertices.push_back({v.x(), v.y()});
   return {{"method", method}, {"alpha", alpha}, {"vertices", vertices}, {"area", polygon.area()}};
 }
 
@@ -44,9 +45,11 @@ void writeJson(const std::string& path, const nlohmann::json& json) {
     return;
   }
   std::ofstream out(path);
-  if (!out) throw InvalidInput(path + ": cannot be opened for writing");
+  if (!out)
+    throw InvalidInput(path + ": cannot be opened for writing");
   out << json.dump(2) << '\n';
-  if (!out) throw InvalidInput(path + ": write failed");
+  if (!out)
+    throw InvalidInput(path + ": write failed");
 }
 
 std::vector<double> parseAlphas(const std::string& list) {
@@ -61,11 +64,13 @@ std::vector<double> parseAlphas(const std::string& list) {
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used == 0 || used != item.size()) throw InvalidInput("alpha '" + item + "' is not a number");
+    if (used == 0 || used != item.size())
+      throw InvalidInput("alpha '" + item + "' is not a number");
     requireAlpha(a);
     out.push_back(a);
   }
-  if (out.empty()) throw InvalidInput("no alpha given");
+  if (out.empty())
+    throw InvalidInput("no alpha given");
   return out;
 }
 
@@ -75,7 +80,8 @@ double nowMs() {
 }
 
 PointMatrix exampleSamples(int n, std::uint64_t seed) {
-  if (n < 1) throw InvalidInput("example sample count must be positive");
+  if (n < 1)
+    throw InvalidInput("example sample count must be positive");
   // A Dubins-like flight: constant speed v ~ N(60, 4) m/s truncated to [50, 70], turn rate
   // w ~ N(0.05, 0.01) rad/s truncated to [0.03, 0.07], flown for 20 s from the origin heading +x,
   // plus 5 m of isotropic position noise. The result is a curved, skewed cloud: not Gaussian.
@@ -84,7 +90,8 @@ PointMatrix exampleSamples(int n, std::uint64_t seed) {
   auto truncated = [&rng](std::normal_distribution<double>& d, double lo, double hi) {
     for (;;) {
       const double v = d(rng);
-      if (v >= lo && v <= hi) return v;
+      if (v >= lo && v <= hi)
+        return v;
     }
   };
   PointMatrix out(n, 2);
@@ -106,7 +113,8 @@ int runExample(int n, std::uint64_t seed, const std::string& out) {
     return 0;
   }
   std::ofstream file(out);
-  if (!file) throw InvalidInput(out + ": cannot be opened for writing");
+  if (!file)
+    throw InvalidInput(out + ": cannot be opened for writing");
   writePointsCsv(file, points);
   return file ? 0 : 1;
 }

@@ -34,13 +34,15 @@ std::vector<BoxStep> boxSequence(const KdeGrid& grid) {
   steps.push_back({i0, j0, i1, j1, sums.box(i0, j0, i1, j1), 1});
   for (std::size_t k = 1; k < order.size(); ++k) {
     const int i = order[k] / n, j = order[k] % n;
-    if (i >= i0 && i <= i1 && j >= j0 && j <= j1) continue;  // already inside: box unchanged
+    if (i >= i0 && i <= i1 && j >= j0 && j <= j1)
+      continue;  // already inside: box unchanged
     i0 = std::min(i0, i);
     i1 = std::max(i1, i);
     j0 = std::min(j0, j);
     j1 = std::max(j1, j);
     steps.push_back({i0, j0, i1, j1, sums.box(i0, j0, i1, j1), static_cast<int>(k + 1)});
-    if (i0 == 0 && j0 == 0 && i1 == n - 1 && j1 == n - 1) break;
+    if (i0 == 0 && j0 == 0 && i1 == n - 1 && j1 == n - 1)
+      break;
   }
   return steps;
 }
@@ -54,7 +56,8 @@ BoxApproxResult boxApprox(const KdeGrid& grid, double mass_target) {
   // the distinct boxes is the same loop.
   const std::vector<detail::BoxStep> steps = detail::boxSequence(grid);
   for (const auto& s : steps) {
-    if (s.mass >= mass_target) return {s.i0, s.j0, s.i1, s.j1, s.mass, s.iterations};
+    if (s.mass >= mass_target)
+      return {s.i0, s.j0, s.i1, s.j1, s.mass, s.iterations};
   }
   const auto& s = steps.back();
   return {s.i0, s.j0, s.i1, s.j1, s.mass, s.iterations};
@@ -70,14 +73,17 @@ BoxApproxResult minimumAreaBox(const KdeGrid& grid, double mass_target) {
     std::fill(col.begin(), col.end(), 0.0);
     for (int i1 = i0; i1 < n; ++i1) {
       const long rows = i1 - i0 + 1;
-      if (rows >= best_cells) break;  // even one column would be larger than the best
-      for (int j = 0; j < n; ++j) col[j] += grid.weight(i1, j);
+      if (rows >= best_cells)
+        break;  // even one column would be larger than the best
+      for (int j = 0; j < n; ++j)
+        col[j] += grid.weight(i1, j);
       // Shortest column window with mass >= target (all column masses >= 0: two pointers).
       double sum = 0.0;
       int j0 = 0;
       for (int j1 = 0; j1 < n; ++j1) {
         sum += col[j1];
-        while (j0 < j1 && sum - col[j0] >= mass_target) sum -= col[j0++];
+        while (j0 < j1 && sum - col[j0] >= mass_target)
+          sum -= col[j0++];
         if (sum >= mass_target) {
           const long cells = rows * (j1 - j0 + 1);
           if (cells < best_cells) {

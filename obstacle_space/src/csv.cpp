@@ -15,8 +15,10 @@ namespace obspace {
 namespace {
 
 std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t'))
+    s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -24,11 +26,14 @@ std::string_view trim(std::string_view s) {
 // parse (so they can be reported as such rather than as "malformed").
 std::optional<double> parseNumber(std::string_view field) {
   field = trim(field);
-  if (field.empty()) return std::nullopt;
-  if (field.front() == '+') field.remove_prefix(1);
+  if (field.empty())
+    return std::nullopt;
+  if (field.front() == '+')
+    field.remove_prefix(1);
   double value = 0.0;
   const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), value);
-  if (ec != std::errc() || end != field.data() + field.size()) return std::nullopt;
+  if (ec != std::errc() || end != field.data() + field.size())
+    return std::nullopt;
   return value;
 }
 
@@ -37,10 +42,13 @@ std::optional<double> parseNumber(std::string_view field) {
 PointMatrix readPointsCsv(const std::filesystem::path& path) {
   const std::string where = path.string();
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InvalidInput(where + ": no such file");
-  if (std::filesystem::is_directory(path, ec)) throw InvalidInput(where + ": is a directory");
+  if (!std::filesystem::exists(path, ec))
+    throw InvalidInput(where + ": no such file");
+  if (std::filesystem::is_directory(path, ec))
+    throw InvalidInput(where + ": is a directory");
   std::ifstream in(path);
-  if (!in) throw InvalidInput(where + ": cannot be opened for reading");
+  if (!in)
+    throw InvalidInput(where + ": cannot be opened for reading");
 
   std::vector<double> xs, ys;
   std::string line;
@@ -49,7 +57,8 @@ PointMatrix readPointsCsv(const std::filesystem::path& path) {
   while (std::getline(in, line)) {
     ++line_no;
     const std::string_view row = trim(line);
-    if (row.empty()) continue;
+    if (row.empty())
+      continue;
     const std::string at = where + ":" + std::to_string(line_no) + ": ";
     const std::size_t comma = row.find(',');
     const bool first = !seen_content;
@@ -73,8 +82,10 @@ PointMatrix readPointsCsv(const std::filesystem::path& path) {
     xs.push_back(*x);
     ys.push_back(*y);
   }
-  if (in.bad()) throw InvalidInput(where + ": read error");
-  if (xs.empty()) throw InvalidInput(where + ": no samples in file");
+  if (in.bad())
+    throw InvalidInput(where + ": read error");
+  if (xs.empty())
+    throw InvalidInput(where + ": no samples in file");
   PointMatrix points(static_cast<Eigen::Index>(xs.size()), 2);
   for (std::size_t i = 0; i < xs.size(); ++i) {
     points(static_cast<Eigen::Index>(i), 0) = xs[i];

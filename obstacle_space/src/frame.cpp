@@ -11,7 +11,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-double frac(double x) { return x - std::floor(x); }
+double frac(double x) {
+  return x - std::floor(x);
+}
 
 }  // namespace
 
@@ -27,8 +29,10 @@ Frame Frame::principalAxes(const Samples& samples) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(samples.covariance());
   const Eigen::Vector2d major = eig.eigenvectors().col(1);
   double theta = std::atan2(major.y(), major.x());
-  if (theta < 0.0) theta += kPi;  // a direction, not an orientation: keep it in [0, pi)
-  if (theta >= kPi) theta -= kPi;
+  if (theta < 0.0)
+    theta += kPi;  // a direction, not an orientation: keep it in [0, pi)
+  if (theta >= kPi)
+    theta -= kPi;
   return Frame(theta, kHalfPi);
 }
 
@@ -37,7 +41,8 @@ PointMatrix Frame::toFrame(const PointMatrix& world) const {
 }
 
 std::vector<Frame> frameFamily(double base_theta, int count) {
-  if (count < 1) throw InvalidInput("frame count must be at least 1");
+  if (count < 1)
+    throw InvalidInput("frame count must be at least 1");
   // R2 sequence (Roberts 2018): a1 = 1/g, a2 = 1/g^2 with g the plastic number.
   constexpr double g = 1.32471795724474602596;
   const double a1 = 1.0 / g;
@@ -54,7 +59,8 @@ std::vector<Frame> frameFamily(double base_theta, int count) {
 }
 
 std::vector<Frame> randomFrames(int count, std::uint64_t seed) {
-  if (count < 1) throw InvalidInput("frame count must be at least 1");
+  if (count < 1)
+    throw InvalidInput("frame count must be at least 1");
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::vector<Frame> frames;

@@ -28,7 +28,8 @@ ConvexPolygon smallestOverFrames(const Samples& samples, int count, InFrame&& in
   std::optional<ConvexPolygon> best;
   for (const Frame& frame : frameFamily(principal.theta(), count)) {
     ConvexPolygon candidate = in_frame(frame);
-    if (!best || candidate.area() < best->area()) best = std::move(candidate);
+    if (!best || candidate.area() < best->area())
+      best = std::move(candidate);
   }
   return *best;
 }
@@ -37,7 +38,9 @@ ConvexPolygon smallestOverFrames(const Samples& samples, int count, InFrame&& in
 
 // ---- bb -----------------------------------------------------------------------------------------
 
-BoundingBoxGenerator::BoundingBoxGenerator(KdeOptions kde) : kde_(kde) { validate(kde_); }
+BoundingBoxGenerator::BoundingBoxGenerator(KdeOptions kde) : kde_(kde) {
+  validate(kde_);
+}
 
 ConvexPolygon BoundingBoxGenerator::generate(const Samples& samples, double alpha) const {
   requireAlpha(alpha);
@@ -46,7 +49,8 @@ ConvexPolygon BoundingBoxGenerator::generate(const Samples& samples, double alph
   int i0 = n, j0 = n, i1 = -1, j1 = -1;
   double mass = 0.0;
   for (int c : grid.cellsByWeight()) {
-    if (mass >= alpha) break;
+    if (mass >= alpha)
+      break;
     mass += grid.weights()[c];
     i0 = std::min(i0, c / n);
     i1 = std::max(i1, c / n);
@@ -107,8 +111,10 @@ ExpertSpace ExpertGenerator::tune(const Samples& samples, double alpha, const Fr
   auto boxAt = [&](double tau) {
     auto it = std::lower_bound(steps.begin(), steps.end(), tau,
                                [](const detail::BoxStep& s, double t) { return s.mass < t; });
-    if (it == steps.begin()) return edges(steps.front());
-    if (it == steps.end()) return edges(steps.back());
+    if (it == steps.begin())
+      return edges(steps.front());
+    if (it == steps.end())
+      return edges(steps.back());
     const FrameBox a = edges(*(it - 1));
     const FrameBox b = edges(*it);
     const double t = (tau - (it - 1)->mass) / (it->mass - (it - 1)->mass);
@@ -136,7 +142,8 @@ ExpertSpace ExpertGenerator::tune(const Samples& samples, double alpha, const Fr
       best_cov = cov;
       best_tau = tau;
       tau_hi = tau;
-      if (cov <= alpha + tolerance_) break;
+      if (cov <= alpha + tolerance_)
+        break;
     } else {
       tau_lo = tau;
     }
@@ -150,15 +157,16 @@ ExpertSpace ExpertGenerator::tune(const Samples& samples, double alpha, const Fr
 
 ConvexPolygon ExpertGenerator::generate(const Samples& samples, double alpha) const {
   requireAlpha(alpha);
-  return smallestOverFrames(samples, frames_,
-                            [&](const Frame& frame) { return tune(samples, alpha, frame).polygon; });
+  return smallestOverFrames(
+      samples, frames_, [&](const Frame& frame) { return tune(samples, alpha, frame).polygon; });
 }
 
 std::vector<ExpertSpace> ExpertGenerator::generateMany(const Samples& samples, double alpha,
                                                        int count, std::uint64_t seed) const {
   requireAlpha(alpha);
   std::vector<ExpertSpace> out;
-  for (const Frame& frame : randomFrames(count, seed)) out.push_back(tune(samples, alpha, frame));
+  for (const Frame& frame : randomFrames(count, seed))
+    out.push_back(tune(samples, alpha, frame));
   std::stable_sort(out.begin(), out.end(), [](const ExpertSpace& a, const ExpertSpace& b) {
     return a.polygon.area() < b.polygon.area();
   });

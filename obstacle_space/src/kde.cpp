@@ -23,8 +23,10 @@ struct FftPlans {
   fftw_plan forward = nullptr;
   fftw_plan backward = nullptr;
   ~FftPlans() {
-    if (forward) fftw_destroy_plan(forward);
-    if (backward) fftw_destroy_plan(backward);
+    if (forward)
+      fftw_destroy_plan(forward);
+    if (backward)
+      fftw_destroy_plan(backward);
   }
 };
 
@@ -37,7 +39,8 @@ using FftwBuffer = std::unique_ptr<T[], FftwDeleter>;
 template <typename T>
 FftwBuffer<T> fftwAlloc(std::size_t count) {
   void* p = fftw_malloc(sizeof(T) * count);
-  if (!p) throw std::bad_alloc();
+  if (!p)
+    throw std::bad_alloc();
   return FftwBuffer<T>(static_cast<T*>(p));
 }
 
@@ -56,7 +59,8 @@ const FftPlans& plansFor(int n0, int n1) {
     auto spec = fftwAlloc<fftw_complex>(ncomplex);
     plans->forward = fftw_plan_dft_r2c_2d(n0, n1, real.get(), spec.get(), FFTW_ESTIMATE);
     plans->backward = fftw_plan_dft_c2r_2d(n0, n1, spec.get(), real.get(), FFTW_ESTIMATE);
-    if (!plans->forward || !plans->backward) throw std::runtime_error("FFTW could not plan");
+    if (!plans->forward || !plans->backward)
+      throw std::runtime_error("FFTW could not plan");
     slot = std::move(plans);
   }
   return *slot;
@@ -67,9 +71,11 @@ int fftSize(int n) {
   for (int m = std::max(n, 1);; ++m) {
     int r = m;
     for (int p : {2, 3, 5}) {
-      while (r % p == 0) r /= p;
+      while (r % p == 0)
+        r /= p;
     }
-    if (r == 1) return m;
+    if (r == 1)
+      return m;
   }
 }
 
@@ -141,7 +147,8 @@ KdeGrid::KdeGrid(const Samples& samples, const Frame& frame, const KdeOptions& o
   std::fill(data.get(), data.get() + nreal, 0.0);
   std::fill(kern.get(), kern.get() + nreal, 0.0);
   for (int i = 0; i < n; ++i) {
-    std::copy_n(&binned[static_cast<std::size_t>(i) * n], n, &data[static_cast<std::size_t>(i) * l1]);
+    std::copy_n(&binned[static_cast<std::size_t>(i) * n], n,
+                &data[static_cast<std::size_t>(i) * l1]);
   }
   for (int a = -k0; a <= k0; ++a) {
     for (int b = -k1; b <= k1; ++b) {
@@ -172,7 +179,8 @@ KdeGrid::KdeGrid(const Samples& samples, const Frame& frame, const KdeOptions& o
       total += v;
     }
   }
-  for (double& w : weights_) w /= total;
+  for (double& w : weights_)
+    w /= total;
 }
 
 ConvexPolygon KdeGrid::boxPolygon(int i0, int j0, int i1, int j1) const {
@@ -198,7 +206,8 @@ double KdeGrid::hdrArea(double alpha) const {
   std::sort(w.begin(), w.end(), std::greater<>());
   double mass = 0.0;
   std::size_t cells = 0;
-  while (cells < w.size() && mass < alpha) mass += w[cells++];
+  while (cells < w.size() && mass < alpha)
+    mass += w[cells++];
   return static_cast<double>(cells) * cellArea();
 }
 

@@ -8,11 +8,14 @@
 namespace obspace {
 namespace {
 
-double cross(const Point2& a, const Point2& b) { return a.x() * b.y() - a.y() * b.x(); }
+double cross(const Point2& a, const Point2& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 }  // namespace
 
-ConvexPolygon::ConvexPolygon(std::vector<Point2> ccw_vertices) : vertices_(std::move(ccw_vertices)) {
+ConvexPolygon::ConvexPolygon(std::vector<Point2> ccw_vertices)
+    : vertices_(std::move(ccw_vertices)) {
   const std::size_t n = vertices_.size();
   if (n < 3) {
     throw InvalidInput("a polygon needs at least 3 vertices, got " + std::to_string(n));
@@ -55,9 +58,18 @@ ConvexPolygon::ConvexPolygon(std::vector<Point2> ccw_vertices) : vertices_(std::
     ny_[k] = a.x() - b.x();
     c_[k] = nx_[k] * a.x() + ny_[k] * a.y();
   }
+  // Closed containment with a relative slack of 1e-12, so vertices and edge points test inside
+  // despite rounding in n . p.
+  double reach = 0.0;
+  for (const Point2& v : vertices_)
+    reach = std::max(reach, v.cwiseAbs().maxCoeff());
+  for (std::size_t k = 0; k < n; ++k) {
+    c_[k] += 1e-12 * (std::abs(nx_[k]) + std::abs(ny_[k])) * reach;
+  }
 }
 
-ConvexPolygon ConvexPolygon::parallelogram(const Point2& corner, const Point2& e1, const Point2& e2) {
+ConvexPolygon ConvexPolygon::parallelogram(const Point2& corner, const Point2& e1,
+                                           const Point2& e2) {
   if (cross(e1, e2) > 0.0) {
     return ConvexPolygon({corner, corner + e1, corner + e1 + e2, corner + e2});
   }
@@ -76,11 +88,13 @@ ConvexPolygon ConvexPolygon::convexHull(std::span<const Point2> points) {
   std::vector<Point2> hull(2 * p.size());
   std::size_t k = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {  // lower chain
-    while (k >= 2 && cross(hull[k - 1] - hull[k - 2], p[i] - hull[k - 2]) <= 0.0) --k;
+    while (k >= 2 && cross(hull[k - 1] - hull[k - 2], p[i] - hull[k - 2]) <= 0.0)
+      --k;
     hull[k++] = p[i];
   }
   for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {  // upper chain
-    while (k >= t && cross(hull[k - 1] - hull[k - 2], p[i - 1] - hull[k - 2]) <= 0.0) --k;
+    while (k >= t && cross(hull[k - 1] - hull[k - 2], p[i - 1] - hull[k - 2]) <= 0.0)
+      --k;
     hull[k++] = p[i - 1];
   }
   hull.resize(k - 1);
@@ -113,7 +127,8 @@ Point2 ConvexPolygon::centroid() const {
 
 bool ConvexPolygon::contains(const Point2& p) const {
   for (std::size_t k = 0; k < nx_.size(); ++k) {
-    if (nx_[k] * p.x() + ny_[k] * p.y() > c_[k]) return false;
+    if (nx_[k] * p.x() + ny_[k] * p.y() > c_[k])
+      return false;
   }
   return true;
 }
@@ -136,13 +151,15 @@ Eigen::Index ConvexPolygon::countInside(const PointMatrix& points) const {
         inside[i] &= static_cast<unsigned char>(a * x[start + i] + b * y[start + i] <= c);
       }
     }
-    for (Eigen::Index i = 0; i < len; ++i) count += inside[i];
+    for (Eigen::Index i = 0; i < len; ++i)
+      count += inside[i];
   }
   return count;
 }
 
 double ConvexPolygon::coverage(const PointMatrix& points) const {
-  if (points.rows() == 0) return 0.0;
+  if (points.rows() == 0)
+    return 0.0;
   return static_cast<double>(countInside(points)) / static_cast<double>(points.rows());
 }
 
@@ -152,8 +169,10 @@ ConvexPolygon ConvexPolygon::transformed(const Eigen::Matrix2d& A, const Point2&
   }
   std::vector<Point2> out;
   out.reserve(vertices_.size());
-  for (const Point2& v : vertices_) out.push_back(A * v + b);
-  if (A.determinant() < 0.0) std::reverse(out.begin(), out.end());
+  for (const Point2& v : vertices_)
+    out.push_back(A * v + b);
+  if (A.determinant() < 0.0)
+    std::reverse(out.begin(), out.end());
   return ConvexPolygon(std::move(out));
 }
 

@@ -6,16 +6,14 @@
 namespace obspace {
 
 GeneratorRegistry::GeneratorRegistry() {
-  entries_.push_back({"bb", "bounding box of the KDE's alpha highest-density region (baseline)",
-                      [](const GeneratorConfig& c) {
-                        return std::make_shared<BoundingBoxGenerator>(c.kde);
-                      }});
-  entries_.push_back({"expert",
-                      "ILP heuristic with its mass target tuned until sample coverage is alpha",
-                      [](const GeneratorConfig& c) {
-                        return std::make_shared<ExpertGenerator>(c.kde, c.expert_frames,
-                                                                 c.expert_tolerance);
-                      }});
+  entries_.push_back(
+      {"bb", "bounding box of the KDE's alpha highest-density region (baseline)",
+       [](const GeneratorConfig& c) { return std::make_shared<BoundingBoxGenerator>(c.kde); }});
+  entries_.push_back(
+      {"expert", "ILP heuristic with its mass target tuned until sample coverage is alpha",
+       [](const GeneratorConfig& c) {
+         return std::make_shared<ExpertGenerator>(c.kde, c.expert_frames, c.expert_tolerance);
+       }});
   entries_.push_back({"gauss", "principal-axis rectangle of the chi-square Gaussian ellipse",
                       [](const GeneratorConfig&) { return std::make_shared<GaussGenerator>(); }});
   entries_.push_back({"ilp", "paper Algorithm 1 (ILP heuristic) on the KDE grid, parallelogram",
@@ -35,30 +33,35 @@ GeneratorRegistry& GeneratorRegistry::instance() {
 
 void GeneratorRegistry::add(std::string name, std::string description, Factory factory) {
   for (const Entry& e : entries_) {
-    if (e.name == name) throw InvalidInput("generator '" + name + "' is already registered");
+    if (e.name == name)
+      throw InvalidInput("generator '" + name + "' is already registered");
   }
   entries_.push_back({std::move(name), std::move(description), std::move(factory)});
 }
 
 GeneratorPtr GeneratorRegistry::make(std::string_view name, const GeneratorConfig& config) const {
   for (const Entry& e : entries_) {
-    if (e.name == name) return e.factory(config);
+    if (e.name == name)
+      return e.factory(config);
   }
   std::string known;
-  for (const std::string& n : names()) known += (known.empty() ? "" : ", ") + n;
+  for (const std::string& n : names())
+    known += (known.empty() ? "" : ", ") + n;
   throw InvalidInput("unknown method '" + std::string(name) + "' (known: " + known + ")");
 }
 
 std::vector<std::string> GeneratorRegistry::names() const {
   std::vector<std::string> out;
-  for (const Entry& e : entries_) out.push_back(e.name);
+  for (const Entry& e : entries_)
+    out.push_back(e.name);
   std::sort(out.begin(), out.end());
   return out;
 }
 
 std::string GeneratorRegistry::description(std::string_view name) const {
   for (const Entry& e : entries_) {
-    if (e.name == name) return e.description;
+    if (e.name == name)
+      return e.description;
   }
   throw InvalidInput("unknown method '" + std::string(name) + "'");
 }

@@ -37,7 +37,9 @@ Samples::Samples(PointMatrix points) : points_(std::move(points)) {
   }
 }
 
-Point2 Samples::mean() const { return points_.colwise().mean().transpose(); }
+Point2 Samples::mean() const {
+  return points_.colwise().mean().transpose();
+}
 
 Eigen::Matrix2d Samples::covariance() const {
   const Eigen::RowVector2d mu = points_.colwise().mean();

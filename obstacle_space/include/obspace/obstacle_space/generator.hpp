@@ -33,11 +33,11 @@ using GeneratorPtr = std::shared_ptr<const Generator>;
 
 /// Settings shared by the registry's factories; every field has a documented default.
 struct GeneratorConfig {
-  KdeOptions kde{};                ///< KDE used by bb, ilp, expert and optimal
-  int ilp_frames = 1;              ///< ilp: frames searched (1: the principal-axes rectangle)
-  int optimal_frames = 128;        ///< optimal: frames searched (frameFamily)
-  int expert_frames = 16;          ///< expert: frames tried by generate(), smallest kept
-  double expert_tolerance = 0.005; ///< expert: coverage may exceed alpha by at most this
+  KdeOptions kde{};                 ///< KDE used by bb, ilp, expert and optimal
+  int ilp_frames = 1;               ///< ilp: frames searched (1: the principal-axes rectangle)
+  int optimal_frames = 128;         ///< optimal: frames searched (frameFamily)
+  int expert_frames = 16;           ///< expert: frames tried by generate(), smallest kept
+  double expert_tolerance = 0.005;  ///< expert: coverage may exceed alpha by at most this
 };
 
 /// Registry of generators by name. The built-in ones (bb, ilp, expert, optimal, gauss) are

@@ -53,8 +53,8 @@ class IlpGenerator final : public Generator {
 struct ExpertSpace {
   ConvexPolygon polygon;
   Frame frame;
-  double coverage;     ///< share of the given samples inside
-  double mass_target;  ///< the tuned Algorithm-1 stopping mass
+  double coverage;        ///< share of the given samples inside
+  double mass_target;     ///< the tuned Algorithm-1 stopping mass
   bool within_tolerance;  ///< coverage in [alpha, alpha + tolerance]
 };
 

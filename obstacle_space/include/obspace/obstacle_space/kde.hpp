@@ -15,10 +15,10 @@ enum class BandwidthRule { kScott, kSilverman };
 
 /// Options of the gridded KDE (defaults justified in docs/method.md).
 struct KdeOptions {
-  int grid_size = 128;             ///< cells along each frame axis; >= 16
+  int grid_size = 128;  ///< cells along each frame axis; >= 16
   BandwidthRule rule = BandwidthRule::kScott;
-  double bandwidth_scale = 1.0;    ///< factor on the rule's bandwidth; > 0
-  double padding = 4.0;            ///< margin beyond the samples, in kernel std devs per axis; >= 3
+  double bandwidth_scale = 1.0;  ///< factor on the rule's bandwidth; > 0
+  double padding = 4.0;          ///< margin beyond the samples, in kernel std devs per axis; >= 3
 };
 
 /// Throws InvalidInput unless the options are in range.

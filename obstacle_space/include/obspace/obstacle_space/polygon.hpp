@@ -15,7 +15,7 @@ namespace obspace {
 /// - at least 3 vertices, all finite;
 /// - counter-clockwise order, every turn strictly left (no repeated or collinear vertices, so the
 ///   polygon is strictly convex and has positive area).
-/// Containment is closed: a point on an edge is inside.
+/// Containment is closed: a point on an edge is inside (with a relative slack of 1e-12).
 class ConvexPolygon {
  public:
   /// Validates and takes counter-clockwise vertices; a clockwise or non-convex list is refused.

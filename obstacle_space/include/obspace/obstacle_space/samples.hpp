@@ -48,7 +48,8 @@ class Samples {
 /// normalization"), fitted on one sample set and applicable to any point, with its inverse.
 class MinMaxNormalizer {
  public:
-  /// Fits the per-axis minimum and range of the samples (both ranges are > 0 by Samples' invariant).
+  /// Fits the per-axis minimum and range of the samples (both ranges are > 0 by Samples'
+  /// invariant).
   explicit MinMaxNormalizer(const Samples& samples);
 
   /// World [m] -> normalised (the fitted samples land in [0, 1]^2).
