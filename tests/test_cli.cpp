@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -31,8 +32,10 @@ std::string slurp(const std::filesystem::path& p) {
 Result run(const std::string& args) {
   static int counter = 0;
   const auto dir = std::filesystem::temp_directory_path();
-  const auto out = dir / ("obspace_cli_out_" + std::to_string(++counter));
-  const auto err = dir / ("obspace_cli_err_" + std::to_string(counter));
+  const auto out =
+      dir / ("obspace_cli_out_" + std::to_string(getpid()) + "_" + std::to_string(++counter));
+  const auto err =
+      dir / ("obspace_cli_err_" + std::to_string(getpid()) + "_" + std::to_string(counter));
   const std::string cmd = std::string(OBSPACE_BIN) + " " + args + " >" + out.string() + " 2>" +
                           err.string() + " </dev/null";
   const int status = std::system(cmd.c_str());
@@ -40,7 +43,8 @@ Result run(const std::string& args) {
 }
 
 std::string file(const std::string& name, const std::string& text) {
-  const auto p = std::filesystem::temp_directory_path() / ("obspace_cli_" + name);
+  const auto p = std::filesystem::temp_directory_path() /
+                 ("obspace_cli_" + std::to_string(getpid()) + "_" + name);
   std::ofstream(p) << text;
   return p.string();
 }

@@ -4,13 +4,16 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "test_util.hpp"
 
 namespace obspace {
 namespace {
 
 std::filesystem::path writeFile(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / ("obspace_csv_" + name);
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("obspace_csv_" + std::to_string(::getpid()) + "_" + name);
   std::ofstream(path) << text;
   return path;
 }
