@@ -79,6 +79,26 @@ int fftSize(int n) {
   }
 }
 
+// Per-thread FFT buffers, grown on demand and reused: allocating them per estimate made every
+// call pay page faults for fresh mmap'd memory (glibc returns large blocks to the OS on free).
+struct FftWorkspace {
+  std::size_t real_capacity = 0, complex_capacity = 0;
+  FftwBuffer<double> data, kern;
+  FftwBuffer<fftw_complex> data_hat, kern_hat;
+  void reserve(std::size_t nreal, std::size_t ncomplex) {
+    if (nreal > real_capacity) {
+      data = fftwAlloc<double>(nreal);
+      kern = fftwAlloc<double>(nreal);
+      real_capacity = nreal;
+    }
+    if (ncomplex > complex_capacity) {
+      data_hat = fftwAlloc<fftw_complex>(ncomplex);
+      kern_hat = fftwAlloc<fftw_complex>(ncomplex);
+      complex_capacity = ncomplex;
+    }
+  }
+};
+
 }  // namespace
 
 void validate(const KdeOptions& options) {
@@ -117,7 +137,8 @@ KdeGrid::KdeGrid(const Samples& samples, const Frame& frame, const KdeOptions& o
 
   // Linear binning onto cell centres: each sample splits its unit weight over the 4 nearest.
   const int n = n_;
-  std::vector<double> binned(static_cast<std::size_t>(n) * n, 0.0);
+  thread_local std::vector<double> binned;
+  binned.assign(static_cast<std::size_t>(n) * n, 0.0);
   for (Eigen::Index s = 0; s < q.rows(); ++s) {
     const double t0 = (q(s, 0) - lo_.x()) / cell_.x() - 0.5;
     const double t1 = (q(s, 1) - lo_.y()) / cell_.y() - 0.5;
@@ -140,12 +161,14 @@ KdeGrid::KdeGrid(const Samples& samples, const Frame& frame, const KdeOptions& o
   const Eigen::Matrix2d hinv = h_frame.inverse();
   const std::size_t nreal = static_cast<std::size_t>(l0) * l1;
   const std::size_t ncomplex = static_cast<std::size_t>(l0) * c1;
-  auto data = fftwAlloc<double>(nreal);
-  auto kern = fftwAlloc<double>(nreal);
-  auto data_hat = fftwAlloc<fftw_complex>(ncomplex);
-  auto kern_hat = fftwAlloc<fftw_complex>(ncomplex);
-  std::fill(data.get(), data.get() + nreal, 0.0);
-  std::fill(kern.get(), kern.get() + nreal, 0.0);
+  thread_local FftWorkspace workspace;
+  workspace.reserve(nreal, ncomplex);
+  double* data = workspace.data.get();
+  double* kern = workspace.kern.get();
+  fftw_complex* data_hat = workspace.data_hat.get();
+  fftw_complex* kern_hat = workspace.kern_hat.get();
+  std::fill(data, data + nreal, 0.0);
+  std::fill(kern, kern + nreal, 0.0);
   for (int i = 0; i < n; ++i) {
     std::copy_n(&binned[static_cast<std::size_t>(i) * n], n,
                 &data[static_cast<std::size_t>(i) * l1]);
@@ -158,15 +181,15 @@ KdeGrid::KdeGrid(const Samples& samples, const Frame& frame, const KdeOptions& o
     }
   }
   const FftPlans& plans = plansFor(l0, l1);
-  fftw_execute_dft_r2c(plans.forward, data.get(), data_hat.get());
-  fftw_execute_dft_r2c(plans.forward, kern.get(), kern_hat.get());
+  fftw_execute_dft_r2c(plans.forward, data, data_hat);
+  fftw_execute_dft_r2c(plans.forward, kern, kern_hat);
   for (std::size_t k = 0; k < ncomplex; ++k) {
     const double re = data_hat[k][0] * kern_hat[k][0] - data_hat[k][1] * kern_hat[k][1];
     const double im = data_hat[k][0] * kern_hat[k][1] + data_hat[k][1] * kern_hat[k][0];
     data_hat[k][0] = re;
     data_hat[k][1] = im;
   }
-  fftw_execute_dft_c2r(plans.backward, data_hat.get(), data.get());
+  fftw_execute_dft_c2r(plans.backward, data_hat, data);
 
   // FFTW's inverse is unnormalised (factor l0 * l1); the kernel sum and the sample count make
   // the cell masses a probability. Round-off can leave tiny negatives: clamp them.
@@ -193,10 +216,15 @@ ConvexPolygon KdeGrid::boxPolygon(int i0, int j0, int i1, int j1) const {
 }
 
 std::vector<int> KdeGrid::cellsByWeight() const {
-  std::vector<int> order(weights_.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [this](int a, int b) { return weights_[a] > weights_[b]; });
+  // Sort (weight, index) pairs by weight, then index: a total order, so deterministic, and
+  // cheaper than an indirect stable sort.
+  std::vector<std::pair<double, int>> keyed(weights_.size());
+  for (std::size_t k = 0; k < weights_.size(); ++k)
+    keyed[k] = {-weights_[k], static_cast<int>(k)};
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<int> order(keyed.size());
+  for (std::size_t k = 0; k < keyed.size(); ++k)
+    order[k] = keyed[k].second;
   return order;
 }
 
