@@ -26,7 +26,9 @@ target_compile_options(obspace_warnings INTERFACE -Wall -Wextra)
 # configure time with the name of the Debian package to install (scripts/deps.sh installs all).
 include(cmake/ObspaceDependencies.cmake)
 
+find_package(Threads REQUIRED)
 add_subdirectory(obstacle_space)
+add_subdirectory(scenarios)
 
 if(OBSPACE_BUILD_APPS)
   add_subdirectory(apps)

@@ -2,10 +2,12 @@ add_executable(obspace
   obspace/main.cpp
   obspace/cmd_generate.cpp
   obspace/cmd_compare.cpp
+  obspace/cmd_evaluate.cpp
   obspace/common.cpp
+  obspace/plot.cpp
 )
-target_link_libraries(obspace PRIVATE obspace::obstacle_space CLI11::CLI11 nlohmann_json::nlohmann_json
-                                      obspace_warnings)
+target_link_libraries(obspace PRIVATE obspace::obstacle_space obspace::scenarios CLI11::CLI11
+                                      nlohmann_json::nlohmann_json PkgConfig::CAIRO obspace_warnings)
 
 if(OBSPACE_BUILD_BENCHMARKS)
   add_executable(obspace_bench bench/bench_main.cpp)

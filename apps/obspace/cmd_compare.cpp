@@ -17,7 +17,7 @@ int runCompare(const GeneratorConfig& config, const std::string& input, const st
   for (const std::string& m : names)
     generators.push_back(makeGenerator(m, config));
   const Samples samples(readPointsCsv(input));
-  const OptimalGenerator bound(config.kde, config.optimal_frames);
+  const OptimalGenerator bound(config.kde);
 
   nlohmann::json rows = nlohmann::json::array();
   std::printf("obstacle spaces for %lld samples from %s\n", static_cast<long long>(samples.size()),

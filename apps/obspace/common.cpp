@@ -20,9 +20,13 @@ void addGeneratorOptions(CLI::App& app, GeneratorConfig& config) {
   app.add_option("--ilp-frames", config.ilp_frames, "frames searched by ilp")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
-  app.add_option("--optimal-frames", config.optimal_frames, "frames searched by optimal")
+  app.add_option("--optimal-frames", config.optimal_frames, "frames of optimal's coarse pass")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  app.add_option("--optimal-refine", config.optimal_refine,
+                 "frames optimal refines on the full grid (0: exhaustive over all frames)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
   app.add_option("--expert-frames", config.expert_frames, "frames tried by expert")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));

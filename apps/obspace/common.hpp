@@ -37,4 +37,25 @@ int runCompare(const GeneratorConfig& config, const std::string& input, const st
                const std::string& methods, const std::string& json);
 int runExample(int n, std::uint64_t seed, const std::string& out);
 
+/// Options of `obspace evaluate`.
+struct EvaluateArgs {
+  std::string family;
+  std::string protocol = "paper";
+  std::string methods = "bb:100,bb:2000,ilp:100,ilp:2000,optimal:10000";
+  std::string alphas = "0.8,0.85,0.9,0.95,0.99";
+  int tasks = 1000;
+  Eigen::Index truth = 100000;
+  std::uint64_t seed = 1;
+  std::uint64_t instance_seed = 2026;
+  int instances = 50;
+  Eigen::Index pool = 0;
+  int threads = 0;
+  std::string json, markdown, figure;
+  double figure_alpha = 0.0;
+  GeneratorConfig generators;
+};
+int runEvaluate(const EvaluateArgs& args);
+int runSample(const std::string& family, std::uint64_t instance_seed, std::uint64_t seed, int n,
+              const std::string& out, const std::string& png);
+
 }  // namespace obspace::cli

@@ -45,11 +45,56 @@ int main(int argc, char** argv) {
 
   const std::string first = argc > 1 ? argv[1] : "";
   if (!first.empty() && first[0] != '-' && first != "generate" && first != "compare" &&
-      first != "example") {
+      first != "example" && first != "evaluate" && first != "sample") {
     std::cerr << "obspace: error: unknown subcommand '" << first
-              << "' (known: generate, compare, example)\n";
+              << "' (known: generate, compare, example, evaluate, sample)\n";
     return 2;
   }
+  cli::EvaluateArgs ev;
+  auto* evaluate = app.add_subcommand("evaluate", "the paper's evaluation protocol on one family");
+  evaluate->add_option("--family", ev.family, "motion, behavior or sensor")->required();
+  evaluate->add_option("--protocol", ev.protocol, "paper (one instance) or family (many)")
+      ->capture_default_str();
+  evaluate->add_option("--methods", ev.methods, "METHOD:SAMPLES list")->capture_default_str();
+  evaluate->add_option("--alphas", ev.alphas, "comma-separated confidence levels")
+      ->capture_default_str();
+  evaluate->add_option("--tasks", ev.tasks, "tasks per alpha")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000000));
+  evaluate->add_option("--truth", ev.truth, "truth samples per instance")
+      ->capture_default_str()
+      ->check(CLI::Range(1000, 100000000));
+  evaluate->add_option("--seed", ev.seed, "seed of the task draws")->capture_default_str();
+  evaluate->add_option("--instance-seed", ev.instance_seed, "paper protocol: the instance")
+      ->capture_default_str();
+  evaluate->add_option("--instances", ev.instances, "family protocol: instances")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  evaluate->add_option("--pool", ev.pool, "visible-sample pool per instance (0: automatic)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000000));
+  evaluate->add_option("--threads", ev.threads, "worker threads (0: all cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
+  evaluate->add_option("--json", ev.json, "write the rows as JSON to FILE ('-': stdout)");
+  evaluate->add_option("--markdown", ev.markdown, "write the tables as Markdown to FILE");
+  evaluate->add_option("--figure", ev.figure, "draw task 0 to FILE.png or FILE.svg");
+  evaluate->add_option("--figure-alpha", ev.figure_alpha, "alpha of the figure (default: first)");
+  cli::addGeneratorOptions(*evaluate, ev.generators);
+
+  std::string family, png, sample_out;
+  std::uint64_t instance_seed = 2026;
+  auto* sample = app.add_subcommand("sample", "draw samples of one instance of a family");
+  sample->add_option("--family", family, "motion, behavior or sensor")->required();
+  sample->add_option("--instance-seed", instance_seed, "the instance")->capture_default_str();
+  sample->add_option("--seed", seed, "seed of the draw")->capture_default_str();
+  sample->add_option("--n", count, "number of samples")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000000));
+  sample->add_option("--out", sample_out,
+                     "CSV file to write ('-': stdout, the default without --png)");
+  sample->add_option("--png", png, "draw the samples and the instance to FILE.png or FILE.svg");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -69,6 +114,13 @@ int main(int argc, char** argv) {
       return cli::runCompare(config, input, alphas, methods, json);
     if (example->parsed())
       return cli::runExample(count, seed, out);
+    if (evaluate->parsed())
+      return cli::runEvaluate(ev);
+    if (sample->parsed()) {
+      if (sample_out.empty() && png.empty())
+        sample_out = "-";
+      return cli::runSample(family, instance_seed, seed, count, sample_out, png);
+    }
   } catch (const InvalidInput& e) {
     std::cerr << "obspace: error: " << e.what() << '\n';
     return 2;

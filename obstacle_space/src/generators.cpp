@@ -175,18 +175,79 @@ std::vector<ExpertSpace> ExpertGenerator::generateMany(const Samples& samples, d
 
 // ---- optimal ------------------------------------------------------------------------------------
 
-OptimalGenerator::OptimalGenerator(KdeOptions kde, int frames) : kde_(kde), frames_(frames) {
+OptimalGenerator::OptimalGenerator(KdeOptions kde, int frames, int refine_starts,
+                                   int refine_evaluations)
+    : kde_(kde),
+      frames_(frames),
+      refine_starts_(refine_starts),
+      refine_evaluations_(refine_evaluations) {
   validate(kde_);
   requireFrames(frames_, "optimal");
+  if (refine_starts_ < 0 || refine_starts_ > frames_) {
+    throw InvalidInput("optimal refine starts must be in [0, frames]");
+  }
+  if (refine_evaluations_ < 1)
+    throw InvalidInput("optimal refine evaluations must be >= 1");
 }
 
 ConvexPolygon OptimalGenerator::generate(const Samples& samples, double alpha) const {
   requireAlpha(alpha);
-  return smallestOverFrames(samples, frames_, [&](const Frame& frame) {
-    const KdeGrid grid(samples, frame, kde_);
+  auto boxIn = [&](const Frame& frame, const KdeOptions& kde) {
+    const KdeGrid grid(samples, frame, kde);
     const BoxApproxResult box = minimumAreaBox(grid, alpha);
     return grid.boxPolygon(box.i0, box.j0, box.i1, box.j1);
-  });
+  };
+  if (refine_starts_ == 0) {
+    return smallestOverFrames(samples, frames_, [&](const Frame& f) { return boxIn(f, kde_); });
+  }
+
+  // Coarse pass: every frame of the family on a grid of half the size.
+  KdeOptions coarse = kde_;
+  coarse.grid_size = std::max(16, kde_.grid_size / 2);
+  const std::vector<Frame> frames = frameFamily(Frame::principalAxes(samples).theta(), frames_);
+  std::vector<std::pair<double, std::size_t>> ranked;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    ranked.emplace_back(boxIn(frames[k], coarse).area(), k);
+  }
+  std::sort(ranked.begin(), ranked.end());
+
+  // Fine pass: compass search over (rotation, skew) on the full grid from the best coarse
+  // frames; skew stays in [45, 90] deg, the family's range. The first step is about the
+  // family's spacing, halved whenever no neighbour improves.
+  constexpr double kQuarterPi = Frame::kHalfPi / 2.0;
+  const double spacing = std::sqrt(2.0 * Frame::kHalfPi * kQuarterPi / frames_);
+  std::optional<ConvexPolygon> best;
+  for (int s = 0; s < refine_starts_; ++s) {
+    const Frame& start = frames[ranked[static_cast<std::size_t>(s)].second];
+    double theta = start.theta(), skew = start.skew();
+    ConvexPolygon here = boxIn(start, kde_);
+    double step = 0.5 * spacing;
+    for (int evals = 0; evals < refine_evaluations_ && step > 1e-3;) {
+      bool moved = false;
+      for (const auto& [dt, ds] : {std::pair{1.0, 0.0}, {-1.0, 0.0}, {0.0, 1.0}, {0.0, -1.0}}) {
+        const double nt = theta + dt * step;
+        const double ns = std::clamp(skew + ds * step, kQuarterPi, Frame::kHalfPi);
+        if (ds != 0.0 && ns == skew)
+          continue;
+        ConvexPolygon candidate = boxIn(Frame(nt, ns), kde_);
+        ++evals;
+        if (candidate.area() < here.area()) {
+          here = std::move(candidate);
+          theta = nt;
+          skew = ns;
+          moved = true;
+          break;
+        }
+        if (evals >= refine_evaluations_)
+          break;
+      }
+      if (!moved)
+        step *= 0.5;
+    }
+    if (!best || here.area() < best->area())
+      best = std::move(here);
+  }
+  return *best;
 }
 
 double OptimalGenerator::hdrArea(const Samples& samples, double alpha) const {

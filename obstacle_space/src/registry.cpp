@@ -22,7 +22,8 @@ GeneratorRegistry::GeneratorRegistry() {
                       }});
   entries_.push_back({"optimal", "minimum-area box of KDE mass alpha over a dense frame set",
                       [](const GeneratorConfig& c) {
-                        return std::make_shared<OptimalGenerator>(c.kde, c.optimal_frames);
+                        return std::make_shared<OptimalGenerator>(c.kde, c.optimal_frames,
+                                                                  c.optimal_refine);
                       }});
 }
 

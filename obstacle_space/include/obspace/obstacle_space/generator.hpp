@@ -35,7 +35,8 @@ using GeneratorPtr = std::shared_ptr<const Generator>;
 struct GeneratorConfig {
   KdeOptions kde{};                 ///< KDE used by bb, ilp, expert and optimal
   int ilp_frames = 1;               ///< ilp: frames searched (1: the principal-axes rectangle)
-  int optimal_frames = 128;         ///< optimal: frames searched (frameFamily)
+  int optimal_frames = 48;          ///< optimal: frames of the coarse pass (frameFamily)
+  int optimal_refine = 2;           ///< optimal: best coarse frames refined (0: exhaustive)
   int expert_frames = 16;           ///< expert: frames tried by generate(), smallest kept
   double expert_tolerance = 0.005;  ///< expert: coverage may exceed alpha by at most this
 };

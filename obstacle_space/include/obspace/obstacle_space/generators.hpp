@@ -81,12 +81,17 @@ class ExpertGenerator final : public Generator {
   double tolerance_;
 };
 
-/// optimal: the reference "smallest convex quadrilateral with coverage alpha": in each frame of
-/// frameFamily(principal angle, frames) the exact minimum-area box with KDE mass >= alpha,
-/// smallest over frames.
+/// optimal: the reference "smallest convex quadrilateral with coverage alpha": the exact
+/// minimum-area box of KDE mass >= alpha in a frame (minimumAreaBox), minimised over frames.
+///
+/// With refine_starts = 0 the frames are the first `frames` of frameFamily, each on the full grid.
+/// With refine_starts > 0 (the default) the search is coarse-to-fine: those frames on a grid of
+/// half the size, then a compass search over (rotation, skew) on the full grid from the best
+/// refine_starts of them (docs/method.md measures its gap to an exhaustive search).
 class OptimalGenerator final : public Generator {
  public:
-  explicit OptimalGenerator(KdeOptions kde = {}, int frames = 128);
+  explicit OptimalGenerator(KdeOptions kde = {}, int frames = 48, int refine_starts = 2,
+                            int refine_evaluations = 10);
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "optimal"; }
   /// Area [m^2] of the KDE's alpha highest-density region: a lower bound for any region
@@ -96,6 +101,8 @@ class OptimalGenerator final : public Generator {
  private:
   KdeOptions kde_;
   int frames_;
+  int refine_starts_;
+  int refine_evaluations_;
 };
 
 /// gauss: what most planners do today: fit the sample mean and covariance, take the chi-square

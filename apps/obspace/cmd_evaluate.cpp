@@ -1,0 +1,187 @@
+// obspace evaluate: the paper's evaluation protocol on one family, as JSON, Markdown and a picture.
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <obspace/scenarios/evaluation.hpp>
+
+#include "common.hpp"
+#include "plot.hpp"
+
+namespace obspace::cli {
+namespace {
+
+std::string pct(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f%%", 100.0 * x);
+  return buf;
+}
+
+std::string markdown(const scenarios::EvaluationConfig& c, const scenarios::EvaluationResult& r) {
+  std::ostringstream md;
+  const bool paper = c.protocol == scenarios::Protocol::kPaper;
+  md << "#### " << c.family << ", " << (paper ? "paper" : "family") << " protocol\n\n"
+     << c.tasks << " tasks per alpha, " << c.truth << " truth samples per instance, seed " << c.seed
+     << ", "
+     << (paper ? "instance seed " + std::to_string(c.instance_seed)
+               : std::to_string(r.instances) + " instances")
+     << "; wall time " << static_cast<int>(r.wall_s + 0.5) << " s (sampling "
+     << static_cast<int>(r.sampling_s + 0.5) << " s).\n\n";
+  auto table = [&](const std::string& title, auto cell) {
+    md << title << "\n\n| CL |";
+    for (const auto& m : c.methods)
+      md << ' ' << m.method << '(' << m.samples << ") |";
+    md << "\n|---|";
+    for (std::size_t k = 0; k < c.methods.size(); ++k)
+      md << "---|";
+    md << '\n';
+    for (std::size_t a = 0; a < c.alphas.size(); ++a) {
+      md << "| " << static_cast<int>(100 * c.alphas[a] + 0.5) << "% |";
+      for (std::size_t m = 0; m < c.methods.size(); ++m) {
+        md << ' ' << cell(r.rows[m * c.alphas.size() + a]) << " |";
+      }
+      md << '\n';
+    }
+    md << '\n';
+  };
+  char buf[96];
+  table("Mean absolute coverage error, pp (coverage range)",
+        [&](const scenarios::EvaluationRow& row) {
+          std::snprintf(buf, sizeof buf, "%.2f (%s - %s)", row.mae_pp,
+                        pct(row.min_coverage).c_str(), pct(row.max_coverage).c_str());
+          return std::string(buf);
+        });
+  table("Correctness rate (share of tasks with coverage > alpha)",
+        [&](const scenarios::EvaluationRow& row) { return pct(row.correctness); });
+  table("Mean area [m^2]", [&](const scenarios::EvaluationRow& row) {
+    std::snprintf(buf, sizeof buf, "%.4g", row.mean_area);
+    return std::string(buf);
+  });
+  table("RMSE of coverage, pp / mean time per polygon, ms",
+        [&](const scenarios::EvaluationRow& row) {
+          std::snprintf(buf, sizeof buf, "%.2f / %.2f", row.rmse_pp, row.mean_ms);
+          return std::string(buf);
+        });
+  return md.str();
+}
+
+}  // namespace
+
+int runEvaluate(const EvaluateArgs& args) {
+  scenarios::EvaluationConfig c;
+  c.family = args.family;
+  c.protocol = scenarios::parseProtocol(args.protocol);
+  c.methods = scenarios::parseMethodList(args.methods);
+  c.alphas = parseAlphas(args.alphas);
+  c.tasks = args.tasks;
+  c.truth = args.truth;
+  c.seed = args.seed;
+  c.instance_seed = args.instance_seed;
+  c.instances = args.instances;
+  c.pool = args.pool;
+  c.threads = args.threads;
+  c.generators = args.generators;
+  scenarios::validate(c);
+  if (!args.figure.empty() && args.figure_alpha != 0.0)
+    requireAlpha(args.figure_alpha);
+
+  const scenarios::EvaluationResult r =
+      scenarios::evaluate(c, [](const std::string& msg) { std::cerr << msg << '\n'; });
+
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& row : r.rows) {
+    rows.push_back({{"method", row.method},
+                    {"samples", row.samples},
+                    {"alpha", row.alpha},
+                    {"mae_pp", row.mae_pp},
+                    {"rmse_pp", row.rmse_pp},
+                    {"mse", row.mse},
+                    {"min_coverage", row.min_coverage},
+                    {"max_coverage", row.max_coverage},
+                    {"correctness", row.correctness},
+                    {"mean_area", row.mean_area},
+                    {"mean_ms", row.mean_ms},
+                    {"tasks", row.tasks}});
+  }
+  const nlohmann::json out{{"family", c.family},
+                           {"protocol", args.protocol},
+                           {"seed", c.seed},
+                           {"instance_seed", c.instance_seed},
+                           {"instances", r.instances},
+                           {"truth", c.truth},
+                           {"pool", scenarios::poolSize(c)},
+                           {"wall_s", r.wall_s},
+                           {"sampling_s", r.sampling_s},
+                           {"rows", rows}};
+  const std::string md = markdown(c, r);
+  if (!args.json.empty())
+    writeJson(args.json, out);
+  if (!args.markdown.empty()) {
+    std::ofstream f(args.markdown);
+    if (!f || !(f << md))
+      throw InvalidInput(args.markdown + ": cannot be written");
+  }
+  if (args.json != "-")
+    std::cout << md;
+
+  if (!args.figure.empty()) {
+    const double alpha = args.figure_alpha != 0.0 ? args.figure_alpha : c.alphas.front();
+    const scenarios::TaskExample ex = scenarios::exampleTask(c, alpha);
+    Picture pic;
+    char title[160];
+    std::snprintf(title, sizeof title, "%s, %s protocol, task 0, alpha = %.2f", c.family.c_str(),
+                  args.protocol.c_str(), alpha);
+    pic.title = title;
+    pic.truth = ex.truth;
+    // The smallest visible set is the one the paper draws enlarged.
+    std::size_t smallest = 0;
+    for (std::size_t m = 0; m < c.methods.size(); ++m) {
+      if (c.methods[m].samples < c.methods[smallest].samples)
+        smallest = m;
+    }
+    pic.visible = ex.visible[smallest];
+    for (std::size_t m = 0; m < c.methods.size(); ++m) {
+      char name[96];
+      std::snprintf(name, sizeof name, "%s (coverage %.1f%%)", c.methods[m].label().c_str(),
+                    100.0 * ex.coverage[m]);
+      pic.polygons.emplace_back(name, ex.polygons[m]);
+    }
+    pic.sketch = ex.instance->sketch();
+    drawPicture(args.figure, pic);
+  }
+  return 0;
+}
+
+int runSample(const std::string& family, std::uint64_t instance_seed, std::uint64_t seed, int n,
+              const std::string& out, const std::string& png) {
+  const scenarios::FamilyPtr f = scenarios::makeFamily(family);
+  const scenarios::InstancePtr instance = f->instance(instance_seed);
+  scenarios::Rng rng(scenarios::streamSeed("sample", seed));
+  const PointMatrix points = instance->sample(n, rng);
+  if (!out.empty()) {
+    if (out == "-") {
+      writePointsCsv(std::cout, points);
+    } else {
+      std::ofstream file(out);
+      if (!file)
+        throw InvalidInput(out + ": cannot be opened for writing");
+      writePointsCsv(file, points);
+    }
+  }
+  if (out != "-")
+    std::cout << instance->describe() << '\n';
+  if (!png.empty()) {
+    Picture pic;
+    pic.title = family + " instance " + std::to_string(instance_seed) + ": " + std::to_string(n) +
+                " samples";
+    pic.truth = points;
+    pic.sketch = instance->sketch();
+    pic.fit_sketch = true;
+    drawPicture(png, pic);
+  }
+  return 0;
+}
+
+}  // namespace obspace::cli

@@ -1,0 +1,261 @@
+#include "plot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <cairo-svg.h>
+#include <cairo.h>
+
+#include <obspace/obstacle_space/error.hpp>
+
+namespace obspace::cli {
+namespace {
+
+constexpr int kWidth = 900, kHeight = 760;
+constexpr double kMargin = 60.0;
+
+struct Colour {
+  double r, g, b;
+};
+constexpr Colour kPalette[] = {{0.84, 0.15, 0.16}, {0.12, 0.47, 0.71}, {0.17, 0.63, 0.17},
+                               {0.58, 0.40, 0.74}, {1.00, 0.50, 0.05}, {0.55, 0.34, 0.29},
+                               {0.89, 0.47, 0.76}, {0.09, 0.75, 0.81}};
+
+struct View {
+  double x0, y0, scale;  // world (x0, y0) maps to the plot's lower-left corner
+  double px(double x) const { return kMargin + (x - x0) * scale; }
+  double py(double y) const { return kHeight - kMargin - (y - y0) * scale; }
+};
+
+View fit(const Picture& pic) {
+  double lo_x = 1e300, lo_y = 1e300, hi_x = -1e300, hi_y = -1e300;
+  auto add = [&](const Point2& p) {
+    lo_x = std::min(lo_x, p.x()), hi_x = std::max(hi_x, p.x());
+    lo_y = std::min(lo_y, p.y()), hi_y = std::max(hi_y, p.y());
+  };
+  // Bounds from the 0.1%-99.9% range of the truth, so a few outliers do not shrink the picture.
+  if (pic.truth.rows() > 0) {
+    Point2 lo, hi;
+    for (int axis = 0; axis < 2; ++axis) {
+      std::vector<double> v(pic.truth.col(axis).data(),
+                            pic.truth.col(axis).data() + pic.truth.rows());
+      std::sort(v.begin(), v.end());
+      lo(axis) = v[static_cast<std::size_t>(0.001 * static_cast<double>(v.size() - 1))];
+      hi(axis) = v[static_cast<std::size_t>(0.999 * static_cast<double>(v.size() - 1))];
+    }
+    add(lo);
+    add(hi);
+  }
+  for (Eigen::Index i = 0; i < pic.visible.rows(); ++i)
+    add(pic.visible.row(i).transpose());
+  for (const auto& [name, poly] : pic.polygons) {
+    for (const Point2& v : poly.vertices())
+      add(v);
+  }
+  if (pic.fit_sketch || lo_x > hi_x) {
+    for (const auto& path : pic.sketch.paths) {
+      for (const Point2& p : path)
+        add(p);
+    }
+    for (const auto& [c, r] : pic.sketch.circles) {
+      add(c - Point2(r, r));
+      add(c + Point2(r, r));
+    }
+    for (const Point2& m : pic.sketch.markers)
+      add(m);
+  }
+  if (lo_x > hi_x)
+    lo_x = lo_y = 0.0, hi_x = hi_y = 1.0;
+  const double w = std::max(hi_x - lo_x, 1e-9), h = std::max(hi_y - lo_y, 1e-9);
+  const double pad = 0.05 * std::max(w, h);
+  const double scale =
+      std::min((kWidth - 2 * kMargin) / (w + 2 * pad), (kHeight - 2 * kMargin) / (h + 2 * pad));
+  // Centre the content in the plot area.
+  const double cx = 0.5 * (lo_x + hi_x), cy = 0.5 * (lo_y + hi_y);
+  return View{cx - 0.5 * (kWidth - 2 * kMargin) / scale, cy - 0.5 * (kHeight - 2 * kMargin) / scale,
+              scale};
+}
+
+double niceStep(double span) {
+  const double raw = span / 6.0;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0}) {
+    if (m * mag >= raw)
+      return m * mag;
+  }
+  return 10.0 * mag;
+}
+
+void axes(cairo_t* cr, const View& v) {
+  const double w = (kWidth - 2 * kMargin) / v.scale, h = (kHeight - 2 * kMargin) / v.scale;
+  cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+  cairo_set_line_width(cr, 1.0);
+  cairo_rectangle(cr, kMargin, kMargin, kWidth - 2 * kMargin, kHeight - 2 * kMargin);
+  cairo_stroke(cr);
+  cairo_set_font_size(cr, 11.0);
+  const double step = niceStep(std::max(w, h));
+  char buf[64];
+  for (double x = std::ceil(v.x0 / step) * step; x <= v.x0 + w; x += step) {
+    cairo_move_to(cr, v.px(x), kHeight - kMargin);
+    cairo_line_to(cr, v.px(x), kHeight - kMargin + 5);
+    cairo_stroke(cr);
+    std::snprintf(buf, sizeof buf, "%g", x);
+    cairo_move_to(cr, v.px(x) - 12, kHeight - kMargin + 18);
+    cairo_show_text(cr, buf);
+  }
+  for (double y = std::ceil(v.y0 / step) * step; y <= v.y0 + h; y += step) {
+    cairo_move_to(cr, kMargin - 5, v.py(y));
+    cairo_line_to(cr, kMargin, v.py(y));
+    cairo_stroke(cr);
+    std::snprintf(buf, sizeof buf, "%g", y);
+    cairo_move_to(cr, 4, v.py(y) + 4);
+    cairo_show_text(cr, buf);
+  }
+  cairo_move_to(cr, kWidth / 2.0 - 20, kHeight - 12);
+  cairo_show_text(cr, "x [m]");
+  cairo_move_to(cr, 4, kMargin - 12);
+  cairo_show_text(cr, "y [m]");
+}
+
+void render(cairo_t* cr, const Picture& pic) {
+  const View v = fit(pic);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  cairo_save(cr);
+  cairo_rectangle(cr, kMargin, kMargin, kWidth - 2 * kMargin, kHeight - 2 * kMargin);
+  cairo_clip(cr);
+
+  // Sketch: paths dashed grey, circles filled light, markers as triangles.
+  cairo_set_source_rgb(cr, 0.55, 0.55, 0.55);
+  cairo_set_line_width(cr, 1.2);
+  const double dash[] = {6.0, 4.0};
+  cairo_set_dash(cr, dash, 2, 0.0);
+  for (const auto& path : pic.sketch.paths) {
+    for (std::size_t k = 0; k < path.size(); ++k) {
+      (k == 0 ? cairo_move_to : cairo_line_to)(cr, v.px(path[k].x()), v.py(path[k].y()));
+    }
+    cairo_stroke(cr);
+  }
+  cairo_set_dash(cr, nullptr, 0, 0.0);
+  for (const auto& [c, r] : pic.sketch.circles) {
+    cairo_arc(cr, v.px(c.x()), v.py(c.y()), r * v.scale, 0, 2 * M_PI);
+    cairo_set_source_rgba(cr, 0.3, 0.3, 0.3, 0.25);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+    cairo_stroke(cr);
+  }
+  for (const Point2& m : pic.sketch.markers) {
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    cairo_move_to(cr, v.px(m.x()), v.py(m.y()) - 7);
+    cairo_line_to(cr, v.px(m.x()) - 6, v.py(m.y()) + 5);
+    cairo_line_to(cr, v.px(m.x()) + 6, v.py(m.y()) + 5);
+    cairo_close_path(cr);
+    cairo_fill(cr);
+  }
+
+  // Truth: small black dots, subsampled.
+  cairo_set_source_rgba(cr, 0.0, 0.0, 0.0, 0.35);
+  const Eigen::Index stride = std::max<Eigen::Index>(1, pic.truth.rows() / 20000);
+  for (Eigen::Index i = 0; i < pic.truth.rows(); i += stride) {
+    cairo_rectangle(cr, v.px(pic.truth(i, 0)) - 0.6, v.py(pic.truth(i, 1)) - 0.6, 1.2, 1.2);
+  }
+  cairo_fill(cr);
+
+  // Polygons, one colour each.
+  cairo_set_line_width(cr, 2.2);
+  std::size_t k = 0;
+  for (const auto& [name, poly] : pic.polygons) {
+    const Colour c = kPalette[k++ % std::size(kPalette)];
+    const auto& vs = poly.vertices();
+    for (std::size_t i = 0; i < vs.size(); ++i) {
+      (i == 0 ? cairo_move_to : cairo_line_to)(cr, v.px(vs[i].x()), v.py(vs[i].y()));
+    }
+    cairo_close_path(cr);
+    cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.08);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, c.r, c.g, c.b);
+    cairo_stroke(cr);
+  }
+
+  // Visible samples: enlarged yellow with a dark rim.
+  for (Eigen::Index i = 0; i < pic.visible.rows(); ++i) {
+    cairo_arc(cr, v.px(pic.visible(i, 0)), v.py(pic.visible(i, 1)), 3.2, 0, 2 * M_PI);
+    cairo_set_source_rgb(cr, 1.0, 0.85, 0.0);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0.3, 0.25, 0.0);
+    cairo_set_line_width(cr, 0.6);
+    cairo_stroke(cr);
+  }
+  cairo_restore(cr);
+  axes(cr, v);
+
+  // Title and legend.
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_font_size(cr, 14.0);
+  cairo_move_to(cr, kMargin, kMargin - 22);
+  cairo_show_text(cr, pic.title.c_str());
+  cairo_set_font_size(cr, 12.0);
+  const double lx = kMargin + 10, ly = kMargin + 10;
+  const int entries =
+      static_cast<int>(pic.polygons.size()) + (pic.truth.rows() > 0) + (pic.visible.rows() > 0);
+  cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+  cairo_rectangle(cr, lx - 6, ly - 4, 250, 18.0 * entries + 8);
+  cairo_fill(cr);
+  double y = ly + 10;
+  auto entry = [&](const std::string& text) {
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_move_to(cr, lx + 24, y + 4);
+    cairo_show_text(cr, text.c_str());
+    y += 18.0;
+  };
+  if (pic.truth.rows() > 0) {
+    cairo_set_source_rgba(cr, 0, 0, 0, 0.6);
+    cairo_rectangle(cr, lx + 6, y - 2, 4, 4);
+    cairo_fill(cr);
+    entry("true distribution (" + std::to_string(pic.truth.rows()) + " samples)");
+  }
+  if (pic.visible.rows() > 0) {
+    cairo_arc(cr, lx + 8, y, 3.2, 0, 2 * M_PI);
+    cairo_set_source_rgb(cr, 1.0, 0.85, 0.0);
+    cairo_fill(cr);
+    entry("visible samples (" + std::to_string(pic.visible.rows()) + ")");
+  }
+  k = 0;
+  for (const auto& [name, poly] : pic.polygons) {
+    const Colour c = kPalette[k++ % std::size(kPalette)];
+    cairo_set_source_rgb(cr, c.r, c.g, c.b);
+    cairo_set_line_width(cr, 2.5);
+    cairo_move_to(cr, lx, y);
+    cairo_line_to(cr, lx + 18, y);
+    cairo_stroke(cr);
+    entry(name);
+  }
+}
+
+}  // namespace
+
+void drawPicture(const std::string& path, const Picture& picture) {
+  const bool svg = path.size() >= 4 && path.compare(path.size() - 4, 4, ".svg") == 0;
+  cairo_surface_t* surface = svg ? cairo_svg_surface_create(path.c_str(), kWidth, kHeight)
+                                 : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, kWidth, kHeight);
+  if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
+    cairo_surface_destroy(surface);
+    throw InvalidInput(path + ": cannot create the picture");
+  }
+  cairo_t* cr = cairo_create(surface);
+  render(cr, picture);
+  cairo_destroy(cr);
+  cairo_surface_flush(surface);
+  cairo_status_t status = CAIRO_STATUS_SUCCESS;
+  if (!svg)
+    status = cairo_surface_write_to_png(surface, path.c_str());
+  cairo_surface_finish(surface);
+  if (status == CAIRO_STATUS_SUCCESS)
+    status = cairo_surface_status(surface);
+  cairo_surface_destroy(surface);
+  if (status != CAIRO_STATUS_SUCCESS)
+    throw InvalidInput(path + ": cannot be written");
+}
+
+}  // namespace obspace::cli

@@ -1,0 +1,25 @@
+#pragma once
+// Pictures for people: samples, obstacle spaces and scene geometry drawn with Cairo (PNG or SVG).
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <obspace/obstacle_space/polygon.hpp>
+#include <obspace/scenarios/family.hpp>
+
+namespace obspace::cli {
+
+struct Picture {
+  std::string title;
+  PointMatrix truth = PointMatrix(0, 2);    ///< small grey dots (at most 20,000 drawn)
+  PointMatrix visible = PointMatrix(0, 2);  ///< enlarged yellow dots
+  std::vector<std::pair<std::string, ConvexPolygon>> polygons;  ///< one colour each, in the legend
+  scenarios::Sketch sketch;                                     ///< paths, circles, markers
+  bool fit_sketch = false;  ///< include the sketch in the view bounds
+};
+
+/// Writes the picture to a .png or .svg file; throws InvalidInput if it cannot be written.
+void drawPicture(const std::string& path, const Picture& picture);
+
+}  // namespace obspace::cli

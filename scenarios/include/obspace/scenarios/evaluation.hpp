@@ -1,0 +1,103 @@
+#pragma once
+/// \file
+/// The paper's evaluation protocol: coverage of each method's obstacle spaces measured on
+/// independent truth samples, aggregated per (method, samples, alpha).
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <obspace/obstacle_space/generator.hpp>
+#include <obspace/scenarios/family.hpp>
+
+namespace obspace::scenarios {
+
+/// One column of an evaluation: a registered generator fed `samples` visible samples per task.
+struct MethodSpec {
+  std::string method;
+  Eigen::Index samples = 100;
+  std::string label() const { return method + ":" + std::to_string(samples); }
+};
+
+/// Parses "bb:100,ilp:2000"; throws InvalidInput on a malformed entry, a count below
+/// Samples::kMinCount or an unknown method.
+std::vector<MethodSpec> parseMethodList(std::string_view list);
+
+/// paper: one instance, every task a fresh draw from it. family: tasks spread over many instances.
+enum class Protocol { kPaper, kFamily };
+
+/// Parses "paper" or "family".
+Protocol parseProtocol(std::string_view name);
+
+/// Settings of one evaluation run (defaults: docs/results.md).
+struct EvaluationConfig {
+  std::string family;
+  Protocol protocol = Protocol::kPaper;
+  std::vector<MethodSpec> methods;
+  std::vector<double> alphas{0.8, 0.85, 0.9, 0.95, 0.99};
+  int tasks = 1000;                    ///< per alpha
+  Eigen::Index truth = 100000;         ///< truth samples per instance
+  std::uint64_t seed = 1;              ///< task draws (and family-protocol instances)
+  std::uint64_t instance_seed = 2026;  ///< the paper protocol's instance
+  int instances = 50;                  ///< family protocol: instances the tasks spread over
+  Eigen::Index pool = 0;               ///< visible-sample pool per instance; 0: automatic
+  int threads = 0;                     ///< 0: all cores
+  GeneratorConfig generators{};
+};
+
+/// Throws InvalidInput unless the configuration is usable (family known, methods valid,
+/// alphas in (0, 1), tasks >= 1, truth and pool large enough).
+void validate(const EvaluationConfig& config);
+
+/// The visible-sample pool size the configuration uses (config.pool, or the automatic size).
+Eigen::Index poolSize(const EvaluationConfig& config);
+
+/// The seed of the family-protocol evaluation instance k (tagged "evaluate/instance"; training
+/// draws its instances from another tag, so the two never meet whatever seeds they are given).
+std::uint64_t evaluationInstanceSeed(std::uint64_t seed, int k);
+
+/// Aggregates over tasks for one (method, samples, alpha).
+struct EvaluationRow {
+  std::string method;
+  Eigen::Index samples = 0;
+  double alpha = 0.0;
+  double mae_pp = 0.0;        ///< mean |coverage - alpha|, percentage points
+  double rmse_pp = 0.0;       ///< root mean square of coverage - alpha, percentage points
+  double mse = 0.0;           ///< mean (coverage - alpha)^2, coverage as a fraction
+  double min_coverage = 0.0;  ///< fraction
+  double max_coverage = 0.0;  ///< fraction
+  double correctness = 0.0;   ///< share of tasks with coverage > alpha
+  double mean_area = 0.0;     ///< m^2
+  double mean_ms = 0.0;       ///< generation time per polygon
+  int tasks = 0;
+};
+
+struct EvaluationResult {
+  std::vector<EvaluationRow> rows;  ///< methods outer, alphas inner
+  double wall_s = 0.0;              ///< whole run
+  double sampling_s = 0.0;          ///< drawing truth and pools
+  int instances = 0;
+};
+
+/// Progress messages for stderr (the library itself writes nowhere).
+using ProgressFn = std::function<void(const std::string&)>;
+
+/// Runs the evaluation on config.threads threads; deterministic for a configuration whatever
+/// the thread count and the method list (every method sees the same instances and draws).
+EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& progress = {});
+
+/// One task, for pictures: the instance, its truth, each method's visible samples and polygon.
+struct TaskExample {
+  InstancePtr instance;
+  PointMatrix truth;
+  std::vector<PointMatrix> visible;     ///< per method
+  std::vector<ConvexPolygon> polygons;  ///< per method
+  std::vector<double> coverage;         ///< per method
+};
+
+/// Task 0 of the configuration at alpha, exactly as evaluate() draws it.
+TaskExample exampleTask(const EvaluationConfig& config, double alpha);
+
+}  // namespace obspace::scenarios

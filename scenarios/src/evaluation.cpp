@@ -1,0 +1,326 @@
+#include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/generators.hpp>
+#include <obspace/scenarios/evaluation.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <numeric>
+#include <set>
+#include <sstream>
+#include <thread>
+
+namespace obspace::scenarios {
+namespace {
+
+double seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+struct InstanceData {
+  InstancePtr instance;
+  PointMatrix truth;
+  PointMatrix pool;
+};
+
+std::uint64_t instanceSeedOf(const EvaluationConfig& c, int k) {
+  return c.protocol == Protocol::kPaper ? c.instance_seed : evaluationInstanceSeed(c.seed, k);
+}
+
+int instanceCount(const EvaluationConfig& c) {
+  return c.protocol == Protocol::kPaper ? 1 : std::min(c.instances, c.tasks);
+}
+
+InstanceData prepare(const EvaluationConfig& c, const Family& family, int k) {
+  const std::uint64_t s = instanceSeedOf(c, k);
+  InstanceData d;
+  d.instance = family.instance(s);
+  Rng truth_rng(streamSeed("evaluate/truth", s, c.seed));
+  d.truth = d.instance->sample(c.truth, truth_rng);
+  Rng pool_rng(streamSeed("evaluate/pool", s, c.seed));
+  d.pool = d.instance->sample(poolSize(c), pool_rng);
+  return d;
+}
+
+// count distinct rows of pool, by a partial Fisher-Yates shuffle of an index array that is undone
+// afterwards, so each draw costs O(count) whatever the pool size.
+PointMatrix drawVisible(const PointMatrix& pool, Eigen::Index count, Rng& rng,
+                        std::vector<Eigen::Index>& index) {
+  const Eigen::Index n = pool.rows();
+  if (static_cast<Eigen::Index>(index.size()) != n) {
+    index.resize(static_cast<std::size_t>(n));
+    std::iota(index.begin(), index.end(), Eigen::Index{0});
+  }
+  PointMatrix out(count, 2);
+  std::vector<std::pair<Eigen::Index, Eigen::Index>> swaps;
+  swaps.reserve(static_cast<std::size_t>(count));
+  for (Eigen::Index i = 0; i < count; ++i) {
+    const Eigen::Index j = std::uniform_int_distribution<Eigen::Index>(i, n - 1)(rng);
+    std::swap(index[i], index[j]);
+    swaps.emplace_back(i, j);
+    out.row(i) = pool.row(index[i]);
+  }
+  for (auto it = swaps.rbegin(); it != swaps.rend(); ++it)
+    std::swap(index[it->first], index[it->second]);
+  return out;
+}
+
+Rng visibleRng(const EvaluationConfig& c, int task, std::size_t alpha_index, Eigen::Index count) {
+  return Rng(streamSeed("evaluate/visible", c.seed,
+                        static_cast<std::uint64_t>(task) * 64 + alpha_index,
+                        static_cast<std::uint64_t>(count)));
+}
+
+// Runs fn(job) for job in [0, jobs) on `threads` threads; rethrows the first exception.
+template <typename Fn>
+void parallelFor(int jobs, int threads, Fn&& fn) {
+  std::atomic<int> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto worker = [&]() {
+    for (int j; (j = next.fetch_add(1)) < jobs;) {
+      try {
+        fn(j);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error)
+          error = std::current_exception();
+        next = jobs;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t)
+    pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool)
+    t.join();
+  if (error)
+    std::rethrow_exception(error);
+}
+
+int threadCount(const EvaluationConfig& c) {
+  if (c.threads > 0)
+    return c.threads;
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+}  // namespace
+
+std::vector<MethodSpec> parseMethodList(std::string_view list) {
+  std::vector<MethodSpec> out;
+  std::stringstream ss{std::string(list)};
+  for (std::string item; std::getline(ss, item, ',');) {
+    const std::size_t colon = item.find(':');
+    if (colon == std::string::npos || colon == 0 || colon + 1 == item.size()) {
+      throw InvalidInput("method entry '" + item + "' is not METHOD:SAMPLES (e.g. bb:100)");
+    }
+    MethodSpec m;
+    m.method = item.substr(0, colon);
+    const std::string count = item.substr(colon + 1);
+    std::size_t used = 0;
+    long long n = 0;
+    try {
+      n = std::stoll(count, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != count.size()) {
+      throw InvalidInput("sample count '" + count + "' in '" + item + "' is not an integer");
+    }
+    if (n < Samples::kMinCount) {
+      throw InvalidInput("sample count in '" + item + "' is below the minimum of " +
+                         std::to_string(Samples::kMinCount));
+    }
+    m.samples = static_cast<Eigen::Index>(n);
+    makeGenerator(m.method);  // unknown names fail here, with the known ones listed
+    out.push_back(m);
+  }
+  if (out.empty())
+    throw InvalidInput("the method list is empty");
+  return out;
+}
+
+Protocol parseProtocol(std::string_view name) {
+  if (name == "paper")
+    return Protocol::kPaper;
+  if (name == "family")
+    return Protocol::kFamily;
+  throw InvalidInput("unknown protocol '" + std::string(name) + "' (known: paper, family)");
+}
+
+Eigen::Index poolSize(const EvaluationConfig& c) {
+  if (c.pool > 0)
+    return c.pool;
+  Eigen::Index largest = 0;
+  for (const MethodSpec& m : c.methods)
+    largest = std::max(largest, m.samples);
+  const Eigen::Index base = c.protocol == Protocol::kPaper ? 200000 : 40000;
+  return std::max(base, 4 * largest);
+}
+
+std::uint64_t evaluationInstanceSeed(std::uint64_t seed, int k) {
+  return streamSeed("evaluate/instance", seed, static_cast<std::uint64_t>(k));
+}
+
+void validate(const EvaluationConfig& c) {
+  makeFamily(c.family);
+  if (c.methods.empty())
+    throw InvalidInput("no methods to evaluate");
+  for (const MethodSpec& m : c.methods) {
+    makeGenerator(m.method, c.generators);
+    if (m.samples < Samples::kMinCount) {
+      throw InvalidInput(m.label() + ": sample count below the minimum of " +
+                         std::to_string(Samples::kMinCount));
+    }
+    if (m.samples > poolSize(c)) {
+      throw InvalidInput(m.label() + ": more samples than the pool of " +
+                         std::to_string(poolSize(c)));
+    }
+  }
+  if (c.alphas.empty())
+    throw InvalidInput("no alphas to evaluate");
+  for (double a : c.alphas)
+    requireAlpha(a);
+  if (c.tasks < 1)
+    throw InvalidInput("tasks must be at least 1");
+  if (c.truth < 1000)
+    throw InvalidInput("truth samples must be at least 1000");
+  if (c.protocol == Protocol::kFamily && c.instances < 1) {
+    throw InvalidInput("instances must be at least 1");
+  }
+  if (c.threads < 0)
+    throw InvalidInput("threads must be >= 0");
+}
+
+EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& progress) {
+  validate(config);
+  const auto start = std::chrono::steady_clock::now();
+  const FamilyPtr family = makeFamily(config.family);
+  const int threads = threadCount(config);
+  const int ninst = instanceCount(config);
+  auto say = [&](const std::string& msg) {
+    if (progress)
+      progress(msg);
+  };
+
+  say("evaluate: drawing " + std::to_string(config.truth) + " truth and " +
+      std::to_string(poolSize(config)) + " pool samples for " + std::to_string(ninst) +
+      " instance(s) of " + config.family);
+  std::vector<InstanceData> data(static_cast<std::size_t>(ninst));
+  parallelFor(ninst, threads,
+              [&](int k) { data[static_cast<std::size_t>(k)] = prepare(config, *family, k); });
+  const double sampling_s = seconds(start);
+  say("evaluate: sampling took " + std::to_string(sampling_s) + " s");
+
+  std::vector<GeneratorPtr> generators;
+  for (const MethodSpec& m : config.methods)
+    generators.push_back(makeGenerator(m.method, config.generators));
+  std::set<Eigen::Index> counts;
+  for (const MethodSpec& m : config.methods)
+    counts.insert(m.samples);
+
+  const std::size_t nm = config.methods.size();
+  const std::size_t na = config.alphas.size();
+  const int nt = config.tasks;
+  struct Cell {
+    double coverage, area, ms;
+  };
+  std::vector<Cell> cells(nm * na * static_cast<std::size_t>(nt));
+  auto at = [&](std::size_t m, std::size_t a, int t) -> Cell& {
+    return cells[(m * na + a) * static_cast<std::size_t>(nt) + static_cast<std::size_t>(t)];
+  };
+
+  const int jobs = nt * static_cast<int>(na);
+  std::atomic<int> done{0};
+  std::mutex say_mutex;
+  const int every = std::max(1, jobs / 20);
+  parallelFor(jobs, threads, [&](int job) {
+    const int t = job / static_cast<int>(na);
+    const std::size_t a = static_cast<std::size_t>(job % static_cast<int>(na));
+    const InstanceData& d = data[static_cast<std::size_t>(t % ninst)];
+    thread_local std::vector<Eigen::Index> index;
+    for (Eigen::Index count : counts) {
+      Rng rng = visibleRng(config, t, a, count);
+      const Samples visible(drawVisible(d.pool, count, rng, index));
+      for (std::size_t m = 0; m < nm; ++m) {
+        if (config.methods[m].samples != count)
+          continue;
+        const auto t0 = std::chrono::steady_clock::now();
+        const ConvexPolygon poly = generators[m]->generate(visible, config.alphas[a]);
+        const double ms = 1e3 * seconds(t0);
+        at(m, a, t) = Cell{poly.coverage(d.truth), poly.area(), ms};
+      }
+    }
+    const int finished = ++done;
+    if (finished % every == 0 || finished == jobs) {
+      const std::lock_guard<std::mutex> lock(say_mutex);
+      say("evaluate: " + std::to_string(finished) + "/" + std::to_string(jobs) + " tasks, " +
+          std::to_string(static_cast<int>(seconds(start))) + " s");
+    }
+  });
+
+  EvaluationResult result;
+  result.instances = ninst;
+  for (std::size_t m = 0; m < nm; ++m) {
+    for (std::size_t a = 0; a < na; ++a) {
+      EvaluationRow row;
+      row.method = config.methods[m].method;
+      row.samples = config.methods[m].samples;
+      row.alpha = config.alphas[a];
+      row.tasks = nt;
+      row.min_coverage = 1.0;
+      row.max_coverage = 0.0;
+      double abs_sum = 0.0, sq_sum = 0.0, area = 0.0, ms = 0.0;
+      int correct = 0;
+      for (int t = 0; t < nt; ++t) {
+        const Cell& c = at(m, a, t);
+        const double err = c.coverage - row.alpha;
+        abs_sum += std::abs(err);
+        sq_sum += err * err;
+        row.min_coverage = std::min(row.min_coverage, c.coverage);
+        row.max_coverage = std::max(row.max_coverage, c.coverage);
+        correct += c.coverage > row.alpha;
+        area += c.area;
+        ms += c.ms;
+      }
+      row.mae_pp = 100.0 * abs_sum / nt;
+      row.mse = sq_sum / nt;
+      row.rmse_pp = 100.0 * std::sqrt(row.mse);
+      row.correctness = static_cast<double>(correct) / nt;
+      row.mean_area = area / nt;
+      row.mean_ms = ms / nt;
+      result.rows.push_back(row);
+    }
+  }
+  result.sampling_s = sampling_s;
+  result.wall_s = seconds(start);
+  return result;
+}
+
+TaskExample exampleTask(const EvaluationConfig& config, double alpha) {
+  validate(config);
+  const auto it = std::find(config.alphas.begin(), config.alphas.end(), alpha);
+  if (it == config.alphas.end())
+    throw InvalidInput("figure alpha is not one of the evaluated alphas");
+  const std::size_t a = static_cast<std::size_t>(it - config.alphas.begin());
+  const FamilyPtr family = makeFamily(config.family);
+  const InstanceData d = prepare(config, *family, 0);
+  TaskExample ex;
+  ex.instance = d.instance;
+  ex.truth = d.truth;
+  std::vector<Eigen::Index> index;
+  for (const MethodSpec& m : config.methods) {
+    Rng rng = visibleRng(config, 0, a, m.samples);
+    ex.visible.push_back(drawVisible(d.pool, m.samples, rng, index));
+    const Samples visible(ex.visible.back());
+    ex.polygons.push_back(makeGenerator(m.method, config.generators)->generate(visible, alpha));
+    ex.coverage.push_back(ex.polygons.back().coverage(d.truth));
+  }
+  return ex;
+}
+
+}  // namespace obspace::scenarios

@@ -1,0 +1,35 @@
+#pragma once
+// Internal: small sampling helpers shared by the families.
+
+#include <cmath>
+#include <random>
+
+#include <obspace/scenarios/family.hpp>
+
+namespace obspace::scenarios::detail {
+
+constexpr double kPi = 3.14159265358979323846;
+
+inline double uniform(Rng& rng, double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(rng);
+}
+
+/// N(mean, sd^2) truncated to mean +- width * sd, by rejection (width 2: 95% accepted).
+inline double truncatedNormal(Rng& rng, double mean, double sd, double width = 2.0) {
+  std::normal_distribution<double> z(0.0, 1.0);
+  for (;;) {
+    const double v = z(rng);
+    if (std::abs(v) <= width)
+      return mean + sd * v;
+  }
+}
+
+/// Angle wrapped to (-pi, pi].
+inline double wrapAngle(double a) {
+  a = std::fmod(a + kPi, 2.0 * kPi);
+  if (a < 0.0)
+    a += 2.0 * kPi;
+  return a - kPi;
+}
+
+}  // namespace obspace::scenarios::detail
