@@ -6,8 +6,10 @@ add_executable(obspace_tests
   test_kde.cpp
   test_generators.cpp
   test_csv.cpp
+  test_scenarios.cpp
 )
-target_link_libraries(obspace_tests PRIVATE obspace::obstacle_space GTest::gtest_main obspace_warnings)
+target_link_libraries(obspace_tests PRIVATE obspace::obstacle_space obspace::scenarios GTest::gtest_main
+                                            nlohmann_json::nlohmann_json obspace_warnings)
 target_compile_definitions(obspace_tests PRIVATE OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(obspace_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
