@@ -3,6 +3,7 @@ add_executable(obspace
   obspace/cmd_generate.cpp
   obspace/cmd_compare.cpp
   obspace/cmd_evaluate.cpp
+  obspace/cmd_learn.cpp
   obspace/common.cpp
   obspace/plot.cpp
 )

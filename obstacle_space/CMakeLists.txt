@@ -3,7 +3,11 @@ add_library(obspace_obstacle_space
   src/csv.cpp
   src/frame.cpp
   src/generators.cpp
+  src/container.cpp
   src/kde.cpp
+  src/nn_dataset.cpp
+  src/nn_model.cpp
+  src/nn_train.cpp
   src/polygon.cpp
   src/registry.cpp
   src/samples.cpp
@@ -17,7 +21,10 @@ target_include_directories(obspace_obstacle_space PUBLIC
 target_compile_features(obspace_obstacle_space PUBLIC cxx_std_20)
 target_link_libraries(obspace_obstacle_space
   PUBLIC Eigen3::Eigen
-  PRIVATE PkgConfig::FFTW3 $<BUILD_INTERFACE:obspace_warnings>)
+  PRIVATE PkgConfig::FFTW3 nlohmann_json::nlohmann_json ${TORCH_LIBRARIES}
+          $<BUILD_INTERFACE:obspace_warnings>)
+target_compile_definitions(obspace_obstacle_space PRIVATE
+  OBSPACE_MODEL_DIR="${PROJECT_SOURCE_DIR}/scenarios/models")
 
 include(GNUInstallDirs)
 install(TARGETS obspace_obstacle_space EXPORT obspaceTargets

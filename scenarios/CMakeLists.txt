@@ -1,5 +1,6 @@
 add_library(obspace_scenarios
   src/behavior.cpp
+  src/dataset.cpp
   src/evaluation.cpp
   src/family.cpp
   src/gmm.cpp

@@ -109,6 +109,57 @@ TEST(Cli, ExampleIsSeeded) {
   EXPECT_NE(a.out, c.out);
 }
 
+TEST(Cli, EvaluateWritesJsonMarkdownAndFigure) {
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string md = (dir / ("obspace_eval_" + std::to_string(getpid()) + ".md")).string();
+  const std::string png = (dir / ("obspace_eval_" + std::to_string(getpid()) + ".png")).string();
+  const Result r =
+      run("evaluate --family sensor --methods bb:100,ilp:100 --alphas 0.8,0.9 "
+          "--tasks 4 --truth 3000 --pool 3000 --json - --markdown " +
+          md + " --figure " + png);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("family"), "sensor");
+  EXPECT_EQ(j.at("protocol"), "paper");
+  EXPECT_EQ(j.at("seed"), 1);
+  ASSERT_EQ(j.at("rows").size(), 4u);
+  for (const char* key : {"method", "samples", "alpha", "mae_pp", "rmse_pp", "min_coverage",
+                          "max_coverage", "correctness", "mean_area", "mean_ms", "tasks"}) {
+    EXPECT_TRUE(j["rows"][0].contains(key)) << key;
+  }
+  EXPECT_EQ(j["rows"][0]["tasks"], 4);
+  EXPECT_NE(r.err.find("evaluate: 8/8 tasks"), std::string::npos) << r.err;  // progress on stderr
+  EXPECT_NE(slurp(md).find("| 80% |"), std::string::npos);
+  EXPECT_EQ(slurp(png).substr(1, 3), "PNG");
+}
+
+TEST(Cli, SampleWritesCsvAndPicture) {
+  const Result a = run("sample --family motion --n 30 --seed 4");
+  const Result b = run("sample --family motion --n 30 --seed 4");
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_EQ(std::count(a.out.begin(), a.out.end(), '\n'), 31);  // header + 30 rows
+  const std::string png = (std::filesystem::temp_directory_path() /
+                           ("obspace_sample_" + std::to_string(getpid()) + ".png"))
+                              .string();
+  const Result c = run("sample --family sensor --n 500 --png " + png);
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_EQ(nlohmann::json::parse(c.out).at("family"), "sensor");
+  EXPECT_EQ(slurp(png).substr(1, 3), "PNG");
+}
+
+TEST(Cli, EvaluateBadInputFailsCleanly) {
+  const std::string ev = "evaluate --tasks 2 --truth 2000 --pool 2000 ";
+  expectCleanError(ev + "--family weather", "unknown family");
+  expectCleanError(ev + "--family sensor --methods bb100", "METHOD:SAMPLES");
+  expectCleanError(ev + "--family sensor --methods bb:5", "below the minimum");
+  expectCleanError(ev + "--family sensor --methods magic:100", "unknown method");
+  expectCleanError(ev + "--family sensor --alphas 0.9,1.2", "alpha");
+  expectCleanError("evaluate --family sensor --tasks 0", "--tasks");
+  expectCleanError(ev + "--family sensor --protocol both", "unknown protocol");
+  expectCleanError("sample --family weather", "unknown family");
+}
+
 TEST(Cli, BadInputFailsCleanly) {
   const std::string gen = "generate --method bb --alpha 0.9 --input ";
   expectCleanError(gen + "/nonexistent.csv", "no such file");

@@ -40,7 +40,7 @@ TEST(Generators, RefuseBadAlphaAndUnknownNames) {
     makeGenerator("nope");
     FAIL();
   } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("known: bb, expert, gauss, ilp, optimal"),
+    EXPECT_NE(std::string(e.what()).find("known: bb, expert, gauss, ilp, nn, optimal"),
               std::string::npos)
         << e.what();
   }

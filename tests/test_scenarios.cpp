@@ -31,10 +31,9 @@ PointMatrix draw(const std::string& family, std::uint64_t instance, std::uint64_
 TEST(Families, SameSeedSameSamplesGoldenHash) {
   // Golden hashes of 500 samples per family (instance 7, draw seed 11) on this toolchain. A change
   // here means sampling changed: every recorded result in docs/ must then be re-measured.
-  const std::pair<const char*, std::uint64_t> golden[] = {
-      {"motion", 0x4b0c543eb08149e2ULL},
-      {"behavior", 0xd10b20d6e55a859aULL},
-      {"sensor", 0xdc791c588ecb5f0dULL}};
+  const std::pair<const char*, std::uint64_t> golden[] = {{"motion", 0x4b0c543eb08149e2ULL},
+                                                          {"behavior", 0xd10b20d6e55a859aULL},
+                                                          {"sensor", 0xdc791c588ecb5f0dULL}};
   for (const auto& [family, hash] : golden) {
     const PointMatrix a = draw(family, 7, 11, 500), b = draw(family, 7, 11, 500);
     EXPECT_EQ(hashOf(a), hashOf(b)) << family;
@@ -124,7 +123,8 @@ TEST(Gmm, EmRecoversKnownMixture) {
   const PointMatrix a = test::gaussian(n, Point2(-5, 0), c1, 1);
   const PointMatrix b = test::gaussian(n, Point2(6, 3), c2, 2);
   std::bernoulli_distribution first(0.3);
-  for (Eigen::Index i = 0; i < n; ++i) data.row(i) = first(rng) ? a.row(i) : b.row(i);
+  for (Eigen::Index i = 0; i < n; ++i)
+    data.row(i) = first(rng) ? a.row(i) : b.row(i);
   EmOptions o;
   o.components = 2;
   const GaussianMixture g = fitGmm(data, o);
@@ -149,8 +149,10 @@ TEST(Gmm, ConditionMatchesGaussianConditional) {
   joint.covariances = {s};
   const GaussianMixture c = condition(joint, Eigen::VectorXd::Constant(1, 13.0));
   ASSERT_EQ(c.size(), 1u);
-  const Eigen::Vector2d expected_mean = Eigen::Vector2d(1.0, -1.0) + s.block<2, 1>(1, 0) / 4.0 * 3.0;
-  const Eigen::Matrix2d expected_cov = s.block<2, 2>(1, 1) - s.block<2, 1>(1, 0) * s.block<1, 2>(0, 1) / 4.0;
+  const Eigen::Vector2d expected_mean =
+      Eigen::Vector2d(1.0, -1.0) + s.block<2, 1>(1, 0) / 4.0 * 3.0;
+  const Eigen::Matrix2d expected_cov =
+      s.block<2, 2>(1, 1) - s.block<2, 1>(1, 0) * s.block<1, 2>(0, 1) / 4.0;
   EXPECT_LT((c.means[0] - expected_mean).norm(), 1e-12);
   EXPECT_LT((c.covariances[0] - expected_cov).norm(), 1e-12);
 }
@@ -173,7 +175,8 @@ TEST(Gmm, RegressionRecoversLinearTrendAndBranches) {
   for (double t : {20.0, 50.0, 80.0}) {
     const GaussianMixture c = condition(g, Eigen::VectorXd::Constant(1, t));
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    for (std::size_t j = 0; j < c.size(); ++j) mean += c.weights[j] * c.means[j];
+    for (std::size_t j = 0; j < c.size(); ++j)
+      mean += c.weights[j] * c.means[j];
     EXPECT_NEAR(mean(0), 2.0 * t + 5.0, 0.5) << t;
     EXPECT_NEAR(mean(1), -t, 1.0) << t;
   }

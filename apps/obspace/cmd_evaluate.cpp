@@ -61,7 +61,7 @@ std::string markdown(const scenarios::EvaluationConfig& c, const scenarios::Eval
   });
   table("RMSE of coverage, pp / mean time per polygon, ms",
         [&](const scenarios::EvaluationRow& row) {
-          std::snprintf(buf, sizeof buf, "%.2f / %.2f", row.rmse_pp, row.mean_ms);
+          std::snprintf(buf, sizeof buf, "%.2f / %.3g", row.rmse_pp, row.mean_ms);
           return std::string(buf);
         });
   return md.str();
@@ -83,6 +83,7 @@ int runEvaluate(const EvaluateArgs& args) {
   c.pool = args.pool;
   c.threads = args.threads;
   c.generators = args.generators;
+  configureTorchRuntime(1);  // one polygon at a time per worker: one LibTorch thread is fastest
   scenarios::validate(c);
   if (!args.figure.empty() && args.figure_alpha != 0.0)
     requireAlpha(args.figure_alpha);

@@ -8,6 +8,7 @@ namespace obspace::cli {
 int runGenerate(const GeneratorConfig& config, const std::string& method, double alpha,
                 const std::string& input, const std::string& json) {
   requireAlpha(alpha);
+  configureTorchRuntime(1);
   const GeneratorPtr generator = makeGenerator(method, config);  // unknown names fail before I/O
   const Samples samples(readPointsCsv(input));
   const ConvexPolygon polygon = generator->generate(samples, alpha);

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <obspace/obstacle_space/nn.hpp>
 #include <obspace/obstacle_space/obstacle_space.hpp>
 
 namespace obspace::cli {
@@ -55,6 +56,23 @@ struct EvaluateArgs {
   GeneratorConfig generators;
 };
 int runEvaluate(const EvaluateArgs& args);
+/// Options of `obspace dataset`.
+struct DatasetArgs {
+  std::string family, protocol = "paper", out, alphas = "0.8,0.85,0.9,0.95,0.99";
+  int instances = 300, validation_instances = 40, label_frames = 32, labels = 16, threads = 0;
+  std::uint64_t seed = 1, instance_seed = 2026;
+  Eigen::Index pool = 0, label_truth = 0;
+  GeneratorConfig generators;
+};
+int runDataset(const DatasetArgs& args, const std::string& command);
+
+/// Options of `obspace train`.
+struct TrainArgs {
+  std::string data, out, checkpoint, resume;
+  TrainConfig config;
+};
+int runTrain(const TrainArgs& args, const std::string& command);
+
 int runSample(const std::string& family, std::uint64_t instance_seed, std::uint64_t seed, int n,
               const std::string& out, const std::string& png);
 

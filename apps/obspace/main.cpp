@@ -16,8 +16,10 @@ int main(int argc, char** argv) {
   double alpha = 0.0;
   auto* generate =
       app.add_subcommand("generate", "build one obstacle space from a CSV of x,y rows");
-  generate->add_option("--method", method, "generator: bb, ilp, expert, optimal, gauss")
+  generate->add_option("--method", method, "generator: bb, ilp, expert, optimal, gauss, nn")
       ->required();
+  generate->add_option("--model", config.nn_model, "nn: model file");
+  generate->add_option("--family", config.nn_family, "nn: the family the model must serve");
   generate->add_option("--alpha", alpha, "confidence level in (0, 1)")->required();
   generate->add_option("--input", input, "CSV file of x,y samples [m]")->required();
   generate->add_option("--json", json, "write the polygon as JSON to FILE ('-': stdout)");
@@ -45,9 +47,10 @@ int main(int argc, char** argv) {
 
   const std::string first = argc > 1 ? argv[1] : "";
   if (!first.empty() && first[0] != '-' && first != "generate" && first != "compare" &&
-      first != "example" && first != "evaluate" && first != "sample") {
+      first != "example" && first != "evaluate" && first != "sample" && first != "dataset" &&
+      first != "train") {
     std::cerr << "obspace: error: unknown subcommand '" << first
-              << "' (known: generate, compare, example, evaluate, sample)\n";
+              << "' (known: generate, compare, example, evaluate, sample, dataset, train)\n";
     return 2;
   }
   cli::EvaluateArgs ev;
@@ -95,6 +98,87 @@ int main(int argc, char** argv) {
                      "CSV file to write ('-': stdout, the default without --png)");
   sample->add_option("--png", png, "draw the samples and the instance to FILE.png or FILE.svg");
 
+  cli::DatasetArgs ds;
+  auto* dataset = app.add_subcommand("dataset", "multi-label training data from the expert");
+  dataset->add_option("--family", ds.family, "motion, behavior or sensor")->required();
+  dataset->add_option("--protocol", ds.protocol, "paper (one instance) or family (many)")
+      ->capture_default_str();
+  dataset->add_option("--instances", ds.instances, "family: training instances")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  dataset
+      ->add_option("--validation-instances", ds.validation_instances, "family: held-out instances")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  dataset->add_option("--seed", ds.seed, "seed of the training streams")->capture_default_str();
+  dataset->add_option("--instance-seed", ds.instance_seed, "paper: the instance")
+      ->capture_default_str();
+  dataset->add_option("--pool", ds.pool, "visible-sample pool per instance (0: automatic)")
+      ->capture_default_str();
+  dataset->add_option("--label-truth", ds.label_truth, "samples the expert is tuned on (0: auto)")
+      ->capture_default_str();
+  dataset->add_option("--label-frames", ds.label_frames, "frames tuned per alpha")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  dataset->add_option("--labels", ds.labels, "smallest tuned spaces kept per alpha")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  dataset->add_option("--alphas", ds.alphas, "confidence levels")->capture_default_str();
+  dataset->add_option("--threads", ds.threads, "worker threads (0: all cores)")
+      ->capture_default_str();
+  dataset->add_option("--out", ds.out, "dataset file to write")->required();
+  cli::addGeneratorOptions(*dataset, ds.generators);
+
+  cli::TrainArgs tr;
+  auto* train = app.add_subcommand("train", "train the network on a dataset");
+  train->add_option("--data", tr.data, "dataset file")->required();
+  train->add_option("--out", tr.out, "model file to write (and FILE.json, its manifest)")
+      ->required();
+  train->add_option("--steps", tr.config.steps, "optimiser steps")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000000));
+  train->add_option("--batch", tr.config.batch, "examples per step")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 65536));
+  train->add_option("--targets", tr.config.targets, "expert labels per example")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  train->add_option("--lr", tr.config.learning_rate, "initial learning rate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  train->add_option("--final-lr", tr.config.final_learning_rate, "final learning rate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  train->add_option("--d-model", tr.config.net.d_model, "embedding width")->capture_default_str();
+  train->add_option("--heads", tr.config.net.heads, "attention heads")->capture_default_str();
+  train->add_option("--layers", tr.config.net.layers, "encoder layers")->capture_default_str();
+  train->add_option("--ff", tr.config.net.feedforward, "feed-forward width")->capture_default_str();
+  train->add_option("--head-hidden", tr.config.net.head_hidden, "head width")
+      ->capture_default_str();
+  train->add_option("--dropout", tr.config.net.dropout, "dropout")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.9));
+  train->add_option("--threads", tr.config.threads, "LibTorch threads")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  train->add_option("--seed", tr.config.seed, "seed")->capture_default_str();
+  train->add_option("--validate-every", tr.config.validate_every, "steps between reports")
+      ->capture_default_str();
+  train->add_option("--validation-tasks", tr.config.validation_tasks, "held-out tasks per alpha")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  train
+      ->add_option("--calibrate", tr.config.calibration_correctness,
+                   "share of held-out tasks each alpha is calibrated to cover")
+      ->capture_default_str()
+      ->check(CLI::Range(0.5, 1.0));
+  train->add_option("--checkpoint", tr.checkpoint, "checkpoint file written at each report");
+  train->add_option("--resume", tr.resume, "continue from a checkpoint");
+
+  std::string command = "build/bin/obspace";
+  for (int k = 1; k < argc; ++k)
+    command += std::string(" ") + argv[k];
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -116,6 +200,10 @@ int main(int argc, char** argv) {
       return cli::runExample(count, seed, out);
     if (evaluate->parsed())
       return cli::runEvaluate(ev);
+    if (dataset->parsed())
+      return cli::runDataset(ds, command);
+    if (train->parsed())
+      return cli::runTrain(tr, command);
     if (sample->parsed()) {
       if (sample_out.empty() && png.empty())
         sample_out = "-";

@@ -1,5 +1,6 @@
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/generators.hpp>
+#include <obspace/obstacle_space/nn.hpp>
 
 #include <algorithm>
 
@@ -19,6 +20,15 @@ GeneratorRegistry::GeneratorRegistry() {
   entries_.push_back({"ilp", "paper Algorithm 1 (ILP heuristic) on the KDE grid, parallelogram",
                       [](const GeneratorConfig& c) {
                         return std::make_shared<IlpGenerator>(c.kde, c.ilp_frames);
+                      }});
+  entries_.push_back({"nn", "learned transformer generator (paper method), from a model file",
+                      [](const GeneratorConfig& c) -> GeneratorPtr {
+                        const std::filesystem::path model =
+                            !c.nn_model.empty() ? std::filesystem::path(c.nn_model)
+                            : !c.nn_family.empty()
+                                ? shippedModelPath(c.nn_family, c.nn_protocol)
+                                : throw InvalidInput("nn needs a model file (--model FILE)");
+                        return std::make_shared<NnGenerator>(model, c.nn_family);
                       }});
   entries_.push_back({"optimal", "minimum-area box of KDE mass alpha over a dense frame set",
                       [](const GeneratorConfig& c) {
@@ -40,15 +50,19 @@ void GeneratorRegistry::add(std::string name, std::string description, Factory f
   entries_.push_back({std::move(name), std::move(description), std::move(factory)});
 }
 
-GeneratorPtr GeneratorRegistry::make(std::string_view name, const GeneratorConfig& config) const {
+const GeneratorRegistry::Entry& GeneratorRegistry::find(std::string_view name) const {
   for (const Entry& e : entries_) {
     if (e.name == name)
-      return e.factory(config);
+      return e;
   }
   std::string known;
   for (const std::string& n : names())
     known += (known.empty() ? "" : ", ") + n;
   throw InvalidInput("unknown method '" + std::string(name) + "' (known: " + known + ")");
+}
+
+GeneratorPtr GeneratorRegistry::make(std::string_view name, const GeneratorConfig& config) const {
+  return find(name).factory(config);
 }
 
 std::vector<std::string> GeneratorRegistry::names() const {
@@ -60,11 +74,7 @@ std::vector<std::string> GeneratorRegistry::names() const {
 }
 
 std::string GeneratorRegistry::description(std::string_view name) const {
-  for (const Entry& e : entries_) {
-    if (e.name == name)
-      return e.description;
-  }
-  throw InvalidInput("unknown method '" + std::string(name) + "'");
+  return find(name).description;
 }
 
 GeneratorPtr makeGenerator(std::string_view name, const GeneratorConfig& config) {

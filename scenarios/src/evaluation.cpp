@@ -102,6 +102,17 @@ void parallelFor(int jobs, int threads, Fn&& fn) {
     std::rethrow_exception(error);
 }
 
+// The generator settings with nn pointed at the family (and, without a model file, at the shipped
+// model of the family and protocol).
+GeneratorConfig generatorsFor(const EvaluationConfig& c) {
+  GeneratorConfig g = c.generators;
+  if (g.nn_family.empty())
+    g.nn_family = c.family;
+  if (g.nn_model.empty())
+    g.nn_protocol = c.protocol == Protocol::kPaper ? "paper" : "family";
+  return g;
+}
+
 int threadCount(const EvaluationConfig& c) {
   if (c.threads > 0)
     return c.threads;
@@ -136,7 +147,7 @@ std::vector<MethodSpec> parseMethodList(std::string_view list) {
                          std::to_string(Samples::kMinCount));
     }
     m.samples = static_cast<Eigen::Index>(n);
-    makeGenerator(m.method);  // unknown names fail here, with the known ones listed
+    GeneratorRegistry::instance().description(m.method);  // unknown names fail here
     out.push_back(m);
   }
   if (out.empty())
@@ -171,7 +182,7 @@ void validate(const EvaluationConfig& c) {
   if (c.methods.empty())
     throw InvalidInput("no methods to evaluate");
   for (const MethodSpec& m : c.methods) {
-    makeGenerator(m.method, c.generators);
+    makeGenerator(m.method, generatorsFor(c));
     if (m.samples < Samples::kMinCount) {
       throw InvalidInput(m.label() + ": sample count below the minimum of " +
                          std::to_string(Samples::kMinCount));
@@ -218,7 +229,7 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
 
   std::vector<GeneratorPtr> generators;
   for (const MethodSpec& m : config.methods)
-    generators.push_back(makeGenerator(m.method, config.generators));
+    generators.push_back(makeGenerator(m.method, generatorsFor(config)));
   std::set<Eigen::Index> counts;
   for (const MethodSpec& m : config.methods)
     counts.insert(m.samples);
@@ -317,7 +328,7 @@ TaskExample exampleTask(const EvaluationConfig& config, double alpha) {
     Rng rng = visibleRng(config, 0, a, m.samples);
     ex.visible.push_back(drawVisible(d.pool, m.samples, rng, index));
     const Samples visible(ex.visible.back());
-    ex.polygons.push_back(makeGenerator(m.method, config.generators)->generate(visible, alpha));
+    ex.polygons.push_back(makeGenerator(m.method, generatorsFor(config))->generate(visible, alpha));
     ex.coverage.push_back(ex.polygons.back().coverage(d.truth));
   }
   return ex;

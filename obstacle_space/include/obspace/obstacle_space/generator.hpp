@@ -33,16 +33,19 @@ using GeneratorPtr = std::shared_ptr<const Generator>;
 
 /// Settings shared by the registry's factories; every field has a documented default.
 struct GeneratorConfig {
-  KdeOptions kde{};                 ///< KDE used by bb, ilp, expert and optimal
-  int ilp_frames = 1;               ///< ilp: frames searched (1: the principal-axes rectangle)
-  int optimal_frames = 48;          ///< optimal: frames of the coarse pass (frameFamily)
-  int optimal_refine = 2;           ///< optimal: best coarse frames refined (0: exhaustive)
-  int expert_frames = 16;           ///< expert: frames tried by generate(), smallest kept
-  double expert_tolerance = 0.005;  ///< expert: coverage may exceed alpha by at most this
+  KdeOptions kde{};                    ///< KDE used by bb, ilp, expert and optimal
+  int ilp_frames = 1;                  ///< ilp: frames searched (1: the principal-axes rectangle)
+  int optimal_frames = 48;             ///< optimal: frames of the coarse pass (frameFamily)
+  int optimal_refine = 2;              ///< optimal: best coarse frames refined (0: exhaustive)
+  int expert_frames = 16;              ///< expert: frames tried by generate(), smallest kept
+  double expert_tolerance = 0.005;     ///< expert: coverage may exceed alpha by at most this
+  std::string nn_model;                ///< nn: model file (empty: the shipped model of nn_family)
+  std::string nn_family;               ///< nn: the family the model must be trained for
+  std::string nn_protocol = "family";  ///< nn: which shipped model when nn_model is empty
 };
 
-/// Registry of generators by name. The built-in ones (bb, ilp, expert, optimal, gauss) are
-/// present from the start; add() registers more (the learned generator registers itself there).
+/// Registry of generators by name. The built-in ones (bb, ilp, expert, optimal, gauss, nn) are
+/// present from the start, with nn (the learned generator); add() registers more.
 class GeneratorRegistry {
  public:
   using Factory = std::function<GeneratorPtr(const GeneratorConfig&)>;
@@ -66,6 +69,7 @@ class GeneratorRegistry {
     std::string description;
     Factory factory;
   };
+  const Entry& find(std::string_view name) const;
   std::vector<Entry> entries_;
 };
 

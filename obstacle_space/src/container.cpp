@@ -1,0 +1,98 @@
+#include "container.hpp"
+
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include <obspace/obstacle_space/error.hpp>
+
+namespace obspace::detail {
+namespace {
+
+template <typename T>
+void put(std::string& out, T v) {
+  out.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+
+}  // namespace
+
+std::uint64_t fnv1a(const char* data, std::size_t size, std::uint64_t h) {
+  for (std::size_t k = 0; k < size; ++k)
+    h = (h ^ static_cast<unsigned char>(data[k])) * 0x100000001b3ULL;
+  return h;
+}
+
+void writeContainer(const std::filesystem::path& path, const char magic[8], std::uint32_t version,
+                    const Container& c) {
+  std::string out(magic, 8);
+  put(out, version);
+  put(out, static_cast<std::uint64_t>(c.header.size()));
+  out += c.header;
+  put(out, static_cast<std::uint64_t>(c.sections.size()));
+  for (const std::string& s : c.sections) {
+    put(out, static_cast<std::uint64_t>(s.size()));
+    out += s;
+  }
+  put(out, fnv1a(out.data(), out.size()));
+  std::ofstream f(path, std::ios::binary);
+  if (!f)
+    throw InvalidInput(path.string() + ": cannot be opened for writing");
+  f.write(out.data(), static_cast<std::streamsize>(out.size()));
+  if (!f)
+    throw InvalidInput(path.string() + ": write failed");
+}
+
+Container readContainer(const std::filesystem::path& path, const char magic[8],
+                        std::uint32_t version, const char* what) {
+  const std::string where = path.string() + ": ";
+  std::ifstream f(path, std::ios::binary);
+  if (!f)
+    throw InvalidInput(where + "cannot open " + what + " file");
+  const std::string data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (data.size() < 8 || std::memcmp(data.data(), magic, 8) != 0) {
+    throw InvalidInput(where + "not an obspace " + what + " file");
+  }
+  std::size_t at = 8;
+  auto need = [&](std::size_t n) {
+    if (data.size() < at + n + 8)
+      throw InvalidInput(where + what + " file is truncated");
+  };
+  auto get = [&](auto& v) {
+    need(sizeof v);
+    std::memcpy(&v, data.data() + at, sizeof v);
+    at += sizeof v;
+  };
+  std::uint32_t v = 0;
+  get(v);
+  if (v != version) {
+    throw InvalidInput(where + what + " file version " + std::to_string(v) + " is not supported (" +
+                       std::to_string(version) + " is)");
+  }
+  Container c;
+  std::uint64_t len = 0;
+  get(len);
+  need(len);
+  c.header.assign(data, at, len);
+  at += len;
+  std::uint64_t count = 0;
+  get(count);
+  if (count > (1u << 24))
+    throw InvalidInput(where + what + " file is corrupt (section count)");
+  for (std::uint64_t k = 0; k < count; ++k) {
+    get(len);
+    need(len);
+    c.sections.emplace_back(data, at, len);
+    at += len;
+  }
+  if (data.size() != at + 8)
+    throw InvalidInput(where + what + " file is corrupt (length)");
+  std::uint64_t stored = 0;
+  std::memcpy(&stored, data.data() + at, 8);
+  if (stored != fnv1a(data.data(), at)) {
+    throw InvalidInput(where + what + " file is corrupt (checksum mismatch)");
+  }
+  return c;
+}
+
+}  // namespace obspace::detail

@@ -1,0 +1,64 @@
+#pragma once
+// Internal: the LibTorch network and what training and inference share. Only nn_model.cpp and
+// nn_train.cpp include this (and with it <torch/torch.h>).
+
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include <obspace/obstacle_space/nn.hpp>
+
+namespace obspace::detail {
+
+/// alpha token + embedded points -> encoder -> 2-layer head on the alpha token -> 8 numbers in
+/// min-max-normalised coordinates (paper Sec. "Neural networks architecture"). No positional
+/// encoding: the input is a set.
+struct NetImpl : torch::nn::Module {
+  explicit NetImpl(const NnConfig& c);
+  /// points: (B, N, 2) normalised; alpha: (B, 1). Returns (B, 8).
+  torch::Tensor forward(const torch::Tensor& points, const torch::Tensor& alpha);
+
+  torch::nn::Linear point_embed{nullptr}, alpha_embed{nullptr};
+  torch::nn::TransformerEncoder encoder{nullptr};
+  torch::nn::Linear head1{nullptr}, head2{nullptr};
+};
+TORCH_MODULE(Net);
+
+/// The alpha feature fed to the alpha embedding: (alpha - 0.9) / 0.1, order 1 over 0.8..0.99.
+inline double alphaFeature(double alpha) {
+  return (alpha - 0.9) / 0.1;
+}
+
+/// Inputs of equal size stacked: normalised points (B, N, 2) with each set's min and range.
+struct Batch {
+  torch::Tensor points, alpha;
+  std::vector<Point2> lo, span;
+};
+Batch makeBatch(const std::vector<const PointMatrix*>& sets, const std::vector<double>& alphas);
+
+/// Denormalises one output row and makes it a valid convex polygon: the 4 vertices if they are
+/// strictly convex and counter-clockwise, else their convex hull; *repaired counts the latter.
+ConvexPolygon outputPolygon(const float* row, const Point2& lo, const Point2& span, int* repaired);
+
+/// Scales a polygon about its centroid.
+ConvexPolygon scaled(const ConvexPolygon& p, double s);
+
+struct ModelState {
+  NnConfig config;
+  std::string family, protocol, manifest = "{}";
+  std::vector<double> alphas, scales;
+};
+
+}  // namespace obspace::detail
+
+namespace obspace {
+
+struct NnModel::Impl {
+  detail::ModelState state;
+  detail::Net net{nullptr};
+  mutable std::mutex mutex;  // LibTorch modules are not documented as safe for concurrent calls
+};
+
+}  // namespace obspace
