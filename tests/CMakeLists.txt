@@ -7,6 +7,7 @@ add_executable(obspace_tests
   test_generators.cpp
   test_csv.cpp
   test_scenarios.cpp
+  test_nn.cpp
 )
 target_link_libraries(obspace_tests PRIVATE obspace::obstacle_space obspace::scenarios GTest::gtest_main
                                             nlohmann_json::nlohmann_json obspace_warnings)

@@ -160,6 +160,47 @@ TEST(Cli, EvaluateBadInputFailsCleanly) {
   expectCleanError("sample --family weather", "unknown family");
 }
 
+// dataset -> train -> calibrate -> generate with nn, and a corrupt model refused.
+TEST(Cli, LearnedGeneratorEndToEnd) {
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string tag = std::to_string(getpid());
+  const std::string data = (dir / ("obspace_e2e_" + tag + ".obsds")).string();
+  const std::string model = (dir / ("obspace_e2e_" + tag + ".obsnn")).string();
+  Result r =
+      run("dataset --family sensor --protocol family --instances 2 --validation-instances 1 "
+          "--pool 300 --label-truth 2000 --label-frames 4 --labels 3 --out " +
+          data);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run(
+      "train --data " + data + " --out " + model +
+      " --steps 6 --batch 4 --d-model 16 --heads 2 "
+      "--layers 1 --ff 16 --head-hidden 16 --threads 1 --validate-every 3 --validation-tasks 5");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("train: step 3 loss"), std::string::npos) << r.err;
+  const auto manifest = nlohmann::json::parse(slurp(model + ".json"));
+  EXPECT_EQ(manifest.at("family"), "sensor");
+  EXPECT_TRUE(manifest.contains("train_command"));
+  EXPECT_TRUE(manifest.contains("model_fnv1a64"));
+  r = run("calibrate --model " + model + " --data " + data + " --validation-tasks 5");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run("generate --method nn --model " + model + " --family sensor --alpha 0.9 --input " +
+          kExample + " --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out).at("method"), "nn");
+  expectCleanError(
+      "generate --method nn --model " + model + " --family motion --alpha 0.9 --input " + kExample,
+      "trained for family 'sensor'");
+  std::string bytes = slurp(model);
+  bytes[bytes.size() / 2] ^= 0x5a;
+  std::ofstream(model, std::ios::binary) << bytes;
+  expectCleanError("generate --method nn --model " + model + " --alpha 0.9 --input " + kExample,
+                   "checksum");
+  expectCleanError(
+      "generate --method nn --model /nonexistent.obsnn --alpha 0.9 --input " + kExample,
+      "cannot open");
+  expectCleanError("train --data /nonexistent.obsds --out " + model, "cannot open");
+}
+
 TEST(Cli, BadInputFailsCleanly) {
   const std::string gen = "generate --method bb --alpha 0.9 --input ";
   expectCleanError(gen + "/nonexistent.csv", "no such file");

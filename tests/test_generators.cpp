@@ -141,6 +141,7 @@ TEST(Generators, OptimalMatchesClosedFormGaussianRectangle) {
     const double area = optimal.generate(s, alpha).area();
     EXPECT_NEAR(area / closed, 1.0, 0.05) << "alpha " << alpha;
     EXPECT_GT(area, optimal.hdrArea(s, alpha)) << "alpha " << alpha;
+    std::printf("alpha %.2f: optimal / closed-form rectangle %.4f\n", alpha, area / closed);
   }
 }
 
@@ -207,6 +208,34 @@ TEST(Generators, SameSeedSameOutputAcrossThreads) {
     EXPECT_EQ(m1[k].polygon.vertices(), m2[k].polygon.vertices());
   }
   EXPECT_NE(m1[0].polygon.vertices(), m3[0].polygon.vertices());
+}
+
+}  // namespace
+}  // namespace obspace
+
+namespace obspace {
+namespace {
+
+// The default coarse-to-fine optimal stays within 1.5% of an exhaustive search over 256 frames on
+// the full grid (docs/method.md reports the worst ratio this test prints).
+TEST(Generators, CoarseToFineOptimalMatchesExhaustiveSearch) {
+  const OptimalGenerator fast;
+  const OptimalGenerator exhaustive({}, 256, 0);
+  double worst = 0.0;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    Eigen::Matrix2d shear;
+    shear << 1.0, 0.4 * (seed - 1.0), 0.0, 1.0;
+    const PointMatrix p = seed == 2
+                              ? test::gaussian(2000, Point2::Zero(), test::correlatedCov(), seed)
+                              : test::mixture(2000, seed);
+    const Samples s(PointMatrix(p * shear.transpose()));
+    for (double alpha : {0.8, 0.95}) {
+      const double ratio = fast.generate(s, alpha).area() / exhaustive.generate(s, alpha).area();
+      worst = std::max(worst, ratio);
+      EXPECT_LT(ratio, 1.015) << "seed " << seed << " alpha " << alpha;
+    }
+  }
+  std::printf("coarse-to-fine / exhaustive-256 area, worst: %.4f\n", worst);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "test_util.hpp"
 
 namespace obspace {
@@ -45,6 +47,7 @@ TEST(Kde, HighestDensityAreaMatchesGaussianEllipse) {
   for (double alpha : {0.5, 0.8, 0.9, 0.95, 0.99}) {
     const double ellipse = kPi * -2.0 * std::log1p(-alpha) * std::sqrt(cov.determinant());
     EXPECT_NEAR(axis.hdrArea(alpha) / ellipse, 1.0, 0.05) << "alpha " << alpha;
+    std::printf("alpha %.2f: HDR area / ellipse %.4f\n", alpha, axis.hdrArea(alpha) / ellipse);
     EXPECT_NEAR(skewed.hdrArea(alpha) / ellipse, 1.0, 0.05) << "alpha " << alpha;
   }
 }

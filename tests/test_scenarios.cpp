@@ -284,3 +284,33 @@ TEST(Evaluation, StreamsAreSeparatedByTag) {
 
 }  // namespace
 }  // namespace obspace::scenarios
+
+namespace obspace::scenarios {
+namespace {
+
+// --calibrate-to: bb overshoots alpha on the crescents, so equal-correctness calibration shrinks
+// it (scale < 1), and the calibrated spaces are smaller but still mostly above alpha.
+TEST(Evaluation, CalibrationToEqualCorrectness) {
+  EvaluationConfig c;
+  c.family = "sensor";
+  c.protocol = Protocol::kFamily;
+  c.methods = parseMethodList("bb:100");
+  c.alphas = {0.8};
+  c.tasks = 30;
+  c.truth = 5000;
+  c.pool = 3000;
+  c.instances = 5;
+  const EvaluationResult raw = evaluate(c);
+  c.calibrate = 0.9;
+  c.calibration_instances = 5;
+  c.calibration_tasks = 40;
+  const EvaluationResult cal = evaluate(c);
+  EXPECT_EQ(raw.rows[0].scale, 1.0);
+  EXPECT_LT(cal.rows[0].scale, 1.0);
+  EXPECT_LT(cal.rows[0].mean_area, raw.rows[0].mean_area);
+  EXPECT_LT(cal.rows[0].correctness, raw.rows[0].correctness + 1e-12);
+  EXPECT_GE(cal.rows[0].correctness, 0.6);
+}
+
+}  // namespace
+}  // namespace obspace::scenarios

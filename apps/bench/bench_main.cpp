@@ -1,10 +1,12 @@
 // obspace_bench: time per polygon of each generator, the KDE alone, and batched coverage.
 // Run: build/bin/obspace_bench --benchmark_min_time=0.5
 
+#include <filesystem>
 #include <random>
 
 #include <benchmark/benchmark.h>
 
+#include <obspace/obstacle_space/nn.hpp>
 #include <obspace/obstacle_space/obstacle_space.hpp>
 
 namespace {
@@ -51,8 +53,37 @@ void coverage(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * truth.rows());
 }
 
+// nn with the shipped motion paper model: `batch` spaces per call (time per space = Time / batch),
+// on 1 or 2 LibTorch threads.
+void nn(benchmark::State& state) {
+  const auto path = shippedModelPath("motion", "paper");
+  if (!std::filesystem::exists(path)) {
+    state.SkipWithError("no shipped model");
+    return;
+  }
+  configureTorchRuntime(static_cast<int>(state.range(1)));
+  const NnModelPtr model = NnModel::load(path);
+  const int batch = static_cast<int>(state.range(0));
+  std::vector<Samples> sets;
+  for (int k = 0; k < batch; ++k)
+    sets.emplace_back(mixture(100, 100 + k));
+  std::vector<const Samples*> ptrs;
+  for (const Samples& s : sets)
+    ptrs.push_back(&s);
+  const std::vector<double> alphas(static_cast<std::size_t>(batch), 0.9);
+  int repaired = 0;
+  model->generate(ptrs, alphas);  // warm-up: LibTorch's first large allocations
+  for (auto _ : state) {
+    repaired = 0;
+    benchmark::DoNotOptimize(model->generate(ptrs, alphas, true, &repaired));
+  }
+  state.SetItemsProcessed(state.iterations() * batch);
+  state.counters["repaired"] = repaired;  // outputs that needed the convex-hull repair, per call
+}
+
 }  // namespace
 
+BENCHMARK(nn)->Args({1, 1})->Args({256, 1})->Args({256, 2})->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(generator, bb, "bb")->Arg(100)->Arg(2000)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(generator, ilp, "ilp")->Arg(100)->Arg(2000)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(generator, expert, "expert")->Arg(100)->Arg(2000)->Unit(benchmark::kMillisecond);

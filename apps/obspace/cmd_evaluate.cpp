@@ -83,6 +83,9 @@ int runEvaluate(const EvaluateArgs& args) {
   c.pool = args.pool;
   c.threads = args.threads;
   c.generators = args.generators;
+  c.calibrate = args.calibrate;
+  c.calibration_instances = args.calibration_instances;
+  c.calibration_tasks = args.calibration_tasks;
   configureTorchRuntime(1);  // one polygon at a time per worker: one LibTorch thread is fastest
   scenarios::validate(c);
   if (!args.figure.empty() && args.figure_alpha != 0.0)
@@ -104,7 +107,8 @@ int runEvaluate(const EvaluateArgs& args) {
                     {"correctness", row.correctness},
                     {"mean_area", row.mean_area},
                     {"mean_ms", row.mean_ms},
-                    {"tasks", row.tasks}});
+                    {"tasks", row.tasks},
+                    {"scale", row.scale}});
   }
   const nlohmann::json out{{"family", c.family},
                            {"protocol", args.protocol},
@@ -115,6 +119,7 @@ int runEvaluate(const EvaluateArgs& args) {
                            {"pool", scenarios::poolSize(c)},
                            {"wall_s", r.wall_s},
                            {"sampling_s", r.sampling_s},
+                           {"calibrate", c.calibrate},
                            {"rows", rows}};
   const std::string md = markdown(c, r);
   if (!args.json.empty())

@@ -53,7 +53,7 @@ int runTrain(const TrainArgs& a, const std::string& command) {
   cfg.checkpoint = a.checkpoint;
   cfg.resume = a.resume;
   const double t0 = nowMs();
-  const NnModelPtr model = trainModel(d, cfg, [](const TrainProgress& p) {
+  const std::shared_ptr<NnModel> model = trainModel(d, cfg, [](const TrainProgress& p) {
     std::fprintf(stderr,
                  "train: step %d loss %.5f held-out coverage error %.2f pp correctness %.1f%% "
                  "(uncalibrated) %.0f s\n",
@@ -72,7 +72,7 @@ int runTrain(const TrainArgs& a, const std::string& command) {
                          {"layers", cfg.net.layers},           {"feedforward", cfg.net.feedforward},
                          {"head_hidden", cfg.net.head_hidden}, {"dropout", cfg.net.dropout}};
   manifest["wall_s"] = (nowMs() - t0) / 1e3;
-  const_cast<NnModel&>(*model).setManifest(manifest.dump());
+  model->setManifest(manifest.dump());
   model->save(a.out);
   manifest["model_fnv1a64"] = fileChecksum(a.out);
   writeJson(a.out + ".json", manifest);
@@ -80,6 +80,29 @@ int runTrain(const TrainArgs& a, const std::string& command) {
   for (double s : model->scales())
     std::fprintf(stderr, " %.3f", s);
   std::fprintf(stderr, "; model -> %s (manifest %s.json)\n", a.out.c_str(), a.out.c_str());
+  return 0;
+}
+
+int runCalibrate(const CalibrateArgs& a, const std::string& command) {
+  const Dataset d = loadDataset(a.data);
+  const std::shared_ptr<NnModel> model = NnModel::load(a.model);
+  const std::vector<double> before = model->scales();
+  const std::vector<double> scales = calibrateModel(*model, d, a.config);
+  auto manifest = nlohmann::json::parse(model->manifest());
+  manifest["scales"] = scales;
+  manifest["calibration_correctness"] = a.config.calibration_correctness;
+  manifest["calibration_margin_sigmas"] = a.config.calibration_margin_sigmas;
+  manifest["validation_tasks_per_alpha"] = a.config.validation_tasks;
+  manifest["calibrate_command"] = command;
+  model->setManifest(manifest.dump());
+  const std::string out = a.out.empty() ? a.model : a.out;
+  model->save(out);
+  manifest["model_fnv1a64"] = fileChecksum(out);
+  writeJson(out + ".json", manifest);
+  std::fprintf(stderr, "calibrate: scales");
+  for (std::size_t k = 0; k < scales.size(); ++k)
+    std::fprintf(stderr, " %.3f (was %.3f)", scales[k], before[k]);
+  std::fprintf(stderr, " -> %s\n", out.c_str());
   return 0;
 }
 

@@ -53,6 +53,8 @@ struct EvaluateArgs {
   int threads = 0;
   std::string json, markdown, figure;
   double figure_alpha = 0.0;
+  double calibrate = 0.0;
+  int calibration_instances = 20, calibration_tasks = 100;
   GeneratorConfig generators;
 };
 int runEvaluate(const EvaluateArgs& args);
@@ -72,6 +74,13 @@ struct TrainArgs {
   TrainConfig config;
 };
 int runTrain(const TrainArgs& args, const std::string& command);
+
+/// Options of `obspace calibrate`.
+struct CalibrateArgs {
+  std::string model, data, out;
+  TrainConfig config;
+};
+int runCalibrate(const CalibrateArgs& args, const std::string& command);
 
 int runSample(const std::string& family, std::uint64_t instance_seed, std::uint64_t seed, int n,
               const std::string& out, const std::string& png);

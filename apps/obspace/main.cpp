@@ -45,14 +45,6 @@ int main(int argc, char** argv) {
   example->add_option("--seed", seed, "random seed")->capture_default_str();
   example->add_option("--out", out, "CSV file to write ('-': stdout)")->capture_default_str();
 
-  const std::string first = argc > 1 ? argv[1] : "";
-  if (!first.empty() && first[0] != '-' && first != "generate" && first != "compare" &&
-      first != "example" && first != "evaluate" && first != "sample" && first != "dataset" &&
-      first != "train") {
-    std::cerr << "obspace: error: unknown subcommand '" << first
-              << "' (known: generate, compare, example, evaluate, sample, dataset, train)\n";
-    return 2;
-  }
   cli::EvaluateArgs ev;
   auto* evaluate = app.add_subcommand("evaluate", "the paper's evaluation protocol on one family");
   evaluate->add_option("--family", ev.family, "motion, behavior or sensor")->required();
@@ -83,6 +75,19 @@ int main(int argc, char** argv) {
   evaluate->add_option("--markdown", ev.markdown, "write the tables as Markdown to FILE");
   evaluate->add_option("--figure", ev.figure, "draw task 0 to FILE.png or FILE.svg");
   evaluate->add_option("--figure-alpha", ev.figure_alpha, "alpha of the figure (default: first)");
+  evaluate
+      ->add_option("--calibrate-to", ev.calibrate,
+                   "compare at equal correctness: scale every method to this share (0: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.999999));
+  evaluate
+      ->add_option("--calibration-instances", ev.calibration_instances,
+                   "family protocol: instances for --calibrate-to")
+      ->capture_default_str();
+  evaluate
+      ->add_option("--calibration-tasks", ev.calibration_tasks,
+                   "tasks per alpha for --calibrate-to")
+      ->capture_default_str();
   cli::addGeneratorOptions(*evaluate, ev.generators);
 
   std::string family, png, sample_out;
@@ -172,8 +177,50 @@ int main(int argc, char** argv) {
                    "share of held-out tasks each alpha is calibrated to cover")
       ->capture_default_str()
       ->check(CLI::Range(0.5, 1.0));
+  train->add_option("--normalization", tr.config.normalization, "auto, fixed or set")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "fixed", "set"}));
   train->add_option("--checkpoint", tr.checkpoint, "checkpoint file written at each report");
   train->add_option("--resume", tr.resume, "continue from a checkpoint");
+
+  cli::CalibrateArgs ca;
+  auto* calibrate =
+      app.add_subcommand("calibrate", "recalibrate a model on its dataset's held-out tasks");
+  calibrate->add_option("--model", ca.model, "model file")->required();
+  calibrate->add_option("--data", ca.data, "the dataset it was trained on")->required();
+  calibrate->add_option("--out", ca.out, "write here instead of over the model");
+  calibrate
+      ->add_option("--validation-tasks", ca.config.validation_tasks, "held-out tasks per alpha")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  calibrate
+      ->add_option("--calibrate", ca.config.calibration_correctness,
+                   "share of held-out tasks each alpha is calibrated to cover")
+      ->capture_default_str()
+      ->check(CLI::Range(0.5, 1.0));
+  calibrate
+      ->add_option("--margin", ca.config.calibration_margin_sigmas,
+                   "margin above alpha, in binomial sd of the held-out coverage")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 20.0));
+  calibrate->add_option("--seed", ca.config.seed, "seed of the held-out tasks (as in training)")
+      ->capture_default_str();
+
+  // An unknown first word is a misspelt subcommand: say so (CLI11 would only say one is needed).
+  const std::string first = argc > 1 ? argv[1] : "";
+  if (!first.empty() && first[0] != '-') {
+    std::string known;
+    bool found = false;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+      found = found || sub->get_name() == first;
+      known += (known.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!found) {
+      std::cerr << "obspace: error: unknown subcommand '" << first << "' (known: " << known
+                << ")\n";
+      return 2;
+    }
+  }
 
   std::string command = "build/bin/obspace";
   for (int k = 1; k < argc; ++k)
@@ -204,6 +251,8 @@ int main(int argc, char** argv) {
       return cli::runDataset(ds, command);
     if (train->parsed())
       return cli::runTrain(tr, command);
+    if (calibrate->parsed())
+      return cli::runCalibrate(ca, command);
     if (sample->parsed()) {
       if (sample_out.empty() && png.empty())
         sample_out = "-";

@@ -3,6 +3,7 @@
 // nn_train.cpp include this (and with it <torch/torch.h>).
 
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,19 +37,27 @@ struct Batch {
   torch::Tensor points, alpha;
   std::vector<Point2> lo, span;
 };
-Batch makeBatch(const std::vector<const PointMatrix*>& sets, const std::vector<double>& alphas);
+/// With `fixed` given, every set is normalised with that one min and range (a model of one known
+/// obstacle), else each with its own.
+struct Normalizer {
+  Point2 lo, span;
+};
+Batch makeBatch(const std::vector<const PointMatrix*>& sets, const std::vector<double>& alphas,
+                const std::optional<Normalizer>& fixed);
 
 /// Denormalises one output row and makes it a valid convex polygon: the 4 vertices if they are
 /// strictly convex and counter-clockwise, else their convex hull; *repaired counts the latter.
 ConvexPolygon outputPolygon(const float* row, const Point2& lo, const Point2& span, int* repaired);
 
-/// Scales a polygon about its centroid.
-ConvexPolygon scaled(const ConvexPolygon& p, double s);
+inline ConvexPolygon scaled(const ConvexPolygon& p, double s) {
+  return p.scaled(s);
+}
 
 struct ModelState {
   NnConfig config;
   std::string family, protocol, manifest = "{}";
   std::vector<double> alphas, scales;
+  std::optional<Normalizer> fixed;  ///< normalisation: fixed (known obstacle) or per set
 };
 
 }  // namespace obspace::detail

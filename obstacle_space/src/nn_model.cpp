@@ -50,7 +50,8 @@ torch::Tensor NetImpl::forward(const torch::Tensor& points, const torch::Tensor&
   return head2(torch::gelu(head1(x[0])));
 }
 
-Batch makeBatch(const std::vector<const PointMatrix*>& sets, const std::vector<double>& alphas) {
+Batch makeBatch(const std::vector<const PointMatrix*>& sets, const std::vector<double>& alphas,
+                const std::optional<Normalizer>& fixed) {
   const std::size_t b = sets.size();
   const Eigen::Index n = sets.front()->rows();
   Batch out;
@@ -60,8 +61,9 @@ Batch makeBatch(const std::vector<const PointMatrix*>& sets, const std::vector<d
   float* pa = out.alpha.data_ptr<float>();
   for (std::size_t k = 0; k < b; ++k) {
     const PointMatrix& s = *sets[k];
-    const Point2 lo = s.colwise().minCoeff().transpose();
-    const Point2 span = (s.colwise().maxCoeff().transpose() - lo).cwiseMax(1e-12);
+    const Point2 lo = fixed ? fixed->lo : Point2(s.colwise().minCoeff().transpose());
+    const Point2 span =
+        fixed ? fixed->span : Point2((s.colwise().maxCoeff().transpose() - lo).cwiseMax(1e-12));
     out.lo.push_back(lo);
     out.span.push_back(span);
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -94,14 +96,6 @@ ConvexPolygon outputPolygon(const float* row, const Point2& lo, const Point2& sp
     const Point2 e1(0.01 * span.x(), 0.0), e2(0.0, 0.01 * span.y());
     return ConvexPolygon::parallelogram(c - 0.5 * (e1 + e2), e1, e2);
   }
-}
-
-ConvexPolygon scaled(const ConvexPolygon& p, double s) {
-  const Point2 c = p.centroid();
-  std::vector<Point2> v;
-  for (const Point2& q : p.vertices())
-    v.push_back(c + s * (q - c));
-  return ConvexPolygon(std::move(v));
 }
 
 }  // namespace detail
@@ -184,13 +178,22 @@ void NnModel::setCalibration(std::vector<double> scales) {
 void NnModel::save(const std::filesystem::path& path) const {
   const std::lock_guard<std::mutex> lock(impl_->mutex);
   detail::Container c;
-  c.header = nlohmann::json{{"family", impl_->state.family},
-                            {"protocol", impl_->state.protocol},
-                            {"config", configJson(impl_->state.config)},
-                            {"alphas", impl_->state.alphas},
-                            {"scales", impl_->state.scales},
-                            {"manifest", nlohmann::json::parse(impl_->state.manifest)}}
-                 .dump();
+  c.header =
+      nlohmann::json{
+          {"family", impl_->state.family},
+          {"protocol", impl_->state.protocol},
+          {"config", configJson(impl_->state.config)},
+          {"alphas", impl_->state.alphas},
+          {"scales", impl_->state.scales},
+          {"normalization", impl_->state.fixed ? "fixed" : "set"},
+          {"fixed_lo", impl_->state.fixed ? std::vector<double>{impl_->state.fixed->lo.x(),
+                                                                impl_->state.fixed->lo.y()}
+                                          : std::vector<double>{}},
+          {"fixed_span", impl_->state.fixed ? std::vector<double>{impl_->state.fixed->span.x(),
+                                                                  impl_->state.fixed->span.y()}
+                                            : std::vector<double>{}},
+          {"manifest", nlohmann::json::parse(impl_->state.manifest)}}
+          .dump();
   torch::serialize::OutputArchive archive;
   impl_->net->save(archive);
   std::ostringstream bytes;
@@ -199,7 +202,7 @@ void NnModel::save(const std::filesystem::path& path) const {
   detail::writeContainer(path, kModelMagic, kModelVersion, c);
 }
 
-NnModelPtr NnModel::load(const std::filesystem::path& path) {
+std::shared_ptr<NnModel> NnModel::load(const std::filesystem::path& path) {
   const detail::Container c = detail::readContainer(path, kModelMagic, kModelVersion, "model");
   auto impl = std::make_unique<Impl>();
   try {
@@ -214,6 +217,14 @@ NnModelPtr NnModel::load(const std::filesystem::path& path) {
     impl->state.alphas = h.at("alphas").get<std::vector<double>>();
     impl->state.scales = h.at("scales").get<std::vector<double>>();
     impl->state.manifest = h.at("manifest").dump();
+    if (h.at("normalization").get<std::string>() == "fixed") {
+      const auto lo = h.at("fixed_lo").get<std::vector<double>>();
+      const auto span = h.at("fixed_span").get<std::vector<double>>();
+      if (lo.size() != 2 || span.size() != 2 || !(span[0] > 0.0) || !(span[1] > 0.0)) {
+        throw InvalidInput(path.string() + ": corrupt model normaliser");
+      }
+      impl->state.fixed = detail::Normalizer{Point2(lo[0], lo[1]), Point2(span[0], span[1])};
+    }
     if (impl->state.alphas.size() != impl->state.scales.size() || c.sections.size() != 1) {
       throw InvalidInput(path.string() + ": corrupt model header");
     }
@@ -261,7 +272,7 @@ std::vector<ConvexPolygon> NnModel::generate(const std::vector<const Samples*>& 
       sets.push_back(&samples[order[k]]->points());
       a.push_back(alphas[order[k]]);
     }
-    const detail::Batch batch = detail::makeBatch(sets, a);
+    const detail::Batch batch = detail::makeBatch(sets, a, impl_->state.fixed);
     const torch::Tensor y = impl_->net->forward(batch.points, batch.alpha).contiguous();
     const float* rows = y.data_ptr<float>();
     for (std::size_t k = begin; k < end; ++k) {

@@ -91,9 +91,11 @@ Validation validate(const NnModel& model, const Dataset& d, const std::vector<Ta
 }
 
 // Per alpha, the scale about the centroid that puts the wanted share of validation tasks above
-// alpha: each task's smallest sufficient scale by bisection, then their quantile.
+// alpha + margin: each task's smallest sufficient scale by bisection, then their quantile. The
+// margin, `sigmas` binomial standard errors of a coverage measured on the validation truth,
+// keeps a near-constant output from landing a hair under alpha on other truth samples.
 std::vector<double> calibrate(const Dataset& d, const std::vector<Task>& tasks, const Validation& v,
-                              double correctness) {
+                              double correctness, double sigmas) {
   std::vector<double> scales;
   for (std::size_t a = 0; a < d.alphas.size(); ++a) {
     std::vector<double> need;
@@ -103,16 +105,10 @@ std::vector<double> calibrate(const Dataset& d, const std::vector<Task>& tasks, 
         continue;
       const ConvexPolygon& p = v.raw[a][k++];
       const PointMatrix& truth = d.validation[t.instance].truth;
-      double lo = 0.3, hi = 4.0;
-      if (detail::scaled(p, hi).coverage(truth) <= d.alphas[a]) {
-        need.push_back(hi);
-        continue;
-      }
-      for (int it = 0; it < 40; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (detail::scaled(p, mid).coverage(truth) > d.alphas[a] ? hi : lo) = mid;
-      }
-      need.push_back(hi);
+      const double alpha = d.alphas[a];
+      const double target =
+          alpha + sigmas * std::sqrt(alpha * (1.0 - alpha) / static_cast<double>(truth.rows()));
+      need.push_back(coverageScale(p, truth, target));
     }
     std::sort(need.begin(), need.end());
     const std::size_t q = std::min(
@@ -140,8 +136,22 @@ void fromBytes(const std::string& bytes,
 
 }  // namespace
 
-NnModelPtr trainModel(const Dataset& d, const TrainConfig& cfg,
-                      const std::function<void(const TrainProgress&)>& progress) {
+std::vector<double> calibrateModel(NnModel& model, const Dataset& d, const TrainConfig& cfg) {
+  if (d.validation.empty())
+    throw InvalidInput("dataset has no validation instances");
+  if (d.family != model.family() || d.alphas != model.alphas()) {
+    throw InvalidInput("dataset is not the model's (family or alphas differ)");
+  }
+  const std::vector<Task> tasks = validationTasks(d, cfg.validation_tasks, cfg.visible, cfg.seed);
+  const Validation v = validate(model, d, tasks);
+  std::vector<double> scales =
+      calibrate(d, tasks, v, cfg.calibration_correctness, cfg.calibration_margin_sigmas);
+  model.setCalibration(scales);
+  return scales;
+}
+
+std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
+                                    const std::function<void(const TrainProgress&)>& progress) {
   if (d.validation.empty())
     throw InvalidInput("dataset has no validation instances");
   if (cfg.steps < 1 || cfg.batch < 1 || cfg.targets < 1 || cfg.visible < Samples::kMinCount) {
@@ -167,6 +177,21 @@ NnModelPtr trainModel(const Dataset& d, const TrainConfig& cfg,
   impl->state.protocol = d.protocol;
   impl->state.alphas = d.alphas;
   impl->state.scales.assign(d.alphas.size(), 1.0);
+  const bool fixed =
+      cfg.normalization == "fixed" || (cfg.normalization == "auto" && d.protocol == "paper");
+  if (cfg.normalization != "fixed" && cfg.normalization != "set" && cfg.normalization != "auto") {
+    throw InvalidInput("normalization must be auto, fixed or set");
+  }
+  if (fixed) {
+    // One min-max for the whole training data: the model serves one known obstacle.
+    Point2 lo = Point2::Constant(1e300), hi = Point2::Constant(-1e300);
+    for (const DatasetInstance& inst : d.train) {
+      lo = lo.cwiseMin(inst.pool.colwise().minCoeff().transpose());
+      hi = hi.cwiseMax(inst.pool.colwise().maxCoeff().transpose());
+    }
+    impl->state.fixed = detail::Normalizer{lo, (hi - lo).cwiseMax(1e-12)};
+  }
+  const std::optional<detail::Normalizer> norm = impl->state.fixed;
   impl->net = detail::Net(cfg.net);
   detail::Net net = impl->net;
   auto model = std::make_shared<NnModel>(std::move(impl));
@@ -213,7 +238,7 @@ NnModelPtr trainModel(const Dataset& d, const TrainConfig& cfg,
     std::vector<const PointMatrix*> ptrs;
     for (const PointMatrix& s : sets)
       ptrs.push_back(&s);
-    const detail::Batch batch = detail::makeBatch(ptrs, alphas);
+    const detail::Batch batch = detail::makeBatch(ptrs, alphas, norm);
     // Targets: `targets` labels of the example's alpha (with replacement when fewer exist),
     // normalised with the example's own min-max.
     torch::Tensor target = torch::empty({cfg.batch, cfg.targets, 8});
@@ -272,7 +297,8 @@ NnModelPtr trainModel(const Dataset& d, const TrainConfig& cfg,
   }
   net->eval();
   const Validation v = validate(*model, d, tasks);
-  std::vector<double> scales = calibrate(d, tasks, v, cfg.calibration_correctness);
+  std::vector<double> scales =
+      calibrate(d, tasks, v, cfg.calibration_correctness, cfg.calibration_margin_sigmas);
   model->setCalibration(scales);
   nlohmann::json trace_tail = nlohmann::json::array();
   for (std::size_t k = trace.size() > 10 ? trace.size() - 10 : 0; k < trace.size(); ++k) {
@@ -286,11 +312,13 @@ NnModelPtr trainModel(const Dataset& d, const TrainConfig& cfg,
       {"learning_rate", cfg.learning_rate},
       {"final_learning_rate", cfg.final_learning_rate},
       {"threads", cfg.threads},
+      {"normalization", fixed ? "fixed" : "set"},
       {"seed", cfg.seed},
       {"validation_tasks_per_alpha", cfg.validation_tasks},
       {"validation_mae_pp_uncalibrated", v.mae_pp},
       {"validation_correctness_uncalibrated", v.correctness},
       {"calibration_correctness", cfg.calibration_correctness},
+      {"calibration_margin_sigmas", cfg.calibration_margin_sigmas},
       {"scales", scales},
       {"last_losses", trace_tail},
       {"train_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}}

@@ -176,4 +176,22 @@ ConvexPolygon ConvexPolygon::transformed(const Eigen::Matrix2d& A, const Point2&
   return ConvexPolygon(std::move(out));
 }
 
+double coverageScale(const ConvexPolygon& polygon, const PointMatrix& points, double target,
+                     double lo, double hi) {
+  if (polygon.scaled(hi).coverage(points) <= target)
+    return hi;
+  for (int it = 0; it < 40; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (polygon.scaled(mid).coverage(points) > target ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+ConvexPolygon ConvexPolygon::scaled(double s) const {
+  if (!(s > 0.0) || !std::isfinite(s))
+    throw InvalidInput("polygon scale must be positive");
+  const Point2 c = centroid();
+  return transformed(s * Eigen::Matrix2d::Identity(), (1.0 - s) * c);
+}
+
 }  // namespace obspace

@@ -34,13 +34,19 @@ int instanceCount(const EvaluationConfig& c) {
   return c.protocol == Protocol::kPaper ? 1 : std::min(c.instances, c.tasks);
 }
 
-InstanceData prepare(const EvaluationConfig& c, const Family& family, int k) {
-  const std::uint64_t s = instanceSeedOf(c, k);
+InstanceData prepare(const EvaluationConfig& c, const Family& family, int k,
+                     bool calibration = false) {
+  const std::uint64_t s =
+      !calibration ? instanceSeedOf(c, k)
+      : c.protocol == Protocol::kPaper
+          ? c.instance_seed
+          : streamSeed("evaluate/calibration-instance", c.seed, static_cast<std::uint64_t>(k));
   InstanceData d;
   d.instance = family.instance(s);
-  Rng truth_rng(streamSeed("evaluate/truth", s, c.seed));
+  Rng truth_rng(
+      streamSeed(calibration ? "evaluate/calibration-truth" : "evaluate/truth", s, c.seed));
   d.truth = d.instance->sample(c.truth, truth_rng);
-  Rng pool_rng(streamSeed("evaluate/pool", s, c.seed));
+  Rng pool_rng(streamSeed(calibration ? "evaluate/calibration-pool" : "evaluate/pool", s, c.seed));
   d.pool = d.instance->sample(poolSize(c), pool_rng);
   return d;
 }
@@ -245,6 +251,48 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
     return cells[(m * na + a) * static_cast<std::size_t>(nt) + static_cast<std::size_t>(t)];
   };
 
+  // Equal-correctness comparison: per method and alpha, the scale that puts the wanted share of
+  // calibration tasks above alpha.
+  std::vector<double> scale(nm * na, 1.0);
+  if (config.calibrate > 0.0) {
+    const int nc = config.protocol == Protocol::kPaper ? 1 : config.calibration_instances;
+    say("evaluate: calibrating every method on " + std::to_string(config.calibration_tasks) +
+        " tasks per alpha from " + std::to_string(nc) + " calibration instance(s)");
+    std::vector<InstanceData> cal(static_cast<std::size_t>(nc));
+    parallelFor(nc, threads, [&](int k) {
+      cal[static_cast<std::size_t>(k)] = prepare(config, *family, k, true);
+    });
+    const int ct = config.calibration_tasks;
+    std::vector<double> need(nm * na * static_cast<std::size_t>(ct));
+    parallelFor(ct * static_cast<int>(na), threads, [&](int job) {
+      const int t = job / static_cast<int>(na);
+      const std::size_t a = static_cast<std::size_t>(job % static_cast<int>(na));
+      const InstanceData& d = cal[static_cast<std::size_t>(t % nc)];
+      thread_local std::vector<Eigen::Index> index;
+      for (Eigen::Index count : counts) {
+        Rng rng(streamSeed("evaluate/calibration-visible", config.seed,
+                           static_cast<std::uint64_t>(t) * 64 + a,
+                           static_cast<std::uint64_t>(count)));
+        const Samples visible(drawVisible(d.pool, count, rng, index));
+        for (std::size_t m = 0; m < nm; ++m) {
+          if (config.methods[m].samples != count)
+            continue;
+          const ConvexPolygon poly = generators[m]->generate(visible, config.alphas[a]);
+          need[(m * na + a) * static_cast<std::size_t>(ct) + static_cast<std::size_t>(t)] =
+              coverageScale(poly, d.truth, config.alphas[a], 0.2, 5.0);
+        }
+      }
+    });
+    for (std::size_t k = 0; k < nm * na; ++k) {
+      std::vector<double> v(need.begin() + static_cast<long>(k * ct),
+                            need.begin() + static_cast<long>((k + 1) * ct));
+      std::sort(v.begin(), v.end());
+      const std::size_t q = std::min(
+          v.size() - 1, static_cast<std::size_t>(std::ceil(config.calibrate * v.size())) - 1);
+      scale[k] = v[q];
+    }
+  }
+
   const int jobs = nt * static_cast<int>(na);
   std::atomic<int> done{0};
   std::mutex say_mutex;
@@ -261,8 +309,10 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
         if (config.methods[m].samples != count)
           continue;
         const auto t0 = std::chrono::steady_clock::now();
-        const ConvexPolygon poly = generators[m]->generate(visible, config.alphas[a]);
+        ConvexPolygon poly = generators[m]->generate(visible, config.alphas[a]);
         const double ms = 1e3 * seconds(t0);
+        if (scale[m * na + a] != 1.0)
+          poly = poly.scaled(scale[m * na + a]);
         at(m, a, t) = Cell{poly.coverage(d.truth), poly.area(), ms};
       }
     }
@@ -283,6 +333,7 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
       row.samples = config.methods[m].samples;
       row.alpha = config.alphas[a];
       row.tasks = nt;
+      row.scale = scale[m * na + a];
       row.min_coverage = 1.0;
       row.max_coverage = 0.0;
       double abs_sum = 0.0, sq_sum = 0.0, area = 0.0, ms = 0.0;

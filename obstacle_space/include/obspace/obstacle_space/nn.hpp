@@ -71,11 +71,17 @@ struct TrainConfig {
   double final_learning_rate = 5e-5;  ///< cosine decay from learning_rate to this
   int threads = 2;                    ///< LibTorch intra-op threads
   std::uint64_t seed = 1;
-  int validate_every = 500;               ///< steps between validation reports (0: never)
-  int validation_tasks = 200;             ///< tasks per alpha for reports and calibration
-  double calibration_correctness = 0.99;  ///< calibrate each alpha to this share above alpha
-  std::filesystem::path checkpoint;       ///< written every validate_every steps if not empty
-  std::filesystem::path resume;           ///< continue from this checkpoint if not empty
+  /// Min-max normalisation of the input: "set" (each visible set by its own min and max),
+  /// "fixed" (one min and max of the training data, for a model of one known obstacle), or
+  /// "auto" (fixed for paper-protocol data, set otherwise). docs/learning.md says why.
+  std::string normalization = "auto";
+  int validate_every = 500;                ///< steps between validation reports (0: never)
+  int validation_tasks = 200;              ///< tasks per alpha for reports and calibration
+  double calibration_correctness = 0.99;   ///< calibrate each alpha to this share above alpha
+  double calibration_margin_sigmas = 3.0;  ///< ... above alpha + this many binomial sd of the
+                                           ///< validation truth's coverage estimate
+  std::filesystem::path checkpoint;        ///< written every validate_every steps if not empty
+  std::filesystem::path resume;            ///< continue from this checkpoint if not empty
 };
 
 /// One progress record of training.
@@ -90,10 +96,14 @@ struct TrainProgress {
 class NnModel;
 using NnModelPtr = std::shared_ptr<const NnModel>;
 
+/// Recalibrates a trained model on the dataset's validation tasks (the rule trainModel ends with,
+/// with config's validation and calibration settings); returns the new scales.
+std::vector<double> calibrateModel(NnModel& model, const Dataset& data, const TrainConfig& config);
+
 /// Trains a model on the dataset; calls progress after every validation (and at the end), and
 /// returns the trained, calibrated model. Deterministic for a seed with threads = 1.
-NnModelPtr trainModel(const Dataset& data, const TrainConfig& config,
-                      const std::function<void(const TrainProgress&)>& progress = {});
+std::shared_ptr<NnModel> trainModel(const Dataset& data, const TrainConfig& config,
+                                    const std::function<void(const TrainProgress&)>& progress = {});
 
 /// A trained network with its calibration and manifest.
 ///
@@ -102,7 +112,7 @@ class NnModel {
  public:
   ~NnModel();
   /// Loads a model file; throws InvalidInput for a missing, truncated, corrupt or foreign file.
-  static NnModelPtr load(const std::filesystem::path& path);
+  static std::shared_ptr<NnModel> load(const std::filesystem::path& path);
   /// Writes the model file (magic, version, header, LibTorch payload, checksum).
   void save(const std::filesystem::path& path) const;
 

@@ -46,11 +46,19 @@ class ConvexPolygon {
   /// The polygon mapped by p -> A p + b (A invertible); the order is reversed when det A < 0
   /// so the result stays counter-clockwise.
   ConvexPolygon transformed(const Eigen::Matrix2d& A, const Point2& b) const;
+  /// The polygon scaled by s > 0 about its centroid (the calibration of nn and evaluate).
+  ConvexPolygon scaled(double s) const;
 
  private:
   std::vector<Point2> vertices_;
   // Half-planes n_k . p <= c_k, one per edge, for the batched test.
   std::vector<double> nx_, ny_, c_;
 };
+
+/// The smallest scale about the centroid, within [lo, hi], at which the polygon's coverage of the
+/// points exceeds target (bisection to 1e-9 relative); hi if even that is not enough. Coverage
+/// grows with the scale because the scaled polygons are nested.
+double coverageScale(const ConvexPolygon& polygon, const PointMatrix& points, double target,
+                     double lo = 0.3, double hi = 4.0);
 
 }  // namespace obspace

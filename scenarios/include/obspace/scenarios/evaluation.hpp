@@ -45,6 +45,13 @@ struct EvaluationConfig {
   Eigen::Index pool = 0;               ///< visible-sample pool per instance; 0: automatic
   int threads = 0;                     ///< 0: all cores
   GeneratorConfig generators{};
+  /// > 0: compare at equal correctness. Before the evaluation every method gets, per alpha, the
+  /// scale about each polygon's centroid that puts this share of calibration tasks above alpha;
+  /// calibration tasks come from their own instances ("evaluate/calibration-instance") or, under
+  /// the paper protocol, their own draws of the instance: never the evaluated ones.
+  double calibrate = 0.0;
+  int calibration_instances = 20;  ///< family protocol
+  int calibration_tasks = 100;     ///< per alpha
 };
 
 /// Throws InvalidInput unless the configuration is usable (family known, methods valid,
@@ -72,6 +79,7 @@ struct EvaluationRow {
   double mean_area = 0.0;     ///< m^2
   double mean_ms = 0.0;       ///< generation time per polygon
   int tasks = 0;
+  double scale = 1.0;  ///< calibration scale applied (1 without calibration)
 };
 
 struct EvaluationResult {

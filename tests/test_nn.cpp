@@ -1,0 +1,205 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <unistd.h>
+
+#include <obspace/obstacle_space/nn.hpp>
+#include <obspace/scenarios/dataset.hpp>
+
+#include "test_util.hpp"
+
+namespace obspace {
+namespace {
+
+std::filesystem::path temp(const std::string& name) {
+  return std::filesystem::temp_directory_path() /
+         ("obspace_nn_" + std::to_string(getpid()) + "_" + name);
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+void spit(const std::filesystem::path& p, const std::string& s) {
+  std::ofstream(p, std::ios::binary) << s;
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InvalidInput& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A small dataset: 3 sensor instances for training, 2 held out.
+const Dataset& smallDataset() {
+  static const Dataset d = [] {
+    scenarios::DatasetSpec spec;
+    spec.family = "sensor";
+    spec.protocol = scenarios::Protocol::kFamily;
+    spec.instances = 3;
+    spec.validation_instances = 2;
+    spec.pool = 400;
+    spec.label_truth = 3000;
+    spec.validation_truth = 3000;
+    spec.label_frames = 6;
+    spec.labels = 4;
+    spec.threads = 1;
+    return scenarios::buildDataset(spec);
+  }();
+  return d;
+}
+
+TrainConfig tinyTraining(std::uint64_t seed) {
+  TrainConfig c;
+  c.net.d_model = 16;
+  c.net.heads = 2;
+  c.net.layers = 1;
+  c.net.feedforward = 32;
+  c.net.head_hidden = 32;
+  c.steps = 12;
+  c.batch = 8;
+  c.targets = 3;
+  c.threads = 1;
+  c.validate_every = 4;
+  c.validation_tasks = 10;
+  c.seed = seed;
+  return c;
+}
+
+std::vector<double> lossTrace(const TrainConfig& c) {
+  std::vector<double> trace;
+  trainModel(smallDataset(), c, [&](const TrainProgress& p) {
+    trace.push_back(p.loss);
+    trace.push_back(p.validation_mae_pp);
+  });
+  return trace;
+}
+
+TEST(Nn, CanonicalQuadStartsAtSmallestSumCounterClockwise) {
+  const ConvexPolygon p({Point2(2, 0), Point2(3, 2), Point2(1, 3), Point2(0, 1)});
+  const Quad q = canonicalQuad(p);
+  EXPECT_EQ(q[0], 0.0);  // (0, 1) has the smallest x + y
+  EXPECT_EQ(q[1], 1.0);
+  EXPECT_EQ(q[2], 2.0);  // then counter-clockwise: (2, 0)
+  EXPECT_EQ(q[3], 0.0);
+}
+
+TEST(Nn, DatasetHasLabelsReachingAlpha) {
+  const Dataset& d = smallDataset();
+  ASSERT_EQ(d.train.size(), 3u);
+  ASSERT_EQ(d.validation.size(), 2u);
+  for (const DatasetInstance& inst : d.train) {
+    ASSERT_EQ(inst.labels.size(), d.alphas.size());
+    for (const auto& labels : inst.labels)
+      EXPECT_EQ(labels.size(), 4u);
+    EXPECT_EQ(inst.pool.rows(), 400);
+  }
+  EXPECT_EQ(d.validation[0].truth.rows(), 3000);
+  // Labels are sorted by area and reach alpha on the expert's samples: check the smallest label
+  // of the first instance covers about alpha of fresh samples of the same instance.
+  const Quad& q = d.train[0].labels[2][0];  // alpha 0.9
+  const ConvexPolygon p(
+      {Point2(q[0], q[1]), Point2(q[2], q[3]), Point2(q[4], q[5]), Point2(q[6], q[7])});
+  EXPECT_NEAR(p.coverage(d.train[0].pool), 0.9, 0.05);
+}
+
+TEST(Nn, DatasetFileRoundTripsAndRefusesDamage) {
+  const auto path = temp("data.obsds");
+  saveDataset(path, smallDataset());
+  const Dataset back = loadDataset(path);
+  EXPECT_EQ(back.family, "sensor");
+  EXPECT_EQ(back.train[1].labels[3][2], smallDataset().train[1].labels[3][2]);
+  EXPECT_EQ((back.train[2].pool - smallDataset().train[2].pool).cwiseAbs().maxCoeff(), 0.0);
+
+  const std::string bytes = slurp(path);
+  spit(path, bytes.substr(0, bytes.size() / 2));
+  EXPECT_NE(errorOf([&] { loadDataset(path); }).find("truncated"), std::string::npos);
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] ^= 0x40;
+  spit(path, flipped);
+  EXPECT_NE(errorOf([&] { loadDataset(path); }).find("checksum"), std::string::npos);
+  spit(path, "not a dataset at all, just text");
+  EXPECT_NE(errorOf([&] { loadDataset(path); }).find("not an obspace dataset"), std::string::npos);
+  EXPECT_NE(errorOf([&] { loadDataset(temp("missing.obsds")); }).find("cannot open"),
+            std::string::npos);
+}
+
+// With a fixed seed and one thread, two runs give the same loss trace.
+TEST(Nn, TrainingIsDeterministic) {
+  const std::vector<double> a = lossTrace(tinyTraining(5));
+  const std::vector<double> b = lossTrace(tinyTraining(5));
+  const std::vector<double> c = lossTrace(tinyTraining(6));
+  ASSERT_EQ(a.size(), 6u);  // 3 reports: loss and held-out error
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+}
+
+TEST(Nn, ModelFileRoundTripsAndGeneratesConvexSpaces) {
+  const NnModelPtr model = trainModel(smallDataset(), tinyTraining(2));
+  ASSERT_EQ(model->scales().size(), 5u);
+  for (double s : model->scales())
+    EXPECT_GT(s, 0.0);
+  const auto path = temp("model.obsnn");
+  model->save(path);
+  const NnGenerator gen(path, "sensor");
+  EXPECT_EQ(gen.model().family(), "sensor");
+  const Samples s(smallDataset().validation[0].pool.topRows(100));
+  const Samples s2(smallDataset().validation[1].pool.topRows(80));
+  const ConvexPolygon direct = NnGenerator(model).generate(s, 0.9);
+  const ConvexPolygon loaded = gen.generate(s, 0.9);
+  ASSERT_EQ(direct.size(), loaded.size());
+  for (std::size_t k = 0; k < direct.size(); ++k) {
+    EXPECT_LT((direct.vertices()[k] - loaded.vertices()[k]).norm(), 1e-9);
+  }
+  // Batched (two set sizes) equals one at a time.
+  int repaired = 0;
+  const auto batch = model->generate({&s, &s2, &s}, {0.9, 0.8, 0.99}, true, &repaired);
+  EXPECT_LT((batch[0].centroid() - direct.centroid()).norm(), 1e-6);
+  EXPECT_LT((batch[1].centroid() - model->generate({&s2}, {0.8})[0].centroid()).norm(), 1e-6);
+  EXPECT_GE(repaired, 0);
+  // The calibration scale is applied about the centroid.
+  const ConvexPolygon raw = model->generate({&s}, {0.9}, false)[0];
+  EXPECT_NEAR(direct.area() / raw.area(), model->scales()[2] * model->scales()[2], 1e-6);
+}
+
+TEST(Nn, RefusesMissingCorruptAndForeignModels) {
+  const NnModelPtr model = trainModel(smallDataset(), tinyTraining(3));
+  const auto path = temp("m.obsnn");
+  model->save(path);
+  EXPECT_NE(errorOf([&] { NnGenerator g(path, "motion"); }).find("trained for family 'sensor'"),
+            std::string::npos);
+  EXPECT_NE(errorOf([&] { NnGenerator g(temp("none.obsnn")); }).find("cannot open"),
+            std::string::npos);
+  const std::string bytes = slurp(path);
+  spit(path, bytes.substr(0, bytes.size() - 100));
+  EXPECT_NE(errorOf([&] { NnModel::load(path); }).find("model file"), std::string::npos);
+  std::string flipped = bytes;
+  flipped[bytes.size() - 50] ^= 0x11;
+  spit(path, flipped);
+  EXPECT_NE(errorOf([&] { NnModel::load(path); }).find("checksum"), std::string::npos);
+  GeneratorConfig c;  // no model file, no family: nothing to load
+  EXPECT_NE(errorOf([&] { makeGenerator("nn", c); }).find("model file"), std::string::npos);
+}
+
+TEST(Nn, ResumesFromACheckpoint) {
+  TrainConfig c = tinyTraining(4);
+  c.checkpoint = temp("ckpt");
+  c.steps = 8;
+  trainModel(smallDataset(), c);  // checkpoint at step 8
+  TrainConfig more = tinyTraining(4);
+  more.resume = c.checkpoint;
+  std::vector<int> steps;
+  trainModel(smallDataset(), more, [&](const TrainProgress& p) { steps.push_back(p.step); });
+  ASSERT_FALSE(steps.empty());
+  EXPECT_EQ(steps.front(), 12);  // continued at step 9, reported at 12
+}
+
+}  // namespace
+}  // namespace obspace
