@@ -29,6 +29,7 @@ include(cmake/ObspaceDependencies.cmake)
 find_package(Threads REQUIRED)
 add_subdirectory(obstacle_space)
 add_subdirectory(scenarios)
+add_subdirectory(planning)
 
 if(OBSPACE_BUILD_APPS)
   add_subdirectory(apps)

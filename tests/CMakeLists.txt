@@ -14,6 +14,10 @@ target_link_libraries(obspace_tests PRIVATE obspace::obstacle_space obspace::sce
 target_compile_definitions(obspace_tests PRIVATE OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(obspace_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+add_executable(obspace_planning_tests test_planning.cpp)
+target_link_libraries(obspace_planning_tests PRIVATE obspace::planning GTest::gtest_main obspace_warnings)
+gtest_discover_tests(obspace_planning_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
 # End-to-end tests of the CLI: run the real binary, check exit codes, stdout and stderr.
 add_executable(obspace_cli_tests test_cli.cpp)
 target_link_libraries(obspace_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json

@@ -1,0 +1,190 @@
+#include <obspace/obstacle_space/error.hpp>
+#include <obspace/planning/collision.hpp>
+
+#include <cmath>
+
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+
+namespace obspace::planning {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kDiscSides = 16;
+
+// The disc of radius r as a circumscribed polygon (so the prism contains the disc).
+std::vector<Point2> discPolygon(const Point2& c, double r) {
+  const double R = r / std::cos(kPi / kDiscSides);
+  std::vector<Point2> v;
+  for (int k = 0; k < kDiscSides; ++k) {
+    const double t = 2.0 * kPi * k / kDiscSides;
+    v.push_back(c + R * Point2(std::cos(t), std::sin(t)));
+  }
+  return v;
+}
+
+Point2 xy(const ompl::base::State* s) {
+  const auto* v = s->as<ompl::base::RealVectorStateSpace::StateType>();
+  return Point2(v->values[0], v->values[1]);
+}
+
+bool collides(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
+  fcl::CollisionRequestd request;
+  fcl::CollisionResultd result;
+  fcl::collide(&a, &b, request, result);
+  return result.isCollision();
+}
+
+}  // namespace
+
+std::shared_ptr<fcl::Convexd> makePrism(const ConvexPolygon& polygon, double z0, double z1) {
+  if (!(z1 > z0))
+    throw InvalidInput("prism needs z1 > z0");
+  const auto& p = polygon.vertices();
+  const int n = static_cast<int>(p.size());
+  auto vertices = std::make_shared<std::vector<fcl::Vector3d>>();
+  for (const Point2& v : p)
+    vertices->emplace_back(v.x(), v.y(), z1);  // top: 0..n-1
+  for (const Point2& v : p)
+    vertices->emplace_back(v.x(), v.y(), z0);  // bottom: n..2n-1
+  auto faces = std::make_shared<std::vector<int>>();
+  faces->push_back(n);  // top, counter-clockwise seen from above (outside)
+  for (int k = 0; k < n; ++k)
+    faces->push_back(k);
+  faces->push_back(n);  // bottom, reversed
+  for (int k = n - 1; k >= 0; --k)
+    faces->push_back(n + k);
+  for (int k = 0; k < n; ++k) {  // sides, counter-clockwise seen from outside
+    const int a = k, b = (k + 1) % n;
+    faces->insert(faces->end(), {4, a, n + a, n + b, b});
+  }
+  return std::make_shared<fcl::Convexd>(vertices, n + 2, faces, /*throw_if_invalid=*/true);
+}
+
+ObstacleField::ObstacleField(const std::vector<ConvexPolygon>& obstacles, double radius)
+    : radius_(radius), polygons_(obstacles) {
+  if (!(radius > 0.0) || !std::isfinite(radius))
+    throw InvalidInput("separation radius must be > 0");
+  for (const ConvexPolygon& p : obstacles) {
+    objects_.push_back(std::make_shared<fcl::CollisionObjectd>(makePrism(p)));
+  }
+}
+
+bool ObstacleField::isFree(const Point2& p) const {
+  const fcl::CollisionObjectd ego(std::make_shared<fcl::Cylinderd>(radius_, 2.0),
+                                  fcl::Transform3d(Eigen::Translation3d(p.x(), p.y(), 0.0)));
+  for (const auto& o : objects_) {
+    if (collides(ego, *o))
+      return false;
+  }
+  return true;
+}
+
+bool ObstacleField::isSegmentFree(const Point2& a, const Point2& b) const {
+  std::vector<Point2> pts = discPolygon(a, radius_);
+  const std::vector<Point2> end = discPolygon(b, radius_);
+  pts.insert(pts.end(), end.begin(), end.end());
+  const fcl::CollisionObjectd swept(makePrism(ConvexPolygon::convexHull(pts), -1.0, 1.0));
+  for (const auto& o : objects_) {
+    if (collides(swept, *o))
+      return false;
+  }
+  return true;
+}
+
+double ObstacleField::clearance(const Point2& p) const {
+  // fcl::distance between the ego cylinder and each prism. Debian's FCL with libccd needs a tight
+  // distance_tolerance to be accurate (../shared/DEPENDENCIES.md: worst error 2e-6 at 1e-10).
+  const fcl::CollisionObjectd ego(std::make_shared<fcl::Cylinderd>(radius_, 2.0),
+                                  fcl::Transform3d(Eigen::Translation3d(p.x(), p.y(), 0.0)));
+  fcl::DistanceRequestd request;
+  request.distance_tolerance = 1e-10;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < objects_.size(); ++k) {
+    fcl::DistanceResultd result;
+    fcl::distance(&ego, objects_[k].get(), request, result);
+    if (result.min_distance < 0.0) {
+      // Overlap (FCL's unsigned distance says -1): the exact 2-D penetration-free value instead,
+      // distance from p to the polygon minus the radius (-radius when p is inside).
+      const ConvexPolygon& poly = polygons_[k];
+      if (poly.contains(p))
+        return -radius_;
+      const auto& v = poly.vertices();
+      double d = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        const Point2 a = v[i], b = v[(i + 1) % v.size()];
+        const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+        d = std::min(d, (a + t * (b - a) - p).norm());
+      }
+      best = std::min(best, d - radius_);
+    } else {
+      best = std::min(best, result.min_distance);
+    }
+  }
+  return best;
+}
+
+FieldValidityChecker::FieldValidityChecker(const ompl::base::SpaceInformationPtr& si,
+                                           std::shared_ptr<const ObstacleField> field)
+    : ompl::base::StateValidityChecker(si), field_(std::move(field)) {
+  specs_.clearanceComputationType = ompl::base::StateValidityCheckerSpecs::EXACT;
+}
+
+bool FieldValidityChecker::isValid(const ompl::base::State* state) const {
+  try {
+    return si_->satisfiesBounds(state) && field_->isFree(xy(state));
+  } catch (...) {
+    return false;
+  }
+}
+
+double FieldValidityChecker::clearance(const ompl::base::State* state) const {
+  try {
+    return field_->clearance(xy(state));
+  } catch (...) {
+    return 0.0;
+  }
+}
+
+SweptMotionValidator::SweptMotionValidator(const ompl::base::SpaceInformationPtr& si,
+                                           std::shared_ptr<const ObstacleField> field)
+    : ompl::base::MotionValidator(si), field_(std::move(field)) {}
+
+bool SweptMotionValidator::checkMotion(const ompl::base::State* s1,
+                                       const ompl::base::State* s2) const {
+  bool ok = false;
+  try {
+    ok = si_->isValid(s2) && field_->isSegmentFree(xy(s1), xy(s2));
+  } catch (...) {
+    ok = false;
+  }
+  if (!ok)
+    ++invalid_;
+  else
+    ++valid_;
+  return ok;
+}
+
+bool SweptMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
+                                       std::pair<ompl::base::State*, double>& last_valid) const {
+  if (checkMotion(s1, s2))
+    return true;
+  // Bisect the largest free fraction of the segment.
+  double lo = 0.0, hi = 1.0;
+  const Point2 a = xy(s1), b = xy(s2);
+  for (int it = 0; it < 30; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    bool free = false;
+    try {
+      free = field_->isSegmentFree(a, a + mid * (b - a));
+    } catch (...) {
+    }
+    (free ? lo : hi) = mid;
+  }
+  if (last_valid.first)
+    si_->getStateSpace()->interpolate(s1, s2, lo, last_valid.first);
+  last_valid.second = lo;
+  return false;
+}
+
+}  // namespace obspace::planning

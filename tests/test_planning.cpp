@@ -1,0 +1,89 @@
+#include <gtest/gtest.h>
+
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+
+#include <obspace/planning/collision.hpp>
+
+namespace obspace::planning {
+namespace {
+
+ConvexPolygon square(double x0, double y0, double side) {
+  return ConvexPolygon(
+      {Point2(x0, y0), Point2(x0 + side, y0), Point2(x0 + side, y0 + side), Point2(x0, y0 + side)});
+}
+
+TEST(Planning, PrismIsAClosedConvexShape) {
+  const auto prism = makePrism(square(0, 0, 2));
+  prism->computeLocalAABB();
+  EXPECT_NEAR(prism->computeVolume(), 2.0 * 2.0 * 2.0, 1e-9);  // CCW faces: positive volume
+}
+
+// Validity and clearance against analytic distances to a 2 m square at the origin.
+TEST(Planning, ClearanceMatchesAnalyticDistance) {
+  const auto field =
+      std::make_shared<ObstacleField>(std::vector<ConvexPolygon>{square(0, 0, 2)}, 0.5);
+  struct Case {
+    Point2 p;
+    double distance;  // to the square
+  };
+  for (const Case& c :
+       {Case{Point2(4, 1), 2.0}, Case{Point2(5, 6), 5.0}, Case{Point2(1, -0.7), 0.7},
+        Case{Point2(2.9, 2.4), std::hypot(0.9, 0.4)}, Case{Point2(-1.5, 3.5), std::hypot(1.5, 1.5)},
+        Case{Point2(-0.3, 1), 0.3}, Case{Point2(1, 1), 0.0}}) {
+    EXPECT_NEAR(field->clearance(c.p), c.distance - 0.5, 1e-5) << c.p.transpose();
+    // FCL's collision test agrees: free exactly when the distance exceeds the radius.
+    if (std::abs(c.distance - 0.5) > 1e-3) {
+      EXPECT_EQ(field->isFree(c.p), c.distance > 0.5) << c.p.transpose();
+    }
+  }
+}
+
+// A segment whose ends are free but which crosses a thin wall is caught by the swept check.
+TEST(Planning, SweptSegmentCatchesThinWalls) {
+  const ConvexPolygon wall({Point2(4.95, -5), Point2(5.05, -5), Point2(5.05, 5), Point2(4.95, 5)});
+  const ObstacleField field({wall}, 0.2);
+  EXPECT_TRUE(field.isFree(Point2(3, 0)));
+  EXPECT_TRUE(field.isFree(Point2(7, 0)));
+  EXPECT_FALSE(field.isSegmentFree(Point2(3, 0), Point2(7, 0)));
+  EXPECT_TRUE(field.isSegmentFree(Point2(3, 6), Point2(7, 6)));
+  EXPECT_FALSE(field.isSegmentFree(Point2(3, 5.1), Point2(7, 5.1)));  // within the radius
+}
+
+// OMPL plans around an obstacle with the checker and the swept motion validator; every segment of
+// the solution is free.
+TEST(Planning, OmplPlansAroundObstacles) {
+  auto space = std::make_shared<ompl::base::RealVectorStateSpace>(2);
+  ompl::base::RealVectorBounds bounds(2);
+  bounds.setLow(-10);
+  bounds.setHigh(10);
+  space->setBounds(bounds);
+  ompl::geometric::SimpleSetup ss(space);
+  const auto field = std::make_shared<ObstacleField>(
+      std::vector<ConvexPolygon>{square(-2, -8, 4), square(-2, -2, 4), square(-2, 4, 4)}, 0.3);
+  const auto si = ss.getSpaceInformation();
+  ss.setStateValidityChecker(std::make_shared<FieldValidityChecker>(si, field));
+  si->setMotionValidator(std::make_shared<SweptMotionValidator>(si, field));
+  ompl::base::ScopedState<> start(space), goal(space);
+  start[0] = -8;
+  start[1] = 0;
+  goal[0] = 8;
+  goal[1] = 0;
+  ss.setStartAndGoalStates(start, goal);
+  ss.setPlanner(std::make_shared<ompl::geometric::RRTConnect>(si));
+  ompl::RNG::setSeed(7);
+  ASSERT_TRUE(ss.solve(5.0));
+  const auto& path = ss.getSolutionPath();
+  ASSERT_GE(path.getStateCount(), 3u);  // it must go around
+  for (std::size_t k = 0; k + 1 < path.getStateCount(); ++k) {
+    const auto* a = path.getState(k)->as<ompl::base::RealVectorStateSpace::StateType>();
+    const auto* b = path.getState(k + 1)->as<ompl::base::RealVectorStateSpace::StateType>();
+    EXPECT_TRUE(field->isSegmentFree(Point2(a->values[0], a->values[1]),
+                                     Point2(b->values[0], b->values[1])));
+  }
+}
+
+}  // namespace
+}  // namespace obspace::planning
