@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/SimpleSetup.h>
@@ -39,6 +41,29 @@ TEST(Planning, ClearanceMatchesAnalyticDistance) {
       EXPECT_EQ(field->isFree(c.p), c.distance > 0.5) << c.p.transpose();
     }
   }
+}
+
+// The broad-phase manager answers as the analytic clearance does, over many obstacles.
+TEST(Planning, BroadPhaseAgreesWithAnalyticClearance) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-50.0, 50.0), side(0.5, 4.0);
+  std::vector<ConvexPolygon> obstacles;
+  for (int k = 0; k < 60; ++k)
+    obstacles.push_back(square(u(rng), u(rng), side(rng)));
+  const ObstacleField field(obstacles, 0.8);
+  int free = 0, checked = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Point2 p(u(rng), u(rng));
+    const double c = field.clearance(p);
+    if (std::abs(c) < 1e-4)
+      continue;  // too close to the boundary to call
+    ++checked;
+    free += c > 0;
+    EXPECT_EQ(field.isFree(p), c > 0) << p.transpose() << " clearance " << c;
+  }
+  EXPECT_GT(checked, 1900);
+  EXPECT_GT(free, 1000);
+  EXPECT_LT(free, checked);
 }
 
 // A segment whose ends are free but which crosses a thin wall is caught by the swept check.

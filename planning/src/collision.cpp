@@ -28,13 +28,6 @@ Point2 xy(const ompl::base::State* s) {
   return Point2(v->values[0], v->values[1]);
 }
 
-bool collides(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
-  fcl::CollisionRequestd request;
-  fcl::CollisionResultd result;
-  fcl::collide(&a, &b, request, result);
-  return result.isCollision();
-}
-
 }  // namespace
 
 std::shared_ptr<fcl::Convexd> makePrism(const ConvexPolygon& polygon, double z0, double z1) {
@@ -65,31 +58,38 @@ ObstacleField::ObstacleField(const std::vector<ConvexPolygon>& obstacles, double
     : radius_(radius), polygons_(obstacles) {
   if (!(radius > 0.0) || !std::isfinite(radius))
     throw InvalidInput("separation radius must be > 0");
+  manager_ = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
   for (const ConvexPolygon& p : obstacles) {
     objects_.push_back(std::make_shared<fcl::CollisionObjectd>(makePrism(p)));
+    objects_.back()->computeAABB();
+    manager_->registerObject(objects_.back().get());
   }
+  manager_->setup();
+}
+
+ObstacleField::~ObstacleField() = default;
+
+bool ObstacleField::hits(fcl::CollisionObjectd& query) const {
+  if (objects_.empty())
+    return false;
+  query.computeAABB();
+  fcl::DefaultCollisionData<double> data;
+  manager_->collide(&query, &data, fcl::DefaultCollisionFunction<double>);
+  return data.result.isCollision();
 }
 
 bool ObstacleField::isFree(const Point2& p) const {
-  const fcl::CollisionObjectd ego(std::make_shared<fcl::Cylinderd>(radius_, 2.0),
-                                  fcl::Transform3d(Eigen::Translation3d(p.x(), p.y(), 0.0)));
-  for (const auto& o : objects_) {
-    if (collides(ego, *o))
-      return false;
-  }
-  return true;
+  fcl::CollisionObjectd ego(std::make_shared<fcl::Cylinderd>(radius_, 2.0),
+                            fcl::Transform3d(Eigen::Translation3d(p.x(), p.y(), 0.0)));
+  return !hits(ego);
 }
 
 bool ObstacleField::isSegmentFree(const Point2& a, const Point2& b) const {
   std::vector<Point2> pts = discPolygon(a, radius_);
   const std::vector<Point2> end = discPolygon(b, radius_);
   pts.insert(pts.end(), end.begin(), end.end());
-  const fcl::CollisionObjectd swept(makePrism(ConvexPolygon::convexHull(pts), -1.0, 1.0));
-  for (const auto& o : objects_) {
-    if (collides(swept, *o))
-      return false;
-  }
-  return true;
+  fcl::CollisionObjectd swept(makePrism(ConvexPolygon::convexHull(pts), -1.0, 1.0));
+  return !hits(swept);
 }
 
 double ObstacleField::clearance(const Point2& p) const {

@@ -22,11 +22,12 @@ std::shared_ptr<fcl::Convexd> makePrism(const ConvexPolygon& polygon, double z0 
 
 /// Static obstacle spaces in an FCL broad-phase manager, with the ego's separation radius.
 ///
-/// const methods are thread-safe: queries use per-call objects, never the manager's state.
+/// const methods are thread-safe: queries use per-call objects and the manager's const queries.
 class ObstacleField {
  public:
   /// radius: required separation [m], > 0.
   ObstacleField(const std::vector<ConvexPolygon>& obstacles, double radius);
+  ~ObstacleField();
   /// True if a disc of the separation radius at p is clear of every obstacle.
   bool isFree(const Point2& p) const;
   /// True if the disc swept from a to b (the convex hull of the end discs, an FCL convex shape)
@@ -37,8 +38,12 @@ class ObstacleField {
   double radius() const { return radius_; }
 
  private:
+  /// True if the query object touches any obstacle (broad phase, then narrow phase).
+  bool hits(fcl::CollisionObjectd& query) const;
+
   double radius_;
   std::vector<std::shared_ptr<fcl::CollisionObjectd>> objects_;
+  std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager_;
   std::vector<ConvexPolygon> polygons_;
 };
 
