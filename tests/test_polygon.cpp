@@ -20,6 +20,9 @@ TEST(ConvexPolygon, AreaCentroidContainment) {
   EXPECT_FALSE(sq.contains(Point2(1.0001, 0.5)));
   const ConvexPolygon tri({Point2(0, 0), Point2(4, 0), Point2(0, 3)});
   EXPECT_DOUBLE_EQ(tri.area(), 6.0);
+  EXPECT_DOUBLE_EQ(sq.distance(Point2(0.5, 0.5)), 0.0);
+  EXPECT_DOUBLE_EQ(sq.distance(Point2(3.0, 0.5)), 2.0);
+  EXPECT_DOUBLE_EQ(sq.distance(Point2(4.0, 5.0)), 5.0);
 }
 
 TEST(ConvexPolygon, RejectsInvalidVertexLists) {

@@ -19,7 +19,6 @@ namespace {
 // fftw_malloc'd (so equally aligned) arrays; executing a plan that way is thread-safe, making one
 // is not, hence the mutex around the cache.
 struct FftPlans {
-  int n0 = 0, n1 = 0;
   fftw_plan forward = nullptr;
   fftw_plan backward = nullptr;
   ~FftPlans() {
@@ -51,8 +50,6 @@ const FftPlans& plansFor(int n0, int n1) {
   auto& slot = cache[{n0, n1}];
   if (!slot) {
     auto plans = std::make_unique<FftPlans>();
-    plans->n0 = n0;
-    plans->n1 = n1;
     const std::size_t nreal = static_cast<std::size_t>(n0) * n1;
     const std::size_t ncomplex = static_cast<std::size_t>(n0) * (n1 / 2 + 1);
     auto real = fftwAlloc<double>(nreal);

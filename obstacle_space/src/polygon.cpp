@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace obspace {
@@ -131,6 +132,19 @@ bool ConvexPolygon::contains(const Point2& p) const {
       return false;
   }
   return true;
+}
+
+double ConvexPolygon::distance(const Point2& p) const {
+  if (contains(p))
+    return 0.0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < vertices_.size(); ++k) {
+    const Point2& a = vertices_[k];
+    const Point2& b = vertices_[(k + 1) % vertices_.size()];
+    const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (a + t * (b - a) - p).norm());
+  }
+  return best;
 }
 
 Eigen::Index ConvexPolygon::countInside(const PointMatrix& points) const {

@@ -104,19 +104,9 @@ double ObstacleField::clearance(const Point2& p) const {
     fcl::DistanceResultd result;
     fcl::distance(&ego, objects_[k].get(), request, result);
     if (result.min_distance < 0.0) {
-      // Overlap (FCL's unsigned distance says -1): the exact 2-D penetration-free value instead,
-      // distance from p to the polygon minus the radius (-radius when p is inside).
-      const ConvexPolygon& poly = polygons_[k];
-      if (poly.contains(p))
-        return -radius_;
-      const auto& v = poly.vertices();
-      double d = std::numeric_limits<double>::infinity();
-      for (std::size_t i = 0; i < v.size(); ++i) {
-        const Point2 a = v[i], b = v[(i + 1) % v.size()];
-        const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
-        d = std::min(d, (a + t * (b - a) - p).norm());
-      }
-      best = std::min(best, d - radius_);
+      // Overlap (FCL's unsigned distance says -1): the exact 2-D value instead, the distance from
+      // p to the polygon minus the radius (-radius when p is inside).
+      best = std::min(best, polygons_[k].distance(p) - radius_);
     } else {
       best = std::min(best, result.min_distance);
     }

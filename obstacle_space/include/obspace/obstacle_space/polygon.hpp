@@ -38,6 +38,8 @@ class ConvexPolygon {
   Point2 centroid() const;
   /// True if p is inside or on the boundary.
   bool contains(const Point2& p) const;
+  /// Euclidean distance [m] from p to the polygon: 0 inside or on the boundary.
+  double distance(const Point2& p) const;
   /// Number of rows of points inside or on the boundary.
   Eigen::Index countInside(const PointMatrix& points) const;
   /// Share of rows of points inside, in [0, 1]; 0 for an empty matrix. Affine-invariant:
