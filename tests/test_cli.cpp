@@ -229,3 +229,65 @@ TEST(Cli, BadInputFailsCleanly) {
 }
 
 }  // namespace
+
+// `obspace plan` on a small static scene: the JSON has the documented keys and one row per
+// method, the picture and the OMPL log are written, nothing but the table goes to stdout, and the
+// same seed gives the same plans.
+TEST(Cli, PlanWritesJsonPictureAndOmplLog) {
+  const std::string scene = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_small.yaml";
+  const std::string json = file("plan.json", ""), png = file("plan.png", ""),
+                    log = file("plan.log", ""), json2 = file("plan2.json", "");
+  const Result r = run("plan --scene " + scene + " --methods nn,bb,gauss --json " + json +
+                       " --png " + png + " --ompl-log " + log);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| method | solved | path length"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("plan: nn run 1/2"), std::string::npos) << r.err;  // progress on stderr
+  const auto j = nlohmann::json::parse(slurp(json));
+  EXPECT_EQ(j["scene"], "test_small");
+  EXPECT_DOUBLE_EQ(j["alpha"].get<double>(), 0.9);
+  ASSERT_EQ(j["rows"].size(), 3u);
+  for (const auto& row : j["rows"]) {
+    for (const char* key : {"method", "solved", "path_length_mean", "path_length_std",
+                            "plan_ms_mean", "los_rate", "los_upper95"})
+      EXPECT_TRUE(row.contains(key)) << key;
+    EXPECT_DOUBLE_EQ(row["solved"].get<double>(), 1.0) << row["method"];
+    EXPECT_EQ(row["flights"].get<int>(), 2 * 4);
+    EXPECT_GT(row["path_length_mean"].get<double>(), 18.0);  // the straight line is 18 m
+    EXPECT_LE(row["los_upper95"].get<double>(), 1.0);
+  }
+  EXPECT_EQ(j["rows"][1]["method"], "bb");
+  EXPECT_GT(std::filesystem::file_size(png), 10000u);
+  const std::string text = slurp(log);
+  EXPECT_NE(text.find("RRTConnect_nn"), std::string::npos);
+  EXPECT_NE(text.find("planar path length REAL"), std::string::npos);
+  // Same seed, same plans (RRTConnect stops at its first solution).
+  ASSERT_EQ(run("plan --scene " + scene + " --methods nn,bb,gauss --json " + json2).code, 0);
+  const auto k = nlohmann::json::parse(slurp(json2));
+  for (std::size_t m = 0; m < 3; ++m)
+    EXPECT_DOUBLE_EQ(j["rows"][m]["path_length_mean"].get<double>(),
+                     k["rows"][m]["path_length_mean"].get<double>());
+}
+
+// A moving scene plans in (x, y, t) and flies the plans.
+TEST(Cli, PlanMovingScene) {
+  const std::string scene = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_moving.yaml";
+  const Result r = run("plan --scene " + scene + " --methods nn,gauss --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["space_time"].get<bool>());
+  for (const auto& row : j["rows"]) {
+    EXPECT_GT(row["solved"].get<double>(), 0.0) << row["method"];
+    EXPECT_GE(row["path_length_mean"].get<double>(), 1800.0 - 50.0);
+  }
+}
+
+TEST(Cli, PlanBadInputFailsCleanly) {
+  const std::string scene = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_small.yaml";
+  expectCleanError("plan --scene /nonexistent.yaml", "scene file not found");
+  expectCleanError("plan --scene " + file("bad.yaml", "name: [x"), "not a valid YAML scene");
+  expectCleanError("plan --scene " + file("typo.yaml", slurp(scene) + "\nepisodez: 3\n"),
+                   "episodez: unknown key");
+  expectCleanError("plan --scene " + scene + " --methods nn,magic", "magic");
+  expectCleanError("plan --scene " + scene + " --repetitions -3", "--repetitions");
+  expectCleanError("plan --scene " + scene + " --frobnicate", "frobnicate");
+}

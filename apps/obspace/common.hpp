@@ -82,6 +82,14 @@ struct CalibrateArgs {
 };
 int runCalibrate(const CalibrateArgs& args, const std::string& command);
 
+/// Options of `obspace plan`.
+struct PlanArgs {
+  std::string scene, methods = "nn,bb,ilp,optimal,gauss", json, markdown, png, ompl_log, command;
+  int repetitions = 0, episodes = -1, threads = 2;
+  std::uint64_t seed = 1;
+};
+int runPlan(const PlanArgs& args);
+
 int runSample(const std::string& family, std::uint64_t instance_seed, std::uint64_t seed, int n,
               const std::string& out, const std::string& png);
 

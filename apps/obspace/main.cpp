@@ -206,6 +206,27 @@ int main(int argc, char** argv) {
   calibrate->add_option("--seed", ca.config.seed, "seed of the held-out tasks (as in training)")
       ->capture_default_str();
 
+  cli::PlanArgs pl;
+  auto* plan = app.add_subcommand(
+      "plan", "plan a scene with every method's obstacle spaces and fly the plans in Box2D");
+  plan->add_option("--scene", pl.scene, "scene file (YAML, see docs/planning.md)")->required();
+  plan->add_option("--methods", pl.methods, "comma-separated generators")->capture_default_str();
+  plan->add_option("--repetitions", pl.repetitions, "planning runs per method (0: the scene's)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
+  plan->add_option("--episodes", pl.episodes, "flights per solved plan (-1: the scene's)")
+      ->capture_default_str()
+      ->check(CLI::Range(-1, 10000000));
+  plan->add_option("--seed", pl.seed, "seed of the visible samples, planner and flights")
+      ->capture_default_str();
+  plan->add_option("--threads", pl.threads, "flight threads")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
+  plan->add_option("--json", pl.json, "write the results as JSON to FILE ('-': stdout)");
+  plan->add_option("--markdown", pl.markdown, "write the table as Markdown to FILE ('-': stdout)");
+  plan->add_option("--png", pl.png, "draw the scene, spaces and paths to FILE.png or FILE.svg");
+  plan->add_option("--ompl-log", pl.ompl_log, "write OMPL's benchmark log (for Planner Arena)");
+
   // An unknown first word is a misspelt subcommand: say so (CLI11 would only say one is needed).
   const std::string first = argc > 1 ? argv[1] : "";
   if (!first.empty() && first[0] != '-') {
@@ -253,6 +274,10 @@ int main(int argc, char** argv) {
       return cli::runTrain(tr, command);
     if (calibrate->parsed())
       return cli::runCalibrate(ca, command);
+    if (plan->parsed()) {
+      pl.command = command;
+      return cli::runPlan(pl);
+    }
     if (sample->parsed()) {
       if (sample_out.empty() && png.empty())
         sample_out = "-";

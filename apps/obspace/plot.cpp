@@ -259,3 +259,158 @@ void drawPicture(const std::string& path, const Picture& picture) {
 }
 
 }  // namespace obspace::cli
+
+namespace obspace::cli {
+namespace {
+
+constexpr int kPanelW = 620, kPanelH = 560, kPanelMargin = 50, kHeader = 40;
+
+// World -> panel pixels, the world box fitted into one panel.
+struct PanelView {
+  double ox, oy;  // panel's top-left corner in the picture [px]
+  double x0, y0, scale;
+  double px(double x) const { return ox + kPanelMargin + (x - x0) * scale; }
+  double py(double y) const { return oy + kPanelH - kPanelMargin - (y - y0) * scale; }
+};
+
+void polygonPath(cairo_t* cr, const PanelView& v, const ConvexPolygon& p) {
+  const auto& vs = p.vertices();
+  for (std::size_t i = 0; i < vs.size(); ++i)
+    (i == 0 ? cairo_move_to : cairo_line_to)(cr, v.px(vs[i].x()), v.py(vs[i].y()));
+  cairo_close_path(cr);
+}
+
+void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
+  const planning::Scene& s = r.scene;
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_font_size(cr, 16.0);
+  cairo_move_to(cr, 20, 26);
+  char head[512];
+  std::snprintf(head, sizeof head,
+                "%s: alpha %.2f, %s, %s %.1f s; grey: true obstacle tracks of %zu flights",
+                s.name.c_str(), s.alpha, r.moving ? "space-time" : "planar", s.planner.c_str(),
+                s.plan_time, r.example_tracks.size());
+  cairo_show_text(cr, head);
+  const double w = s.x1 - s.x0, h = s.y1 - s.y0;
+  const double scale =
+      std::min((kPanelW - 2.0 * kPanelMargin) / w, (kPanelH - 2.0 * kPanelMargin) / h);
+  for (std::size_t m = 0; m < r.rows.size(); ++m) {
+    const planning::MethodResult& row = r.rows[m];
+    const Colour c = kPalette[m % std::size(kPalette)];
+    PanelView v{static_cast<double>((m % cols) * kPanelW),
+                static_cast<double>(kHeader + (m / cols) * kPanelH), s.x0, s.y0, scale};
+    // Centre the world box in the panel.
+    v.x0 -= 0.5 * ((kPanelW - 2.0 * kPanelMargin) / scale - w);
+    v.y0 -= 0.5 * ((kPanelH - 2.0 * kPanelMargin) / scale - h);
+    cairo_save(cr);
+    cairo_rectangle(cr, v.px(s.x0), v.py(s.y1), w * scale, h * scale);
+    cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
+    cairo_set_line_width(cr, 1.0);
+    cairo_stroke_preserve(cr);
+    cairo_clip(cr);
+    // True tracks of a few episodes.
+    cairo_set_source_rgba(cr, 0.2, 0.2, 0.2, 0.35);
+    cairo_set_line_width(cr, 0.8);
+    for (const auto& episode : r.example_tracks) {
+      for (const planning::ObstacleTrack& tr : episode) {
+        if (tr.positions.size() == 1) {
+          cairo_arc(cr, v.px(tr.positions[0].x()), v.py(tr.positions[0].y()), 1.5, 0, 2 * M_PI);
+          cairo_fill(cr);
+          continue;
+        }
+        for (std::size_t k = 0; k < tr.positions.size(); ++k)
+          (k == 0 ? cairo_move_to : cairo_line_to)(cr, v.px(tr.positions[k].x()),
+                                                   v.py(tr.positions[k].y()));
+        cairo_stroke(cr);
+      }
+    }
+    // Obstacle spaces: every slice, later slices darker.
+    for (const planning::MovingObstacle& o : row.spaces) {
+      const std::size_t n = o.spaces.size();
+      const std::size_t stride = std::max<std::size_t>(1, (n + 7) / 8);  // at most 8 slices drawn
+      for (std::size_t k = 0; k < n; k += stride) {
+        const double shade = n == 1 ? 1.0 : 0.25 + 0.75 * static_cast<double>(k) / (n - 1);
+        polygonPath(cr, v, o.spaces[k]);
+        cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.03 + 0.07 * shade);
+        cairo_fill_preserve(cr);
+        cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.25 + 0.6 * shade);
+        cairo_set_line_width(cr, 1.0);
+        cairo_stroke(cr);
+      }
+    }
+    // Planned paths.
+    cairo_set_source_rgb(cr, 0.05, 0.05, 0.05);
+    cairo_set_line_width(cr, 1.8);
+    for (const auto& path : row.paths) {
+      for (std::size_t k = 0; k < path.size(); ++k)
+        (k == 0 ? cairo_move_to : cairo_line_to)(cr, v.px(path[k].p.x()), v.py(path[k].p.y()));
+      cairo_stroke(cr);
+    }
+    // Start (with the separation radius) and goal.
+    for (const auto& [p, rgb] :
+         {std::pair{s.start, Colour{0.1, 0.6, 0.1}}, std::pair{s.goal, Colour{0.8, 0.1, 0.1}}}) {
+      cairo_set_source_rgb(cr, rgb.r, rgb.g, rgb.b);
+      cairo_arc(cr, v.px(p.x()), v.py(p.y()), 5.0, 0, 2 * M_PI);
+      cairo_fill(cr);
+      cairo_arc(cr, v.px(p.x()), v.py(p.y()), std::max(2.0, s.separation * scale), 0, 2 * M_PI);
+      cairo_set_line_width(cr, 1.0);
+      cairo_stroke(cr);
+    }
+    cairo_restore(cr);
+    // Panel title and scale.
+    char title[512];
+    std::snprintf(title, sizeof title, "%s: solved %d/%d, length %.0f m, LOS %llu/%llu",
+                  row.method.c_str(), row.solved, row.runs, row.path_length_mean,
+                  static_cast<unsigned long long>(row.losses),
+                  static_cast<unsigned long long>(row.flights));
+    cairo_set_source_rgb(cr, c.r, c.g, c.b);
+    cairo_set_font_size(cr, 14.0);
+    cairo_move_to(cr, v.ox + kPanelMargin, v.oy + kPanelMargin - 14);
+    cairo_show_text(cr, title);
+    cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
+    cairo_set_font_size(cr, 11.0);
+    const double bar = niceStep(w);
+    cairo_move_to(cr, v.px(s.x0), v.py(s.y0) + 18);
+    cairo_line_to(cr, v.px(s.x0 + bar), v.py(s.y0) + 18);
+    cairo_set_line_width(cr, 2.0);
+    cairo_stroke(cr);
+    char label[64];
+    std::snprintf(label, sizeof label, "%g m", bar);
+    cairo_move_to(cr, v.px(s.x0 + bar) + 6, v.py(s.y0) + 22);
+    cairo_show_text(cr, label);
+  }
+}
+
+}  // namespace
+
+void drawPlanPicture(const std::string& path, const planning::PlanReport& report) {
+  const int n = std::max<int>(1, static_cast<int>(report.rows.size()));
+  const int cols = std::min(n, 3), rows = (n + cols - 1) / cols;
+  const int width = cols * kPanelW, height = kHeader + rows * kPanelH;
+  const bool svg = path.size() >= 4 && path.compare(path.size() - 4, 4, ".svg") == 0;
+  cairo_surface_t* surface = svg ? cairo_svg_surface_create(path.c_str(), width, height)
+                                 : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width, height);
+  if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
+    cairo_surface_destroy(surface);
+    throw InvalidInput(path + ": cannot create the picture");
+  }
+  cairo_t* cr = cairo_create(surface);
+  renderPlan(cr, report, cols);
+  cairo_destroy(cr);
+  cairo_surface_flush(surface);
+  cairo_status_t status = CAIRO_STATUS_SUCCESS;
+  if (!svg)
+    status = cairo_surface_write_to_png(surface, path.c_str());
+  cairo_surface_finish(surface);
+  if (status == CAIRO_STATUS_SUCCESS)
+    status = cairo_surface_status(surface);
+  cairo_surface_destroy(surface);
+  if (status != CAIRO_STATUS_SUCCESS)
+    throw InvalidInput(path + ": cannot be written");
+}
+
+}  // namespace obspace::cli

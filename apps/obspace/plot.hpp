@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <obspace/obstacle_space/polygon.hpp>
+#include <obspace/planning/runner.hpp>
 #include <obspace/scenarios/family.hpp>
 
 namespace obspace::cli {
@@ -21,5 +22,9 @@ struct Picture {
 
 /// Writes the picture to a .png or .svg file; throws InvalidInput if it cannot be written.
 void drawPicture(const std::string& path, const Picture& picture);
+
+/// One panel per method: the world, start and goal, the method's obstacle spaces (every slice of a
+/// moving obstacle, darker later), a few true obstacle tracks, and the method's planned paths.
+void drawPlanPicture(const std::string& path, const planning::PlanReport& report);
 
 }  // namespace obspace::cli

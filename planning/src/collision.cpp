@@ -6,22 +6,10 @@
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
+#include "shapes.hpp"
+
 namespace obspace::planning {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr int kDiscSides = 16;
-
-// The disc of radius r as a circumscribed polygon (so the prism contains the disc).
-std::vector<Point2> discPolygon(const Point2& c, double r) {
-  const double R = r / std::cos(kPi / kDiscSides);
-  std::vector<Point2> v;
-  for (int k = 0; k < kDiscSides; ++k) {
-    const double t = 2.0 * kPi * k / kDiscSides;
-    v.push_back(c + R * Point2(std::cos(t), std::sin(t)));
-  }
-  return v;
-}
 
 Point2 xy(const ompl::base::State* s) {
   const auto* v = s->as<ompl::base::RealVectorStateSpace::StateType>();
@@ -85,8 +73,8 @@ bool ObstacleField::isFree(const Point2& p) const {
 }
 
 bool ObstacleField::isSegmentFree(const Point2& a, const Point2& b) const {
-  std::vector<Point2> pts = discPolygon(a, radius_);
-  const std::vector<Point2> end = discPolygon(b, radius_);
+  std::vector<Point2> pts = detail::discPolygon(a, radius_);
+  const std::vector<Point2> end = detail::discPolygon(b, radius_);
   pts.insert(pts.end(), end.begin(), end.end());
   fcl::CollisionObjectd swept(makePrism(ConvexPolygon::convexHull(pts), -1.0, 1.0));
   return !hits(swept);
@@ -121,6 +109,7 @@ FieldValidityChecker::FieldValidityChecker(const ompl::base::SpaceInformationPtr
 }
 
 bool FieldValidityChecker::isValid(const ompl::base::State* state) const {
+  ++calls_;
   try {
     return si_->satisfiesBounds(state) && field_->isFree(xy(state));
   } catch (...) {
@@ -142,6 +131,7 @@ SweptMotionValidator::SweptMotionValidator(const ompl::base::SpaceInformationPtr
 
 bool SweptMotionValidator::checkMotion(const ompl::base::State* s1,
                                        const ompl::base::State* s2) const {
+  ++calls_;
   bool ok = false;
   try {
     ok = si_->isValid(s2) && field_->isSegmentFree(xy(s1), xy(s2));

@@ -4,9 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include <obspace/obstacle_space/error.hpp>
 
 #include <obspace/scenarios/gmm.hpp>
 
@@ -56,25 +59,31 @@ std::pair<Point2, Point2> along(const BehaviorParams& p, const Route& r, double 
   return {pos + (s - r.turn_at - arc) * tangent, tangent};
 }
 
+// One departure: a SID flown at its own speed, with a constant cross-track offset and a take-off
+// time jitter.
+struct Departure {
+  const Route* route;
+  double speed, offset, t0;
+  Point2 position(const BehaviorParams& p, double t) const {
+    const auto [pos, tangent] = along(p, *route, std::max(0.0, speed * (t - t0)));
+    return pos + offset * Point2(-tangent.y(), tangent.x());
+  }
+};
+
 class BehaviorInstance final : public Instance {
  public:
   BehaviorInstance(BehaviorParams p, std::uint64_t seed) : p_(std::move(p)) {
     // History: each departure picks a SID by its probability, flies it at its own speed, with a
     // constant cross-track offset and a take-off time jitter; one track point every 5 s.
     Rng rng(streamSeed("family/behavior/history", seed));
-    std::normal_distribution<double> z(0.0, 1.0);
     const int points = static_cast<int>(kTrackEnd / kTrackStep) + 1;
     Eigen::MatrixXd data(kHistory * points, 3);
     Eigen::Index row = 0;
     for (int f = 0; f < kHistory; ++f) {
-      const Route& r = pickRoute(uniform(rng, 0.0, 1.0));
-      const double v = truncatedNormal(rng, p_.speed, p_.speed_sd);
-      const double offset = p_.lateral_sd * z(rng);
-      const double t0 = p_.timing_sd * z(rng);
+      const Departure d = depart(rng);
       for (int k = 0; k < points; ++k) {
         const double t = k * kTrackStep;
-        const auto [pos, tangent] = along(p_, r, std::max(0.0, v * (t - t0)));
-        const Point2 q = pos + offset * Point2(-tangent.y(), tangent.x());
+        const Point2 q = d.position(p_, t);
         data.row(row++) << t, q.x(), q.y();
       }
     }
@@ -87,6 +96,30 @@ class BehaviorInstance final : public Instance {
 
   PointMatrix sample(Eigen::Index n, Rng& rng) const override {
     return sampleMixture2d(prediction_, n, rng);
+  }
+
+  bool moving() const override { return true; }
+
+  // The GMR predictor conditioned on t: only times inside the history's span are served.
+  PointMatrix sampleAt(double t, Eigen::Index n, Rng& rng) const override {
+    if (!(t >= 0.0 && t <= kTrackEnd))
+      throw InvalidInput("behavior: the prediction time must lie in [0, " +
+                         std::to_string(static_cast<int>(kTrackEnd)) + "] s (got " +
+                         std::to_string(t) + ")");
+    return sampleMixture2d(condition(joint_, Eigen::VectorXd::Constant(1, t)), n, rng);
+  }
+
+  // A realisation is a fresh departure of the generative model the history was drawn from (not
+  // of the GMR): the predictor's model error is part of what a flight tests.
+  std::vector<PointMatrix> realise(const std::vector<double>& times, Eigen::Index n,
+                                   Rng& rng) const override {
+    std::vector<PointMatrix> out(times.size(), PointMatrix(n, 2));
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Departure d = depart(rng);
+      for (std::size_t k = 0; k < times.size(); ++k)
+        out[k].row(i) = d.position(p_, times[k]).transpose();
+    }
+    return out;
   }
 
   std::string describe() const override {
@@ -125,6 +158,17 @@ class BehaviorInstance final : public Instance {
   const GaussianMixture& prediction() const { return prediction_; }
 
  private:
+  // Draws in the order the history always has: route, speed, offset, jitter.
+  Departure depart(Rng& rng) const {
+    std::normal_distribution<double> z(0.0, 1.0);
+    Departure d;
+    d.route = &pickRoute(uniform(rng, 0.0, 1.0));
+    d.speed = truncatedNormal(rng, p_.speed, p_.speed_sd);
+    d.offset = p_.lateral_sd * z(rng);
+    d.t0 = p_.timing_sd * z(rng);
+    return d;
+  }
+
   const Route& pickRoute(double u) const {
     for (const Route& r : p_.routes) {
       if ((u -= r.probability) <= 0.0)
@@ -141,6 +185,7 @@ class BehaviorInstance final : public Instance {
 class BehaviorFamily final : public Family {
  public:
   std::string_view name() const override { return "behavior"; }
+  bool moving() const override { return true; }
   InstancePtr instance(std::uint64_t seed) const override {
     Rng rng(streamSeed("family/behavior", seed));
     BehaviorParams p;

@@ -21,6 +21,16 @@ std::uint64_t streamSeed(std::string_view tag, std::uint64_t a, std::uint64_t b,
   return mix(h ^ mix(c + 0x2545f4914f6cdd1dULL));
 }
 
+PointMatrix Instance::sampleAt(double /*t*/, Eigen::Index n, Rng& rng) const {
+  return sample(n, rng);
+}
+
+std::vector<PointMatrix> Instance::realise(const std::vector<double>& times, Eigen::Index n,
+                                           Rng& rng) const {
+  const PointMatrix held = sample(n, rng);
+  return std::vector<PointMatrix>(times.size(), held);
+}
+
 FamilyPtr makeFamily(std::string_view name) {
   if (name == "motion")
     return detail::makeMotionFamily();

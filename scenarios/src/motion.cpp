@@ -4,10 +4,13 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <box2d/box2d.h>
 #include <nlohmann/json.hpp>
+
+#include <obspace/obstacle_space/error.hpp>
 
 #include "families.hpp"
 #include "random.hpp"
@@ -45,10 +48,57 @@ class MotionInstance final : public Instance {
   }
 
   PointMatrix sample(Eigen::Index n, Rng& rng) const override {
+    return sampleAt(p_.horizon, n, rng);
+  }
+
+  bool moving() const override { return true; }
+
+  PointMatrix sampleAt(double t, Eigen::Index n, Rng& rng) const override {
+    if (!(t > 0.0) || !std::isfinite(t))
+      throw InvalidInput("motion: the prediction time must be > 0 s (got " + std::to_string(t) +
+                         ")");
     PointMatrix out(n, 2);
+    const int steps = static_cast<int>(std::ceil(t / kStep - 1e-9));
     for (Eigen::Index start = 0; start < n; start += kChunk) {
       const int count = static_cast<int>(std::min<Eigen::Index>(kChunk, n - start));
-      flyChunk(count, rng, out, start);
+      flyChunk(count, rng, steps, t / steps, [&](int k, int i, const b2Vec2& p) {
+        if (k == steps) {
+          out(start + i, 0) = p.x * kMetresPerUnit;
+          out(start + i, 1) = p.y * kMetresPerUnit;
+        }
+      });
+    }
+    return out;
+  }
+
+  std::vector<PointMatrix> realise(const std::vector<double>& times, Eigen::Index n,
+                                   Rng& rng) const override {
+    std::vector<PointMatrix> out(times.size(), PointMatrix(n, 2));
+    if (times.empty())
+      return out;
+    const double end = std::max(times.back(), kStep);
+    const int steps = static_cast<int>(std::ceil(end / kStep - 1e-9));
+    const double dt = end / steps;
+    // Every flight's positions at each step, then linear interpolation to the requested times.
+    std::vector<Point2> track(static_cast<std::size_t>(steps + 1));
+    for (Eigen::Index start = 0; start < n; start += kChunk) {
+      const int count = static_cast<int>(std::min<Eigen::Index>(kChunk, n - start));
+      std::vector<std::vector<Point2>> tracks(static_cast<std::size_t>(count), track);
+      flyChunk(count, rng, steps, dt, [&](int k, int i, const b2Vec2& p) {
+        tracks[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)] =
+            Point2(p.x, p.y) * kMetresPerUnit;
+      });
+      for (std::size_t j = 0; j < times.size(); ++j) {
+        const double u = std::clamp(times[j] / dt, 0.0, static_cast<double>(steps));
+        const int k = std::min(static_cast<int>(u), steps - 1);
+        const double f = u - k;
+        for (int i = 0; i < count; ++i) {
+          const auto& tr = tracks[static_cast<std::size_t>(i)];
+          out[j].row(start + i) = ((1.0 - f) * tr[static_cast<std::size_t>(k)] +
+                                   f * tr[static_cast<std::size_t>(k + 1)])
+                                      .transpose();
+        }
+      }
     }
     return out;
   }
@@ -83,9 +133,11 @@ class MotionInstance final : public Instance {
   }
 
  private:
-  // Flies `count` flights at once in one zero-gravity world and writes their positions at the
-  // horizon into out rows [start, start + count).
-  void flyChunk(int count, Rng& rng, PointMatrix& out, Eigen::Index start) const {
+  // Flies `count` flights at once in one zero-gravity world for `steps` steps of dt seconds and
+  // reports each flight's position (in world units) after step k as record(k, flight, position);
+  // k = 0 is the start.
+  template <typename Record>
+  void flyChunk(int count, Rng& rng, int steps, double dt, Record&& record) const {
     b2World world(b2Vec2(0.0f, 0.0f));
     struct Flight {
       b2Body* body;
@@ -113,8 +165,8 @@ class MotionInstance final : public Instance {
       f.body = world.CreateBody(&def);
       flights.push_back(f);
     }
-    const int steps = static_cast<int>(std::ceil(p_.horizon / kStep - 1e-9));
-    const double dt = p_.horizon / steps;
+    for (int i = 0; i < count; ++i)
+      record(0, i, flights[static_cast<std::size_t>(i)].body->GetPosition());
     for (int k = 0; k < steps; ++k) {
       const double t = k * dt;
       for (Flight& f : flights) {
@@ -132,11 +184,8 @@ class MotionInstance final : public Instance {
             f.wind);
       }
       world.Step(static_cast<float>(dt), 1, 1);
-    }
-    for (int i = 0; i < count; ++i) {
-      const b2Vec2 p = flights[static_cast<std::size_t>(i)].body->GetPosition();
-      out(start + i, 0) = p.x * kMetresPerUnit;
-      out(start + i, 1) = p.y * kMetresPerUnit;
+      for (int i = 0; i < count; ++i)
+        record(k + 1, i, flights[static_cast<std::size_t>(i)].body->GetPosition());
     }
   }
 
@@ -146,6 +195,7 @@ class MotionInstance final : public Instance {
 class MotionFamily final : public Family {
  public:
   std::string_view name() const override { return "motion"; }
+  bool moving() const override { return true; }
   InstancePtr instance(std::uint64_t seed) const override {
     Rng rng(streamSeed("family/motion", seed));
     MotionParams p;

@@ -87,6 +87,8 @@ class SensorInstance final : public Instance {
     return out;
   }
 
+  Point2 anchor() const override { return p_.centre; }
+
   std::string describe() const override {
     return nlohmann::json{{"family", "sensor"},
                           {"centre_m", {p_.centre.x(), p_.centre.y()}},
@@ -117,6 +119,7 @@ class SensorInstance final : public Instance {
 class SensorFamily final : public Family {
  public:
   std::string_view name() const override { return "sensor"; }
+  bool moving() const override { return false; }
   InstancePtr instance(std::uint64_t seed) const override {
     Rng rng(streamSeed("family/sensor", seed));
     SensorParams p;

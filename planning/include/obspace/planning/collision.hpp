@@ -4,6 +4,8 @@
 /// an FCL cylinder whose radius is the required separation, and OMPL validity checking runs on
 /// them. Planar planning in (x, y) [m], world frame; prisms span z in [-1, 1] m.
 
+#include <atomic>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -55,9 +57,15 @@ class FieldValidityChecker : public ompl::base::StateValidityChecker {
                        std::shared_ptr<const ObstacleField> field);
   bool isValid(const ompl::base::State* state) const override;
   double clearance(const ompl::base::State* state) const override;
+  /// Swap the field (between planning runs, never during one).
+  void setField(std::shared_ptr<const ObstacleField> field) { field_ = std::move(field); }
+  /// isValid() calls so far (thread-safe).
+  std::uint64_t calls() const { return calls_.load(); }
+  void resetCalls() { calls_ = 0; }
 
  private:
   std::shared_ptr<const ObstacleField> field_;
+  mutable std::atomic<std::uint64_t> calls_{0};
 };
 
 /// OMPL motion validator that checks a whole straight segment at once (the swept ego), not
@@ -69,9 +77,14 @@ class SweptMotionValidator : public ompl::base::MotionValidator {
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override;
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
                    std::pair<ompl::base::State*, double>& last_valid) const override;
+  void setField(std::shared_ptr<const ObstacleField> field) { field_ = std::move(field); }
+  /// checkMotion() calls so far (thread-safe).
+  std::uint64_t calls() const { return calls_.load(); }
+  void resetCalls() { calls_ = 0; }
 
  private:
   std::shared_ptr<const ObstacleField> field_;
+  mutable std::atomic<std::uint64_t> calls_{0};
 };
 
 }  // namespace obspace::planning

@@ -33,14 +33,31 @@ struct Sketch {
   std::vector<Point2> markers;                     ///< sensor poses, runway, start points
 };
 
-/// One uncertain obstacle: a fixed true position distribution.
+/// One uncertain obstacle: a fixed true position distribution at the instance's horizon, and for
+/// moving obstacles the distribution at other times and whole realisations over time.
 ///
-/// const methods are thread-safe.
+/// Time t [s] counts from the instance's own origin (the motion obstacle's start, the behavior
+/// family's nominal take-off). const methods are thread-safe.
 class Instance {
  public:
   virtual ~Instance() = default;
   /// n independent position samples of the true distribution [m], drawn from rng.
   virtual PointMatrix sample(Eigen::Index n, Rng& rng) const = 0;
+  /// True if the position distribution changes with time (motion, behavior); false for static
+  /// obstacles (sensor), whose sampleAt() and realise() ignore the time.
+  virtual bool moving() const { return false; }
+  /// n position samples of the distribution at time t [s] (what a predictor gives for t).
+  /// Static obstacles: sample(). Throws InvalidInput for a time the instance cannot serve.
+  virtual PointMatrix sampleAt(double t, Eigen::Index n, Rng& rng) const;
+  /// n independent true realisations of the obstacle over time: result[k] row i is realisation i
+  /// at times[k] [m]. A realisation is one draw of the physical uncertainty (a whole flight, a
+  /// whole departure; for a static obstacle one position held at every time). times must be
+  /// non-decreasing and >= 0.
+  virtual std::vector<PointMatrix> realise(const std::vector<double>& times, Eigen::Index n,
+                                           Rng& rng) const;
+  /// The point a scene places (moves to its position) [m]: the instance's origin by default, the
+  /// pair's midpoint for a sensor obstacle.
+  virtual Point2 anchor() const { return Point2::Zero(); }
   /// The instance's parameters as a JSON object (for reports and pictures).
   virtual std::string describe() const = 0;
   /// Geometry for pictures.
@@ -58,6 +75,8 @@ class Family {
   virtual std::string_view name() const = 0;
   /// The instance drawn from seed; the same seed gives the same instance.
   virtual InstancePtr instance(std::uint64_t seed) const = 0;
+  /// True if the family's instances move (Instance::moving()).
+  virtual bool moving() const = 0;
 };
 
 using FamilyPtr = std::shared_ptr<const Family>;

@@ -1,0 +1,130 @@
+// obspace plan: a scene end to end (spaces from every method, plans, Box2D flights).
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <obspace/obstacle_space/error.hpp>
+#include <obspace/planning/runner.hpp>
+
+#include "common.hpp"
+#include "plot.hpp"
+
+namespace obspace::cli {
+namespace {
+
+std::vector<std::string> splitList(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream in(list);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (item.empty())
+      throw InvalidInput("--methods: empty entry in '" + list + "'");
+    out.push_back(item);
+  }
+  return out;
+}
+
+nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const planning::MethodResult& m : r.rows) {
+    rows.push_back({{"method", m.method},
+                    {"runs", m.runs},
+                    {"solved", m.runs > 0 ? static_cast<double>(m.solved) / m.runs : 0.0},
+                    {"solved_runs", m.solved},
+                    {"path_length_mean", m.path_length_mean},
+                    {"path_length_std", m.path_length_std},
+                    {"plan_ms_mean", m.plan_ms_mean},
+                    {"validity_checks_per_s", m.checks_per_second},
+                    {"motion_checks_per_s", m.motion_checks_per_second},
+                    {"flights", m.flights},
+                    {"losses", m.losses},
+                    {"los_rate", m.los_rate},
+                    {"los_upper95", m.los_upper95},
+                    {"min_distance_m", m.min_distance},
+                    {"max_tracking_error_m", m.max_tracking_error},
+                    {"space_area_mean_m2", m.space_area_mean}});
+  }
+  return {
+      {"scene", r.scene.name},  {"scene_file", r.scene.path}, {"alpha", r.scene.alpha},
+      {"space_time", r.moving}, {"planner", r.scene.planner}, {"plan_time_s", r.scene.plan_time},
+      {"seed", args.seed},      {"command", args.command},    {"rows", rows}};
+}
+
+std::string reportMarkdown(const planning::PlanReport& r) {
+  std::ostringstream s;
+  char buf[512];
+  s << "Scene `" << r.scene.name << "`: alpha = " << r.scene.alpha << ", planner "
+    << r.scene.planner << " (" << r.scene.plan_time << " s), "
+    << (r.moving ? "space-time (x, y, t)" : "planar (x, y)") << ".\n\n";
+  s << "| method | solved | path length [m] | vs bb | plan [ms] | checks/s | flights | LOS rate "
+       "| LOS 95% upper | min dist [m] | space area [m^2] |\n";
+  s << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  double bb = 0.0;
+  for (const auto& m : r.rows) {
+    if (m.method == "bb" && m.solved > 0)
+      bb = m.path_length_mean;
+  }
+  for (const auto& m : r.rows) {
+    std::string vs = "-";
+    if (bb > 0.0 && m.solved > 0) {
+      std::snprintf(buf, sizeof buf, "%+.1f%%", 100.0 * (m.path_length_mean / bb - 1.0));
+      vs = buf;
+    }
+    std::snprintf(
+        buf, sizeof buf,
+        "| %s | %d/%d | %.1f ± %.1f | %s | %.1f | %.3g | %llu | %.4f | %.4f | %.2f | %.4g |\n",
+        m.method.c_str(), m.solved, m.runs, m.path_length_mean, m.path_length_std, vs.c_str(),
+        m.plan_ms_mean, m.checks_per_second, static_cast<unsigned long long>(m.flights), m.los_rate,
+        m.los_upper95, m.min_distance, m.space_area_mean);
+    s << buf;
+  }
+  return s.str();
+}
+
+void writeText(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::cout << text;
+    return;
+  }
+  std::ofstream out(path);
+  out << text;
+  if (!out)
+    throw InvalidInput(path + ": cannot be written");
+}
+
+}  // namespace
+
+int runPlan(const PlanArgs& args) {
+  const planning::Scene scene = planning::loadScene(args.scene);
+  planning::PlanOptions opt;
+  opt.methods = splitList(args.methods);
+  opt.repetitions = args.repetitions;
+  opt.episodes = args.episodes;
+  opt.seed = args.seed;
+  opt.threads = args.threads;
+  opt.progress = [](const std::string& line) { std::cerr << line << '\n'; };
+  // Fail on an unknown method before any work.
+  for (const std::string& m : opt.methods) {
+    const auto names = GeneratorRegistry::instance().names();
+    if (std::find(names.begin(), names.end(), m) == names.end())
+      makeGenerator(m);  // throws naming the known ones
+  }
+  const planning::PlanReport report = planning::runScene(scene, opt);
+  const nlohmann::json json = reportJson(report, args);
+  if (!args.json.empty())
+    writeJson(args.json, json);
+  const std::string md = reportMarkdown(report);
+  if (!args.markdown.empty())
+    writeText(args.markdown, md);
+  if (!args.ompl_log.empty())
+    writeText(args.ompl_log, report.ompl_log);
+  if (!args.png.empty())
+    drawPlanPicture(args.png, report);
+  if (args.json != "-" && args.markdown != "-")
+    std::cout << md;
+  return 0;
+}
+
+}  // namespace obspace::cli

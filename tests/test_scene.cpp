@@ -1,0 +1,127 @@
+// Scene files: a valid scene loads with its values; each kind of bad scene is refused with a
+// message that names the key.
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <fstream>
+#include <string>
+
+#include <obspace/obstacle_space/error.hpp>
+#include <obspace/planning/scene.hpp>
+
+namespace obspace::planning {
+namespace {
+
+const std::string kValid = R"(name: t
+alpha: 0.9
+world: {x: [-10, 10], y: [-6, 6]}
+ego: {start: [-9, 0], goal: [9, 0], speed: 2, separation: 0.4, acceleration: 2, goal_tolerance: 0.3}
+time: {horizon: 40, slice: 40}
+planner: {name: RRTConnect, time: 0.5, repetitions: 2}
+episodes: 4
+obstacles:
+  - {family: sensor, instance: 3, position: [-3, 0.5], visible: 60}
+)";
+
+std::string write(const std::string& text) {
+  static int n = 0;
+  const std::string path = ::testing::TempDir() + "obspace_scene_" + std::to_string(getpid()) +
+                           "_" + std::to_string(n++) + ".yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+// The message of the InvalidInput that loading throws ("" if none).
+std::string errorOf(const std::string& text) {
+  try {
+    loadScene(write(text));
+  } catch (const InvalidInput& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Scene, ValidSceneLoads) {
+  const Scene s = loadScene(write(kValid));
+  EXPECT_EQ(s.name, "t");
+  EXPECT_DOUBLE_EQ(s.alpha, 0.9);
+  EXPECT_DOUBLE_EQ(s.start.x(), -9.0);
+  EXPECT_EQ(s.repetitions, 2);
+  ASSERT_EQ(s.obstacles.size(), 1u);
+  EXPECT_EQ(s.obstacles[0].family, "sensor");
+  EXPECT_EQ(s.obstacles[0].visible, 60);
+  EXPECT_FALSE(s.moving());
+}
+
+TEST(Scene, BundledScenesLoad) {
+  for (const char* name : {"sensor_field", "motion_crossing", "behavior_departures"}) {
+    const Scene s =
+        loadScene(std::string(OBSPACE_SOURCE_DIR) + "/scenarios/scenes/" + name + ".yaml");
+    EXPECT_EQ(s.name, name);
+    EXPECT_EQ(s.moving(), std::string(name) != "sensor_field") << name;
+  }
+}
+
+TEST(Scene, BadScenesNameTheKey) {
+  struct Case {
+    std::string text, expected;
+  };
+  const Case cases[] = {
+      {replaced(kValid, "episodes: 4", "episodes: 4\nepisode: 3"), "episode: unknown key"},
+      {replaced(kValid, "speed: 2,", "sped: 2,"), "ego.sped: unknown key"},
+      {replaced(kValid, "alpha: 0.9\n", ""), "alpha: missing"},
+      {replaced(kValid, "alpha: 0.9", "alpha: 1.5"), "alpha: 1.5 is out of range"},
+      {replaced(kValid, "alpha: 0.9", "alpha: 0"), "alpha: 0 is out of range"},
+      {replaced(kValid, "alpha: 0.9", "alpha: .nan"), "alpha:"},
+      {replaced(kValid, "speed: 2,", "speed: -2,"), "ego.speed: -2 is out of range"},
+      {replaced(kValid, "goal: [9, 0]", "goal: [90, 0]"), "ego.goal: lies outside the world"},
+      {replaced(kValid, "x: [-10, 10]", "x: [10, -10]"), "world.x: must be [low, high]"},
+      {replaced(kValid, "name: RRTConnect", "name: PRM"), "planner.name: unknown planner 'PRM'"},
+      {replaced(kValid, "repetitions: 2", "repetitions: 2.5"),
+       "planner.repetitions: must be a whole"},
+      {replaced(kValid, "family: sensor", "family: weather"), "obstacles[0].family"},
+      {replaced(kValid, "visible: 60", "visible: 3"), "obstacles[0].visible: 3 is out of range"},
+      {replaced(kValid, "visible: 60}", "visible: 60, colour: red}"),
+       "obstacles[0].colour: unknown key"},
+      {replaced(kValid, "visible: 60}", "visible: 60, model: nowhere.obsnn}"),
+       "obstacles[0].model: model file"},
+      {replaced(kValid, "position: [-3, 0.5]", "position: [-9, 0]"),
+       "obstacles[0]: overlaps the ego's start"},
+      {replaced(kValid, "position: [-3, 0.5]", "position: [9, 0]"),
+       "obstacles[0]: overlaps the ego's goal"},
+      {replaced(kValid, "horizon: 40, slice: 40", "horizon: 4, slice: 4"),
+       "time.horizon: too short"},
+      {"name: [unclosed", "not a valid YAML scene"},
+      {"", "empty scene file"},
+  };
+  for (const Case& c : cases) {
+    const std::string what = errorOf(c.text);
+    EXPECT_NE(what.find(c.expected), std::string::npos)
+        << "expected '" << c.expected << "' in '" << what << "'";
+  }
+  EXPECT_NE(errorOf("x").find("must be a mapping"), std::string::npos);
+  try {
+    loadScene("/nonexistent/scene.yaml");
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("not found"), std::string::npos);
+  }
+}
+
+TEST(Scene, MotionObstacleNeedsPositiveTimeOffset) {
+  std::string text =
+      replaced(kValid, "{family: sensor, instance: 3, position: [-3, 0.5], visible: 60}",
+               "{family: motion, instance: 6, position: [0, -5000], visible: 60}");
+  EXPECT_NE(errorOf(text).find("obstacles[0].time_offset: must be > 0"), std::string::npos)
+      << errorOf(text);
+}
+
+}  // namespace
+}  // namespace obspace::planning

@@ -1,0 +1,209 @@
+// Space-time collision layer: hulls, tubes between slices, the forward-time motion validator and
+// planning in (x, y, t) with OMPL.
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/rrt/RRT.h>
+
+#include <obspace/obstacle_space/error.hpp>
+#include <obspace/planning/flight.hpp>
+#include <obspace/planning/spacetime.hpp>
+
+namespace obspace::planning {
+namespace {
+
+ConvexPolygon square(double x0, double y0, double side) {
+  return ConvexPolygon(
+      {Point2(x0, y0), Point2(x0 + side, y0), Point2(x0 + side, y0 + side), Point2(x0, y0 + side)});
+}
+
+TEST(SpaceTime, HullOfACubeHasSixFacesAndUnitVolume) {
+  std::vector<fcl::Vector3d> pts;
+  for (int i = 0; i < 8; ++i)
+    pts.emplace_back(i & 1, (i >> 1) & 1, (i >> 2) & 1);
+  pts.emplace_back(0.5, 0.5, 0.5);  // interior point: dropped
+  pts.emplace_back(0.5, 0.0, 0.0);  // on an edge: dropped
+  const auto hull = convexHull3d(pts);
+  EXPECT_EQ(hull->getFaceCount(), 6);
+  EXPECT_EQ(hull->getVertices().size(), 8u);
+  EXPECT_NEAR(hull->computeVolume(), 1.0, 1e-12);  // positive: faces wound outward
+}
+
+TEST(SpaceTime, HullRefusesFlatPoints) {
+  std::vector<fcl::Vector3d> pts{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+  EXPECT_THROW(convexHull3d(pts), InvalidInput);
+}
+
+// The hull of two parallel polygons: its volume is the prismatoid formula h/6 (A0 + 4 Am + A1),
+// Am the area of the middle cross-section (the Minkowski average).
+TEST(SpaceTime, SliceHullVolumeIsThePrismatoidFormula) {
+  const ConvexPolygon a = square(0, 0, 2);
+  const ConvexPolygon b = ConvexPolygon({Point2(5, 1), Point2(7, 0), Point2(8, 3)});
+  const auto hull = makeSliceHull(a, 0.0, b, 4.0);
+  const double mid = sliceCrossSection(a, b, 0.5).area();
+  EXPECT_NEAR(hull->computeVolume(), 4.0 / 6.0 * (a.area() + 4.0 * mid + b.area()), 1e-9);
+}
+
+// A 2 m square moving 10 m east over 10 s.
+std::shared_ptr<const SpaceTimeField> movingSquare(double radius) {
+  MovingObstacle o;
+  o.times = {0.0, 10.0};
+  o.spaces = {square(0, 0, 2), square(10, 0, 2)};
+  return std::make_shared<SpaceTimeField>(std::vector<MovingObstacle>{o}, radius,
+                                          /*time_scale=*/1.0, /*horizon=*/10.0);
+}
+
+TEST(SpaceTime, PointQueriesFollowTheMovingSpace) {
+  const auto field = movingSquare(0.5);
+  const SpaceTimeField& f = *field;
+  EXPECT_FALSE(f.isFree(Point2(1, 1), 0.0));
+  EXPECT_TRUE(f.isFree(Point2(1, 1), 5.0));  // the square is at x in [5, 7] then
+  EXPECT_FALSE(f.isFree(Point2(6, 1), 5.0));
+  EXPECT_FALSE(f.isFree(Point2(7.3, 1), 5.0));  // 0.3 m from its edge, radius 0.5
+  EXPECT_TRUE(f.isFree(Point2(7.7, 1), 5.0));
+  EXPECT_NEAR(f.clearance(Point2(8, 1), 5.0), 1.0 - 0.5, 1e-12);
+  EXPECT_NEAR(f.clearance(Point2(6, 5), 2.5), std::hypot(6 - 4.5, 5 - 2) - 0.5, 1e-12);
+}
+
+TEST(SpaceTime, SegmentQueriesSeeTheWholeSweep) {
+  const auto field = movingSquare(0.5);
+  const SpaceTimeField& f = *field;
+  // Standing still at x = 6 from t = 0 to 10: the square passes through.
+  EXPECT_TRUE(f.isFree(Point2(6, 1), 0.0));
+  EXPECT_TRUE(f.isFree(Point2(6, 1), 10.0));
+  EXPECT_FALSE(f.isSegmentFree(Point2(6, 1), 0.0, Point2(6, 1), 10.0));
+  // Crossing the square's lane after it has passed, and well before it arrives: free.
+  EXPECT_TRUE(f.isSegmentFree(Point2(3, -3), 6.0, Point2(3, 5), 9.0));
+  EXPECT_TRUE(f.isSegmentFree(Point2(9, -3), 0.0, Point2(9, 5), 2.0));
+  // Crossing the lane as the square goes by: blocked.
+  EXPECT_FALSE(f.isSegmentFree(Point2(5.5, -3), 3.0, Point2(5.5, 5), 6.0));
+  EXPECT_THROW(f.isSegmentFree(Point2(0, 0), 2.0, Point2(1, 1), 1.0), InvalidInput);
+}
+
+TEST(SpaceTime, StaticObstacleHoldsAtEveryTime) {
+  MovingObstacle o;
+  o.times = {0.0};
+  o.spaces = {square(0, 0, 2)};
+  const SpaceTimeField f({o}, 0.5, 1.0, 10.0);
+  for (double t : {0.0, 3.0, 10.0})
+    EXPECT_FALSE(f.isFree(Point2(1, 1), t));
+  EXPECT_TRUE(f.isFree(Point2(4, 1), 5.0));
+}
+
+TEST(SpaceTime, FieldRefusesBadSlices) {
+  MovingObstacle o;
+  o.times = {0.0, 5.0};  // does not reach the horizon
+  o.spaces = {square(0, 0, 2), square(1, 0, 2)};
+  EXPECT_THROW(SpaceTimeField({o}, 0.5, 1.0, 10.0), InvalidInput);
+  o.times = {0.0, 0.0};
+  EXPECT_THROW(SpaceTimeField({o}, 0.5, 1.0, 0.0), InvalidInput);
+  EXPECT_THROW(SpaceTimeField({}, -1.0, 1.0, 1.0), InvalidInput);
+}
+
+struct Problem {
+  std::shared_ptr<SpaceTimeStateSpace> space;
+  std::shared_ptr<ompl::geometric::SimpleSetup> ss;
+  std::shared_ptr<SpaceTimeMotionValidator> motion;
+};
+
+Problem setUp(std::shared_ptr<const SpaceTimeField> field, double speed) {
+  Problem p;
+  p.space = std::make_shared<SpaceTimeStateSpace>(-10, 20, -10, 10, field->horizon(), speed);
+  auto seeds = std::make_shared<SeedSequence>();
+  seeds->reset(7);
+  const Point2 start(-5, 1), goal(15, 1);
+  p.space->setStateSamplerAllocator([seeds, start, goal](const ompl::base::StateSpace* s) {
+    return std::make_shared<SpaceTimeSampler>(s, start, goal, seeds->next());
+  });
+  p.ss = std::make_shared<ompl::geometric::SimpleSetup>(p.space);
+  auto si = p.ss->getSpaceInformation();
+  si->setStateValidityChecker(std::make_shared<SpaceTimeValidityChecker>(si, field));
+  p.motion = std::make_shared<SpaceTimeMotionValidator>(si, field, speed);
+  si->setMotionValidator(p.motion);
+  ompl::base::ScopedState<> s(p.space);
+  s[0] = start.x(), s[1] = start.y(), s[2] = 0.0;
+  p.ss->addStartState(s);
+  p.ss->setGoal(std::make_shared<SpaceTimeGoal>(si, start, goal, 0.5, seeds));
+  p.ss->setPlanner(std::make_shared<ompl::geometric::RRT>(si));
+  p.ss->setup();
+  return p;
+}
+
+TEST(SpaceTime, MotionValidatorEnforcesForwardTimeAndSpeed) {
+  const auto field = movingSquare(0.5);
+  Problem p = setUp(field, 2.0);
+  ompl::base::ScopedState<> a(p.space), b(p.space);
+  a[0] = -5, a[1] = 5, a[2] = 1.0;
+  b[0] = -1, b[1] = 5, b[2] = 3.0;  // 4 m in 2 s: exactly the bound
+  EXPECT_TRUE(p.motion->checkMotion(a.get(), b.get()));
+  b[2] = 2.9;  // faster than 2 m/s
+  EXPECT_FALSE(p.motion->checkMotion(a.get(), b.get()));
+  b[2] = 1.0;  // no time passes
+  EXPECT_FALSE(p.motion->checkMotion(a.get(), b.get()));
+  EXPECT_FALSE(p.motion->checkMotion(b.get(), a.get()));  // backwards
+  std::pair<ompl::base::State*, double> last(nullptr, 1.0);
+  EXPECT_FALSE(p.motion->checkMotion(b.get(), a.get(), last));
+  EXPECT_EQ(last.second, 0.0);
+}
+
+// The ego (1 m/s bound) must cross the square's lane: the plan goes forward in time, respects
+// the speed bound on every segment and is free of the space at every instant.
+TEST(SpaceTime, OmplPlansAroundAMovingObstacle) {
+  MovingObstacle o;
+  o.times = {0.0, 40.0};
+  o.spaces = {square(-2, -8, 6), square(-2, 8, 6)};  // a 6 m block sweeping north over 40 s
+  const auto field =
+      std::make_shared<SpaceTimeField>(std::vector<MovingObstacle>{o}, 0.5, 1.0, 40.0);
+  Problem p = setUp(field, 1.0);
+  ASSERT_EQ(p.ss->solve(10.0), ompl::base::PlannerStatus::EXACT_SOLUTION);
+  auto& path = p.ss->getSolutionPath();
+  path.interpolate(400);
+  const auto& states = path.getStates();
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    const double* v = states[k]->as<SpaceTimeStateSpace::StateType>()->values;
+    EXPECT_GT(field->clearance(Point2(v[0], v[1]), v[2]), -1e-9) << "state " << k;
+    if (k > 0) {
+      const double* u = states[k - 1]->as<SpaceTimeStateSpace::StateType>()->values;
+      EXPECT_GT(v[2], u[2]);
+      EXPECT_LE(std::hypot(v[0] - u[0], v[1] - u[1]), (v[2] - u[2]) * (1.0 + 1e-6));
+    }
+  }
+}
+
+TEST(Flight, WilsonUpperBoundKnownValues) {
+  EXPECT_NEAR(wilsonUpper95(0, 100), 0.0370, 1e-4);  // 1.96^2 / (100 + 1.96^2)
+  EXPECT_NEAR(wilsonUpper95(5, 100), 0.1118, 1e-4);
+  EXPECT_EQ(wilsonUpper95(0, 0), 1.0);
+}
+
+// An ego flown along a straight timed path past a standing obstacle: the Box2D sensor reports a
+// loss exactly when the path comes within the separation radius.
+TEST(Flight, LossOfSeparationMatchesGeometry) {
+  const std::vector<Waypoint> plan = timeAtSpeed({Point2(0, 0), Point2(100, 0)}, 10.0);
+  FlightConfig c;
+  c.separation = 5.0;
+  c.acceleration = 20.0;
+  c.goal_tolerance = 1.0;
+  for (const auto& [offset, loss] : {std::pair{3.5, true}, std::pair{6.5, false}}) {
+    ObstacleTrack tr;
+    tr.positions = {Point2(50, offset)};
+    const FlightResult r = flyEpisode(plan, {tr}, c);
+    EXPECT_EQ(r.loss, loss) << offset;
+    EXPECT_TRUE(r.reached);
+    EXPECT_EQ(r.min_distance < 5.0, loss) << r.min_distance;
+  }
+  // A moving obstacle that crosses the path just as the ego passes.
+  ObstacleTrack cross;
+  cross.dt = 1.0;
+  for (int k = 0; k <= 20; ++k)
+    cross.positions.emplace_back(50.0, -10.0 + 2.0 * k);  // at (50, 0) at t = 5 s, with the ego
+  const FlightResult hit = flyEpisode(plan, {cross}, c);
+  EXPECT_TRUE(hit.loss);
+}
+
+}  // namespace
+}  // namespace obspace::planning
