@@ -5,6 +5,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
