@@ -9,13 +9,12 @@
 
 #include <obspace/planning/collision.hpp>
 
+#include "test_util.hpp"
+
 namespace obspace::planning {
 namespace {
 
-ConvexPolygon square(double x0, double y0, double side) {
-  return ConvexPolygon(
-      {Point2(x0, y0), Point2(x0 + side, y0), Point2(x0 + side, y0 + side), Point2(x0, y0 + side)});
-}
+using test::square;
 
 TEST(Planning, PrismIsAClosedConvexShape) {
   const auto prism = makePrism(square(0, 0, 2));

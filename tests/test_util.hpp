@@ -8,6 +8,12 @@
 
 namespace obspace::test {
 
+/// The axis-aligned square with lower-left corner (x0, y0).
+inline ConvexPolygon square(double x0, double y0, double side) {
+  return ConvexPolygon(
+      {Point2(x0, y0), Point2(x0 + side, y0), Point2(x0 + side, y0 + side), Point2(x0, y0 + side)});
+}
+
 /// n draws of N(mean, cov), seeded.
 inline PointMatrix gaussian(Eigen::Index n, const Point2& mean, const Eigen::Matrix2d& cov,
                             std::uint64_t seed) {

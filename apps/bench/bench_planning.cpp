@@ -30,6 +30,19 @@ std::vector<ConvexPolygon> rectangles(std::mt19937_64& rng, double dx = 0.0) {
   return out;
 }
 
+using Segments = std::vector<std::pair<ompl::base::ScopedState<>, ompl::base::ScopedState<>>>;
+
+// Times the validator's checkMotion over the segments in turn; reports checks per second.
+void timeMotions(benchmark::State& state, const ompl::base::MotionValidator& motion,
+                 const Segments& segments) {
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& [a, b] = segments[k++ % segments.size()];
+    benchmark::DoNotOptimize(motion.checkMotion(a.get(), b.get()));
+  }
+  state.counters["checks/s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+}
+
 void planarValidity(benchmark::State& state) {
   std::mt19937_64 rng(1);
   auto field = std::make_shared<ObstacleField>(rectangles(rng), 2.0);
@@ -58,19 +71,14 @@ void planarMotion(benchmark::State& state) {
   auto si = std::make_shared<ompl::base::SpaceInformation>(space);
   si->setStateValidityChecker(std::make_shared<FieldValidityChecker>(si, field));
   SweptMotionValidator motion(si, field);
-  std::vector<std::pair<ompl::base::ScopedState<>, ompl::base::ScopedState<>>> segments;
+  Segments segments;
   std::uniform_real_distribution<double> u(-95.0, 95.0), d(-7.0, 7.0);
   for (int k = 0; k < 2048; ++k) {
     ompl::base::ScopedState<> a(space), b(space);
     a[0] = u(rng), a[1] = u(rng), b[0] = a[0] + d(rng), b[1] = a[1] + d(rng);
     segments.emplace_back(a, b);
   }
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const auto& [a, b] = segments[k++ % segments.size()];
-    benchmark::DoNotOptimize(motion.checkMotion(a.get(), b.get()));
-  }
-  state.counters["checks/s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  timeMotions(state, motion, segments);
 }
 
 // 20 obstacles moving 30 m east over 60 s, a slice every 5 s (240 tubes).
@@ -114,19 +122,14 @@ void spaceTimeMotion(benchmark::State& state) {
   SpaceTimeMotionValidator motion(si, field, 5.0);
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-95.0, 95.0), d(-7.0, 7.0), t(0.0, 55.0);
-  std::vector<std::pair<ompl::base::ScopedState<>, ompl::base::ScopedState<>>> segments;
+  Segments segments;
   for (int k = 0; k < 2048; ++k) {
     ompl::base::ScopedState<> a(space), b(space);
     a[0] = u(rng), a[1] = u(rng), a[2] = t(rng);
     b[0] = a[0] + d(rng), b[1] = a[1] + d(rng), b[2] = a[2] + 2.0;  // within the speed bound
     segments.emplace_back(a, b);
   }
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const auto& [a, b] = segments[k++ % segments.size()];
-    benchmark::DoNotOptimize(motion.checkMotion(a.get(), b.get()));
-  }
-  state.counters["checks/s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  timeMotions(state, motion, segments);
 }
 
 }  // namespace

@@ -105,12 +105,6 @@ int runPlan(const PlanArgs& args) {
   opt.seed = args.seed;
   opt.threads = args.threads;
   opt.progress = [](const std::string& line) { std::cerr << line << '\n'; };
-  // Fail on an unknown method before any work.
-  for (const std::string& m : opt.methods) {
-    const auto names = GeneratorRegistry::instance().names();
-    if (std::find(names.begin(), names.end(), m) == names.end())
-      makeGenerator(m);  // throws naming the known ones
-  }
   const planning::PlanReport report = planning::runScene(scene, opt);
   const nlohmann::json json = reportJson(report, args);
   if (!args.json.empty())

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 
 #include <cairo-svg.h>
 #include <cairo.h>
@@ -85,6 +86,32 @@ double niceStep(double span) {
       return m * mag;
   }
   return 10.0 * mag;
+}
+
+// Draws into a width x height surface and writes it to path: SVG by the extension, else PNG;
+// throws InvalidInput if the file cannot be created or written.
+void writeSurface(const std::string& path, int width, int height,
+                  const std::function<void(cairo_t*)>& draw) {
+  const bool svg = path.size() >= 4 && path.compare(path.size() - 4, 4, ".svg") == 0;
+  cairo_surface_t* surface = svg ? cairo_svg_surface_create(path.c_str(), width, height)
+                                 : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width, height);
+  if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
+    cairo_surface_destroy(surface);
+    throw InvalidInput(path + ": cannot create the picture");
+  }
+  cairo_t* cr = cairo_create(surface);
+  draw(cr);
+  cairo_destroy(cr);
+  cairo_surface_flush(surface);
+  cairo_status_t status = CAIRO_STATUS_SUCCESS;
+  if (!svg)
+    status = cairo_surface_write_to_png(surface, path.c_str());
+  cairo_surface_finish(surface);
+  if (status == CAIRO_STATUS_SUCCESS)
+    status = cairo_surface_status(surface);
+  cairo_surface_destroy(surface);
+  if (status != CAIRO_STATUS_SUCCESS)
+    throw InvalidInput(path + ": cannot be written");
 }
 
 void axes(cairo_t* cr, const View& v) {
@@ -236,26 +263,7 @@ void render(cairo_t* cr, const Picture& pic) {
 }  // namespace
 
 void drawPicture(const std::string& path, const Picture& picture) {
-  const bool svg = path.size() >= 4 && path.compare(path.size() - 4, 4, ".svg") == 0;
-  cairo_surface_t* surface = svg ? cairo_svg_surface_create(path.c_str(), kWidth, kHeight)
-                                 : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, kWidth, kHeight);
-  if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
-    cairo_surface_destroy(surface);
-    throw InvalidInput(path + ": cannot create the picture");
-  }
-  cairo_t* cr = cairo_create(surface);
-  render(cr, picture);
-  cairo_destroy(cr);
-  cairo_surface_flush(surface);
-  cairo_status_t status = CAIRO_STATUS_SUCCESS;
-  if (!svg)
-    status = cairo_surface_write_to_png(surface, path.c_str());
-  cairo_surface_finish(surface);
-  if (status == CAIRO_STATUS_SUCCESS)
-    status = cairo_surface_status(surface);
-  cairo_surface_destroy(surface);
-  if (status != CAIRO_STATUS_SUCCESS)
-    throw InvalidInput(path + ": cannot be written");
+  writeSurface(path, kWidth, kHeight, [&](cairo_t* cr) { render(cr, picture); });
 }
 
 }  // namespace obspace::cli
@@ -390,27 +398,8 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
 void drawPlanPicture(const std::string& path, const planning::PlanReport& report) {
   const int n = std::max<int>(1, static_cast<int>(report.rows.size()));
   const int cols = std::min(n, 3), rows = (n + cols - 1) / cols;
-  const int width = cols * kPanelW, height = kHeader + rows * kPanelH;
-  const bool svg = path.size() >= 4 && path.compare(path.size() - 4, 4, ".svg") == 0;
-  cairo_surface_t* surface = svg ? cairo_svg_surface_create(path.c_str(), width, height)
-                                 : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width, height);
-  if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
-    cairo_surface_destroy(surface);
-    throw InvalidInput(path + ": cannot create the picture");
-  }
-  cairo_t* cr = cairo_create(surface);
-  renderPlan(cr, report, cols);
-  cairo_destroy(cr);
-  cairo_surface_flush(surface);
-  cairo_status_t status = CAIRO_STATUS_SUCCESS;
-  if (!svg)
-    status = cairo_surface_write_to_png(surface, path.c_str());
-  cairo_surface_finish(surface);
-  if (status == CAIRO_STATUS_SUCCESS)
-    status = cairo_surface_status(surface);
-  cairo_surface_destroy(surface);
-  if (status != CAIRO_STATUS_SUCCESS)
-    throw InvalidInput(path + ": cannot be written");
+  writeSurface(path, cols * kPanelW, kHeader + rows * kPanelH,
+               [&](cairo_t* cr) { renderPlan(cr, report, cols); });
 }
 
 }  // namespace obspace::cli

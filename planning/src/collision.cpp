@@ -42,22 +42,19 @@ std::shared_ptr<fcl::Convexd> makePrism(const ConvexPolygon& polygon, double z0,
   return std::make_shared<fcl::Convexd>(vertices, n + 2, faces, /*throw_if_invalid=*/true);
 }
 
-ObstacleField::ObstacleField(const std::vector<ConvexPolygon>& obstacles, double radius)
-    : radius_(radius), polygons_(obstacles) {
-  if (!(radius > 0.0) || !std::isfinite(radius))
-    throw InvalidInput("separation radius must be > 0");
-  manager_ = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
-  for (const ConvexPolygon& p : obstacles) {
-    objects_.push_back(std::make_shared<fcl::CollisionObjectd>(makePrism(p)));
+BroadPhase::BroadPhase(const std::vector<std::shared_ptr<fcl::CollisionGeometryd>>& shapes)
+    : manager_(std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>()) {
+  for (const auto& shape : shapes) {
+    objects_.push_back(std::make_unique<fcl::CollisionObjectd>(shape));
     objects_.back()->computeAABB();
     manager_->registerObject(objects_.back().get());
   }
   manager_->setup();
 }
 
-ObstacleField::~ObstacleField() = default;
+BroadPhase::~BroadPhase() = default;
 
-bool ObstacleField::hits(fcl::CollisionObjectd& query) const {
+bool BroadPhase::hits(fcl::CollisionObjectd& query) const {
   if (objects_.empty())
     return false;
   query.computeAABB();
@@ -66,10 +63,34 @@ bool ObstacleField::hits(fcl::CollisionObjectd& query) const {
   return data.result.isCollision();
 }
 
+namespace {
+
+// The field's radius, checked before any shape is built.
+double checkedRadius(double radius) {
+  if (!(radius > 0.0) || !std::isfinite(radius))
+    throw InvalidInput("separation radius must be > 0");
+  return radius;
+}
+
+std::vector<std::shared_ptr<fcl::CollisionGeometryd>> prisms(
+    const std::vector<ConvexPolygon>& polygons) {
+  std::vector<std::shared_ptr<fcl::CollisionGeometryd>> out;
+  for (const ConvexPolygon& p : polygons)
+    out.push_back(makePrism(p));
+  return out;
+}
+
+}  // namespace
+
+ObstacleField::ObstacleField(const std::vector<ConvexPolygon>& obstacles, double radius)
+    : radius_(checkedRadius(radius)), polygons_(obstacles), shapes_(prisms(obstacles)) {}
+
+ObstacleField::~ObstacleField() = default;
+
 bool ObstacleField::isFree(const Point2& p) const {
   fcl::CollisionObjectd ego(std::make_shared<fcl::Cylinderd>(radius_, 2.0),
                             fcl::Transform3d(Eigen::Translation3d(p.x(), p.y(), 0.0)));
-  return !hits(ego);
+  return !shapes_.hits(ego);
 }
 
 bool ObstacleField::isSegmentFree(const Point2& a, const Point2& b) const {
@@ -77,7 +98,7 @@ bool ObstacleField::isSegmentFree(const Point2& a, const Point2& b) const {
   const std::vector<Point2> end = detail::discPolygon(b, radius_);
   pts.insert(pts.end(), end.begin(), end.end());
   fcl::CollisionObjectd swept(makePrism(ConvexPolygon::convexHull(pts), -1.0, 1.0));
-  return !hits(swept);
+  return !shapes_.hits(swept);
 }
 
 double ObstacleField::clearance(const Point2& p) const {
@@ -88,9 +109,9 @@ double ObstacleField::clearance(const Point2& p) const {
   fcl::DistanceRequestd request;
   request.distance_tolerance = 1e-10;
   double best = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < objects_.size(); ++k) {
+  for (std::size_t k = 0; k < shapes_.size(); ++k) {
     fcl::DistanceResultd result;
-    fcl::distance(&ego, objects_[k].get(), request, result);
+    fcl::distance(&ego, &shapes_.object(k), request, result);
     if (result.min_distance < 0.0) {
       // Overlap (FCL's unsigned distance says -1): the exact 2-D value instead, the distance from
       // p to the polygon minus the radius (-radius when p is inside).

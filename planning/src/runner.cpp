@@ -10,7 +10,6 @@
 #include <iostream>
 #include <limits>
 #include <map>
-#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -151,6 +150,12 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
   };
   if (opt.methods.empty())
     throw InvalidInput("plan: no methods given");
+  // Fail on an unknown method before any work.
+  const std::vector<std::string> known = GeneratorRegistry::instance().names();
+  for (const std::string& m : opt.methods) {
+    if (std::find(known.begin(), known.end(), m) == known.end())
+      makeGenerator(m);  // throws InvalidInput naming the known ones
+  }
   const int reps = opt.repetitions > 0 ? opt.repetitions : scene.repetitions;
   const int episodes = opt.episodes >= 0 ? opt.episodes : scene.episodes;
   const int threads = std::max(1, opt.threads);
@@ -164,7 +169,8 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
   std::vector<Obstacle> obstacles;
   for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
     const SceneObstacle& o = scene.obstacles[i];
-    Obstacle ob{o, scenarios::makeFamily(o.family)->instance(o.instance), false};
+    Obstacle ob{o, o.built ? o.built : scenarios::makeFamily(o.family)->instance(o.instance),
+                false};
     ob.moving = ob.instance->moving();
     std::vector<PointMatrix> visible;
     const std::size_t slices = ob.moving ? report.times.size() : 1;

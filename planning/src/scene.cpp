@@ -281,7 +281,8 @@ Scene loadScene(const std::string& path) {
              "time_offset + time.horizon must be <= 150 s (the behavior predictor's span)");
     // Refuse an obstacle whose central alpha region lies within the separation radius of the
     // start at t = 0 or of the goal at the horizon.
-    const scenarios::InstancePtr inst = family->instance(o.instance);
+    o.built = family->instance(o.instance);
+    const scenarios::InstancePtr& inst = o.built;
     for (const auto& [what, p, t] : {std::tuple{"start at t = 0", s.start, 0.0},
                                      std::tuple{"goal at the horizon", s.goal, s.horizon}}) {
       const double d = distanceToCentralRegion(*inst, o, p, t, s.alpha);

@@ -167,60 +167,61 @@ ConvexPolygon sliceCrossSection(const ConvexPolygon& a, const ConvexPolygon& b, 
   return ConvexPolygon::convexHull(sums);
 }
 
-SpaceTimeField::SpaceTimeField(const std::vector<MovingObstacle>& obstacles, double radius,
-                               double time_scale, double horizon)
-    : radius_(radius), time_scale_(time_scale), horizon_(horizon), obstacles_(obstacles) {
+namespace {
+
+// The field's FCL shapes, after checking its arguments: one tube per pair of consecutive slices of
+// a moving obstacle, one prism over all time for a static one.
+std::vector<std::shared_ptr<fcl::CollisionGeometryd>> tubes(
+    const std::vector<MovingObstacle>& obstacles, double radius, double time_scale,
+    double horizon) {
   if (!(radius > 0.0) || !std::isfinite(radius))
     throw InvalidInput("separation radius must be > 0");
   if (!(time_scale > 0.0) || !std::isfinite(time_scale))
     throw InvalidInput("time scale must be > 0");
   if (!(horizon > 0.0) || !std::isfinite(horizon))
     throw InvalidInput("planning horizon must be > 0");
-  manager_ = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
+  std::vector<std::shared_ptr<fcl::CollisionGeometryd>> shapes;
   // Static obstacles span a little beyond [0, horizon] so boundary times are covered.
   const double z0 = -time_scale * horizon, z1 = 2.0 * time_scale * horizon;
-  for (const MovingObstacle& o : obstacles_) {
+  for (const MovingObstacle& o : obstacles) {
     if (o.spaces.empty() || o.spaces.size() != std::max<std::size_t>(o.times.size(), 1))
       throw InvalidInput("moving obstacle: one space per time needed");
     if (o.spaces.size() == 1) {
-      objects_.push_back(std::make_shared<fcl::CollisionObjectd>(makePrism(o.spaces[0], z0, z1)));
-    } else {
-      for (std::size_t k = 0; k + 1 < o.times.size(); ++k) {
-        if (!(o.times[k + 1] > o.times[k]))
-          throw InvalidInput("moving obstacle: times must increase");
-      }
-      if (o.times.front() > 0.0 || o.times.back() < horizon)
-        throw InvalidInput("moving obstacle: its times must cover [0, horizon]");
-      for (std::size_t k = 0; k + 1 < o.times.size(); ++k) {
-        objects_.push_back(std::make_shared<fcl::CollisionObjectd>(makeSliceHull(
-            o.spaces[k], o.times[k] * time_scale, o.spaces[k + 1], o.times[k + 1] * time_scale)));
-      }
+      shapes.push_back(makePrism(o.spaces[0], z0, z1));
+      continue;
+    }
+    for (std::size_t k = 0; k + 1 < o.times.size(); ++k) {
+      if (!(o.times[k + 1] > o.times[k]))
+        throw InvalidInput("moving obstacle: times must increase");
+    }
+    if (o.times.front() > 0.0 || o.times.back() < horizon)
+      throw InvalidInput("moving obstacle: its times must cover [0, horizon]");
+    for (std::size_t k = 0; k + 1 < o.times.size(); ++k) {
+      shapes.push_back(makeSliceHull(o.spaces[k], o.times[k] * time_scale, o.spaces[k + 1],
+                                     o.times[k + 1] * time_scale));
     }
   }
-  for (auto& object : objects_) {
-    object->computeAABB();
-    manager_->registerObject(object.get());
-  }
-  manager_->setup();
+  return shapes;
 }
+
+}  // namespace
+
+SpaceTimeField::SpaceTimeField(const std::vector<MovingObstacle>& obstacles, double radius,
+                               double time_scale, double horizon)
+    : radius_(radius),
+      time_scale_(time_scale),
+      horizon_(horizon),
+      obstacles_(obstacles),
+      shapes_(tubes(obstacles, radius, time_scale, horizon)) {}
 
 SpaceTimeField::~SpaceTimeField() = default;
-
-bool SpaceTimeField::hits(fcl::CollisionObjectd& query) const {
-  if (objects_.empty())
-    return false;
-  query.computeAABB();
-  fcl::DefaultCollisionData<double> data;
-  manager_->collide(&query, &data, fcl::DefaultCollisionFunction<double>);
-  return data.result.isCollision();
-}
 
 bool SpaceTimeField::isFree(const Point2& p, double t) const {
   // The disc at one instant: a cylinder one millisecond thick.
   const double thickness = 1e-3 * time_scale_;
   fcl::CollisionObjectd ego(std::make_shared<fcl::Cylinderd>(radius_, thickness),
                             fcl::Transform3d(Eigen::Translation3d(p.x(), p.y(), t * time_scale_)));
-  return !hits(ego);
+  return !shapes_.hits(ego);
 }
 
 bool SpaceTimeField::isSegmentFree(const Point2& a, double ta, const Point2& b, double tb) const {
@@ -228,7 +229,7 @@ bool SpaceTimeField::isSegmentFree(const Point2& a, double ta, const Point2& b, 
     throw InvalidInput("space-time segment must go forward in time");
   fcl::CollisionObjectd swept(
       detail::makeSweptDisc(a, ta * time_scale_, b, tb * time_scale_, radius_));
-  return !hits(swept);
+  return !shapes_.hits(swept);
 }
 
 std::vector<ConvexPolygon> SpaceTimeField::crossSections(double t) const {

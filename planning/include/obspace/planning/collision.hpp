@@ -22,6 +22,22 @@ namespace obspace::planning {
 std::shared_ptr<fcl::Convexd> makePrism(const ConvexPolygon& polygon, double z0 = -1.0,
                                         double z1 = 1.0);
 
+/// FCL shapes (at the identity pose) in a DynamicAABBTree broad-phase manager: the collision
+/// set that ObstacleField and SpaceTimeField query. const methods are thread-safe.
+class BroadPhase {
+ public:
+  explicit BroadPhase(const std::vector<std::shared_ptr<fcl::CollisionGeometryd>>& shapes);
+  ~BroadPhase();
+  /// True if the query object touches any shape (broad phase, then narrow phase).
+  bool hits(fcl::CollisionObjectd& query) const;
+  std::size_t size() const { return objects_.size(); }
+  const fcl::CollisionObjectd& object(std::size_t k) const { return *objects_[k]; }
+
+ private:
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects_;
+  std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager_;
+};
+
 /// Static obstacle spaces in an FCL broad-phase manager, with the ego's separation radius.
 ///
 /// const methods are thread-safe: queries use per-call objects and the manager's const queries.
@@ -40,13 +56,9 @@ class ObstacleField {
   double radius() const { return radius_; }
 
  private:
-  /// True if the query object touches any obstacle (broad phase, then narrow phase).
-  bool hits(fcl::CollisionObjectd& query) const;
-
   double radius_;
-  std::vector<std::shared_ptr<fcl::CollisionObjectd>> objects_;
-  std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager_;
   std::vector<ConvexPolygon> polygons_;
+  BroadPhase shapes_;
 };
 
 /// OMPL state validity over an ObstacleField, for RealVectorStateSpace(2) states (x, y).

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <obspace/obstacle_space/polygon.hpp>
+#include <obspace/scenarios/family.hpp>
 
 namespace obspace::planning {
 
@@ -22,6 +23,9 @@ struct SceneObstacle {
   double time_offset = 0.0;    ///< [s] the instance's own time at scene time 0
   int visible = 100;           ///< visible samples per obstacle space
   std::string model;           ///< nn: a model file for this obstacle (empty: the shipped one)
+  /// The family's instance, built once by loadScene (a behavior instance fits its GMM, about a
+  /// second); runScene builds it when empty.
+  scenarios::InstancePtr built;
 };
 
 struct Scene {

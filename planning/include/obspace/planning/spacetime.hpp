@@ -26,6 +26,7 @@
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
 #include <obspace/obstacle_space/polygon.hpp>
+#include <obspace/planning/collision.hpp>
 #include <obspace/planning/moving_obstacle.hpp>
 
 namespace obspace::planning {
@@ -68,15 +69,12 @@ class SpaceTimeField {
   double timeScale() const { return time_scale_; }
   double horizon() const { return horizon_; }
   /// Number of FCL shapes in the manager (tubes and static prisms).
-  std::size_t shapeCount() const { return objects_.size(); }
+  std::size_t shapeCount() const { return shapes_.size(); }
 
  private:
-  bool hits(fcl::CollisionObjectd& query) const;
-
   double radius_, time_scale_, horizon_;
   std::vector<MovingObstacle> obstacles_;
-  std::vector<std::shared_ptr<fcl::CollisionObjectd>> objects_;
-  std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager_;
+  BroadPhase shapes_;
 };
 
 /// (x, y, t) as RealVectorStateSpace(3) whose metric weighs time by a share of the ego's speed:
