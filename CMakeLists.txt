@@ -1,48 +1,103 @@
 cmake_minimum_required(VERSION 3.25)
-project(obspace VERSION 0.1.0 LANGUAGES CXX
+project(obspace VERSION 0.2.0 LANGUAGES CXX
         DESCRIPTION "Probabilistic obstacle spaces from few samples, for motion planning")
 
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+# Settings that belong to the top-level project: a parent project that add_subdirectory()s obspace
+# keeps its own build type and output folders.
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_CXX_STANDARD 20)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  endif()
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+  set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+  # Shared libraries by default: a program that links only obspace::collision then loads no
+  # LibTorch, and libobspace_learned.so finds the models installed beside it
+  # (<prefix>/share/obspace/models, docs/learning.md). -DBUILD_SHARED_LIBS=OFF builds static ones.
+  option(BUILD_SHARED_LIBS "Build obspace's libraries as shared libraries" ON)
 endif()
 
-set(OBSPACE_IS_TOP_LEVEL ${PROJECT_IS_TOP_LEVEL})
-option(OBSPACE_BUILD_APPS "Build the obspace command-line apps" ${OBSPACE_IS_TOP_LEVEL})
-option(OBSPACE_BUILD_TESTS "Build the obspace tests" ${OBSPACE_IS_TOP_LEVEL})
-option(OBSPACE_BUILD_BENCHMARKS "Build the obspace benchmarks" ${OBSPACE_IS_TOP_LEVEL})
+# Which libraries to build (docs/architecture.md). Each one looks up only its own dependencies.
+option(OBSPACE_BUILD_LEARNED "Build obspace::learned (the nn generator; LibTorch)" ON)
+option(OBSPACE_BUILD_COLLISION "Build obspace::collision (FCL + OMPL collision layer)" ON)
+option(OBSPACE_BUILD_SCENARIOS "Build obspace::scenarios (obstacle families; Box2D)" ON)
+option(OBSPACE_BUILD_EXPERIMENTS
+       "Build obspace::experiments (scenes, flights, runner; needs all of the above)" ON)
+option(OBSPACE_BUILD_APPS "Build the obspace command-line apps" ${PROJECT_IS_TOP_LEVEL})
+option(OBSPACE_BUILD_TESTS "Build the obspace tests" ${PROJECT_IS_TOP_LEVEL})
+option(OBSPACE_BUILD_BENCHMARKS "Build the obspace benchmarks" ${PROJECT_IS_TOP_LEVEL})
 
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
-set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+if(OBSPACE_BUILD_EXPERIMENTS AND NOT (OBSPACE_BUILD_LEARNED AND OBSPACE_BUILD_COLLISION
+                                      AND OBSPACE_BUILD_SCENARIOS))
+  message(FATAL_ERROR "obspace: OBSPACE_BUILD_EXPERIMENTS needs the learned, collision and "
+                      "scenarios libraries (turn it OFF for a partial build)")
+endif()
+if(OBSPACE_BUILD_TESTS AND NOT OBSPACE_BUILD_APPS)
+  message(FATAL_ERROR "obspace: the tests run the CLI: OBSPACE_BUILD_TESTS needs OBSPACE_BUILD_APPS")
+endif()
+if((OBSPACE_BUILD_APPS OR OBSPACE_BUILD_TESTS OR OBSPACE_BUILD_BENCHMARKS)
+   AND NOT OBSPACE_BUILD_EXPERIMENTS)
+  message(FATAL_ERROR "obspace: the apps, tests and benchmarks need every library "
+                      "(set OBSPACE_BUILD_APPS, _TESTS and _BENCHMARKS OFF for a partial build)")
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+include(cmake/ObspaceDependencies.cmake)
+include(cmake/ObspaceLibrary.cmake)
 
 add_library(obspace_warnings INTERFACE)
 target_compile_options(obspace_warnings INTERFACE -Wall -Wextra)
 
-# Every dependency of the whole stack is looked up now, so a machine that lacks one fails at
-# configure time with the name of the Debian package to install (scripts/deps.sh installs all).
-include(cmake/ObspaceDependencies.cmake)
-
-find_package(Threads REQUIRED)
+set(OBSPACE_COMPONENTS obstacle_space)
+obspace_find_core()
 add_subdirectory(obstacle_space)
-add_subdirectory(scenarios)
-add_subdirectory(planning)
+if(OBSPACE_BUILD_LEARNED)
+  obspace_find_learned()
+  add_subdirectory(obstacle_space/learned)
+  list(APPEND OBSPACE_COMPONENTS learned)
+endif()
+if(OBSPACE_BUILD_COLLISION)
+  obspace_find_collision()
+  add_subdirectory(planning/collision)
+  list(APPEND OBSPACE_COMPONENTS collision)
+endif()
+if(OBSPACE_BUILD_SCENARIOS)
+  obspace_find_scenarios()
+  add_subdirectory(scenarios)
+  list(APPEND OBSPACE_COMPONENTS scenarios)
+endif()
+if(OBSPACE_BUILD_EXPERIMENTS)
+  obspace_find_experiments()
+  add_subdirectory(planning/experiments)
+  list(APPEND OBSPACE_COMPONENTS experiments)
+endif()
+
+# Seeded distributions shared by the tests and the benchmarks (tests/support).
+if(OBSPACE_BUILD_TESTS OR OBSPACE_BUILD_BENCHMARKS)
+  add_library(obspace_test_support INTERFACE)
+  target_include_directories(obspace_test_support INTERFACE ${PROJECT_SOURCE_DIR}/tests/support)
+  target_link_libraries(obspace_test_support INTERFACE obspace::obstacle_space)
+endif()
 
 if(OBSPACE_BUILD_APPS)
+  obspace_find_apps()
   add_subdirectory(apps)
 endif()
 if(OBSPACE_BUILD_TESTS)
+  find_package(GTest QUIET)
+  obspace_require(GTest_FOUND libgtest-dev)
+  find_package(nlohmann_json 3 QUIET CONFIG)
+  obspace_require(nlohmann_json_FOUND nlohmann-json3-dev)
   enable_testing()
   add_subdirectory(tests)
 endif()
 
-# Installation: headers, libraries and a CMake package (find_package(obspace)).
-include(GNUInstallDirs)
-include(CMakePackageConfigHelpers)
-install(EXPORT obspaceTargets NAMESPACE obspace:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/obspace)
+# The CMake package: find_package(obspace [COMPONENTS ...]) finds the requested libraries and only
+# their dependencies (cmake/obspaceConfig.cmake.in).
 configure_package_config_file(cmake/obspaceConfig.cmake.in
   ${PROJECT_BINARY_DIR}/obspaceConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/obspace)
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/obspaceConfigVersion.cmake

@@ -6,16 +6,21 @@ add_executable(obspace_tests
   test_kde.cpp
   test_generators.cpp
   test_csv.cpp
+  test_parallel.cpp
   test_scenarios.cpp
   test_nn.cpp
+  test_models.cpp
 )
-target_link_libraries(obspace_tests PRIVATE obspace::obstacle_space obspace::scenarios GTest::gtest_main
-                                            nlohmann_json::nlohmann_json obspace_warnings)
+target_link_libraries(obspace_tests PRIVATE obspace::experiments obspace_test_support
+                                            GTest::gtest_main nlohmann_json::nlohmann_json
+                                            obspace_warnings)
 target_compile_definitions(obspace_tests PRIVATE OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(obspace_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
-add_executable(obspace_planning_tests test_planning.cpp test_spacetime.cpp test_scene.cpp)
-target_link_libraries(obspace_planning_tests PRIVATE obspace::planning GTest::gtest_main obspace_warnings)
+add_executable(obspace_planning_tests test_planning.cpp test_spacetime.cpp test_scene.cpp
+                                      test_runner.cpp)
+target_link_libraries(obspace_planning_tests PRIVATE obspace::experiments obspace_test_support
+                                                     GTest::gtest_main obspace_warnings)
 target_compile_definitions(obspace_planning_tests PRIVATE OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(obspace_planning_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
@@ -25,6 +30,7 @@ target_link_libraries(obspace_cli_tests PRIVATE GTest::gtest_main nlohmann_json:
                                                 obspace_warnings)
 target_compile_definitions(obspace_cli_tests PRIVATE
   OBSPACE_BIN="$<TARGET_FILE:obspace>"
+  OBSPACE_VERSION="${PROJECT_VERSION}"
   OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(obspace_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
@@ -34,8 +40,26 @@ add_test(NAME planner_arena_log
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/scene_small.yaml)
 set_tests_properties(planner_arena_log PROPERTIES TIMEOUT 300)
 
-# find_package(obspace) from an installed tree, in a project of its own.
-add_test(NAME install_and_consume
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_consume.sh ${PROJECT_BINARY_DIR}
+# The installed package, used from projects of their own (tests/install_consume.sh):
+# (a) collision only: classical generator + collision layer + an OMPL planner; its link line and
+#     ldd output must name no LibTorch, Box2D or yaml-cpp library;
+# (b) the full package: nn from the installed models and a scene run, from a relocated copy of the
+#     prefix with no source tree in reach.
+add_test(NAME install_consume_collision
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_consume.sh collision ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR})
-set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+add_test(NAME install_consume_full
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_consume.sh full ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+# obspace as a subproject: add_subdirectory() from a parent project that sets its own build type
+# and output folders, with a collision-only configuration.
+add_test(NAME add_subdirectory_parent
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/subproject.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_consume_collision install_consume_full add_subdirectory_parent
+                     PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+
+# obspace::obstacle_space alone: links no LibTorch, and says which library provides `nn`.
+add_executable(obspace_core_tests core/test_core.cpp)
+target_link_libraries(obspace_core_tests PRIVATE obspace::obstacle_space obspace_test_support
+                                                 GTest::gtest_main obspace_warnings)
+gtest_discover_tests(obspace_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

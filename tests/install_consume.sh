@@ -1,11 +1,58 @@
 #!/usr/bin/env bash
-# Installs obspace from the build tree into a temporary prefix, configures the project under
-# tests/cmake_export against the installed package, builds it and runs it.
+# Installs obspace from the build tree into a temporary prefix and builds a project of its own
+# against the installed package.
+#   install_consume.sh collision BUILD SRC: component collision only; the consumer's configure
+#     must not look up LibTorch, Box2D or yaml-cpp, and neither its link line nor `ldd` may name
+#     one of their libraries; then it plans.
+#   install_consume.sh full BUILD SRC: the whole package from a relocated copy of the prefix (the
+#     original removed): `obspace models` must find every shipped model under the copy, `obspace
+#     generate --method nn` must work from a folder outside the source tree, and the consumer
+#     (nn + a scene) must run.
 set -euo pipefail
-build=$1 src=$2 work=$(mktemp -d)
+mode=$1 build=$2 src=$3 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+fail() { echo "install_consume $mode: $*" >&2; exit 1; }
 cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
-cmake -S "$src/tests/cmake_export" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/configure.log" || { cat "$work/configure.log"; exit 1; }
-cmake --build "$work/build" > "$work/build.log" || { cat "$work/build.log"; exit 1; }
-"$work/build/consumer"
+
+if [[ $mode == collision ]]; then
+  cmake -S "$src/tests/cmake_export/collision" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/configure.log" || { cat "$work/configure.log"; exit 1; }
+  for dep in Torch box2d yaml-cpp; do
+    if grep -q "^${dep}_DIR:" "$work/build/CMakeCache.txt"; then
+      fail "configure looked up $dep"
+    fi
+  done
+  cmake --build "$work/build" -- -v > "$work/build.log" || { cat "$work/build.log"; exit 1; }
+  link=$(grep -- "-o consumer" "$work/build.log" || true)
+  [[ -n $link ]] || fail "no link line in the build log"
+  if grep -Eiq "torch|c10|box2d|yaml" <<< "$link"; then fail "link line names a forbidden library: $link"; fi
+  libs=$(ldd "$work/build/consumer")
+  if grep -Eiq "torch|c10|box2d|yaml" <<< "$libs"; then fail "ldd names a forbidden library: $libs"; fi
+  grep -q "libobspace_collision" <<< "$libs$link" || fail "consumer does not use obspace_collision"
+  echo "link line and ldd: no LibTorch, Box2D or yaml-cpp ($(wc -l <<< "$libs") shared libraries)"
+  "$work/build/consumer"
+elif [[ $mode == full ]]; then
+  mv "$work/prefix" "$work/moved"  # relocate: nothing may point to the old prefix
+  prefix=$work/moved
+  mkdir "$work/run" && cd "$work/run"
+  "$prefix/bin/obspace" models --json models.json > /dev/null || { cat models.json; fail "obspace models found not every model"; }
+  python3 - "$prefix" models.json <<'PY' || fail "a shipped model was not found under the prefix"
+import json, os, sys
+prefix, models = os.path.realpath(sys.argv[1]), json.load(open(sys.argv[2]))
+for name, path in models["shipped"].items():
+    assert path and os.path.realpath(path).startswith(prefix + "/share/obspace/models/"), (name, path)
+print("models found under the relocated prefix:", len(models["shipped"]))
+PY
+  "$prefix/bin/obspace" example --n 300 --seed 4 --out samples.csv
+  "$prefix/bin/obspace" generate --method nn --family motion --alpha 0.9 --input samples.csv --json nn.json > /dev/null
+  grep -q '"method": "nn"' nn.json || fail "generate --method nn wrote no polygon"
+  cmake -S "$src/tests/cmake_export/full" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_PREFIX_PATH="$prefix" > "$work/configure.log" || { cat "$work/configure.log"; exit 1; }
+  cmake --build "$work/build" > "$work/build.log" || { cat "$work/build.log"; exit 1; }
+  cp "$src/tests/data/scene_small.yaml" scene.yaml
+  OBSPACE_MODEL_DIR= "$work/build/consumer" scene.yaml | tee consumer.log
+  grep -q "nn model $prefix/share/obspace/models/motion_family.obsnn" consumer.log \
+    || fail "the consumer did not take the installed model"
+else
+  fail "unknown mode (collision or full)"
+fi

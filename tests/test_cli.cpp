@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -62,12 +64,31 @@ void expectCleanError(const std::string& args, const std::string& needle) {
   EXPECT_NE(r.err.find(needle), std::string::npos) << args << ": " << r.err;
 }
 
+// Every subcommand answers --help with its own options (and the top level lists them all).
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* sub : {"", "generate ", "compare ", "example "}) {
-    const Result r = run(std::string(sub) + "--help");
+  const std::vector<std::pair<std::string, std::string>> subs = {
+      {"generate", "--method"}, {"compare", "--methods"},  {"example", "--n"},
+      {"sample", "--family"},   {"evaluate", "--tasks"},   {"dataset", "--label-frames"},
+      {"train", "--steps"},     {"calibrate", "--margin"}, {"plan", "--scene"},
+      {"models", "--json"}};
+  const Result top = run("--help");
+  EXPECT_EQ(top.code, 0);
+  for (const auto& [sub, option] : subs) {
+    EXPECT_NE(top.out.find(sub), std::string::npos) << sub;
+    const Result r = run(sub + " --help");
     EXPECT_EQ(r.code, 0) << sub;
-    EXPECT_NE(r.out.find("--"), std::string::npos) << sub;
+    EXPECT_NE(r.out.find(option), std::string::npos) << sub << ": " << r.out;
+    EXPECT_TRUE(r.err.empty()) << sub;
   }
+  // Defaults shown are the library's: evaluate's tasks and alphas from EvaluationConfig.
+  const Result ev = run("evaluate --help");
+  EXPECT_NE(ev.out.find("0.8,0.85,0.9,0.95,0.99"), std::string::npos) << ev.out;
+}
+
+TEST(Cli, VersionIsTheProjectVersion) {
+  const Result r = run("--version");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.out, std::string("obspace ") + OBSPACE_VERSION + "\n");
 }
 
 TEST(Cli, GenerateWritesJsonForEveryMethod) {
@@ -197,7 +218,10 @@ TEST(Cli, LearnedGeneratorEndToEnd) {
                    "checksum");
   expectCleanError(
       "generate --method nn --model /nonexistent.obsnn --alpha 0.9 --input " + kExample,
-      "cannot open");
+      "model file not found");
+  expectCleanError(
+      "generate --method nn --model no_such_model.obsnn --alpha 0.9 --input " + kExample,
+      "looked in: ");
   expectCleanError("train --data /nonexistent.obsds --out " + model, "cannot open");
 }
 
@@ -253,7 +277,15 @@ TEST(Cli, PlanWritesJsonPictureAndOmplLog) {
     EXPECT_DOUBLE_EQ(row["solved"].get<double>(), 1.0) << row["method"];
     EXPECT_EQ(row["flights"].get<int>(), 2 * 4);
     EXPECT_GT(row["path_length_mean"].get<double>(), 18.0);  // the straight line is 18 m
-    EXPECT_LE(row["los_upper95"].get<double>(), 1.0);
+    // The reported bound is the 95% Wilson upper bound of losses in flights.
+    const double n = row["flights"].get<double>(), k = row["losses"].get<double>(),
+                 z = 1.959963984540054;
+    const double p = k / n;
+    const double wilson =
+        (p + z * z / (2 * n) + z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n))) /
+        (1 + z * z / n);
+    EXPECT_NEAR(row["los_upper95"].get<double>(), wilson, 1e-12) << row["method"];
+    EXPECT_NEAR(row["los_rate"].get<double>(), p, 1e-15);
   }
   EXPECT_EQ(j["rows"][1]["method"], "bb");
   EXPECT_GT(std::filesystem::file_size(png), 10000u);

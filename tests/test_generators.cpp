@@ -3,6 +3,8 @@
 #include <future>
 #include <limits>
 
+#include <obspace/learned/nn.hpp>
+
 #include "test_util.hpp"
 
 #ifndef OBSPACE_SOURCE_DIR
@@ -20,10 +22,12 @@ TEST(Generators, QuadrilateralForBundledExample) {
   for (const std::string& name : kClassical) {
     const GeneratorPtr g = makeGenerator(name);
     EXPECT_EQ(g->name(), name);
+    double previous = 0.0;
     for (double alpha : {0.8, 0.9, 0.99}) {
       const ConvexPolygon p = g->generate(s, alpha);  // the constructor validated convexity
       EXPECT_EQ(p.size(), 4u) << name;
-      EXPECT_GT(p.area(), 0.0) << name;
+      EXPECT_GT(p.area(), previous) << name << ": a larger alpha must give a larger space";
+      previous = p.area();
     }
   }
 }
@@ -36,6 +40,7 @@ TEST(Generators, RefuseBadAlphaAndUnknownNames) {
       EXPECT_THROW(g->generate(s, alpha), InvalidInput) << name << " " << alpha;
     }
   }
+  registerLearnedGenerators();  // this binary links obspace::learned: nn joins the list
   try {
     makeGenerator("nope");
     FAIL();

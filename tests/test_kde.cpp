@@ -1,13 +1,12 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <numbers>
 
 #include "test_util.hpp"
 
 namespace obspace {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 TEST(Kde, WeightsFormAProbability) {
   const Samples s(test::mixture(800, 2));
@@ -45,7 +44,8 @@ TEST(Kde, HighestDensityAreaMatchesGaussianEllipse) {
   const KdeGrid axis(s, Frame::axisAligned());
   const KdeGrid skewed(s, Frame(1.1, 0.9));
   for (double alpha : {0.5, 0.8, 0.9, 0.95, 0.99}) {
-    const double ellipse = kPi * -2.0 * std::log1p(-alpha) * std::sqrt(cov.determinant());
+    const double ellipse =
+        std::numbers::pi * -2.0 * std::log1p(-alpha) * std::sqrt(cov.determinant());
     EXPECT_NEAR(axis.hdrArea(alpha) / ellipse, 1.0, 0.05) << "alpha " << alpha;
     std::printf("alpha %.2f: HDR area / ellipse %.4f\n", alpha, axis.hdrArea(alpha) / ellipse);
     EXPECT_NEAR(skewed.hdrArea(alpha) / ellipse, 1.0, 0.05) << "alpha " << alpha;
@@ -75,24 +75,24 @@ TEST(Kde, RejectsBadOptions) {
   o.padding = 1.0;
   EXPECT_THROW(KdeGrid(s, Frame::axisAligned(), o), InvalidInput);
   EXPECT_THROW(Frame(0.0, 0.0), InvalidInput);
-  EXPECT_THROW(Frame(0.0, kPi), InvalidInput);
+  EXPECT_THROW(Frame(0.0, std::numbers::pi), InvalidInput);
 }
 
 TEST(Frame, FamilyStartsAtPrincipalAxesAndSpreads) {
   const auto frames = frameFamily(0.4, 64);
   ASSERT_EQ(frames.size(), 64u);
   EXPECT_DOUBLE_EQ(frames[0].theta(), 0.4);
-  EXPECT_DOUBLE_EQ(frames[0].skew(), kPi / 2);
-  double min_skew = kPi, max_skew = 0.0;
+  EXPECT_DOUBLE_EQ(frames[0].skew(), std::numbers::pi / 2);
+  double min_skew = std::numbers::pi, max_skew = 0.0;
   for (const Frame& f : frames) {
     EXPECT_GT(f.areaScale(), 0.0);
     min_skew = std::min(min_skew, f.skew());
     max_skew = std::max(max_skew, f.skew());
   }
-  EXPECT_LT(min_skew, kPi / 4 + 0.1);
-  EXPECT_GT(max_skew, kPi / 2 - 0.1);
+  EXPECT_LT(min_skew, std::numbers::pi / 4 + 0.1);
+  EXPECT_GT(max_skew, std::numbers::pi / 2 - 0.1);
   const Samples s(test::gaussian(2000, Point2::Zero(), test::correlatedCov(), 3));
-  EXPECT_NEAR(Frame::principalAxes(s).theta(), kPi / 6, 0.05);
+  EXPECT_NEAR(Frame::principalAxes(s).theta(), std::numbers::pi / 6, 0.05);
 }
 
 TEST(Frame, RandomFramesAreSeeded) {

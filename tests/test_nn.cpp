@@ -6,8 +6,8 @@
 
 #include <unistd.h>
 
-#include <obspace/obstacle_space/nn.hpp>
-#include <obspace/scenarios/dataset.hpp>
+#include <obspace/experiments/dataset.hpp>
+#include <obspace/learned/nn.hpp>
 
 #include "test_util.hpp"
 
@@ -57,6 +57,7 @@ const Dataset& smallDataset() {
 }
 
 TrainConfig tinyTraining(std::uint64_t seed) {
+  configureTorchRuntime(1);  // the library leaves LibTorch's threads to the program
   TrainConfig c;
   c.net.d_model = 16;
   c.net.heads = 2;
@@ -158,12 +159,16 @@ TEST(Nn, ModelFileRoundTripsAndGeneratesConvexSpaces) {
   for (std::size_t k = 0; k < direct.size(); ++k) {
     EXPECT_LT((direct.vertices()[k] - loaded.vertices()[k]).norm(), 1e-9);
   }
-  // Batched (two set sizes) equals one at a time.
-  int repaired = 0;
+  // Batched (two set sizes) equals one at a time, and so does the count of outputs that needed
+  // the convex-hull repair: it is counted per output.
+  int repaired = 0, r1 = 0, r2 = 0, r3 = 0;
   const auto batch = model->generate({&s, &s2, &s}, {0.9, 0.8, 0.99}, true, &repaired);
   EXPECT_LT((batch[0].centroid() - direct.centroid()).norm(), 1e-6);
-  EXPECT_LT((batch[1].centroid() - model->generate({&s2}, {0.8})[0].centroid()).norm(), 1e-6);
-  EXPECT_GE(repaired, 0);
+  EXPECT_LT((batch[1].centroid() - model->generate({&s2}, {0.8}, true, &r2)[0].centroid()).norm(),
+            1e-6);
+  model->generate({&s}, {0.9}, true, &r1);
+  model->generate({&s}, {0.99}, true, &r3);
+  EXPECT_EQ(repaired, r1 + r2 + r3);
   // The calibration scale is applied about the centroid.
   const ConvexPolygon raw = model->generate({&s}, {0.9}, false)[0];
   EXPECT_NEAR(direct.area() / raw.area(), model->scales()[2] * model->scales()[2], 1e-6);
@@ -184,21 +189,47 @@ TEST(Nn, RefusesMissingCorruptAndForeignModels) {
   flipped[bytes.size() - 50] ^= 0x11;
   spit(path, flipped);
   EXPECT_NE(errorOf([&] { NnModel::load(path); }).find("checksum"), std::string::npos);
-  GeneratorConfig c;  // no model file, no family: nothing to load
+  registerLearnedGenerators();
+  registerLearnedGenerators();  // idempotent
+  GeneratorConfig c;            // no model file, no family: nothing to load
   EXPECT_NE(errorOf([&] { makeGenerator("nn", c); }).find("model file"), std::string::npos);
+  c.nn_model = "no_such_model.obsnn";  // not a path: looked for in the search path, all named
+  const std::string missing = errorOf([&] { makeGenerator("nn", c); });
+  EXPECT_NE(missing.find("looked in: "), std::string::npos) << missing;
+  for (const auto& dir : modelSearchPath())
+    EXPECT_NE(missing.find(dir.string()), std::string::npos) << dir;
 }
 
-TEST(Nn, ResumesFromACheckpoint) {
-  TrainConfig c = tinyTraining(4);
-  c.checkpoint = temp("ckpt");
-  c.steps = 8;
-  trainModel(smallDataset(), c);  // checkpoint at step 8
-  TrainConfig more = tinyTraining(4);
-  more.resume = c.checkpoint;
+// Training interrupted after its checkpoint at step 4 and resumed from it ends with the same
+// model as training straight through: same weights (outputs) and same calibration.
+TEST(Nn, ResumedTrainingEqualsUninterruptedTraining) {
+  const TrainConfig straight = tinyTraining(4);  // 12 steps, reports every 4
+  const std::shared_ptr<NnModel> whole = trainModel(smallDataset(), straight);
+
+  TrainConfig first = straight;
+  first.checkpoint = temp("ckpt");
+  struct Interrupted {};
+  EXPECT_THROW(trainModel(smallDataset(), first,
+                          [](const TrainProgress& p) {
+                            if (p.step == 8)
+                              throw Interrupted{};  // before the checkpoint of step 8
+                          }),
+               Interrupted);
+  TrainConfig resumed = straight;
+  resumed.resume = first.checkpoint;
   std::vector<int> steps;
-  trainModel(smallDataset(), more, [&](const TrainProgress& p) { steps.push_back(p.step); });
-  ASSERT_FALSE(steps.empty());
-  EXPECT_EQ(steps.front(), 12);  // continued at step 9, reported at 12
+  const std::shared_ptr<NnModel> rest =
+      trainModel(smallDataset(), resumed, [&](const TrainProgress& p) { steps.push_back(p.step); });
+  EXPECT_EQ(steps, (std::vector<int>{8, 12}));  // continued at step 5
+  EXPECT_EQ(rest->scales(), whole->scales());
+  const Samples s(smallDataset().validation[0].pool.topRows(100));
+  for (double alpha : {0.8, 0.9, 0.99}) {
+    const ConvexPolygon a = whole->generate({&s}, {alpha}, false)[0];
+    const ConvexPolygon b = rest->generate({&s}, {alpha}, false)[0];
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t k = 0; k < a.size(); ++k)
+      EXPECT_EQ(a.vertices()[k], b.vertices()[k]) << "alpha " << alpha << " vertex " << k;
+  }
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <numbers>
 #include <random>
 
 #include <ompl/base/SpaceInformation.h>
@@ -7,7 +8,7 @@
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 
-#include <obspace/planning/collision.hpp>
+#include <obspace/collision/collision.hpp>
 
 #include "test_util.hpp"
 
@@ -107,6 +108,43 @@ TEST(Planning, OmplPlansAroundObstacles) {
     EXPECT_TRUE(field->isSegmentFree(Point2(a->values[0], a->values[1]),
                                      Point2(b->values[0], b->values[1])));
   }
+}
+
+}  // namespace
+}  // namespace obspace::planning
+
+namespace obspace::planning {
+namespace {
+
+// checkMotion's last valid state: a straight motion that enters a square at a known fraction.
+// The ego is the 16-gon circumscribing its disc (circumradius r / cos(pi/16)), so along +x it
+// first touches the square x >= 4 when its centre is at 4 - r / cos(pi/16).
+TEST(Planning, MotionValidatorFindsTheLastValidFraction) {
+  const double r = 0.5;
+  auto field = std::make_shared<ObstacleField>(std::vector<ConvexPolygon>{square(4, -1, 2)}, r);
+  auto space = std::make_shared<ompl::base::RealVectorStateSpace>(2);
+  space->setBounds(-20.0, 20.0);
+  auto si = std::make_shared<ompl::base::SpaceInformation>(space);
+  auto checker = std::make_shared<FieldValidityChecker>(si, field);
+  si->setStateValidityChecker(checker);
+  auto motion = std::make_shared<SweptMotionValidator>(si, field);
+  si->setMotionValidator(motion);
+  si->setup();
+  ompl::base::ScopedState<> a(space), b(space), last_state(space);
+  a[0] = 0, a[1] = 0, b[0] = 10, b[1] = 0;
+  std::pair<ompl::base::State*, double> last(last_state.get(), -1.0);
+  EXPECT_FALSE(motion->checkMotion(a.get(), b.get(), last));
+  const double expected = (4.0 - r / std::cos(std::numbers::pi / 16)) / 10.0;
+  EXPECT_GT(last.second, 0.0);
+  EXPECT_LT(last.second, 1.0);
+  EXPECT_NEAR(last.second, expected, 1e-6);
+  EXPECT_NEAR(last_state[0], 10.0 * last.second, 1e-9);
+  // The prefix up to it is free, a little more is not.
+  EXPECT_TRUE(field->isSegmentFree(Point2(0, 0), Point2(10.0 * last.second, 0)));
+  EXPECT_FALSE(field->isSegmentFree(Point2(0, 0), Point2(10.0 * last.second + 1e-4, 0)));
+  EXPECT_EQ(motion->calls(), 1u);  // the bisection does not count as checkMotion calls
+  motion->resetCalls();
+  EXPECT_EQ(motion->calls(), 0u);
 }
 
 }  // namespace

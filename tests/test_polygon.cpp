@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <numbers>
 #include <random>
 
 #include "test_util.hpp"
@@ -41,7 +42,7 @@ TEST(ConvexPolygon, RejectsInvalidVertexLists) {
   // a pentagram turns left at every vertex but winds twice
   std::vector<Point2> star;
   for (int k = 0; k < 5; ++k) {
-    const double t = 2.0 * 3.14159265358979 * (2 * k) / 5.0;
+    const double t = 2.0 * std::numbers::pi * (2 * k) / 5.0;
     star.emplace_back(std::cos(t), std::sin(t));
   }
   EXPECT_THROW(ConvexPolygon{star}, InvalidInput);

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <numbers>
 
 #include <nlohmann/json.hpp>
 
@@ -87,7 +88,7 @@ TEST(Families, SensorHitsLieOnTheCircles) {
     }
     sum += best;
   }
-  EXPECT_NEAR(sum / p.rows(), sd * std::sqrt(2.0 / 3.14159265358979), 0.25 * sd);
+  EXPECT_NEAR(sum / p.rows(), sd * std::sqrt(2.0 / std::numbers::pi), 0.25 * sd);
 }
 
 // Behavior samples follow the SIDs: nearly all lie within a few cross-track sd of a route.
@@ -233,9 +234,15 @@ TEST(Evaluation, RowsAreConsistent) {
     EXPECT_LE(row.min_coverage, row.max_coverage);
     EXPECT_GE(row.rmse_pp + 1e-12, row.mae_pp);  // RMS >= mean absolute
     EXPECT_NEAR(row.rmse_pp, 100.0 * std::sqrt(row.mse), 1e-9);
-    EXPECT_GE(row.correctness, 0.0);
-    EXPECT_LE(row.correctness, 1.0);
-    EXPECT_GT(row.mean_area, 0.0);
+    // A share of the 6 tasks: k / 6 for a whole k.
+    EXPECT_NEAR(row.correctness * row.tasks, std::round(row.correctness * row.tasks), 1e-9);
+  }
+  // Each method's spaces grow with alpha (rows: methods outer, alphas inner).
+  const std::size_t na = c.alphas.size();
+  for (std::size_t m = 0; m < r.rows.size() / na; ++m) {
+    for (std::size_t a = 1; a < na; ++a)
+      EXPECT_GT(r.rows[m * na + a].mean_area, r.rows[m * na + a - 1].mean_area)
+          << r.rows[m * na].method;
   }
   // bb with 100 samples overshoots on these crescents: coverage above alpha in every task.
   EXPECT_EQ(r.rows[0].correctness, 1.0);

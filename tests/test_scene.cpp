@@ -7,8 +7,8 @@
 #include <fstream>
 #include <string>
 
+#include <obspace/experiments/scene.hpp>
 #include <obspace/obstacle_space/error.hpp>
-#include <obspace/planning/scene.hpp>
 
 namespace obspace::planning {
 namespace {

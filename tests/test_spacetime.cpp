@@ -3,15 +3,16 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
 #include <random>
 
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/rrt/RRT.h>
 
+#include <obspace/collision/spacetime.hpp>
+#include <obspace/experiments/flight.hpp>
 #include <obspace/obstacle_space/error.hpp>
-#include <obspace/planning/flight.hpp>
-#include <obspace/planning/spacetime.hpp>
 
 #include "test_util.hpp"
 
@@ -202,6 +203,42 @@ TEST(Flight, LossOfSeparationMatchesGeometry) {
     cross.positions.emplace_back(50.0, -10.0 + 2.0 * k);  // at (50, 0) at t = 5 s, with the ego
   const FlightResult hit = flyEpisode(plan, {cross}, c);
   EXPECT_TRUE(hit.loss);
+}
+
+}  // namespace
+}  // namespace obspace::planning
+
+namespace obspace::planning {
+namespace {
+
+// The space-time validator's last valid state: a static square (a prism over all times) entered
+// at a known fraction of a forward, speed-feasible motion.
+TEST(SpaceTime, MotionValidatorFindsTheLastValidFraction) {
+  const double r = 0.5;
+  MovingObstacle o;
+  o.times = {0.0};
+  o.spaces = {square(4, -1, 2)};
+  const auto field = std::make_shared<SpaceTimeField>(std::vector<MovingObstacle>{o}, r, 1.0, 20.0);
+  auto space = std::make_shared<SpaceTimeStateSpace>(-20, 20, -20, 20, 20.0, 1.0);
+  auto si = std::make_shared<ompl::base::SpaceInformation>(space);
+  si->setStateValidityChecker(std::make_shared<SpaceTimeValidityChecker>(si, field));
+  auto motion = std::make_shared<SpaceTimeMotionValidator>(si, field, 1.0);
+  si->setMotionValidator(motion);
+  si->setup();
+  ompl::base::ScopedState<> a(space), b(space), last_state(space);
+  a[0] = 0, a[1] = 0, a[2] = 2.0;
+  b[0] = 10, b[1] = 0, b[2] = 14.0;  // 10 m in 12 s: within the 1 m/s bound
+  std::pair<ompl::base::State*, double> last(last_state.get(), -1.0);
+  EXPECT_FALSE(motion->checkMotion(a.get(), b.get(), last));
+  const double expected = (4.0 - r / std::cos(std::numbers::pi / 16)) / 10.0;
+  EXPECT_GT(last.second, 0.0);
+  EXPECT_LT(last.second, 1.0);
+  EXPECT_NEAR(last.second, expected, 1e-6);
+  EXPECT_NEAR(last_state[0], 10.0 * last.second, 1e-9);
+  EXPECT_NEAR(last_state[2], 2.0 + 12.0 * last.second, 1e-9);
+  const double f = last.second;
+  EXPECT_TRUE(field->isSegmentFree(Point2(0, 0), 2.0, Point2(10 * f, 0), 2.0 + 12 * f));
+  EXPECT_FALSE(field->isSegmentFree(Point2(0, 0), 2.0, Point2(10 * f + 1e-4, 0), 2.0 + 12 * f));
 }
 
 }  // namespace

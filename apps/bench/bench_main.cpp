@@ -6,27 +6,16 @@
 
 #include <benchmark/benchmark.h>
 
-#include <obspace/obstacle_space/nn.hpp>
+#include <obspace/learned/nn.hpp>
 #include <obspace/obstacle_space/obstacle_space.hpp>
+
+#include "test_util.hpp"
 
 namespace {
 
 using namespace obspace;
 
-// A skewed two-lobe mixture [m], like the example distributions: not Gaussian.
-PointMatrix mixture(Eigen::Index n, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> z(0.0, 1.0);
-  std::bernoulli_distribution lobe(0.35);
-  PointMatrix p(n, 2);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const bool second = lobe(rng);
-    const double a = z(rng), b = z(rng);
-    p(i, 0) = second ? 30.0 + 6.0 * a : 10.0 * a + 3.0 * b;
-    p(i, 1) = second ? 12.0 + 4.0 * b : 2.0 * a + 5.0 * b;
-  }
-  return p;
-}
+using test::mixture;  // the skewed two-lobe mixture the tests use (tests/support)
 
 void generator(benchmark::State& state, const char* name) {
   const Samples samples(mixture(state.range(0), 7));

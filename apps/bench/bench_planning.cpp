@@ -1,6 +1,7 @@
 // Planning benchmarks: OMPL validity and motion checks per second over obstacle spaces as FCL
 // shapes, planar and in space-time (one core). Run with obspace_bench --benchmark_filter=check.
 
+#include <numbers>
 #include <random>
 
 #include <benchmark/benchmark.h>
@@ -9,8 +10,8 @@
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
-#include <obspace/planning/collision.hpp>
-#include <obspace/planning/spacetime.hpp>
+#include <obspace/collision/collision.hpp>
+#include <obspace/collision/spacetime.hpp>
 
 namespace {
 
@@ -19,7 +20,8 @@ using namespace obspace::planning;
 
 // 20 rotated rectangles, 5 to 15 m a side, in a 200 m x 200 m world.
 std::vector<ConvexPolygon> rectangles(std::mt19937_64& rng, double dx = 0.0) {
-  std::uniform_real_distribution<double> u(-90.0, 90.0), side(5.0, 15.0), angle(0.0, 3.14159);
+  std::uniform_real_distribution<double> u(-90.0, 90.0), side(5.0, 15.0),
+      angle(0.0, std::numbers::pi);
   std::vector<ConvexPolygon> out;
   for (int k = 0; k < 20; ++k) {
     const double a = angle(rng), w = side(rng), h = side(rng);

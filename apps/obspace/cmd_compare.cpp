@@ -1,18 +1,17 @@
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "common.hpp"
 
 namespace obspace::cli {
+namespace {
 
 int runCompare(const GeneratorConfig& config, const std::string& input, const std::string& alphas,
                const std::string& methods, const std::string& json) {
   const std::vector<double> levels = parseAlphas(alphas);
-  std::vector<std::string> names;
-  std::stringstream ss(methods);
-  for (std::string m; std::getline(ss, m, ',');)
-    names.push_back(m);
+  const std::vector<std::string> names = splitList(methods, "--methods");
   std::vector<GeneratorPtr> generators;
   for (const std::string& m : names)
     generators.push_back(makeGenerator(m, config));
@@ -59,6 +58,24 @@ int runCompare(const GeneratorConfig& config, const std::string& input, const st
   if (!json.empty())
     writeJson(json, {{"input", input}, {"rows", rows}});
   return 0;
+}
+
+}  // namespace
+
+Subcommand addCompare(CLI::App& parent, const Context&) {
+  struct Args {
+    GeneratorConfig config;
+    std::string input, json, alphas = "0.8,0.9,0.95", methods = "bb,ilp,expert,optimal,gauss";
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* sub = parent.add_subcommand("compare", "every classical method on one sample file");
+  sub->add_option("--input", a->input, "CSV file of x,y samples [m]")->required();
+  sub->add_option("--alphas", a->alphas, "comma-separated confidence levels")
+      ->capture_default_str();
+  sub->add_option("--methods", a->methods, "comma-separated generators")->capture_default_str();
+  sub->add_option("--json", a->json, "write all polygons as JSON to FILE ('-': stdout)");
+  addGeneratorOptions(*sub, a->config);
+  return {sub, [a] { return runCompare(a->config, a->input, a->alphas, a->methods, a->json); }};
 }
 
 }  // namespace obspace::cli

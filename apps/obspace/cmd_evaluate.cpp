@@ -3,7 +3,10 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
+
+#include <obspace/learned/nn.hpp>
 
 #include <obspace/scenarios/evaluation.hpp>
 
@@ -67,25 +70,20 @@ std::string markdown(const scenarios::EvaluationConfig& c, const scenarios::Eval
   return md.str();
 }
 
-}  // namespace
+struct EvaluateArgs {
+  scenarios::EvaluationConfig config;
+  std::string protocol = scenarios::protocolName(scenarios::EvaluationConfig{}.protocol);
+  std::string methods = "bb:100,bb:2000,ilp:100,ilp:2000,optimal:10000";
+  std::string alphas = joinList(scenarios::EvaluationConfig{}.alphas);
+  std::string json, markdown, figure;
+  double figure_alpha = 0.0;
+};
 
 int runEvaluate(const EvaluateArgs& args) {
-  scenarios::EvaluationConfig c;
-  c.family = args.family;
+  scenarios::EvaluationConfig c = args.config;
   c.protocol = scenarios::parseProtocol(args.protocol);
   c.methods = scenarios::parseMethodList(args.methods);
   c.alphas = parseAlphas(args.alphas);
-  c.tasks = args.tasks;
-  c.truth = args.truth;
-  c.seed = args.seed;
-  c.instance_seed = args.instance_seed;
-  c.instances = args.instances;
-  c.pool = args.pool;
-  c.threads = args.threads;
-  c.generators = args.generators;
-  c.calibrate = args.calibrate;
-  c.calibration_instances = args.calibration_instances;
-  c.calibration_tasks = args.calibration_tasks;
   configureTorchRuntime(1);  // one polygon at a time per worker: one LibTorch thread is fastest
   scenarios::validate(c);
   if (!args.figure.empty() && args.figure_alpha != 0.0)
@@ -188,6 +186,76 @@ int runSample(const std::string& family, std::uint64_t instance_seed, std::uint6
     drawPicture(png, pic);
   }
   return 0;
+}
+
+}  // namespace
+
+Subcommand addEvaluate(CLI::App& parent, const Context&) {
+  auto a = std::make_shared<EvaluateArgs>();
+  scenarios::EvaluationConfig& c = a->config;
+  CLI::App* sub =
+      parent.add_subcommand("evaluate", "the paper's evaluation protocol on one family");
+  sub->add_option("--family", c.family, "motion, behavior or sensor")->required();
+  sub->add_option("--protocol", a->protocol, "paper (one instance) or family (many)")
+      ->capture_default_str();
+  sub->add_option("--methods", a->methods, "METHOD:SAMPLES list")->capture_default_str();
+  sub->add_option("--alphas", a->alphas, "comma-separated confidence levels")
+      ->capture_default_str();
+  sub->add_option("--tasks", c.tasks, "tasks per alpha")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000000));
+  sub->add_option("--truth", c.truth, "truth samples per instance")
+      ->capture_default_str()
+      ->check(CLI::Range(1000, 100000000));
+  sub->add_option("--seed", c.seed, "seed of the task draws")->capture_default_str();
+  sub->add_option("--instance-seed", c.instance_seed, "paper protocol: the instance")
+      ->capture_default_str();
+  sub->add_option("--instances", c.instances, "family protocol: instances")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  sub->add_option("--pool", c.pool, "visible-sample pool per instance (0: automatic)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000000));
+  sub->add_option("--threads", c.threads, "worker threads (0: all cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
+  sub->add_option("--json", a->json, "write the rows as JSON to FILE ('-': stdout)");
+  sub->add_option("--markdown", a->markdown, "write the tables as Markdown to FILE");
+  sub->add_option("--figure", a->figure, "draw task 0 to FILE.png or FILE.svg");
+  sub->add_option("--figure-alpha", a->figure_alpha, "alpha of the figure (default: first)");
+  sub->add_option("--calibrate-to", c.calibrate,
+                  "compare at equal correctness: scale every method to this share (0: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.999999));
+  sub->add_option("--calibration-instances", c.calibration_instances,
+                  "family protocol: instances for --calibrate-to")
+      ->capture_default_str();
+  sub->add_option("--calibration-tasks", c.calibration_tasks, "tasks per alpha for --calibrate-to")
+      ->capture_default_str();
+  addGeneratorOptions(*sub, c.generators);
+  return {sub, [a] { return runEvaluate(*a); }};
+}
+
+Subcommand addSample(CLI::App& parent, const Context&) {
+  struct Args {
+    std::string family, png, out;
+    std::uint64_t instance_seed = scenarios::EvaluationConfig{}.instance_seed, seed = 1;
+    int n = 2000;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* sub = parent.add_subcommand("sample", "draw samples of one instance of a family");
+  sub->add_option("--family", a->family, "motion, behavior or sensor")->required();
+  sub->add_option("--instance-seed", a->instance_seed, "the instance")->capture_default_str();
+  sub->add_option("--seed", a->seed, "seed of the draw")->capture_default_str();
+  sub->add_option("--n", a->n, "number of samples")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000000));
+  sub->add_option("--out", a->out, "CSV file to write ('-': stdout, the default without --png)");
+  sub->add_option("--png", a->png, "draw the samples and the instance to FILE.png or FILE.svg");
+  return {sub, [a] {
+            const std::string out = a->out.empty() && a->png.empty() ? "-" : a->out;
+            return runSample(a->family, a->instance_seed, a->seed, a->n, out, a->png);
+          }};
 }
 
 }  // namespace obspace::cli

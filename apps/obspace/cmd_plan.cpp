@@ -4,10 +4,11 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
+#include <obspace/experiments/runner.hpp>
 #include <obspace/obstacle_space/error.hpp>
-#include <obspace/planning/runner.hpp>
 
 #include "common.hpp"
 #include "plot.hpp"
@@ -15,16 +16,11 @@
 namespace obspace::cli {
 namespace {
 
-std::vector<std::string> splitList(const std::string& list) {
-  std::vector<std::string> out;
-  std::stringstream in(list);
-  for (std::string item; std::getline(in, item, ',');) {
-    if (item.empty())
-      throw InvalidInput("--methods: empty entry in '" + list + "'");
-    out.push_back(item);
-  }
-  return out;
-}
+struct PlanArgs {
+  planning::PlanOptions options;
+  std::string scene, json, markdown, png, ompl_log, command;
+  std::string methods = joinList(planning::PlanOptions{}.methods);
+};
 
 nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args) {
   nlohmann::json rows = nlohmann::json::array();
@@ -47,9 +43,9 @@ nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args) {
                     {"space_area_mean_m2", m.space_area_mean}});
   }
   return {
-      {"scene", r.scene.name},  {"scene_file", r.scene.path}, {"alpha", r.scene.alpha},
-      {"space_time", r.moving}, {"planner", r.scene.planner}, {"plan_time_s", r.scene.plan_time},
-      {"seed", args.seed},      {"command", args.command},    {"rows", rows}};
+      {"scene", r.scene.name},     {"scene_file", r.scene.path}, {"alpha", r.scene.alpha},
+      {"space_time", r.moving},    {"planner", r.scene.planner}, {"plan_time_s", r.scene.plan_time},
+      {"seed", args.options.seed}, {"command", args.command},    {"rows", rows}};
 }
 
 std::string reportMarkdown(const planning::PlanReport& r) {
@@ -83,27 +79,10 @@ std::string reportMarkdown(const planning::PlanReport& r) {
   return s.str();
 }
 
-void writeText(const std::string& path, const std::string& text) {
-  if (path == "-") {
-    std::cout << text;
-    return;
-  }
-  std::ofstream out(path);
-  out << text;
-  if (!out)
-    throw InvalidInput(path + ": cannot be written");
-}
-
-}  // namespace
-
 int runPlan(const PlanArgs& args) {
   const planning::Scene scene = planning::loadScene(args.scene);
-  planning::PlanOptions opt;
-  opt.methods = splitList(args.methods);
-  opt.repetitions = args.repetitions;
-  opt.episodes = args.episodes;
-  opt.seed = args.seed;
-  opt.threads = args.threads;
+  planning::PlanOptions opt = args.options;
+  opt.methods = splitList(args.methods, "--methods");
   opt.progress = [](const std::string& line) { std::cerr << line << '\n'; };
   const planning::PlanReport report = planning::runScene(scene, opt);
   const nlohmann::json json = reportJson(report, args);
@@ -119,6 +98,34 @@ int runPlan(const PlanArgs& args) {
   if (args.json != "-" && args.markdown != "-")
     std::cout << md;
   return 0;
+}
+
+}  // namespace
+
+Subcommand addPlan(CLI::App& parent, const Context& context) {
+  auto a = std::make_shared<PlanArgs>();
+  a->command = context.command;
+  planning::PlanOptions& o = a->options;
+  CLI::App* sub = parent.add_subcommand(
+      "plan", "plan a scene with every method's obstacle spaces and fly the plans in Box2D");
+  sub->add_option("--scene", a->scene, "scene file (YAML, see docs/planning.md)")->required();
+  sub->add_option("--methods", a->methods, "comma-separated generators")->capture_default_str();
+  sub->add_option("--repetitions", o.repetitions, "planning runs per method (0: the scene's)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
+  sub->add_option("--episodes", o.episodes, "flights per solved plan (-1: the scene's)")
+      ->capture_default_str()
+      ->check(CLI::Range(-1, 10000000));
+  sub->add_option("--seed", o.seed, "seed of the visible samples, planner and flights")
+      ->capture_default_str();
+  sub->add_option("--threads", o.threads, "flight threads")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
+  sub->add_option("--json", a->json, "write the results as JSON to FILE ('-': stdout)");
+  sub->add_option("--markdown", a->markdown, "write the table as Markdown to FILE ('-': stdout)");
+  sub->add_option("--png", a->png, "draw the scene, spaces and paths to FILE.png or FILE.svg");
+  sub->add_option("--ompl-log", a->ompl_log, "write OMPL's benchmark log (for Planner Arena)");
+  return {sub, [a] { return runPlan(*a); }};
 }
 
 }  // namespace obspace::cli

@@ -4,8 +4,11 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <random>
 #include <sstream>
+
+#include <ompl/util/Console.h>
 
 namespace obspace::cli {
 
@@ -34,6 +37,16 @@ void addGeneratorOptions(CLI::App& app, GeneratorConfig& config) {
                  "expert: allowed coverage above alpha")
       ->capture_default_str()
       ->check(CLI::Range(1e-6, 0.5));
+}
+
+void addCalibrationOptions(CLI::App& app, TrainConfig& config) {
+  app.add_option("--validation-tasks", config.validation_tasks, "held-out tasks per alpha")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("--calibrate", config.calibration_correctness,
+                 "share of held-out tasks each alpha is calibrated to cover")
+      ->capture_default_str()
+      ->check(CLI::Range(0.5, 1.0));
 }
 
 nlohmann::json polygonJson(const std::string& method, double alpha, const ConvexPolygon& polygon) {
@@ -110,17 +123,104 @@ PointMatrix exampleSamples(int n, std::uint64_t seed) {
   return out;
 }
 
-int runExample(int n, std::uint64_t seed, const std::string& out) {
-  const PointMatrix points = exampleSamples(n, seed);
-  if (out == "-") {
-    writePointsCsv(std::cout, points);
-    return 0;
+std::vector<std::string> splitList(const std::string& list, const std::string& option) {
+  std::vector<std::string> out;
+  std::stringstream in(list);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (item.empty())
+      throw InvalidInput(option + ": empty entry in '" + list + "'");
+    out.push_back(item);
   }
-  std::ofstream file(out);
-  if (!file)
-    throw InvalidInput(out + ": cannot be opened for writing");
-  writePointsCsv(file, points);
-  return file ? 0 : 1;
+  if (out.empty())
+    throw InvalidInput(option + ": empty list");
+  return out;
+}
+
+std::string joinList(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& item : items)
+    out += (out.empty() ? "" : ",") + item;
+  return out;
+}
+
+std::string joinList(const std::vector<double>& values) {
+  std::vector<std::string> items;
+  for (double v : values) {
+    std::ostringstream s;
+    s << v;
+    items.push_back(s.str());
+  }
+  return joinList(items);
+}
+
+void writeText(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::cout << text;
+    return;
+  }
+  std::ofstream out(path);
+  out << text;
+  if (!out)
+    throw InvalidInput(path + ": cannot be written");
+}
+
+std::uint64_t fileChecksum(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  const std::string data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : data)
+    h = (h ^ c) * 0x100000001b3ULL;
+  return h;
+}
+
+namespace {
+
+// OMPL's console messages to stderr (stdout carries results), warnings and errors only.
+class StderrOutput final : public ompl::msg::OutputHandler {
+ public:
+  void log(const std::string& text, ompl::msg::LogLevel level, const char*, int) override {
+    if (level >= ompl::msg::LOG_WARN)
+      std::cerr << "ompl: " << text << '\n';
+  }
+};
+
+}  // namespace
+
+void configureProcess() {
+  static StderrOutput ompl_output;
+  ompl::msg::useOutputHandler(&ompl_output);
+  registerLearnedGenerators();
+}
+
+bool unknownSubcommand(const CLI::App& app, int argc, char** argv) {
+  // An unknown first word is a misspelt subcommand: say so (CLI11 would only say one is needed).
+  const std::string first = argc > 1 ? argv[1] : "";
+  if (first.empty() || first[0] == '-')
+    return false;
+  std::string known;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    if (sub->get_name() == first)
+      return false;
+    known += (known.empty() ? "" : ", ") + sub->get_name();
+  }
+  std::cerr << "obspace: error: unknown subcommand '" << first << "' (known: " << known << ")\n";
+  return true;
+}
+
+int runParsed(const std::vector<Subcommand>& subcommands) {
+  try {
+    for (const Subcommand& sub : subcommands) {
+      if (sub.app->parsed())
+        return sub.run();
+    }
+  } catch (const InvalidInput& e) {
+    std::cerr << "obspace: error: " << e.what() << '\n';
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "obspace: internal error: " << e.what() << '\n';
+    return 3;
+  }
+  return 1;
 }
 
 }  // namespace obspace::cli

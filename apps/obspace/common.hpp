@@ -2,19 +2,23 @@
 // Shared pieces of the obspace CLI: option groups, output helpers, the example distribution.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include <obspace/obstacle_space/nn.hpp>
+#include <obspace/learned/nn.hpp>
 #include <obspace/obstacle_space/obstacle_space.hpp>
 
 namespace obspace::cli {
 
 /// Adds the KDE and frame-search options shared by every generating subcommand.
 void addGeneratorOptions(CLI::App& app, GeneratorConfig& config);
+
+/// Adds the held-out validation and calibration options shared by train and calibrate.
+void addCalibrationOptions(CLI::App& app, TrainConfig& config);
 
 /// {"method", "alpha", "vertices": [[x, y], ...], "area"} for one polygon.
 nlohmann::json polygonJson(const std::string& method, double alpha, const ConvexPolygon& polygon);
@@ -32,65 +36,58 @@ double nowMs();
 /// obstacle 20 s into a turn (radius about 1.2 km) flown with uncertain speed and turn rate [m].
 PointMatrix exampleSamples(int n, std::uint64_t seed);
 
-int runGenerate(const GeneratorConfig& config, const std::string& method, double alpha,
-                const std::string& input, const std::string& json);
-int runCompare(const GeneratorConfig& config, const std::string& input, const std::string& alphas,
-               const std::string& methods, const std::string& json);
-int runExample(int n, std::uint64_t seed, const std::string& out);
+/// Comma-separated list -> items; throws InvalidInput naming the option on an empty entry.
+std::vector<std::string> splitList(const std::string& list, const std::string& option);
+/// Items -> comma-separated list (for option defaults taken from library config structs).
+std::string joinList(const std::vector<std::string>& items);
+std::string joinList(const std::vector<double>& values);
 
-/// Options of `obspace evaluate`.
-struct EvaluateArgs {
-  std::string family;
-  std::string protocol = "paper";
-  std::string methods = "bb:100,bb:2000,ilp:100,ilp:2000,optimal:10000";
-  std::string alphas = "0.8,0.85,0.9,0.95,0.99";
-  int tasks = 1000;
-  Eigen::Index truth = 100000;
-  std::uint64_t seed = 1;
-  std::uint64_t instance_seed = 2026;
-  int instances = 50;
-  Eigen::Index pool = 0;
-  int threads = 0;
-  std::string json, markdown, figure;
-  double figure_alpha = 0.0;
-  double calibrate = 0.0;
-  int calibration_instances = 20, calibration_tasks = 100;
-  GeneratorConfig generators;
-};
-int runEvaluate(const EvaluateArgs& args);
-/// Options of `obspace dataset`.
-struct DatasetArgs {
-  std::string family, protocol = "paper", out, alphas = "0.8,0.85,0.9,0.95,0.99";
-  int instances = 300, validation_instances = 40, label_frames = 32, labels = 16, threads = 0;
-  std::uint64_t seed = 1, instance_seed = 2026;
-  Eigen::Index pool = 0, label_truth = 0;
-  GeneratorConfig generators;
-};
-int runDataset(const DatasetArgs& args, const std::string& command);
+/// FNV-1a 64 of a file's bytes (recorded in model manifests).
+std::uint64_t fileChecksum(const std::string& path);
 
-/// Options of `obspace train`.
-struct TrainArgs {
-  std::string data, out, checkpoint, resume;
-  TrainConfig config;
-};
-int runTrain(const TrainArgs& args, const std::string& command);
+/// Writes text to a file, or to stdout for "-"; throws InvalidInput if it cannot be written.
+void writeText(const std::string& path, const std::string& text);
 
-/// Options of `obspace calibrate`.
-struct CalibrateArgs {
-  std::string model, data, out;
-  TrainConfig config;
+/// One subcommand: its CLI11 app, whose options are bound to the subcommand's own arguments
+/// (defaults from the library's config structs), and the function that runs it once parsed.
+struct Subcommand {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
 };
-int runCalibrate(const CalibrateArgs& args, const std::string& command);
 
-/// Options of `obspace plan`.
-struct PlanArgs {
-  std::string scene, methods = "nn,bb,ilp,optimal,gauss", json, markdown, png, ompl_log, command;
-  int repetitions = 0, episodes = -1, threads = 2;
-  std::uint64_t seed = 1;
+/// What a subcommand may need besides its options: the command line as typed (for manifests and
+/// reports).
+struct Context {
+  std::string command;
 };
-int runPlan(const PlanArgs& args);
 
-int runSample(const std::string& family, std::uint64_t instance_seed, std::uint64_t seed, int n,
-              const std::string& out, const std::string& png);
+// One registration function per subcommand, each in its own cmd_<name>.cpp.
+Subcommand addGenerate(CLI::App& parent, const Context& context);
+Subcommand addCompare(CLI::App& parent, const Context& context);
+Subcommand addExample(CLI::App& parent, const Context& context);
+Subcommand addSample(CLI::App& parent, const Context& context);
+Subcommand addEvaluate(CLI::App& parent, const Context& context);
+Subcommand addDataset(CLI::App& parent, const Context& context);
+Subcommand addTrain(CLI::App& parent, const Context& context);
+Subcommand addCalibrate(CLI::App& parent, const Context& context);
+Subcommand addPlan(CLI::App& parent, const Context& context);
+Subcommand addModels(CLI::App& parent, const Context& context);
+
+/// Every subcommand's registration function, in the order --help lists them.
+using AddFn = Subcommand (*)(CLI::App&, const Context&);
+inline constexpr AddFn kSubcommands[] = {addGenerate, addCompare, addExample, addSample,
+                                         addEvaluate, addDataset, addTrain,   addCalibrate,
+                                         addPlan,     addModels};
+
+/// Process-wide settings of the app (never made by the libraries): OMPL's console messages to
+/// stderr (warnings and errors) and the learned generator registered. Subcommands that run
+/// LibTorch also call configureTorchRuntime (threads, allocator).
+void configureProcess();
+
+/// If the first argument is a word that names no subcommand, says so on stderr and returns true.
+bool unknownSubcommand(const CLI::App& app, int argc, char** argv);
+
+/// Runs the parsed subcommand, turning InvalidInput into exit code 2 and other errors into 3.
+int runParsed(const std::vector<Subcommand>& subcommands);
 
 }  // namespace obspace::cli

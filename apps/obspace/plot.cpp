@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <numbers>
 
 #include <cairo-svg.h>
 #include <cairo.h>
@@ -166,7 +167,7 @@ void render(cairo_t* cr, const Picture& pic) {
   }
   cairo_set_dash(cr, nullptr, 0, 0.0);
   for (const auto& [c, r] : pic.sketch.circles) {
-    cairo_arc(cr, v.px(c.x()), v.py(c.y()), r * v.scale, 0, 2 * M_PI);
+    cairo_arc(cr, v.px(c.x()), v.py(c.y()), r * v.scale, 0, 2 * std::numbers::pi);
     cairo_set_source_rgba(cr, 0.3, 0.3, 0.3, 0.25);
     cairo_fill_preserve(cr);
     cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
@@ -207,7 +208,7 @@ void render(cairo_t* cr, const Picture& pic) {
 
   // Visible samples: enlarged yellow with a dark rim.
   for (Eigen::Index i = 0; i < pic.visible.rows(); ++i) {
-    cairo_arc(cr, v.px(pic.visible(i, 0)), v.py(pic.visible(i, 1)), 3.2, 0, 2 * M_PI);
+    cairo_arc(cr, v.px(pic.visible(i, 0)), v.py(pic.visible(i, 1)), 3.2, 0, 2 * std::numbers::pi);
     cairo_set_source_rgb(cr, 1.0, 0.85, 0.0);
     cairo_fill_preserve(cr);
     cairo_set_source_rgb(cr, 0.3, 0.25, 0.0);
@@ -243,7 +244,7 @@ void render(cairo_t* cr, const Picture& pic) {
     entry("true distribution (" + std::to_string(pic.truth.rows()) + " samples)");
   }
   if (pic.visible.rows() > 0) {
-    cairo_arc(cr, lx + 8, y, 3.2, 0, 2 * M_PI);
+    cairo_arc(cr, lx + 8, y, 3.2, 0, 2 * std::numbers::pi);
     cairo_set_source_rgb(cr, 1.0, 0.85, 0.0);
     cairo_fill(cr);
     entry("visible samples (" + std::to_string(pic.visible.rows()) + ")");
@@ -326,7 +327,8 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
     for (const auto& episode : r.example_tracks) {
       for (const planning::ObstacleTrack& tr : episode) {
         if (tr.positions.size() == 1) {
-          cairo_arc(cr, v.px(tr.positions[0].x()), v.py(tr.positions[0].y()), 1.5, 0, 2 * M_PI);
+          cairo_arc(cr, v.px(tr.positions[0].x()), v.py(tr.positions[0].y()), 1.5, 0,
+                    2 * std::numbers::pi);
           cairo_fill(cr);
           continue;
         }
@@ -362,9 +364,10 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
     for (const auto& [p, rgb] :
          {std::pair{s.start, Colour{0.1, 0.6, 0.1}}, std::pair{s.goal, Colour{0.8, 0.1, 0.1}}}) {
       cairo_set_source_rgb(cr, rgb.r, rgb.g, rgb.b);
-      cairo_arc(cr, v.px(p.x()), v.py(p.y()), 5.0, 0, 2 * M_PI);
+      cairo_arc(cr, v.px(p.x()), v.py(p.y()), 5.0, 0, 2 * std::numbers::pi);
       cairo_fill(cr);
-      cairo_arc(cr, v.px(p.x()), v.py(p.y()), std::max(2.0, s.separation * scale), 0, 2 * M_PI);
+      cairo_arc(cr, v.px(p.x()), v.py(p.y()), std::max(2.0, s.separation * scale), 0,
+                2 * std::numbers::pi);
       cairo_set_line_width(cr, 1.0);
       cairo_stroke(cr);
     }

@@ -5,8 +5,8 @@
 #include <utility>
 #include <vector>
 
+#include <obspace/experiments/runner.hpp>
 #include <obspace/obstacle_space/polygon.hpp>
-#include <obspace/planning/runner.hpp>
 #include <obspace/scenarios/family.hpp>
 
 namespace obspace::cli {

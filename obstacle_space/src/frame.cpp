@@ -2,14 +2,13 @@
 #include <obspace/obstacle_space/frame.hpp>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include <Eigen/Eigenvalues>
 
 namespace obspace {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 double frac(double x) {
   return x - std::floor(x);
@@ -18,7 +17,7 @@ double frac(double x) {
 }  // namespace
 
 Frame::Frame(double theta, double skew) : theta_(theta), skew_(skew) {
-  if (!std::isfinite(theta) || !std::isfinite(skew) || skew <= 0.0 || skew >= kPi) {
+  if (!std::isfinite(theta) || !std::isfinite(skew) || skew <= 0.0 || skew >= std::numbers::pi) {
     throw InvalidInput("frame skew must lie strictly between 0 and pi");
   }
   basis_ << std::cos(theta), std::cos(theta + skew), std::sin(theta), std::sin(theta + skew);
@@ -30,9 +29,9 @@ Frame Frame::principalAxes(const Samples& samples) {
   const Eigen::Vector2d major = eig.eigenvectors().col(1);
   double theta = std::atan2(major.y(), major.x());
   if (theta < 0.0)
-    theta += kPi;  // a direction, not an orientation: keep it in [0, pi)
-  if (theta >= kPi)
-    theta -= kPi;
+    theta += std::numbers::pi;  // a direction, not an orientation: keep it in [0, pi)
+  if (theta >= std::numbers::pi)
+    theta -= std::numbers::pi;
   return Frame(theta, kHalfPi);
 }
 
@@ -51,8 +50,8 @@ std::vector<Frame> frameFamily(double base_theta, int count) {
   frames.reserve(static_cast<std::size_t>(count));
   frames.emplace_back(base_theta, Frame::kHalfPi);
   for (int k = 1; k < count; ++k) {
-    const double theta = base_theta + kPi * frac(0.5 + k * a1);
-    const double skew = kPi / 4.0 + kPi / 4.0 * frac(0.5 + k * a2);
+    const double theta = base_theta + std::numbers::pi * frac(0.5 + k * a1);
+    const double skew = std::numbers::pi / 4.0 + std::numbers::pi / 4.0 * frac(0.5 + k * a2);
     frames.emplace_back(theta, skew);
   }
   return frames;
@@ -66,8 +65,8 @@ std::vector<Frame> randomFrames(int count, std::uint64_t seed) {
   std::vector<Frame> frames;
   frames.reserve(static_cast<std::size_t>(count));
   for (int k = 0; k < count; ++k) {
-    const double theta = kPi * unit(rng);
-    const double skew = kPi / 4.0 + kPi / 4.0 * unit(rng);
+    const double theta = std::numbers::pi * unit(rng);
+    const double skew = std::numbers::pi / 4.0 + std::numbers::pi / 4.0 * unit(rng);
     frames.emplace_back(theta, skew);
   }
   return frames;

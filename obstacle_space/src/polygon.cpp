@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <string>
 
 namespace obspace {
@@ -45,7 +46,7 @@ ConvexPolygon::ConvexPolygon(std::vector<Point2> ccw_vertices)
     }
     winding += std::atan2(turn, e0.dot(e1));
   }
-  if (std::abs(winding - 2.0 * 3.14159265358979323846) > 1e-6) {
+  if (std::abs(winding - 2.0 * std::numbers::pi) > 1e-6) {
     throw InvalidInput("polygon vertices wind more than once (self-intersecting)");
   }
   nx_.resize(n);

@@ -1,6 +1,5 @@
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/generators.hpp>
-#include <obspace/obstacle_space/nn.hpp>
 
 #include <algorithm>
 
@@ -21,15 +20,6 @@ GeneratorRegistry::GeneratorRegistry() {
                       [](const GeneratorConfig& c) {
                         return std::make_shared<IlpGenerator>(c.kde, c.ilp_frames);
                       }});
-  entries_.push_back({"nn", "learned transformer generator (paper method), from a model file",
-                      [](const GeneratorConfig& c) -> GeneratorPtr {
-                        const std::filesystem::path model =
-                            !c.nn_model.empty() ? std::filesystem::path(c.nn_model)
-                            : !c.nn_family.empty()
-                                ? shippedModelPath(c.nn_family, c.nn_protocol)
-                                : throw InvalidInput("nn needs a model file (--model FILE)");
-                        return std::make_shared<NnGenerator>(model, c.nn_family);
-                      }});
   entries_.push_back({"optimal", "minimum-area box of KDE mass alpha over a dense frame set",
                       [](const GeneratorConfig& c) {
                         return std::make_shared<OptimalGenerator>(c.kde, c.optimal_frames,
@@ -43,6 +33,7 @@ GeneratorRegistry& GeneratorRegistry::instance() {
 }
 
 void GeneratorRegistry::add(std::string name, std::string description, Factory factory) {
+  const std::lock_guard<std::mutex> lock(mutex_);
   for (const Entry& e : entries_) {
     if (e.name == name)
       throw InvalidInput("generator '" + name + "' is already registered");
@@ -50,14 +41,31 @@ void GeneratorRegistry::add(std::string name, std::string description, Factory f
   entries_.push_back({std::move(name), std::move(description), std::move(factory)});
 }
 
-const GeneratorRegistry::Entry& GeneratorRegistry::find(std::string_view name) const {
-  for (const Entry& e : entries_) {
-    if (e.name == name)
-      return e;
+bool GeneratorRegistry::contains(std::string_view name) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return std::any_of(entries_.begin(), entries_.end(),
+                     [&](const Entry& e) { return e.name == name; });
+}
+
+GeneratorRegistry::Entry GeneratorRegistry::find(std::string_view name) const {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    for (const Entry& e : entries_) {
+      if (e.name == name)
+        return e;
+    }
   }
   std::string known;
   for (const std::string& n : names())
     known += (known.empty() ? "" : ", ") + n;
+  // Methods that another obspace library registers: say which one, not just "unknown".
+  if (name == "nn") {
+    throw InvalidInput(
+        "method 'nn' (the learned generator) is not registered: it is provided by the library "
+        "obspace::learned; link it and call obspace::registerLearnedGenerators() (registered "
+        "now: " +
+        known + ")");
+  }
   throw InvalidInput("unknown method '" + std::string(name) + "' (known: " + known + ")");
 }
 
@@ -66,6 +74,7 @@ GeneratorPtr GeneratorRegistry::make(std::string_view name, const GeneratorConfi
 }
 
 std::vector<std::string> GeneratorRegistry::names() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
   std::vector<std::string> out;
   for (const Entry& e : entries_)
     out.push_back(e.name);

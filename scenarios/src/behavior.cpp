@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -189,13 +190,14 @@ class BehaviorFamily final : public Family {
   InstancePtr instance(std::uint64_t seed) const override {
     Rng rng(streamSeed("family/behavior", seed));
     BehaviorParams p;
-    p.runway_heading = uniform(rng, -kPi, kPi);
+    p.runway_heading = uniform(rng, -std::numbers::pi, std::numbers::pi);
     const int k = 2 + static_cast<int>(uniform(rng, 0.0, 3.0));  // 2, 3 or 4 SIDs
     double total = 0.0;
     for (int i = 0; i < k; ++i) {
       Route r;
       r.turn_at = uniform(rng, 3000.0, 8000.0);
-      r.turn_angle = (-100.0 + 200.0 * (i + 0.5) / k + uniform(rng, -10.0, 10.0)) * kPi / 180.0;
+      r.turn_angle =
+          (-100.0 + 200.0 * (i + 0.5) / k + uniform(rng, -10.0, 10.0)) * std::numbers::pi / 180.0;
       r.probability = uniform(rng, 0.5, 1.5);
       total += r.probability;
       p.routes.push_back(r);

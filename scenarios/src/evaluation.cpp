@@ -1,5 +1,6 @@
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/generators.hpp>
+#include <obspace/obstacle_space/parallel.hpp>
 #include <obspace/scenarios/evaluation.hpp>
 
 #include <algorithm>
@@ -80,34 +81,6 @@ Rng visibleRng(const EvaluationConfig& c, int task, std::size_t alpha_index, Eig
                         static_cast<std::uint64_t>(count)));
 }
 
-// Runs fn(job) for job in [0, jobs) on `threads` threads; rethrows the first exception.
-template <typename Fn>
-void parallelFor(int jobs, int threads, Fn&& fn) {
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&]() {
-    for (int j; (j = next.fetch_add(1)) < jobs;) {
-      try {
-        fn(j);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error)
-          error = std::current_exception();
-        next = jobs;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t)
-    pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool)
-    t.join();
-  if (error)
-    std::rethrow_exception(error);
-}
-
 // The generator settings with nn pointed at the family (and, without a model file, at the shipped
 // model of the family and protocol).
 GeneratorConfig generatorsFor(const EvaluationConfig& c) {
@@ -115,14 +88,8 @@ GeneratorConfig generatorsFor(const EvaluationConfig& c) {
   if (g.nn_family.empty())
     g.nn_family = c.family;
   if (g.nn_model.empty())
-    g.nn_protocol = c.protocol == Protocol::kPaper ? "paper" : "family";
+    g.nn_protocol = protocolName(c.protocol);
   return g;
-}
-
-int threadCount(const EvaluationConfig& c) {
-  if (c.threads > 0)
-    return c.threads;
-  return std::max(1u, std::thread::hardware_concurrency());
 }
 
 }  // namespace
@@ -159,6 +126,10 @@ std::vector<MethodSpec> parseMethodList(std::string_view list) {
   if (out.empty())
     throw InvalidInput("the method list is empty");
   return out;
+}
+
+std::string protocolName(Protocol protocol) {
+  return protocol == Protocol::kPaper ? "paper" : "family";
 }
 
 Protocol parseProtocol(std::string_view name) {
@@ -217,7 +188,7 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
   validate(config);
   const auto start = std::chrono::steady_clock::now();
   const FamilyPtr family = makeFamily(config.family);
-  const int threads = threadCount(config);
+  const int threads = resolveThreads(config.threads);
   const int ninst = instanceCount(config);
   auto say = [&](const std::string& msg) {
     if (progress)

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -199,10 +200,10 @@ class MotionFamily final : public Family {
   InstancePtr instance(std::uint64_t seed) const override {
     Rng rng(streamSeed("family/motion", seed));
     MotionParams p;
-    p.heading = uniform(rng, -kPi, kPi);
+    p.heading = uniform(rng, -std::numbers::pi, std::numbers::pi);
     p.speed = uniform(rng, 50.0, 70.0);
     p.speed_sd = uniform(rng, 2.0, 5.0);
-    p.heading_sd = uniform(rng, 2.0, 5.0) * kPi / 180.0;
+    p.heading_sd = uniform(rng, 2.0, 5.0) * std::numbers::pi / 180.0;
     p.straight = uniform(rng, 5.0, 15.0);
     p.turn_rate = uniform(rng, 0.03, 0.06) * (uniform(rng, 0.0, 1.0) < 0.5 ? -1.0 : 1.0);
     p.horizon = uniform(rng, 20.0, 40.0);

@@ -2,13 +2,12 @@
 // Internal: small sampling helpers shared by the families.
 
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include <obspace/scenarios/family.hpp>
 
 namespace obspace::scenarios::detail {
-
-constexpr double kPi = 3.14159265358979323846;
 
 inline double uniform(Rng& rng, double lo, double hi) {
   return std::uniform_real_distribution<double>(lo, hi)(rng);
@@ -26,10 +25,10 @@ inline double truncatedNormal(Rng& rng, double mean, double sd, double width = 2
 
 /// Angle wrapped to (-pi, pi].
 inline double wrapAngle(double a) {
-  a = std::fmod(a + kPi, 2.0 * kPi);
+  a = std::fmod(a + std::numbers::pi, 2.0 * std::numbers::pi);
   if (a < 0.0)
-    a += 2.0 * kPi;
-  return a - kPi;
+    a += 2.0 * std::numbers::pi;
+  return a - std::numbers::pi;
 }
 
 }  // namespace obspace::scenarios::detail

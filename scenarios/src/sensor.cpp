@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <memory>
+#include <numbers>
 #include <vector>
 
 #include <box2d/box2d.h>
@@ -75,7 +76,7 @@ class SensorInstance final : public Instance {
       const bool first = uniform(rng, 0.0, a1 + a2) < a1;
       const Point2 c = (first ? c1_ : c2_) - p_.centre;
       const double r = (first ? p_.r1 : p_.r2) * std::sqrt(uniform(rng, 0.0, 1.0));
-      const double t = uniform(rng, 0.0, 2.0 * kPi);
+      const double t = uniform(rng, 0.0, 2.0 * std::numbers::pi);
       const Point2 target = c + r * Point2(std::cos(t), std::sin(t));
       ClosestHit hit;
       world.RayCast(&hit, b2Vec2(static_cast<float>(from.x()), static_cast<float>(from.y())),
@@ -124,14 +125,15 @@ class SensorFamily final : public Family {
     Rng rng(streamSeed("family/sensor", seed));
     SensorParams p;
     p.centre = Point2(uniform(rng, -50.0, 50.0), uniform(rng, -50.0, 50.0));
-    p.axis = uniform(rng, 0.0, kPi);
+    p.axis = uniform(rng, 0.0, std::numbers::pi);
     p.r1 = uniform(rng, 0.5, 2.0);
     p.r2 = uniform(rng, 0.5, 2.0);
     p.gap = uniform(rng, 0.1, 1.0);
     p.range = uniform(rng, 6.0, 15.0);
-    p.arc_start = uniform(rng, -kPi, kPi);
-    p.arc_span = uniform(rng, kPi / 3.0, kPi);               // the sensor passes by on one side
-    p.poses = 4 + static_cast<int>(uniform(rng, 0.0, 7.0));  // 4 to 10
+    p.arc_start = uniform(rng, -std::numbers::pi, std::numbers::pi);
+    p.arc_span =
+        uniform(rng, std::numbers::pi / 3.0, std::numbers::pi);  // the sensor passes by on one side
+    p.poses = 4 + static_cast<int>(uniform(rng, 0.0, 7.0));      // 4 to 10
     p.noise_sd = uniform(rng, 0.2, 0.6);
     return std::make_shared<SensorInstance>(p);
   }

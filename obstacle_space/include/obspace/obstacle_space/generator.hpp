@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,8 +45,10 @@ struct GeneratorConfig {
   std::string nn_protocol = "family";  ///< nn: which shipped model when nn_model is empty
 };
 
-/// Registry of generators by name. The built-in ones (bb, ilp, expert, optimal, gauss, nn) are
-/// present from the start, with nn (the learned generator); add() registers more.
+/// Registry of generators by name. The classical ones (bb, ilp, expert, optimal, gauss) are present
+/// from the start; the learned generator `nn` is added by obspace::learned's
+/// registerLearnedGenerators() (asking for it before gives an error naming that library), and
+/// add() registers more. Thread-safe.
 class GeneratorRegistry {
  public:
   using Factory = std::function<GeneratorPtr(const GeneratorConfig&)>;
@@ -57,6 +60,8 @@ class GeneratorRegistry {
   void add(std::string name, std::string description, Factory factory);
   /// A generator by name; throws InvalidInput naming the known ones if the name is unknown.
   GeneratorPtr make(std::string_view name, const GeneratorConfig& config = {}) const;
+  /// True if the name is registered.
+  bool contains(std::string_view name) const;
   /// Registered names, sorted.
   std::vector<std::string> names() const;
   /// One-line description of a registered name.
@@ -69,7 +74,8 @@ class GeneratorRegistry {
     std::string description;
     Factory factory;
   };
-  const Entry& find(std::string_view name) const;
+  Entry find(std::string_view name) const;
+  mutable std::mutex mutex_;
   std::vector<Entry> entries_;
 };
 

@@ -30,6 +30,8 @@ enum class Protocol { kPaper, kFamily };
 
 /// Parses "paper" or "family".
 Protocol parseProtocol(std::string_view name);
+/// "paper" or "family".
+std::string protocolName(Protocol protocol);
 
 /// Settings of one evaluation run (defaults: docs/results.md).
 struct EvaluationConfig {

@@ -1,0 +1,68 @@
+// obspace dataset: multi-label training data for the learned generator, labelled by the expert.
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include <obspace/experiments/dataset.hpp>
+
+#include "common.hpp"
+
+namespace obspace::cli {
+namespace {
+
+struct DatasetArgs {
+  scenarios::DatasetSpec spec;
+  std::string protocol = scenarios::protocolName(scenarios::DatasetSpec{}.protocol), out;
+  std::string alphas = joinList(scenarios::DatasetSpec{}.alphas);
+};
+
+int runDataset(const DatasetArgs& a, const std::string& command) {
+  scenarios::DatasetSpec spec = a.spec;
+  spec.protocol = scenarios::parseProtocol(a.protocol);
+  spec.alphas = parseAlphas(a.alphas);
+  const double t0 = nowMs();
+  Dataset d = scenarios::buildDataset(spec, [](const std::string& m) { std::cerr << m << '\n'; });
+  d.command = command;
+  saveDataset(a.out, d);
+  std::fprintf(stderr, "dataset: %zu training and %zu validation instances in %.1f s -> %s\n",
+               d.train.size(), d.validation.size(), (nowMs() - t0) / 1e3, a.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+Subcommand addDataset(CLI::App& parent, const Context& context) {
+  auto a = std::make_shared<DatasetArgs>();
+  scenarios::DatasetSpec& s = a->spec;
+  CLI::App* sub = parent.add_subcommand("dataset", "multi-label training data from the expert");
+  sub->add_option("--family", s.family, "motion, behavior or sensor")->required();
+  sub->add_option("--protocol", a->protocol, "paper (one instance) or family (many)")
+      ->capture_default_str();
+  sub->add_option("--instances", s.instances, "family: training instances")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  sub->add_option("--validation-instances", s.validation_instances, "family: held-out instances")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  sub->add_option("--seed", s.seed, "seed of the training streams")->capture_default_str();
+  sub->add_option("--instance-seed", s.instance_seed, "paper: the instance")->capture_default_str();
+  sub->add_option("--pool", s.pool, "visible-sample pool per instance (0: automatic)")
+      ->capture_default_str();
+  sub->add_option("--label-truth", s.label_truth, "samples the expert is tuned on (0: auto)")
+      ->capture_default_str();
+  sub->add_option("--label-frames", s.label_frames, "frames tuned per alpha")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  sub->add_option("--labels", s.labels, "smallest tuned spaces kept per alpha")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  sub->add_option("--alphas", a->alphas, "confidence levels")->capture_default_str();
+  sub->add_option("--threads", s.threads, "worker threads (0: all cores)")->capture_default_str();
+  sub->add_option("--out", a->out, "dataset file to write (by convention under datasets/)")
+      ->required();
+  addGeneratorOptions(*sub, s.expert);
+  return {sub, [a, command = context.command] { return runDataset(*a, command); }};
+}
+
+}  // namespace obspace::cli

@@ -1,0 +1,48 @@
+// obspace models: where models are looked for, and which file each shipped model resolves to.
+
+#include <iostream>
+#include <memory>
+
+#include <obspace/learned/nn.hpp>
+
+#include "common.hpp"
+
+namespace obspace::cli {
+
+Subcommand addModels(CLI::App& parent, const Context&) {
+  auto json = std::make_shared<std::string>();
+  CLI::App* sub = parent.add_subcommand(
+      "models", "the model search path and the file each shipped model is found in");
+  sub->add_option("--json", *json, "write the same as JSON to FILE ('-': stdout)");
+  return {sub, [json] {
+            nlohmann::json search = nlohmann::json::array();
+            for (const auto& dir : modelSearchPath())
+              search.push_back(dir.string());
+            nlohmann::json shipped = nlohmann::json::object();
+            int missing = 0;
+            for (const char* family : {"motion", "behavior", "sensor"}) {
+              for (const char* protocol : {"paper", "family"}) {
+                const std::string name = shippedModelName(family, protocol);
+                try {
+                  shipped[name] = shippedModelPath(family, protocol).string();
+                } catch (const InvalidInput&) {
+                  shipped[name] = nullptr;
+                  ++missing;
+                }
+              }
+            }
+            if (*json != "-") {
+              std::cout << "model search path, in order:\n";
+              for (const auto& dir : search)
+                std::cout << "  " << dir.get<std::string>() << '\n';
+              for (const auto& [name, path] : shipped.items())
+                std::cout << name << ": "
+                          << (path.is_null() ? "not found" : path.get<std::string>()) << '\n';
+            }
+            if (!json->empty())
+              writeJson(*json, {{"search_path", search}, {"shipped", shipped}});
+            return missing == 0 ? 0 : 1;
+          }};
+}
+
+}  // namespace obspace::cli

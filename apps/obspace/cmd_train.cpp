@@ -1,0 +1,99 @@
+// obspace train: trains the network on a dataset and writes the model with its manifest.
+
+#include <cstdio>
+#include <memory>
+
+#include <obspace/learned/nn.hpp>
+
+#include "common.hpp"
+
+namespace obspace::cli {
+namespace {
+
+struct TrainArgs {
+  std::string data, out;
+  TrainConfig config;
+};
+
+int runTrain(const TrainArgs& a, const std::string& command) {
+  const Dataset d = loadDataset(a.data);
+  const TrainConfig& cfg = a.config;
+  configureTorchRuntime(cfg.threads);
+  const double t0 = nowMs();
+  const std::shared_ptr<NnModel> model = trainModel(d, cfg, [](const TrainProgress& p) {
+    std::fprintf(stderr,
+                 "train: step %d loss %.5f held-out coverage error %.2f pp correctness %.1f%% "
+                 "(uncalibrated) %.0f s\n",
+                 p.step, p.loss, p.validation_mae_pp, 100.0 * p.validation_correctness,
+                 p.elapsed_s);
+  });
+  auto manifest = nlohmann::json::parse(model->manifest());
+  manifest["family"] = model->family();
+  manifest["protocol"] = model->protocol();
+  manifest["dataset_command"] = d.command;
+  manifest["train_command"] = command;
+  manifest["dataset_seed"] = d.seed;
+  manifest["train_instances"] = d.train.size();
+  manifest["validation_instances"] = d.validation.size();
+  manifest["network"] = {{"d_model", cfg.net.d_model},         {"heads", cfg.net.heads},
+                         {"layers", cfg.net.layers},           {"feedforward", cfg.net.feedforward},
+                         {"head_hidden", cfg.net.head_hidden}, {"dropout", cfg.net.dropout}};
+  manifest["wall_s"] = (nowMs() - t0) / 1e3;
+  model->setManifest(manifest.dump());
+  model->save(a.out);
+  manifest["model_fnv1a64"] = fileChecksum(a.out);
+  writeJson(a.out + ".json", manifest);
+  std::fprintf(stderr, "train: calibrated scales");
+  for (double s : model->scales())
+    std::fprintf(stderr, " %.3f", s);
+  std::fprintf(stderr, "; model -> %s (manifest %s.json)\n", a.out.c_str(), a.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+Subcommand addTrain(CLI::App& parent, const Context& context) {
+  auto a = std::make_shared<TrainArgs>();
+  TrainConfig& c = a->config;
+  CLI::App* sub = parent.add_subcommand("train", "train the network on a dataset");
+  sub->add_option("--data", a->data, "dataset file")->required();
+  sub->add_option("--out", a->out, "model file to write (and FILE.json, its manifest)")->required();
+  sub->add_option("--steps", c.steps, "optimiser steps")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000000));
+  sub->add_option("--batch", c.batch, "examples per step")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 65536));
+  sub->add_option("--targets", c.targets, "expert labels per example")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  sub->add_option("--lr", c.learning_rate, "initial learning rate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--final-lr", c.final_learning_rate, "final learning rate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--d-model", c.net.d_model, "embedding width")->capture_default_str();
+  sub->add_option("--heads", c.net.heads, "attention heads")->capture_default_str();
+  sub->add_option("--layers", c.net.layers, "encoder layers")->capture_default_str();
+  sub->add_option("--ff", c.net.feedforward, "feed-forward width")->capture_default_str();
+  sub->add_option("--head-hidden", c.net.head_hidden, "head width")->capture_default_str();
+  sub->add_option("--dropout", c.net.dropout, "dropout")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.9));
+  sub->add_option("--threads", c.threads, "LibTorch threads")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  sub->add_option("--seed", c.seed, "seed")->capture_default_str();
+  sub->add_option("--validate-every", c.validate_every, "steps between reports")
+      ->capture_default_str();
+  addCalibrationOptions(*sub, c);
+  sub->add_option("--normalization", c.normalization, "auto, fixed or set")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "fixed", "set"}));
+  sub->add_option("--checkpoint", c.checkpoint, "checkpoint file written at each report");
+  sub->add_option("--resume", c.resume, "continue from a checkpoint");
+  return {sub, [a, command = context.command] { return runTrain(*a, command); }};
+}
+
+}  // namespace obspace::cli

@@ -1,0 +1,188 @@
+#pragma once
+/// \file
+/// The learned generator (paper Sec. "Neural networks architecture"): a LibTorch transformer that
+/// maps ~100 min-max-normalised samples and alpha to the 4 vertices of an obstacle space, its
+/// multi-label training data, training, and model files. LibTorch stays out of this header.
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <obspace/obstacle_space/generator.hpp>
+
+namespace obspace {
+
+/// Network sizes (defaults sized for a 2-core machine; the paper's is d_model 864, 6 heads,
+/// 6 layers; docs/learning.md).
+struct NnConfig {
+  int d_model = 64;
+  int heads = 4;
+  int layers = 2;
+  int feedforward = 128;
+  int head_hidden = 128;  ///< width of the 2-layer head on the alpha token
+  double dropout = 0.0;
+};
+
+/// 8 numbers: 4 vertices (x0, y0, ..., x3, y3), counter-clockwise from the canonical first vertex.
+using Quad = std::array<double, 8>;
+
+/// The canonical vertex order of a quadrilateral: counter-clockwise, starting at the vertex with
+/// the smallest x + y (ties: smallest x). Labels and outputs use it so the loss compares like
+/// with like.
+Quad canonicalQuad(const ConvexPolygon& polygon);
+
+/// One obstacle of a training set: a pool of its samples (visible sets are drawn from it), its
+/// truth samples (to measure coverage), and per alpha its expert labels in canonical order [m].
+struct DatasetInstance {
+  PointMatrix pool = PointMatrix(0, 2);
+  PointMatrix truth = PointMatrix(0, 2);
+  std::vector<std::vector<Quad>> labels;  ///< [alpha index][label]
+  std::string description;                ///< the instance's parameters (JSON)
+};
+
+/// A multi-label training set (file format: docs/learning.md).
+struct Dataset {
+  std::string family;
+  std::string protocol;  ///< "paper" or "family"
+  std::uint64_t seed = 0;
+  std::vector<double> alphas;
+  std::vector<DatasetInstance> train;
+  std::vector<DatasetInstance> validation;
+  std::string command;  ///< how it was made
+};
+
+/// Writes a dataset: magic, version, header, payload and an FNV-1a 64 checksum.
+void saveDataset(const std::filesystem::path& path, const Dataset& dataset);
+/// Reads a dataset; throws InvalidInput for a missing, truncated, corrupt or foreign file.
+Dataset loadDataset(const std::filesystem::path& path);
+
+/// Settings of one training run.
+struct TrainConfig {
+  NnConfig net{};
+  int steps = 4000;   ///< optimiser steps
+  int batch = 64;     ///< examples per step
+  int visible = 100;  ///< samples per input set
+  int targets = 10;   ///< expert labels per example (paper: 10); the loss takes the min
+  double learning_rate = 1e-3;
+  double final_learning_rate = 5e-5;  ///< cosine decay from learning_rate to this
+  int threads = 2;  ///< LibTorch intra-op threads the caller set (recorded in the manifest)
+  std::uint64_t seed = 1;
+  /// Min-max normalisation of the input: "set" (each visible set by its own min and max),
+  /// "fixed" (one min and max of the training data, for a model of one known obstacle), or
+  /// "auto" (fixed for paper-protocol data, set otherwise). docs/learning.md says why.
+  std::string normalization = "auto";
+  int validate_every = 500;                ///< steps between validation reports (0: never)
+  int validation_tasks = 200;              ///< tasks per alpha for reports and calibration
+  double calibration_correctness = 0.99;   ///< calibrate each alpha to this share above alpha
+  double calibration_margin_sigmas = 3.0;  ///< ... above alpha + this many binomial sd of the
+                                           ///< validation truth's coverage estimate
+  std::filesystem::path checkpoint;        ///< written every validate_every steps if not empty
+  std::filesystem::path resume;            ///< continue from this checkpoint if not empty
+};
+
+/// One progress record of training.
+struct TrainProgress {
+  int step = 0;
+  double loss = 0.0;              ///< mean training loss since the last record
+  double validation_mae_pp = -1;  ///< on held-out tasks, uncalibrated; -1 when not measured
+  double validation_correctness = -1;
+  double elapsed_s = 0.0;
+};
+
+class NnModel;
+using NnModelPtr = std::shared_ptr<const NnModel>;
+
+/// Recalibrates a trained model on the dataset's validation tasks (the rule trainModel ends with,
+/// with config's validation and calibration settings); returns the new scales.
+std::vector<double> calibrateModel(NnModel& model, const Dataset& data, const TrainConfig& config);
+
+/// Trains a model on the dataset; calls progress after every validation (and at the end), and
+/// returns the trained, calibrated model. Deterministic for a seed with one LibTorch thread.
+/// Changes no process-wide setting: the caller sets LibTorch's threads (configureTorchRuntime).
+std::shared_ptr<NnModel> trainModel(const Dataset& data, const TrainConfig& config,
+                                    const std::function<void(const TrainProgress&)>& progress = {});
+
+/// A trained network with its calibration and manifest.
+///
+/// const methods are thread-safe (inference is serialised inside).
+class NnModel {
+ public:
+  ~NnModel();
+  /// Loads a model file; throws InvalidInput for a missing, truncated, corrupt or foreign file.
+  static std::shared_ptr<NnModel> load(const std::filesystem::path& path);
+  /// Writes the model file (magic, version, header, LibTorch payload, checksum).
+  void save(const std::filesystem::path& path) const;
+
+  /// The family and protocol the model was trained for.
+  const std::string& family() const;
+  const std::string& protocol() const;
+  /// The manifest (JSON object): sizes, data, training, calibration; extended by the caller.
+  std::string manifest() const;
+  void setManifest(std::string json);
+  /// Calibration scale per trained alpha (1 = uncalibrated).
+  const std::vector<double>& alphas() const;
+  const std::vector<double>& scales() const;
+  /// Replaces the calibration scales (one per trained alpha, each > 0).
+  void setCalibration(std::vector<double> scales);
+
+  /// Obstacle spaces for many sample sets at once (one batched forward pass per set size).
+  /// calibrated = false returns the raw network output (made convex). Counts how many raw
+  /// outputs needed the convex-hull repair in *repaired if given.
+  std::vector<ConvexPolygon> generate(const std::vector<const Samples*>& samples,
+                                      const std::vector<double>& alphas, bool calibrated = true,
+                                      int* repaired = nullptr) const;
+
+  struct Impl;
+  explicit NnModel(std::unique_ptr<Impl> impl);
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// nn: the registered learned generator. Throws InvalidInput at construction if the model is
+/// missing or corrupt, or trained for another family than expected_family (when not empty).
+class NnGenerator final : public Generator {
+ public:
+  NnGenerator(const std::filesystem::path& model, const std::string& expected_family = "");
+  explicit NnGenerator(NnModelPtr model);
+  ConvexPolygon generate(const Samples& samples, double alpha) const override;
+  std::string_view name() const override { return "nn"; }
+  const NnModel& model() const { return *model_; }
+
+ private:
+  NnModelPtr model_;
+};
+
+/// Registers the learned generator `nn` in GeneratorRegistry::instance() (its factory reads
+/// GeneratorConfig::nn_model, or finds the shipped model of nn_family and nn_protocol with
+/// findModel). Idempotent and thread-safe; the only way `nn` enters the registry.
+void registerLearnedGenerators();
+
+/// Opt-in process tuning for LibTorch, for applications (the library never calls it): sets
+/// LibTorch's intra-op thread count, and on the first call tunes glibc's malloc so LibTorch's
+/// large buffers stay in the heap (M_MMAP_MAX 0, M_TRIM_THRESHOLD 512 MiB: 6x faster batched
+/// inference, 2.6x faster training, docs/performance.md). Both are process-wide settings.
+void configureTorchRuntime(int threads);
+
+/// File name of a shipped model: <family>_<protocol>.obsnn.
+std::string shippedModelName(const std::string& family, const std::string& protocol);
+
+/// The folders a shipped model is looked for in, in order (docs/learning.md): the environment
+/// variable OBSPACE_MODEL_DIR (if set), <prefix>/share/obspace/models where <prefix> is the folder
+/// above the one holding the loaded obspace code (an installed or relocated copy), the configured
+/// install prefix's share/obspace/models, and the build tree's share/obspace/models.
+std::vector<std::filesystem::path> modelSearchPath();
+
+/// Finds a model: a name containing a '/' or ending in .obsnn that exists is taken as it is (an
+/// explicit path); otherwise the file `name` is looked for in modelSearchPath(). Throws
+/// InvalidInput naming every place looked at when none has it.
+std::filesystem::path findModel(const std::string& name);
+
+/// findModel(shippedModelName(family, protocol)).
+std::filesystem::path shippedModelPath(const std::string& family, const std::string& protocol);
+
+}  // namespace obspace

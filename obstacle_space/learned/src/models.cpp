@@ -1,0 +1,105 @@
+// Finding model files (explicit path, environment, installed prefix, build tree) and registering
+// the learned generator.
+
+#include <dlfcn.h>
+
+#include <cstdlib>
+#include <mutex>
+#include <system_error>
+
+#include <obspace/learned/nn.hpp>
+#include <obspace/obstacle_space/error.hpp>
+
+#ifndef OBSPACE_INSTALL_MODEL_DIR
+#error "OBSPACE_INSTALL_MODEL_DIR must be defined by the build"
+#endif
+#ifndef OBSPACE_BUILD_MODEL_DIR
+#error "OBSPACE_BUILD_MODEL_DIR must be defined by the build"
+#endif
+
+namespace obspace {
+namespace {
+
+// The file that holds this code: the shared library, or the executable it is linked into.
+std::filesystem::path codeLocation() {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&findModel), &info) == 0 || info.dli_fname == nullptr)
+    return {};
+  std::error_code ec;
+  std::filesystem::path p = std::filesystem::canonical(info.dli_fname, ec);
+  return ec ? std::filesystem::path{} : p;
+}
+
+void addUnique(std::vector<std::filesystem::path>& out, const std::filesystem::path& p) {
+  if (p.empty())
+    return;
+  for (const auto& q : out) {
+    if (q == p)
+      return;
+  }
+  out.push_back(p);
+}
+
+}  // namespace
+
+std::string shippedModelName(const std::string& family, const std::string& protocol) {
+  return family + "_" + protocol + ".obsnn";
+}
+
+std::vector<std::filesystem::path> modelSearchPath() {
+  std::vector<std::filesystem::path> out;
+  if (const char* env = std::getenv("OBSPACE_MODEL_DIR"); env != nullptr && *env != '\0')
+    addUnique(out, env);
+  // <prefix>/lib/libobspace_learned.so or <prefix>/bin/obspace: <prefix>/share/obspace/models.
+  if (const std::filesystem::path code = codeLocation(); !code.empty())
+    addUnique(out, code.parent_path().parent_path() / "share" / "obspace" / "models");
+  addUnique(out, OBSPACE_INSTALL_MODEL_DIR);
+  addUnique(out, OBSPACE_BUILD_MODEL_DIR);
+  return out;
+}
+
+std::filesystem::path findModel(const std::string& name) {
+  if (name.empty())
+    throw InvalidInput("nn: empty model name");
+  const std::filesystem::path given(name);
+  const bool explicit_path = name.find('/') != std::string::npos;
+  std::error_code ec;
+  if (explicit_path || std::filesystem::is_regular_file(given, ec)) {
+    if (!std::filesystem::is_regular_file(given, ec))
+      throw InvalidInput(name + ": model file not found");
+    return given;
+  }
+  std::string looked;
+  for (const std::filesystem::path& dir : modelSearchPath()) {
+    const std::filesystem::path candidate = dir / given;
+    if (std::filesystem::is_regular_file(candidate, ec))
+      return candidate;
+    looked += (looked.empty() ? "" : ", ") + dir.string();
+  }
+  throw InvalidInput("model '" + name + "' not found; looked in: " + looked +
+                     " (set OBSPACE_MODEL_DIR or pass the file's path)");
+}
+
+std::filesystem::path shippedModelPath(const std::string& family, const std::string& protocol) {
+  return findModel(shippedModelName(family, protocol));
+}
+
+void registerLearnedGenerators() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    GeneratorRegistry& registry = GeneratorRegistry::instance();
+    if (registry.contains("nn"))
+      return;
+    registry.add("nn", "learned transformer generator (paper method), from a model file",
+                 [](const GeneratorConfig& c) -> GeneratorPtr {
+                   if (c.nn_model.empty() && c.nn_family.empty())
+                     throw InvalidInput("nn needs a model file (--model FILE) or a family");
+                   const std::filesystem::path model =
+                       !c.nn_model.empty() ? findModel(c.nn_model)
+                                           : shippedModelPath(c.nn_family, c.nn_protocol);
+                   return std::make_shared<NnGenerator>(model, c.nn_family);
+                 });
+  });
+}
+
+}  // namespace obspace

@@ -1,0 +1,142 @@
+// Dataset files and the canonical vertex order (no LibTorch here).
+
+#include <algorithm>
+#include <cstring>
+
+#include <nlohmann/json.hpp>
+
+#include <obspace/learned/nn.hpp>
+#include <obspace/obstacle_space/error.hpp>
+
+#include "container.hpp"
+
+namespace obspace {
+namespace {
+
+constexpr char kDatasetMagic[8] = {'O', 'B', 'S', 'P', 'D', 'S', 'E', 'T'};
+constexpr std::uint32_t kDatasetVersion = 1;
+
+std::string bytesOf(const double* p, std::size_t n) {
+  return std::string(reinterpret_cast<const char*>(p), n * sizeof(double));
+}
+
+PointMatrix pointsFrom(const std::string& bytes, const std::string& where) {
+  if (bytes.size() % (2 * sizeof(double)) != 0)
+    throw InvalidInput(where + ": corrupt point block");
+  PointMatrix p(static_cast<Eigen::Index>(bytes.size() / (2 * sizeof(double))), 2);
+  std::memcpy(p.data(), bytes.data(), bytes.size());
+  if (!p.allFinite())
+    throw InvalidInput(where + ": non-finite values in dataset");
+  return p;
+}
+
+}  // namespace
+
+Quad canonicalQuad(const ConvexPolygon& polygon) {
+  if (polygon.size() != 4)
+    throw InvalidInput("canonicalQuad needs a quadrilateral");
+  const auto& v = polygon.vertices();
+  std::size_t first = 0;
+  for (std::size_t k = 1; k < 4; ++k) {
+    const double a = v[k].x() + v[k].y(), b = v[first].x() + v[first].y();
+    if (a < b || (a == b && v[k].x() < v[first].x()))
+      first = k;
+  }
+  Quad q;
+  for (std::size_t k = 0; k < 4; ++k) {
+    q[2 * k] = v[(first + k) % 4].x();
+    q[2 * k + 1] = v[(first + k) % 4].y();
+  }
+  return q;
+}
+
+void saveDataset(const std::filesystem::path& path, const Dataset& d) {
+  detail::Container c;
+  nlohmann::json h{{"family", d.family},
+                   {"protocol", d.protocol},
+                   {"seed", d.seed},
+                   {"alphas", d.alphas},
+                   {"command", d.command}};
+  for (const auto* set : {&d.train, &d.validation}) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const DatasetInstance& inst : *set) {
+      std::vector<std::size_t> counts;
+      std::vector<double> flat;
+      for (const auto& per_alpha : inst.labels) {
+        counts.push_back(per_alpha.size());
+        for (const Quad& q : per_alpha)
+          flat.insert(flat.end(), q.begin(), q.end());
+      }
+      if (!inst.labels.empty() && inst.labels.size() != d.alphas.size()) {
+        throw InvalidInput("dataset instance has labels for a different number of alphas");
+      }
+      list.push_back({{"pool", inst.pool.rows()},
+                      {"truth", inst.truth.rows()},
+                      {"labels", counts},
+                      {"description", inst.description}});
+      c.sections.push_back(bytesOf(inst.pool.data(), static_cast<std::size_t>(inst.pool.size())));
+      c.sections.push_back(bytesOf(inst.truth.data(), static_cast<std::size_t>(inst.truth.size())));
+      c.sections.push_back(bytesOf(flat.data(), flat.size()));
+    }
+    h[set == &d.train ? "train" : "validation"] = list;
+  }
+  c.header = h.dump();
+  detail::writeContainer(path, kDatasetMagic, kDatasetVersion, c);
+}
+
+Dataset loadDataset(const std::filesystem::path& path) {
+  const detail::Container c =
+      detail::readContainer(path, kDatasetMagic, kDatasetVersion, "dataset");
+  const std::string where = path.string();
+  Dataset d;
+  try {
+    const auto h = nlohmann::json::parse(c.header);
+    d.family = h.at("family").get<std::string>();
+    d.protocol = h.at("protocol").get<std::string>();
+    d.seed = h.at("seed").get<std::uint64_t>();
+    d.alphas = h.at("alphas").get<std::vector<double>>();
+    d.command = h.value("command", "");
+    std::size_t section = 0;
+    for (const char* key : {"train", "validation"}) {
+      auto& set = std::string(key) == "train" ? d.train : d.validation;
+      for (const auto& e : h.at(key)) {
+        if (section + 3 > c.sections.size())
+          throw InvalidInput(where + ": missing sections");
+        DatasetInstance inst;
+        inst.description = e.value("description", "");
+        inst.pool = pointsFrom(c.sections[section++], where);
+        inst.truth = pointsFrom(c.sections[section++], where);
+        const std::string& lb = c.sections[section++];
+        const auto counts = e.at("labels").get<std::vector<std::size_t>>();
+        std::size_t total = 0;
+        for (std::size_t n : counts)
+          total += n;
+        if (inst.pool.rows() != e.at("pool").get<Eigen::Index>() ||
+            inst.truth.rows() != e.at("truth").get<Eigen::Index>() ||
+            lb.size() != total * sizeof(Quad) ||
+            (!counts.empty() && counts.size() != d.alphas.size())) {
+          throw InvalidInput(where + ": dataset header does not match its data");
+        }
+        const double* q = reinterpret_cast<const double*>(lb.data());
+        for (std::size_t n : counts) {
+          std::vector<Quad> per_alpha(n);
+          for (Quad& quad : per_alpha) {
+            std::copy_n(q, 8, quad.begin());
+            q += 8;
+          }
+          inst.labels.push_back(std::move(per_alpha));
+        }
+        set.push_back(std::move(inst));
+      }
+    }
+    if (section != c.sections.size())
+      throw InvalidInput(where + ": extra sections in dataset");
+  } catch (const nlohmann::json::exception& e) {
+    throw InvalidInput(where + ": corrupt dataset header (" + e.what() + ")");
+  }
+  if (d.train.empty())
+    throw InvalidInput(where + ": dataset has no training instances");
+  return d;
+}
+
+}  // namespace obspace

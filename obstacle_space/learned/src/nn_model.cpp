@@ -1,0 +1,303 @@
+// The learned generator: network, inference, model files.
+
+#include <malloc.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <optional>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include <obspace/obstacle_space/error.hpp>
+
+#include "container.hpp"
+#include "nn_internal.hpp"
+
+namespace obspace {
+namespace detail {
+
+NetImpl::NetImpl(const NnConfig& c) {
+  if (c.d_model < 4 || c.heads < 1 || c.d_model % c.heads != 0 || c.layers < 1 ||
+      c.feedforward < 1 || c.head_hidden < 1 || !(c.dropout >= 0.0 && c.dropout < 1.0)) {
+    throw InvalidInput("invalid network sizes (d_model must be a multiple of heads)");
+  }
+  point_embed = register_module("point_embed", torch::nn::Linear(2, c.d_model));
+  alpha_embed = register_module("alpha_embed", torch::nn::Linear(1, c.d_model));
+  auto layer = torch::nn::TransformerEncoderLayerOptions(c.d_model, c.heads)
+                   .dim_feedforward(c.feedforward)
+                   .dropout(c.dropout);
+  encoder = register_module("encoder", torch::nn::TransformerEncoder(
+                                           torch::nn::TransformerEncoderOptions(layer, c.layers)));
+  head1 = register_module("head1", torch::nn::Linear(c.d_model, c.head_hidden));
+  head2 = register_module("head2", torch::nn::Linear(c.head_hidden, 8));
+  // Start from the square [0.1, 0.9]^2 in canonical order, a sensible prior in min-max space.
+  torch::NoGradGuard guard;
+  head2->weight.mul_(0.1);
+  head2->bias.copy_(torch::tensor({0.1, 0.1, 0.9, 0.1, 0.9, 0.9, 0.1, 0.9}));
+}
+
+torch::Tensor NetImpl::forward(const torch::Tensor& points, const torch::Tensor& alpha) {
+  const torch::Tensor p = point_embed(points);              // (B, N, d)
+  const torch::Tensor a = alpha_embed(alpha).unsqueeze(1);  // (B, 1, d)
+  torch::Tensor x = torch::cat({a, p}, 1).transpose(0, 1);  // (N + 1, B, d): LibTorch 1.13 layout
+  x = encoder(x);
+  return head2(torch::gelu(head1(x[0])));
+}
+
+Batch makeBatch(const std::vector<const PointMatrix*>& sets, const std::vector<double>& alphas,
+                const std::optional<Normalizer>& fixed) {
+  const std::size_t b = sets.size();
+  const Eigen::Index n = sets.front()->rows();
+  Batch out;
+  out.points = torch::empty({static_cast<long>(b), n, 2});
+  out.alpha = torch::empty({static_cast<long>(b), 1});
+  float* pp = out.points.data_ptr<float>();
+  float* pa = out.alpha.data_ptr<float>();
+  for (std::size_t k = 0; k < b; ++k) {
+    const PointMatrix& s = *sets[k];
+    const Point2 lo = fixed ? fixed->lo : Point2(s.colwise().minCoeff().transpose());
+    const Point2 span =
+        fixed ? fixed->span : Point2((s.colwise().maxCoeff().transpose() - lo).cwiseMax(1e-12));
+    out.lo.push_back(lo);
+    out.span.push_back(span);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      *pp++ = static_cast<float>((s(i, 0) - lo.x()) / span.x());
+      *pp++ = static_cast<float>((s(i, 1) - lo.y()) / span.y());
+    }
+    pa[k] = static_cast<float>(alphaFeature(alphas[k]));
+  }
+  return out;
+}
+
+ConvexPolygon outputPolygon(const float* row, const Point2& lo, const Point2& span, int* repaired) {
+  std::vector<Point2> v;
+  for (int k = 0; k < 4; ++k) {
+    v.emplace_back(lo.x() + span.x() * row[2 * k], lo.y() + span.y() * row[2 * k + 1]);
+  }
+  try {
+    return ConvexPolygon(v);
+  } catch (const InvalidInput&) {
+  }
+  if (repaired)
+    ++*repaired;
+  try {
+    return ConvexPolygon::convexHull(v);
+  } catch (const InvalidInput&) {
+    // Four (nearly) collinear outputs: fall back to a small box around their centre.
+    Point2 c = Point2::Zero();
+    for (const Point2& p : v)
+      c += p / 4.0;
+    const Point2 e1(0.01 * span.x(), 0.0), e2(0.0, 0.01 * span.y());
+    return ConvexPolygon::parallelogram(c - 0.5 * (e1 + e2), e1, e2);
+  }
+}
+
+}  // namespace detail
+
+namespace {
+
+constexpr char kModelMagic[8] = {'O', 'B', 'S', 'P', 'N', 'N', 'E', 'T'};
+constexpr std::uint32_t kModelVersion = 1;
+
+nlohmann::json configJson(const NnConfig& c) {
+  return {{"d_model", c.d_model},         {"heads", c.heads},
+          {"layers", c.layers},           {"feedforward", c.feedforward},
+          {"head_hidden", c.head_hidden}, {"dropout", c.dropout}};
+}
+
+// Calibration scale at alpha: linear interpolation between the trained alphas, clamped.
+double scaleAt(const std::vector<double>& alphas, const std::vector<double>& scales, double a) {
+  if (alphas.empty())
+    return 1.0;
+  if (a <= alphas.front())
+    return scales.front();
+  for (std::size_t k = 1; k < alphas.size(); ++k) {
+    if (a <= alphas[k]) {
+      const double t = (a - alphas[k - 1]) / (alphas[k] - alphas[k - 1]);
+      return scales[k - 1] + t * (scales[k] - scales[k - 1]);
+    }
+  }
+  return scales.back();
+}
+
+}  // namespace
+
+void configureTorchRuntime(int threads) {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    // LibTorch's large buffers: keep them in the heap instead of mmap/munmap per allocation
+    // (measured 6x faster batched inference, 2.6x faster training; ../shared/DEPENDENCIES.md).
+    mallopt(M_MMAP_MAX, 0);
+    mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
+  });
+  at::set_num_threads(std::max(1, threads));
+}
+
+NnModel::NnModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+NnModel::~NnModel() = default;
+
+const std::string& NnModel::family() const {
+  return impl_->state.family;
+}
+const std::string& NnModel::protocol() const {
+  return impl_->state.protocol;
+}
+std::string NnModel::manifest() const {
+  return impl_->state.manifest;
+}
+void NnModel::setManifest(std::string json) {
+  impl_->state.manifest = std::move(json);
+}
+const std::vector<double>& NnModel::alphas() const {
+  return impl_->state.alphas;
+}
+const std::vector<double>& NnModel::scales() const {
+  return impl_->state.scales;
+}
+void NnModel::setCalibration(std::vector<double> scales) {
+  if (scales.size() != impl_->state.alphas.size())
+    throw InvalidInput("one scale per alpha is needed");
+  for (double s : scales) {
+    if (!(s > 0.0) || !std::isfinite(s))
+      throw InvalidInput("calibration scales must be positive");
+  }
+  const std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->state.scales = std::move(scales);
+}
+
+void NnModel::save(const std::filesystem::path& path) const {
+  const std::lock_guard<std::mutex> lock(impl_->mutex);
+  detail::Container c;
+  c.header =
+      nlohmann::json{
+          {"family", impl_->state.family},
+          {"protocol", impl_->state.protocol},
+          {"config", configJson(impl_->state.config)},
+          {"alphas", impl_->state.alphas},
+          {"scales", impl_->state.scales},
+          {"normalization", impl_->state.fixed ? "fixed" : "set"},
+          {"fixed_lo", impl_->state.fixed ? std::vector<double>{impl_->state.fixed->lo.x(),
+                                                                impl_->state.fixed->lo.y()}
+                                          : std::vector<double>{}},
+          {"fixed_span", impl_->state.fixed ? std::vector<double>{impl_->state.fixed->span.x(),
+                                                                  impl_->state.fixed->span.y()}
+                                            : std::vector<double>{}},
+          {"manifest", nlohmann::json::parse(impl_->state.manifest)}}
+          .dump();
+  torch::serialize::OutputArchive archive;
+  impl_->net->save(archive);
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  c.sections.push_back(bytes.str());
+  detail::writeContainer(path, kModelMagic, kModelVersion, c);
+}
+
+std::shared_ptr<NnModel> NnModel::load(const std::filesystem::path& path) {
+  const detail::Container c = detail::readContainer(path, kModelMagic, kModelVersion, "model");
+  auto impl = std::make_unique<Impl>();
+  try {
+    const auto h = nlohmann::json::parse(c.header);
+    impl->state.family = h.at("family").get<std::string>();
+    impl->state.protocol = h.at("protocol").get<std::string>();
+    const auto& cfg = h.at("config");
+    impl->state.config =
+        NnConfig{cfg.at("d_model").get<int>(),     cfg.at("heads").get<int>(),
+                 cfg.at("layers").get<int>(),      cfg.at("feedforward").get<int>(),
+                 cfg.at("head_hidden").get<int>(), cfg.at("dropout").get<double>()};
+    impl->state.alphas = h.at("alphas").get<std::vector<double>>();
+    impl->state.scales = h.at("scales").get<std::vector<double>>();
+    impl->state.manifest = h.at("manifest").dump();
+    if (h.at("normalization").get<std::string>() == "fixed") {
+      const auto lo = h.at("fixed_lo").get<std::vector<double>>();
+      const auto span = h.at("fixed_span").get<std::vector<double>>();
+      if (lo.size() != 2 || span.size() != 2 || !(span[0] > 0.0) || !(span[1] > 0.0)) {
+        throw InvalidInput(path.string() + ": corrupt model normaliser");
+      }
+      impl->state.fixed = detail::Normalizer{Point2(lo[0], lo[1]), Point2(span[0], span[1])};
+    }
+    if (impl->state.alphas.size() != impl->state.scales.size() || c.sections.size() != 1) {
+      throw InvalidInput(path.string() + ": corrupt model header");
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InvalidInput(path.string() + ": corrupt model header (" + e.what() + ")");
+  }
+  impl->net = detail::Net(impl->state.config);
+  try {
+    std::istringstream bytes(c.sections[0]);
+    torch::serialize::InputArchive archive;
+    archive.load_from(bytes);
+    impl->net->load(archive);
+  } catch (const c10::Error& e) {
+    throw InvalidInput(path.string() + ": model weights do not load (" +
+                       std::string(e.what_without_backtrace()) + ")");
+  }
+  impl->net->eval();
+  return std::make_shared<NnModel>(std::move(impl));
+}
+
+std::vector<ConvexPolygon> NnModel::generate(const std::vector<const Samples*>& samples,
+                                             const std::vector<double>& alphas, bool calibrated,
+                                             int* repaired) const {
+  if (samples.size() != alphas.size())
+    throw InvalidInput("one alpha per sample set is needed");
+  for (double a : alphas)
+    requireAlpha(a);
+  std::vector<std::optional<ConvexPolygon>> out(samples.size());
+  // One forward pass per distinct set size.
+  std::vector<std::size_t> order(samples.size());
+  for (std::size_t k = 0; k < order.size(); ++k)
+    order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return samples[a]->size() < samples[b]->size();
+  });
+  const std::lock_guard<std::mutex> lock(impl_->mutex);
+  c10::InferenceMode guard;
+  for (std::size_t begin = 0; begin < order.size();) {
+    std::size_t end = begin;
+    while (end < order.size() && samples[order[end]]->size() == samples[order[begin]]->size())
+      ++end;
+    std::vector<const PointMatrix*> sets;
+    std::vector<double> a;
+    for (std::size_t k = begin; k < end; ++k) {
+      sets.push_back(&samples[order[k]]->points());
+      a.push_back(alphas[order[k]]);
+    }
+    const detail::Batch batch = detail::makeBatch(sets, a, impl_->state.fixed);
+    const torch::Tensor y = impl_->net->forward(batch.points, batch.alpha).contiguous();
+    const float* rows = y.data_ptr<float>();
+    for (std::size_t k = begin; k < end; ++k) {
+      const std::size_t i = k - begin;
+      ConvexPolygon p = detail::outputPolygon(rows + 8 * i, batch.lo[i], batch.span[i], repaired);
+      if (calibrated) {
+        p = detail::scaled(p, scaleAt(impl_->state.alphas, impl_->state.scales, a[i]));
+      }
+      out[order[k]] = std::move(p);
+    }
+    begin = end;
+  }
+  std::vector<ConvexPolygon> result;
+  for (auto& p : out)
+    result.push_back(std::move(*p));
+  return result;
+}
+
+NnGenerator::NnGenerator(const std::filesystem::path& model, const std::string& expected_family)
+    : model_(NnModel::load(model)) {
+  if (!expected_family.empty() && model_->family() != expected_family) {
+    throw InvalidInput(model.string() + ": model was trained for family '" + model_->family() +
+                       "', not '" + expected_family + "'");
+  }
+}
+
+NnGenerator::NnGenerator(NnModelPtr model) : model_(std::move(model)) {
+  if (!model_)
+    throw InvalidInput("nn generator needs a model");
+}
+
+ConvexPolygon NnGenerator::generate(const Samples& samples, double alpha) const {
+  return model_->generate({&samples}, {alpha}).front();
+}
+
+}  // namespace obspace

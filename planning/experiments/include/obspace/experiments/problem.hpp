@@ -1,0 +1,50 @@
+#pragma once
+/// \file
+/// One OMPL problem for a scene, planar (x, y) or space-time (x, y, t), behind one small
+/// interface: the runner plans every method's obstacle spaces on it by switching fields.
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <obspace/collision/moving_obstacle.hpp>
+#include <obspace/experiments/flight.hpp>
+#include <obspace/experiments/scene.hpp>
+
+namespace ompl::geometric {
+class SimpleSetup;
+class PathGeometric;
+}  // namespace ompl::geometric
+
+namespace obspace::planning {
+
+class SeedSequence;
+
+/// A scene's OMPL setup with one collision field per method. Built by makePlanningProblem.
+class PlanningProblem {
+ public:
+  virtual ~PlanningProblem() = default;
+  /// The setup (state space, start, goal, validity checker, motion validator), set up.
+  virtual ompl::geometric::SimpleSetup& setup() = 0;
+  /// Number of fields (methods).
+  virtual std::size_t fieldCount() const = 0;
+  /// Points the validity checker and motion validator at field m (between runs only).
+  virtual void useField(std::size_t m) = 0;
+  /// Before a run: restarts the random draws from seed (samplers, goal sampling) and the call
+  /// counts; returns the seed for the planner's own generator.
+  virtual std::uint32_t beginRun(std::uint64_t seed) = 0;
+  /// State validity checks and motion checks since the last beginRun().
+  virtual std::uint64_t stateChecks() const = 0;
+  virtual std::uint64_t motionChecks() const = 0;
+  /// A solved path as timed world waypoints (planar: flown at the ego's speed from time 0).
+  virtual std::vector<Waypoint> waypoints(const ompl::geometric::PathGeometric& path) const = 0;
+  /// True for space-time problems.
+  virtual bool spaceTime() const = 0;
+};
+
+/// The problem of the scene with fields[m] built from spaces[m] (per obstacle; a moving scene
+/// plans in space-time, a static one in the plane with each obstacle's first space).
+std::unique_ptr<PlanningProblem> makePlanningProblem(
+    const Scene& scene, const std::vector<std::vector<MovingObstacle>>& spaces);
+
+}  // namespace obspace::planning

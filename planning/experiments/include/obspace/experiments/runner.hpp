@@ -1,0 +1,142 @@
+#pragma once
+/// \file
+/// Runs a scene end to end: obstacle spaces from each method's generator over the visible samples,
+/// the same OMPL planner with the same seeds for every method (through ompl::tools::Benchmark, so
+/// the runs also come out as an OMPL benchmark log), and Box2D flights of every solved plan
+/// against fresh realisations of the obstacles.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <obspace/collision/moving_obstacle.hpp>
+#include <obspace/experiments/flight.hpp>
+#include <obspace/experiments/scene.hpp>
+#include <obspace/obstacle_space/generator.hpp>
+#include <obspace/obstacle_space/samples.hpp>
+
+namespace ompl::geometric {
+class PathGeometric;
+}  // namespace ompl::geometric
+
+namespace obspace::planning {
+
+struct PlanOptions {
+  std::vector<std::string> methods{"nn", "bb", "ilp", "optimal", "gauss"};
+  int repetitions = 0;  ///< planning runs per method (0: the scene's)
+  int episodes = -1;    ///< flights per solved plan (-1: the scene's)
+  std::uint64_t seed = 1;
+  int threads = 2;  ///< flight threads (any count gives the same result)
+  /// Progress lines (for stderr); may be empty.
+  std::function<void(const std::string&)> progress;
+};
+
+/// One method's results over all repetitions.
+struct MethodResult {
+  std::string method;
+  int runs = 0, solved = 0;
+  double path_length_mean = 0.0, path_length_std = 0.0;  ///< [m] planar length of solved plans
+  double plan_ms_mean = 0.0;                             ///< planner time per run [ms]
+  double checks_per_second = 0.0;  ///< state validity checks per second of planning
+  double motion_checks_per_second = 0.0;
+  std::uint64_t flights = 0, losses = 0;  ///< episodes flown and those with a loss of separation
+  double los_rate = 0.0, los_upper95 = 1.0;
+  double min_distance = 0.0;                 ///< [m] closest ego-obstacle distance over all flights
+  double max_tracking_error = 0.0;           ///< [m]
+  double space_area_mean = 0.0;              ///< [m^2] mean area of this method's obstacle spaces
+  std::vector<MovingObstacle> spaces;        ///< per obstacle
+  std::vector<std::vector<Waypoint>> paths;  ///< solved plans (timed, world frame)
+};
+
+struct PlanReport {
+  Scene scene;
+  bool moving = false;                                     ///< planned in (x, y, t)
+  std::vector<double> times;                               ///< slice times [s] (moving scenes)
+  std::vector<std::vector<PointMatrix>> visible;           ///< per obstacle, per slice, world frame
+  std::vector<std::vector<ObstacleTrack>> example_tracks;  ///< a few episodes, per obstacle
+  std::vector<MethodResult> rows;
+  std::string ompl_log;  ///< ompl::tools::Benchmark's log of every run
+};
+
+/// Runs the scene: the stages below in order. Throws InvalidInput for an unknown method or a model
+/// that cannot serve, and rethrows the first error of a planning run or flight (with its message).
+/// Uses the registry: call registerLearnedGenerators() first for `nn`.
+PlanReport runScene(const Scene& scene, const PlanOptions& options);
+
+// The stages of runScene, each usable (and tested) on its own.
+
+/// A scene obstacle with its family instance (built now unless loadScene built it).
+struct PlacedObstacle {
+  SceneObstacle spec;
+  scenarios::InstancePtr instance;
+  /// Instance coordinates [m] to the world: rotated about the anchor, anchor moved to position.
+  PointMatrix toWorld(const PointMatrix& local) const;
+};
+std::vector<PlacedObstacle> placeObstacles(const Scene& scene);
+
+/// Visible samples in the world frame, per obstacle, per slice time (one set for a static
+/// obstacle), from the streams "plan/visible" (seed, obstacle, slice).
+std::vector<std::vector<PointMatrix>> drawVisible(const std::vector<PlacedObstacle>& obstacles,
+                                                  const std::vector<double>& times,
+                                                  std::uint64_t seed);
+
+/// Throws InvalidInput (naming the registered methods) unless every method is registered.
+void requireKnownMethods(const std::vector<std::string>& methods);
+
+/// Builds the generators of the methods once each (per distinct nn family and model of the
+/// obstacles), failing on an unknown method before any work.
+class GeneratorSet {
+ public:
+  GeneratorSet(const std::vector<std::string>& methods,
+               const std::vector<PlacedObstacle>& obstacles);
+  /// The generator of method m for obstacle i.
+  const Generator& at(std::size_t m, std::size_t i) const;
+  std::size_t built() const { return cache_.size(); }
+
+ private:
+  std::vector<std::vector<std::size_t>> index_;  // [method][obstacle] -> cache_
+  std::vector<GeneratorPtr> cache_;
+};
+
+/// Method m's obstacle spaces: row.spaces (per obstacle, per slice) and row.space_area_mean.
+MethodResult buildSpaces(const std::string& method, const GeneratorSet& generators, std::size_t m,
+                         const std::vector<std::vector<PointMatrix>>& visible,
+                         const std::vector<double>& times, double alpha);
+
+/// True motions of every obstacle for each flight episode (the same for every method and plan),
+/// from the streams "plan/truth" (seed, obstacle): [episode][obstacle].
+std::vector<std::vector<ObstacleTrack>> realiseTruths(const Scene& scene,
+                                                      const std::vector<PlacedObstacle>& obstacles,
+                                                      int episodes, std::uint64_t seed);
+
+/// The flight settings of the scene's ego.
+FlightConfig flightConfig(const Scene& scene);
+
+/// What the flights of one plan found.
+struct FlightSummary {
+  std::uint64_t flights = 0, losses = 0;
+  double min_distance = 0.0;        ///< [m] (infinity without flights)
+  double max_tracking_error = 0.0;  ///< [m]
+};
+/// Flies the plan against every episode on `threads` threads (parallelFor: a failing flight fails
+/// the call with its message). Deterministic whatever the thread count.
+FlightSummary flyPlan(const std::vector<Waypoint>& plan,
+                      const std::vector<std::vector<ObstacleTrack>>& episodes,
+                      const FlightConfig& config, int threads);
+
+/// Deterministic shortcutting of a solved path: from each kept state, jump to the farthest later
+/// state a motion reaches (OMPL's PathSimplifier draws from a process-wide random sequence).
+void shortcutPath(ompl::geometric::PathGeometric& path);
+
+/// Planar length [m] of a timed path.
+double planarLength(const std::vector<Waypoint>& path);
+
+/// Sums over the runs of one method, turned into MethodResult's means by summarise().
+struct RunTotals {
+  double length = 0.0, length_sq = 0.0, ms = 0.0, checks_per_s = 0.0, motions_per_s = 0.0;
+};
+/// Fills the row's means, spread, rates and Wilson bound from its totals and counts.
+void summarise(MethodResult& row, const RunTotals& totals);
+
+}  // namespace obspace::planning

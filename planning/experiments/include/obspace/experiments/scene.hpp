@@ -1,0 +1,59 @@
+#pragma once
+/// \file
+/// Planning scenes: a world, an ego UAV with its start, goal, speed and separation radius, the
+/// uncertain obstacles (family, instance, placement, visible samples), the planner and how many
+/// plans and flights to run. Read from YAML (docs/planning.md lists every key); every key is
+/// checked and a bad one is refused with an InvalidInput that names it.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <obspace/obstacle_space/polygon.hpp>
+#include <obspace/scenarios/family.hpp>
+
+namespace obspace::planning {
+
+/// One uncertain obstacle of a scene.
+struct SceneObstacle {
+  std::string family;          ///< "motion", "behavior" or "sensor"
+  std::uint64_t instance = 0;  ///< the family's instance seed
+  Point2 position{0.0, 0.0};   ///< [m] where the instance's anchor sits in the world
+  double rotation = 0.0;       ///< [rad] rotation of the instance about its anchor
+  double time_offset = 0.0;    ///< [s] the instance's own time at scene time 0
+  int visible = 100;           ///< visible samples per obstacle space
+  std::string model;           ///< nn: a model file for this obstacle (empty: the shipped one)
+  /// The family's instance, built once by loadScene (a behavior instance fits its GMM, about a
+  /// second); runScene builds it when empty.
+  scenarios::InstancePtr built;
+};
+
+struct Scene {
+  std::string name;
+  std::string path;  ///< the file it was read from
+  double alpha = 0.9;
+  double x0 = 0.0, x1 = 0.0, y0 = 0.0, y1 = 0.0;  ///< world bounds [m]
+  Point2 start{0.0, 0.0}, goal{0.0, 0.0};         ///< [m]
+  double speed = 0.0;                             ///< ego speed bound and cruise speed [m/s]
+  double separation = 0.0;                        ///< required separation radius [m]
+  double acceleration = 0.0;                      ///< ego acceleration limit [m/s^2]
+  double goal_tolerance = 0.0;                    ///< [m]
+  double horizon = 0.0;                           ///< planned time span [s]
+  double slice = 0.0;                             ///< time between obstacle-space slices [s]
+  double control_step = 0.05;                     ///< flight simulation step [s]
+  std::string planner = "RRTConnect";             ///< one of plannerNames() (planners.hpp)
+  double plan_time = 1.0;                         ///< planner time budget per run [s]
+  int repetitions = 10;                           ///< planning runs per method
+  int episodes = 100;                             ///< flights per solved plan
+  std::vector<SceneObstacle> obstacles;
+
+  /// True if some obstacle moves (then planning is in (x, y, t)); false: planar.
+  bool moving() const;
+  /// Slice times 0, slice, 2 slice, ... up to and including the horizon (moving scenes).
+  std::vector<double> sliceTimes() const;
+};
+
+/// Reads and validates a scene file; throws InvalidInput naming the file and the bad key.
+Scene loadScene(const std::string& path);
+
+}  // namespace obspace::planning

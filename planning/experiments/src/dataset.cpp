@@ -1,0 +1,103 @@
+#include <obspace/experiments/dataset.hpp>
+#include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/generators.hpp>
+#include <obspace/obstacle_space/parallel.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <mutex>
+
+namespace obspace::scenarios {
+namespace {
+
+Eigen::Index orDefault(Eigen::Index v, bool paper, Eigen::Index p, Eigen::Index f) {
+  return v > 0 ? v : (paper ? p : f);
+}
+
+}  // namespace
+
+std::uint64_t trainingInstanceSeed(std::uint64_t seed, int k) {
+  return streamSeed("train/instance", seed, static_cast<std::uint64_t>(k));
+}
+
+std::uint64_t validationInstanceSeed(std::uint64_t seed, int k) {
+  return streamSeed("train/validation-instance", seed, static_cast<std::uint64_t>(k));
+}
+
+Dataset buildDataset(const DatasetSpec& spec, const ProgressFn& progress) {
+  const FamilyPtr family = makeFamily(spec.family);
+  for (double a : spec.alphas)
+    requireAlpha(a);
+  if (spec.alphas.empty())
+    throw InvalidInput("dataset needs at least one alpha");
+  if (spec.labels < 1 || spec.label_frames < spec.labels) {
+    throw InvalidInput("dataset needs 1 <= labels <= label frames");
+  }
+  const bool paper = spec.protocol == Protocol::kPaper;
+  if (!paper && (spec.instances < 1 || spec.validation_instances < 1)) {
+    throw InvalidInput("family datasets need at least one training and one validation instance");
+  }
+  const Eigen::Index pool = orDefault(spec.pool, paper, 200000, 2000);
+  const Eigen::Index label_truth = orDefault(spec.label_truth, paper, 50000, 10000);
+  const Eigen::Index validation_truth = orDefault(spec.validation_truth, paper, 50000, 20000);
+  const ExpertGenerator expert(spec.expert.kde, 1, spec.expert.expert_tolerance);
+
+  Dataset d;
+  d.family = spec.family;
+  d.protocol = paper ? "paper" : "family";
+  d.seed = spec.seed;
+  d.alphas = spec.alphas;
+
+  // Jobs: training instances (labelled), then validation instances (truth only). Under the
+  // paper protocol both are the one instance, drawn from different streams.
+  const int ntrain = paper ? 1 : spec.instances;
+  const int nval = paper ? 1 : spec.validation_instances;
+  d.train.resize(static_cast<std::size_t>(ntrain));
+  d.validation.resize(static_cast<std::size_t>(nval));
+  std::atomic<int> done{0};
+  std::mutex mutex;
+  const int jobs = ntrain + nval;
+  parallelFor(jobs, resolveThreads(spec.threads), [&](int j) {
+    const bool train = j < ntrain;
+    const int k = train ? j : j - ntrain;
+    const std::uint64_t s =
+        paper ? spec.instance_seed
+              : (train ? trainingInstanceSeed(spec.seed, k) : validationInstanceSeed(spec.seed, k));
+    const InstancePtr inst = family->instance(s);
+    const char* tag = train ? "train/pool" : "train/validation-pool";
+    Rng pool_rng(streamSeed(tag, s, spec.seed));
+    DatasetInstance out;
+    out.description = inst->describe();
+    out.pool = inst->sample(pool, pool_rng);
+    if (train) {
+      Rng truth_rng(streamSeed("train/truth", s, spec.seed));
+      const Samples truth(inst->sample(label_truth, truth_rng));
+      const std::vector<Frame> frames =
+          frameFamily(Frame::principalAxes(truth).theta(), spec.label_frames);
+      for (double alpha : spec.alphas) {
+        std::vector<ExpertSpace> tuned;
+        for (const Frame& f : frames)
+          tuned.push_back(expert.tune(truth, alpha, f));
+        std::stable_sort(tuned.begin(), tuned.end(), [](const auto& a, const auto& b) {
+          return a.polygon.area() < b.polygon.area();
+        });
+        std::vector<Quad> labels;
+        for (int l = 0; l < spec.labels; ++l)
+          labels.push_back(canonicalQuad(tuned[l].polygon));
+        out.labels.push_back(std::move(labels));
+      }
+    } else {
+      Rng truth_rng(streamSeed("train/validation-truth", s, spec.seed));
+      out.truth = inst->sample(validation_truth, truth_rng);
+    }
+    (train ? d.train : d.validation)[static_cast<std::size_t>(k)] = std::move(out);
+    const int finished = ++done;
+    if (progress && (finished % std::max(1, jobs / 20) == 0 || finished == jobs)) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      progress("dataset: " + std::to_string(finished) + "/" + std::to_string(jobs) + " instances");
+    }
+  });
+  return d;
+}
+
+}  // namespace obspace::scenarios

@@ -1,0 +1,354 @@
+#include <obspace/experiments/planners.hpp>
+#include <obspace/experiments/problem.hpp>
+#include <obspace/experiments/runner.hpp>
+#include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/parallel.hpp>
+#include <obspace/scenarios/family.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <tuple>
+
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/tools/benchmark/Benchmark.h>
+
+namespace obspace::planning {
+namespace {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+std::uint64_t runSeed(std::uint64_t seed, int rep) {
+  return scenarios::streamSeed("plan/planner", seed, static_cast<std::uint64_t>(rep));
+}
+
+std::string runLabel(const MethodResult& row, int reps) {
+  return "plan: " + row.method + " run " + std::to_string(row.runs) + "/" + std::to_string(reps);
+}
+
+// Plans every method `reps` times through one ompl::tools::Benchmark (so the runs also come out
+// as an OMPL benchmark log); calls solved(m, waypoints, run) for each solved run, which may add
+// run properties. Returns the log; rethrows the first error a callback raised.
+using SolvedFn = std::function<void(std::size_t, const std::vector<Waypoint>&,
+                                    ompl::tools::Benchmark::RunProperties&)>;
+std::string planAll(PlanningProblem& problem, const Scene& scene, std::vector<MethodResult>& rows,
+                    std::vector<RunTotals>& totals, int reps, std::uint64_t seed,
+                    const PlanOptions& opt, const SolvedFn& solved) {
+  og::SimpleSetup& ss = problem.setup();
+  ompl::tools::Benchmark bench(ss, scene.name);
+  std::map<std::string, std::size_t> index;
+  for (std::size_t m = 0; m < rows.size(); ++m) {
+    ob::PlannerPtr planner = makePlanner(scene.planner, ss.getSpaceInformation());
+    planner->setName(scene.planner + "_" + rows[m].method);
+    index[planner->getName()] = m;
+    bench.addPlanner(planner);
+  }
+  std::size_t current = 0;
+  int rep = 0;
+  std::exception_ptr error;
+  bench.setPlannerSwitchEvent([&](const ob::PlannerPtr& p) {
+    current = index.at(p->getName());
+    rep = 0;
+    problem.useField(current);
+  });
+  bench.setPreRunEvent([&](const ob::PlannerPtr& p) {
+    const std::uint32_t planner_seed = problem.beginRun(runSeed(seed, rep++));
+    if (auto* r = dynamic_cast<Reseedable*>(p.get()))
+      r->reseed(planner_seed);
+  });
+  bench.setPostRunEvent([&](const ob::PlannerPtr&, ompl::tools::Benchmark::RunProperties& run) {
+    MethodResult& row = rows[current];
+    RunTotals& t = totals[current];
+    const double seconds = std::stod(run["time REAL"]);
+    const auto vc = static_cast<double>(problem.stateChecks());
+    const auto mc = static_cast<double>(problem.motionChecks());
+    ++row.runs;
+    t.ms += 1000.0 * seconds;
+    t.checks_per_s += seconds > 0.0 ? vc / seconds : 0.0;
+    t.motions_per_s += seconds > 0.0 ? mc / seconds : 0.0;
+    run["validity checks INTEGER"] = std::to_string(static_cast<std::uint64_t>(vc));
+    run["motion checks INTEGER"] = std::to_string(static_cast<std::uint64_t>(mc));
+    if (!ss.getProblemDefinition()->hasExactSolution()) {
+      if (opt.progress)
+        opt.progress(runLabel(row, reps) + ": not solved");
+      return;
+    }
+    og::PathGeometric path(*ss.getProblemDefinition()->getSolutionPath()->as<og::PathGeometric>());
+    shortcutPath(path);
+    try {
+      if (!error)
+        solved(current, problem.waypoints(path), run);
+    } catch (...) {
+      error = std::current_exception();  // OMPL's benchmark would log and swallow it
+    }
+  });
+  ompl::tools::Benchmark::Request request(scene.plan_time, 4096.0, static_cast<unsigned>(reps),
+                                          0.05, false, false, false);
+  bench.benchmark(request);
+  if (error)
+    std::rethrow_exception(error);
+  std::ostringstream log;
+  bench.saveResultsToStream(log);
+  return log.str();
+}
+
+}  // namespace
+
+PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
+  if (opt.methods.empty())
+    throw InvalidInput("plan: no methods given");
+  const int reps = opt.repetitions > 0 ? opt.repetitions : scene.repetitions;
+  const int episodes = opt.episodes >= 0 ? opt.episodes : scene.episodes;
+  requireKnownMethods(opt.methods);  // before any work
+  const std::vector<PlacedObstacle> obstacles = placeObstacles(scene);
+  const GeneratorSet generators(opt.methods, obstacles);  // unknown methods fail here
+
+  PlanReport report;
+  report.scene = scene;
+  report.moving = scene.moving();
+  report.times = report.moving ? scene.sliceTimes() : std::vector<double>{0.0};
+  report.visible = drawVisible(obstacles, report.times, opt.seed);
+  std::vector<std::vector<MovingObstacle>> spaces;
+  for (std::size_t m = 0; m < opt.methods.size(); ++m) {
+    report.rows.push_back(
+        buildSpaces(opt.methods[m], generators, m, report.visible, report.times, scene.alpha));
+    spaces.push_back(report.rows.back().spaces);
+    std::size_t built = 0;
+    for (const MovingObstacle& mo : spaces.back())
+      built += mo.spaces.size();
+    if (opt.progress)
+      opt.progress("plan: " + opt.methods[m] + " obstacle spaces built (" + std::to_string(built) +
+                   ")");
+  }
+  const auto tracks = realiseTruths(scene, obstacles, episodes, opt.seed);
+  report.example_tracks.assign(tracks.begin(),
+                               tracks.begin() + std::min<std::ptrdiff_t>(std::ssize(tracks), 20));
+
+  const std::unique_ptr<PlanningProblem> problem = makePlanningProblem(scene, spaces);
+  const FlightConfig flight = flightConfig(scene);
+  std::vector<RunTotals> totals(report.rows.size());
+  auto fly = [&](std::size_t m, const std::vector<Waypoint>& plan,
+                 ompl::tools::Benchmark::RunProperties& run) {
+    MethodResult& row = report.rows[m];
+    const double len = planarLength(plan);
+    const FlightSummary f = flyPlan(plan, tracks, flight, opt.threads);
+    ++row.solved;
+    totals[m].length += len;
+    totals[m].length_sq += len * len;
+    row.paths.push_back(plan);
+    row.flights += f.flights;
+    row.losses += f.losses;
+    row.min_distance = std::min(row.min_distance, f.min_distance);
+    row.max_tracking_error = std::max(row.max_tracking_error, f.max_tracking_error);
+    run["planar path length REAL"] = std::to_string(len);
+    run["flights INTEGER"] = std::to_string(f.flights);
+    run["loss of separation flights INTEGER"] = std::to_string(f.losses);
+    if (opt.progress)
+      opt.progress(runLabel(row, reps) + ": length " + std::to_string(std::lround(len)) + " m, " +
+                   std::to_string(f.losses) + "/" + std::to_string(f.flights) +
+                   " flights lost separation");
+  };
+  report.ompl_log = planAll(*problem, scene, report.rows, totals, reps, opt.seed, opt, fly);
+  for (std::size_t m = 0; m < report.rows.size(); ++m)
+    summarise(report.rows[m], totals[m]);
+  return report;
+}
+
+PointMatrix PlacedObstacle::toWorld(const PointMatrix& local) const {
+  const Eigen::Matrix2d R = Eigen::Rotation2D<double>(spec.rotation).toRotationMatrix();
+  PointMatrix out = (local.rowwise() - instance->anchor().transpose()) * R.transpose();
+  out.rowwise() += spec.position.transpose();
+  return out;
+}
+
+std::vector<PlacedObstacle> placeObstacles(const Scene& scene) {
+  std::vector<PlacedObstacle> out;
+  for (const SceneObstacle& o : scene.obstacles) {
+    out.push_back({o, o.built ? o.built : scenarios::makeFamily(o.family)->instance(o.instance)});
+  }
+  return out;
+}
+
+std::vector<std::vector<PointMatrix>> drawVisible(const std::vector<PlacedObstacle>& obstacles,
+                                                  const std::vector<double>& times,
+                                                  std::uint64_t seed) {
+  std::vector<std::vector<PointMatrix>> out;
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    const PlacedObstacle& o = obstacles[i];
+    const std::size_t slices = o.instance->moving() ? times.size() : 1;
+    std::vector<PointMatrix> sets;
+    for (std::size_t k = 0; k < slices; ++k) {
+      scenarios::Rng rng(scenarios::streamSeed("plan/visible", seed, i, k));
+      sets.push_back(
+          o.toWorld(o.instance->sampleAt(o.spec.time_offset + times[k], o.spec.visible, rng)));
+    }
+    out.push_back(std::move(sets));
+  }
+  return out;
+}
+
+void requireKnownMethods(const std::vector<std::string>& methods) {
+  for (const std::string& m : methods) {
+    if (!GeneratorRegistry::instance().contains(m))
+      makeGenerator(m);  // throws InvalidInput naming the known ones
+  }
+}
+
+GeneratorSet::GeneratorSet(const std::vector<std::string>& methods,
+                           const std::vector<PlacedObstacle>& obstacles) {
+  requireKnownMethods(methods);
+  std::map<std::tuple<std::string, std::string, std::string>, std::size_t> seen;
+  for (const std::string& method : methods) {
+    std::vector<std::size_t> row;
+    for (const PlacedObstacle& o : obstacles) {
+      const auto key = std::make_tuple(method, o.spec.family, o.spec.model);
+      auto [it, fresh] = seen.emplace(key, cache_.size());
+      if (fresh) {
+        GeneratorConfig config;
+        config.nn_family = o.spec.family;
+        config.nn_model = o.spec.model;
+        cache_.push_back(makeGenerator(method, config));
+      }
+      row.push_back(it->second);
+    }
+    index_.push_back(std::move(row));
+  }
+}
+
+const Generator& GeneratorSet::at(std::size_t m, std::size_t i) const {
+  return *cache_.at(index_.at(m).at(i));
+}
+
+MethodResult buildSpaces(const std::string& method, const GeneratorSet& generators, std::size_t m,
+                         const std::vector<std::vector<PointMatrix>>& visible,
+                         const std::vector<double>& times, double alpha) {
+  MethodResult row;
+  row.method = method;
+  row.min_distance = std::numeric_limits<double>::infinity();
+  double area = 0.0;
+  int count = 0;
+  for (std::size_t i = 0; i < visible.size(); ++i) {
+    MovingObstacle mo;
+    for (std::size_t k = 0; k < visible[i].size(); ++k) {
+      mo.spaces.push_back(generators.at(m, i).generate(Samples(visible[i][k]), alpha));
+      mo.times.push_back(times[k]);
+      area += mo.spaces.back().area();
+      ++count;
+    }
+    row.spaces.push_back(std::move(mo));
+  }
+  row.space_area_mean = area / std::max(count, 1);
+  return row;
+}
+
+FlightConfig flightConfig(const Scene& scene) {
+  FlightConfig flight;
+  flight.separation = scene.separation;
+  flight.acceleration = scene.acceleration;
+  flight.step = scene.control_step;
+  flight.goal_tolerance = scene.goal_tolerance;
+  return flight;
+}
+
+std::vector<std::vector<ObstacleTrack>> realiseTruths(const Scene& scene,
+                                                      const std::vector<PlacedObstacle>& obstacles,
+                                                      int episodes, std::uint64_t seed) {
+  const double track_dt = std::min(0.5, scene.slice / 2.0);
+  const double track_end = scene.horizon + flightConfig(scene).settle + 1.0;
+  std::vector<std::vector<ObstacleTrack>> tracks(static_cast<std::size_t>(episodes));
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    const PlacedObstacle& o = obstacles[i];
+    std::vector<double> times;
+    if (o.instance->moving()) {
+      for (double t = 0.0; t <= track_end; t += track_dt)
+        times.push_back(o.spec.time_offset + t);
+    } else {
+      times.push_back(0.0);
+    }
+    scenarios::Rng rng(scenarios::streamSeed("plan/truth", seed, i));
+    std::vector<PointMatrix> world;
+    for (const PointMatrix& m : o.instance->realise(times, episodes, rng))
+      world.push_back(o.toWorld(m));
+    for (int e = 0; e < episodes; ++e) {
+      ObstacleTrack tr;
+      tr.dt = track_dt;
+      for (const PointMatrix& m : world)
+        tr.positions.emplace_back(m.row(e).transpose());
+      tracks[static_cast<std::size_t>(e)].push_back(std::move(tr));
+    }
+  }
+  return tracks;
+}
+
+FlightSummary flyPlan(const std::vector<Waypoint>& plan,
+                      const std::vector<std::vector<ObstacleTrack>>& episodes,
+                      const FlightConfig& config, int threads) {
+  std::vector<FlightResult> results(episodes.size());
+  parallelFor(static_cast<int>(episodes.size()), std::max(1, threads), [&](int e) {
+    results[static_cast<std::size_t>(e)] =
+        flyEpisode(plan, episodes[static_cast<std::size_t>(e)], config);
+  });
+  FlightSummary s;
+  s.min_distance = std::numeric_limits<double>::infinity();
+  for (const FlightResult& f : results) {
+    s.losses += f.loss;
+    s.min_distance = std::min(s.min_distance, f.min_distance);
+    s.max_tracking_error = std::max(s.max_tracking_error, f.max_tracking_error);
+  }
+  s.flights = results.size();
+  return s;
+}
+
+void shortcutPath(og::PathGeometric& path) {
+  if (path.getStateCount() < 3)
+    return;
+  const ob::SpaceInformationPtr& si = path.getSpaceInformation();
+  path.interpolate(std::min<unsigned>(64, 4 * static_cast<unsigned>(path.getStateCount())));
+  const auto& s = path.getStates();
+  og::PathGeometric out(si);
+  out.append(s.front());
+  std::size_t i = 0;
+  while (i + 1 < s.size()) {
+    std::size_t j = s.size() - 1;
+    while (j > i + 1 && !si->checkMotion(s[i], s[j]))
+      --j;
+    out.append(s[j]);
+    i = j;
+  }
+  path = out;
+}
+
+double planarLength(const std::vector<Waypoint>& w) {
+  double len = 0.0;
+  for (std::size_t k = 1; k < w.size(); ++k)
+    len += (w[k].p - w[k - 1].p).norm();
+  return len;
+}
+
+void summarise(MethodResult& row, const RunTotals& t) {
+  const double n = row.solved;
+  if (row.solved > 0) {
+    row.path_length_mean = t.length / n;
+    row.path_length_std =
+        row.solved > 1
+            ? std::sqrt(std::max(
+                  0.0, (t.length_sq - n * row.path_length_mean * row.path_length_mean) / (n - 1.0)))
+            : 0.0;
+  }
+  if (row.runs > 0) {
+    row.plan_ms_mean = t.ms / row.runs;
+    row.checks_per_second = t.checks_per_s / row.runs;
+    row.motion_checks_per_second = t.motions_per_s / row.runs;
+  }
+  if (row.flights == 0)
+    row.min_distance = 0.0;
+  row.los_rate = row.flights > 0 ? static_cast<double>(row.losses) / row.flights : 0.0;
+  row.los_upper95 = wilsonUpper95(row.losses, row.flights);
+}
+
+}  // namespace obspace::planning

@@ -1,0 +1,295 @@
+#include <obspace/experiments/planners.hpp>
+#include <obspace/experiments/scene.hpp>
+#include <obspace/obstacle_space/error.hpp>
+#include <obspace/scenarios/family.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+#include <yaml-cpp/yaml.h>
+
+namespace obspace::planning {
+namespace {
+
+// Walks one YAML mapping: every key must be read once; leftovers are unknown keys.
+class Map {
+ public:
+  /// allowed: every key this mapping may hold (others are refused at once, before a missing key
+  /// is reported, so a misspelt key is named as such).
+  Map(const YAML::Node& node, std::string where, const std::string& file,
+      std::initializer_list<const char*> allowed)
+      : node_(node), where_(std::move(where)), file_(file) {
+    if (!node_.IsMap())
+      fail(where_.empty() ? "scene" : where_, "must be a mapping");
+    std::set<std::string> ok(allowed.begin(), allowed.end());
+    for (const auto& kv : node_) {
+      const std::string k = kv.first.as<std::string>();
+      if (!ok.count(k)) {
+        std::string list;
+        for (const std::string& n : ok)
+          list += (list.empty() ? "" : ", ") + n;
+        fail(key(k), "unknown key (known here: " + list + ")");
+      }
+    }
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw InvalidInput(file_ + ": " + key + ": " + what);
+  }
+
+  std::string key(const std::string& k) const { return where_.empty() ? k : where_ + "." + k; }
+
+  bool has(const std::string& k) const { return static_cast<bool>(node_[k]); }
+
+  YAML::Node get(const std::string& k) {
+    if (!has(k))
+      fail(key(k), "missing (required)");
+    return node_[k];
+  }
+
+  template <typename T>
+  T scalar(const std::string& k) {
+    const YAML::Node n = get(k);
+    if (!n.IsScalar())
+      fail(key(k), "must be a single value");
+    try {
+      return n.as<T>();
+    } catch (const YAML::Exception&) {
+      fail(key(k), "'" + n.Scalar() + "' is not a valid " + typeName<T>());
+    }
+  }
+
+  template <typename T>
+  T scalar(const std::string& k, T fallback) {
+    return has(k) ? scalar<T>(k) : fallback;
+  }
+
+  double number(const std::string& k, double lo, double hi, bool open_lo = false) {
+    return check(k, scalar<double>(k), lo, hi, open_lo);
+  }
+  double number(const std::string& k, double lo, double hi, bool open_lo, double fallback) {
+    return has(k) ? number(k, lo, hi, open_lo) : fallback;
+  }
+
+  double check(const std::string& k, double v, double lo, double hi, bool open_lo) {
+    if (!std::isfinite(v) || v < lo || v > hi || (open_lo && v == lo)) {
+      std::ostringstream s;
+      s << v << " is out of range " << (open_lo ? "(" : "[") << lo << ", " << hi << "]";
+      fail(key(k), s.str());
+    }
+    return v;
+  }
+
+  int integer(const std::string& k, double lo, double hi) {
+    const double v = number(k, lo, hi);
+    if (v != std::floor(v))
+      fail(key(k), "must be a whole number");
+    return static_cast<int>(v);
+  }
+
+  Point2 point(const std::string& k) {
+    const YAML::Node n = get(k);
+    if (!n.IsSequence() || n.size() != 2)
+      fail(key(k), "must be [x, y]");
+    Point2 p;
+    for (int i = 0; i < 2; ++i) {
+      try {
+        p(i) = n[i].as<double>();
+      } catch (const YAML::Exception&) {
+        fail(key(k), "must be [x, y] numbers");
+      }
+      if (!std::isfinite(p(i)))
+        fail(key(k), "must be finite");
+    }
+    return p;
+  }
+
+  std::pair<double, double> range(const std::string& k) {
+    const Point2 p = point(k);
+    if (!(p.y() > p.x()))
+      fail(key(k), "must be [low, high] with high > low");
+    return {p.x(), p.y()};
+  }
+
+ private:
+  template <typename T>
+  static const char* typeName() {
+    if constexpr (std::is_same_v<T, double>)
+      return "number";
+    else if constexpr (std::is_same_v<T, std::string>)
+      return "string";
+    else
+      return "integer";
+  }
+
+  YAML::Node node_;
+  std::string where_;
+  const std::string& file_;
+};
+
+// Distance [m] from p to the convex hull of the central share alpha of the obstacle's true
+// positions at scene time t (4000 samples; the farthest 1 - alpha by Mahalanobis distance left
+// out).
+double distanceToCentralRegion(const scenarios::Instance& instance, const SceneObstacle& o,
+                               const Point2& p, double t, double alpha) {
+  constexpr Eigen::Index kSamples = 4000;
+  scenarios::Rng rng(scenarios::streamSeed("scene/overlap", o.instance));
+  const PointMatrix s = instance.sampleAt(o.time_offset + t, kSamples, rng);
+  const Point2 mean = s.colwise().mean().transpose();
+  const PointMatrix c = s.rowwise() - mean.transpose();
+  const Eigen::Matrix2d cov = c.transpose() * c / static_cast<double>(kSamples - 1);
+  const Eigen::Matrix2d inv = (cov + 1e-12 * Eigen::Matrix2d::Identity()).inverse();
+  std::vector<std::pair<double, Eigen::Index>> d;
+  for (Eigen::Index i = 0; i < kSamples; ++i) {
+    const Point2 v = c.row(i).transpose();
+    d.emplace_back(v.dot(inv * v), i);
+  }
+  const auto keep = static_cast<std::size_t>(std::ceil(alpha * kSamples));
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(keep - 1), d.end());
+  const Eigen::Rotation2D<double> rot(o.rotation);
+  std::vector<Point2> central;
+  for (std::size_t k = 0; k < keep; ++k)
+    central.push_back(rot * (Point2(s.row(d[k].second).transpose()) - instance.anchor()) +
+                      o.position);
+  return ConvexPolygon::convexHull(central).distance(p);
+}
+
+}  // namespace
+
+bool Scene::moving() const {
+  return std::any_of(obstacles.begin(), obstacles.end(), [](const SceneObstacle& o) {
+    return scenarios::makeFamily(o.family)->moving();
+  });
+}
+
+std::vector<double> Scene::sliceTimes() const {
+  std::vector<double> t;
+  const int n = static_cast<int>(std::ceil(horizon / slice - 1e-9));
+  for (int k = 0; k <= n; ++k)
+    t.push_back(std::min(k * slice, horizon));
+  return t;
+}
+
+Scene loadScene(const std::string& path) {
+  YAML::Node root;
+  try {
+    if (!std::filesystem::is_regular_file(path))
+      throw InvalidInput(path + ": scene file not found");
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw InvalidInput(path + ": not a valid YAML scene (" + e.what() + ")");
+  }
+  if (!root || root.IsNull())
+    throw InvalidInput(path + ": empty scene file");
+  Scene s;
+  s.path = path;
+  Map top(root, "", path,
+          {"name", "alpha", "world", "ego", "time", "planner", "episodes", "obstacles"});
+  s.name = top.scalar<std::string>("name");
+  s.alpha = top.number("alpha", 0.0, 1.0, true);
+  if (s.alpha >= 1.0)
+    top.fail("alpha", "must be < 1");
+
+  Map world(top.get("world"), "world", path, {"x", "y"});
+  std::tie(s.x0, s.x1) = world.range("x");
+  std::tie(s.y0, s.y1) = world.range("y");
+  auto inside = [&](const Point2& p) {
+    return p.x() >= s.x0 && p.x() <= s.x1 && p.y() >= s.y0 && p.y() <= s.y1;
+  };
+
+  Map ego(top.get("ego"), "ego", path,
+          {"start", "goal", "speed", "separation", "acceleration", "goal_tolerance"});
+  s.start = ego.point("start");
+  s.goal = ego.point("goal");
+  if (!inside(s.start))
+    ego.fail("ego.start", "lies outside the world");
+  if (!inside(s.goal))
+    ego.fail("ego.goal", "lies outside the world");
+  s.speed = ego.number("speed", 0.0, 1000.0, true);
+  s.separation = ego.number("separation", 0.0, 1e5, true);
+  s.acceleration = ego.number("acceleration", 0.0, 1000.0, true);
+  s.goal_tolerance = ego.number("goal_tolerance", 0.0, 1e5, true);
+  if ((s.goal - s.start).norm() <= s.goal_tolerance)
+    ego.fail("ego.goal", "is within goal_tolerance of the start");
+
+  Map time(top.get("time"), "time", path, {"horizon", "slice", "control_step"});
+  s.horizon = time.number("horizon", 0.0, 1e5, true);
+  s.slice = time.number("slice", 0.0, s.horizon, true);
+  s.control_step = time.number("control_step", 0.0, 1.0, true, s.control_step);
+  if (s.horizon / s.slice > 2000.0)
+    time.fail("time.slice", "gives more than 2000 slices");
+  if ((s.goal - s.start).norm() - s.goal_tolerance > s.speed * s.horizon)
+    top.fail("time.horizon", "too short: the goal cannot be reached at ego.speed");
+
+  Map planner(top.get("planner"), "planner", path, {"name", "time", "repetitions"});
+  s.planner = planner.scalar<std::string>("name");
+  if (const std::string error = unknownPlannerMessage(s.planner); !error.empty())
+    planner.fail("planner.name", error);
+  s.plan_time = planner.number("time", 0.0, 600.0, true);
+  s.repetitions = planner.integer("repetitions", 1, 10000);
+  s.episodes = top.integer("episodes", 0, 1e6);
+
+  const YAML::Node list = top.get("obstacles");
+  if (!list.IsSequence() || list.size() == 0)
+    top.fail("obstacles", "must be a non-empty list");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string where = "obstacles[" + std::to_string(i) + "]";
+    Map m(list[i], where, path,
+          {"family", "instance", "position", "rotation", "time_offset", "visible", "model"});
+    SceneObstacle o;
+    o.family = m.scalar<std::string>("family");
+    scenarios::FamilyPtr family;
+    try {
+      family = scenarios::makeFamily(o.family);
+    } catch (const InvalidInput& e) {
+      m.fail(where + ".family", e.what());
+    }
+    const double instance = m.number("instance", 0.0, 1e15);
+    if (instance != std::floor(instance))
+      m.fail(where + ".instance", "must be a whole number");
+    o.instance = static_cast<std::uint64_t>(instance);
+    o.position = m.point("position");
+    o.rotation = m.number("rotation", -360.0, 360.0, false, 0.0) * std::numbers::pi / 180.0;
+    o.visible = m.integer("visible", 10, 100000);
+    o.time_offset = m.number("time_offset", 0.0, 1e5, false, 0.0);
+    if (m.has("model")) {
+      o.model = m.scalar<std::string>("model");
+      std::filesystem::path p(o.model);
+      if (p.is_relative())
+        p = std::filesystem::path(path).parent_path() / p;
+      if (!std::filesystem::is_regular_file(p))
+        m.fail(where + ".model", "model file '" + p.string() + "' not found");
+      o.model = p.string();
+    }
+    if (o.family == "motion" && !(o.time_offset > 0.0))
+      m.fail(where + ".time_offset",
+             "must be > 0 s for a motion obstacle (at 0 s all its "
+             "flights are at one point)");
+    if (o.family == "behavior" && o.time_offset + (family->moving() ? s.horizon : 0.0) > 150.0)
+      m.fail(where + ".time_offset",
+             "time_offset + time.horizon must be <= 150 s (the behavior predictor's span)");
+    // Refuse an obstacle whose central alpha region lies within the separation radius of the
+    // start at t = 0 or of the goal at the horizon.
+    o.built = family->instance(o.instance);
+    const scenarios::InstancePtr& inst = o.built;
+    for (const auto& [what, p, t] : {std::tuple{"start at t = 0", s.start, 0.0},
+                                     std::tuple{"goal at the horizon", s.goal, s.horizon}}) {
+      const double d = distanceToCentralRegion(*inst, o, p, t, s.alpha);
+      if (d <= s.separation) {
+        std::ostringstream msg;
+        msg << "overlaps the ego's " << what << ": the region holding alpha of its positions is "
+            << d << " m from it, within the separation radius " << s.separation << " m";
+        m.fail(where, msg.str());
+      }
+    }
+    s.obstacles.push_back(std::move(o));
+  }
+  return s;
+}
+
+}  // namespace obspace::planning

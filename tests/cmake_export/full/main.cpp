@@ -1,0 +1,47 @@
+// Uses the full installed package: registers the learned generator, builds an nn obstacle space
+// from the shipped motion family model (found under the installed prefix), and runs a scene.
+// Usage: consumer SCENE.yaml
+
+#include <iostream>
+
+#include <obspace/experiments/runner.hpp>
+#include <obspace/learned/nn.hpp>
+#include <obspace/obstacle_space/obstacle_space.hpp>
+#include <obspace/scenarios/family.hpp>
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::cerr << "usage: consumer SCENE.yaml\n";
+    return 2;
+  }
+  try {
+    obspace::registerLearnedGenerators();
+    const auto model = obspace::shippedModelPath("motion", "family");
+    obspace::GeneratorConfig config;
+    config.nn_family = "motion";
+    const auto instance = obspace::scenarios::makeFamily("motion")->instance(3);
+    obspace::scenarios::Rng rng(obspace::scenarios::streamSeed("consumer", 1));
+    const obspace::Samples visible(instance->sample(100, rng));
+    const obspace::ConvexPolygon space =
+        obspace::makeGenerator("nn", config)->generate(visible, 0.9);
+    std::cout << "consumer: nn model " << model.string() << ", space of " << space.size()
+              << " vertices, area " << space.area() << " m^2\n";
+
+    const obspace::planning::Scene scene = obspace::planning::loadScene(argv[1]);
+    obspace::planning::PlanOptions options;
+    options.methods = {"nn", "bb"};
+    options.repetitions = 1;
+    options.episodes = 2;
+    const obspace::planning::PlanReport report = obspace::planning::runScene(scene, options);
+    for (const auto& row : report.rows) {
+      std::cout << "consumer: " << row.method << " solved " << row.solved << "/" << row.runs << ", "
+                << row.flights << " flights\n";
+      if (row.runs != 1)
+        return 1;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "consumer: " << e.what() << '\n';
+    return 1;
+  }
+  return 0;
+}

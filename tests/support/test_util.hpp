@@ -1,0 +1,71 @@
+#pragma once
+// Test and benchmark helpers: seeded distributions with known answers (target
+// obspace_test_support, used by tests/ and apps/bench/).
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include <obspace/obstacle_space/obstacle_space.hpp>
+
+namespace obspace::test {
+
+/// The axis-aligned square with lower-left corner (x0, y0).
+inline ConvexPolygon square(double x0, double y0, double side) {
+  return ConvexPolygon(
+      {Point2(x0, y0), Point2(x0 + side, y0), Point2(x0 + side, y0 + side), Point2(x0, y0 + side)});
+}
+
+/// n draws of N(mean, cov), seeded.
+inline PointMatrix gaussian(Eigen::Index n, const Point2& mean, const Eigen::Matrix2d& cov,
+                            std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> z(0.0, 1.0);
+  const Eigen::Matrix2d L = cov.llt().matrixL();
+  PointMatrix p(n, 2);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double a = z(rng);
+    const double b = z(rng);
+    p.row(i) = (mean + L * Point2(a, b)).transpose();
+  }
+  return p;
+}
+
+/// A skewed two-lobe mixture [m] (not Gaussian), seeded.
+inline PointMatrix mixture(Eigen::Index n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> z(0.0, 1.0);
+  std::bernoulli_distribution lobe(0.35);
+  PointMatrix p(n, 2);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const bool second = lobe(rng);
+    const double a = z(rng), b = z(rng);
+    p(i, 0) = second ? 30.0 + 6.0 * a : 10.0 * a + 3.0 * b;
+    p(i, 1) = second ? 12.0 + 4.0 * b : 2.0 * a + 5.0 * b;
+  }
+  return p;
+}
+
+inline double normalCdf(double x) {
+  return 0.5 * std::erfc(-x / std::sqrt(2.0));
+}
+
+/// Inverse of normalCdf by bisection (|error| < 1e-12).
+inline double normalQuantile(double p) {
+  double lo = -40.0, hi = 40.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (normalCdf(mid) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+/// The correlated covariance used by the analytic tests: sigma 8 m and 3 m, major axis at 30 deg.
+inline Eigen::Matrix2d correlatedCov() {
+  const double t = 30.0 * std::numbers::pi / 180.0;
+  Eigen::Matrix2d R;
+  R << std::cos(t), -std::sin(t), std::sin(t), std::cos(t);
+  return R * Eigen::Vector2d(64.0, 9.0).asDiagonal() * R.transpose();
+}
+
+}  // namespace obspace::test

@@ -1,0 +1,76 @@
+// Every shipped model, found the way an installed program finds it (the model search path, here
+// the build tree's share/obspace/models), still has the quality its manifest records: a short
+// evaluation on its own family and protocol (100 tasks per alpha instead of 1000, 20,000 truth
+// samples instead of 100,000, 10 instances instead of 50 under the family protocol).
+//
+// Tolerance, from the sampling error of the short run: the mean over alphas of the coverage
+// error may differ from the recorded one by 0.3 pp plus 35% of it (family models' errors vary
+// between instances: 10 instances give a spread of about 20% in a mean of 5 pp), and the mean
+// correctness may be at most 4 points below the recorded one (100 tasks: sd 1-2 points). A model
+// trained for another obstacle, an uncalibrated or a damaged one misses these by far (a wrong
+// family's model is refused outright).
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include <obspace/learned/nn.hpp>
+#include <obspace/scenarios/evaluation.hpp>
+
+namespace obspace {
+namespace {
+
+double mean(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v)
+    s += x;
+  return s / static_cast<double>(v.size());
+}
+
+class ShippedModel : public ::testing::TestWithParam<std::pair<const char*, const char*>> {};
+
+TEST_P(ShippedModel, ReproducesItsRecordedQuality) {
+  const auto [family, protocol] = GetParam();
+  registerLearnedGenerators();
+  configureTorchRuntime(1);
+  const std::filesystem::path model = shippedModelPath(family, protocol);
+  std::ifstream in(model.string() + ".json");
+  ASSERT_TRUE(in) << model << ".json";
+  const nlohmann::json manifest = nlohmann::json::parse(in);
+  const nlohmann::json& recorded = manifest.at("evaluation");
+
+  scenarios::EvaluationConfig c;
+  c.family = family;
+  c.protocol = scenarios::parseProtocol(protocol);
+  c.methods = scenarios::parseMethodList("nn:100");
+  c.alphas = recorded.at("alphas").get<std::vector<double>>();
+  c.tasks = 100;
+  c.truth = 20000;
+  c.instances = 10;
+  c.seed = 1;
+  c.threads = 2;
+  const scenarios::EvaluationResult r = scenarios::evaluate(c);
+  std::vector<double> mae, correct;
+  for (const auto& row : r.rows) {
+    mae.push_back(row.mae_pp);
+    correct.push_back(row.correctness);
+  }
+  const double rec_mae = mean(recorded.at("mae_pp").get<std::vector<double>>());
+  const double rec_correct = mean(recorded.at("correctness").get<std::vector<double>>());
+  EXPECT_NEAR(mean(mae), rec_mae, 0.3 + 0.35 * rec_mae) << family << "_" << protocol;
+  EXPECT_GE(mean(correct), rec_correct - 0.04) << family << "_" << protocol;
+  std::printf("[ %s_%s ] mean error %.3f pp (recorded %.3f), correctness %.3f (recorded %.3f)\n",
+              family, protocol, mean(mae), rec_mae, mean(correct), rec_correct);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, ShippedModel,
+    ::testing::Values(std::pair{"motion", "paper"}, std::pair{"motion", "family"},
+                      std::pair{"behavior", "paper"}, std::pair{"behavior", "family"},
+                      std::pair{"sensor", "paper"}, std::pair{"sensor", "family"}),
+    [](const auto& info) { return std::string(info.param.first) + "_" + info.param.second; });
+
+}  // namespace
+}  // namespace obspace

@@ -1,0 +1,179 @@
+// The scene runner's stages, one at a time (runScene chains them; test_cli runs it whole).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/SimpleSetup.h>
+
+#include <obspace/collision/collision.hpp>
+#include <obspace/experiments/problem.hpp>
+#include <obspace/experiments/runner.hpp>
+#include <obspace/obstacle_space/error.hpp>
+
+#include "test_util.hpp"
+
+namespace obspace::planning {
+namespace {
+
+const std::string kSmall = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_small.yaml";
+const std::string kMoving = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_moving.yaml";
+
+TEST(Runner, PlacingMapsTheAnchorToThePositionAndRotates) {
+  Scene scene = loadScene(kSmall);
+  scene.obstacles[0].rotation = std::numbers::pi / 2;
+  const std::vector<PlacedObstacle> placed = placeObstacles(scene);
+  ASSERT_EQ(placed.size(), 2u);
+  const PlacedObstacle& o = placed[0];
+  PointMatrix local(2, 2);
+  local.row(0) = o.instance->anchor().transpose();
+  local.row(1) = (o.instance->anchor() + Point2(1.0, 0.0)).transpose();
+  const PointMatrix world = o.toWorld(local);
+  EXPECT_NEAR((Point2(world.row(0).transpose()) - o.spec.position).norm(), 0.0, 1e-12);
+  // One metre along +x in the instance is one metre along +y in the world after 90 degrees.
+  EXPECT_NEAR(world(1, 0) - world(0, 0), 0.0, 1e-12);
+  EXPECT_NEAR(world(1, 1) - world(0, 1), 1.0, 1e-12);
+}
+
+TEST(Runner, VisibleSamplesAreSeededPerObstacleAndSlice) {
+  const Scene scene = loadScene(kMoving);
+  const auto placed = placeObstacles(scene);
+  const std::vector<double> times = scene.sliceTimes();
+  const auto a = drawVisible(placed, times, 3), b = drawVisible(placed, times, 3);
+  const auto c = drawVisible(placed, times, 4);
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_EQ(a[0].size(), times.size());  // a moving obstacle: one set per slice
+  EXPECT_EQ(a[0][0].rows(), scene.obstacles[0].visible);
+  EXPECT_TRUE(a[0][2].isApprox(b[0][2]));
+  EXPECT_FALSE(a[0][2].isApprox(c[0][2]));
+  // The obstacle moves: its samples' centre moves between slices.
+  const Point2 m0 = a[0].front().colwise().mean().transpose();
+  const Point2 m1 = a[0].back().colwise().mean().transpose();
+  EXPECT_GT((m1 - m0).norm(), 100.0);
+  const Scene still = loadScene(kSmall);
+  EXPECT_EQ(drawVisible(placeObstacles(still), {0.0, 5.0}, 3)[1].size(), 1u);  // static: one set
+}
+
+TEST(Runner, GeneratorsAreBuiltOncePerMethodAndSpacesMatchThem) {
+  const Scene scene = loadScene(kSmall);  // two sensor obstacles
+  const auto placed = placeObstacles(scene);
+  const GeneratorSet generators({"bb", "gauss"}, placed);
+  EXPECT_EQ(generators.built(), 2u);  // not one per obstacle
+  const auto visible = drawVisible(placed, {0.0}, 1);
+  const MethodResult row = buildSpaces("gauss", generators, 1, visible, {0.0}, scene.alpha);
+  ASSERT_EQ(row.spaces.size(), 2u);
+  const ConvexPolygon direct = makeGenerator("gauss")->generate(Samples(visible[1][0]), 0.9);
+  EXPECT_NEAR(row.spaces[1].spaces[0].area(), direct.area(), 1e-12);
+  EXPECT_NEAR(row.space_area_mean,
+              0.5 * (row.spaces[0].spaces[0].area() + row.spaces[1].spaces[0].area()), 1e-9);
+  try {
+    GeneratorSet({"bb", "nope"}, placed);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown method 'nope'"), std::string::npos);
+  }
+}
+
+TEST(Runner, TruthsAndFlightsAreDeterministicWhateverTheThreads) {
+  const Scene scene = loadScene(kSmall);
+  const auto placed = placeObstacles(scene);
+  const auto tracks = realiseTruths(scene, placed, 6, 9);
+  ASSERT_EQ(tracks.size(), 6u);
+  ASSERT_EQ(tracks[0].size(), 2u);
+  EXPECT_EQ(tracks[0][0].positions.size(), 1u);  // static obstacles stand still
+  EXPECT_FALSE(tracks[0][0].positions[0].isApprox(tracks[1][0].positions[0]));
+  const std::vector<Waypoint> plan =
+      timeAtSpeed({scene.start, Point2(0.0, 5.5), scene.goal}, scene.speed);
+  const FlightConfig flight = flightConfig(scene);
+  const FlightSummary one = flyPlan(plan, tracks, flight, 1);
+  const FlightSummary three = flyPlan(plan, tracks, flight, 3);
+  EXPECT_EQ(one.flights, 6u);
+  EXPECT_EQ(one.losses, three.losses);
+  EXPECT_EQ(one.min_distance, three.min_distance);
+  EXPECT_EQ(one.max_tracking_error, three.max_tracking_error);
+  // A failing flight fails the call with its message (never std::terminate).
+  std::vector<std::vector<ObstacleTrack>> broken = tracks;
+  broken[4][1].positions.clear();
+  try {
+    flyPlan(plan, broken, flight, 2);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("obstacle track without positions"), std::string::npos);
+  }
+}
+
+TEST(Runner, ProblemSwitchesFieldsAndRestartsItsDraws) {
+  Scene scene = loadScene(kSmall);
+  MovingObstacle blocking{{0.0}, {test::square(-1, -1, 2)}},
+      elsewhere{{0.0}, {test::square(7, 4, 1)}};
+  const auto problem = makePlanningProblem(scene, {{blocking}, {elsewhere}});
+  EXPECT_FALSE(problem->spaceTime());
+  EXPECT_EQ(problem->fieldCount(), 2u);
+  auto& ss = problem->setup();
+  ompl::base::ScopedState<> centre(ss.getStateSpace());
+  centre[0] = 0.0, centre[1] = 0.0;
+  problem->useField(0);
+  EXPECT_FALSE(ss.getSpaceInformation()->isValid(centre.get()));
+  problem->useField(1);
+  EXPECT_TRUE(ss.getSpaceInformation()->isValid(centre.get()));
+  const std::uint32_t s1 = problem->beginRun(42);
+  EXPECT_EQ(problem->stateChecks(), 0u);  // restarted
+  ss.getSpaceInformation()->isValid(centre.get());
+  EXPECT_EQ(problem->stateChecks(), 1u);
+  EXPECT_EQ(problem->beginRun(42), s1);  // the same seed restarts the same draws
+  EXPECT_NE(problem->beginRun(43), s1);
+  // A straight solved path becomes timed waypoints at the ego's speed.
+  ompl::geometric::PathGeometric path(ss.getSpaceInformation());
+  ompl::base::ScopedState<> a(ss.getStateSpace()), b(ss.getStateSpace());
+  a[0] = -9, a[1] = 0, b[0] = -5, b[1] = 3;
+  path.append(a.get());
+  path.append(b.get());
+  const std::vector<Waypoint> w = problem->waypoints(path);
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_NEAR(w[1].t, 5.0 / scene.speed, 1e-12);
+  EXPECT_NEAR(planarLength(w), 5.0, 1e-12);
+  EXPECT_TRUE(
+      makePlanningProblem(loadScene(kMoving), {{MovingObstacle{{0.0}, {test::square(0, 0, 1)}}}})
+          ->spaceTime());
+}
+
+TEST(Runner, ShortcutStraightensAFreeDetour) {
+  const Scene scene = loadScene(kSmall);
+  const auto problem =
+      makePlanningProblem(scene, {{MovingObstacle{{0.0}, {test::square(8, 4, 1)}}}});
+  const auto si = problem->setup().getSpaceInformation();
+  ompl::geometric::PathGeometric path(si);
+  ompl::base::ScopedState<> s(si->getStateSpace());
+  for (const auto& [x, y] :
+       {std::pair{-9.0, 0.0}, {-5.0, 4.0}, {0.0, -4.0}, {5.0, 4.0}, {9.0, 0.0}}) {
+    s[0] = x, s[1] = y;
+    path.append(s.get());
+  }
+  shortcutPath(path);
+  EXPECT_EQ(path.getStateCount(), 2u);  // nothing in between: one straight motion
+  EXPECT_NEAR(path.length(), 18.0, 1e-9);
+}
+
+TEST(Runner, SummariseGivesMeansSpreadAndWilsonBound) {
+  MethodResult row;
+  row.runs = 4;
+  row.solved = 3;
+  row.flights = 300;
+  row.losses = 3;
+  RunTotals t;
+  t.length = 30.0 + 32.0 + 34.0;
+  t.length_sq = 900.0 + 1024.0 + 1156.0;
+  t.ms = 400.0;
+  summarise(row, t);
+  EXPECT_NEAR(row.path_length_mean, 32.0, 1e-12);
+  EXPECT_NEAR(row.path_length_std, 2.0, 1e-9);
+  EXPECT_NEAR(row.plan_ms_mean, 100.0, 1e-12);
+  EXPECT_NEAR(row.los_rate, 0.01, 1e-12);
+  EXPECT_NEAR(row.los_upper95, wilsonUpper95(3, 300), 1e-15);
+}
+
+}  // namespace
+}  // namespace obspace::planning
