@@ -2,6 +2,7 @@
 # by EM + GMR) and the paper's evaluation harness.
 obspace_add_library(scenarios SOURCES
   src/behavior.cpp
+  src/certify.cpp
   src/evaluation.cpp
   src/family.cpp
   src/gmm.cpp

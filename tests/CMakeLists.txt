@@ -10,6 +10,7 @@ add_executable(obspace_tests
   test_scenarios.cpp
   test_nn.cpp
   test_models.cpp
+  test_certify.cpp
 )
 target_link_libraries(obspace_tests PRIVATE obspace::experiments obspace_test_support
                                             GTest::gtest_main nlohmann_json::nlohmann_json

@@ -70,7 +70,7 @@ TEST(Cli, HelpOnEverySubcommand) {
       {"generate", "--method"}, {"compare", "--methods"},  {"example", "--n"},
       {"sample", "--family"},   {"evaluate", "--tasks"},   {"dataset", "--label-frames"},
       {"train", "--steps"},     {"calibrate", "--margin"}, {"plan", "--scene"},
-      {"models", "--json"}};
+      {"models", "--json"},     {"certify", "--delta"}};
   const Result top = run("--help");
   EXPECT_EQ(top.code, 0);
   for (const auto& [sub, option] : subs) {

@@ -45,7 +45,7 @@ TEST(Generators, RefuseBadAlphaAndUnknownNames) {
     makeGenerator("nope");
     FAIL();
   } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("known: bb, expert, gauss, ilp, nn, optimal"),
+    EXPECT_NE(std::string(e.what()).find("known: bb, expert, gauss, ilp, nn, optimal, tolerance"),
               std::string::npos)
         << e.what();
   }
@@ -241,6 +241,49 @@ TEST(Generators, CoarseToFineOptimalMatchesExhaustiveSearch) {
     }
   }
   std::printf("coarse-to-fine / exhaustive-256 area, worst: %.4f\n", worst);
+}
+
+}  // namespace
+}  // namespace obspace
+
+namespace obspace {
+namespace {
+
+TEST(Tolerance, RankIsTheBinomialOrderStatistic) {
+  EXPECT_EQ(toleranceRank(50, 0.9, 0.05), 49);  // P(Bin(50, 0.9) <= 48) >= 0.95 first at r = 49
+  EXPECT_EQ(toleranceRank(100, 0.9, 0.05), 96);
+  EXPECT_EQ(toleranceRank(59, 0.95, 0.05), 59);  // 0.95^59 <= 0.05: the largest of 59
+  EXPECT_THROW(toleranceRank(58, 0.95, 0.05), InvalidInput);
+  EXPECT_THROW(toleranceRank(50, 0.9, 0.0), InvalidInput);
+}
+
+TEST(Tolerance, GaugeIsTheScaleThatReachesThePoint) {
+  const ConvexPolygon sq = test::square(-1, -1, 2);  // centroid 0
+  EXPECT_NEAR(gauge(sq, Point2(0.5, 0.0)), 0.5, 1e-12);
+  EXPECT_NEAR(gauge(sq, Point2(3.0, -2.0)), 3.0, 1e-12);
+  EXPECT_NEAR(gauge(sq, Point2(0.0, 0.0)), 0.0, 1e-12);
+  const Point2 p(1.7, 0.4);
+  EXPECT_TRUE(sq.scaled(gauge(sq, p) * (1 + 1e-9)).contains(p));
+  EXPECT_FALSE(sq.scaled(gauge(sq, p) * (1 - 1e-9)).contains(p));
+}
+
+// The guarantee on a distribution with a known answer: over 400 tasks of 100 samples of a
+// correlated Gaussian, the share of spaces whose true coverage (20,000 fresh samples) reaches
+// alpha is at least 1 - delta = 0.95 up to 3 binomial sd (0.011).
+TEST(Tolerance, CoversAlphaWithProbabilityOneMinusDelta) {
+  const ToleranceGenerator g(0.05, 1);
+  const PointMatrix truth = test::gaussian(20000, Point2(3, -2), test::correlatedCov(), 99);
+  for (double alpha : {0.8, 0.9, 0.95}) {
+    int ok = 0;
+    for (int t = 0; t < 400; ++t) {
+      const Samples s(test::gaussian(100, Point2(3, -2), test::correlatedCov(), 1000 + t));
+      ok += g.generate(s, alpha).coverage(truth) >= alpha;
+    }
+    EXPECT_GE(ok / 400.0, 0.95 - 0.033) << "alpha " << alpha;
+  }
+  EXPECT_THROW(
+      g.generate(Samples(test::gaussian(60, Point2(0, 0), test::correlatedCov(), 1)), 0.95),
+      InvalidInput);  // 40 calibration points cannot certify 0.95
 }
 
 }  // namespace

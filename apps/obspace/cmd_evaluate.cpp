@@ -107,18 +107,27 @@ int runEvaluate(const EvaluateArgs& args) {
                     {"mean_ms", row.mean_ms},
                     {"tasks", row.tasks},
                     {"scale", row.scale}});
+    if (row.certified) {
+      rows.back()["certified"] = true;
+      rows.back()["delta"] = row.delta;
+      rows.back()["correctness_ci95"] = {row.correctness_lo, row.correctness_hi};
+    }
   }
-  const nlohmann::json out{{"family", c.family},
-                           {"protocol", args.protocol},
-                           {"seed", c.seed},
-                           {"instance_seed", c.instance_seed},
-                           {"instances", r.instances},
-                           {"truth", c.truth},
-                           {"pool", scenarios::poolSize(c)},
-                           {"wall_s", r.wall_s},
-                           {"sampling_s", r.sampling_s},
-                           {"calibrate", c.calibrate},
-                           {"rows", rows}};
+  nlohmann::json out{{"family", c.family},
+                     {"protocol", args.protocol},
+                     {"seed", c.seed},
+                     {"instance_seed", c.instance_seed},
+                     {"instances", r.instances},
+                     {"truth", c.truth},
+                     {"pool", scenarios::poolSize(c)},
+                     {"wall_s", r.wall_s},
+                     {"sampling_s", r.sampling_s},
+                     {"calibrate", c.calibrate},
+                     {"rows", rows}};
+  if (c.certify > 0.0) {
+    out["certify_delta"] = c.certify;
+    out["certify_confidence_delta"] = c.certify_confidence;
+  }
   const std::string md = markdown(c, r);
   if (!args.json.empty())
     writeJson(args.json, out);
@@ -232,6 +241,16 @@ Subcommand addEvaluate(CLI::App& parent, const Context&) {
       ->capture_default_str();
   sub->add_option("--calibration-tasks", c.calibration_tasks, "tasks per alpha for --calibrate-to")
       ->capture_default_str();
+  sub->add_option("--certify", c.certify,
+                  "compare at certified correctness: split-conformal certificate of every method "
+                  "with this delta, on --calibration-instances fresh instances (0: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.999999));
+  sub->add_option("--certify-confidence", c.certify_confidence,
+                  "with --certify: 0 for the marginal rule, else the confidence delta of the "
+                  "training-conditional rule")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.999999));
   addGeneratorOptions(*sub, c.generators);
   return {sub, [a] { return runEvaluate(*a); }};
 }

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include <obspace/learned/nn.hpp>
+#include <obspace/scenarios/certify.hpp>
 
 #include "common.hpp"
 
@@ -13,7 +14,7 @@ namespace {
 
 struct GenerateArgs {
   GeneratorConfig config;
-  std::string method, input, json;
+  std::string method, input, json, certificate;
   double alpha = 0.0;
 };
 
@@ -23,7 +24,12 @@ int runGenerate(const GenerateArgs& a) {
   const GeneratorPtr generator =
       makeGenerator(a.method, a.config);  // unknown names fail before I/O
   const Samples samples(readPointsCsv(a.input));
-  const ConvexPolygon polygon = generator->generate(samples, a.alpha);
+  ConvexPolygon polygon = generator->generate(samples, a.alpha);
+  if (!a.certificate.empty()) {
+    const scenarios::Certificate cert = scenarios::loadCertificate(a.certificate);
+    cert.requireFor(a.method, samples.size());
+    polygon = polygon.scaled(cert.scaleAt(a.alpha));
+  }
   if (a.json != "-") {
     std::cout << std::setprecision(10) << a.method << " alpha=" << a.alpha
               << " area=" << polygon.area()
@@ -55,6 +61,9 @@ Subcommand addGenerate(CLI::App& parent, const Context&) {
   sub->add_option("--alpha", a->alpha, "confidence level in (0, 1)")->required();
   sub->add_option("--input", a->input, "CSV file of x,y samples [m]")->required();
   sub->add_option("--json", a->json, "write the polygon as JSON to FILE ('-': stdout)");
+  sub->add_option("--certificate", a->certificate,
+                  "scale the space by this certificate (obspace certify) for its method, sample "
+                  "count and alpha");
   addGeneratorOptions(*sub, a->config);
   return {sub, [a] { return runGenerate(*a); }};
 }

@@ -37,6 +37,12 @@ void addGeneratorOptions(CLI::App& app, GeneratorConfig& config) {
                  "expert: allowed coverage above alpha")
       ->capture_default_str()
       ->check(CLI::Range(1e-6, 0.5));
+  app.add_option("--tolerance-delta", config.tolerance_delta,
+                 "tolerance: allowed probability of coverage below alpha")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-6, 0.999999));
+  app.add_option("--tolerance-seed", config.tolerance_seed, "tolerance: seed of the sample split")
+      ->capture_default_str();
 }
 
 void addCalibrationOptions(CLI::App& app, TrainConfig& config) {

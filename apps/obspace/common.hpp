@@ -67,6 +67,7 @@ Subcommand addCompare(CLI::App& parent, const Context& context);
 Subcommand addExample(CLI::App& parent, const Context& context);
 Subcommand addSample(CLI::App& parent, const Context& context);
 Subcommand addEvaluate(CLI::App& parent, const Context& context);
+Subcommand addCertify(CLI::App& parent, const Context& context);
 Subcommand addDataset(CLI::App& parent, const Context& context);
 Subcommand addTrain(CLI::App& parent, const Context& context);
 Subcommand addCalibrate(CLI::App& parent, const Context& context);
@@ -75,9 +76,9 @@ Subcommand addModels(CLI::App& parent, const Context& context);
 
 /// Every subcommand's registration function, in the order --help lists them.
 using AddFn = Subcommand (*)(CLI::App&, const Context&);
-inline constexpr AddFn kSubcommands[] = {addGenerate, addCompare, addExample, addSample,
-                                         addEvaluate, addDataset, addTrain,   addCalibrate,
-                                         addPlan,     addModels};
+inline constexpr AddFn kSubcommands[] = {addGenerate,  addCompare, addExample, addSample,
+                                         addEvaluate,  addCertify, addDataset, addTrain,
+                                         addCalibrate, addPlan,    addModels};
 
 /// Process-wide settings of the app (never made by the libraries): OMPL's console messages to
 /// stderr (warnings and errors) and the learned generator registered. Subcommands that run

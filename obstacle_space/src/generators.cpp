@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <optional>
+#include <random>
 #include <string>
 
 #include <Eigen/Eigenvalues>
@@ -264,6 +266,69 @@ ConvexPolygon GaussGenerator::generate(const Samples& samples, double alpha) con
   const Eigen::Vector2d e1 = eig.eigenvectors().col(0) * half(0);
   const Eigen::Vector2d e2 = eig.eigenvectors().col(1) * half(1);
   return ConvexPolygon::parallelogram(samples.mean() - e1 - e2, 2.0 * e1, 2.0 * e2);
+}
+
+double gauge(const ConvexPolygon& polygon, const Point2& p) {
+  const Point2 c = polygon.centroid();
+  const std::vector<Point2>& v = polygon.vertices();
+  double g = 0.0;
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const Point2 a = v[k], b = v[(k + 1) % v.size()];
+    const Point2 normal(b.y() - a.y(), a.x() - b.x());  // outward for counter-clockwise vertices
+    g = std::max(g, normal.dot(p - c) / normal.dot(a - c));
+  }
+  return g;
+}
+
+int toleranceRank(int m, double alpha, double delta) {
+  requireAlpha(alpha);
+  if (!(delta > 0.0 && delta < 1.0))
+    throw InvalidInput("delta must be in (0, 1)");
+  // Binomial(m, alpha) CDF, accumulated in log space term by term.
+  double cdf = 0.0;
+  for (int r = 1; r <= m; ++r) {
+    const int j = r - 1;
+    const double log_term = std::lgamma(m + 1.0) - std::lgamma(j + 1.0) - std::lgamma(m - j + 1.0) +
+                            j * std::log(alpha) + (m - j) * std::log1p(-alpha);
+    cdf += std::exp(log_term);
+    if (cdf >= 1.0 - delta)
+      return r;
+  }
+  throw InvalidInput("tolerance: " + std::to_string(m) +
+                     " calibration samples are too few for alpha " + std::to_string(alpha) +
+                     " at delta " + std::to_string(delta));
+}
+
+ToleranceGenerator::ToleranceGenerator(double delta, std::uint64_t seed)
+    : delta_(delta), seed_(seed) {
+  if (!(delta > 0.0 && delta < 1.0))
+    throw InvalidInput("tolerance: delta must be in (0, 1)");
+}
+
+ConvexPolygon ToleranceGenerator::generate(const Samples& samples, double alpha) const {
+  requireAlpha(alpha);
+  const PointMatrix& pts = samples.points();
+  const Eigen::Index n = pts.rows();
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  std::mt19937_64 rng(seed_);
+  std::shuffle(order.begin(), order.end(), rng);
+  // A third fits the shape, two thirds calibrate (alpha 0.95 at delta 0.05 needs 59).
+  const Eigen::Index fit = std::max<Eigen::Index>(Samples::kMinCount, n / 3), m = n - fit;
+  if (m < 1)
+    throw InvalidInput("tolerance: too few samples to split");
+  const int rank = toleranceRank(static_cast<int>(m), alpha, delta_);  // before any work
+  PointMatrix half(fit, 2);
+  for (Eigen::Index i = 0; i < fit; ++i)
+    half.row(i) = pts.row(order[static_cast<std::size_t>(i)]);
+  const ConvexPolygon shape = GaussGenerator().generate(Samples(half), alpha);
+  std::vector<double> g;
+  g.reserve(static_cast<std::size_t>(m));
+  for (Eigen::Index i = fit; i < n; ++i)
+    g.push_back(gauge(shape, Point2(pts.row(order[static_cast<std::size_t>(i)]).transpose())));
+  std::nth_element(g.begin(), g.begin() + (rank - 1), g.end());
+  // Points on the boundary count as inside: a hair above the gauge keeps the rank-th point in.
+  return shape.scaled(std::max(g[static_cast<std::size_t>(rank - 1)], 1e-9) * (1.0 + 1e-12));
 }
 
 }  // namespace obspace

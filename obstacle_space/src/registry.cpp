@@ -20,6 +20,11 @@ GeneratorRegistry::GeneratorRegistry() {
                       [](const GeneratorConfig& c) {
                         return std::make_shared<IlpGenerator>(c.kde, c.ilp_frames);
                       }});
+  entries_.push_back(
+      {"tolerance", "distribution-free per-task tolerance region (split samples, order statistic)",
+       [](const GeneratorConfig& c) {
+         return std::make_shared<ToleranceGenerator>(c.tolerance_delta, c.tolerance_seed);
+       }});
   entries_.push_back({"optimal", "minimum-area box of KDE mass alpha over a dense frame set",
                       [](const GeneratorConfig& c) {
                         return std::make_shared<OptimalGenerator>(c.kde, c.optimal_frames,

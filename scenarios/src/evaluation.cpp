@@ -1,6 +1,7 @@
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/generators.hpp>
 #include <obspace/obstacle_space/parallel.hpp>
+#include <obspace/scenarios/certify.hpp>
 #include <obspace/scenarios/evaluation.hpp>
 
 #include <algorithm>
@@ -182,6 +183,13 @@ void validate(const EvaluationConfig& c) {
   }
   if (c.threads < 0)
     throw InvalidInput("threads must be >= 0");
+  if (c.certify != 0.0) {
+    if (c.calibrate > 0.0)
+      throw InvalidInput("certify and calibrate exclude each other");
+    const int k = c.protocol == Protocol::kFamily ? c.calibration_instances : c.calibration_tasks;
+    conformalQuantile(std::vector<double>(static_cast<std::size_t>(std::max(k, 0)), 1.0), c.certify,
+                      c.certify_confidence);  // delta valid and K big enough
+  }
 }
 
 EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& progress) {
@@ -225,7 +233,8 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
   // Equal-correctness comparison: per method and alpha, the scale that puts the wanted share of
   // calibration tasks above alpha.
   std::vector<double> scale(nm * na, 1.0);
-  if (config.calibrate > 0.0) {
+  const bool certifying = config.certify > 0.0;
+  if (config.calibrate > 0.0 || certifying) {
     const int nc = config.protocol == Protocol::kPaper ? 1 : config.calibration_instances;
     say("evaluate: calibrating every method on " + std::to_string(config.calibration_tasks) +
         " tasks per alpha from " + std::to_string(nc) + " calibration instance(s)");
@@ -233,7 +242,9 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
     parallelFor(nc, threads, [&](int k) {
       cal[static_cast<std::size_t>(k)] = prepare(config, *family, k, true);
     });
-    const int ct = config.calibration_tasks;
+    // Certifying under the family protocol: one task on each calibration instance.
+    const int ct =
+        certifying && config.protocol == Protocol::kFamily ? nc : config.calibration_tasks;
     std::vector<double> need(nm * na * static_cast<std::size_t>(ct));
     parallelFor(ct * static_cast<int>(na), threads, [&](int job) {
       const int t = job / static_cast<int>(na);
@@ -250,13 +261,23 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
             continue;
           const ConvexPolygon poly = generators[m]->generate(visible, config.alphas[a]);
           need[(m * na + a) * static_cast<std::size_t>(ct) + static_cast<std::size_t>(t)] =
-              coverageScale(poly, d.truth, config.alphas[a], 0.2, 5.0);
+              certifying ? neededScale(poly, d.truth, config.alphas[a])
+                         : coverageScale(poly, d.truth, config.alphas[a], 0.2, 5.0);
         }
       }
     });
     for (std::size_t k = 0; k < nm * na; ++k) {
       std::vector<double> v(need.begin() + static_cast<long>(k * ct),
                             need.begin() + static_cast<long>((k + 1) * ct));
+      if (certifying) {
+        scale[k] = conformalQuantile(v, config.certify, config.certify_confidence);
+        if (!std::isfinite(scale[k])) {
+          throw InvalidInput("evaluate: " + config.methods[k / na].label() +
+                             " cannot be certified at alpha " +
+                             std::to_string(config.alphas[k % na]));
+        }
+        continue;
+      }
       std::sort(v.begin(), v.end());
       const std::size_t q = std::min(
           v.size() - 1, static_cast<std::size_t>(std::ceil(config.calibrate * v.size())) - 1);
@@ -324,6 +345,12 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
       row.mse = sq_sum / nt;
       row.rmse_pp = 100.0 * std::sqrt(row.mse);
       row.correctness = static_cast<double>(correct) / nt;
+      const Interval ci =
+          wilson95(static_cast<std::uint64_t>(correct), static_cast<std::uint64_t>(nt));
+      row.correctness_lo = ci.lo;
+      row.correctness_hi = ci.hi;
+      row.certified = certifying;
+      row.delta = config.certify;
       row.mean_area = area / nt;
       row.mean_ms = ms / nt;
       result.rows.push_back(row);

@@ -1,4 +1,5 @@
 #include <obspace/experiments/flight.hpp>
+#include <obspace/scenarios/certify.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
 #include <algorithm>
@@ -137,13 +138,7 @@ FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<Obs
 }
 
 double wilsonUpper95(std::uint64_t k, std::uint64_t n) {
-  if (n == 0)
-    return 1.0;
-  const double z = 1.959963984540054, nn = static_cast<double>(n);
-  const double p = static_cast<double>(k) / nn;
-  const double centre = p + z * z / (2.0 * nn);
-  const double half = z * std::sqrt(p * (1.0 - p) / nn + z * z / (4.0 * nn * nn));
-  return std::min(1.0, (centre + half) / (1.0 + z * z / nn));
+  return scenarios::wilson95(k, n).hi;
 }
 
 }  // namespace obspace::planning

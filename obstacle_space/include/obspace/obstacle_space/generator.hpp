@@ -40,13 +40,15 @@ struct GeneratorConfig {
   int optimal_refine = 2;              ///< optimal: best coarse frames refined (0: exhaustive)
   int expert_frames = 16;              ///< expert: frames tried by generate(), smallest kept
   double expert_tolerance = 0.005;     ///< expert: coverage may exceed alpha by at most this
+  double tolerance_delta = 0.05;       ///< tolerance: allowed probability of coverage below alpha
+  std::uint64_t tolerance_seed = 1;    ///< tolerance: seed of the fit/calibration split
   std::string nn_model;                ///< nn: model file (empty: the shipped model of nn_family)
   std::string nn_family;               ///< nn: the family the model must be trained for
   std::string nn_protocol = "family";  ///< nn: which shipped model when nn_model is empty
 };
 
-/// Registry of generators by name. The classical ones (bb, ilp, expert, optimal, gauss) are present
-/// from the start; the learned generator `nn` is added by obspace::learned's
+/// Registry of generators by name. The classical ones (bb, ilp, expert, optimal, gauss, tolerance)
+/// are present from the start; the learned generator `nn` is added by obspace::learned's
 /// registerLearnedGenerators() (asking for it before gives an error naming that library), and
 /// add() registers more. Thread-safe.
 class GeneratorRegistry {

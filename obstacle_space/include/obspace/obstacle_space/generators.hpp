@@ -114,4 +114,33 @@ class GaussGenerator final : public Generator {
   std::string_view name() const override { return "gauss"; }
 };
 
+/// The gauge of p for the polygon about its centroid c: the smallest s >= 0 with p inside
+/// c + s (polygon - c). Scaled copies about the centroid are nested, so p is inside the polygon
+/// scaled by s exactly when s >= gauge.
+double gauge(const ConvexPolygon& polygon, const Point2& p);
+
+/// The distribution-free order-statistic rank for m calibration points: the smallest r with
+/// P(Binomial(m, alpha) <= r - 1) >= 1 - delta. If the region scaled to the r-th smallest gauge
+/// of m fresh exchangeable points, it covers at least alpha of their distribution with probability
+/// at least 1 - delta (the covered share is Beta(r, m - r + 1)). Throws InvalidInput when no
+/// r <= m will do (too few points for alpha and delta).
+int toleranceRank(int m, double alpha, double delta);
+
+/// tolerance: a per-task, distribution-free tolerance region (docs/certificates.md). The visible
+/// samples are split by a seeded shuffle: a third (at least 10) fits the shape (gauss's
+/// principal-axes rectangle at alpha), the other two thirds' gauges about its centroid give the
+/// scale, the toleranceRank-th smallest. Coverage >= alpha with probability >= 1 - delta for
+/// exchangeable samples, needing no family truth; throws InvalidInput when the calibration part
+/// is too small for alpha and delta (59 points for alpha 0.95 at delta 0.05, so about 89 samples).
+class ToleranceGenerator final : public Generator {
+ public:
+  explicit ToleranceGenerator(double delta = 0.05, std::uint64_t seed = 1);
+  ConvexPolygon generate(const Samples& samples, double alpha) const override;
+  std::string_view name() const override { return "tolerance"; }
+
+ private:
+  double delta_;
+  std::uint64_t seed_;
+};
+
 }  // namespace obspace

@@ -54,6 +54,14 @@ struct EvaluationConfig {
   double calibrate = 0.0;
   int calibration_instances = 20;  ///< family protocol
   int calibration_tasks = 100;     ///< per alpha
+  /// > 0: compare at certified correctness with this delta (docs/certificates.md): every method
+  /// is certified per alpha on its own calibration tasks (family protocol: one task on each of
+  /// calibration_instances fresh instances; paper protocol: calibration_tasks draws of the
+  /// instance) with the split-conformal rule, then evaluated. Excludes calibrate.
+  double certify = 0.0;
+  /// With certify: 0 for the marginal split-conformal rank, > 0 for the training-conditional rank
+  /// at this confidence delta (certify.hpp: conditionalRank).
+  double certify_confidence = 0.0;
 };
 
 /// Throws InvalidInput unless the configuration is usable (family known, methods valid,
@@ -81,7 +89,11 @@ struct EvaluationRow {
   double mean_area = 0.0;     ///< m^2
   double mean_ms = 0.0;       ///< generation time per polygon
   int tasks = 0;
-  double scale = 1.0;  ///< calibration scale applied (1 without calibration)
+  double scale = 1.0;           ///< calibration scale applied (1 without calibration)
+  bool certified = false;       ///< scale from a split-conformal certificate
+  double delta = 0.0;           ///< the certificate's delta (certified rows)
+  double correctness_lo = 0.0;  ///< 95% Wilson interval of the correctness
+  double correctness_hi = 1.0;
 };
 
 struct EvaluationResult {

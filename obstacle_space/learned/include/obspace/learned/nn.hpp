@@ -177,9 +177,10 @@ std::string shippedModelName(const std::string& family, const std::string& proto
 /// install prefix's share/obspace/models, and the build tree's share/obspace/models.
 std::vector<std::filesystem::path> modelSearchPath();
 
-/// Finds a model: a name containing a '/' or ending in .obsnn that exists is taken as it is (an
-/// explicit path); otherwise the file `name` is looked for in modelSearchPath(). Throws
-/// InvalidInput naming every place looked at when none has it.
+/// Finds a model. A name containing a '/' is an explicit path (an error if no file is there); a
+/// bare name is taken as it is when such a file exists in the working folder, else looked for in
+/// each folder of modelSearchPath(). Throws InvalidInput naming every folder looked in when none
+/// has it.
 std::filesystem::path findModel(const std::string& name);
 
 /// findModel(shippedModelName(family, protocol)).

@@ -1,0 +1,141 @@
+// Split-conformal certificates: the order-statistic rule against known answers, and a
+// certificate's guarantee holding on fresh instances in a short run.
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <numeric>
+#include <random>
+
+#include <obspace/obstacle_space/error.hpp>
+#include <obspace/scenarios/certify.hpp>
+
+#include "test_util.hpp"
+
+namespace obspace::scenarios {
+namespace {
+
+TEST(Certify, ConformalRankIsCeilOfKPlusOneTimesOneMinusDelta) {
+  EXPECT_EQ(conformalRank(19, 0.05), 19u);              // ceil(20 * 0.95) = 19: the largest of 19
+  EXPECT_EQ(conformalRank(99, 0.1), 90u);               // ceil(100 * 0.9) = 90
+  EXPECT_EQ(conformalRank(100, 0.05), 96u);             // ceil(101 * 0.95) = ceil(95.95) = 96
+  EXPECT_EQ(conformalRank(39, 0.05), 38u);              // ceil(40 * 0.95) = 38
+  EXPECT_THROW(conformalRank(18, 0.05), InvalidInput);  // ceil(19 * 0.95) = 19 > 18
+  try {
+    conformalRank(10, 0.05);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("at least 19 calibration tasks"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(conformalRank(100, 0.0), InvalidInput);
+  EXPECT_THROW(conformalRank(100, 1.0), InvalidInput);
+  // The quantile is that order statistic of the scores, whatever their order.
+  std::vector<double> scores(99);
+  std::iota(scores.begin(), scores.end(), 1.0);  // 1..99
+  std::reverse(scores.begin(), scores.end());
+  EXPECT_EQ(conformalQuantile(scores, 0.1), 90.0);
+  // Exchangeable scores: a new score exceeds the quantile with probability <= delta. Checked on
+  // uniform scores: P(U > U_(k)) = 1 - k / (K + 1) exactly.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int above = 0;
+  const int trials = 20000;
+  for (int t = 0; t < trials; ++t) {
+    std::vector<double> s(39);
+    for (double& x : s)
+      x = u(rng);
+    above += u(rng) > conformalQuantile(s, 0.05);
+  }
+  EXPECT_NEAR(static_cast<double>(above) / trials, 1.0 - 38.0 / 40.0, 0.006);  // 0.05, sd 0.0015
+}
+
+TEST(Certify, ConditionalRankIsTheBinomialOrderStatistic) {
+  EXPECT_EQ(conditionalRank(100, 0.05, 0.05), 99u);  // P(Bin(100, 0.95) <= 98) >= 0.95 first at 99
+  EXPECT_EQ(conditionalRank(200, 0.05, 0.05), 196u);
+  EXPECT_GT(conditionalRank(100, 0.05, 0.05), conformalRank(100, 0.05));  // stricter: 99 > 96
+  EXPECT_THROW(conditionalRank(50, 0.05, 0.05), InvalidInput);            // needs K >= 59
+  std::vector<double> scores(100);
+  std::iota(scores.begin(), scores.end(), 1.0);
+  EXPECT_EQ(conformalQuantile(scores, 0.05, 0.05), 99.0);
+  EXPECT_EQ(conformalQuantile(scores, 0.05), 96.0);
+}
+
+TEST(Certify, WilsonIntervalKnownValues) {
+  const Interval a = wilson95(0, 100);
+  EXPECT_NEAR(a.lo, 0.0, 1e-12);
+  EXPECT_NEAR(a.hi, 0.0370, 1e-4);
+  const Interval b = wilson95(50, 100);
+  EXPECT_NEAR(b.lo, 0.4038, 1e-4);
+  EXPECT_NEAR(b.hi, 0.5962, 1e-4);
+}
+
+// A short run of the whole rule: certify gauss:100 on sensor with K = 39 fresh instances at
+// delta 0.1, then evaluate at certified correctness on 200 tasks over 20 other instances. The
+// measured correctness must reach 1 - delta up to sampling error (the Wilson interval's upper end
+// above 0.9), and the certificate written to a file reads back the same.
+TEST(Certify, CertificateHoldsOnFreshInstances) {
+  CertifyConfig c;
+  c.family = "sensor";
+  c.method = {"gauss", 100};
+  c.alphas = {0.9};
+  c.delta = 0.1;
+  c.calibration_instances = 39;
+  c.truth = 5000;
+  c.threads = 2;
+  const Certificate cert = certify(c);
+  ASSERT_EQ(cert.scales.size(), 1u);
+  EXPECT_GT(cert.scales[0], 0.5);
+  EXPECT_EQ(certify(c).scales, cert.scales);  // deterministic
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("obspace_cert_" + std::to_string(::getpid()) + ".json");
+  saveCertificate(path, cert);
+  const Certificate back = loadCertificate(path);
+  EXPECT_EQ(back.scales, cert.scales);
+  EXPECT_EQ(back.method, "gauss");
+  EXPECT_EQ(back.scaleAt(0.9), cert.scales[0]);
+  EXPECT_THROW(back.scaleAt(0.8), InvalidInput);
+  EXPECT_THROW(back.requireFor("gauss", 50), InvalidInput);
+  CertifyConfig strict = c;  // the training-conditional rule: never a smaller scale
+  strict.calibration_instances = 59;
+  strict.confidence_delta = 0.05;
+  const Certificate s = certify(strict);
+  EXPECT_GT(s.confidence_delta, 0.0);
+  CertifyConfig marginal = strict;
+  marginal.confidence_delta = 0.0;
+  EXPECT_GE(s.scales[0], certify(marginal).scales[0]);
+
+  EvaluationConfig e;
+  e.family = "sensor";
+  e.protocol = Protocol::kFamily;
+  e.methods = parseMethodList("gauss:100");
+  e.alphas = {0.9};
+  e.tasks = 200;
+  e.instances = 20;
+  e.truth = 5000;
+  e.pool = 2000;
+  e.certify = 0.1;
+  e.calibration_instances = 39;
+  e.threads = 2;
+  const EvaluationResult r = evaluate(e);
+  ASSERT_EQ(r.rows.size(), 1u);
+  EXPECT_TRUE(r.rows[0].certified);
+  EXPECT_GE(r.rows[0].correctness_hi, 0.9) << "correctness " << r.rows[0].correctness;
+  EXPECT_LE(r.rows[0].correctness_lo, r.rows[0].correctness);
+  // The certified spaces are the uncertified ones scaled about their centroids: area x scale^2.
+  e.certify = 0.0;
+  const EvaluationResult plain = evaluate(e);
+  EXPECT_FALSE(plain.rows[0].certified);
+  EXPECT_NEAR(r.rows[0].mean_area, plain.rows[0].mean_area * r.rows[0].scale * r.rows[0].scale,
+              1e-9 * plain.rows[0].mean_area);
+  EvaluationConfig bad = e;
+  bad.certify = 0.05;
+  bad.calibration_instances = 10;  // too few for delta 0.05
+  EXPECT_THROW(evaluate(bad), InvalidInput);
+}
+
+}  // namespace
+}  // namespace obspace::scenarios
