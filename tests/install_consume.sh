@@ -25,9 +25,11 @@ if [[ $mode == collision ]]; then
   cmake --build "$work/build" -- -v > "$work/build.log" || { cat "$work/build.log"; exit 1; }
   link=$(grep -- "-o consumer" "$work/build.log" || true)
   [[ -n $link ]] || fail "no link line in the build log"
-  if grep -Eiq "torch|c10|box2d|yaml" <<< "$link"; then fail "link line names a forbidden library: $link"; fi
-  libs=$(ldd "$work/build/consumer")
-  if grep -Eiq "torch|c10|box2d|yaml" <<< "$libs"; then fail "ldd names a forbidden library: $libs"; fi
+  # Library names only (not the random temporary paths or ldd's load addresses).
+  forbidden='(^|[/ ])(lib)?(torch[a-z_]*|c10|box2d|yaml-cpp)\.(so|a)|-l(torch|c10|box2d|yaml-cpp)\b'
+  if grep -Eq "$forbidden" <<< "$link"; then fail "link line names a forbidden library: $link"; fi
+  libs=$(ldd "$work/build/consumer" | awk '{print $1}')
+  if grep -Eq "$forbidden" <<< "$libs"; then fail "ldd names a forbidden library: $libs"; fi
   grep -q "libobspace_collision" <<< "$libs$link" || fail "consumer does not use obspace_collision"
   echo "link line and ldd: no LibTorch, Box2D or yaml-cpp ($(wc -l <<< "$libs") shared libraries)"
   "$work/build/consumer"
