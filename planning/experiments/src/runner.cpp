@@ -32,13 +32,14 @@ std::string runLabel(const MethodResult& row, int reps) {
 }
 
 // Plans every method `reps` times through one ompl::tools::Benchmark (so the runs also come out
-// as an OMPL benchmark log); calls solved(m, waypoints, run) for each solved run, which may add
-// run properties. Returns the log; rethrows the first error a callback raised.
+// as an OMPL benchmark log), each run seeded from opt.seed and its repetition; calls
+// solved(m, waypoints, run) for each solved run, which may add run properties. Returns the log;
+// rethrows the first error a callback raised.
 using SolvedFn = std::function<void(std::size_t, const std::vector<Waypoint>&,
                                     ompl::tools::Benchmark::RunProperties&)>;
 std::string planAll(PlanningProblem& problem, const Scene& scene, std::vector<MethodResult>& rows,
-                    std::vector<RunTotals>& totals, int reps, std::uint64_t seed,
-                    const PlanOptions& opt, const SolvedFn& solved) {
+                    std::vector<RunTotals>& totals, int reps, const PlanOptions& opt,
+                    const SolvedFn& solved) {
   og::SimpleSetup& ss = problem.setup();
   ompl::tools::Benchmark bench(ss, scene.name);
   std::map<std::string, std::size_t> index;
@@ -57,7 +58,7 @@ std::string planAll(PlanningProblem& problem, const Scene& scene, std::vector<Me
     problem.useField(current);
   });
   bench.setPreRunEvent([&](const ob::PlannerPtr& p) {
-    const std::uint32_t planner_seed = problem.beginRun(runSeed(seed, rep++));
+    const std::uint32_t planner_seed = problem.beginRun(runSeed(opt.seed, rep++));
     if (auto* r = dynamic_cast<Reseedable*>(p.get()))
       r->reseed(planner_seed);
   });
@@ -153,7 +154,7 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
                    std::to_string(f.losses) + "/" + std::to_string(f.flights) +
                    " flights lost separation");
   };
-  report.ompl_log = planAll(*problem, scene, report.rows, totals, reps, opt.seed, opt, fly);
+  report.ompl_log = planAll(*problem, scene, report.rows, totals, reps, opt, fly);
   for (std::size_t m = 0; m < report.rows.size(); ++m)
     summarise(report.rows[m], totals[m]);
   return report;
