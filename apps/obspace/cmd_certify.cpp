@@ -12,9 +12,10 @@ namespace obspace::cli {
 Subcommand addCertify(CLI::App& parent, const Context&) {
   struct Args {
     scenarios::CertifyConfig config;
-    std::string method, out, alphas = joinList(scenarios::CertifyConfig{}.alphas);
+    std::string method, out, alphas;
   };
   auto a = std::make_shared<Args>();
+  a->alphas = joinList(a->config.alphas);  // the default from CertifyConfig
   scenarios::CertifyConfig& c = a->config;
   CLI::App* sub = parent.add_subcommand(
       "certify", "certify a method on a family: a scale per alpha with a stated (alpha, delta)");
