@@ -4,6 +4,8 @@
 #include <memory>
 
 #include <obspace/learned/nn.hpp>
+#include <obspace/scenarios/evaluation.hpp>
+#include <obspace/scenarios/family.hpp>
 
 #include "common.hpp"
 
@@ -20,8 +22,10 @@ Subcommand addModels(CLI::App& parent, const Context&) {
               search.push_back(dir.string());
             nlohmann::json shipped = nlohmann::json::object();
             int missing = 0;
-            for (const char* family : {"motion", "behavior", "sensor"}) {
-              for (const char* protocol : {"paper", "family"}) {
+            for (const std::string& family : scenarios::familyNames()) {
+              for (const scenarios::Protocol p :
+                   {scenarios::Protocol::kPaper, scenarios::Protocol::kFamily}) {
+                const std::string protocol = scenarios::protocolName(p);
                 const std::string name = shippedModelName(family, protocol);
                 try {
                   shipped[name] = shippedModelPath(family, protocol).string();

@@ -26,11 +26,8 @@ void validate(const CertifyConfig& c) {
     throw InvalidInput("certify: no alpha given");
   for (double a : c.alphas)
     requireAlpha(a);
-  if (c.confidence_delta > 0.0)
-    conditionalRank(static_cast<std::size_t>(std::max(c.calibration_instances, 0)), c.delta,
-                    c.confidence_delta);
-  else
-    conformalRank(static_cast<std::size_t>(std::max(c.calibration_instances, 0)), c.delta);
+  certificateRank(static_cast<std::size_t>(std::max(c.calibration_instances, 0)), c.delta,
+                  c.confidence_delta);
   if (c.truth < 1000)
     throw InvalidInput("certify: at least 1000 truth samples per instance");
 }
@@ -57,10 +54,13 @@ std::size_t conditionalRank(std::size_t calibration_tasks, double delta, double 
       toleranceRank(static_cast<int>(calibration_tasks), 1.0 - delta, confidence_delta));
 }
 
+std::size_t certificateRank(std::size_t calibration_tasks, double delta, double confidence_delta) {
+  return confidence_delta > 0.0 ? conditionalRank(calibration_tasks, delta, confidence_delta)
+                                : conformalRank(calibration_tasks, delta);
+}
+
 double conformalQuantile(std::vector<double> scores, double delta, double confidence_delta) {
-  const std::size_t k = confidence_delta > 0.0
-                            ? conditionalRank(scores.size(), delta, confidence_delta)
-                            : conformalRank(scores.size(), delta);
+  const std::size_t k = certificateRank(scores.size(), delta, confidence_delta);
   std::nth_element(scores.begin(), scores.begin() + static_cast<std::ptrdiff_t>(k - 1),
                    scores.end());
   return scores[k - 1];
@@ -222,11 +222,8 @@ Certificate loadCertificate(const std::filesystem::path& path) {
       if (!(c.scales[k] > 0.0) || !std::isfinite(c.scales[k]))
         throw InvalidInput(path.string() + ": scales must be positive and finite");
     }
-    if (c.confidence_delta > 0.0)
-      conditionalRank(static_cast<std::size_t>(c.calibration_instances), c.delta,
-                      c.confidence_delta);
-    else
-      conformalRank(static_cast<std::size_t>(c.calibration_instances), c.delta);
+    certificateRank(static_cast<std::size_t>(std::max(c.calibration_instances, 0)), c.delta,
+                    c.confidence_delta);
     return c;
   } catch (const nlohmann::json::exception& e) {
     throw InvalidInput(path.string() + ": corrupt certificate (" + e.what() + ")");

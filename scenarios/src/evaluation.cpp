@@ -187,8 +187,8 @@ void validate(const EvaluationConfig& c) {
     if (c.calibrate > 0.0)
       throw InvalidInput("certify and calibrate exclude each other");
     const int k = c.protocol == Protocol::kFamily ? c.calibration_instances : c.calibration_tasks;
-    conformalQuantile(std::vector<double>(static_cast<std::size_t>(std::max(k, 0)), 1.0), c.certify,
-                      c.certify_confidence);  // delta valid and K big enough
+    certificateRank(static_cast<std::size_t>(std::max(k, 0)), c.certify,
+                    c.certify_confidence);  // delta valid and K big enough
   }
 }
 

@@ -27,8 +27,11 @@ std::size_t conformalRank(std::size_t calibration_tasks, double delta);
 /// below it is Beta(k, K + 1 - k)). Stricter than conformalRank (K = 100, 0.05 / 0.05: 99, not 96).
 std::size_t conditionalRank(std::size_t calibration_tasks, double delta, double confidence_delta);
 
-/// The k-th smallest (1-based) of the scores: k = conformalRank(K, delta) when confidence_delta
-/// is 0, else conditionalRank(K, delta, confidence_delta).
+/// The rank a certificate uses: conformalRank(K, delta) when confidence_delta is 0, else
+/// conditionalRank(K, delta, confidence_delta). Throws like them (bad delta, K too small).
+std::size_t certificateRank(std::size_t calibration_tasks, double delta, double confidence_delta);
+
+/// The certificateRank-th smallest (1-based) of the scores.
 double conformalQuantile(std::vector<double> scores, double delta, double confidence_delta = 0.0);
 
 /// 95% Wilson score interval of a share of successes k out of n.
