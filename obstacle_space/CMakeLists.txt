@@ -6,10 +6,12 @@ obspace_add_library(obstacle_space SOURCES
   src/frame.cpp
   src/generators.cpp
   src/kde.cpp
+  src/multi.cpp
   src/parallel.cpp
   src/polygon.cpp
   src/registry.cpp
   src/samples.cpp
+  src/space.cpp
 )
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/obspace/obstacle_space/version.hpp
                @ONLY)

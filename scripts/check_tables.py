@@ -36,6 +36,10 @@ def command(d, out):
         cmd += ["--instances", str(d["instances"])]
     if d.get("calibrate", 0.0) > 0.0:
         cmd += ["--calibrate-to", repr(d["calibrate"]), "--calibration-tasks", "200"]
+    if d.get("certify_delta", 0.0) > 0.0:
+        cmd += ["--certify", repr(d["certify_delta"]),
+                "--certify-confidence", repr(d.get("certify_confidence_delta", 0.0)),
+                "--calibration-instances", str(d["calibration_instances"])]
     return cmd
 
 

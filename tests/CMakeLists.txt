@@ -11,6 +11,7 @@ add_executable(obspace_tests
   test_nn.cpp
   test_models.cpp
   test_certify.cpp
+  test_space.cpp
 )
 target_link_libraries(obspace_tests PRIVATE obspace::experiments obspace_test_support
                                             GTest::gtest_main nlohmann_json::nlohmann_json

@@ -125,6 +125,21 @@ TEST(Certify, CertificateHoldsOnFreshInstances) {
   EXPECT_TRUE(r.rows[0].certified);
   EXPECT_GE(r.rows[0].correctness_hi, 0.9) << "correctness " << r.rows[0].correctness;
   EXPECT_LE(r.rows[0].correctness_lo, r.rows[0].correctness);
+  EXPECT_LE(r.rows[0].correctness_instance_lo, r.rows[0].correctness);
+  EXPECT_GE(r.rows[0].correctness_instance_hi, r.rows[0].correctness);
+  // The saved certificate applied instead of calibrating: its scale, its delta, certified rows.
+  EvaluationConfig applied = e;
+  applied.certify = 0.0;
+  applied.certificates = {path.string()};
+  const EvaluationResult with_cert = evaluate(applied);
+  EXPECT_TRUE(with_cert.rows[0].certified);
+  EXPECT_EQ(with_cert.rows[0].scale, cert.scales[0]);
+  EXPECT_EQ(with_cert.rows[0].delta, 0.1);
+  applied.family = "motion";  // a certificate of another family is refused
+  EXPECT_THROW(evaluate(applied), InvalidInput);
+  applied.family = "sensor";
+  applied.alphas = {0.8};  // an alpha it does not certify
+  EXPECT_THROW(evaluate(applied), InvalidInput);
   // The certified spaces are the uncertified ones scaled about their centroids: area x scale^2.
   e.certify = 0.0;
   const EvaluationResult plain = evaluate(e);
@@ -135,6 +150,28 @@ TEST(Certify, CertificateHoldsOnFreshInstances) {
   bad.certify = 0.05;
   bad.calibration_instances = 10;  // too few for delta 0.05
   EXPECT_THROW(evaluate(bad), InvalidInput);
+}
+
+// A multi-part method certifies like any other: every part scaled about its own centroid.
+TEST(Certify, MultiPartSpacesCertify) {
+  CertifyConfig c;
+  c.family = "sensor";
+  c.method = {"multi", 100};
+  c.alphas = {0.9};
+  c.delta = 0.1;
+  c.calibration_instances = 19;
+  c.truth = 5000;
+  c.threads = 2;
+  const Certificate cert = certify(c);
+  ASSERT_EQ(cert.scales.size(), 1u);
+  EXPECT_TRUE(std::isfinite(cert.scales[0]));
+  EXPECT_GT(cert.scales[0], 0.5);
+  // neededScale of a two-part space: the smallest scale whose union holds more than alpha.
+  const ObstacleSpace two({ConvexPolygon({{0, 0}, {1, 0}, {1, 1}, {0, 1}}),
+                           ConvexPolygon({{5, 0}, {6, 0}, {6, 1}, {5, 1}})});
+  PointMatrix truth(4, 2);
+  truth << 0.5, 0.5, 5.5, 0.5, 0.5, 0.9, 5.5, 1.4;  // the last needs scale 1.8 about (5.5, 0.5)
+  EXPECT_NEAR(neededScale(two, truth, 0.8), 1.8, 1e-6);
 }
 
 }  // namespace

@@ -104,6 +104,30 @@ TEST(Cli, GenerateWritesJsonForEveryMethod) {
   }
 }
 
+// A multi-part space is written as "parts" (no "vertices"); a one-part space has both.
+TEST(Cli, GenerateWritesPartsOfAMultiPartSpace) {
+  std::string csv;
+  for (int i = 0; i < 100; ++i) {
+    const double a = std::sin(1.7 * i), b = std::cos(2.3 * i);  // two separated lobes
+    csv += (i % 2 ? std::to_string(50.0 + a) : std::to_string(a)) + "," +
+           std::to_string(b + (i % 2 ? 20.0 : 0.0) + 0.3 * a) + "\n";
+  }
+  const std::string input = file("lobes.csv", csv);
+  const Result r = run("generate --method multi --alpha 0.9 --input " + input + " --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GE(j.at("parts").size(), 2u);
+  EXPECT_FALSE(j.contains("vertices"));
+  const Result one =
+      run("generate --method multi --multi-parts 1 --alpha 0.9 --input " + input + " --json -");
+  ASSERT_EQ(one.code, 0) << one.err;
+  const auto k = nlohmann::json::parse(one.out);
+  EXPECT_EQ(k.at("parts").size(), 1u);
+  EXPECT_EQ(k.at("vertices"), k.at("parts")[0]);
+  expectCleanError("generate --method multi --multi-base nope --alpha 0.9 --input " + input,
+                   "unknown method 'nope'");
+}
+
 TEST(Cli, GeneratePrintsPolygonAndWritesJsonFile) {
   const std::string out =
       (std::filesystem::temp_directory_path() / "obspace_cli_poly.json").string();

@@ -45,7 +45,7 @@ TEST(Generators, RefuseBadAlphaAndUnknownNames) {
     makeGenerator("nope");
     FAIL();
   } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("known: bb, expert, gauss, ilp, nn, optimal, tolerance"),
+    EXPECT_NE(std::string(e.what()).find("known: bb, expert, gauss, hotelling, ilp, multi, nn, optimal, tolerance"),
               std::string::npos)
         << e.what();
   }

@@ -69,7 +69,7 @@ TEST(Planning, BroadPhaseAgreesWithAnalyticClearance) {
 // A segment whose ends are free but which crosses a thin wall is caught by the swept check.
 TEST(Planning, SweptSegmentCatchesThinWalls) {
   const ConvexPolygon wall({Point2(4.95, -5), Point2(5.05, -5), Point2(5.05, 5), Point2(4.95, 5)});
-  const ObstacleField field({wall}, 0.2);
+  const ObstacleField field(std::vector<ConvexPolygon>{wall}, 0.2);
   EXPECT_TRUE(field.isFree(Point2(3, 0)));
   EXPECT_TRUE(field.isFree(Point2(7, 0)));
   EXPECT_FALSE(field.isSegmentFree(Point2(3, 0), Point2(7, 0)));

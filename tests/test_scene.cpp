@@ -125,3 +125,64 @@ TEST(Scene, MotionObstacleNeedsPositiveTimeOffset) {
 
 }  // namespace
 }  // namespace obspace::planning
+
+#include <obspace/experiments/runner.hpp>
+#include <obspace/scenarios/certify.hpp>
+
+namespace obspace::planning {
+namespace {
+
+scenarios::Certificate sceneCertificate(const std::string& family) {
+  scenarios::Certificate c;
+  c.method = "gauss";
+  c.samples = 60;
+  c.family = family;
+  c.alphas = {0.8, 0.9};
+  c.scales = {1.1, 1.25};
+  c.delta = 0.05;
+  c.calibration_instances = 100;
+  c.truth = 20000;
+  c.seed = 1;
+  c.version = "test";
+  return c;
+}
+
+// An obstacle's `certificates` key scales that method's spaces by the certificate at the scene's
+// alpha; a certificate for another family, method, sample count or alpha is refused on load.
+TEST(Scene, CertificatesScaleTheirMethodsSpaces) {
+  const std::string good = ::testing::TempDir() + "obspace_scene_cert_sensor.json";
+  scenarios::saveCertificate(good, sceneCertificate("sensor"));
+  const std::string text =
+      replaced(kValid, "visible: 60}", "visible: 60, certificates: {gauss: " + good + "}}");
+  const Scene s = loadScene(write(text));
+  ASSERT_EQ(s.obstacles[0].certificates.count("gauss"), 1u);
+  const std::vector<PlacedObstacle> placed = placeObstacles(s);
+  const GeneratorSet set({"gauss", "ilp"}, placed);
+  EXPECT_EQ(set.scale(0, 0, 0.9), 1.25);
+  EXPECT_EQ(set.scale(1, 0, 0.9), 1.0);  // ilp has no certificate
+  const std::vector<std::vector<PointMatrix>> visible = drawVisible(placed, {0.0}, 1);
+  const MethodResult scaled = buildSpaces("gauss", set, 0, visible, {0.0}, 0.9);
+  const double unscaled = makeGenerator("gauss")->generate(Samples(visible[0][0]), 0.9).area();
+  EXPECT_NEAR(scaled.space_area_mean, unscaled * 1.25 * 1.25, 1e-9 * unscaled);
+
+  const std::string other = ::testing::TempDir() + "obspace_scene_cert_motion.json";
+  scenarios::saveCertificate(other, sceneCertificate("motion"));
+  for (const auto& [cert, needle] : std::vector<std::pair<std::string, std::string>>{
+           {other, "family motion"}, {"/nonexistent.json", "cannot open"}}) {
+    try {
+      loadScene(write(
+          replaced(kValid, "visible: 60}", "visible: 60, certificates: {gauss: " + cert + "}}")));
+      FAIL() << cert;
+    } catch (const InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find("obstacles[0].certificates.gauss"), std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(loadScene(write(replaced(kValid, "visible: 60}",
+                                        "visible: 60, certificates: {ilp: " + good + "}}"))),
+               InvalidInput);  // made for gauss
+}
+
+}  // namespace
+}  // namespace obspace::planning

@@ -243,3 +243,55 @@ TEST(SpaceTime, MotionValidatorFindsTheLastValidFraction) {
 
 }  // namespace
 }  // namespace obspace::planning
+
+namespace obspace::planning {
+namespace {
+
+TEST(SpaceTime, MatchPartsJoinsNearestPartsAndSplitsToAll) {
+  const ObstacleSpace one(test::square(0, 0, 2));
+  const ObstacleSpace two({test::square(-10, 0, 2), test::square(10, 0, 2)});
+  const ObstacleSpace two_later({test::square(-12, 0, 2), test::square(12, 0, 2)});
+  using Pairs = std::vector<std::pair<std::size_t, std::size_t>>;
+  EXPECT_EQ(matchParts(one, one), (Pairs{{0, 0}}));
+  EXPECT_EQ(matchParts(one, two), (Pairs{{0, 0}, {0, 1}}));  // a split joins the part to both
+  EXPECT_EQ(matchParts(two, one), (Pairs{{0, 0}, {1, 0}}));
+  EXPECT_EQ(matchParts(two, two_later), (Pairs{{0, 0}, {1, 1}}));  // modes persist
+}
+
+TEST(SpaceTime, TubesOfPartsLeaveTheGapBetweenModesFree) {
+  // One part that splits into two modes moving apart: the gap opens.
+  MovingObstacle o;
+  o.times = {0.0, 10.0, 20.0};
+  o.spaces = {ObstacleSpace(test::square(-1, -1, 2)),
+              ObstacleSpace({test::square(-6, -1, 2), test::square(4, -1, 2)}),
+              ObstacleSpace({test::square(-11, -1, 2), test::square(9, -1, 2)})};
+  const SpaceTimeField f({o}, 0.5, 1.0, 20.0);
+  EXPECT_FALSE(f.isFree(Point2(0, 0), 0.0));
+  EXPECT_TRUE(f.isFree(Point2(0, 0), 15.0));      // between the two tubes
+  EXPECT_FALSE(f.isFree(Point2(-7.5, 0), 15.0));  // inside the left mode's tube
+  EXPECT_FALSE(f.isFree(Point2(7.5, 0), 15.0));
+  EXPECT_FALSE(f.isFree(Point2(2.5, 0), 5.0));  // the split: hull of the part and the right mode
+  const std::vector<ObstacleSpace> cs = f.crossSections(15.0);
+  ASSERT_EQ(cs.size(), 1u);
+  EXPECT_EQ(cs[0].size(), 2u);
+  EXPECT_NEAR(f.clearance(Point2(0, 0), 15.0), 6.5 - 0.5, 1e-9);  // parts at x <= -6.5, >= 6.5
+  // The hull of each slice (what one polygon per slice would give) blocks the gap.
+  MovingObstacle hull = o;
+  for (ObstacleSpace& s : hull.spaces)
+    s = ObstacleSpace(s.hull());
+  EXPECT_FALSE(SpaceTimeField({hull}, 0.5, 1.0, 20.0).isFree(Point2(0, 0), 15.0));
+}
+
+TEST(Planning, FieldOfPartsIsTheUnionOfItsPrisms) {
+  const ObstacleSpace split({test::square(0, 0, 2), test::square(6, 0, 2)});
+  const ObstacleField field(std::vector<ObstacleSpace>{split}, 0.5);
+  EXPECT_FALSE(field.isFree(Point2(1, 1)));
+  EXPECT_FALSE(field.isFree(Point2(7, 1)));
+  EXPECT_TRUE(field.isFree(Point2(4, 1)));  // the gap: 2 m from each part
+  EXPECT_NEAR(field.clearance(Point2(4, 1)), 2.0 - 0.5, 1e-9);
+  EXPECT_TRUE(field.isSegmentFree(Point2(4, -5), Point2(4, 5)));
+  EXPECT_FALSE(field.isSegmentFree(Point2(-1, 1), Point2(9, 1)));
+}
+
+}  // namespace
+}  // namespace obspace::planning

@@ -21,8 +21,24 @@ void generator(benchmark::State& state, const char* name) {
   const Samples samples(mixture(state.range(0), 7));
   const GeneratorPtr g = makeGenerator(name);
   for (auto _ : state)
-    benchmark::DoNotOptimize(g->generate(samples, 0.9));
+    benchmark::DoNotOptimize(g->generateSpace(samples, 0.9));
   state.SetLabel(name);
+}
+
+// multi where it splits: three separated lobes (the behavior family's departure routes), so the
+// time includes k-means for k = 2, 3, the allocation and one base call per part.
+void multiSplit(benchmark::State& state, const char* name) {
+  const Eigen::Index n = state.range(0);
+  PointMatrix p(n, 2);
+  const PointMatrix lobe = mixture(n, 9);
+  for (Eigen::Index i = 0; i < n; ++i)
+    p.row(i) = lobe.row(i) + Eigen::RowVector2d(200.0 * (i % 3), 80.0 * ((i % 3) == 1));
+  const Samples samples(p);
+  const GeneratorPtr g = makeGenerator(name);
+  std::size_t parts = 0;
+  for (auto _ : state)
+    parts = g->generateSpace(samples, 0.9).size();
+  state.SetLabel(std::string(name) + ", " + std::to_string(parts) + " parts");
 }
 
 void kde(benchmark::State& state) {
@@ -81,6 +97,12 @@ BENCHMARK_CAPTURE(generator, optimal, "optimal")
     ->Arg(2000)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(generator, gauss, "gauss")->Arg(100)->Arg(2000)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(generator, multi, "multi")->Arg(100)->Arg(2000)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(multiSplit, multi, "multi")->Arg(100)->Arg(2000)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(multiSplit, multi_gauss, "multi-gauss")
+    ->Arg(100)
+    ->Arg(2000)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(kde)
     ->Args({100, 128})
     ->Args({2000, 128})

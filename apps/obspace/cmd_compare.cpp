@@ -22,12 +22,12 @@ int runCompare(const GeneratorConfig& config, const std::string& input, const st
   std::printf("obstacle spaces for %lld samples from %s\n", static_cast<long long>(samples.size()),
               input.c_str());
   for (double alpha : levels) {
-    std::vector<ConvexPolygon> polygons;
+    std::vector<ObstacleSpace> polygons;
     std::vector<double> ms;
     double optimal_area = 0.0;
     for (std::size_t k = 0; k < generators.size(); ++k) {
       const double t0 = nowMs();
-      polygons.push_back(generators[k]->generate(samples, alpha));
+      polygons.push_back(generators[k]->generateSpace(samples, alpha));
       ms.push_back(nowMs() - t0);
       if (names[k] == "optimal")
         optimal_area = polygons.back().area();
@@ -35,7 +35,7 @@ int runCompare(const GeneratorConfig& config, const std::string& input, const st
     const double hdr = bound.hdrArea(samples, alpha);
     std::printf("\nalpha = %.3f   (KDE %.3f highest-density region: %.1f m^2, a lower bound)\n",
                 alpha, alpha, hdr);
-    std::printf("| %-8s | %8s | %12s | %10s | %10s | %10s |\n", "method", "vertices", "area [m^2]",
+    std::printf("| %-8s | %8s | %12s | %10s | %10s | %10s |\n", "method", "parts", "area [m^2]",
                 "/ optimal", "coverage", "time [ms]");
     std::printf("|%s|%s|%s|%s|%s|%s|\n", "----------", "----------", "--------------",
                 "------------", "------------", "------------");

@@ -111,6 +111,8 @@ int runEvaluate(const EvaluateArgs& args) {
       rows.back()["certified"] = true;
       rows.back()["delta"] = row.delta;
       rows.back()["correctness_ci95"] = {row.correctness_lo, row.correctness_hi};
+      rows.back()["correctness_ci95_instances"] = {row.correctness_instance_lo,
+                                                   row.correctness_instance_hi};
     }
   }
   nlohmann::json out{{"family", c.family},
@@ -127,7 +129,10 @@ int runEvaluate(const EvaluateArgs& args) {
   if (c.certify > 0.0) {
     out["certify_delta"] = c.certify;
     out["certify_confidence_delta"] = c.certify_confidence;
+    out["calibration_instances"] = c.calibration_instances;
   }
+  if (!c.certificates.empty())
+    out["certificates"] = c.certificates;
   const std::string md = markdown(c, r);
   if (!args.json.empty())
     writeJson(args.json, out);
@@ -251,6 +256,9 @@ Subcommand addEvaluate(CLI::App& parent, const Context&) {
                   "training-conditional rule")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.999999));
+  sub->add_option("--certificate", c.certificates,
+                  "apply this certificate (obspace certify) to its method instead of calibrating; "
+                  "repeatable");
   addGeneratorOptions(*sub, c.generators);
   return {sub, [a] { return runEvaluate(*a); }};
 }

@@ -24,21 +24,25 @@ int runGenerate(const GenerateArgs& a) {
   const GeneratorPtr generator =
       makeGenerator(a.method, a.config);  // unknown names fail before I/O
   const Samples samples(readPointsCsv(a.input));
-  ConvexPolygon polygon = generator->generate(samples, a.alpha);
+  ObstacleSpace space = generator->generateSpace(samples, a.alpha);
   if (!a.certificate.empty()) {
     const scenarios::Certificate cert = scenarios::loadCertificate(a.certificate);
     cert.requireFor(a.method, samples.size());
-    polygon = polygon.scaled(cert.scaleAt(a.alpha));
+    space = space.scaled(cert.scaleAt(a.alpha));
   }
   if (a.json != "-") {
     std::cout << std::setprecision(10) << a.method << " alpha=" << a.alpha
-              << " area=" << polygon.area()
-              << " coverage_of_input=" << polygon.coverage(samples.points()) << '\n';
-    for (const Point2& v : polygon.vertices())
-      std::cout << v.x() << ',' << v.y() << '\n';
+              << " area=" << space.area() << " parts=" << space.size()
+              << " coverage_of_input=" << space.coverage(samples.points()) << '\n';
+    for (std::size_t k = 0; k < space.size(); ++k) {
+      if (space.size() > 1)
+        std::cout << "part " << k << '\n';
+      for (const Point2& v : space.parts()[k].vertices())
+        std::cout << v.x() << ',' << v.y() << '\n';
+    }
   }
   if (!a.json.empty())
-    writeJson(a.json, polygonJson(a.method, a.alpha, polygon));
+    writeJson(a.json, polygonJson(a.method, a.alpha, space));
   return 0;
 }
 
@@ -60,7 +64,9 @@ Subcommand addGenerate(CLI::App& parent, const Context&) {
       ->check(CLI::IsMember({"paper", "family"}));
   sub->add_option("--alpha", a->alpha, "confidence level in (0, 1)")->required();
   sub->add_option("--input", a->input, "CSV file of x,y samples [m]")->required();
-  sub->add_option("--json", a->json, "write the polygon as JSON to FILE ('-': stdout)");
+  sub->add_option(
+      "--json", a->json,
+      "write the space (parts, and vertices for one part) as JSON to FILE ('-': stdout)");
   sub->add_option("--certificate", a->certificate,
                   "scale the space by this certificate (obspace certify) for its method, sample "
                   "count and alpha");

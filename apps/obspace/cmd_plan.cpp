@@ -20,6 +20,7 @@ struct PlanArgs {
   planning::PlanOptions options;
   std::string scene, json, markdown, png, ompl_log, command;
   std::string methods = joinList(planning::PlanOptions{}.methods);
+  std::vector<std::string> certificates;  ///< --certificate files
 };
 
 nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args) {
@@ -42,10 +43,16 @@ nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args) {
                     {"max_tracking_error_m", m.max_tracking_error},
                     {"space_area_mean_m2", m.space_area_mean}});
   }
-  return {
-      {"scene", r.scene.name},     {"scene_file", r.scene.path}, {"alpha", r.scene.alpha},
-      {"space_time", r.moving},    {"planner", r.scene.planner}, {"plan_time_s", r.scene.plan_time},
-      {"seed", args.options.seed}, {"command", args.command},    {"rows", rows}};
+  return {{"scene", r.scene.name},
+          {"scene_file", r.scene.path},
+          {"certificates", args.certificates},
+          {"alpha", r.scene.alpha},
+          {"space_time", r.moving},
+          {"planner", r.scene.planner},
+          {"plan_time_s", r.scene.plan_time},
+          {"seed", args.options.seed},
+          {"command", args.command},
+          {"rows", rows}};
 }
 
 std::string reportMarkdown(const planning::PlanReport& r) {
@@ -80,7 +87,9 @@ std::string reportMarkdown(const planning::PlanReport& r) {
 }
 
 int runPlan(const PlanArgs& args) {
-  const planning::Scene scene = planning::loadScene(args.scene);
+  planning::Scene scene = planning::loadScene(args.scene);
+  for (const std::string& cert : args.certificates)
+    planning::applyCertificate(scene, cert);
   planning::PlanOptions opt = args.options;
   opt.methods = splitList(args.methods, "--methods");
   opt.progress = [](const std::string& line) { std::cerr << line << '\n'; };
@@ -110,6 +119,9 @@ Subcommand addPlan(CLI::App& parent, const Context& context) {
       "plan", "plan a scene with every method's obstacle spaces and fly the plans in Box2D");
   sub->add_option("--scene", a->scene, "scene file (YAML, see docs/planning.md)")->required();
   sub->add_option("--methods", a->methods, "comma-separated generators")->capture_default_str();
+  sub->add_option("--certificate", a->certificates,
+                  "scale a method's spaces by this certificate (obspace certify) for every "
+                  "obstacle of its family; repeatable");
   sub->add_option("--repetitions", o.repetitions, "planning runs per method (0: the scene's)")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));

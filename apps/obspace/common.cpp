@@ -43,6 +43,15 @@ void addGeneratorOptions(CLI::App& app, GeneratorConfig& config) {
       ->check(CLI::Range(1e-6, 0.999999));
   app.add_option("--tolerance-seed", config.tolerance_seed, "tolerance: seed of the sample split")
       ->capture_default_str();
+  app.add_option("--multi-base", config.multi_base, "multi: the single-part method of each part")
+      ->capture_default_str();
+  app.add_option("--multi-parts", config.multi_parts, "multi: most parts (1: the base method)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 8));
+  app.add_option("--multi-prefer-fewer", config.multi_prefer_fewer,
+                 "multi: k parts replace fewer only below this share of their area")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 1.0));
 }
 
 void addCalibrationOptions(CLI::App& app, TrainConfig& config) {
@@ -55,11 +64,18 @@ void addCalibrationOptions(CLI::App& app, TrainConfig& config) {
       ->check(CLI::Range(0.5, 1.0));
 }
 
-nlohmann::json polygonJson(const std::string& method, double alpha, const ConvexPolygon& polygon) {
-  nlohmann::json vertices = nlohmann::json::array();
-  for (const Point2& v : polygon.vertices())
-    vertices.push_back({v.x(), v.y()});
-  return {{"method", method}, {"alpha", alpha}, {"vertices", vertices}, {"area", polygon.area()}};
+nlohmann::json polygonJson(const std::string& method, double alpha, const ObstacleSpace& space) {
+  nlohmann::json parts = nlohmann::json::array();
+  for (const ConvexPolygon& part : space.parts()) {
+    nlohmann::json vertices = nlohmann::json::array();
+    for (const Point2& v : part.vertices())
+      vertices.push_back({v.x(), v.y()});
+    parts.push_back(std::move(vertices));
+  }
+  nlohmann::json j{{"method", method}, {"alpha", alpha}, {"parts", parts}, {"area", space.area()}};
+  if (space.size() == 1)
+    j["vertices"] = parts[0];
+  return j;
 }
 
 void writeJson(const std::string& path, const nlohmann::json& json) {

@@ -21,7 +21,8 @@ void addGeneratorOptions(CLI::App& app, GeneratorConfig& config);
 void addCalibrationOptions(CLI::App& app, TrainConfig& config);
 
 /// {"method", "alpha", "vertices": [[x, y], ...], "area"} for one polygon.
-nlohmann::json polygonJson(const std::string& method, double alpha, const ConvexPolygon& polygon);
+/// {method, alpha, parts: [[[x, y], ...], ...], area (of the union)}, plus vertices for one part.
+nlohmann::json polygonJson(const std::string& method, double alpha, const ObstacleSpace& space);
 
 /// Writes JSON to a file, or to stdout for "-"; throws InvalidInput if the file cannot be written.
 void writeJson(const std::string& path, const nlohmann::json& json);

@@ -51,9 +51,11 @@ View fit(const Picture& pic) {
   }
   for (Eigen::Index i = 0; i < pic.visible.rows(); ++i)
     add(pic.visible.row(i).transpose());
-  for (const auto& [name, poly] : pic.polygons) {
-    for (const Point2& v : poly.vertices())
-      add(v);
+  for (const auto& [name, space] : pic.polygons) {
+    for (const ConvexPolygon& part : space.parts()) {
+      for (const Point2& v : part.vertices())
+        add(v);
+    }
   }
   if (pic.fit_sketch || lo_x > hi_x) {
     for (const auto& path : pic.sketch.paths) {
@@ -193,17 +195,19 @@ void render(cairo_t* cr, const Picture& pic) {
   // Polygons, one colour each.
   cairo_set_line_width(cr, 2.2);
   std::size_t k = 0;
-  for (const auto& [name, poly] : pic.polygons) {
+  for (const auto& [name, space] : pic.polygons) {
     const Colour c = kPalette[k++ % std::size(kPalette)];
-    const auto& vs = poly.vertices();
-    for (std::size_t i = 0; i < vs.size(); ++i) {
-      (i == 0 ? cairo_move_to : cairo_line_to)(cr, v.px(vs[i].x()), v.py(vs[i].y()));
+    for (const ConvexPolygon& part : space.parts()) {
+      const auto& vs = part.vertices();
+      for (std::size_t i = 0; i < vs.size(); ++i) {
+        (i == 0 ? cairo_move_to : cairo_line_to)(cr, v.px(vs[i].x()), v.py(vs[i].y()));
+      }
+      cairo_close_path(cr);
+      cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.08);
+      cairo_fill_preserve(cr);
+      cairo_set_source_rgb(cr, c.r, c.g, c.b);
+      cairo_stroke(cr);
     }
-    cairo_close_path(cr);
-    cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.08);
-    cairo_fill_preserve(cr);
-    cairo_set_source_rgb(cr, c.r, c.g, c.b);
-    cairo_stroke(cr);
   }
 
   // Visible samples: enlarged yellow with a dark rim.
@@ -250,7 +254,8 @@ void render(cairo_t* cr, const Picture& pic) {
     entry("visible samples (" + std::to_string(pic.visible.rows()) + ")");
   }
   k = 0;
-  for (const auto& [name, poly] : pic.polygons) {
+  for (const auto& entry_space : pic.polygons) {
+    const std::string& name = entry_space.first;
     const Colour c = kPalette[k++ % std::size(kPalette)];
     cairo_set_source_rgb(cr, c.r, c.g, c.b);
     cairo_set_line_width(cr, 2.5);
@@ -344,12 +349,14 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
       const std::size_t stride = std::max<std::size_t>(1, (n + 7) / 8);  // at most 8 slices drawn
       for (std::size_t k = 0; k < n; k += stride) {
         const double shade = n == 1 ? 1.0 : 0.25 + 0.75 * static_cast<double>(k) / (n - 1);
-        polygonPath(cr, v, o.spaces[k]);
-        cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.03 + 0.07 * shade);
-        cairo_fill_preserve(cr);
-        cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.25 + 0.6 * shade);
-        cairo_set_line_width(cr, 1.0);
-        cairo_stroke(cr);
+        for (const ConvexPolygon& part : o.spaces[k].parts()) {
+          polygonPath(cr, v, part);
+          cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.03 + 0.07 * shade);
+          cairo_fill_preserve(cr);
+          cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.25 + 0.6 * shade);
+          cairo_set_line_width(cr, 1.0);
+          cairo_stroke(cr);
+        }
       }
     }
     // Planned paths.

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include <obspace/experiments/runner.hpp>
-#include <obspace/obstacle_space/polygon.hpp>
+#include <obspace/obstacle_space/space.hpp>
 #include <obspace/scenarios/family.hpp>
 
 namespace obspace::cli {
@@ -15,7 +15,7 @@ struct Picture {
   std::string title;
   PointMatrix truth = PointMatrix(0, 2);    ///< small grey dots (at most 20,000 drawn)
   PointMatrix visible = PointMatrix(0, 2);  ///< enlarged yellow dots
-  std::vector<std::pair<std::string, ConvexPolygon>> polygons;  ///< one colour each, in the legend
+  std::vector<std::pair<std::string, ObstacleSpace>> polygons;  ///< one colour each (all parts)
   scenarios::Sketch sketch;                                     ///< paths, circles, markers
   bool fit_sketch = false;  ///< include the sketch in the view bounds
 };

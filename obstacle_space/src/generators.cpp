@@ -260,8 +260,11 @@ double OptimalGenerator::hdrArea(const Samples& samples, double alpha) const {
 
 ConvexPolygon GaussGenerator::generate(const Samples& samples, double alpha) const {
   requireAlpha(alpha);
+  return ellipseRectangle(samples, -2.0 * std::log1p(-alpha));  // chi-square, 2 degrees of freedom
+}
+
+ConvexPolygon ellipseRectangle(const Samples& samples, double r2) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(samples.covariance());
-  const double r2 = -2.0 * std::log1p(-alpha);  // chi-square quantile, 2 degrees of freedom
   const Eigen::Vector2d half = (r2 * eig.eigenvalues().array()).sqrt();
   const Eigen::Vector2d e1 = eig.eigenvectors().col(0) * half(0);
   const Eigen::Vector2d e2 = eig.eigenvectors().col(1) * half(1);

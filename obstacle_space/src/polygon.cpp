@@ -172,6 +172,21 @@ Eigen::Index ConvexPolygon::countInside(const PointMatrix& points) const {
   return count;
 }
 
+void ConvexPolygon::markInside(const PointMatrix& points, std::span<unsigned char> inside) const {
+  if (static_cast<Eigen::Index>(inside.size()) != points.rows())
+    throw InvalidInput("markInside: one flag per point is needed");
+  const double* x = points.col(0).data();
+  const double* y = points.col(1).data();
+  for (Eigen::Index i = 0; i < points.rows(); ++i) {
+    if (inside[static_cast<std::size_t>(i)])
+      continue;
+    bool in = true;
+    for (std::size_t k = 0; k < nx_.size() && in; ++k)
+      in = nx_[k] * x[i] + ny_[k] * y[i] <= c_[k];
+    inside[static_cast<std::size_t>(i)] = static_cast<unsigned char>(in);
+  }
+}
+
 double ConvexPolygon::coverage(const PointMatrix& points) const {
   if (points.rows() == 0)
     return 0.0;
@@ -189,17 +204,6 @@ ConvexPolygon ConvexPolygon::transformed(const Eigen::Matrix2d& A, const Point2&
   if (A.determinant() < 0.0)
     std::reverse(out.begin(), out.end());
   return ConvexPolygon(std::move(out));
-}
-
-double coverageScale(const ConvexPolygon& polygon, const PointMatrix& points, double target,
-                     double lo, double hi) {
-  if (polygon.scaled(hi).coverage(points) <= target)
-    return hi;
-  for (int it = 0; it < 40; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (polygon.scaled(mid).coverage(points) > target ? hi : lo) = mid;
-  }
-  return hi;
 }
 
 ConvexPolygon ConvexPolygon::scaled(double s) const {

@@ -4,6 +4,9 @@
 #include <algorithm>
 
 namespace obspace {
+namespace {
+constexpr std::string_view kMultiPrefix = "multi-";
+}  // namespace
 
 GeneratorRegistry::GeneratorRegistry() {
   entries_.push_back(
@@ -16,6 +19,19 @@ GeneratorRegistry::GeneratorRegistry() {
        }});
   entries_.push_back({"gauss", "principal-axis rectangle of the chi-square Gaussian ellipse",
                       [](const GeneratorConfig&) { return std::make_shared<GaussGenerator>(); }});
+  entries_.push_back(
+      {"hotelling", "Gaussian fit, rectangle of the Hotelling T^2 prediction ellipse",
+       [](const GeneratorConfig&) { return std::make_shared<HotellingGenerator>(); }});
+  entries_.push_back({"multi",
+                      "union of up to multi_parts convex parts (k-means modes, allocated mass)",
+                      [this](const GeneratorConfig& c) {
+                        if (c.multi_base == "multi")
+                          throw InvalidInput("multi: the base method cannot be multi itself");
+                        MultiOptions o;
+                        o.max_parts = c.multi_parts;
+                        o.prefer_fewer = c.multi_prefer_fewer;
+                        return std::make_shared<MultiPartGenerator>(make(c.multi_base, c), o);
+                      }});
   entries_.push_back({"ilp", "paper Algorithm 1 (ILP heuristic) on the KDE grid, parallelogram",
                       [](const GeneratorConfig& c) {
                         return std::make_shared<IlpGenerator>(c.kde, c.ilp_frames);
@@ -47,6 +63,8 @@ void GeneratorRegistry::add(std::string name, std::string description, Factory f
 }
 
 bool GeneratorRegistry::contains(std::string_view name) const {
+  if (name.starts_with(kMultiPrefix) && name.size() > kMultiPrefix.size())
+    return contains(name.substr(kMultiPrefix.size()));
   const std::lock_guard<std::mutex> lock(mutex_);
   return std::any_of(entries_.begin(), entries_.end(),
                      [&](const Entry& e) { return e.name == name; });
@@ -75,6 +93,11 @@ GeneratorRegistry::Entry GeneratorRegistry::find(std::string_view name) const {
 }
 
 GeneratorPtr GeneratorRegistry::make(std::string_view name, const GeneratorConfig& config) const {
+  if (name.starts_with(kMultiPrefix) && name.size() > kMultiPrefix.size()) {
+    GeneratorConfig c = config;  // "multi-<base>": multi over that base method
+    c.multi_base = std::string(name.substr(kMultiPrefix.size()));
+    return find("multi").factory(c);
+  }
   return find(name).factory(config);
 }
 
@@ -88,6 +111,8 @@ std::vector<std::string> GeneratorRegistry::names() const {
 }
 
 std::string GeneratorRegistry::description(std::string_view name) const {
+  if (name.starts_with(kMultiPrefix) && name.size() > kMultiPrefix.size())
+    return "multi over " + find(name.substr(kMultiPrefix.size())).description;
   return find(name).description;
 }
 

@@ -96,7 +96,7 @@ void Certificate::requireFor(const std::string& m, Eigen::Index n) const {
   }
 }
 
-double neededScale(const ConvexPolygon& space, const PointMatrix& truth, double alpha) {
+double neededScale(const ObstacleSpace& space, const PointMatrix& truth, double alpha) {
   if (space.scaled(kMaxScale).coverage(truth) <= alpha)
     return std::numeric_limits<double>::infinity();
   return coverageScale(space, truth, alpha, 1.0 / kMaxScale, kMaxScale);
@@ -118,7 +118,7 @@ Certificate certify(const CertifyConfig& config, const ProgressFn& progress) {
     Rng visible_rng(streamSeed("certify/visible", s, config.seed));
     const Samples visible(instance->sample(config.method.samples, visible_rng));
     for (std::size_t a = 0; a < na; ++a) {
-      const ConvexPolygon space = generator->generate(visible, config.alphas[a]);
+      const ObstacleSpace space = generator->generateSpace(visible, config.alphas[a]);
       need[a * static_cast<std::size_t>(K) + static_cast<std::size_t>(k)] =
           neededScale(space, truth, config.alphas[a]);
     }

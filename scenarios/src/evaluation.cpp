@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <numeric>
 #include <set>
@@ -91,6 +92,27 @@ GeneratorConfig generatorsFor(const EvaluationConfig& c) {
   if (g.nn_model.empty())
     g.nn_protocol = protocolName(c.protocol);
   return g;
+}
+
+// Task t runs on instance t % instances: the mean of the per-instance rates +- 1.96 standard
+// errors over instances.
+Interval clusteredInterval(int tasks, int instances, const std::function<bool(int)>& correct) {
+  const int used = std::min(tasks, instances);
+  std::vector<double> hits(static_cast<std::size_t>(used), 0.0), count(hits.size(), 0.0);
+  for (int t = 0; t < tasks; ++t) {
+    hits[static_cast<std::size_t>(t % used)] += correct(t) ? 1.0 : 0.0;
+    count[static_cast<std::size_t>(t % used)] += 1.0;
+  }
+  double mean = 0.0;
+  for (std::size_t i = 0; i < hits.size(); ++i)
+    mean += hits[i] / count[i] / used;
+  if (used < 2)
+    return {};
+  double var = 0.0;
+  for (std::size_t i = 0; i < hits.size(); ++i)
+    var += std::pow(hits[i] / count[i] - mean, 2) / (used - 1);
+  const double half = 1.959963984540054 * std::sqrt(var / used);
+  return {std::max(0.0, mean - half), std::min(1.0, mean + half)};
 }
 
 }  // namespace
@@ -176,6 +198,22 @@ void validate(const EvaluationConfig& c) {
     requireAlpha(a);
   if (c.tasks < 1)
     throw InvalidInput("tasks must be at least 1");
+  for (const std::string& path : c.certificates) {
+    const Certificate cert = loadCertificate(path);
+    if (c.protocol != Protocol::kFamily)
+      throw InvalidInput(path + ": certificates apply under the family protocol only");
+    if (cert.family != c.family)
+      throw InvalidInput(path + ": the certificate is for family " + cert.family + ", not " +
+                         c.family);
+    const bool listed = std::any_of(c.methods.begin(), c.methods.end(), [&](const MethodSpec& m) {
+      return m.method == cert.method && m.samples == cert.samples;
+    });
+    if (!listed)
+      throw InvalidInput(path + ": the certificate's method " + cert.method + ":" +
+                         std::to_string(cert.samples) + " is not evaluated");
+    for (double a : c.alphas)
+      cert.scaleAt(a);  // throws naming the certified alphas
+  }
   if (c.truth < 1000)
     throw InvalidInput("truth samples must be at least 1000");
   if (c.protocol == Protocol::kFamily && c.instances < 1) {
@@ -259,7 +297,7 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
         for (std::size_t m = 0; m < nm; ++m) {
           if (config.methods[m].samples != count)
             continue;
-          const ConvexPolygon poly = generators[m]->generate(visible, config.alphas[a]);
+          const ObstacleSpace poly = generators[m]->generateSpace(visible, config.alphas[a]);
           need[(m * na + a) * static_cast<std::size_t>(ct) + static_cast<std::size_t>(t)] =
               certifying ? neededScale(poly, d.truth, config.alphas[a])
                          : coverageScale(poly, d.truth, config.alphas[a], 0.2, 5.0);
@@ -285,6 +323,23 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
     }
   }
 
+  // Given certificates replace the calibration of their method.
+  std::vector<double> delta(nm * na, config.certify);
+  std::vector<char> certified(nm * na, certifying ? 1 : 0);
+  for (const std::string& path : config.certificates) {
+    const Certificate cert = loadCertificate(path);
+    for (std::size_t m = 0; m < nm; ++m) {
+      if (config.methods[m].method != cert.method || config.methods[m].samples != cert.samples)
+        continue;
+      for (std::size_t a = 0; a < na; ++a) {
+        scale[m * na + a] = cert.scaleAt(config.alphas[a]);
+        delta[m * na + a] = cert.delta;
+        certified[m * na + a] = 1;
+      }
+      say("evaluate: " + config.methods[m].label() + " scaled by the certificate " + path);
+    }
+  }
+
   const int jobs = nt * static_cast<int>(na);
   std::atomic<int> done{0};
   std::mutex say_mutex;
@@ -301,7 +356,7 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
         if (config.methods[m].samples != count)
           continue;
         const auto t0 = std::chrono::steady_clock::now();
-        ConvexPolygon poly = generators[m]->generate(visible, config.alphas[a]);
+        ObstacleSpace poly = generators[m]->generateSpace(visible, config.alphas[a]);
         const double ms = 1e3 * seconds(t0);
         if (scale[m * na + a] != 1.0)
           poly = poly.scaled(scale[m * na + a]);
@@ -349,8 +404,12 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
           wilson95(static_cast<std::uint64_t>(correct), static_cast<std::uint64_t>(nt));
       row.correctness_lo = ci.lo;
       row.correctness_hi = ci.hi;
-      row.certified = certifying;
-      row.delta = config.certify;
+      const Interval clustered =
+          clusteredInterval(nt, ninst, [&](int t) { return at(m, a, t).coverage > row.alpha; });
+      row.correctness_instance_lo = clustered.lo;
+      row.correctness_instance_hi = clustered.hi;
+      row.certified = certified[m * na + a] != 0;
+      row.delta = delta[m * na + a];
       row.mean_area = area / nt;
       row.mean_ms = ms / nt;
       result.rows.push_back(row);
@@ -377,7 +436,8 @@ TaskExample exampleTask(const EvaluationConfig& config, double alpha) {
     Rng rng = visibleRng(config, 0, a, m.samples);
     ex.visible.push_back(drawVisible(d.pool, m.samples, rng, index));
     const Samples visible(ex.visible.back());
-    ex.polygons.push_back(makeGenerator(m.method, generatorsFor(config))->generate(visible, alpha));
+    ex.polygons.push_back(
+        makeGenerator(m.method, generatorsFor(config))->generateSpace(visible, alpha));
     ex.coverage.push_back(ex.polygons.back().coverage(d.truth));
   }
   return ex;

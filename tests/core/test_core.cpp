@@ -15,8 +15,8 @@ namespace {
 
 TEST(Core, ClassicalMethodsAreRegisteredAndNnIsNot) {
   const std::vector<std::string> names = GeneratorRegistry::instance().names();
-  EXPECT_EQ(names,
-            (std::vector<std::string>{"bb", "expert", "gauss", "ilp", "optimal", "tolerance"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"bb", "expert", "gauss", "hotelling", "ilp", "multi",
+                                             "optimal", "tolerance"}));
   const Samples s(test::mixture(300, 3));
   for (const std::string& name : names) {
     const ConvexPolygon p = makeGenerator(name)->generate(s, 0.9);

@@ -70,10 +70,21 @@ std::vector<std::shared_ptr<fcl::CollisionGeometryd>> prisms(
   return out;
 }
 
+// Every part of every space, in order: the union of the prisms is the union of the spaces.
+std::vector<ConvexPolygon> allParts(const std::vector<ObstacleSpace>& spaces) {
+  std::vector<ConvexPolygon> out;
+  for (const ObstacleSpace& s : spaces)
+    out.insert(out.end(), s.parts().begin(), s.parts().end());
+  return out;
+}
+
 }  // namespace
 
 ObstacleField::ObstacleField(const std::vector<ConvexPolygon>& obstacles, double radius)
     : radius_(checkedRadius(radius)), polygons_(obstacles), shapes_(prisms(obstacles)) {}
+
+ObstacleField::ObstacleField(const std::vector<ObstacleSpace>& obstacles, double radius)
+    : ObstacleField(allParts(obstacles), radius) {}
 
 ObstacleField::~ObstacleField() = default;
 

@@ -187,7 +187,8 @@ std::vector<std::shared_ptr<fcl::CollisionGeometryd>> tubes(
     if (o.spaces.empty() || o.spaces.size() != std::max<std::size_t>(o.times.size(), 1))
       throw InvalidInput("moving obstacle: one space per time needed");
     if (o.spaces.size() == 1) {
-      shapes.push_back(makePrism(o.spaces[0], z0, z1));
+      for (const ConvexPolygon& part : o.spaces[0].parts())
+        shapes.push_back(makePrism(part, z0, z1));
       continue;
     }
     for (std::size_t k = 0; k + 1 < o.times.size(); ++k) {
@@ -197,14 +198,37 @@ std::vector<std::shared_ptr<fcl::CollisionGeometryd>> tubes(
     if (o.times.front() > 0.0 || o.times.back() < horizon)
       throw InvalidInput("moving obstacle: its times must cover [0, horizon]");
     for (std::size_t k = 0; k + 1 < o.times.size(); ++k) {
-      shapes.push_back(makeSliceHull(o.spaces[k], o.times[k] * time_scale, o.spaces[k + 1],
-                                     o.times[k + 1] * time_scale));
+      for (const auto& [i, j] : matchParts(o.spaces[k], o.spaces[k + 1])) {
+        shapes.push_back(makeSliceHull(o.spaces[k].parts()[i], o.times[k] * time_scale,
+                                       o.spaces[k + 1].parts()[j], o.times[k + 1] * time_scale));
+      }
     }
   }
   return shapes;
 }
 
 }  // namespace
+
+std::vector<std::pair<std::size_t, std::size_t>> matchParts(const ObstacleSpace& a,
+                                                            const ObstacleSpace& b) {
+  auto nearest = [](const Point2& c, const ObstacleSpace& s) {
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < s.size(); ++k) {
+      if ((s.parts()[k].centroid() - c).squaredNorm() <
+          (s.parts()[best].centroid() - c).squaredNorm())
+        best = k;
+    }
+    return best;
+  };
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    pairs.emplace_back(i, nearest(a.parts()[i].centroid(), b));
+  for (std::size_t j = 0; j < b.size(); ++j)
+    pairs.emplace_back(nearest(b.parts()[j].centroid(), a), j);
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  return pairs;
+}
 
 SpaceTimeField::SpaceTimeField(const std::vector<MovingObstacle>& obstacles, double radius,
                                double time_scale, double horizon)
@@ -232,8 +256,8 @@ bool SpaceTimeField::isSegmentFree(const Point2& a, double ta, const Point2& b, 
   return !shapes_.hits(swept);
 }
 
-std::vector<ConvexPolygon> SpaceTimeField::crossSections(double t) const {
-  std::vector<ConvexPolygon> out;
+std::vector<ObstacleSpace> SpaceTimeField::crossSections(double t) const {
+  std::vector<ObstacleSpace> out;
   for (const MovingObstacle& o : obstacles_) {
     if (o.spaces.size() == 1) {
       out.push_back(o.spaces[0]);
@@ -243,14 +267,17 @@ std::vector<ConvexPolygon> SpaceTimeField::crossSections(double t) const {
     const std::size_t k = std::clamp<std::size_t>(static_cast<std::size_t>(it - o.times.begin()), 1,
                                                   o.times.size() - 1);
     const double f = (t - o.times[k - 1]) / (o.times[k] - o.times[k - 1]);
-    out.push_back(sliceCrossSection(o.spaces[k - 1], o.spaces[k], f));
+    std::vector<ConvexPolygon> parts;
+    for (const auto& [i, j] : matchParts(o.spaces[k - 1], o.spaces[k]))
+      parts.push_back(sliceCrossSection(o.spaces[k - 1].parts()[i], o.spaces[k].parts()[j], f));
+    out.emplace_back(std::move(parts));
   }
   return out;
 }
 
 double SpaceTimeField::clearance(const Point2& p, double t) const {
   double best = std::numeric_limits<double>::infinity();
-  for (const ConvexPolygon& c : crossSections(t))
+  for (const ObstacleSpace& c : crossSections(t))
     best = std::min(best, c.distance(p) - radius_);
   return best;
 }

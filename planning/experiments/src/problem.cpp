@@ -70,7 +70,7 @@ class PlanarProblem final
   PlanarProblem(const Scene& scene, const std::vector<std::vector<MovingObstacle>>& spaces)
       : speed_(scene.speed) {
     for (const std::vector<MovingObstacle>& method : spaces) {
-      std::vector<ConvexPolygon> polygons;
+      std::vector<ObstacleSpace> polygons;
       for (const MovingObstacle& mo : method)
         polygons.push_back(mo.spaces.front());
       fields_.push_back(std::make_shared<ObstacleField>(polygons, scene.separation));

@@ -3,6 +3,7 @@
 #include <obspace/experiments/runner.hpp>
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/parallel.hpp>
+#include <obspace/scenarios/certify.hpp>
 #include <obspace/scenarios/family.hpp>
 
 #include <algorithm>
@@ -206,6 +207,7 @@ GeneratorSet::GeneratorSet(const std::vector<std::string>& methods,
   std::map<std::tuple<std::string, std::string, std::string>, std::size_t> seen;
   for (const std::string& method : methods) {
     std::vector<std::size_t> row;
+    std::vector<std::string> certs;
     for (const PlacedObstacle& o : obstacles) {
       const auto key = std::make_tuple(method, o.spec.family, o.spec.model);
       auto [it, fresh] = seen.emplace(key, cache_.size());
@@ -216,9 +218,17 @@ GeneratorSet::GeneratorSet(const std::vector<std::string>& methods,
         cache_.push_back(makeGenerator(method, config));
       }
       row.push_back(it->second);
+      const auto cert = o.spec.certificates.find(method);
+      certs.push_back(cert == o.spec.certificates.end() ? std::string() : cert->second);
     }
     index_.push_back(std::move(row));
+    certificates_.push_back(std::move(certs));
   }
+}
+
+double GeneratorSet::scale(std::size_t m, std::size_t i, double alpha) const {
+  const std::string& path = certificates_.at(m).at(i);
+  return path.empty() ? 1.0 : scenarios::loadCertificate(path).scaleAt(alpha);
 }
 
 const Generator& GeneratorSet::at(std::size_t m, std::size_t i) const {
@@ -235,8 +245,11 @@ MethodResult buildSpaces(const std::string& method, const GeneratorSet& generato
   int count = 0;
   for (std::size_t i = 0; i < visible.size(); ++i) {
     MovingObstacle mo;
+    const double scale = generators.scale(m, i, alpha);
     for (std::size_t k = 0; k < visible[i].size(); ++k) {
-      mo.spaces.push_back(generators.at(m, i).generate(Samples(visible[i][k]), alpha));
+      mo.spaces.push_back(generators.at(m, i).generateSpace(Samples(visible[i][k]), alpha));
+      if (scale != 1.0)
+        mo.spaces.back() = mo.spaces.back().scaled(scale);
       mo.times.push_back(times[k]);
       area += mo.spaces.back().area();
       ++count;

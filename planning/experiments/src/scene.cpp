@@ -1,6 +1,7 @@
 #include <obspace/experiments/planners.hpp>
 #include <obspace/experiments/scene.hpp>
 #include <obspace/obstacle_space/error.hpp>
+#include <obspace/scenarios/certify.hpp>
 #include <obspace/scenarios/family.hpp>
 
 #include <algorithm>
@@ -175,6 +176,30 @@ std::vector<double> Scene::sliceTimes() const {
   return t;
 }
 
+void attachCertificate(SceneObstacle& o, const std::string& method, const std::string& path,
+                       double alpha) {
+  const scenarios::Certificate cert = scenarios::loadCertificate(path);
+  cert.requireFor(method, o.visible);
+  if (cert.family != o.family)
+    throw InvalidInput("the certificate is for family " + cert.family + ", not " + o.family);
+  cert.scaleAt(alpha);
+  o.certificates[method] = path;
+}
+
+std::size_t applyCertificate(Scene& scene, const std::string& path) {
+  const scenarios::Certificate cert = scenarios::loadCertificate(path);
+  std::size_t applied = 0;
+  for (SceneObstacle& o : scene.obstacles) {
+    if (o.family != cert.family)
+      continue;
+    attachCertificate(o, cert.method, path, scene.alpha);
+    ++applied;
+  }
+  if (applied == 0)
+    throw InvalidInput(path + ": the scene has no " + cert.family + " obstacle to certify");
+  return applied;
+}
+
 Scene loadScene(const std::string& path) {
   YAML::Node root;
   try {
@@ -240,7 +265,8 @@ Scene loadScene(const std::string& path) {
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string where = "obstacles[" + std::to_string(i) + "]";
     Map m(list[i], where, path,
-          {"family", "instance", "position", "rotation", "time_offset", "visible", "model"});
+          {"family", "instance", "position", "rotation", "time_offset", "visible", "model",
+           "certificates"});
     SceneObstacle o;
     o.family = m.scalar<std::string>("family");
     scenarios::FamilyPtr family;
@@ -265,6 +291,25 @@ Scene loadScene(const std::string& path) {
       if (!std::filesystem::is_regular_file(p))
         m.fail(where + ".model", "model file '" + p.string() + "' not found");
       o.model = p.string();
+    }
+    if (m.has("certificates")) {
+      const YAML::Node certs = m.get("certificates");
+      if (!certs.IsMap())
+        m.fail(where + ".certificates", "must map methods to certificate files");
+      for (const auto& kv : certs) {
+        const std::string method = kv.first.as<std::string>();
+        const std::string key = where + ".certificates." + method;
+        if (!kv.second.IsScalar())
+          m.fail(key, "must be a certificate file");
+        std::filesystem::path p(kv.second.as<std::string>());
+        if (p.is_relative())
+          p = std::filesystem::path(path).parent_path() / p;
+        try {
+          attachCertificate(o, method, p.string(), s.alpha);
+        } catch (const InvalidInput& e) {
+          m.fail(key, e.what());
+        }
+      }
     }
     if (o.family == "motion" && !(o.time_offset > 0.0))
       m.fail(where + ".time_offset",

@@ -13,6 +13,7 @@
 #include <obspace/obstacle_space/kde.hpp>
 #include <obspace/obstacle_space/polygon.hpp>
 #include <obspace/obstacle_space/samples.hpp>
+#include <obspace/obstacle_space/space.hpp>
 
 namespace obspace {
 
@@ -26,6 +27,11 @@ class Generator {
   /// The obstacle space of the samples at confidence alpha in (0, 1); throws InvalidInput on a
   /// bad alpha. Deterministic: the same samples and alpha give the same polygon.
   virtual ConvexPolygon generate(const Samples& samples, double alpha) const = 0;
+  /// The obstacle space as convex parts. One part, generate()'s polygon, unless the generator
+  /// builds unions (`multi`); a multi-part generator's generate() returns the hull of its parts.
+  virtual ObstacleSpace generateSpace(const Samples& samples, double alpha) const {
+    return ObstacleSpace(generate(samples, alpha));
+  }
   /// Registry name ("bb", "ilp", ...).
   virtual std::string_view name() const = 0;
 };
@@ -42,15 +48,18 @@ struct GeneratorConfig {
   double expert_tolerance = 0.005;     ///< expert: coverage may exceed alpha by at most this
   double tolerance_delta = 0.05;       ///< tolerance: allowed probability of coverage below alpha
   std::uint64_t tolerance_seed = 1;    ///< tolerance: seed of the fit/calibration split
+  std::string multi_base = "ilp";      ///< multi: the single-part method of each part
+  int multi_parts = 3;                 ///< multi: most parts (1: exactly multi_base)
+  double multi_prefer_fewer = 0.8;     ///< multi: k parts must beat fewer by this area factor
   std::string nn_model;                ///< nn: model file (empty: the shipped model of nn_family)
   std::string nn_family;               ///< nn: the family the model must be trained for
   std::string nn_protocol = "family";  ///< nn: which shipped model when nn_model is empty
 };
 
 /// Registry of generators by name. The classical ones (bb, ilp, expert, optimal, gauss, tolerance)
-/// are present from the start; the learned generator `nn` is added by obspace::learned's
-/// registerLearnedGenerators() (asking for it before gives an error naming that library), and
-/// add() registers more. Thread-safe.
+/// (and multi, hotelling) are present from the start; the learned generator `nn` is added by
+/// obspace::learned's registerLearnedGenerators() (asking for it before gives an error naming that
+/// library), and add() registers more. Thread-safe.
 class GeneratorRegistry {
  public:
   using Factory = std::function<GeneratorPtr(const GeneratorConfig&)>;
@@ -61,6 +70,7 @@ class GeneratorRegistry {
   /// Registers a factory; throws InvalidInput if the name is taken.
   void add(std::string name, std::string description, Factory factory);
   /// A generator by name; throws InvalidInput naming the known ones if the name is unknown.
+  /// "multi-<base>" (for example multi-nn) is multi with multi_base = <base>.
   GeneratorPtr make(std::string_view name, const GeneratorConfig& config = {}) const;
   /// True if the name is registered.
   bool contains(std::string_view name) const;

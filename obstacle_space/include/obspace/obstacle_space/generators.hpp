@@ -114,6 +114,65 @@ class GaussGenerator final : public Generator {
   std::string_view name() const override { return "gauss"; }
 };
 
+/// The principal-axes rectangle of the sample ellipse (x - mean)' S^-1 (x - mean) <= r2 (what
+/// gauss and hotelling return, with their own r2).
+ConvexPolygon ellipseRectangle(const Samples& samples, double r2);
+
+/// hotelling: the Gaussian fit with the finite-sample Hotelling prediction scaling: the ellipse
+/// (x - mean)' S^-1 (x - mean) <= r^2 with r^2 = (n + 1)(n - 1) / n * ((1 - alpha)^(-2/(n-2)) - 1),
+/// the exact 2-D T^2 prediction region for one new draw of a Gaussian (chi-square's r^2 as
+/// n -> infinity), and its principal-axes rectangle. It accounts for the estimated mean and
+/// covariance, not for a non-Gaussian shape, and holds alpha on average, not with 1 - delta.
+class HotellingGenerator final : public Generator {
+ public:
+  ConvexPolygon generate(const Samples& samples, double alpha) const override;
+  std::string_view name() const override { return "hotelling"; }
+};
+
+/// Settings of the multi-part generator; every field has a documented default.
+struct MultiOptions {
+  int max_parts = 3;          ///< most parts tried (1: the base method, unchanged)
+  double min_share = 0.08;    ///< a part's cluster holds at least this share of the samples
+  double prefer_fewer = 0.8;  ///< k parts beat fewer only below this fraction of their area
+  int kmeans_restarts = 4;    ///< seeded k-means++ starts besides the farthest-point one
+  std::uint64_t seed = 1;     ///< seed of the k-means++ starts
+};
+
+/// The partition a multi-part space is built from (what MultiPartGenerator::plan decides).
+struct MultiPlan {
+  std::vector<std::vector<Eigen::Index>> members;  ///< sample rows of each part's cluster
+  std::vector<double> levels;                      ///< each part's within-cluster alpha
+  std::vector<double> proxy_areas;                 ///< scored area per k = 1..max (inf: invalid)
+};
+
+/// multi: a union of up to max_parts convex parts for multimodal obstacles (docs/certificates.md).
+///
+/// 1. For k = 2..max_parts, k-means of the whitened samples (a farthest-point start and
+///    kmeans_restarts seeded k-means++ starts, lowest within-cluster sum kept); a k whose smallest
+///    cluster holds less than min_share of the samples (or fewer than 10) is not a candidate.
+/// 2. Mass allocation: each cluster j (share w_j of the samples, Gaussian fit with
+///    c_j = sqrt(det S_j)) gets the within-cluster level a_j that minimises the Gaussian model's
+///    total area sum_j c_j (-ln(1 - a_j)) subject to sum_j w_j a_j = alpha: a_j = 1 - c_j / (l w_j)
+///    with one multiplier l, clusters whose a_j would fall below 0.05 left uncovered.
+/// 3. Choice of k: each candidate's Gaussian parts are scaled to hold alpha of the visible samples,
+///    and the union areas compared; k parts replace fewer only below prefer_fewer of their area.
+/// 4. The parts: the base method on each cluster's samples at its level. With k = 1 the space is
+///    exactly the base method's polygon.
+class MultiPartGenerator final : public Generator {
+ public:
+  MultiPartGenerator(GeneratorPtr base, MultiOptions options = {});
+  ObstacleSpace generateSpace(const Samples& samples, double alpha) const override;
+  /// The hull of generateSpace's parts (a single polygon holding the union).
+  ConvexPolygon generate(const Samples& samples, double alpha) const override;
+  std::string_view name() const override { return "multi"; }
+  /// The chosen clusters and levels (one cluster of every sample at level alpha for k = 1).
+  MultiPlan plan(const Samples& samples, double alpha) const;
+
+ private:
+  GeneratorPtr base_;
+  MultiOptions options_;
+};
+
 /// The gauge of p for the polygon about its centroid c: the smallest s >= 0 with p inside
 /// c + s (polygon - c). Scaled copies about the centroid are nested, so p is inside the polygon
 /// scaled by s exactly when s >= gauge.

@@ -10,3 +10,4 @@
 #include <obspace/obstacle_space/kde.hpp>
 #include <obspace/obstacle_space/polygon.hpp>
 #include <obspace/obstacle_space/samples.hpp>
+#include <obspace/obstacle_space/space.hpp>

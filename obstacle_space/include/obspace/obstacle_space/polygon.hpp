@@ -42,6 +42,9 @@ class ConvexPolygon {
   double distance(const Point2& p) const;
   /// Number of rows of points inside or on the boundary.
   Eigen::Index countInside(const PointMatrix& points) const;
+  /// Sets inside[i] for every row i of points inside or on the boundary (the same test as
+  /// countInside); flags already set stay set, so calls over several polygons mark their union.
+  void markInside(const PointMatrix& points, std::span<unsigned char> inside) const;
   /// Share of rows of points inside, in [0, 1]; 0 for an empty matrix. Affine-invariant:
   /// coverage(P, X) == coverage(A P + b, A X + b) for any invertible A.
   double coverage(const PointMatrix& points) const;
@@ -59,7 +62,8 @@ class ConvexPolygon {
 
 /// The smallest scale about the centroid, within [lo, hi], at which the polygon's coverage of the
 /// points exceeds target (bisection to 1e-9 relative); hi if even that is not enough. Coverage
-/// grows with the scale because the scaled polygons are nested.
+/// grows with the scale because the scaled polygons are nested. Defined with the multi-part
+/// overload (space.hpp), which gives the same result for a one-part space.
 double coverageScale(const ConvexPolygon& polygon, const PointMatrix& points, double target,
                      double lo = 0.3, double hi = 4.0);
 

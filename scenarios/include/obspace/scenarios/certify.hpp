@@ -75,7 +75,7 @@ struct Certificate {
 
 /// Needed scale of one task: the smallest scale about the centroid at which the space covers more
 /// than alpha of the truth samples (infinity when even 50x does not).
-double neededScale(const ConvexPolygon& space, const PointMatrix& truth, double alpha);
+double neededScale(const ObstacleSpace& space, const PointMatrix& truth, double alpha);
 
 /// Calibrates: K tasks, task k on the fresh instance of seed streamSeed("certify/instance", seed,
 /// k) with its own visible draw and truth; the scale per alpha is the conformal quantile of the

@@ -62,6 +62,10 @@ struct EvaluationConfig {
   /// With certify: 0 for the marginal split-conformal rank, > 0 for the training-conditional rank
   /// at this confidence delta (certify.hpp: conditionalRank).
   double certify_confidence = 0.0;
+  /// Certificate files (obspace certify) to apply instead of calibrating: each must be for this
+  /// family, one of the listed methods (method and sample count) and every alpha; that method's
+  /// rows use its scales and are reported certified with its delta. Family protocol only.
+  std::vector<std::string> certificates;
 };
 
 /// Throws InvalidInput unless the configuration is usable (family known, methods valid,
@@ -94,6 +98,11 @@ struct EvaluationRow {
   double delta = 0.0;           ///< the certificate's delta (certified rows)
   double correctness_lo = 0.0;  ///< 95% Wilson interval of the correctness
   double correctness_hi = 1.0;
+  /// 95% interval of the correctness with the tasks clustered by instance (tasks on one instance
+  /// are correlated: mean of the per-instance rates +- 1.96 of its standard error, clamped to
+  /// [0, 1]); wider than Wilson's when the rate varies between instances.
+  double correctness_instance_lo = 0.0;
+  double correctness_instance_hi = 1.0;
 };
 
 struct EvaluationResult {
@@ -115,7 +124,7 @@ struct TaskExample {
   InstancePtr instance;
   PointMatrix truth;
   std::vector<PointMatrix> visible;     ///< per method
-  std::vector<ConvexPolygon> polygons;  ///< per method
+  std::vector<ObstacleSpace> polygons;  ///< per method (all parts)
   std::vector<double> coverage;         ///< per method
 };
 

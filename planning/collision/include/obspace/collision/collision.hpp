@@ -13,7 +13,7 @@
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/StateValidityChecker.h>
 
-#include <obspace/obstacle_space/polygon.hpp>
+#include <obspace/obstacle_space/space.hpp>
 
 namespace obspace::planning {
 
@@ -45,6 +45,8 @@ class ObstacleField {
  public:
   /// radius: required separation [m], > 0.
   ObstacleField(const std::vector<ConvexPolygon>& obstacles, double radius);
+  /// Obstacle spaces of one or more parts: every part is one FCL convex prism.
+  ObstacleField(const std::vector<ObstacleSpace>& obstacles, double radius);
   ~ObstacleField();
   /// True if a disc of the separation radius at p is clear of every obstacle.
   bool isFree(const Point2& p) const;

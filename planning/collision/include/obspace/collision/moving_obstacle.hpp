@@ -2,17 +2,27 @@
 /// \file
 /// An obstacle space over time (plain data, light to include).
 
+#include <utility>
 #include <vector>
 
-#include <obspace/obstacle_space/polygon.hpp>
+#include <obspace/obstacle_space/space.hpp>
 
 namespace obspace::planning {
 
 /// One obstacle over time: spaces[k] holds at times[k]; times strictly increasing. A static
-/// obstacle has one space (and any one time): it holds at every time.
+/// obstacle has one space (and any one time): it holds at every time. Each space may have several
+/// convex parts (matchParts says how parts of consecutive slices are joined into tubes).
 struct MovingObstacle {
   std::vector<double> times;          ///< [s]
-  std::vector<ConvexPolygon> spaces;  ///< world frame [m]
+  std::vector<ObstacleSpace> spaces;  ///< world frame [m]
 };
+
+/// The tubes between two consecutive slices of a multi-part obstacle, as pairs (part of a, part
+/// of b): part i of a is joined to the part of b whose centroid is nearest, and part j of b to the
+/// part of a whose centroid is nearest (each pair once, in order of i then j). Every part of both
+/// slices is in some tube, and a part that splits (one part, then several) or merges is joined to
+/// all of them. One part each: the single pair (0, 0).
+std::vector<std::pair<std::size_t, std::size_t>> matchParts(const ObstacleSpace& a,
+                                                            const ObstacleSpace& b);
 
 }  // namespace obspace::planning

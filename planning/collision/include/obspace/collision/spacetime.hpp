@@ -3,11 +3,11 @@
 /// Planning among moving obstacle spaces in space and time. A state is (x [m], y [m], t [s]).
 /// Each moving obstacle is a sequence of obstacle spaces at slice times t_0 < ... < t_K; between
 /// two slices it is the convex hull of the two polygons lifted to their times, a closed FCL convex
-/// shape (the tube). The ego is a disc of the separation radius; swept along a straight
-/// space-time segment it is an oblique prism, also an FCL convex shape, so a whole motion is one
-/// collision query. Debian's OMPL 1.5.2 has no SpaceTimeStateSpace, so the space is
-/// RealVectorStateSpace(3) with a speed-weighted metric, and the motion validator enforces
-/// forward time and the ego's speed bound.
+/// shape (the tube); a multi-part space gives one tube per pair of matched parts (matchParts). The
+/// ego is a disc of the separation radius; swept along a straight space-time segment it is an
+/// oblique prism, also an FCL convex shape, so a whole motion is one collision query. Debian's
+/// OMPL 1.5.2 has no SpaceTimeStateSpace, so the space is RealVectorStateSpace(3) with a
+/// speed-weighted metric, and the motion validator enforces forward time and the ego's speed bound.
 ///
 /// Inside FCL, time is stored as z = t * time_scale [m] (time_scale: the ego's speed), so shapes
 /// have comparable extents on all three axes.
@@ -63,8 +63,8 @@ class SpaceTimeField {
   /// Planar distance [m] at time t from p to the nearest obstacle space's cross-section, minus
   /// the radius (negative: inside).
   double clearance(const Point2& p, double t) const;
-  /// The obstacle spaces' cross-sections at time t (one polygon per obstacle).
-  std::vector<ConvexPolygon> crossSections(double t) const;
+  /// The obstacle spaces' cross-sections at time t (one space per obstacle, one part per tube).
+  std::vector<ObstacleSpace> crossSections(double t) const;
   double radius() const { return radius_; }
   double timeScale() const { return time_scale_; }
   double horizon() const { return horizon_; }

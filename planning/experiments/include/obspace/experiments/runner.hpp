@@ -92,10 +92,14 @@ class GeneratorSet {
                const std::vector<PlacedObstacle>& obstacles);
   /// The generator of method m for obstacle i.
   const Generator& at(std::size_t m, std::size_t i) const;
+  /// The scale of method m's spaces for obstacle i at alpha: its certificate's (the obstacle's
+  /// `certificates` key), else 1.
+  double scale(std::size_t m, std::size_t i, double alpha) const;
   std::size_t built() const { return cache_.size(); }
 
  private:
-  std::vector<std::vector<std::size_t>> index_;  // [method][obstacle] -> cache_
+  std::vector<std::vector<std::size_t>> index_;         // [method][obstacle] -> cache_
+  std::vector<std::vector<std::string>> certificates_;  // [method][obstacle], empty: none
   std::vector<GeneratorPtr> cache_;
 };
 

@@ -6,6 +6,7 @@
 /// checked and a bad one is refused with an InvalidInput that names it.
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,10 @@ struct SceneObstacle {
   double time_offset = 0.0;    ///< [s] the instance's own time at scene time 0
   int visible = 100;           ///< visible samples per obstacle space
   std::string model;           ///< nn: a model file for this obstacle (empty: the shipped one)
+  /// method -> certificate file (obspace certify): that method's spaces of this obstacle are
+  /// scaled by the certificate's scale at the scene's alpha (its family, method, sample count and
+  /// alpha must match, checked by loadScene).
+  std::map<std::string, std::string> certificates;
   /// The family's instance, built once by loadScene (a behavior instance fits its GMM, about a
   /// second); runScene builds it when empty.
   scenarios::InstancePtr built;
@@ -52,6 +57,15 @@ struct Scene {
   /// Slice times 0, slice, 2 slice, ... up to and including the horizon (moving scenes).
   std::vector<double> sliceTimes() const;
 };
+
+/// Attaches a certificate file to obstacle o for method: refused (InvalidInput) unless it is a
+/// valid certificate for that method, o's visible sample count, o's family and alpha.
+void attachCertificate(SceneObstacle& o, const std::string& method, const std::string& path,
+                       double alpha);
+
+/// Attaches the certificate to every obstacle of its family, for its method (what
+/// `obspace plan --certificate` does); returns how many; throws if none or one does not match.
+std::size_t applyCertificate(Scene& scene, const std::string& path);
 
 /// Reads and validates a scene file; throws InvalidInput naming the file and the bad key.
 Scene loadScene(const std::string& path);
