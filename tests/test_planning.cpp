@@ -149,3 +149,62 @@ TEST(Planning, MotionValidatorFindsTheLastValidFraction) {
 
 }  // namespace
 }  // namespace obspace::planning
+
+#include <ompl/base/spaces/DubinsStateSpace.h>
+#include <ompl/base/spaces/SE2StateSpace.h>
+#include <ompl/base/spaces/SO2StateSpace.h>
+
+namespace obspace::planning {
+namespace {
+
+namespace ob = ompl::base;
+
+// The checkers read the plane position of any supported space, and refuse the others at
+// construction rather than casting a state to the wrong type.
+TEST(Planning, CheckersProjectSe2DubinsAndCompoundStates) {
+  const auto field = std::make_shared<const ObstacleField>(
+      std::vector<ConvexPolygon>{test::square(-1, -1, 2)}, 0.25);
+  ob::RealVectorBounds bounds(2);
+  bounds.setLow(-10);
+  bounds.setHigh(10);
+  auto se2 = std::make_shared<ob::SE2StateSpace>();
+  se2->setBounds(bounds);
+  auto dubins = std::make_shared<ob::DubinsStateSpace>(1.0);
+  dubins->setBounds(bounds);
+  auto time = std::make_shared<ob::RealVectorStateSpace>(1);
+  time->setBounds(0.0, 10.0);
+  auto compound = std::make_shared<ob::CompoundStateSpace>();
+  compound->addSubspace(se2, 1.0);
+  compound->addSubspace(time, 1.0);
+  for (const ob::StateSpacePtr& space : std::vector<ob::StateSpacePtr>{se2, dubins, compound}) {
+    auto si = std::make_shared<ob::SpaceInformation>(space);
+    const FieldValidityChecker checker(si, field);
+    ob::ScopedState<> s(space);
+    s.random();
+    auto* plane = space == compound ? s->as<ob::CompoundState>()->components[0] : s.get();
+    plane->as<ob::SE2StateSpace::StateType>()->setXY(0.0, 0.0);
+    EXPECT_FALSE(checker.isValid(s.get())) << space->getName();
+    plane->as<ob::SE2StateSpace::StateType>()->setXY(5.0, 0.0);
+    EXPECT_TRUE(checker.isValid(s.get())) << space->getName();
+    EXPECT_NEAR(checker.clearance(s.get()), 4.0 - 0.25, 1e-6);
+  }
+  // Straight segments are exact for SE2 and the compound, unsound for Dubins arcs: refused.
+  EXPECT_NO_THROW(SweptMotionValidator(std::make_shared<ob::SpaceInformation>(se2), field));
+  EXPECT_NO_THROW(SweptMotionValidator(std::make_shared<ob::SpaceInformation>(compound), field));
+  EXPECT_THROW(SweptMotionValidator(std::make_shared<ob::SpaceInformation>(dubins), field),
+               InvalidInput);
+  // A space with no plane: refused, unless the caller says how to project it.
+  auto so2 = std::make_shared<ob::SO2StateSpace>();
+  auto so2_si = std::make_shared<ob::SpaceInformation>(so2);
+  EXPECT_THROW(FieldValidityChecker(so2_si, field), InvalidInput);
+  const FieldValidityChecker custom(so2_si, field, [](const ob::State* s) {
+    const double a = s->as<ob::SO2StateSpace::StateType>()->value;
+    return Point2(5.0 * std::cos(a), 5.0 * std::sin(a));  // a point on a circle of radius 5
+  });
+  ob::ScopedState<> angle(so2);
+  angle->as<ob::SO2StateSpace::StateType>()->value = 0.3;
+  EXPECT_TRUE(custom.isValid(angle.get()));
+}
+
+}  // namespace
+}  // namespace obspace::planning

@@ -4,19 +4,74 @@
 #include <cmath>
 
 #include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/DubinsStateSpace.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/ReedsSheppStateSpace.h>
+#include <ompl/base/spaces/SE2StateSpace.h>
 
 #include "shapes.hpp"
 
 namespace obspace::planning {
 namespace {
 
-Point2 xy(const ompl::base::State* s) {
-  const auto* v = s->as<ompl::base::RealVectorStateSpace::StateType>();
-  return Point2(v->values[0], v->values[1]);
+namespace ob = ompl::base;
+
+// The space whose states carry the plane position: the space itself, or a compound's first
+// component (recursively); null when there is none.
+const ob::StateSpace* planeSpace(const ob::StateSpace& space) {
+  if (dynamic_cast<const ob::SE2StateSpace*>(&space) != nullptr)
+    return &space;
+  if (const auto* rv = dynamic_cast<const ob::RealVectorStateSpace*>(&space))
+    return rv->getDimension() >= 2 ? &space : nullptr;
+  if (const auto* c = dynamic_cast<const ob::CompoundStateSpace*>(&space)) {
+    if (c->getSubspaceCount() > 0)
+      return planeSpace(*c->getSubspace(0));
+  }
+  return nullptr;
+}
+
+PlaneProjection chosen(const ompl::base::SpaceInformationPtr& si, PlaneProjection given) {
+  return given ? std::move(given) : planeProjection(*si->getStateSpace());
 }
 
 }  // namespace
+
+PlaneProjection planeProjection(const ompl::base::StateSpace& space) {
+  const ob::StateSpace* plane = planeSpace(space);
+  if (plane == nullptr) {
+    throw InvalidInput("state space '" + space.getName() +
+                       "' has no built-in plane projection (RealVector of dimension >= 2, SE2, "
+                       "Dubins, Reeds-Shepp, or a compound starting with one): pass a projection");
+  }
+  const bool se2 = dynamic_cast<const ob::SE2StateSpace*>(plane) != nullptr;
+  // How deep the plane component sits: 0 for the space itself, else the first component of each
+  // compound level.
+  int depth = 0;
+  for (const ob::StateSpace* s = &space; s != plane; ++depth)
+    s = s->as<ob::CompoundStateSpace>()->getSubspace(0).get();
+  return [se2, depth](const ob::State* state) {
+    for (int d = 0; d < depth; ++d)
+      state = state->as<ob::CompoundState>()->components[0];
+    if (se2) {
+      const auto* v = state->as<ob::SE2StateSpace::StateType>();
+      return Point2(v->getX(), v->getY());
+    }
+    const auto* v = state->as<ob::RealVectorStateSpace::StateType>();
+    return Point2(v->values[0], v->values[1]);
+  };
+}
+
+bool interpolatesStraightInPlane(const ompl::base::StateSpace& space) {
+  if (dynamic_cast<const ob::DubinsStateSpace*>(&space) != nullptr ||
+      dynamic_cast<const ob::ReedsSheppStateSpace*>(&space) != nullptr)
+    return false;
+  if (dynamic_cast<const ob::SE2StateSpace*>(&space) != nullptr ||
+      dynamic_cast<const ob::RealVectorStateSpace*>(&space) != nullptr)
+    return true;
+  if (const auto* c = dynamic_cast<const ob::CompoundStateSpace*>(&space))
+    return c->getSubspaceCount() > 0 && interpolatesStraightInPlane(*c->getSubspace(0));
+  return false;
+}
 
 std::shared_ptr<fcl::Convexd> makePrism(const ConvexPolygon& polygon, double z0, double z1) {
   if (!(z1 > z0))
@@ -125,15 +180,18 @@ double ObstacleField::clearance(const Point2& p) const {
 }
 
 FieldValidityChecker::FieldValidityChecker(const ompl::base::SpaceInformationPtr& si,
-                                           std::shared_ptr<const ObstacleField> field)
-    : ompl::base::StateValidityChecker(si), FieldQueries(std::move(field)) {
+                                           std::shared_ptr<const ObstacleField> field,
+                                           PlaneProjection projection)
+    : ompl::base::StateValidityChecker(si),
+      FieldQueries(std::move(field)),
+      xy_(chosen(si, std::move(projection))) {
   specs_.clearanceComputationType = ompl::base::StateValidityCheckerSpecs::EXACT;
 }
 
 bool FieldValidityChecker::isValid(const ompl::base::State* state) const {
   countCall();
   try {
-    return si_->satisfiesBounds(state) && field_->isFree(xy(state));
+    return si_->satisfiesBounds(state) && field_->isFree(xy_(state));
   } catch (...) {
     return false;
   }
@@ -141,22 +199,30 @@ bool FieldValidityChecker::isValid(const ompl::base::State* state) const {
 
 double FieldValidityChecker::clearance(const ompl::base::State* state) const {
   try {
-    return field_->clearance(xy(state));
+    return field_->clearance(xy_(state));
   } catch (...) {
     return 0.0;
   }
 }
 
 SweptMotionValidator::SweptMotionValidator(const ompl::base::SpaceInformationPtr& si,
-                                           std::shared_ptr<const ObstacleField> field)
-    : ompl::base::MotionValidator(si), FieldQueries(std::move(field)) {}
+                                           std::shared_ptr<const ObstacleField> field,
+                                           PlaneProjection projection)
+    : ompl::base::MotionValidator(si), FieldQueries(std::move(field)), xy_(chosen(si, projection)) {
+  if (!projection && !interpolatesStraightInPlane(*si->getStateSpace())) {
+    throw InvalidInput("SweptMotionValidator checks straight segments; state space '" +
+                       si->getStateSpace()->getName() +
+                       "' interpolates along curves (Dubins, Reeds-Shepp): its motions would be "
+                       "checked unsoundly");
+  }
+}
 
 bool SweptMotionValidator::checkMotion(const ompl::base::State* s1,
                                        const ompl::base::State* s2) const {
   countCall();
   bool ok = false;
   try {
-    ok = si_->isValid(s2) && field_->isSegmentFree(xy(s1), xy(s2));
+    ok = si_->isValid(s2) && field_->isSegmentFree(xy_(s1), xy_(s2));
   } catch (...) {
     ok = false;
   }
@@ -171,7 +237,7 @@ bool SweptMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::
                                        std::pair<ompl::base::State*, double>& last_valid) const {
   if (checkMotion(s1, s2))
     return true;
-  const Point2 a = xy(s1), b = xy(s2);
+  const Point2 a = xy_(s1), b = xy_(s2);
   const double lo =
       detail::lastFreeFraction([&](double f) { return field_->isSegmentFree(a, a + f * (b - a)); });
   if (last_valid.first)

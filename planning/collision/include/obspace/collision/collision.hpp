@@ -6,11 +6,13 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
 #include <fcl/fcl.h>
 #include <ompl/base/MotionValidator.h>
+#include <ompl/base/StateSpace.h>
 #include <ompl/base/StateValidityChecker.h>
 
 #include <obspace/obstacle_space/space.hpp>
@@ -84,27 +86,50 @@ class FieldQueries {
   mutable std::atomic<std::uint64_t> calls_{0};
 };
 
-/// OMPL state validity over an ObstacleField, for RealVectorStateSpace(2) states (x, y).
+/// Maps an OMPL state to its position in the plane (x, y) [m].
+using PlaneProjection = std::function<Point2(const ompl::base::State*)>;
+
+/// The built-in projection for a state space: RealVectorStateSpace of dimension >= 2 (its first
+/// two coordinates), SE2StateSpace and its subclasses (Dubins, Reeds-Shepp: x, y), or a compound
+/// space whose first component is one of those. Throws InvalidInput naming the space otherwise
+/// (pass your own projection then), so a state is never cast to the wrong type.
+PlaneProjection planeProjection(const ompl::base::StateSpace& space);
+
+/// True if the space's own interpolation between two states moves straight in the plane
+/// (RealVector, SE2, or a compound whose first component is one), so a chord check is exact.
+/// Dubins and Reeds-Shepp curves are not.
+bool interpolatesStraightInPlane(const ompl::base::StateSpace& space);
+
+/// OMPL state validity over an ObstacleField, for any state space with a plane projection
+/// (planeProjection by default).
 /// An exception from FCL's narrowphase counts as not valid and never escapes.
 class FieldValidityChecker : public ompl::base::StateValidityChecker,
                              public FieldQueries<ObstacleField> {
  public:
   FieldValidityChecker(const ompl::base::SpaceInformationPtr& si,
-                       std::shared_ptr<const ObstacleField> field);
+                       std::shared_ptr<const ObstacleField> field, PlaneProjection projection = {});
   bool isValid(const ompl::base::State* state) const override;
   double clearance(const ompl::base::State* state) const override;
+
+ private:
+  PlaneProjection xy_;
 };
 
 /// OMPL motion validator that checks a whole straight segment at once (the swept ego), not
-/// sampled states.
+/// sampled states. Sound only where the space interpolates straight in the plane: a Dubins or
+/// Reeds-Shepp space is refused at construction (InvalidInput), as is a space without a plane
+/// projection unless one is given (a given projection asserts straight interpolation).
 class SweptMotionValidator : public ompl::base::MotionValidator,
                              public FieldQueries<ObstacleField> {
  public:
   SweptMotionValidator(const ompl::base::SpaceInformationPtr& si,
-                       std::shared_ptr<const ObstacleField> field);
+                       std::shared_ptr<const ObstacleField> field, PlaneProjection projection = {});
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override;
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
                    std::pair<ompl::base::State*, double>& last_valid) const override;
+
+ private:
+  PlaneProjection xy_;
 };
 
 }  // namespace obspace::planning
