@@ -73,19 +73,25 @@ TEST(Certify, WilsonIntervalKnownValues) {
   EXPECT_NEAR(b.hi, 0.5962, 1e-4);
 }
 
+// A short certification on sensor at alpha 0.9, delta 0.1, 5000 truth samples, 2 threads.
+CertifyConfig shortSensorRun(const std::string& method, int calibration_instances) {
+  CertifyConfig c;
+  c.family = "sensor";
+  c.method = {method, 100};
+  c.alphas = {0.9};
+  c.delta = 0.1;
+  c.calibration_instances = calibration_instances;
+  c.truth = 5000;
+  c.threads = 2;
+  return c;
+}
+
 // A short run of the whole rule: certify gauss:100 on sensor with K = 39 fresh instances at
 // delta 0.1, then evaluate at certified correctness on 200 tasks over 20 other instances. The
 // measured correctness must reach 1 - delta up to sampling error (the Wilson interval's upper end
 // above 0.9), and the certificate written to a file reads back the same.
 TEST(Certify, CertificateHoldsOnFreshInstances) {
-  CertifyConfig c;
-  c.family = "sensor";
-  c.method = {"gauss", 100};
-  c.alphas = {0.9};
-  c.delta = 0.1;
-  c.calibration_instances = 39;
-  c.truth = 5000;
-  c.threads = 2;
+  const CertifyConfig c = shortSensorRun("gauss", 39);
   const Certificate cert = certify(c);
   ASSERT_EQ(cert.scales.size(), 1u);
   EXPECT_GT(cert.scales[0], 0.5);
@@ -154,14 +160,7 @@ TEST(Certify, CertificateHoldsOnFreshInstances) {
 
 // A multi-part method certifies like any other: every part scaled about its own centroid.
 TEST(Certify, MultiPartSpacesCertify) {
-  CertifyConfig c;
-  c.family = "sensor";
-  c.method = {"multi", 100};
-  c.alphas = {0.9};
-  c.delta = 0.1;
-  c.calibration_instances = 19;
-  c.truth = 5000;
-  c.threads = 2;
+  const CertifyConfig c = shortSensorRun("multi", 19);
   const Certificate cert = certify(c);
   ASSERT_EQ(cert.scales.size(), 1u);
   EXPECT_TRUE(std::isfinite(cert.scales[0]));

@@ -30,6 +30,15 @@ struct View {
   double py(double y) const { return kHeight - kMargin - (y - y0) * scale; }
 };
 
+// The polygon's closed outline as the current Cairo path, through a view's px/py (View, PanelView).
+template <class ViewT>
+void polygonPath(cairo_t* cr, const ViewT& v, const ConvexPolygon& p) {
+  const auto& vs = p.vertices();
+  for (std::size_t i = 0; i < vs.size(); ++i)
+    (i == 0 ? cairo_move_to : cairo_line_to)(cr, v.px(vs[i].x()), v.py(vs[i].y()));
+  cairo_close_path(cr);
+}
+
 View fit(const Picture& pic) {
   double lo_x = 1e300, lo_y = 1e300, hi_x = -1e300, hi_y = -1e300;
   auto add = [&](const Point2& p) {
@@ -198,11 +207,7 @@ void render(cairo_t* cr, const Picture& pic) {
   for (const auto& [name, space] : pic.polygons) {
     const Colour c = kPalette[k++ % std::size(kPalette)];
     for (const ConvexPolygon& part : space.parts()) {
-      const auto& vs = part.vertices();
-      for (std::size_t i = 0; i < vs.size(); ++i) {
-        (i == 0 ? cairo_move_to : cairo_line_to)(cr, v.px(vs[i].x()), v.py(vs[i].y()));
-      }
-      cairo_close_path(cr);
+      polygonPath(cr, v, part);
       cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.08);
       cairo_fill_preserve(cr);
       cairo_set_source_rgb(cr, c.r, c.g, c.b);
@@ -286,13 +291,6 @@ struct PanelView {
   double px(double x) const { return ox + kPanelMargin + (x - x0) * scale; }
   double py(double y) const { return oy + kPanelH - kPanelMargin - (y - y0) * scale; }
 };
-
-void polygonPath(cairo_t* cr, const PanelView& v, const ConvexPolygon& p) {
-  const auto& vs = p.vertices();
-  for (std::size_t i = 0; i < vs.size(); ++i)
-    (i == 0 ? cairo_move_to : cairo_line_to)(cr, v.px(vs[i].x()), v.py(vs[i].y()));
-  cairo_close_path(cr);
-}
 
 void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
   const planning::Scene& s = r.scene;

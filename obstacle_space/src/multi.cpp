@@ -127,17 +127,6 @@ std::vector<double> allocate(const std::vector<double>& w, const std::vector<dou
 
 }  // namespace
 
-// ---- hotelling ----------------------------------------------------------------------------------
-
-ConvexPolygon HotellingGenerator::generate(const Samples& samples, double alpha) const {
-  requireAlpha(alpha);
-  const double n = static_cast<double>(samples.size());
-  // T^2 prediction region, p = 2: r^2 = p (n+1)(n-1) / (n (n-p)) F_{p,n-p}(alpha), and
-  // F_{2,m}(alpha) = (m / 2) ((1 - alpha)^(-2/m) - 1).
-  const double r2 = (n + 1.0) * (n - 1.0) / n * std::expm1(-2.0 / (n - 2.0) * std::log1p(-alpha));
-  return ellipseRectangle(samples, r2);
-}
-
 // ---- multi --------------------------------------------------------------------------------------
 
 MultiPartGenerator::MultiPartGenerator(GeneratorPtr base, MultiOptions options)

@@ -1,6 +1,8 @@
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/polygon.hpp>
 
+#include "planar.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -8,13 +10,8 @@
 #include <string>
 
 namespace obspace {
-namespace {
 
-double cross(const Point2& a, const Point2& b) {
-  return a.x() * b.y() - a.y() * b.x();
-}
-
-}  // namespace
+using detail::cross;
 
 ConvexPolygon::ConvexPolygon(std::vector<Point2> ccw_vertices)
     : vertices_(std::move(ccw_vertices)) {
@@ -107,11 +104,7 @@ ConvexPolygon ConvexPolygon::convexHull(std::span<const Point2> points) {
 }
 
 double ConvexPolygon::area() const {
-  double twice = 0.0;
-  for (std::size_t k = 0; k < vertices_.size(); ++k) {
-    twice += cross(vertices_[k], vertices_[(k + 1) % vertices_.size()]);
-  }
-  return 0.5 * twice;
+  return detail::shoelace(vertices_);
 }
 
 Point2 ConvexPolygon::centroid() const {

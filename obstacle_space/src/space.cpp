@@ -7,19 +7,13 @@
 #include <functional>
 #include <limits>
 
+#include "planar.hpp"
+
 namespace obspace {
 namespace {
 
-double cross(const Point2& a, const Point2& b) {
-  return a.x() * b.y() - a.y() * b.x();
-}
-
-double shoelace(const std::vector<Point2>& v) {
-  double twice = 0.0;
-  for (std::size_t k = 0; k < v.size(); ++k)
-    twice += cross(v[k], v[(k + 1) % v.size()]);
-  return 0.5 * twice;
-}
+using detail::cross;
+using detail::shoelace;
 
 /// Clips the convex (possibly degenerate) polygon `subject` by the convex counter-clockwise
 /// polygon `clip` (Sutherland-Hodgman: one half-plane per clip edge).

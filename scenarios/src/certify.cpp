@@ -96,6 +96,11 @@ void Certificate::requireFor(const std::string& m, Eigen::Index n) const {
   }
 }
 
+void Certificate::requireFamily(const std::string& f) const {
+  if (f != family)
+    throw InvalidInput("the certificate is for family " + family + ", not " + f);
+}
+
 double neededScale(const ObstacleSpace& space, const PointMatrix& truth, double alpha) {
   if (space.scaled(kMaxScale).coverage(truth) <= alpha)
     return std::numeric_limits<double>::infinity();

@@ -202,17 +202,19 @@ void validate(const EvaluationConfig& c) {
     const Certificate cert = loadCertificate(path);
     if (c.protocol != Protocol::kFamily)
       throw InvalidInput(path + ": certificates apply under the family protocol only");
-    if (cert.family != c.family)
-      throw InvalidInput(path + ": the certificate is for family " + cert.family + ", not " +
-                         c.family);
-    const bool listed = std::any_of(c.methods.begin(), c.methods.end(), [&](const MethodSpec& m) {
-      return m.method == cert.method && m.samples == cert.samples;
-    });
-    if (!listed)
-      throw InvalidInput(path + ": the certificate's method " + cert.method + ":" +
-                         std::to_string(cert.samples) + " is not evaluated");
-    for (double a : c.alphas)
-      cert.scaleAt(a);  // throws naming the certified alphas
+    try {  // every mismatch names the file
+      cert.requireFamily(c.family);
+      const bool listed = std::any_of(c.methods.begin(), c.methods.end(), [&](const MethodSpec& m) {
+        return m.method == cert.method && m.samples == cert.samples;
+      });
+      if (!listed)
+        throw InvalidInput("the certificate's method " + cert.method + ":" +
+                           std::to_string(cert.samples) + " is not evaluated");
+      for (double a : c.alphas)
+        cert.scaleAt(a);  // throws naming the certified alphas
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(path + ": " + e.what());
+    }
   }
   if (c.truth < 1000)
     throw InvalidInput("truth samples must be at least 1000");

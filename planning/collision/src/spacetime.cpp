@@ -171,9 +171,22 @@ namespace {
 
 // The field's FCL shapes, after checking its arguments: one tube per pair of consecutive slices of
 // a moving obstacle, one prism over all time for a static one.
+using SliceMatches = std::vector<std::vector<std::vector<std::pair<std::size_t, std::size_t>>>>;
+
+// matchParts of every pair of consecutive slices of every obstacle.
+SliceMatches allMatches(const std::vector<MovingObstacle>& obstacles) {
+  SliceMatches out(obstacles.size());
+  for (std::size_t o = 0; o < obstacles.size(); ++o) {
+    const std::vector<ObstacleSpace>& s = obstacles[o].spaces;
+    for (std::size_t k = 0; k + 1 < s.size(); ++k)
+      out[o].push_back(matchParts(s[k], s[k + 1]));
+  }
+  return out;
+}
+
 std::vector<std::shared_ptr<fcl::CollisionGeometryd>> tubes(
-    const std::vector<MovingObstacle>& obstacles, double radius, double time_scale,
-    double horizon) {
+    const std::vector<MovingObstacle>& obstacles, const SliceMatches& matches, double radius,
+    double time_scale, double horizon) {
   if (!(radius > 0.0) || !std::isfinite(radius))
     throw InvalidInput("separation radius must be > 0");
   if (!(time_scale > 0.0) || !std::isfinite(time_scale))
@@ -183,7 +196,8 @@ std::vector<std::shared_ptr<fcl::CollisionGeometryd>> tubes(
   std::vector<std::shared_ptr<fcl::CollisionGeometryd>> shapes;
   // Static obstacles span a little beyond [0, horizon] so boundary times are covered.
   const double z0 = -time_scale * horizon, z1 = 2.0 * time_scale * horizon;
-  for (const MovingObstacle& o : obstacles) {
+  for (std::size_t n = 0; n < obstacles.size(); ++n) {
+    const MovingObstacle& o = obstacles[n];
     if (o.spaces.empty() || o.spaces.size() != std::max<std::size_t>(o.times.size(), 1))
       throw InvalidInput("moving obstacle: one space per time needed");
     if (o.spaces.size() == 1) {
@@ -198,7 +212,7 @@ std::vector<std::shared_ptr<fcl::CollisionGeometryd>> tubes(
     if (o.times.front() > 0.0 || o.times.back() < horizon)
       throw InvalidInput("moving obstacle: its times must cover [0, horizon]");
     for (std::size_t k = 0; k + 1 < o.times.size(); ++k) {
-      for (const auto& [i, j] : matchParts(o.spaces[k], o.spaces[k + 1])) {
+      for (const auto& [i, j] : matches[n][k]) {
         shapes.push_back(makeSliceHull(o.spaces[k].parts()[i], o.times[k] * time_scale,
                                        o.spaces[k + 1].parts()[j], o.times[k + 1] * time_scale));
       }
@@ -236,7 +250,8 @@ SpaceTimeField::SpaceTimeField(const std::vector<MovingObstacle>& obstacles, dou
       time_scale_(time_scale),
       horizon_(horizon),
       obstacles_(obstacles),
-      shapes_(tubes(obstacles, radius, time_scale, horizon)) {}
+      matches_(allMatches(obstacles)),
+      shapes_(tubes(obstacles, matches_, radius, time_scale, horizon)) {}
 
 SpaceTimeField::~SpaceTimeField() = default;
 
@@ -258,7 +273,8 @@ bool SpaceTimeField::isSegmentFree(const Point2& a, double ta, const Point2& b, 
 
 std::vector<ObstacleSpace> SpaceTimeField::crossSections(double t) const {
   std::vector<ObstacleSpace> out;
-  for (const MovingObstacle& o : obstacles_) {
+  for (std::size_t n = 0; n < obstacles_.size(); ++n) {
+    const MovingObstacle& o = obstacles_[n];
     if (o.spaces.size() == 1) {
       out.push_back(o.spaces[0]);
       continue;
@@ -268,7 +284,7 @@ std::vector<ObstacleSpace> SpaceTimeField::crossSections(double t) const {
                                                   o.times.size() - 1);
     const double f = (t - o.times[k - 1]) / (o.times[k] - o.times[k - 1]);
     std::vector<ConvexPolygon> parts;
-    for (const auto& [i, j] : matchParts(o.spaces[k - 1], o.spaces[k]))
+    for (const auto& [i, j] : matches_[n][k - 1])
       parts.push_back(sliceCrossSection(o.spaces[k - 1].parts()[i], o.spaces[k].parts()[j], f));
     out.emplace_back(std::move(parts));
   }

@@ -207,7 +207,7 @@ GeneratorSet::GeneratorSet(const std::vector<std::string>& methods,
   std::map<std::tuple<std::string, std::string, std::string>, std::size_t> seen;
   for (const std::string& method : methods) {
     std::vector<std::size_t> row;
-    std::vector<std::string> certs;
+    std::vector<std::optional<scenarios::Certificate>> certs;
     for (const PlacedObstacle& o : obstacles) {
       const auto key = std::make_tuple(method, o.spec.family, o.spec.model);
       auto [it, fresh] = seen.emplace(key, cache_.size());
@@ -219,7 +219,9 @@ GeneratorSet::GeneratorSet(const std::vector<std::string>& methods,
       }
       row.push_back(it->second);
       const auto cert = o.spec.certificates.find(method);
-      certs.push_back(cert == o.spec.certificates.end() ? std::string() : cert->second);
+      certs.push_back(cert == o.spec.certificates.end()
+                          ? std::nullopt
+                          : std::optional<scenarios::Certificate>(cert->second));
     }
     index_.push_back(std::move(row));
     certificates_.push_back(std::move(certs));
@@ -227,8 +229,8 @@ GeneratorSet::GeneratorSet(const std::vector<std::string>& methods,
 }
 
 double GeneratorSet::scale(std::size_t m, std::size_t i, double alpha) const {
-  const std::string& path = certificates_.at(m).at(i);
-  return path.empty() ? 1.0 : scenarios::loadCertificate(path).scaleAt(alpha);
+  const std::optional<scenarios::Certificate>& cert = certificates_.at(m).at(i);
+  return cert ? cert->scaleAt(alpha) : 1.0;
 }
 
 const Generator& GeneratorSet::at(std::size_t m, std::size_t i) const {

@@ -176,14 +176,12 @@ std::vector<double> Scene::sliceTimes() const {
   return t;
 }
 
-void attachCertificate(SceneObstacle& o, const std::string& method, const std::string& path,
-                       double alpha) {
-  const scenarios::Certificate cert = scenarios::loadCertificate(path);
+void attachCertificate(SceneObstacle& o, const std::string& method,
+                       const scenarios::Certificate& cert, double alpha) {
   cert.requireFor(method, o.visible);
-  if (cert.family != o.family)
-    throw InvalidInput("the certificate is for family " + cert.family + ", not " + o.family);
+  cert.requireFamily(o.family);
   cert.scaleAt(alpha);
-  o.certificates[method] = path;
+  o.certificates.insert_or_assign(method, cert);
 }
 
 std::size_t applyCertificate(Scene& scene, const std::string& path) {
@@ -192,7 +190,7 @@ std::size_t applyCertificate(Scene& scene, const std::string& path) {
   for (SceneObstacle& o : scene.obstacles) {
     if (o.family != cert.family)
       continue;
-    attachCertificate(o, cert.method, path, scene.alpha);
+    attachCertificate(o, cert.method, cert, scene.alpha);
     ++applied;
   }
   if (applied == 0)
@@ -305,7 +303,7 @@ Scene loadScene(const std::string& path) {
         if (p.is_relative())
           p = std::filesystem::path(path).parent_path() / p;
         try {
-          attachCertificate(o, method, p.string(), s.alpha);
+          attachCertificate(o, method, scenarios::loadCertificate(p), s.alpha);
         } catch (const InvalidInput& e) {
           m.fail(key, e.what());
         }

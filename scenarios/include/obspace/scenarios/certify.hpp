@@ -71,6 +71,8 @@ struct Certificate {
   double scaleAt(double alpha) const;
   /// Throws InvalidInput unless the certificate is for this method and sample count.
   void requireFor(const std::string& method, Eigen::Index samples) const;
+  /// Throws InvalidInput unless the certificate is for this family.
+  void requireFamily(const std::string& family) const;
 };
 
 /// Needed scale of one task: the smallest scale about the centroid at which the space covers more

@@ -74,6 +74,9 @@ class SpaceTimeField {
  private:
   double radius_, time_scale_, horizon_;
   std::vector<MovingObstacle> obstacles_;
+  /// [obstacle][k]: matchParts of slices k and k + 1, computed once; the tubes and the
+  /// cross-sections both follow it.
+  std::vector<std::vector<std::vector<std::pair<std::size_t, std::size_t>>>> matches_;
   BroadPhase shapes_;
 };
 

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -98,8 +99,9 @@ class GeneratorSet {
   std::size_t built() const { return cache_.size(); }
 
  private:
-  std::vector<std::vector<std::size_t>> index_;         // [method][obstacle] -> cache_
-  std::vector<std::vector<std::string>> certificates_;  // [method][obstacle], empty: none
+  std::vector<std::vector<std::size_t>> index_;  // [method][obstacle] -> cache_
+  // [method][obstacle]: the obstacle's certificate for the method, if any
+  std::vector<std::vector<std::optional<scenarios::Certificate>>> certificates_;
   std::vector<GeneratorPtr> cache_;
 };
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <obspace/obstacle_space/polygon.hpp>
+#include <obspace/scenarios/certify.hpp>
 #include <obspace/scenarios/family.hpp>
 
 namespace obspace::planning {
@@ -24,10 +25,10 @@ struct SceneObstacle {
   double time_offset = 0.0;    ///< [s] the instance's own time at scene time 0
   int visible = 100;           ///< visible samples per obstacle space
   std::string model;           ///< nn: a model file for this obstacle (empty: the shipped one)
-  /// method -> certificate file (obspace certify): that method's spaces of this obstacle are
-  /// scaled by the certificate's scale at the scene's alpha (its family, method, sample count and
-  /// alpha must match, checked by loadScene).
-  std::map<std::string, std::string> certificates;
+  /// method -> certificate (obspace certify), read once by loadScene or applyCertificate: that
+  /// method's spaces of this obstacle are scaled by its scale at the scene's alpha (its family,
+  /// method, sample count and alpha are checked when it is attached).
+  std::map<std::string, scenarios::Certificate> certificates;
   /// The family's instance, built once by loadScene (a behavior instance fits its GMM, about a
   /// second); runScene builds it when empty.
   scenarios::InstancePtr built;
@@ -58,10 +59,10 @@ struct Scene {
   std::vector<double> sliceTimes() const;
 };
 
-/// Attaches a certificate file to obstacle o for method: refused (InvalidInput) unless it is a
-/// valid certificate for that method, o's visible sample count, o's family and alpha.
-void attachCertificate(SceneObstacle& o, const std::string& method, const std::string& path,
-                       double alpha);
+/// Attaches a certificate to obstacle o for method: refused (InvalidInput) unless it is for that
+/// method, o's visible sample count, o's family and alpha.
+void attachCertificate(SceneObstacle& o, const std::string& method,
+                       const scenarios::Certificate& cert, double alpha);
 
 /// Attaches the certificate to every obstacle of its family, for its method (what
 /// `obspace plan --certificate` does); returns how many; throws if none or one does not match.

@@ -1,0 +1,23 @@
+#pragma once
+// Internal planar helpers shared by polygon.cpp and space.cpp (not installed).
+
+#include <vector>
+
+#include <obspace/obstacle_space/samples.hpp>
+
+namespace obspace::detail {
+
+/// z-component of a x b.
+inline double cross(const Point2& a, const Point2& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+/// Signed area of the closed vertex loop (positive counter-clockwise).
+inline double shoelace(const std::vector<Point2>& v) {
+  double twice = 0.0;
+  for (std::size_t k = 0; k < v.size(); ++k)
+    twice += cross(v[k], v[(k + 1) % v.size()]);
+  return 0.5 * twice;
+}
+
+}  // namespace obspace::detail
