@@ -17,6 +17,6 @@ cols = [r[1] for r in db.execute("PRAGMA table_info(runs)")]
 print("planners", planners, "runs", runs)
 assert planners == ["geometric_RRTConnect_bb", "geometric_RRTConnect_nn"], planners
 assert runs == 4, runs
-for c in ("planar_path_length", "validity_checks", "loss_of_separation_flights"):
+for c in ("flown_path_length", "arrival_time", "max_tracking_error", "validity_checks", "loss_of_separation_flights"):
     assert c in cols, (c, cols)
 PY

@@ -288,7 +288,9 @@ TEST(Cli, PlanWritesJsonPictureAndOmplLog) {
   const Result r = run("plan --scene " + scene + " --methods nn,bb,gauss --json " + json +
                        " --png " + png + " --ompl-log " + log);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("| method | solved | path length"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| method | solved | flown length [m] | vs bb | arrival [s] | vs bb"),
+            std::string::npos)
+      << r.out;
   EXPECT_NE(r.err.find("plan: nn run 1/2"), std::string::npos) << r.err;  // progress on stderr
   const auto j = nlohmann::json::parse(slurp(json));
   EXPECT_EQ(j["scene"], "test_small");
@@ -296,10 +298,13 @@ TEST(Cli, PlanWritesJsonPictureAndOmplLog) {
   ASSERT_EQ(j["rows"].size(), 3u);
   for (const auto& row : j["rows"]) {
     for (const char* key : {"method", "solved", "path_length_mean", "path_length_std",
-                            "plan_ms_mean", "los_rate", "los_upper95"})
+                            "arrival_time_mean", "arrival_time_std", "not_flyable",
+                            "max_tracking_error_m", "plan_ms_mean", "los_rate", "los_upper95"})
       EXPECT_TRUE(row.contains(key)) << key;
     EXPECT_DOUBLE_EQ(row["solved"].get<double>(), 1.0) << row["method"];
-    EXPECT_EQ(row["flights"].get<int>(), 2 * 4);
+    EXPECT_EQ(row["flights"].get<int>(), 2 * 4);  // every plan flyable: stops at corners
+    EXPECT_EQ(row["not_flyable"].get<int>(), 0);
+    EXPECT_LE(row["max_tracking_error_m"].get<double>(), 0.1 * 0.4);
     EXPECT_GT(row["path_length_mean"].get<double>(), 18.0);  // the straight line is 18 m
     // The reported bound is the 95% Wilson upper bound of losses in flights.
     const double n = row["flights"].get<double>(), k = row["losses"].get<double>(),
@@ -315,7 +320,8 @@ TEST(Cli, PlanWritesJsonPictureAndOmplLog) {
   EXPECT_GT(std::filesystem::file_size(png), 10000u);
   const std::string text = slurp(log);
   EXPECT_NE(text.find("RRTConnect_nn"), std::string::npos);
-  EXPECT_NE(text.find("planar path length REAL"), std::string::npos);
+  EXPECT_NE(text.find("flown path length REAL"), std::string::npos);
+  EXPECT_NE(text.find("arrival time REAL"), std::string::npos);
   // Same seed, same plans (RRTConnect stops at its first solution).
   ASSERT_EQ(run("plan --scene " + scene + " --methods nn,bb,gauss --json " + json2).code, 0);
   const auto k = nlohmann::json::parse(slurp(json2));

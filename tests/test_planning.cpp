@@ -117,8 +117,8 @@ namespace obspace::planning {
 namespace {
 
 // checkMotion's last valid state: a straight motion that enters a square at a known fraction.
-// The ego is the 16-gon circumscribing its disc (circumradius r / cos(pi/16)), so along +x it
-// first touches the square x >= 4 when its centre is at 4 - r / cos(pi/16).
+// The planar ego is an exact disc, so along +x it first touches the square x >= 4 when its
+// centre is at 4 - r.
 TEST(Planning, MotionValidatorFindsTheLastValidFraction) {
   const double r = 0.5;
   auto field = std::make_shared<ObstacleField>(std::vector<ConvexPolygon>{square(4, -1, 2)}, r);
@@ -134,7 +134,7 @@ TEST(Planning, MotionValidatorFindsTheLastValidFraction) {
   a[0] = 0, a[1] = 0, b[0] = 10, b[1] = 0;
   std::pair<ompl::base::State*, double> last(last_state.get(), -1.0);
   EXPECT_FALSE(motion->checkMotion(a.get(), b.get(), last));
-  const double expected = (4.0 - r / std::cos(std::numbers::pi / 16)) / 10.0;
+  const double expected = (4.0 - r) / 10.0;
   EXPECT_GT(last.second, 0.0);
   EXPECT_LT(last.second, 1.0);
   EXPECT_NEAR(last.second, expected, 1e-6);
@@ -188,15 +188,16 @@ TEST(Planning, CheckersProjectSe2DubinsAndCompoundStates) {
     EXPECT_TRUE(checker.isValid(s.get())) << space->getName();
     EXPECT_NEAR(checker.clearance(s.get()), 4.0 - 0.25, 1e-6);
   }
-  // Straight segments are exact for SE2 and the compound, unsound for Dubins arcs: refused.
-  EXPECT_NO_THROW(SweptMotionValidator(std::make_shared<ob::SpaceInformation>(se2), field));
-  EXPECT_NO_THROW(SweptMotionValidator(std::make_shared<ob::SpaceInformation>(compound), field));
-  EXPECT_THROW(SweptMotionValidator(std::make_shared<ob::SpaceInformation>(dubins), field),
-               InvalidInput);
+  // Straight for SE2 and the compound (one chord), curved for Dubins (pieces along the arcs).
+  EXPECT_TRUE(PlaneView(*se2).straight());
+  EXPECT_TRUE(PlaneView(*compound).straight());
+  EXPECT_FALSE(PlaneView(*dubins).straight());
+  EXPECT_NO_THROW(SweptMotionValidator(std::make_shared<ob::SpaceInformation>(dubins), field));
   // A space with no plane: refused, unless the caller says how to project it.
   auto so2 = std::make_shared<ob::SO2StateSpace>();
   auto so2_si = std::make_shared<ob::SpaceInformation>(so2);
   EXPECT_THROW(FieldValidityChecker(so2_si, field), InvalidInput);
+  EXPECT_THROW(SweptMotionValidator(so2_si, field), InvalidInput);
   const FieldValidityChecker custom(so2_si, field, [](const ob::State* s) {
     const double a = s->as<ob::SO2StateSpace::StateType>()->value;
     return Point2(5.0 * std::cos(a), 5.0 * std::sin(a));  // a point on a circle of radius 5

@@ -125,16 +125,19 @@ TEST(Runner, ProblemSwitchesFieldsAndRestartsItsDraws) {
   EXPECT_EQ(problem->stateChecks(), 1u);
   EXPECT_EQ(problem->beginRun(42), s1);  // the same seed restarts the same draws
   EXPECT_NE(problem->beginRun(43), s1);
-  // A straight solved path becomes timed waypoints at the ego's speed.
+  // A straight solved path becomes timed waypoints that start and stop at rest: accelerate at
+  // 80% of the limit (1.6 m/s^2) to the speed (2 m/s) in 1.25 s, cruise, brake: 3.75 s for 5 m.
   ompl::geometric::PathGeometric path(ss.getSpaceInformation());
   ompl::base::ScopedState<> a(ss.getStateSpace()), b(ss.getStateSpace());
   a[0] = -9, a[1] = 0, b[0] = -5, b[1] = 3;
   path.append(a.get());
   path.append(b.get());
   const std::vector<Waypoint> w = problem->waypoints(path);
-  ASSERT_EQ(w.size(), 2u);
-  EXPECT_NEAR(w[1].t, 5.0 / scene.speed, 1e-12);
-  EXPECT_NEAR(planarLength(w), 5.0, 1e-12);
+  ASSERT_GT(w.size(), 2u);
+  EXPECT_NEAR(w.back().t, 3.75, 1e-12);
+  EXPECT_NEAR(planarLength(w), 5.0, 1e-9);
+  for (std::size_t k = 1; k < w.size(); ++k)
+    EXPECT_LE((w[k].p - w[k - 1].p).norm() / (w[k].t - w[k - 1].t), scene.speed + 1e-9);
   EXPECT_TRUE(
       makePlanningProblem(loadScene(kMoving), {{MovingObstacle{{0.0}, {test::square(0, 0, 1)}}}})
           ->spaceTime());
@@ -173,6 +176,32 @@ TEST(Runner, SummariseGivesMeansSpreadAndWilsonBound) {
   EXPECT_NEAR(row.plan_ms_mean, 100.0, 1e-12);
   EXPECT_NEAR(row.los_rate, 0.01, 1e-12);
   EXPECT_NEAR(row.los_upper95, wilsonUpper95(3, 300), 1e-15);
+}
+
+// A fixed-wing scene end to end: STRRTstar plans Dubins curves in (x, y, heading, t), every plan
+// is flown within 10% of the separation, and its arrival time is the planned one.
+TEST(Runner, FixedWingSceneFliesItsPlans) {
+  const Scene scene =
+      loadScene(std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_moving_fw.yaml");
+  PlanOptions opt;
+  opt.methods = {"gauss"};
+  const PlanReport r = runScene(scene, opt);
+  ASSERT_EQ(r.rows.size(), 1u);
+  const MethodResult& row = r.rows[0];
+  EXPECT_EQ(row.solved, 2);
+  EXPECT_EQ(row.not_flyable, 0);
+  EXPECT_EQ(row.flights, 6u);
+  EXPECT_LE(row.max_tracking_error, kTrackingLimit * scene.separation);
+  EXPECT_GE(row.arrival_time_mean, 1800.0 / scene.speed - 1.0);  // no faster than straight
+  EXPECT_LE(row.arrival_time_mean, scene.horizon);
+  for (const std::vector<Waypoint>& plan : row.paths) {
+    EXPECT_NEAR(plan.back().t, row.arrival_time_mean, 3.0 * row.arrival_time_std + 1e-9);
+    for (std::size_t k = 1; k < plan.size(); ++k) {  // speeds within the ego's bounds
+      const double v = (plan[k].p - plan[k - 1].p).norm() / (plan[k].t - plan[k - 1].t);
+      EXPECT_LE(v, scene.speed * (1.0 + 1e-6));
+      EXPECT_GE(v, scene.min_speed * 0.99);  // chords are a hair shorter than their arcs
+    }
+  }
 }
 
 }  // namespace

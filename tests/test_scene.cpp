@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include <unistd.h>
 #include <fstream>
 #include <string>
@@ -61,11 +63,17 @@ TEST(Scene, ValidSceneLoads) {
 }
 
 TEST(Scene, BundledScenesLoad) {
-  for (const char* name : {"sensor_field", "motion_crossing", "behavior_departures"}) {
+  for (const std::string name :
+       {"sensor_field", "motion_crossing", "behavior_departures", "sensor_field_fw",
+        "motion_crossing_fw", "behavior_departures_fw"}) {
     const Scene s =
         loadScene(std::string(OBSPACE_SOURCE_DIR) + "/scenarios/scenes/" + name + ".yaml");
     EXPECT_EQ(s.name, name);
-    EXPECT_EQ(s.moving(), std::string(name) != "sensor_field") << name;
+    EXPECT_EQ(s.moving(), name.find("sensor_field") == std::string::npos) << name;
+    EXPECT_EQ(s.fixedWing(), name.ends_with("_fw")) << name;
+    if (s.fixedWing() && s.moving()) {
+      EXPECT_EQ(s.planner, "STRRTstar") << name;
+    }
   }
 }
 
@@ -99,6 +107,25 @@ TEST(Scene, BadScenesNameTheKey) {
       {replaced(kValid, "horizon: 40, slice: 40", "horizon: 4, slice: 4"),
        "time.horizon: too short"},
       {"name: [unclosed", "not a valid YAML scene"},
+      {replaced(kValid, "speed: 2,", "speed: 2, model: glider,"), "ego.model: 'glider' is not"},
+      {replaced(kValid, "speed: 2,", "speed: 2, turn_radius: 3,"),
+       "ego.turn_radius: applies to ego.model: fixed_wing only"},
+      {replaced(kValid, "speed: 2,", "speed: 2, model: fixed_wing, min_speed: 1,"),
+       "ego.turn_radius: missing"},
+      {replaced(kValid, "speed: 2,", "speed: 2, model: fixed_wing, turn_radius: 3,"),
+       "ego.min_speed: missing"},
+      {replaced(kValid, "speed: 2,", "speed: 2, model: fixed_wing, turn_radius: 3, min_speed: 2,"),
+       "ego.min_speed: must be below ego.speed"},
+      {replaced(kValid, "speed: 2,", "speed: 2, model: fixed_wing, turn_radius: 3, min_speed: 0,"),
+       "ego.min_speed: 0 is out of range"},
+      {replaced(kValid, "speed: 2,",
+                "speed: 2, model: fixed_wing, turn_radius: 0.1, min_speed: 1,"),
+       "time.control_step: too coarse"},
+      {replaced(replaced(kValid, "speed: 2,",
+                         "speed: 2, model: fixed_wing, turn_radius: 9, "
+                         "min_speed: 1,"),
+                "name: RRTConnect", "name: RRTstar"),
+       "planner.name: RRTstar needs a symmetric state space"},
       {"", "empty scene file"},
   };
   for (const Case& c : cases) {
@@ -113,6 +140,21 @@ TEST(Scene, BadScenesNameTheKey) {
   } catch (const InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("not found"), std::string::npos);
   }
+}
+
+TEST(Scene, FixedWingEgoKeys) {
+  const Scene s = loadScene(write(replaced(
+      kValid, "speed: 2,", "speed: 2, model: fixed_wing, turn_radius: 9, min_speed: 1.5,")));
+  EXPECT_TRUE(s.fixedWing());
+  EXPECT_DOUBLE_EQ(s.turn_radius, 9.0);
+  EXPECT_DOUBLE_EQ(s.planTurnRadius(), 9.0 * kPlanTurnMargin);
+  EXPECT_DOUBLE_EQ(s.min_speed, 1.5);
+  EXPECT_NEAR(s.start_heading, 0.0, 1e-12);  // default: toward the goal, here +x
+  const Scene h = loadScene(
+      write(replaced(kValid, "speed: 2,",
+                     "speed: 2, model: fixed_wing, turn_radius: 9, min_speed: 1.5, heading: 90,")));
+  EXPECT_NEAR(h.start_heading, std::numbers::pi / 2, 1e-12);
+  EXPECT_FALSE(loadScene(write(kValid)).fixedWing());  // holonomic by default
 }
 
 TEST(Scene, MotionObstacleNeedsPositiveTimeOffset) {

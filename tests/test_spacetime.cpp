@@ -116,8 +116,9 @@ Problem setUp(std::shared_ptr<const SpaceTimeField> field, double speed) {
   auto seeds = std::make_shared<SeedSequence>();
   seeds->reset(7);
   const Point2 start(-5, 1), goal(15, 1);
-  p.space->setStateSamplerAllocator([seeds, start, goal](const ompl::base::StateSpace* s) {
-    return std::make_shared<SpaceTimeSampler>(s, start, goal, seeds->next());
+  const SpaceTimeExtent extent = p.space->extent();
+  p.space->setStateSamplerAllocator([seeds, extent, start, goal](const ompl::base::StateSpace* s) {
+    return std::make_shared<SpaceTimeSampler>(s, extent, start, goal, seeds->next());
   });
   p.ss = std::make_shared<ompl::geometric::SimpleSetup>(p.space);
   auto si = p.ss->getSpaceInformation();
@@ -127,7 +128,7 @@ Problem setUp(std::shared_ptr<const SpaceTimeField> field, double speed) {
   ompl::base::ScopedState<> s(p.space);
   s[0] = start.x(), s[1] = start.y(), s[2] = 0.0;
   p.ss->addStartState(s);
-  p.ss->setGoal(std::make_shared<SpaceTimeGoal>(si, start, goal, 0.5, seeds));
+  p.ss->setGoal(std::make_shared<SpaceTimeGoal>(si, extent, start, goal, 0.5, seeds));
   p.ss->setPlanner(std::make_shared<ompl::geometric::RRT>(si));
   p.ss->setup();
   return p;

@@ -1,5 +1,6 @@
-// Planning benchmarks: OMPL validity and motion checks per second over obstacle spaces as FCL
-// shapes, planar and in space-time (one core). Run with obspace_bench --benchmark_filter=check.
+// Planning benchmarks: OMPL validity and motion checks per second over obstacle spaces, planar
+// (exact 2-D) and in space-time (FCL), straight and along Dubins curves (one core). Run with
+// obspace_bench --benchmark_filter=check.
 
 #include <numbers>
 #include <random>
@@ -11,6 +12,7 @@
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
 #include <obspace/collision/collision.hpp>
+#include <obspace/collision/dubins.hpp>
 #include <obspace/collision/spacetime.hpp>
 
 namespace {
@@ -134,8 +136,62 @@ void spaceTimeMotion(benchmark::State& state) {
   timeMotions(state, motion, segments);
 }
 
+// Dubins motions (turning radius 5 m) between random states 3 to 10 m apart, checked along their
+// arcs (pieces with a chord deviation of at most 10% of the 2 m radius).
+void dubinsMotion(benchmark::State& state) {
+  std::mt19937_64 rng(6);
+  auto field = std::make_shared<ObstacleField>(rectangles(rng), 2.0);
+  auto space = std::make_shared<DubinsSpace>(5.0);
+  ompl::base::RealVectorBounds b(2);
+  b.setLow(-100.0), b.setHigh(100.0);
+  space->setBounds(b);
+  auto si = std::make_shared<ompl::base::SpaceInformation>(space);
+  si->setStateValidityChecker(std::make_shared<FieldValidityChecker>(si, field));
+  SweptMotionValidator motion(si, field);
+  std::uniform_real_distribution<double> u(-95.0, 95.0), d(3.0, 10.0),
+      h(-std::numbers::pi, std::numbers::pi);
+  Segments segments;
+  for (int k = 0; k < 2048; ++k) {
+    ompl::base::ScopedState<> a(space), c(space);
+    auto* sa = a->as<ompl::base::SE2StateSpace::StateType>();
+    auto* sc = c->as<ompl::base::SE2StateSpace::StateType>();
+    const double dir = h(rng), len = d(rng);
+    sa->setXY(u(rng), u(rng)), sa->setYaw(h(rng));
+    sc->setXY(sa->getX() + len * std::cos(dir), sa->getY() + len * std::sin(dir));
+    sc->setYaw(h(rng));
+    segments.emplace_back(a, c);
+  }
+  timeMotions(state, motion, segments);
+}
+
+// The same Dubins motions in (x, y, heading, t) among the moving field, flown in 2 s at speeds
+// within the bounds [1, 20] m/s.
+void dubinsSpaceTimeMotion(benchmark::State& state) {
+  auto field = movingField();
+  auto space = std::make_shared<DubinsSpaceTime>(-100, 100, -100, 100, 60.0, 5.0, 20.0);
+  auto si = std::make_shared<ompl::base::SpaceInformation>(space);
+  si->setStateValidityChecker(std::make_shared<SpaceTimeValidityChecker>(si, field));
+  const SpaceTimeView view(*space);
+  SpaceTimeMotionValidator motion(si, field, SpeedBounds{1.0, 20.0}, view);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-95.0, 95.0), d(3.0, 10.0), t(0.0, 55.0),
+      h(-std::numbers::pi, std::numbers::pi);
+  Segments segments;
+  for (int k = 0; k < 2048; ++k) {
+    ompl::base::ScopedState<> a(space), c(space);
+    const Point2 p(u(rng), u(rng));
+    const double dir = h(rng), len = d(rng), ta = t(rng);
+    view.place(a.get(), p, h(rng), ta);
+    view.place(c.get(), p + len * Point2(std::cos(dir), std::sin(dir)), h(rng), ta + 2.0);
+    segments.emplace_back(a, c);
+  }
+  timeMotions(state, motion, segments);
+}
+
 }  // namespace
 
+BENCHMARK(dubinsMotion)->Name("check/dubins_motion_20");
+BENCHMARK(dubinsSpaceTimeMotion)->Name("check/dubins_spacetime_motion_20x12");
 BENCHMARK(planarValidity)->Name("check/planar_validity_20");
 BENCHMARK(planarMotion)->Name("check/planar_motion_20");
 BENCHMARK(spaceTimeValidity)->Name("check/spacetime_validity_20x12");

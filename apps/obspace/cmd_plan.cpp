@@ -7,6 +7,7 @@
 #include <memory>
 #include <sstream>
 
+#include <obspace/experiments/planners.hpp>
 #include <obspace/experiments/runner.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
@@ -21,6 +22,7 @@ struct PlanArgs {
   std::string scene, json, markdown, png, ompl_log, command;
   std::string methods = joinList(planning::PlanOptions{}.methods);
   std::vector<std::string> certificates;  ///< --certificate files
+  std::string planner;                    ///< --planner: overrides the scene's
 };
 
 nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args) {
@@ -32,6 +34,9 @@ nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args) {
                     {"solved_runs", m.solved},
                     {"path_length_mean", m.path_length_mean},
                     {"path_length_std", m.path_length_std},
+                    {"arrival_time_mean", m.arrival_time_mean},
+                    {"arrival_time_std", m.arrival_time_std},
+                    {"not_flyable", m.not_flyable},
                     {"plan_ms_mean", m.plan_ms_mean},
                     {"validity_checks_per_s", m.checks_per_second},
                     {"motion_checks_per_s", m.motion_checks_per_second},
@@ -48,6 +53,7 @@ nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args) {
           {"certificates", args.certificates},
           {"alpha", r.scene.alpha},
           {"space_time", r.moving},
+          {"ego_model", r.scene.fixedWing() ? "fixed_wing" : "holonomic"},
           {"planner", r.scene.planner},
           {"plan_time_s", r.scene.plan_time},
           {"seed", args.options.seed},
@@ -60,27 +66,36 @@ std::string reportMarkdown(const planning::PlanReport& r) {
   char buf[512];
   s << "Scene `" << r.scene.name << "`: alpha = " << r.scene.alpha << ", planner "
     << r.scene.planner << " (" << r.scene.plan_time << " s), "
-    << (r.moving ? "space-time (x, y, t)" : "planar (x, y)") << ".\n\n";
-  s << "| method | solved | path length [m] | vs bb | plan [ms] | checks/s | flights | LOS rate "
-       "| LOS 95% upper | min dist [m] | space area [m^2] |\n";
-  s << "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  double bb = 0.0;
+    << (r.moving ? "space-time" : "planar") << ", "
+    << (r.scene.fixedWing() ? "fixed-wing ego (Dubins)" : "holonomic ego") << ".\n\n";
+  s << "| method | solved | flown length [m] | vs bb | arrival [s] | vs bb | plan [ms] | "
+       "checks/s | not flyable | flights | LOS rate | LOS 95% upper | max tracking [m] | "
+       "min dist [m] | space area [m^2] |\n";
+  s << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const planning::MethodResult* bb = nullptr;
   for (const auto& m : r.rows) {
     if (m.method == "bb" && m.solved > 0)
-      bb = m.path_length_mean;
+      bb = &m;
   }
+  auto versus = [&](double value, double base, bool have) {
+    if (!have || base <= 0.0)
+      return std::string("-");
+    char out[32];
+    std::snprintf(out, sizeof out, "%.3fx", value / base);
+    return std::string(out);
+  };
   for (const auto& m : r.rows) {
-    std::string vs = "-";
-    if (bb > 0.0 && m.solved > 0) {
-      std::snprintf(buf, sizeof buf, "%+.1f%%", 100.0 * (m.path_length_mean / bb - 1.0));
-      vs = buf;
-    }
-    std::snprintf(
-        buf, sizeof buf,
-        "| %s | %d/%d | %.1f ± %.1f | %s | %.1f | %.3g | %llu | %.4f | %.4f | %.2f | %.4g |\n",
-        m.method.c_str(), m.solved, m.runs, m.path_length_mean, m.path_length_std, vs.c_str(),
-        m.plan_ms_mean, m.checks_per_second, static_cast<unsigned long long>(m.flights), m.los_rate,
-        m.los_upper95, m.min_distance, m.space_area_mean);
+    const bool have = bb != nullptr && m.solved > 0;
+    const std::string vs_len = versus(m.path_length_mean, bb ? bb->path_length_mean : 0.0, have);
+    const std::string vs_arr = versus(m.arrival_time_mean, bb ? bb->arrival_time_mean : 0.0, have);
+    std::snprintf(buf, sizeof buf,
+                  "| %s | %d/%d | %.1f ± %.1f | %s | %.1f ± %.1f | %s | %.1f | %.3g | %d | %llu | "
+                  "%.4f | %.4f | %.2f | %.2f | %.4g |\n",
+                  m.method.c_str(), m.solved, m.runs, m.path_length_mean, m.path_length_std,
+                  vs_len.c_str(), m.arrival_time_mean, m.arrival_time_std, vs_arr.c_str(),
+                  m.plan_ms_mean, m.checks_per_second, m.not_flyable,
+                  static_cast<unsigned long long>(m.flights), m.los_rate, m.los_upper95,
+                  m.max_tracking_error, m.min_distance, m.space_area_mean);
     s << buf;
   }
   return s.str();
@@ -90,6 +105,11 @@ int runPlan(const PlanArgs& args) {
   planning::Scene scene = planning::loadScene(args.scene);
   for (const std::string& cert : args.certificates)
     planning::applyCertificate(scene, cert);
+  if (!args.planner.empty()) {
+    if (const std::string error = planning::unknownPlannerMessage(args.planner); !error.empty())
+      throw InvalidInput("--planner: " + error);
+    scene.planner = args.planner;
+  }
   planning::PlanOptions opt = args.options;
   opt.methods = splitList(args.methods, "--methods");
   opt.progress = [](const std::string& line) { std::cerr << line << '\n'; };
@@ -118,6 +138,9 @@ Subcommand addPlan(CLI::App& parent, const Context& context) {
   CLI::App* sub = parent.add_subcommand(
       "plan", "plan a scene with every method's obstacle spaces and fly the plans in Box2D");
   sub->add_option("--scene", a->scene, "scene file (YAML, see docs/planning.md)")->required();
+  sub->add_option("--planner", a->planner,
+                  "planner instead of the scene's planner.name (RRT, RRTConnect, RRTstar, "
+                  "STRRTstar)");
   sub->add_option("--methods", a->methods, "comma-separated generators")->capture_default_str();
   sub->add_option("--certificate", a->certificates,
                   "scale a method's spaces by this certificate (obspace certify) for every "

@@ -379,10 +379,10 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
     cairo_restore(cr);
     // Panel title and scale.
     char title[512];
-    std::snprintf(title, sizeof title, "%s: solved %d/%d, length %.0f m, LOS %llu/%llu",
-                  row.method.c_str(), row.solved, row.runs, row.path_length_mean,
-                  static_cast<unsigned long long>(row.losses),
-                  static_cast<unsigned long long>(row.flights));
+    std::snprintf(
+        title, sizeof title, "%s: solved %d/%d, length %.0f m, arrival %.1f s, LOS %llu/%llu",
+        row.method.c_str(), row.solved, row.runs, row.path_length_mean, row.arrival_time_mean,
+        static_cast<unsigned long long>(row.losses), static_cast<unsigned long long>(row.flights));
     cairo_set_source_rgb(cr, c.r, c.g, c.b);
     cairo_set_font_size(cr, 14.0);
     cairo_move_to(cr, v.ox + kPanelMargin, v.oy + kPanelMargin - 14);

@@ -1,7 +1,9 @@
 #include <obspace/collision/collision.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/DubinsStateSpace.h>
@@ -28,10 +30,6 @@ const ob::StateSpace* planeSpace(const ob::StateSpace& space) {
       return planeSpace(*c->getSubspace(0));
   }
   return nullptr;
-}
-
-PlaneProjection chosen(const ompl::base::SpaceInformationPtr& si, PlaneProjection given) {
-  return given ? std::move(given) : planeProjection(*si->getStateSpace());
 }
 
 }  // namespace
@@ -117,15 +115,7 @@ double checkedRadius(double radius) {
   return radius;
 }
 
-std::vector<std::shared_ptr<fcl::CollisionGeometryd>> prisms(
-    const std::vector<ConvexPolygon>& polygons) {
-  std::vector<std::shared_ptr<fcl::CollisionGeometryd>> out;
-  for (const ConvexPolygon& p : polygons)
-    out.push_back(makePrism(p));
-  return out;
-}
-
-// Every part of every space, in order: the union of the prisms is the union of the spaces.
+// Every part of every space, in order: the union of the parts is the union of the spaces.
 std::vector<ConvexPolygon> allParts(const std::vector<ObstacleSpace>& spaces) {
   std::vector<ConvexPolygon> out;
   for (const ObstacleSpace& s : spaces)
@@ -133,10 +123,58 @@ std::vector<ConvexPolygon> allParts(const std::vector<ObstacleSpace>& spaces) {
   return out;
 }
 
+double cross(const Point2& u, const Point2& v) {
+  return u.x() * v.y() - u.y() * v.x();
+}
+
+// Squared distance from p to the segment ab.
+double pointSegment2(const Point2& p, const Point2& a, const Point2& b) {
+  const Point2 d = b - a;
+  const double dd = d.squaredNorm();
+  const double f = dd > 0.0 ? std::clamp((p - a).dot(d) / dd, 0.0, 1.0) : 0.0;
+  return (a + f * d - p).squaredNorm();
+}
+
+// Squared distance between the segments ab and cd: 0 when they cross.
+double segmentSegment2(const Point2& a, const Point2& b, const Point2& c, const Point2& d) {
+  const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a);
+  const double d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
+  if (((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) &&
+      ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)))
+    return 0.0;
+  return std::min(std::min(pointSegment2(a, c, d), pointSegment2(b, c, d)),
+                  std::min(pointSegment2(c, a, b), pointSegment2(d, a, b)));
+}
+
+// True if the segment ab comes within distance r of the convex polygon (counter-clockwise).
+bool segmentTouches(const Point2& a, const Point2& b, const std::vector<Point2>& poly, double r) {
+  const std::size_t n = poly.size();
+  bool inside = true;  // a inside the polygon (then the distance is 0)
+  const double r2 = r * r;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Point2& u = poly[k];
+    const Point2& v = poly[(k + 1) % n];
+    if (cross(v - u, a - u) < 0.0)
+      inside = false;
+    if (segmentSegment2(a, b, u, v) <= r2)
+      return true;
+  }
+  return inside;
+}
+
 }  // namespace
 
 ObstacleField::ObstacleField(const std::vector<ConvexPolygon>& obstacles, double radius)
-    : radius_(checkedRadius(radius)), polygons_(obstacles), shapes_(prisms(obstacles)) {}
+    : radius_(checkedRadius(radius)), polygons_(obstacles) {
+  for (const ConvexPolygon& p : polygons_) {
+    Box b{p.vertices()[0].x(), p.vertices()[0].y(), p.vertices()[0].x(), p.vertices()[0].y()};
+    for (const Point2& v : p.vertices()) {
+      b.x0 = std::min(b.x0, v.x()), b.y0 = std::min(b.y0, v.y());
+      b.x1 = std::max(b.x1, v.x()), b.y1 = std::max(b.y1, v.y());
+    }
+    boxes_.push_back(b);
+  }
+}
 
 ObstacleField::ObstacleField(const std::vector<ObstacleSpace>& obstacles, double radius)
     : ObstacleField(allParts(obstacles), radius) {}
@@ -144,39 +182,105 @@ ObstacleField::ObstacleField(const std::vector<ObstacleSpace>& obstacles, double
 ObstacleField::~ObstacleField() = default;
 
 bool ObstacleField::isFree(const Point2& p) const {
-  fcl::CollisionObjectd ego(std::make_shared<fcl::Cylinderd>(radius_, 2.0),
-                            fcl::Transform3d(Eigen::Translation3d(p.x(), p.y(), 0.0)));
-  return !shapes_.hits(ego);
+  return isSegmentFree(p, p);
 }
 
-bool ObstacleField::isSegmentFree(const Point2& a, const Point2& b) const {
-  std::vector<Point2> pts = detail::discPolygon(a, radius_);
-  const std::vector<Point2> end = detail::discPolygon(b, radius_);
-  pts.insert(pts.end(), end.begin(), end.end());
-  fcl::CollisionObjectd swept(makePrism(ConvexPolygon::convexHull(pts), -1.0, 1.0));
-  return !shapes_.hits(swept);
+bool ObstacleField::isSegmentFree(const Point2& a, const Point2& b, double margin) const {
+  if (!(margin >= 0.0) || !a.allFinite() || !b.allFinite())
+    throw InvalidInput("segment check needs finite end points and a margin >= 0");
+  const double r = radius_ + margin;
+  const double x0 = std::min(a.x(), b.x()) - r, x1 = std::max(a.x(), b.x()) + r;
+  const double y0 = std::min(a.y(), b.y()) - r, y1 = std::max(a.y(), b.y()) + r;
+  for (std::size_t k = 0; k < boxes_.size(); ++k) {
+    const Box& q = boxes_[k];
+    if (q.x0 > x1 || q.x1 < x0 || q.y0 > y1 || q.y1 < y0)
+      continue;
+    if (segmentTouches(a, b, polygons_[k].vertices(), r))
+      return false;
+  }
+  return true;
 }
 
 double ObstacleField::clearance(const Point2& p) const {
-  // fcl::distance between the ego cylinder and each prism. Debian's FCL with libccd needs a tight
-  // distance_tolerance to be accurate (../shared/DEPENDENCIES.md: worst error 2e-6 at 1e-10).
-  const fcl::CollisionObjectd ego(std::make_shared<fcl::Cylinderd>(radius_, 2.0),
-                                  fcl::Transform3d(Eigen::Translation3d(p.x(), p.y(), 0.0)));
-  fcl::DistanceRequestd request;
-  request.distance_tolerance = 1e-10;
   double best = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < shapes_.size(); ++k) {
-    fcl::DistanceResultd result;
-    fcl::distance(&ego, &shapes_.object(k), request, result);
-    if (result.min_distance < 0.0) {
-      // Overlap (FCL's unsigned distance says -1): the exact 2-D value instead, the distance from
-      // p to the polygon minus the radius (-radius when p is inside).
-      best = std::min(best, polygons_[k].distance(p) - radius_);
-    } else {
-      best = std::min(best, result.min_distance);
-    }
-  }
+  for (const ConvexPolygon& polygon : polygons_)
+    best = std::min(best, polygon.distance(p) - radius_);
   return best;
+}
+
+PlaneView::PlaneView(const ompl::base::StateSpace& space) : xy_(planeProjection(space)) {
+  if (interpolatesStraightInPlane(space))
+    return;
+  // Dubins or Reeds-Shepp, alone or as a compound's first component: the plane component's own
+  // distance is the length of its curve.
+  const ob::StateSpace* plane = planeSpace(space);
+  int depth = 0;
+  for (const ob::StateSpace* s = &space; s != plane; ++depth)
+    s = s->as<ob::CompoundStateSpace>()->getSubspace(0).get();
+  length_ = [plane, depth](const ob::State* a, const ob::State* b) {
+    for (int d = 0; d < depth; ++d) {
+      a = a->as<ob::CompoundState>()->components[0];
+      b = b->as<ob::CompoundState>()->components[0];
+    }
+    return plane->distance(a, b);
+  };
+}
+
+PlaneView::PlaneView(PlaneProjection xy, PlanarLength length)
+    : xy_(std::move(xy)), length_(std::move(length)) {
+  if (!xy_)
+    throw InvalidInput("PlaneView needs a projection");
+}
+
+double PlaneView::length(const ompl::base::State* a, const ompl::base::State* b) const {
+  return length_ ? length_(a, b) : (xy_(b) - xy_(a)).norm();
+}
+
+double chordDeviation(double s, double c) {
+  return 0.5 * std::sqrt(std::max(0.0, s * s - c * c));
+}
+
+CurvePieces cutCurve(const ompl::base::SpaceInformation& si, const PlaneView& view,
+                     const ompl::base::State* s1, const ompl::base::State* s2,
+                     double max_deviation) {
+  if (!(max_deviation > 0.0))
+    throw InvalidInput("cutCurve needs max_deviation > 0");
+  CurvePieces out;
+  const Point2 a = view.xy(s1), b = view.xy(s2);
+  out.fractions = {0.0};
+  out.points = {a};
+  if (view.straight()) {
+    out.fractions.push_back(1.0), out.points.push_back(b), out.deviations.push_back(0.0);
+    return out;
+  }
+  const double total = view.length(s1, s2);
+  if (!std::isfinite(total))
+    throw InvalidInput("cutCurve: the motion's length is not finite");
+  // Depth-first halving, kept in order: a piece [f0, f1] is accepted when its deviation bound
+  // is small enough; pieces shorter than 2 max_deviation always are, so this ends.
+  ob::State* mid = si.allocState();
+  struct Piece {
+    double f1;
+    Point2 p1;
+  };
+  std::vector<Piece> stack{{1.0, b}};
+  while (!stack.empty()) {
+    const double f0 = out.fractions.back();
+    const Point2 p0 = out.points.back();
+    const Piece piece = stack.back();
+    const double e = chordDeviation((piece.f1 - f0) * total, (piece.p1 - p0).norm());
+    if (e <= max_deviation || (piece.f1 - f0) * total <= 2.0 * max_deviation) {
+      out.fractions.push_back(piece.f1), out.points.push_back(piece.p1),
+          out.deviations.push_back(e);
+      stack.pop_back();
+      continue;
+    }
+    const double fm = 0.5 * (f0 + piece.f1);
+    si.getStateSpace()->interpolate(s1, s2, fm, mid);
+    stack.push_back({fm, view.xy(mid)});
+  }
+  si.freeState(mid);
+  return out;
 }
 
 FieldValidityChecker::FieldValidityChecker(const ompl::base::SpaceInformationPtr& si,
@@ -184,7 +288,7 @@ FieldValidityChecker::FieldValidityChecker(const ompl::base::SpaceInformationPtr
                                            PlaneProjection projection)
     : ompl::base::StateValidityChecker(si),
       FieldQueries(std::move(field)),
-      xy_(chosen(si, std::move(projection))) {
+      xy_(projection ? std::move(projection) : planeProjection(*si->getStateSpace())) {
   specs_.clearanceComputationType = ompl::base::StateValidityCheckerSpecs::EXACT;
 }
 
@@ -207,14 +311,39 @@ double FieldValidityChecker::clearance(const ompl::base::State* state) const {
 
 SweptMotionValidator::SweptMotionValidator(const ompl::base::SpaceInformationPtr& si,
                                            std::shared_ptr<const ObstacleField> field,
-                                           PlaneProjection projection)
-    : ompl::base::MotionValidator(si), FieldQueries(std::move(field)), xy_(chosen(si, projection)) {
-  if (!projection && !interpolatesStraightInPlane(*si->getStateSpace())) {
-    throw InvalidInput("SweptMotionValidator checks straight segments; state space '" +
-                       si->getStateSpace()->getName() +
-                       "' interpolates along curves (Dubins, Reeds-Shepp): its motions would be "
-                       "checked unsoundly");
+                                           double max_deviation)
+    : SweptMotionValidator(si, field, PlaneView(*si->getStateSpace()), max_deviation) {}
+
+SweptMotionValidator::SweptMotionValidator(const ompl::base::SpaceInformationPtr& si,
+                                           std::shared_ptr<const ObstacleField> field,
+                                           PlaneView view, double max_deviation)
+    : ompl::base::MotionValidator(si),
+      FieldQueries(std::move(field)),
+      view_(std::move(view)),
+      max_deviation_(max_deviation > 0.0 ? max_deviation : 0.1 * field_->radius()) {}
+
+bool SweptMotionValidator::curveFree(const ompl::base::State* s1, const ompl::base::State* s2,
+                                     double f) const {
+  if (f >= 1.0) {
+    const CurvePieces c = cutCurve(*si_, view_, s1, s2, max_deviation_);
+    for (std::size_t k = 0; k + 1 < c.points.size(); ++k) {
+      if (!field_->isSegmentFree(c.points[k], c.points[k + 1], c.deviations[k]))
+        return false;
+    }
+    return true;
   }
+  ob::State* end = si_->allocState();
+  si_->getStateSpace()->interpolate(s1, s2, f, end);
+  bool free = false;
+  try {
+    // The prefix of the curve up to f, as the curve from s1 to the state at f: the same curve
+    // for straight spaces; for Dubins and Reeds-Shepp the optimal curve to a point on an optimal
+    // curve is its prefix.
+    free = curveFree(s1, end, 1.0);
+  } catch (...) {
+  }
+  si_->freeState(end);
+  return free;
 }
 
 bool SweptMotionValidator::checkMotion(const ompl::base::State* s1,
@@ -222,7 +351,7 @@ bool SweptMotionValidator::checkMotion(const ompl::base::State* s1,
   countCall();
   bool ok = false;
   try {
-    ok = si_->isValid(s2) && field_->isSegmentFree(xy_(s1), xy_(s2));
+    ok = si_->isValid(s2) && curveFree(s1, s2, 1.0);
   } catch (...) {
     ok = false;
   }
@@ -237,9 +366,7 @@ bool SweptMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::
                                        std::pair<ompl::base::State*, double>& last_valid) const {
   if (checkMotion(s1, s2))
     return true;
-  const Point2 a = xy_(s1), b = xy_(s2);
-  const double lo =
-      detail::lastFreeFraction([&](double f) { return field_->isSegmentFree(a, a + f * (b - a)); });
+  const double lo = detail::lastFreeFraction([&](double f) { return curveFree(s1, s2, f); });
   if (last_valid.first)
     si_->getStateSpace()->interpolate(s1, s2, lo, last_valid.first);
   last_valid.second = lo;

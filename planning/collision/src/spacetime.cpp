@@ -1,14 +1,18 @@
 #include <obspace/collision/collision.hpp>
+#include <obspace/collision/dubins.hpp>
 #include <obspace/collision/spacetime.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <string>
 
 #include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/SE2StateSpace.h>
+#include <ompl/base/spaces/TimeStateSpace.h>
 
 #include "shapes.hpp"
 
@@ -263,11 +267,14 @@ bool SpaceTimeField::isFree(const Point2& p, double t) const {
   return !shapes_.hits(ego);
 }
 
-bool SpaceTimeField::isSegmentFree(const Point2& a, double ta, const Point2& b, double tb) const {
+bool SpaceTimeField::isSegmentFree(const Point2& a, double ta, const Point2& b, double tb,
+                                   double margin) const {
   if (!(tb > ta))
     throw InvalidInput("space-time segment must go forward in time");
+  if (!(margin >= 0.0))
+    throw InvalidInput("space-time segment margin must be >= 0");
   fcl::CollisionObjectd swept(
-      detail::makeSweptDisc(a, ta * time_scale_, b, tb * time_scale_, radius_));
+      detail::makeSweptDisc(a, ta * time_scale_, b, tb * time_scale_, radius_ + margin));
   return !shapes_.hits(swept);
 }
 
@@ -326,6 +333,121 @@ double SpaceTimeStateSpace::getMaximumExtent() const {
   return std::sqrt(dx * dx + dy * dy + dt * dt);
 }
 
+SpaceTimeExtent SpaceTimeStateSpace::extent() const {
+  const auto& b = getBounds();
+  return {b.low[0], b.high[0], b.low[1], b.high[1], b.high[2], speed_};
+}
+
+DubinsSpaceTime::DubinsSpaceTime(double x0, double x1, double y0, double y1, double horizon,
+                                 double turn_radius, double speed, double time_weight)
+    : turn_radius_(turn_radius), extent_{x0, x1, y0, y1, horizon, speed} {
+  if (!(x1 > x0) || !(y1 > y0) || !(horizon > 0.0) || !(speed > 0.0) || !(time_weight > 0.0) ||
+      !(turn_radius > 0.0))
+    throw InvalidInput(
+        "Dubins space-time needs x1 > x0, y1 > y0, horizon > 0, turn radius > 0, speed > 0 and "
+        "time_weight > 0");
+  setName("DubinsSpaceTime");
+  auto plane = std::make_shared<DubinsSpace>(turn_radius);
+  ompl::base::RealVectorBounds xy(2);
+  xy.setLow(0, x0), xy.setHigh(0, x1);
+  xy.setLow(1, y0), xy.setHigh(1, y1);
+  plane->setBounds(xy);
+  auto time = std::make_shared<ompl::base::RealVectorStateSpace>(1);
+  time->setBounds(0.0, horizon);
+  addSubspace(plane, 1.0);
+  addSubspace(time, time_weight * speed);
+  lock();
+}
+
+namespace {
+
+namespace ob = ompl::base;
+
+bool isTimeSpace(const ob::StateSpace& s) {
+  if (dynamic_cast<const ob::TimeStateSpace*>(&s) != nullptr)
+    return true;
+  const auto* rv = dynamic_cast<const ob::RealVectorStateSpace*>(&s);
+  return rv != nullptr && rv->getDimension() == 1;
+}
+
+double* timeSlot(ob::State* s, bool vector) {
+  return vector ? &s->as<ob::RealVectorStateSpace::StateType>()->values[0]
+                : &s->as<ob::TimeStateSpace::StateType>()->position;
+}
+
+}  // namespace
+
+SpaceTimeView::SpaceTimeView(const ompl::base::StateSpace& space)
+    : plane_([&]() -> PlaneView {
+        const auto* rv = dynamic_cast<const ob::RealVectorStateSpace*>(&space);
+        if (rv != nullptr && rv->getDimension() == 3)
+          return PlaneView(space);
+        const auto* c = dynamic_cast<const ob::CompoundStateSpace*>(&space);
+        if (c == nullptr || c->getSubspaceCount() != 2 || !isTimeSpace(*c->getSubspace(1)))
+          throw InvalidInput("state space '" + space.getName() +
+                             "' is not a built-in space-time space (RealVector(3) x, y, t, or a "
+                             "compound of a plane space and a time): pass a SpaceTimeView");
+        return PlaneView(space);  // a compound: its first component's view
+      }()) {
+  if (dynamic_cast<const ob::CompoundStateSpace*>(&space) == nullptr) {
+    time_ = [](const ob::State* s) {
+      return s->as<ob::RealVectorStateSpace::StateType>()->values[2];
+    };
+    set_time_ = [](ob::State* s, double t) {
+      s->as<ob::RealVectorStateSpace::StateType>()->values[2] = t;
+    };
+    place_ = [](ob::State* s, const Point2& p, double, double t) {
+      double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
+      v[0] = p.x(), v[1] = p.y(), v[2] = t;
+    };
+    return;
+  }
+  const auto* c = space.as<ob::CompoundStateSpace>();
+  const bool vector = dynamic_cast<const ob::TimeStateSpace*>(c->getSubspace(1).get()) == nullptr;
+  time_ = [vector](const ob::State* s) {
+    return *timeSlot(const_cast<ob::State*>(s->as<ob::CompoundState>()->components[1]), vector);
+  };
+  set_time_ = [vector](ob::State* s, double t) {
+    *timeSlot(s->as<ob::CompoundState>()->components[1], vector) = t;
+  };
+  const ob::StateSpace* plane = c->getSubspace(0).get();
+  const bool se2 = dynamic_cast<const ob::SE2StateSpace*>(plane) != nullptr;
+  const auto* rv = dynamic_cast<const ob::RealVectorStateSpace*>(plane);
+  if (!se2 && (rv == nullptr || rv->getDimension() != 2))
+    return;  // a deeper plane component: no built-in place
+  place_ = [se2, vector](ob::State* s, const Point2& p, double heading, double t) {
+    ob::State* xy = s->as<ob::CompoundState>()->components[0];
+    if (se2) {
+      xy->as<ob::SE2StateSpace::StateType>()->setXY(p.x(), p.y());
+      xy->as<ob::SE2StateSpace::StateType>()->setYaw(heading);
+    } else {
+      double* v = xy->as<ob::RealVectorStateSpace::StateType>()->values;
+      v[0] = p.x(), v[1] = p.y();
+    }
+    *timeSlot(s->as<ob::CompoundState>()->components[1], vector) = t;
+  };
+}
+
+SpaceTimeView::SpaceTimeView(PlaneView plane, TimeOf time, Place place)
+    : plane_(std::move(plane)), time_(std::move(time)), place_(std::move(place)) {
+  if (!time_)
+    throw InvalidInput("SpaceTimeView needs a time");
+}
+
+void SpaceTimeView::place(ompl::base::State* s, const Point2& p, double heading, double t) const {
+  if (!place_)
+    throw InvalidInput("this SpaceTimeView cannot write states");
+  place_(s, p, heading, t);
+}
+
+void SpaceTimeView::setTime(ompl::base::State* s, double t) const {
+  if (set_time_) {
+    set_time_(s, t);
+    return;
+  }
+  throw InvalidInput("this SpaceTimeView cannot write states");
+}
+
 std::uint32_t SeedSequence::next() {
   std::uint64_t x = seed_.load() * 0x9e3779b97f4a7c15ULL + (count_++ + 1) * 0xbf58476d1ce4e5b9ULL;
   x ^= x >> 31;
@@ -335,56 +457,81 @@ std::uint32_t SeedSequence::next() {
   return static_cast<std::uint32_t>(x) | 1u;
 }
 
-SpaceTimeSampler::SpaceTimeSampler(const ompl::base::StateSpace* space, const Point2& start,
+SpaceTimeSampler::SpaceTimeSampler(const ompl::base::StateSpace* space,
+                                   const SpaceTimeExtent& extent, const Point2& start,
                                    const Point2& goal, std::uint32_t seed)
-    : ompl::base::StateSampler(space), start_(start), goal_(goal) {
+    : ompl::base::StateSampler(space),
+      view_(*space),
+      extent_(extent),
+      start_(start),
+      goal_(goal),
+      heading_(dynamic_cast<const ompl::base::CompoundStateSpace*>(space) != nullptr) {
   rng_.setLocalSeed(seed);
 }
 
-void SpaceTimeSampler::sampleUniform(ompl::base::State* state) {
-  const auto* st = static_cast<const SpaceTimeStateSpace*>(space_);
-  const auto& b = st->getBounds();
-  double* v = state->as<SpaceTimeStateSpace::StateType>()->values;
+double SpaceTimeSampler::heading() {
+  return heading_ ? rng_.uniformReal(-std::numbers::pi, std::numbers::pi) : 0.0;
+}
+
+std::pair<double, double> SpaceTimeSampler::window(const Point2& p, double bound) const {
+  return {(p - start_).norm() / extent_.speed,
+          std::min(bound, extent_.horizon) - (goal_ - p).norm() / extent_.speed};
+}
+
+bool SpaceTimeSampler::sampleBounded(ompl::base::State* state, double bound) {
   for (int attempt = 0; attempt < 64; ++attempt) {
-    v[0] = rng_.uniformReal(b.low[0], b.high[0]);
-    v[1] = rng_.uniformReal(b.low[1], b.high[1]);
-    const Point2 p(v[0], v[1]);
-    const double earliest = (p - start_).norm() / st->speed();
-    const double latest = b.high[2] - (goal_ - p).norm() / st->speed();
+    const Point2 p(rng_.uniformReal(extent_.x0, extent_.x1),
+                   rng_.uniformReal(extent_.y0, extent_.y1));
+    const auto [earliest, latest] = window(p, bound);
     if (earliest <= latest) {
-      v[2] = rng_.uniformReal(earliest, latest);
-      return;
+      const double h = heading();
+      view_.place(state, p, h, rng_.uniformReal(earliest, latest));
+      return true;
     }
   }
-  v[2] = rng_.uniformReal(b.low[2], b.high[2]);  // no reachable window found: plain uniform
+  return false;
+}
+
+void SpaceTimeSampler::sampleUniform(ompl::base::State* state) {
+  if (sampleBounded(state, extent_.horizon))
+    return;
+  // No reachable window found: plain uniform.
+  const Point2 p(rng_.uniformReal(extent_.x0, extent_.x1),
+                 rng_.uniformReal(extent_.y0, extent_.y1));
+  const double h = heading();
+  view_.place(state, p, h, rng_.uniformReal(0.0, extent_.horizon));
 }
 
 void SpaceTimeSampler::sampleUniformNear(ompl::base::State* state, const ompl::base::State* near,
                                          double distance) {
-  const auto* st = static_cast<const SpaceTimeStateSpace*>(space_);
-  const double* c = near->as<SpaceTimeStateSpace::StateType>()->values;
-  double* v = state->as<SpaceTimeStateSpace::StateType>()->values;
-  v[0] = rng_.uniformReal(c[0] - distance, c[0] + distance);
-  v[1] = rng_.uniformReal(c[1] - distance, c[1] + distance);
-  v[2] = rng_.uniformReal(c[2] - distance / st->speed(), c[2] + distance / st->speed());
+  const Point2 c = view_.xy(near);
+  const Point2 p(rng_.uniformReal(c.x() - distance, c.x() + distance),
+                 rng_.uniformReal(c.y() - distance, c.y() + distance));
+  const double h = heading();
+  view_.place(state, p, h,
+              rng_.uniformReal(view_.time(near) - distance / extent_.speed,
+                               view_.time(near) + distance / extent_.speed));
   space_->enforceBounds(state);
 }
 
 void SpaceTimeSampler::sampleGaussian(ompl::base::State* state, const ompl::base::State* mean,
                                       double stdDev) {
-  const auto* st = static_cast<const SpaceTimeStateSpace*>(space_);
-  const double* c = mean->as<SpaceTimeStateSpace::StateType>()->values;
-  double* v = state->as<SpaceTimeStateSpace::StateType>()->values;
-  v[0] = rng_.gaussian(c[0], stdDev);
-  v[1] = rng_.gaussian(c[1], stdDev);
-  v[2] = rng_.gaussian(c[2], stdDev / st->speed());
+  const Point2 c = view_.xy(mean);
+  const Point2 p(rng_.gaussian(c.x(), stdDev), rng_.gaussian(c.y(), stdDev));
+  const double h = heading();
+  view_.place(state, p, h, rng_.gaussian(view_.time(mean), stdDev / extent_.speed));
   space_->enforceBounds(state);
 }
 
-SpaceTimeGoal::SpaceTimeGoal(const ompl::base::SpaceInformationPtr& si, const Point2& start,
-                             const Point2& goal, double tolerance,
-                             std::shared_ptr<SeedSequence> seeds)
-    : ompl::base::GoalSampleableRegion(si), start_(start), goal_(goal), seeds_(std::move(seeds)) {
+SpaceTimeGoal::SpaceTimeGoal(const ompl::base::SpaceInformationPtr& si,
+                             const SpaceTimeExtent& extent, const Point2& start, const Point2& goal,
+                             double tolerance, std::shared_ptr<SeedSequence> seeds)
+    : ompl::base::GoalSampleableRegion(si),
+      start_(start),
+      goal_(goal),
+      view_(*si->getStateSpace()),
+      extent_(extent),
+      seeds_(std::move(seeds)) {
   setThreshold(tolerance);
   reseed();
 }
@@ -394,18 +541,16 @@ void SpaceTimeGoal::reseed() {
 }
 
 double SpaceTimeGoal::distanceGoal(const ompl::base::State* state) const {
-  const double* v = state->as<SpaceTimeStateSpace::StateType>()->values;
-  return (Point2(v[0], v[1]) - goal_).norm();
+  return (view_.xy(state) - goal_).norm();
 }
 
 void SpaceTimeGoal::sampleGoal(ompl::base::State* state) const {
-  const auto* st = si_->getStateSpace()->as<SpaceTimeStateSpace>();
-  double* v = state->as<SpaceTimeStateSpace::StateType>()->values;
-  const double horizon = st->getBounds().high[2];
-  const double earliest = std::min((goal_ - start_).norm() / st->speed(), horizon);
-  v[0] = goal_.x();
-  v[1] = goal_.y();
-  v[2] = rng_.uniformReal(earliest, horizon);
+  const double earliest = std::min((goal_ - start_).norm() / extent_.speed, extent_.horizon);
+  const double t = rng_.uniformReal(earliest, extent_.horizon);
+  const bool heading =
+      dynamic_cast<const ompl::base::CompoundStateSpace*>(si_->getStateSpace().get()) != nullptr;
+  view_.place(state, goal_, heading ? rng_.uniformReal(-std::numbers::pi, std::numbers::pi) : 0.0,
+              t);
 }
 
 unsigned int SpaceTimeGoal::maxSampleCount() const {
@@ -414,15 +559,19 @@ unsigned int SpaceTimeGoal::maxSampleCount() const {
 
 SpaceTimeValidityChecker::SpaceTimeValidityChecker(const ompl::base::SpaceInformationPtr& si,
                                                    std::shared_ptr<const SpaceTimeField> field)
-    : ompl::base::StateValidityChecker(si), FieldQueries(std::move(field)) {
+    : SpaceTimeValidityChecker(si, std::move(field), SpaceTimeView(*si->getStateSpace())) {}
+
+SpaceTimeValidityChecker::SpaceTimeValidityChecker(const ompl::base::SpaceInformationPtr& si,
+                                                   std::shared_ptr<const SpaceTimeField> field,
+                                                   SpaceTimeView view)
+    : ompl::base::StateValidityChecker(si), FieldQueries(std::move(field)), view_(std::move(view)) {
   specs_.clearanceComputationType = ompl::base::StateValidityCheckerSpecs::EXACT;
 }
 
 bool SpaceTimeValidityChecker::isValid(const ompl::base::State* state) const {
   countCall();
   try {
-    const double* v = state->as<SpaceTimeStateSpace::StateType>()->values;
-    return si_->satisfiesBounds(state) && field_->isFree(Point2(v[0], v[1]), v[2]);
+    return si_->satisfiesBounds(state) && field_->isFree(view_.xy(state), view_.time(state));
   } catch (...) {
     return false;
   }
@@ -430,8 +579,7 @@ bool SpaceTimeValidityChecker::isValid(const ompl::base::State* state) const {
 
 double SpaceTimeValidityChecker::clearance(const ompl::base::State* state) const {
   try {
-    const double* v = state->as<SpaceTimeStateSpace::StateType>()->values;
-    return field_->clearance(Point2(v[0], v[1]), v[2]);
+    return field_->clearance(view_.xy(state), view_.time(state));
   } catch (...) {
     return 0.0;
   }
@@ -440,17 +588,53 @@ double SpaceTimeValidityChecker::clearance(const ompl::base::State* state) const
 SpaceTimeMotionValidator::SpaceTimeMotionValidator(const ompl::base::SpaceInformationPtr& si,
                                                    std::shared_ptr<const SpaceTimeField> field,
                                                    double speed)
-    : ompl::base::MotionValidator(si), FieldQueries(std::move(field)), speed_(speed) {}
+    : SpaceTimeMotionValidator(si, std::move(field), SpeedBounds{0.0, speed},
+                               SpaceTimeView(*si->getStateSpace())) {}
+
+SpaceTimeMotionValidator::SpaceTimeMotionValidator(const ompl::base::SpaceInformationPtr& si,
+                                                   std::shared_ptr<const SpaceTimeField> field,
+                                                   SpeedBounds speeds, SpaceTimeView view,
+                                                   double max_deviation)
+    : ompl::base::MotionValidator(si),
+      FieldQueries(std::move(field)),
+      speeds_(speeds),
+      view_(std::move(view)),
+      max_deviation_(max_deviation > 0.0 ? max_deviation : 0.1 * field_->radius()) {
+  if (!(speeds.min >= 0.0) || !(speeds.max > speeds.min) || !std::isfinite(speeds.max))
+    throw InvalidInput("space-time speed bounds need 0 <= min < max");
+}
 
 bool SpaceTimeMotionValidator::feasible(const ompl::base::State* s1,
                                         const ompl::base::State* s2) const {
-  const double* a = s1->as<SpaceTimeStateSpace::StateType>()->values;
-  const double* b = s2->as<SpaceTimeStateSpace::StateType>()->values;
-  const double dt = b[2] - a[2];
+  const double dt = view_.time(s2) - view_.time(s1);
   if (!(dt > 0.0))
     return false;
-  const double d = std::hypot(b[0] - a[0], b[1] - a[1]);
-  return d <= speed_ * dt * (1.0 + 1e-9);
+  const double d = view_.plane().length(s1, s2);
+  return d <= speeds_.max * dt * (1.0 + 1e-9) && d >= speeds_.min * dt * (1.0 - 1e-9);
+}
+
+bool SpaceTimeMotionValidator::sweptFree(const ompl::base::State* s1, const ompl::base::State* s2,
+                                         double f) const {
+  const double ta = view_.time(s1), tb = view_.time(s2);
+  if (view_.plane().straight()) {
+    const Point2 pa = view_.xy(s1), pb = view_.xy(s2);
+    return field_->isSegmentFree(pa, ta, pa + f * (pb - pa), ta + f * (tb - ta));
+  }
+  ompl::base::State* end = si_->allocState();
+  si_->getStateSpace()->interpolate(s1, s2, f, end);
+  bool free = true;
+  try {
+    const CurvePieces c = cutCurve(*si_, view_.plane(), s1, end, max_deviation_);
+    const double te = ta + f * (tb - ta);
+    for (std::size_t k = 0; free && k + 1 < c.points.size(); ++k) {
+      free = field_->isSegmentFree(c.points[k], ta + c.fractions[k] * (te - ta), c.points[k + 1],
+                                   ta + c.fractions[k + 1] * (te - ta), c.deviations[k]);
+    }
+  } catch (...) {
+    free = false;
+  }
+  si_->freeState(end);
+  return free;
 }
 
 bool SpaceTimeMotionValidator::checkMotion(const ompl::base::State* s1,
@@ -458,10 +642,7 @@ bool SpaceTimeMotionValidator::checkMotion(const ompl::base::State* s1,
   countCall();
   bool ok = false;
   try {
-    const double* a = s1->as<SpaceTimeStateSpace::StateType>()->values;
-    const double* b = s2->as<SpaceTimeStateSpace::StateType>()->values;
-    ok = feasible(s1, s2) && si_->isValid(s2) &&
-         field_->isSegmentFree(Point2(a[0], a[1]), a[2], Point2(b[0], b[1]), b[2]);
+    ok = feasible(s1, s2) && si_->isValid(s2) && sweptFree(s1, s2, 1.0);
   } catch (...) {
     ok = false;
   }
@@ -476,15 +657,8 @@ bool SpaceTimeMotionValidator::checkMotion(
     return true;
   // Infeasible in time or speed: no part of the motion is usable.
   double lo = 0.0;
-  if (feasible(s1, s2)) {
-    // Bisect the largest free leading fraction of the segment.
-    const double* a = s1->as<SpaceTimeStateSpace::StateType>()->values;
-    const double* b = s2->as<SpaceTimeStateSpace::StateType>()->values;
-    const Point2 pa(a[0], a[1]), pb(b[0], b[1]);
-    lo = detail::lastFreeFraction([&](double f) {
-      return field_->isSegmentFree(pa, a[2], pa + f * (pb - pa), a[2] + f * (b[2] - a[2]));
-    });
-  }
+  if (feasible(s1, s2))
+    lo = detail::lastFreeFraction([&](double f) { return sweptFree(s1, s2, f); });
   if (last_valid.first)
     si_->getStateSpace()->interpolate(s1, s2, lo, last_valid.first);
   last_valid.second = lo;

@@ -1,10 +1,11 @@
 #include <obspace/experiments/flight.hpp>
-#include <obspace/scenarios/certify.hpp>
 #include <obspace/obstacle_space/error.hpp>
+#include <obspace/scenarios/certify.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include <box2d/box2d.h>
 
@@ -55,6 +56,38 @@ std::vector<Waypoint> timeAtSpeed(const std::vector<Point2>& path, double speed)
   return out;
 }
 
+std::vector<Waypoint> timeRestToRest(const std::vector<Point2>& path, double speed, double accel,
+                                     double dt) {
+  if (path.empty() || !(speed > 0.0) || !(accel > 0.0) || !(dt > 0.0))
+    throw InvalidInput("rest-to-rest timing needs points, speed, acceleration and step > 0");
+  std::vector<Waypoint> out{{path.front(), 0.0}};
+  for (std::size_t k = 1; k < path.size(); ++k) {
+    const Point2 a = path[k - 1], d = path[k] - a;
+    const double length = d.norm();
+    if (length <= 0.0)
+      continue;
+    // Accelerate to the peak speed, cruise, brake: the peak is below `speed` on short segments.
+    const double peak = std::min(speed, std::sqrt(accel * length));
+    const double ramp = peak / accel, cruise = (length - peak * ramp) / peak;
+    const double total = 2.0 * ramp + cruise;
+    auto along = [&](double t) {
+      if (t < ramp)
+        return 0.5 * accel * t * t;
+      if (t < ramp + cruise)
+        return 0.5 * peak * ramp + peak * (t - ramp);
+      const double left = total - t;
+      return length - 0.5 * accel * left * left;
+    };
+    const double t0 = out.back().t;
+    const int n = std::max(1, static_cast<int>(std::ceil(total / dt)));
+    for (int i = 1; i <= n; ++i) {
+      const double t = total * i / n;
+      out.push_back({a + (i == n ? 1.0 : along(t) / length) * d, t0 + t});
+    }
+  }
+  return out;
+}
+
 FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<ObstacleTrack>& tracks,
                         const FlightConfig& c) {
   if (plan.empty())
@@ -76,6 +109,7 @@ FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<Obs
   ego_def.type = b2_dynamicBody;
   ego_def.allowSleep = false;
   ego_def.position = toB2(Point2::Zero());
+  ego_def.linearVelocity = toB2(reference(plan, 0.5 * c.step).second);  // flying at the start
   b2Body* ego = world.CreateBody(&ego_def);
   b2CircleShape ego_shape;
   ego_shape.m_radius = 1.0f;  // the separation radius
@@ -100,17 +134,27 @@ FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<Obs
     bodies.push_back(body);
   }
 
-  const double kp = c.bandwidth * c.bandwidth, kd = 2.0 * c.bandwidth;
   const double end = plan.back().t + c.settle;
   FlightResult r;
   r.min_distance = std::numeric_limits<double>::infinity();
   const float mass = ego->GetMass();
+  // Fixed-wing state: heading and forward speed, starting along the plan's first motion.
+  double heading = 0.0, speed = 0.0;
+  if (c.fixed_wing) {
+    const auto [p0, v0] = reference(plan, 0.5 * c.step);
+    heading = std::atan2(v0.y(), v0.x());
+    speed = std::clamp(v0.norm(), c.min_speed, c.max_speed);
+  }
   double t = 0.0;
+  Point2 last = plan.front().p;
   for (;;) {
     const Point2 p = Point2(ego->GetPosition().x, ego->GetPosition().y) * unit + origin;
     const Point2 v = Point2(ego->GetLinearVelocity().x, ego->GetLinearVelocity().y) * unit;
+    r.length += (p - last).norm();
+    last = p;
     const auto [ref, ref_v] = reference(plan, t);
-    r.max_tracking_error = std::max(r.max_tracking_error, (ref - p).norm());
+    if (t <= plan.back().t)
+      r.max_tracking_error = std::max(r.max_tracking_error, (ref - p).norm());
     for (const ObstacleTrack& track : tracks)
       r.min_distance = std::min(r.min_distance, (track.at(t) - p).norm());
     if (touches.count > 0)
@@ -119,11 +163,38 @@ FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<Obs
       r.reached = (p - plan.back().p).norm() <= c.goal_tolerance;
       break;
     }
-    // PD tracking with the commanded acceleration clipped to the limit.
-    Point2 a = kp * (ref - p) + kd * (ref_v - v);
-    if (a.norm() > c.acceleration)
-      a *= c.acceleration / a.norm();
-    ego->ApplyForceToCenter(toB2(mass * a), true);
+    if (c.fixed_wing) {
+      // L1 guidance to the virtual target: lateral acceleration 2 v^2 sin(eta) / L1 toward it,
+      // speed chosen to reach it in `lookahead` seconds.
+      const Point2 target = reference(plan, t + c.lookahead).first;
+      const Point2 to = target - p;
+      const double l1 = to.norm();
+      double turn = 0.0, wanted = c.min_speed;
+      if (l1 > 1e-9) {
+        const double eta =
+            std::remainder(std::atan2(to.y(), to.x()) - heading, 2.0 * std::numbers::pi);
+        turn = 2.0 * speed * std::sin(eta) / l1;
+        wanted = l1 / c.lookahead;
+        if (std::cos(eta) < 0.0)  // target behind: turn hard toward it, slowly
+          turn = std::copysign(c.max_turn_rate, eta), wanted = c.min_speed;
+      }
+      turn = std::clamp(turn, -c.max_turn_rate, c.max_turn_rate);
+      wanted = std::clamp(wanted, c.min_speed, c.max_speed);
+      speed += std::clamp(wanted - speed, -c.acceleration * c.step, c.acceleration * c.step);
+      heading += turn * c.step;
+      ego->SetLinearVelocity(toB2(speed * Point2(std::cos(heading), std::sin(heading))));
+      ego->SetAngularVelocity(static_cast<float>(turn));
+    } else {
+      // Velocity tracking: the velocity that reaches the reference's next position in one step
+      // (what Box2D's semi-implicit step flies exactly) plus position feedback, reached within
+      // the acceleration limit.
+      const Point2 next = reference(plan, t + c.step).first;
+      const Point2 wanted = (next - ref) / c.step + c.bandwidth * (ref - p);
+      Point2 a = (wanted - v) / c.step;
+      if (a.norm() > c.acceleration)
+        a *= c.acceleration / a.norm();
+      ego->ApplyForceToCenter(toB2(mass * a), true);
+    }
     for (std::size_t k = 0; k < tracks.size(); ++k) {
       const Point2 next = tracks[k].at(t + c.step);
       const Point2 now =

@@ -1,3 +1,4 @@
+#include <obspace/collision/strrtstar.hpp>
 #include <obspace/experiments/planners.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
@@ -26,12 +27,35 @@ ob::PlannerPtr make(const ob::SpaceInformationPtr& si) {
   return std::make_shared<Seeded<Planner>>(si);
 }
 
-using Factory = ob::PlannerPtr (*)(const ob::SpaceInformationPtr&);
+class SeededSTRRTstar final : public STRRTstar, public Reseedable {
+ public:
+  using STRRTstar::STRRTstar;
+  void reseed(std::uint32_t seed) override { setSeed(seed); }
+};
+
+ob::PlannerPtr makeST(const ob::SpaceInformationPtr& si,
+                      const std::optional<SpaceTimeContext>& st) {
+  if (!st)
+    throw InvalidInput(
+        "STRRTstar plans in space-time: the scene has no moving obstacle (use "
+        "RRTConnect or RRTstar)");
+  return std::make_shared<SeededSTRRTstar>(si, st->view, st->speeds);
+}
+
+template <typename Planner>
+ob::PlannerPtr makeGeometric(const ob::SpaceInformationPtr& si,
+                             const std::optional<SpaceTimeContext>&) {
+  return make<Planner>(si);
+}
+
+using Factory = ob::PlannerPtr (*)(const ob::SpaceInformationPtr&,
+                                   const std::optional<SpaceTimeContext>&);
 // The one list of planners (sorted by name).
 const std::pair<const char*, Factory> kPlanners[] = {
-    {"RRT", &make<og::RRT>},
-    {"RRTConnect", &make<og::RRTConnect>},
-    {"RRTstar", &make<og::RRTstar>},
+    {"RRT", &makeGeometric<og::RRT>},
+    {"RRTConnect", &makeGeometric<og::RRTConnect>},
+    {"RRTstar", &makeGeometric<og::RRTstar>},
+    {"STRRTstar", &makeST},
 };
 
 }  // namespace
@@ -53,10 +77,11 @@ std::string unknownPlannerMessage(const std::string& name) {
   return "unknown planner '" + name + "' (known: " + known + ")";
 }
 
-ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPtr& si) {
+ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPtr& si,
+                           const std::optional<SpaceTimeContext>& space_time) {
   for (const auto& [n, factory] : kPlanners) {
     if (name == n)
-      return factory(si);
+      return factory(si, space_time);
   }
   throw InvalidInput(unknownPlannerMessage(name));
 }

@@ -45,7 +45,8 @@ std::string planAll(PlanningProblem& problem, const Scene& scene, std::vector<Me
   ompl::tools::Benchmark bench(ss, scene.name);
   std::map<std::string, std::size_t> index;
   for (std::size_t m = 0; m < rows.size(); ++m) {
-    ob::PlannerPtr planner = makePlanner(scene.planner, ss.getSpaceInformation());
+    ob::PlannerPtr planner =
+        makePlanner(scene.planner, ss.getSpaceInformation(), problem.spaceTimeContext());
     planner->setName(scene.planner + "_" + rows[m].method);
     index[planner->getName()] = m;
     bench.addPlanner(planner);
@@ -137,23 +138,39 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
   auto fly = [&](std::size_t m, const std::vector<Waypoint>& plan,
                  ompl::tools::Benchmark::RunProperties& run) {
     MethodResult& row = report.rows[m];
-    const double len = planarLength(plan);
     const FlightSummary f = flyPlan(plan, tracks, flight, opt.threads);
+    const bool flown = f.flights > 0;
+    const double len = flown ? f.length : planarLength(plan);
+    const double arrival = report.moving || !flown ? plan.back().t : f.duration;
+    const bool flyable = f.max_tracking_error <= kTrackingLimit * scene.separation;
     ++row.solved;
     totals[m].length += len;
     totals[m].length_sq += len * len;
+    totals[m].arrival += arrival;
+    totals[m].arrival_sq += arrival * arrival;
     row.paths.push_back(plan);
-    row.flights += f.flights;
-    row.losses += f.losses;
-    row.min_distance = std::min(row.min_distance, f.min_distance);
-    row.max_tracking_error = std::max(row.max_tracking_error, f.max_tracking_error);
-    run["planar path length REAL"] = std::to_string(len);
+    if (flyable) {
+      row.flights += f.flights;
+      row.losses += f.losses;
+      row.min_distance = std::min(row.min_distance, f.min_distance);
+      row.max_tracking_error = std::max(row.max_tracking_error, f.max_tracking_error);
+    } else {
+      ++row.not_flyable;
+    }
+    run["flown path length REAL"] = std::to_string(len);
+    run["arrival time REAL"] = std::to_string(arrival);
+    run["max tracking error REAL"] = std::to_string(f.max_tracking_error);
     run["flights INTEGER"] = std::to_string(f.flights);
     run["loss of separation flights INTEGER"] = std::to_string(f.losses);
-    if (opt.progress)
-      opt.progress(runLabel(row, reps) + ": length " + std::to_string(std::lround(len)) + " m, " +
-                   std::to_string(f.losses) + "/" + std::to_string(f.flights) +
-                   " flights lost separation");
+    if (opt.progress) {
+      std::string what = runLabel(row, reps) + ": length " + std::to_string(std::lround(len)) +
+                         " m, arrival " + std::to_string(std::lround(arrival)) + " s, ";
+      what += flyable
+                  ? std::to_string(f.losses) + "/" + std::to_string(f.flights) +
+                        " flights lost separation"
+                  : "not flyable (tracking error " + std::to_string(f.max_tracking_error) + " m)";
+      opt.progress(what);
+    }
   };
   report.ompl_log = planAll(*problem, scene, report.rows, totals, reps, opt, fly);
   for (std::size_t m = 0; m < report.rows.size(); ++m)
@@ -264,6 +281,13 @@ MethodResult buildSpaces(const std::string& method, const GeneratorSet& generato
 
 FlightConfig flightConfig(const Scene& scene) {
   FlightConfig flight;
+  flight.fixed_wing = scene.fixedWing();
+  if (flight.fixed_wing) {
+    flight.min_speed = scene.min_speed;
+    flight.max_speed = scene.speed;
+    flight.max_turn_rate = scene.speed / scene.turn_radius;
+    flight.lookahead = kLookaheadShare * scene.planTurnRadius() / scene.speed;
+  }
   flight.separation = scene.separation;
   flight.acceleration = scene.acceleration;
   flight.step = scene.control_step;
@@ -311,6 +335,10 @@ FlightSummary flyPlan(const std::vector<Waypoint>& plan,
   });
   FlightSummary s;
   s.min_distance = std::numeric_limits<double>::infinity();
+  if (!results.empty()) {
+    s.length = results.front().length;
+    s.duration = results.front().duration;
+  }
   for (const FlightResult& f : results) {
     s.losses += f.loss;
     s.min_distance = std::min(s.min_distance, f.min_distance);
@@ -348,13 +376,15 @@ double planarLength(const std::vector<Waypoint>& w) {
 
 void summarise(MethodResult& row, const RunTotals& t) {
   const double n = row.solved;
+  auto spread = [n](double sum, double sum_sq) {
+    const double mean = sum / n;
+    return n > 1 ? std::sqrt(std::max(0.0, (sum_sq - n * mean * mean) / (n - 1.0))) : 0.0;
+  };
   if (row.solved > 0) {
     row.path_length_mean = t.length / n;
-    row.path_length_std =
-        row.solved > 1
-            ? std::sqrt(std::max(
-                  0.0, (t.length_sq - n * row.path_length_mean * row.path_length_mean) / (n - 1.0)))
-            : 0.0;
+    row.path_length_std = spread(t.length, t.length_sq);
+    row.arrival_time_mean = t.arrival / n;
+    row.arrival_time_std = spread(t.arrival, t.arrival_sq);
   }
   if (row.runs > 0) {
     row.plan_ms_mean = t.ms / row.runs;

@@ -1,3 +1,4 @@
+#include <obspace/experiments/flight.hpp>
 #include <obspace/experiments/planners.hpp>
 #include <obspace/experiments/scene.hpp>
 #include <obspace/obstacle_space/error.hpp>
@@ -226,7 +227,8 @@ Scene loadScene(const std::string& path) {
   };
 
   Map ego(top.get("ego"), "ego", path,
-          {"start", "goal", "speed", "separation", "acceleration", "goal_tolerance"});
+          {"start", "goal", "speed", "separation", "acceleration", "goal_tolerance", "model",
+           "turn_radius", "min_speed", "heading"});
   s.start = ego.point("start");
   s.goal = ego.point("goal");
   if (!inside(s.start))
@@ -239,6 +241,25 @@ Scene loadScene(const std::string& path) {
   s.goal_tolerance = ego.number("goal_tolerance", 0.0, 1e5, true);
   if ((s.goal - s.start).norm() <= s.goal_tolerance)
     ego.fail("ego.goal", "is within goal_tolerance of the start");
+  const std::string model = ego.scalar<std::string>("model", "holonomic");
+  if (model == "fixed_wing") {
+    s.ego_model = EgoModel::fixed_wing;
+    s.turn_radius = ego.number("turn_radius", 0.0, 1e5, true);
+    s.min_speed = ego.number("min_speed", 0.0, s.speed, true);
+    if (s.min_speed >= s.speed)
+      ego.fail("ego.min_speed", "must be below ego.speed");
+    const Point2 d = s.goal - s.start;
+    s.start_heading = ego.number("heading", -360.0, 360.0, false,
+                                 std::atan2(d.y(), d.x()) * 180.0 / std::numbers::pi) *
+                      std::numbers::pi / 180.0;
+  } else if (model == "holonomic") {
+    for (const char* k : {"turn_radius", "min_speed", "heading"}) {
+      if (ego.has(k))
+        ego.fail(std::string("ego.") + k, "applies to ego.model: fixed_wing only");
+    }
+  } else {
+    ego.fail("ego.model", "'" + model + "' is not holonomic or fixed_wing");
+  }
 
   Map time(top.get("time"), "time", path, {"horizon", "slice", "control_step"});
   s.horizon = time.number("horizon", 0.0, 1e5, true);
@@ -246,6 +267,15 @@ Scene loadScene(const std::string& path) {
   s.control_step = time.number("control_step", 0.0, 1.0, true, s.control_step);
   if (s.horizon / s.slice > 2000.0)
     time.fail("time.slice", "gives more than 2000 slices");
+  if (s.fixedWing()) {
+    const double most = kLookaheadShare * s.planTurnRadius() / s.speed / kLookaheadSteps;
+    if (s.control_step > most) {
+      std::ostringstream m;
+      m << "too coarse for fixed-wing guidance with this turn radius and speed (at most " << most
+        << " s)";
+      time.fail("time.control_step", m.str());
+    }
+  }
   if ((s.goal - s.start).norm() - s.goal_tolerance > s.speed * s.horizon)
     top.fail("time.horizon", "too short: the goal cannot be reached at ego.speed");
 
@@ -255,6 +285,10 @@ Scene loadScene(const std::string& path) {
     planner.fail("planner.name", error);
   s.plan_time = planner.number("time", 0.0, 600.0, true);
   s.repetitions = planner.integer("repetitions", 1, 10000);
+  if (s.fixedWing() && s.planner == "RRTstar")
+    planner.fail("planner.name",
+                 "RRTstar needs a symmetric state space; Dubins curves are not "
+                 "(use RRTConnect, RRT or, with moving obstacles, STRRTstar)");
   s.episodes = top.integer("episodes", 0, 1e6);
 
   const YAML::Node list = top.get("obstacles");

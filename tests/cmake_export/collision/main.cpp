@@ -1,6 +1,7 @@
 // Uses obspace as a planner's collision layer in plain OMPL code (component collision only): two
-// obstacle spaces from the bb generator, an FCL field, obspace's validity checker and swept motion
-// validator, RRTConnect.
+// obstacle spaces from the bb generator, obspace's field, validity checker and swept motion
+// validator, RRTConnect, first in the plane, then for a fixed-wing vehicle in a Dubins state
+// space (obspace's DubinsSpace, a DubinsStateSpace), its motions checked along their arcs.
 
 #include <iostream>
 #include <random>
@@ -10,6 +11,7 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 
 #include <obspace/collision/collision.hpp>
+#include <obspace/collision/dubins.hpp>
 #include <obspace/obstacle_space/obstacle_space.hpp>
 
 int main() {
@@ -48,5 +50,35 @@ int main() {
   }
   std::cout << "consumer: planned " << path.length() << " m around " << spaces.size()
             << " obstacle spaces\n";
+
+  // The same field for a Dubins vehicle (turning radius 1 m).
+  auto dubins = std::make_shared<obspace::planning::DubinsSpace>(1.0);
+  ompl::base::RealVectorBounds bounds(2);
+  bounds.setLow(-10.0), bounds.setHigh(10.0);
+  dubins->setBounds(bounds);
+  ompl::geometric::SimpleSetup ds(dubins);
+  auto dsi = ds.getSpaceInformation();
+  dsi->setStateValidityChecker(
+      std::make_shared<obspace::planning::FieldValidityChecker>(dsi, field));
+  dsi->setMotionValidator(std::make_shared<obspace::planning::SweptMotionValidator>(dsi, field));
+  ompl::base::ScopedState<> s0(dubins), s1(dubins);
+  s0->as<ompl::base::SE2StateSpace::StateType>()->setXY(-8, 0);
+  s1->as<ompl::base::SE2StateSpace::StateType>()->setXY(8, 0);
+  ds.setStartAndGoalStates(s0, s1, 0.2);
+  ds.setPlanner(std::make_shared<ompl::geometric::RRTConnect>(dsi));
+  if (!ds.solve(5.0) || !ds.haveExactSolutionPath()) {
+    std::cerr << "consumer: no Dubins plan\n";
+    return 1;
+  }
+  auto& curve = ds.getSolutionPath();
+  curve.interpolate(2000);  // dense states along the arcs
+  for (const auto* s : curve.getStates()) {
+    const auto* v = s->as<ompl::base::SE2StateSpace::StateType>();
+    if (field->clearance(obspace::Point2(v->getX(), v->getY())) < -1e-9) {
+      std::cerr << "consumer: the Dubins plan enters an obstacle space\n";
+      return 1;
+    }
+  }
+  std::cout << "consumer: planned a " << curve.length() << " m Dubins path\n";
   return 0;
 }

@@ -1,8 +1,9 @@
 #pragma once
 /// \file
-/// Obstacle spaces as an FCL collision layer for OMPL: polygons become FCL convex prisms, the ego
-/// an FCL cylinder whose radius is the required separation, and OMPL validity checking runs on
-/// them. Planar planning in (x, y) [m], world frame; prisms span z in [-1, 1] m.
+/// Obstacle spaces as a collision layer for OMPL, for any state space whose states lie in the
+/// plane: the ego is a disc whose radius is the required separation. Planar checks are exact 2-D
+/// geometry; makePrism gives a polygon as an FCL convex prism (what the space-time layer and
+/// users who keep their own FCL scene need). World frame, (x, y) [m].
 
 #include <atomic>
 #include <cstdint>
@@ -12,6 +13,7 @@
 
 #include <fcl/fcl.h>
 #include <ompl/base/MotionValidator.h>
+#include <ompl/base/SpaceInformation.h>
 #include <ompl/base/StateSpace.h>
 #include <ompl/base/StateValidityChecker.h>
 
@@ -40,29 +42,40 @@ class BroadPhase {
   std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager_;
 };
 
-/// Static obstacle spaces in an FCL broad-phase manager, with the ego's separation radius.
+/// Static obstacle spaces with the ego's separation radius, checked exactly in the plane.
 ///
-/// const methods are thread-safe: queries use per-call objects and the manager's const queries.
+/// The planar world is 2-D, so the narrow phase is exact 2-D geometry: the ego disc at p touches
+/// a part when the part's distance to p is at most the radius, and the disc swept along a
+/// segment touches it when the segment's distance to the part is at most the radius (a true
+/// disc, not a polygon; the distance is 0 where they cross). Each part keeps its axis-aligned box
+/// for a quick reject. This is exact and about 20x faster than an FCL GJK query per pair
+/// (docs/performance.md); the 3-D space-time layer (spacetime.hpp) uses FCL shapes.
+///
+/// const methods are thread-safe (no mutable state).
 class ObstacleField {
  public:
   /// radius: required separation [m], > 0.
   ObstacleField(const std::vector<ConvexPolygon>& obstacles, double radius);
-  /// Obstacle spaces of one or more parts: every part is one FCL convex prism.
+  /// Obstacle spaces of one or more parts: every part is checked as its own convex polygon.
   ObstacleField(const std::vector<ObstacleSpace>& obstacles, double radius);
   ~ObstacleField();
   /// True if a disc of the separation radius at p is clear of every obstacle.
   bool isFree(const Point2& p) const;
-  /// True if the disc swept from a to b (the convex hull of the end discs, an FCL convex shape)
-  /// is clear of every obstacle.
-  bool isSegmentFree(const Point2& a, const Point2& b) const;
+  /// True if the disc of radius (separation + margin) swept straight from a to b is clear of
+  /// every obstacle; margin >= 0 [m] (what a curved motion adds for its deviation from the chord).
+  bool isSegmentFree(const Point2& a, const Point2& b, double margin = 0.0) const;
   /// Distance [m] from p to the nearest obstacle, minus the radius (negative: inside).
   double clearance(const Point2& p) const;
   double radius() const { return radius_; }
+  std::size_t partCount() const { return polygons_.size(); }
 
  private:
+  struct Box {
+    double x0, y0, x1, y1;
+  };
   double radius_;
   std::vector<ConvexPolygon> polygons_;
-  BroadPhase shapes_;
+  std::vector<Box> boxes_;  // per polygon, not inflated
 };
 
 /// What the OMPL checkers and validators of a field share: the field they query, swappable
@@ -88,6 +101,8 @@ class FieldQueries {
 
 /// Maps an OMPL state to its position in the plane (x, y) [m].
 using PlaneProjection = std::function<Point2(const ompl::base::State*)>;
+/// The planar length [m] of the curve a state space's interpolate() follows from a to b.
+using PlanarLength = std::function<double(const ompl::base::State*, const ompl::base::State*)>;
 
 /// The built-in projection for a state space: RealVectorStateSpace of dimension >= 2 (its first
 /// two coordinates), SE2StateSpace and its subclasses (Dubins, Reeds-Shepp: x, y), or a compound
@@ -100,9 +115,51 @@ PlaneProjection planeProjection(const ompl::base::StateSpace& space);
 /// Dubins and Reeds-Shepp curves are not.
 bool interpolatesStraightInPlane(const ompl::base::StateSpace& space);
 
+/// How a state space's states and motions lie in the plane: the position of a state and the
+/// planar length of the curve interpolate() follows between two states. Built in for the spaces
+/// planeProjection() knows (a straight space's length is the chord; Dubins and Reeds-Shepp: the
+/// space's distance, which is the curve's length); for any other space pass a projection and,
+/// if its interpolation is not straight in the plane, the curve length.
+class PlaneView {
+ public:
+  /// The built-in view; throws InvalidInput for a space planeProjection() does not know.
+  explicit PlaneView(const ompl::base::StateSpace& space);
+  /// A user's view: length empty means the space interpolates straight in the plane.
+  explicit PlaneView(PlaneProjection xy, PlanarLength length = {});
+  Point2 xy(const ompl::base::State* s) const { return xy_(s); }
+  /// Planar length [m] of the interpolated curve from a to b (>= the chord).
+  double length(const ompl::base::State* a, const ompl::base::State* b) const;
+  /// True if motions are straight segments in the plane (one chord checks them exactly).
+  bool straight() const { return !length_; }
+
+ private:
+  PlaneProjection xy_;
+  PlanarLength length_;  // empty: straight
+};
+
+/// How far [m] any curve of planar length s between points at chord distance c can stray from
+/// the chord: every point of the curve lies in the ellipse with the chord's ends as foci and
+/// major axis s, whose half minor axis is 0.5 sqrt(s^2 - c^2). When the curve is traversed at
+/// constant speed in the time the chord takes, the point at time t is within this distance of
+/// the chord's point at time t as well (docs/planning.md derives both).
+double chordDeviation(double s, double c);
+
+/// A motion cut into pieces whose chords stray at most max_deviation from the curve: the
+/// fractions 0 = f_0 < ... < f_n = 1 of the interpolation, the pieces' end states' positions and
+/// each piece's deviation bound (chordDeviation of its length and chord).
+struct CurvePieces {
+  std::vector<double> fractions;
+  std::vector<Point2> points;
+  std::vector<double> deviations;  ///< per piece (fractions.size() - 1 of them)
+};
+/// Cuts the motion from s1 to s2 (as si's space interpolates it) into pieces, halving any piece
+/// whose deviation bound exceeds max_deviation (> 0 [m]); a straight view gives one piece.
+CurvePieces cutCurve(const ompl::base::SpaceInformation& si, const PlaneView& view,
+                     const ompl::base::State* s1, const ompl::base::State* s2,
+                     double max_deviation);
+
 /// OMPL state validity over an ObstacleField, for any state space with a plane projection
 /// (planeProjection by default).
-/// An exception from FCL's narrowphase counts as not valid and never escapes.
 class FieldValidityChecker : public ompl::base::StateValidityChecker,
                              public FieldQueries<ObstacleField> {
  public:
@@ -115,21 +172,30 @@ class FieldValidityChecker : public ompl::base::StateValidityChecker,
   PlaneProjection xy_;
 };
 
-/// OMPL motion validator that checks a whole straight segment at once (the swept ego), not
-/// sampled states. Sound only where the space interpolates straight in the plane: a Dubins or
-/// Reeds-Shepp space is refused at construction (InvalidInput), as is a space without a plane
-/// projection unless one is given (a given projection asserts straight interpolation).
+/// OMPL motion validator that checks a whole motion at once along the space's own interpolation,
+/// soundly: a straight motion is one swept-disc query; a curved one (Dubins, Reeds-Shepp) is cut
+/// into pieces (cutCurve) and each piece's chord is checked with the disc grown by the piece's
+/// deviation bound, so a motion whose true swept ego touches an obstacle is never accepted. The
+/// last-valid variant follows the curve. Thread-safe.
 class SweptMotionValidator : public ompl::base::MotionValidator,
                              public FieldQueries<ObstacleField> {
  public:
+  /// The space's built-in PlaneView (throws InvalidInput for an unknown space: pass a view).
+  /// max_deviation [m] > 0: the largest chord deviation of a piece (0: 10% of the radius).
   SweptMotionValidator(const ompl::base::SpaceInformationPtr& si,
-                       std::shared_ptr<const ObstacleField> field, PlaneProjection projection = {});
+                       std::shared_ptr<const ObstacleField> field, double max_deviation = 0.0);
+  SweptMotionValidator(const ompl::base::SpaceInformationPtr& si,
+                       std::shared_ptr<const ObstacleField> field, PlaneView view,
+                       double max_deviation = 0.0);
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override;
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
                    std::pair<ompl::base::State*, double>& last_valid) const override;
 
  private:
-  PlaneProjection xy_;
+  /// True if the curve from s1 to s2 up to fraction f is clear.
+  bool curveFree(const ompl::base::State* s1, const ompl::base::State* s2, double f) const;
+  PlaneView view_;
+  double max_deviation_;
 };
 
 }  // namespace obspace::planning

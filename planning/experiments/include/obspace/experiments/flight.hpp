@@ -1,8 +1,12 @@
 #pragma once
 /// \file
-/// Flying a plan in Box2D: the ego UAV is a dynamic body (zero gravity) that tracks the timed
-/// path with a PD controller under an acceleration limit; the obstacles are kinematic bodies that
-/// follow true realisations of their uncertainty. A loss of separation is any step at which the
+/// Flying a plan in Box2D: the ego is a dynamic body (zero gravity) that tracks the timed path;
+/// a holonomic ego with a velocity loop (the velocity that reaches the next reference position in
+/// one step, plus position feedback) under an acceleration limit, a fixed-wing ego with L1
+/// guidance (Park, Deyst and How 2004) aimed at the plan's position `lookahead` seconds ahead,
+/// its speed commanded to reach that point in time, within its speed, turn-rate and
+/// acceleration limits. The obstacles are kinematic bodies that follow true realisations of
+/// their uncertainty. A loss of separation is any step at which the
 /// ego's sensor fixture (a circle of the separation radius) touches an obstacle's true position.
 
 #include <cstdint>
@@ -21,11 +25,38 @@ struct Waypoint {
 /// A planar path flown at constant speed from time 0 (static scenes).
 std::vector<Waypoint> timeAtSpeed(const std::vector<Point2>& path, double speed);
 
+/// A planar polyline timed for an acceleration-limited holonomic ego: it stops at every corner
+/// and flies each segment with a trapezoidal speed profile (acceleration <= accel, speed <=
+/// speed), so its velocity never jumps; sampled every dt seconds. The path itself is unchanged.
+std::vector<Waypoint> timeRestToRest(const std::vector<Point2>& path, double speed, double accel,
+                                     double dt);
+
+/// Holonomic plans of static scenes use this share of the ego's acceleration limit, leaving the
+/// rest to the tracking loop.
+inline constexpr double kProfileAccelShare = 0.8;
+
+/// Fixed-wing guidance looks ahead this share of the planned turn radius (L1 = 0.1 rho): on the
+/// test plan (40 m/s, rho 187.5 m) 0.5 s of lookahead gives 1.1 m worst error, 1 s 4.8 m, 0.2 s
+/// 3.0 m (too few control steps); corner cutting grows as (L1 / rho)^2.
+inline constexpr double kLookaheadShare = 0.1;
+/// Control steps per lookahead at least (fewer make the discrete loop oscillate).
+inline constexpr double kLookaheadSteps = 8.0;
+
 /// The ego and how it is flown.
 struct FlightConfig {
+  /// holonomic: a velocity loop on the reference (below); fixed-wing: L1 guidance to a timed
+  /// virtual target (below) with forward speed in [min_speed, max_speed] and turn rate <=
+  /// max_turn_rate.
+  bool fixed_wing = false;
+  double min_speed = 0.0;      ///< [m/s] fixed-wing
+  double max_speed = 1.0;      ///< [m/s] fixed-wing
+  double max_turn_rate = 1.0;  ///< [rad/s] fixed-wing: max_speed / turn_radius
+  /// [s] fixed-wing: the virtual target is the plan's position this far ahead in time. Scenes
+  /// use kLookaheadShare of the planned turn radius at top speed (flightConfig).
+  double lookahead = 0.5;
   double separation = 1.0;    ///< [m] radius of the ego's sensor fixture
   double acceleration = 5.0;  ///< [m/s^2] limit of the commanded acceleration
-  double bandwidth = 1.0;     ///< [rad/s] natural frequency of the critically damped PD loop
+  double bandwidth = 1.0;     ///< [1/s] holonomic: position feedback gain of the velocity loop
   double step = 0.05;         ///< [s] simulation step
   double goal_tolerance = 1.0;
   double settle = 30.0;  ///< [s] flown after the plan ends at most, to reach the goal
@@ -46,6 +77,7 @@ struct FlightResult {
   double max_tracking_error = 0.0;  ///< [m] largest distance from the reference
   bool reached = false;             ///< ended within goal_tolerance of the goal
   double duration = 0.0;            ///< [s] flown
+  double length = 0.0;              ///< [m] length of the flown curve
 };
 
 /// Flies the plan once against the given obstacle tracks (world frame).

@@ -1,14 +1,17 @@
 #pragma once
 /// \file
-/// One OMPL problem for a scene, planar (x, y) or space-time (x, y, t), behind one small
-/// interface: the runner plans every method's obstacle spaces on it by switching fields.
+/// One OMPL problem for a scene, planar or space-time, for a holonomic ego (x, y) / (x, y, t) or
+/// a fixed-wing one (Dubins: x, y, heading) / (x, y, heading, t), behind one small interface: the
+/// runner plans every method's obstacle spaces on it by switching fields.
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <obspace/collision/moving_obstacle.hpp>
 #include <obspace/experiments/flight.hpp>
+#include <obspace/experiments/planners.hpp>
 #include <obspace/experiments/scene.hpp>
 
 namespace ompl::geometric {
@@ -36,10 +39,13 @@ class PlanningProblem {
   /// State validity checks and motion checks since the last beginRun().
   virtual std::uint64_t stateChecks() const = 0;
   virtual std::uint64_t motionChecks() const = 0;
-  /// A solved path as timed world waypoints (planar: flown at the ego's speed from time 0).
+  /// A solved path as timed world waypoints along the space's own interpolation (Dubins curves
+  /// sampled every few metres; planar: flown at the ego's top speed from time 0).
   virtual std::vector<Waypoint> waypoints(const ompl::geometric::PathGeometric& path) const = 0;
   /// True for space-time problems.
   virtual bool spaceTime() const = 0;
+  /// The space-time view and speed bounds (space-time problems), for planners that need them.
+  virtual std::optional<SpaceTimeContext> spaceTimeContext() const = 0;
 };
 
 /// The problem of the scene with fields[m] built from spaces[m] (per obstacle; a moving scene

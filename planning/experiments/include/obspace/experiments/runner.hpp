@@ -37,14 +37,21 @@ struct PlanOptions {
 struct MethodResult {
   std::string method;
   int runs = 0, solved = 0;
-  double path_length_mean = 0.0, path_length_std = 0.0;  ///< [m] planar length of solved plans
-  double plan_ms_mean = 0.0;                             ///< planner time per run [ms]
+  /// [m] length of the flown curve of each solved plan (the planned length without flights)
+  double path_length_mean = 0.0, path_length_std = 0.0;
+  /// [s] arrival time of each solved plan: planned arrival in space-time, flown time in planar
+  /// scenes (the planned time at top speed without flights)
+  double arrival_time_mean = 0.0, arrival_time_std = 0.0;
+  /// Solved plans the ego could not fly within 10% of the separation (kTrackingLimit): their
+  /// flights are not counted in flights, losses or the rates.
+  int not_flyable = 0;
+  double plan_ms_mean = 0.0;       ///< planner time per run [ms]
   double checks_per_second = 0.0;  ///< state validity checks per second of planning
   double motion_checks_per_second = 0.0;
   std::uint64_t flights = 0, losses = 0;  ///< episodes flown and those with a loss of separation
   double los_rate = 0.0, los_upper95 = 1.0;
   double min_distance = 0.0;                 ///< [m] closest ego-obstacle distance over all flights
-  double max_tracking_error = 0.0;           ///< [m]
+  double max_tracking_error = 0.0;           ///< [m] over the flyable plans' flights
   double space_area_mean = 0.0;              ///< [m^2] mean area of this method's obstacle spaces
   std::vector<MovingObstacle> spaces;        ///< per obstacle
   std::vector<std::vector<Waypoint>> paths;  ///< solved plans (timed, world frame)
@@ -124,7 +131,13 @@ struct FlightSummary {
   std::uint64_t flights = 0, losses = 0;
   double min_distance = 0.0;        ///< [m] (infinity without flights)
   double max_tracking_error = 0.0;  ///< [m]
+  double length = 0.0;              ///< [m] flown curve (the ego flies the same in every episode)
+  double duration = 0.0;            ///< [s] flown until within the goal tolerance
 };
+
+/// A plan is flown as planned when the largest distance between flown and planned position stays
+/// within this share of the separation radius; rows count the others as not flyable.
+inline constexpr double kTrackingLimit = 0.10;
 /// Flies the plan against every episode on `threads` threads (parallelFor: a failing flight fails
 /// the call with its message). Deterministic whatever the thread count.
 FlightSummary flyPlan(const std::vector<Waypoint>& plan,
@@ -141,6 +154,7 @@ double planarLength(const std::vector<Waypoint>& path);
 /// Sums over the runs of one method, turned into MethodResult's means by summarise().
 struct RunTotals {
   double length = 0.0, length_sq = 0.0, ms = 0.0, checks_per_s = 0.0, motions_per_s = 0.0;
+  double arrival = 0.0, arrival_sq = 0.0;
 };
 /// Fills the row's means, spread, rates and Wilson bound from its totals and counts.
 void summarise(MethodResult& row, const RunTotals& totals);

@@ -34,6 +34,15 @@ struct SceneObstacle {
   scenarios::InstancePtr built;
 };
 
+/// How the ego flies: a holonomic point (ground robots: any direction, may stop) or a fixed-wing
+/// UAV (forward speed in [min_speed, speed], turn rate at most speed / turn_radius).
+enum class EgoModel { holonomic, fixed_wing };
+
+/// Plans for a fixed-wing ego use Dubins curves of this many times its turn radius, so the
+/// guidance law keeps turn-rate authority to correct errors on the tightest planned arc
+/// (docs/planning.md).
+inline constexpr double kPlanTurnMargin = 1.25;
+
 struct Scene {
   std::string name;
   std::string path;  ///< the file it was read from
@@ -44,17 +53,24 @@ struct Scene {
   double separation = 0.0;                        ///< required separation radius [m]
   double acceleration = 0.0;                      ///< ego acceleration limit [m/s^2]
   double goal_tolerance = 0.0;                    ///< [m]
-  double horizon = 0.0;                           ///< planned time span [s]
-  double slice = 0.0;                             ///< time between obstacle-space slices [s]
-  double control_step = 0.05;                     ///< flight simulation step [s]
-  std::string planner = "RRTConnect";             ///< one of plannerNames() (planners.hpp)
-  double plan_time = 1.0;                         ///< planner time budget per run [s]
-  int repetitions = 10;                           ///< planning runs per method
-  int episodes = 100;                             ///< flights per solved plan
+  EgoModel ego_model = EgoModel::holonomic;       ///< ego.model
+  double turn_radius = 0.0;    ///< fixed-wing: smallest turn radius at top speed [m]
+  double min_speed = 0.0;      ///< fixed-wing: slowest forward speed [m/s] (> 0)
+  double start_heading = 0.0;  ///< fixed-wing: heading at the start [rad] (default: to the goal)
+  double horizon = 0.0;        ///< planned time span [s]
+  double slice = 0.0;          ///< time between obstacle-space slices [s]
+  double control_step = 0.05;  ///< flight simulation step [s]
+  std::string planner = "RRTConnect";  ///< one of plannerNames() (planners.hpp)
+  double plan_time = 1.0;              ///< planner time budget per run [s]
+  int repetitions = 10;                ///< planning runs per method
+  int episodes = 100;                  ///< flights per solved plan
   std::vector<SceneObstacle> obstacles;
 
   /// True if some obstacle moves (then planning is in (x, y, t)); false: planar.
   bool moving() const;
+  bool fixedWing() const { return ego_model == EgoModel::fixed_wing; }
+  /// The Dubins radius plans use (fixed-wing): turn_radius * kPlanTurnMargin.
+  double planTurnRadius() const { return turn_radius * kPlanTurnMargin; }
   /// Slice times 0, slice, 2 slice, ... up to and including the horizon (moving scenes).
   std::vector<double> sliceTimes() const;
 };

@@ -1,0 +1,357 @@
+#include <obspace/collision/strrtstar.hpp>
+#include <obspace/obstacle_space/error.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <ompl/base/PlannerData.h>
+#include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/tools/config/SelfConfig.h>
+
+namespace obspace::planning {
+namespace {
+
+namespace ob = ompl::base;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+ArrivalTimeObjective::ArrivalTimeObjective(const ob::SpaceInformationPtr& si, SpaceTimeView view)
+    : ob::OptimizationObjective(si), view_(std::move(view)) {
+  description_ = "arrival time";
+}
+
+ob::Cost ArrivalTimeObjective::stateCost(const ob::State*) const {
+  return identityCost();
+}
+
+ob::Cost ArrivalTimeObjective::motionCost(const ob::State* s1, const ob::State* s2) const {
+  return ob::Cost(view_.time(s2) - view_.time(s1));
+}
+
+// A tree node. In the start tree `arrival` is unused; in the goal tree it is the time of the
+// node's root, the arrival time of any path through it.
+struct STRRTstar::Motion {
+  ob::State* state = nullptr;
+  Motion* parent = nullptr;
+  double arrival = 0.0;
+};
+
+STRRTstar::STRRTstar(const ob::SpaceInformationPtr& si, SpaceTimeView view, SpeedBounds speeds,
+                     STRRTstarConfig config)
+    : ob::Planner(si, "STRRTstar"),
+      view_(std::move(view)),
+      speeds_(speeds),
+      config_(config),
+      best_(kInf),
+      bound_(kInf) {
+  if (!(speeds.max > speeds.min) || !(speeds.min >= 0.0))
+    throw InvalidInput("STRRTstar needs speed bounds 0 <= min < max");
+  if (!(config.goal_bias >= 0.0 && config.goal_bias < 1.0) || config.neighbours == 0)
+    throw InvalidInput("STRRTstar needs goal_bias in [0, 1) and neighbours >= 1");
+  specs_.approximateSolutions = false;
+  specs_.optimizingPaths = true;
+  specs_.directed = true;
+  specs_.canReportIntermediateSolutions = true;
+}
+
+STRRTstar::~STRRTstar() {
+  freeTrees();
+}
+
+void STRRTstar::setSeed(std::uint32_t seed) {
+  rng_.setLocalSeed(seed);
+}
+
+void STRRTstar::setup() {
+  ob::Planner::setup();
+  ompl::tools::SelfConfig sc(si_, getName());
+  sc.configurePlannerRange(config_.range);
+  for (Tree* tree : {&start_tree_, &goal_tree_}) {
+    tree->reset(ompl::tools::SelfConfig::getDefaultNearestNeighbors<Motion*>(this));
+    (*tree)->setDistanceFunction(
+        [this](const Motion* a, const Motion* b) { return si_->distance(a->state, b->state); });
+  }
+  objective_ = pdef_ && pdef_->hasOptimizationObjective()
+                   ? pdef_->getOptimizationObjective()
+                   : std::make_shared<ArrivalTimeObjective>(si_, view_);
+}
+
+void STRRTstar::freeTrees() {
+  for (Motion* m : all_) {
+    si_->freeState(m->state);
+    delete m;
+  }
+  all_.clear();
+  if (start_tree_)
+    start_tree_->clear();
+  if (goal_tree_)
+    goal_tree_->clear();
+}
+
+void STRRTstar::clear() {
+  ob::Planner::clear();
+  freeTrees();
+  sampler_.reset();
+  best_ = bound_ = kInf;
+}
+
+double STRRTstar::arrivalBound(const ob::State* s) const {
+  const auto* goal = pdef_->getGoal()->as<ob::GoalRegion>();
+  const double to_go = std::max(0.0, goal->distanceGoal(s) - goal->getThreshold());
+  return view_.time(s) + to_go / speeds_.max;
+}
+
+bool STRRTstar::sampleInBound(ob::State* state) {
+  sampler_->sampleUniform(state);
+  const Point2 start = view_.xy(all_.front()->state);
+  const double earliest =
+      view_.time(all_.front()->state) + (view_.xy(state) - start).norm() / speeds_.max;
+  double latest = view_.time(state) + (bound_ - arrivalBound(state));
+  if (!std::isfinite(latest))
+    latest = std::max(view_.time(state), earliest);
+  if (latest < earliest)
+    return false;
+  if (view_.time(state) < earliest || view_.time(state) > latest)
+    view_.setTime(state, rng_.uniformReal(earliest, latest));
+  return true;
+}
+
+void STRRTstar::addGoalRoot() {
+  auto* goal = pdef_->getGoal()->as<ob::GoalSampleableRegion>();
+  auto* m = new Motion;
+  m->state = si_->allocState();
+  all_.push_back(m);
+  goal->sampleGoal(m->state);
+  const double earliest = arrivalBound(all_.front()->state);
+  if (view_.time(m->state) >= bound_) {
+    if (!(bound_ > earliest))
+      return;
+    view_.setTime(m->state, rng_.uniformReal(earliest, bound_));
+  }
+  if (!si_->isValid(m->state))
+    return;
+  m->arrival = view_.time(m->state);
+  goal_tree_->add(m);
+  tryConnect(m, false);
+}
+
+STRRTstar::Motion* STRRTstar::extend(bool forward, const ob::State* target) {
+  Tree& tree = forward ? start_tree_ : goal_tree_;
+  if (tree->size() == 0)
+    return nullptr;
+  Motion probe;
+  probe.state = const_cast<ob::State*>(target);
+  Motion* near = tree->nearest(&probe);
+  auto* m = new Motion;
+  m->state = si_->allocState();
+  all_.push_back(m);
+  const double d = si_->distance(near->state, target);
+  const double range = config_.range > 0.0 ? config_.range : si_->getMaximumExtent() * 0.2;
+  si_->getStateSpace()->interpolate(near->state, target, d > range ? range / d : 1.0, m->state);
+  // The motion's time window from its planar length and the speed bounds.
+  const double length = forward ? view_.plane().length(near->state, m->state)
+                                : view_.plane().length(m->state, near->state);
+  const double fast = length / speeds_.max;
+  const double slow = speeds_.min > 0.0 ? length / speeds_.min : kInf;
+  const double tn = view_.time(near->state);
+  double t = view_.time(m->state);
+  if (forward) {
+    t = std::clamp(t, tn + fast, tn + slow);
+    view_.setTime(m->state, t);
+    if (arrivalBound(m->state) >= bound_ || !si_->checkMotion(near->state, m->state))
+      return nullptr;
+    m->parent = near;
+    start_tree_->add(m);
+    return m;
+  }
+  t = std::clamp(t, tn - slow, tn - fast);
+  view_.setTime(m->state, t);
+  const Point2 start = view_.xy(all_.front()->state);
+  if (t < view_.time(all_.front()->state) + (view_.xy(m->state) - start).norm() / speeds_.max ||
+      !si_->isValid(m->state))
+    return nullptr;
+  // Choose parent: the reachable neighbour whose root arrives first, else the nearest.
+  std::vector<Motion*> around;
+  goal_tree_->nearestK(m, config_.neighbours, around);
+  std::sort(around.begin(), around.end(),
+            [](const Motion* a, const Motion* b) { return a->arrival < b->arrival; });
+  Motion* parent = nullptr;
+  for (Motion* g : around) {
+    if (g->arrival >= near->arrival)
+      break;
+    if (si_->checkMotion(m->state, g->state)) {
+      parent = g;
+      break;
+    }
+  }
+  if (parent == nullptr) {
+    if (!si_->checkMotion(m->state, near->state))
+      return nullptr;
+    parent = near;
+  }
+  near = parent;
+  m->parent = near;
+  m->arrival = near->arrival;
+  goal_tree_->add(m);
+  return m;
+}
+
+void STRRTstar::tryConnect(Motion* fresh, bool forward) {
+  if (forward) {
+    if (pdef_->getGoal()->isSatisfied(fresh->state)) {
+      improve(fresh, nullptr);
+      return;
+    }
+    if (directToGoal(fresh))
+      return;
+    if (goal_tree_->size() == 0)
+      return;
+    std::vector<Motion*> around;
+    goal_tree_->nearestK(fresh, config_.neighbours, around);
+    std::sort(around.begin(), around.end(),
+              [](const Motion* a, const Motion* b) { return a->arrival < b->arrival; });
+    for (Motion* g : around) {
+      if (g->arrival >= best_)
+        break;
+      if (si_->checkMotion(fresh->state, g->state)) {
+        improve(fresh, g);
+        return;
+      }
+    }
+    return;
+  }
+  if (fresh->arrival >= best_ || start_tree_->size() == 0)
+    return;
+  std::vector<Motion*> around;
+  start_tree_->nearestK(fresh, config_.neighbours, around);
+  for (Motion* a : around) {
+    if (si_->checkMotion(a->state, fresh->state)) {
+      improve(a, fresh);
+      return;
+    }
+  }
+}
+
+bool STRRTstar::directToGoal(Motion* from) {
+  // The earliest arrival from this node: a goal state (its position, heading toward the goal
+  // where the space has one) at the time the motion takes at top speed.
+  auto* goal = pdef_->getGoal()->as<ob::GoalSampleableRegion>();
+  auto* m = new Motion;
+  m->state = si_->allocState();
+  all_.push_back(m);
+  goal->sampleGoal(m->state);
+  const Point2 from_xy = view_.xy(from->state), d = view_.xy(m->state) - from_xy;
+  try {
+    view_.place(m->state, view_.xy(m->state), std::atan2(d.y(), d.x()), view_.time(m->state));
+  } catch (const InvalidInput&) {
+    // a user's view without place(): keep the sampled goal state's heading
+  }
+  const double t =
+      view_.time(from->state) + view_.plane().length(from->state, m->state) / speeds_.max;
+  if (!(t < best_))
+    return false;
+  view_.setTime(m->state, t);
+  if (!si_->satisfiesBounds(m->state) || !si_->checkMotion(from->state, m->state))
+    return false;
+  m->parent = from;
+  start_tree_->add(m);
+  improve(m, nullptr);
+  return true;
+}
+
+void STRRTstar::improve(Motion* from_start, Motion* to_goal) {
+  const double arrival = to_goal ? to_goal->arrival : view_.time(from_start->state);
+  if (!(arrival < best_))
+    return;
+  auto path = std::make_shared<ompl::geometric::PathGeometric>(si_);
+  std::vector<const Motion*> head;
+  for (const Motion* m = from_start; m; m = m->parent)
+    head.push_back(m);
+  for (auto it = head.rbegin(); it != head.rend(); ++it)
+    path->append((*it)->state);
+  for (const Motion* m = to_goal; m; m = m->parent)
+    path->append(m->state);
+  best_ = bound_ = arrival;
+  ob::PlannerSolution solution(path);
+  solution.setPlannerName(getName());
+  solution.setOptimized(objective_, path->cost(objective_), true);
+  pdef_->addSolutionPath(solution);
+  prune();
+}
+
+void STRRTstar::prune() {
+  std::vector<Motion*> start, goal;
+  start_tree_->list(start);
+  goal_tree_->list(goal);
+  start_tree_->clear();
+  goal_tree_->clear();
+  for (Motion* m : start) {
+    if (m->parent == nullptr || arrivalBound(m->state) < best_)
+      start_tree_->add(m);
+  }
+  for (Motion* m : goal) {
+    if (m->arrival < best_)
+      goal_tree_->add(m);
+  }
+}
+
+ob::PlannerStatus STRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
+  checkValidity();
+  if (dynamic_cast<ob::GoalSampleableRegion*>(pdef_->getGoal().get()) == nullptr) {
+    OMPL_ERROR("%s: the goal must be a sampleable region", getName().c_str());
+    return ob::PlannerStatus::INVALID_GOAL;
+  }
+  while (const ob::State* s = pis_.nextStart()) {
+    auto* m = new Motion;
+    m->state = si_->cloneState(s);
+    all_.insert(all_.begin(), m);
+    start_tree_->add(m);
+  }
+  if (start_tree_->size() == 0) {
+    OMPL_ERROR("%s: no valid start state", getName().c_str());
+    return ob::PlannerStatus::INVALID_START;
+  }
+  if (!sampler_)
+    sampler_ = si_->allocStateSampler();
+  ob::State* target = si_->allocState();
+  bool forward = true;
+  while (!ptc) {
+    if (goal_tree_->size() == 0 || rng_.uniform01() < config_.goal_bias) {
+      addGoalRoot();
+      continue;
+    }
+    if (!sampleInBound(target))
+      continue;
+    if (Motion* fresh = extend(forward, target))
+      tryConnect(fresh, forward);
+    forward = !forward;
+  }
+  si_->freeState(target);
+  return best_ < kInf ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::TIMEOUT;
+}
+
+void STRRTstar::getPlannerData(ob::PlannerData& data) const {
+  ob::Planner::getPlannerData(data);
+  std::vector<Motion*> start, goal;
+  if (start_tree_)
+    start_tree_->list(start);
+  if (goal_tree_)
+    goal_tree_->list(goal);
+  for (const Motion* m : start) {
+    if (m->parent == nullptr)
+      data.addStartVertex(ob::PlannerDataVertex(m->state));
+    else
+      data.addEdge(ob::PlannerDataVertex(m->parent->state), ob::PlannerDataVertex(m->state));
+  }
+  for (const Motion* m : goal) {
+    if (m->parent == nullptr)
+      data.addGoalVertex(ob::PlannerDataVertex(m->state));
+    else
+      data.addEdge(ob::PlannerDataVertex(m->state), ob::PlannerDataVertex(m->parent->state));
+  }
+}
+
+}  // namespace obspace::planning

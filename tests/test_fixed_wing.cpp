@@ -1,0 +1,329 @@
+// The fixed-wing ego and the collision layer for curved and space-time motions: sound Dubins
+// motion checks (planar and in space-time), the STRRTstar planner's convergence on a corridor
+// with an analytic optimum, and L1 guidance following a Dubins plan.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <numbers>
+#include <random>
+
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/DubinsStateSpace.h>
+#include <ompl/base/spaces/SO2StateSpace.h>
+#include <ompl/base/spaces/TimeStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/rrt/RRT.h>
+
+#include <obspace/collision/collision.hpp>
+#include <obspace/collision/spacetime.hpp>
+#include <obspace/collision/strrtstar.hpp>
+#include <obspace/experiments/flight.hpp>
+#include <obspace/experiments/runner.hpp>
+
+#include "test_util.hpp"
+
+namespace obspace::planning {
+namespace {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+// n random convex polygons (rotated rectangles) in [-50, 50]^2.
+std::vector<ConvexPolygon> randomParts(std::mt19937_64& rng, int n) {
+  std::uniform_real_distribution<double> u(-45.0, 45.0), side(3.0, 12.0),
+      angle(0.0, std::numbers::pi);
+  std::vector<ConvexPolygon> out;
+  for (int k = 0; k < n; ++k) {
+    const double a = angle(rng), w = side(rng), h = side(rng);
+    const Point2 c(u(rng), u(rng)), e1(w * std::cos(a), w * std::sin(a)),
+        e2(-h * std::sin(a), h * std::cos(a));
+    out.push_back(ConvexPolygon::parallelogram(c - 0.5 * (e1 + e2), e1, e2));
+  }
+  return out;
+}
+
+TEST(FixedWing, ChordDeviationBoundsAnArc) {
+  // An arc of radius rho and angle theta strays rho (1 - cos(theta / 2)) from its chord; the
+  // bound from its length and chord is never below that, and tight within 16% for small arcs.
+  const double rho = 10.0;
+  for (double theta : {0.01, 0.1, 0.5, 1.0, 2.0, 3.0}) {
+    const double s = rho * theta, c = 2.0 * rho * std::sin(theta / 2.0);
+    const double truth = rho * (1.0 - std::cos(theta / 2.0));
+    EXPECT_GE(chordDeviation(s, c), truth * (1.0 - 1e-9)) << theta;
+    if (theta <= 0.5) {
+      EXPECT_LE(chordDeviation(s, c), 1.16 * truth) << theta;
+    }
+  }
+  EXPECT_EQ(chordDeviation(5.0, 5.0), 0.0);  // straight
+}
+
+TEST(FixedWing, CutCurveBoundsEveryPiece) {
+  auto dubins = std::make_shared<ob::DubinsStateSpace>(5.0);
+  ob::RealVectorBounds b(2);
+  b.setLow(-50), b.setHigh(50);
+  dubins->setBounds(b);
+  auto si = std::make_shared<ob::SpaceInformation>(dubins);
+  si->setup();
+  const PlaneView view(*dubins);
+  ob::ScopedState<> s1(dubins), s2(dubins), mid(dubins);
+  s1->as<ob::SE2StateSpace::StateType>()->setXY(0, 0);
+  s1->as<ob::SE2StateSpace::StateType>()->setYaw(0);
+  s2->as<ob::SE2StateSpace::StateType>()->setXY(0, 3);
+  s2->as<ob::SE2StateSpace::StateType>()->setYaw(std::numbers::pi);  // a U-turn
+  const CurvePieces c = cutCurve(*si, view, s1.get(), s2.get(), 0.2);
+  ASSERT_GT(c.points.size(), 3u);
+  // Dense points of each piece stay within its deviation of its chord.
+  for (std::size_t k = 0; k + 1 < c.points.size(); ++k) {
+    EXPECT_LE(c.deviations[k], 0.2 + 1e-12);
+    for (int i = 0; i <= 50; ++i) {
+      const double f = c.fractions[k] + (c.fractions[k + 1] - c.fractions[k]) * i / 50.0;
+      dubins->interpolate(s1.get(), s2.get(), f, mid.get());
+      const Point2 p = view.xy(mid.get()), a = c.points[k], d = c.points[k + 1] - a;
+      const double g = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+      EXPECT_LE((a + g * d - p).norm(), c.deviations[k] + 1e-9);
+    }
+  }
+}
+
+// The soundness test: 10,000 random Dubins motions among random obstacle spaces. No
+// motion the validator accepts may touch an obstacle anywhere on its true curve (sampled every
+// 5 cm); the free motions it refuses are the price of its conservatism.
+TEST(FixedWing, DubinsMotionValidationIsSound) {
+  std::mt19937_64 rng(11);
+  auto dubins = std::make_shared<ob::DubinsStateSpace>(6.0);
+  ob::RealVectorBounds b(2);
+  b.setLow(-50), b.setHigh(50);
+  dubins->setBounds(b);
+  auto si = std::make_shared<ob::SpaceInformation>(dubins);
+  const double radius = 1.5;
+  auto field = std::make_shared<ObstacleField>(randomParts(rng, 12), radius);
+  si->setStateValidityChecker(std::make_shared<FieldValidityChecker>(si, field));
+  auto validator = std::make_shared<SweptMotionValidator>(si, field);
+  si->setMotionValidator(validator);
+  si->setup();
+  const PlaneView view(*dubins);
+  std::uniform_real_distribution<double> u(-48.0, 48.0), yaw(-std::numbers::pi, std::numbers::pi),
+      step(3.0, 30.0);
+  ob::ScopedState<> s1(dubins), s2(dubins), mid(dubins);
+  int accepted = 0, unsound = 0, refused_free = 0, free_total = 0, checked = 0;
+  while (checked < 10000) {
+    auto* a = s1->as<ob::SE2StateSpace::StateType>();
+    auto* c = s2->as<ob::SE2StateSpace::StateType>();
+    a->setXY(u(rng), u(rng)), a->setYaw(yaw(rng));
+    const double h = yaw(rng), d = step(rng);
+    c->setXY(a->getX() + d * std::cos(h), a->getY() + d * std::sin(h)), c->setYaw(yaw(rng));
+    if (!si->isValid(s1.get()) || !si->satisfiesBounds(s2.get()))
+      continue;
+    ++checked;
+    const bool ok = validator->checkMotion(s1.get(), s2.get());
+    const double length = view.length(s1.get(), s2.get());
+    bool free = true;
+    const int n = std::max(2, static_cast<int>(std::ceil(length / 0.05)));
+    for (int i = 0; free && i <= n; ++i) {
+      dubins->interpolate(s1.get(), s2.get(), static_cast<double>(i) / n, mid.get());
+      free = field->isFree(view.xy(mid.get()));
+    }
+    accepted += ok;
+    unsound += ok && !free;
+    free_total += free;
+    refused_free += free && !ok;
+  }
+  std::cerr << "Dubins soundness: " << checked << " motions, " << accepted << " accepted, "
+            << unsound << " accepted in collision, " << refused_free << " of " << free_total
+            << " free motions refused\n";
+  EXPECT_EQ(unsound, 0);
+  EXPECT_GT(accepted, 2000);                 // the test exercises accepted motions near obstacles
+  EXPECT_LT(refused_free, free_total / 20);  // conservatism stays small
+}
+
+// One moving square field for space-time tests: a 10 m square moving +x at 2 m/s.
+std::shared_ptr<const SpaceTimeField> movingField(double radius, double horizon) {
+  MovingObstacle o;
+  for (double t = 0.0; t <= horizon + 1e-9; t += 5.0) {
+    o.times.push_back(t);
+    o.spaces.emplace_back(test::square(-20.0 + 2.0 * t, -5.0, 10.0));
+  }
+  return std::make_shared<SpaceTimeField>(std::vector<MovingObstacle>{o}, radius, 10.0, horizon);
+}
+
+TEST(FixedWing, DubinsSpaceTimeMotionValidationIsSound) {
+  std::mt19937_64 rng(5);
+  const double horizon = 40.0, radius = 1.5;
+  auto space = std::make_shared<DubinsSpaceTime>(-50, 50, -50, 50, horizon, 6.0, 10.0);
+  auto si = std::make_shared<ob::SpaceInformation>(space);
+  const auto field = movingField(radius, horizon);
+  si->setStateValidityChecker(std::make_shared<SpaceTimeValidityChecker>(si, field));
+  const SpaceTimeView view(*space);
+  auto validator =
+      std::make_shared<SpaceTimeMotionValidator>(si, field, SpeedBounds{4.0, 10.0}, view);
+  si->setMotionValidator(validator);
+  si->setup();
+  std::uniform_real_distribution<double> u(-45.0, 45.0), yaw(-std::numbers::pi, std::numbers::pi),
+      step(3.0, 30.0), t0(0.0, 30.0);
+  ob::ScopedState<> s1(space), s2(space), mid(space);
+  int accepted = 0, unsound = 0, infeasible_accepted = 0, checked = 0;
+  while (checked < 3000) {
+    const Point2 p(u(rng), u(rng));
+    const double h = yaw(rng), d = step(rng), ta = t0(rng);
+    view.place(s1.get(), p, yaw(rng), ta);
+    view.place(s2.get(), p + d * Point2(std::cos(h), std::sin(h)), yaw(rng), ta);
+    const double length = view.plane().length(s1.get(), s2.get());
+    std::uniform_real_distribution<double> speed(3.0, 11.0);
+    view.setTime(s2.get(), ta + length / speed(rng));
+    if (!si->isValid(s1.get()) || !si->satisfiesBounds(s2.get()))
+      continue;
+    ++checked;
+    const bool ok = validator->checkMotion(s1.get(), s2.get());
+    const double v = length / (view.time(s2.get()) - ta);
+    infeasible_accepted += ok && (v < 4.0 - 1e-6 || v > 10.0 + 1e-6);
+    bool free = true;
+    const int n = std::max(2, static_cast<int>(std::ceil(length / 0.05)));
+    for (int i = 0; free && i <= n; ++i) {
+      space->interpolate(s1.get(), s2.get(), static_cast<double>(i) / n, mid.get());
+      free = field->isFree(view.xy(mid.get()), view.time(mid.get()));
+    }
+    accepted += ok;
+    unsound += ok && !free;
+  }
+  EXPECT_EQ(unsound, 0);
+  EXPECT_EQ(infeasible_accepted, 0);
+  EXPECT_GT(accepted, 500);
+}
+
+TEST(FixedWing, SpaceTimeViewRefusesUnknownSpaces) {
+  auto so2 = std::make_shared<ob::SO2StateSpace>();
+  EXPECT_THROW(SpaceTimeView{*so2}, InvalidInput);
+  auto time = std::make_shared<ob::TimeStateSpace>();
+  time->setBounds(0.0, 10.0);
+  auto rv = std::make_shared<ob::RealVectorStateSpace>(2);
+  rv->setBounds(-1, 1);
+  auto compound = std::make_shared<ob::CompoundStateSpace>();
+  compound->addSubspace(rv, 1.0);
+  compound->addSubspace(time, 1.0);
+  const SpaceTimeView view(*compound);  // RealVector(2) x TimeStateSpace: built in
+  ob::ScopedState<> s(compound);
+  view.place(s.get(), Point2(0.5, -0.25), 0.0, 3.0);
+  EXPECT_EQ(view.xy(s.get()), Point2(0.5, -0.25));
+  EXPECT_EQ(view.time(s.get()), 3.0);
+}
+
+// The corridor y in [-20, 20], x from 0 to 200, crossed by a block x in [95, 105] that covers
+// the corridor until its trailing edge y = -138 + 10 t passes. The ego (radius 2, 10 m/s) can be
+// at x = 95 no earlier than t = 12 (at y = -20); the fastest arrival flies there, then straight
+// to the goal (200, 0): 12 + sqrt(105^2 + 20^2) / 10, less 0.05 s for the 0.5 m goal tolerance.
+struct Corridor {
+  std::shared_ptr<og::SimpleSetup> ss;
+  std::shared_ptr<SeedSequence> seeds = std::make_shared<SeedSequence>();
+  static constexpr double kOptimum = 12.0 + 10.68878 - 0.05;
+  Corridor() {
+    const double horizon = 60.0, speed = 10.0;
+    MovingObstacle block;
+    for (double t = 0.0; t <= horizon + 1e-9; t += 5.0) {
+      block.times.push_back(t);
+      block.spaces.emplace_back(
+          ConvexPolygon({Point2(95, -138 + 10 * t), Point2(105, -138 + 10 * t),
+                         Point2(105, 62 + 10 * t), Point2(95, 62 + 10 * t)}));
+    }
+    auto field =
+        std::make_shared<SpaceTimeField>(std::vector<MovingObstacle>{block}, 2.0, speed, horizon);
+    auto space = std::make_shared<SpaceTimeStateSpace>(0, 200, -20, 20, horizon, speed);
+    const Point2 start(0, 0), goal(200, 0);
+    const SpaceTimeExtent extent = space->extent();
+    auto s = seeds;
+    space->setStateSamplerAllocator([s, extent, start, goal](const ob::StateSpace* sp) {
+      return std::make_shared<SpaceTimeSampler>(sp, extent, start, goal, s->next());
+    });
+    ss = std::make_shared<og::SimpleSetup>(space);
+    auto si = ss->getSpaceInformation();
+    si->setStateValidityChecker(std::make_shared<SpaceTimeValidityChecker>(si, field));
+    si->setMotionValidator(std::make_shared<SpaceTimeMotionValidator>(si, field, speed));
+    ob::ScopedState<> s0(space);
+    s0[0] = 0, s0[1] = 0, s0[2] = 0;
+    ss->addStartState(s0);
+    ss->setGoal(std::make_shared<SpaceTimeGoal>(si, extent, start, goal, 0.5, seeds));
+  }
+  // Arrival time of the planner's solution after `seconds` (infinity if none).
+  double solve(const ob::PlannerPtr& planner, double seconds, std::uint64_t seed) {
+    seeds->reset(seed);
+    ss->clear();
+    ss->setPlanner(planner);
+    ss->setup();
+    if (!ss->solve(seconds) || !ss->haveExactSolutionPath())
+      return std::numeric_limits<double>::infinity();
+    const og::PathGeometric& path = ss->getSolutionPath();
+    return path.getState(path.getStateCount() - 1)
+        ->as<ob::RealVectorStateSpace::StateType>()
+        ->values[2];
+  }
+};
+
+TEST(FixedWing, STRRTstarConvergesToTheAnalyticArrivalTime) {
+  Corridor c;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    auto si = c.ss->getSpaceInformation();
+    auto st = std::make_shared<STRRTstar>(si, SpaceTimeView(*si->getStateSpace()),
+                                          SpeedBounds{0.0, 10.0});
+    st->setSeed(static_cast<std::uint32_t>(seed));
+    const double arrival = c.solve(st, 3.0, seed);
+    auto rrt = std::make_shared<og::RRT>(si);
+    const double first = c.solve(rrt, 3.0, seed);
+    std::cerr << "corridor seed " << seed << ": STRRTstar " << arrival << " s, RRT " << first
+              << " s, optimum " << Corridor::kOptimum << " s\n";
+    EXPECT_GE(arrival, Corridor::kOptimum - 0.02);  // sound: never faster than possible
+    EXPECT_LE(arrival, 1.05 * Corridor::kOptimum);
+    EXPECT_LE(arrival, first);
+  }
+}
+
+// A fixed-wing flight of a Dubins plan (radius 1.25 x the turn radius, as scenes plan) stays
+// within 10% of the separation of the plan, with speed changes between motions.
+TEST(FixedWing, L1GuidanceFollowsADubinsPlan) {
+  const double turn_radius = 150.0, speed = 40.0, separation = 40.0;
+  auto dubins = std::make_shared<ob::DubinsStateSpace>(1.25 * turn_radius);
+  ob::RealVectorBounds b(2);
+  b.setLow(-3000), b.setHigh(3000);
+  dubins->setBounds(b);
+  auto si = std::make_shared<ob::SpaceInformation>(dubins);
+  si->setup();
+  const PlaneView view(*dubins);
+  // Three motions: a left turn, an S-bend and a right turn, flown at 40, 30 and 35 m/s.
+  const double xs[] = {0, 800, 1200, 2000}, ys[] = {0, 400, -200, 300},
+               yaws[] = {0, 0.5, -0.8, 1.2}, speeds[] = {40, 30, 35};
+  std::vector<Waypoint> plan;
+  ob::ScopedState<> a(dubins), c(dubins), mid(dubins);
+  double t = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    a->as<ob::SE2StateSpace::StateType>()->setXY(xs[k], ys[k]);
+    a->as<ob::SE2StateSpace::StateType>()->setYaw(yaws[k]);
+    c->as<ob::SE2StateSpace::StateType>()->setXY(xs[k + 1], ys[k + 1]);
+    c->as<ob::SE2StateSpace::StateType>()->setYaw(yaws[k + 1]);
+    const double length = view.length(a.get(), c.get());
+    const int n = static_cast<int>(std::ceil(length / 2.0));
+    for (int i = k == 0 ? 0 : 1; i <= n; ++i) {
+      dubins->interpolate(a.get(), c.get(), static_cast<double>(i) / n, mid.get());
+      plan.push_back({view.xy(mid.get()), t + length / speeds[k] * i / n});
+    }
+    t += length / speeds[k];
+  }
+  FlightConfig config;
+  config.fixed_wing = true;
+  config.min_speed = 25.0;
+  config.max_speed = speed;
+  config.max_turn_rate = speed / turn_radius;
+  config.acceleration = 10.0;
+  config.separation = separation;
+  config.goal_tolerance = 25.0;
+  config.lookahead = kLookaheadShare * 1.25 * turn_radius / speed;
+  const FlightResult r = flyEpisode(plan, {}, config);
+  std::cerr << "L1 flight: max tracking error " << r.max_tracking_error << " m\n";
+  EXPECT_TRUE(r.reached);
+  EXPECT_LE(r.max_tracking_error, 0.1 * separation);
+  EXPECT_NEAR(r.length, planarLength(plan), 0.02 * planarLength(plan));
+}
+
+}  // namespace
+}  // namespace obspace::planning
