@@ -19,6 +19,7 @@
 #include <ompl/geometric/planners/rrt/RRT.h>
 
 #include <obspace/collision/collision.hpp>
+#include <obspace/collision/dubins.hpp>
 #include <obspace/collision/spacetime.hpp>
 #include <obspace/collision/strrtstar.hpp>
 #include <obspace/experiments/flight.hpp>
@@ -46,6 +47,59 @@ std::vector<ConvexPolygon> randomParts(std::mt19937_64& rng, int n) {
   return out;
 }
 
+// A square Dubins world [-half, half]^2 with the turning radius rho; with a field, its checker
+// and swept motion validator are installed. Set up.
+struct DubinsWorld {
+  std::shared_ptr<DubinsSpace> space;
+  std::shared_ptr<ob::SpaceInformation> si;
+  std::shared_ptr<SweptMotionValidator> validator;
+};
+DubinsWorld dubinsWorld(double rho, double half,
+                        std::shared_ptr<const ObstacleField> field = nullptr) {
+  DubinsWorld w;
+  w.space = std::make_shared<DubinsSpace>(rho);
+  ob::RealVectorBounds b(2);
+  b.setLow(-half), b.setHigh(half);
+  w.space->setBounds(b);
+  w.si = std::make_shared<ob::SpaceInformation>(w.space);
+  if (field) {
+    w.si->setStateValidityChecker(std::make_shared<FieldValidityChecker>(w.si, field));
+    w.validator = std::make_shared<SweptMotionValidator>(w.si, field);
+    w.si->setMotionValidator(w.validator);
+  }
+  w.si->setup();
+  return w;
+}
+
+// DubinsSpace's own solver: its paths end on the goal state, are never shorter than the straight
+// line, and have the length OMPL's DubinsStateSpace gives (on inputs where OMPL does not abort).
+TEST(FixedWing, DubinsSpaceMatchesOmplAndEndsOnTheGoal) {
+  auto ours = std::make_shared<DubinsSpace>(2.0);
+  auto ompl_space = std::make_shared<ob::DubinsStateSpace>(2.0);
+  ob::RealVectorBounds b(2);
+  b.setLow(-50), b.setHigh(50);
+  ours->setBounds(b);
+  ompl_space->setBounds(b);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-50.0, 50.0), h(-std::numbers::pi, std::numbers::pi);
+  ob::ScopedState<> s1(ours), s2(ours), mid(ours);
+  for (int k = 0; k < 2000; ++k) {
+    auto* a = s1->as<ob::SE2StateSpace::StateType>();
+    auto* c = s2->as<ob::SE2StateSpace::StateType>();
+    a->setXY(u(rng), u(rng)), a->setYaw(h(rng));
+    c->setXY(k % 4 == 0 ? a->getX() : u(rng), k % 4 == 0 ? a->getY() + 1e-3 : u(rng));
+    c->setYaw(k % 8 == 0 ? a->getYaw() : h(rng));
+    const double length = ours->distance(s1.get(), s2.get());
+    const double chord = std::hypot(c->getX() - a->getX(), c->getY() - a->getY());
+    EXPECT_GE(length, chord - 1e-9);
+    EXPECT_NEAR(length, ompl_space->distance(s1.get(), s2.get()), 1e-6 * std::max(1.0, length));
+    ours->interpolate(s1.get(), s2.get(), 1.0 - 1e-9, mid.get());
+    const auto* m = mid->as<ob::SE2StateSpace::StateType>();
+    EXPECT_LT(std::hypot(m->getX() - c->getX(), m->getY() - c->getY()), 1e-6 * (1.0 + length));
+    EXPECT_LT(std::abs(std::remainder(m->getYaw() - c->getYaw(), 2 * std::numbers::pi)), 1e-6);
+  }
+}
+
 TEST(FixedWing, ChordDeviationBoundsAnArc) {
   // An arc of radius rho and angle theta strays rho (1 - cos(theta / 2)) from its chord; the
   // bound from its length and chord is never below that, and tight within 16% for small arcs.
@@ -62,12 +116,9 @@ TEST(FixedWing, ChordDeviationBoundsAnArc) {
 }
 
 TEST(FixedWing, CutCurveBoundsEveryPiece) {
-  auto dubins = std::make_shared<ob::DubinsStateSpace>(5.0);
-  ob::RealVectorBounds b(2);
-  b.setLow(-50), b.setHigh(50);
-  dubins->setBounds(b);
-  auto si = std::make_shared<ob::SpaceInformation>(dubins);
-  si->setup();
+  const DubinsWorld w = dubinsWorld(5.0, 50.0);
+  const auto& dubins = w.space;
+  const auto& si = w.si;
   const PlaneView view(*dubins);
   ob::ScopedState<> s1(dubins), s2(dubins), mid(dubins);
   s1->as<ob::SE2StateSpace::StateType>()->setXY(0, 0);
@@ -90,21 +141,15 @@ TEST(FixedWing, CutCurveBoundsEveryPiece) {
 }
 
 // The soundness test: 10,000 random Dubins motions among random obstacle spaces. No
-// motion the validator accepts may touch an obstacle anywhere on its true curve (sampled every
-// 5 cm); the free motions it refuses are the price of its conservatism.
+// motion the validator accepts may touch an obstacle or leave the world anywhere on its true
+// curve (sampled every 5 cm); the free motions it refuses are the price of its conservatism.
 TEST(FixedWing, DubinsMotionValidationIsSound) {
   std::mt19937_64 rng(11);
-  auto dubins = std::make_shared<ob::DubinsStateSpace>(6.0);
-  ob::RealVectorBounds b(2);
-  b.setLow(-50), b.setHigh(50);
-  dubins->setBounds(b);
-  auto si = std::make_shared<ob::SpaceInformation>(dubins);
-  const double radius = 1.5;
-  auto field = std::make_shared<ObstacleField>(randomParts(rng, 12), radius);
-  si->setStateValidityChecker(std::make_shared<FieldValidityChecker>(si, field));
-  auto validator = std::make_shared<SweptMotionValidator>(si, field);
-  si->setMotionValidator(validator);
-  si->setup();
+  auto field = std::make_shared<ObstacleField>(randomParts(rng, 12), /*radius=*/1.5);
+  const DubinsWorld w = dubinsWorld(6.0, 50.0, field);
+  const auto& dubins = w.space;
+  const auto& si = w.si;
+  const auto& validator = w.validator;
   const PlaneView view(*dubins);
   std::uniform_real_distribution<double> u(-48.0, 48.0), yaw(-std::numbers::pi, std::numbers::pi),
       step(3.0, 30.0);
@@ -125,7 +170,7 @@ TEST(FixedWing, DubinsMotionValidationIsSound) {
     const int n = std::max(2, static_cast<int>(std::ceil(length / 0.05)));
     for (int i = 0; free && i <= n; ++i) {
       dubins->interpolate(s1.get(), s2.get(), static_cast<double>(i) / n, mid.get());
-      free = field->isFree(view.xy(mid.get()));
+      free = field->isFree(view.xy(mid.get())) && si->satisfiesBounds(mid.get());
     }
     accepted += ok;
     unsound += ok && !free;
@@ -283,12 +328,8 @@ TEST(FixedWing, STRRTstarConvergesToTheAnalyticArrivalTime) {
 // within 10% of the separation of the plan, with speed changes between motions.
 TEST(FixedWing, L1GuidanceFollowsADubinsPlan) {
   const double turn_radius = 150.0, speed = 40.0, separation = 40.0;
-  auto dubins = std::make_shared<ob::DubinsStateSpace>(1.25 * turn_radius);
-  ob::RealVectorBounds b(2);
-  b.setLow(-3000), b.setHigh(3000);
-  dubins->setBounds(b);
-  auto si = std::make_shared<ob::SpaceInformation>(dubins);
-  si->setup();
+  const DubinsWorld w = dubinsWorld(1.25 * turn_radius, 3000.0);
+  const auto& dubins = w.space;
   const PlaneView view(*dubins);
   // Three motions: a left turn, an S-bend and a right turn, flown at 40, 30 and 35 m/s.
   const double xs[] = {0, 800, 1200, 2000}, ys[] = {0, 400, -200, 300},
@@ -323,6 +364,73 @@ TEST(FixedWing, L1GuidanceFollowsADubinsPlan) {
   EXPECT_TRUE(r.reached);
   EXPECT_LE(r.max_tracking_error, 0.1 * separation);
   EXPECT_NEAR(r.length, planarLength(plan), 0.02 * planarLength(plan));
+}
+
+// A U-turn whose arc grazes a square that its chord stays far from: refused (a chord check
+// would accept it), and the last valid state lies on the arc, before the contact.
+TEST(FixedWing, LastValidStateFollowsTheArc) {
+  // The arc is the half circle about (0, 1.5) of radius 1.5: it reaches x = 1.5 at y = 1.5.
+  auto field = std::make_shared<ObstacleField>(
+      std::vector<ConvexPolygon>{test::square(1.7, 1.0, 1.0)}, /*radius=*/0.3);
+  const DubinsWorld w = dubinsWorld(1.5, 10.0, field);
+  const auto& dubins = w.space;
+  const auto& validator = w.validator;
+  ob::ScopedState<> s1(dubins), s2(dubins), last_state(dubins);
+  s1->as<ob::SE2StateSpace::StateType>()->setXY(0, 0);
+  s1->as<ob::SE2StateSpace::StateType>()->setYaw(0);
+  s2->as<ob::SE2StateSpace::StateType>()->setXY(0, 3);
+  s2->as<ob::SE2StateSpace::StateType>()->setYaw(std::numbers::pi);
+  EXPECT_TRUE(field->isSegmentFree(Point2(0, 0), Point2(0, 3)));  // the chord is clear
+  std::pair<ob::State*, double> last(last_state.get(), -1.0);
+  EXPECT_FALSE(validator->checkMotion(s1.get(), s2.get(), last));
+  EXPECT_GT(last.second, 0.1);
+  EXPECT_LT(last.second, 0.5);  // before the arc's widest point
+  const auto* v = last_state->as<ob::SE2StateSpace::StateType>();
+  const Point2 p(v->getX(), v->getY());
+  EXPECT_NEAR((p - Point2(0, 1.5)).norm(), 1.5, 1e-6);  // on the arc, not on the chord
+  EXPECT_GT(field->clearance(p), -1e-6);
+  EXPECT_LT(field->clearance(p), 0.2);  // close to the contact
+}
+
+// A Dubins motion between two states inside the world whose U-turn loops out of it is refused.
+TEST(FixedWing, CurvesStayInsideTheWorld) {
+  const DubinsWorld w =
+      dubinsWorld(3.0, 10.0, std::make_shared<ObstacleField>(std::vector<ConvexPolygon>{}, 0.3));
+  const auto& dubins = w.space;
+  const auto& si = w.si;
+  const auto& validator = w.validator;
+  ob::ScopedState<> s1(dubins), s2(dubins);
+  s1->as<ob::SE2StateSpace::StateType>()->setXY(8, 0);
+  s1->as<ob::SE2StateSpace::StateType>()->setYaw(0);
+  s2->as<ob::SE2StateSpace::StateType>()->setXY(8, 1);
+  s2->as<ob::SE2StateSpace::StateType>()->setYaw(-std::numbers::pi);  // turn back: to x = 11
+  EXPECT_TRUE(si->isValid(s1.get()) && si->isValid(s2.get()));
+  EXPECT_FALSE(validator->checkMotion(s1.get(), s2.get()));
+  s1->as<ob::SE2StateSpace::StateType>()->setXY(-2, 0);  // the same U-turn well inside
+  s2->as<ob::SE2StateSpace::StateType>()->setXY(-2, 1);
+  EXPECT_TRUE(validator->checkMotion(s1.get(), s2.get()));
+}
+
+// Parabolic corner blends: the blended path starts and ends where the plan does, accelerates at
+// most at the limit, and strays |dv|^2 / (8 a) from the corner; too little room gives none.
+TEST(FixedWing, CornerBlendsAreFeasible) {
+  const std::vector<Waypoint> plan{
+      {Point2(0, 0), 0.0}, {Point2(100, 0), 10.0}, {Point2(100, 100), 20.0}};
+  const double accel = 4.0, dt = 0.01;
+  const auto blended = blendCorners(plan, accel, dt);
+  ASSERT_TRUE(blended.has_value());
+  EXPECT_EQ(blended->front().p, plan.front().p);
+  EXPECT_EQ(blended->back().p, plan.back().p);
+  double closest = 1e9;
+  for (std::size_t k = 2; k < blended->size(); ++k) {
+    const Waypoint &a = (*blended)[k - 2], &m = (*blended)[k - 1], &c = (*blended)[k];
+    const Point2 acc = ((c.p - m.p) / (c.t - m.t) - (m.p - a.p) / (m.t - a.t)) / (c.t - m.t);
+    EXPECT_LE(acc.norm(), accel * 1.01) << m.t;
+    closest = std::min(closest, (m.p - Point2(100, 0)).norm());
+  }
+  const double dv = std::hypot(10.0, 10.0);  // (10, 0) m/s to (0, 10) m/s
+  EXPECT_NEAR(closest, dv * dv / (8.0 * accel), 0.05);
+  EXPECT_FALSE(blendCorners(plan, 0.5, dt).has_value());  // 28 s of blend in 10 s segments
 }
 
 }  // namespace

@@ -14,8 +14,8 @@ time:
   horizon: 130            # s planned
   slice: 5                # s between obstacle-space slices
 planner:
-  name: RRT
-  time: 5                 # s per run
+  name: STRRTstar
+  time: 5                 # s per run (STRRTstar improves its arrival time until then)
   repetitions: 10
 episodes: 100             # flights per solved plan
 obstacles:

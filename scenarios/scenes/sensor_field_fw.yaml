@@ -10,17 +10,17 @@ ego:
   model: fixed_wing
   speed: 2                # m/s: top speed, flown throughout
   min_speed: 1.5          # m/s
-  turn_radius: 2          # m: tightest turn at top speed
+  turn_radius: 1          # m: tightest turn at top speed (plans use 1.25 m)
   separation: 0.4         # m: required separation radius
   acceleration: 2         # m/s^2: the flight controller's limit
   goal_tolerance: 0.3     # m
 time:
   horizon: 60             # s: the flights' time limit
   slice: 60               # s (static scene: one space per obstacle)
-  control_step: 0.01      # s: the guidance looks 0.125 s ahead (10% of the 2.5 m planned radius)
+  control_step: 0.005     # s: the guidance looks 0.0625 s ahead (10% of the 1.25 m planned radius)
 planner:
   name: RRTConnect        # RRT* needs a symmetric space; Dubins curves are not
-  time: 1                 # s per run
+  time: 2                 # s per run
   repetitions: 10
 episodes: 100             # flights per solved plan
 obstacles:

@@ -209,11 +209,20 @@ double ObstacleField::clearance(const Point2& p) const {
 }
 
 PlaneView::PlaneView(const ompl::base::StateSpace& space) : xy_(planeProjection(space)) {
+  const ob::StateSpace* plane = planeSpace(space);
+  const ob::RealVectorBounds* b = nullptr;
+  if (const auto* se2 = dynamic_cast<const ob::SE2StateSpace*>(plane))
+    b = &se2->getBounds();
+  else if (const auto* rv = dynamic_cast<const ob::RealVectorStateSpace*>(plane))
+    b = &rv->getBounds();
+  if (b != nullptr && b->low.size() >= 2) {
+    bounded_ = true;
+    x0_ = b->low[0], x1_ = b->high[0], y0_ = b->low[1], y1_ = b->high[1];
+  }
   if (interpolatesStraightInPlane(space))
     return;
   // Dubins or Reeds-Shepp, alone or as a compound's first component: the plane component's own
   // distance is the length of its curve.
-  const ob::StateSpace* plane = planeSpace(space);
   int depth = 0;
   for (const ob::StateSpace* s = &space; s != plane; ++depth)
     s = s->as<ob::CompoundStateSpace>()->getSubspace(0).get();
@@ -234,6 +243,20 @@ PlaneView::PlaneView(PlaneProjection xy, PlanarLength length)
 
 double PlaneView::length(const ompl::base::State* a, const ompl::base::State* b) const {
   return length_ ? length_(a, b) : (xy_(b) - xy_(a)).norm();
+}
+
+bool PlaneView::inside(const Point2& p, double margin) const {
+  return !bounded_ || (p.x() - margin >= x0_ && p.x() + margin <= x1_ && p.y() - margin >= y0_ &&
+                       p.y() + margin <= y1_);
+}
+
+bool piecesInside(const PlaneView& view, const CurvePieces& pieces) {
+  for (std::size_t k = 0; k + 1 < pieces.points.size(); ++k) {
+    if (!view.inside(pieces.points[k], pieces.deviations[k]) ||
+        !view.inside(pieces.points[k + 1], pieces.deviations[k]))
+      return false;
+  }
+  return true;
 }
 
 double chordDeviation(double s, double c) {
@@ -326,6 +349,8 @@ bool SweptMotionValidator::curveFree(const ompl::base::State* s1, const ompl::ba
                                      double f) const {
   if (f >= 1.0) {
     const CurvePieces c = cutCurve(*si_, view_, s1, s2, max_deviation_);
+    if (!view_.straight() && !piecesInside(view_, c))
+      return false;
     for (std::size_t k = 0; k + 1 < c.points.size(); ++k) {
       if (!field_->isSegmentFree(c.points[k], c.points[k + 1], c.deviations[k]))
         return false;

@@ -154,7 +154,8 @@ void DubinsSpace::interpolate(const ob::State* from, const ob::State* to, double
   const Pose p = follow({0.0, 0.0, s->getYaw()}, w, t * w.length());
   auto* out = state->as<StateType>();
   out->setXY(s->getX() + rho_ * p.x, s->getY() + rho_ * p.y);
-  out->setYaw(std::remainder(p.h, kTwoPi));
+  out->setYaw(p.h);
+  getSubspace(1)->enforceBounds(out->as<ob::SO2StateSpace::StateType>(1));  // into [-pi, pi)
 }
 
 }  // namespace obspace::planning

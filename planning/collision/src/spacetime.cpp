@@ -625,6 +625,7 @@ bool SpaceTimeMotionValidator::sweptFree(const ompl::base::State* s1, const ompl
   bool free = true;
   try {
     const CurvePieces c = cutCurve(*si_, view_.plane(), s1, end, max_deviation_);
+    free = piecesInside(view_.plane(), c);
     const double te = ta + f * (tb - ta);
     for (std::size_t k = 0; free && k + 1 < c.points.size(); ++k) {
       free = field_->isSegmentFree(c.points[k], ta + c.fractions[k] * (te - ta), c.points[k + 1],

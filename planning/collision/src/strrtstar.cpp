@@ -246,6 +246,7 @@ bool STRRTstar::directToGoal(Motion* from) {
   const Point2 from_xy = view_.xy(from->state), d = view_.xy(m->state) - from_xy;
   try {
     view_.place(m->state, view_.xy(m->state), std::atan2(d.y(), d.x()), view_.time(m->state));
+    si_->getStateSpace()->enforceBounds(m->state);  // atan2 may give pi, outside [-pi, pi)
   } catch (const InvalidInput&) {
     // a user's view without place(): keep the sampled goal state's heading
   }

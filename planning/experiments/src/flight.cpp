@@ -88,6 +88,50 @@ std::vector<Waypoint> timeRestToRest(const std::vector<Point2>& path, double spe
   return out;
 }
 
+std::optional<std::vector<Waypoint>> blendCorners(const std::vector<Waypoint>& plan, double accel,
+                                                  double dt) {
+  if (plan.size() < 2 || !(accel > 0.0) || !(dt > 0.0))
+    throw InvalidInput("corner blending needs two waypoints, acceleration and step > 0");
+  const std::size_t n = plan.size();
+  std::vector<Point2> v(n - 1);  // velocity of each segment
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const double span = plan[k + 1].t - plan[k].t;
+    if (!(span > 0.0))
+      return std::nullopt;
+    v[k] = (plan[k + 1].p - plan[k].p) / span;
+  }
+  std::vector<double> blend(n, 0.0);  // blend duration at each interior waypoint
+  for (std::size_t k = 1; k + 1 < n; ++k) {
+    blend[k] = (v[k] - v[k - 1]).norm() / accel;
+    if (blend[k] > plan[k].t - plan[k - 1].t || blend[k] > plan[k + 1].t - plan[k].t)
+      return std::nullopt;
+  }
+  // Position at time t: on segment k away from blends, else inside the blend of waypoint k.
+  auto at = [&](double t) {
+    std::size_t k = static_cast<std::size_t>(
+        std::upper_bound(plan.begin(), plan.end(), t,
+                         [](double x, const Waypoint& w) { return x < w.t; }) -
+        plan.begin());
+    k = std::clamp<std::size_t>(k, 1, n - 1);  // t in [plan[k - 1].t, plan[k].t]
+    for (std::size_t c : {k - 1, k}) {
+      if (c == 0 || c + 1 >= n || std::abs(t - plan[c].t) > 0.5 * blend[c])
+        continue;
+      const double tau = t - (plan[c].t - 0.5 * blend[c]);
+      const Point2 a = (v[c] - v[c - 1]) / blend[c];
+      return Point2(plan[c].p - 0.5 * blend[c] * v[c - 1] + tau * v[c - 1] + 0.5 * tau * tau * a);
+    }
+    return Point2(plan[k - 1].p + (t - plan[k - 1].t) * v[k - 1]);
+  };
+  std::vector<Waypoint> out;
+  const double t0 = plan.front().t, t1 = plan.back().t;
+  const int steps = std::max(1, static_cast<int>(std::ceil((t1 - t0) / dt)));
+  for (int i = 0; i <= steps; ++i) {
+    const double t = i == steps ? t1 : t0 + (t1 - t0) * i / steps;
+    out.push_back({i == steps ? plan.back().p : at(t), t});
+  }
+  return out;
+}
+
 FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<ObstacleTrack>& tracks,
                         const FlightConfig& c) {
   if (plan.empty())

@@ -201,6 +201,13 @@ class PlanarProblem final
     return timeRestToRest(xy, speed_, accel_, step_);  // holonomic: stop at corners
   }
   bool spaceTime() const override { return false; }
+  bool pathFree(const std::vector<Waypoint>& path, double margin) const override {
+    for (std::size_t k = 1; k < path.size(); ++k) {
+      if (!checker_->field().isSegmentFree(path[k - 1].p, path[k].p, margin))
+        return false;
+    }
+    return true;
+  }
   std::optional<SpaceTimeContext> spaceTimeContext() const override { return std::nullopt; }
 
  protected:
@@ -290,6 +297,16 @@ class SpaceTimeProblem final
         path, view.plane(), spacing_, [&view](const ob::State* s) { return view.time(s); }, 0.0);
   }
   bool spaceTime() const override { return true; }
+  bool pathFree(const std::vector<Waypoint>& path, double margin) const override {
+    const SpaceTimeField& field = checker_->field();
+    for (std::size_t k = 1; k < path.size(); ++k) {
+      const Waypoint &a = path[k - 1], &b = path[k];
+      if (!(b.t > a.t) || (b.p - a.p).norm() > speeds_.max * (b.t - a.t) * (1.0 + 1e-9) ||
+          b.t > field.horizon() || !field.isSegmentFree(a.p, a.t, b.p, b.t, margin))
+        return false;
+    }
+    return true;
+  }
   std::optional<SpaceTimeContext> spaceTimeContext() const override {
     return SpaceTimeContext{*view_, speeds_};
   }

@@ -135,9 +135,10 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
   const std::unique_ptr<PlanningProblem> problem = makePlanningProblem(scene, spaces);
   const FlightConfig flight = flightConfig(scene);
   std::vector<RunTotals> totals(report.rows.size());
-  auto fly = [&](std::size_t m, const std::vector<Waypoint>& plan,
+  auto fly = [&](std::size_t m, const std::vector<Waypoint>& planned,
                  ompl::tools::Benchmark::RunProperties& run) {
     MethodResult& row = report.rows[m];
+    const std::vector<Waypoint> plan = flyable(planned, scene, *problem);
     const FlightSummary f = flyPlan(plan, tracks, flight, opt.threads);
     const bool flown = f.flights > 0;
     const double len = flown ? f.length : planarLength(plan);
@@ -176,6 +177,18 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
   for (std::size_t m = 0; m < report.rows.size(); ++m)
     summarise(report.rows[m], totals[m]);
   return report;
+}
+
+std::vector<Waypoint> flyable(const std::vector<Waypoint>& plan, const Scene& scene,
+                              const PlanningProblem& problem) {
+  if (!problem.spaceTime() || scene.fixedWing() || plan.size() < 3)
+    return plan;  // Dubins curves and rest-to-rest timing are flyable as they come
+  const double accel = kProfileAccelShare * scene.acceleration;
+  const std::optional<std::vector<Waypoint>> blended =
+      blendCorners(plan, accel, scene.control_step);
+  // The blend's chords of dt stray at most accel dt^2 / 8 from its parabolas.
+  const double margin = accel * scene.control_step * scene.control_step / 8.0;
+  return blended && problem.pathFree(*blended, margin) ? *blended : plan;
 }
 
 PointMatrix PlacedObstacle::toWorld(const PointMatrix& local) const {

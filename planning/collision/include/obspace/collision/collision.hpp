@@ -131,10 +131,15 @@ class PlaneView {
   double length(const ompl::base::State* a, const ompl::base::State* b) const;
   /// True if motions are straight segments in the plane (one chord checks them exactly).
   bool straight() const { return !length_; }
+  /// True if the disc of radius margin about p lies within the plane bounds of the built-in
+  /// space (always true for a user's view, which has none).
+  bool inside(const Point2& p, double margin) const;
 
  private:
   PlaneProjection xy_;
   PlanarLength length_;  // empty: straight
+  bool bounded_ = false;
+  double x0_ = 0.0, x1_ = 0.0, y0_ = 0.0, y1_ = 0.0;
 };
 
 /// How far [m] any curve of planar length s between points at chord distance c can stray from
@@ -172,11 +177,18 @@ class FieldValidityChecker : public ompl::base::StateValidityChecker,
   PlaneProjection xy_;
 };
 
+/// True if every piece of a curved motion stays within the view's plane bounds: each chord's ends
+/// lie at least the piece's deviation bound inside them (the bounds are convex, so the chord does,
+/// and the curve is within the bound of its chord). A straight motion's ends are its states.
+bool piecesInside(const PlaneView& view, const CurvePieces& pieces);
+
 /// OMPL motion validator that checks a whole motion at once along the space's own interpolation,
 /// soundly: a straight motion is one swept-disc query; a curved one (Dubins, Reeds-Shepp) is cut
 /// into pieces (cutCurve) and each piece's chord is checked with the disc grown by the piece's
-/// deviation bound, so a motion whose true swept ego touches an obstacle is never accepted. The
-/// last-valid variant follows the curve. Thread-safe.
+/// deviation bound, so a motion whose true swept ego touches an obstacle is never accepted; its
+/// pieces must also stay within the space's bounds (piecesInside: a Dubins curve between two
+/// states inside the world may loop out of it). The last-valid variant follows the curve.
+/// Thread-safe.
 class SweptMotionValidator : public ompl::base::MotionValidator,
                              public FieldQueries<ObstacleField> {
  public:

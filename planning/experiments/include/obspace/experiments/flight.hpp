@@ -10,6 +10,7 @@
 /// ego's sensor fixture (a circle of the separation radius) touches an obstacle's true position.
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <obspace/obstacle_space/polygon.hpp>
@@ -30,6 +31,16 @@ std::vector<Waypoint> timeAtSpeed(const std::vector<Point2>& path, double speed)
 /// speed), so its velocity never jumps; sampled every dt seconds. The path itself is unchanged.
 std::vector<Waypoint> timeRestToRest(const std::vector<Point2>& path, double speed, double accel,
                                      double dt);
+
+/// A timed polyline made flyable for an acceleration-limited holonomic ego without changing when
+/// it reaches its waypoints' neighbourhoods: each corner's velocity change dv becomes a parabolic
+/// blend of constant acceleration (at most accel) over |dv| / accel seconds centred on the
+/// corner, sampled every dt seconds (linear segments with parabolic blends). The blend strays
+/// |dv|^2 / (8 accel) from the corner, so the result must be checked again against the obstacles
+/// (PlanningProblem::pathFree). Empty when a blend does not fit in half of each neighbouring
+/// segment.
+std::optional<std::vector<Waypoint>> blendCorners(const std::vector<Waypoint>& plan, double accel,
+                                                  double dt);
 
 /// Holonomic plans of static scenes use this share of the ego's acceleration limit, leaving the
 /// rest to the tracking loop.

@@ -44,6 +44,9 @@ class PlanningProblem {
   virtual std::vector<Waypoint> waypoints(const ompl::geometric::PathGeometric& path) const = 0;
   /// True for space-time problems.
   virtual bool spaceTime() const = 0;
+  /// True if the timed waypoints, joined by straight (space-time) segments, are clear of the
+  /// current field's obstacles with margin [m] to spare and within the speed bound (space-time).
+  virtual bool pathFree(const std::vector<Waypoint>& path, double margin) const = 0;
   /// The space-time view and speed bounds (space-time problems), for planners that need them.
   virtual std::optional<SpaceTimeContext> spaceTimeContext() const = 0;
 };

@@ -144,6 +144,13 @@ FlightSummary flyPlan(const std::vector<Waypoint>& plan,
                       const std::vector<std::vector<ObstacleTrack>>& episodes,
                       const FlightConfig& config, int threads);
 
+class PlanningProblem;
+/// The plan the ego flies: a holonomic space-time plan gets parabolic corner blends
+/// (blendCorners) when they fit and the blended path is still clear of the obstacles (checked on
+/// the problem's current field); otherwise, and for other plans, the plan itself.
+std::vector<Waypoint> flyable(const std::vector<Waypoint>& plan, const Scene& scene,
+                              const PlanningProblem& problem);
+
 /// Deterministic shortcutting of a solved path: from each kept state, jump to the farthest later
 /// state a motion reaches (OMPL's PathSimplifier draws from a process-wide random sequence).
 void shortcutPath(ompl::geometric::PathGeometric& path);
