@@ -48,8 +48,9 @@ class BroadPhase {
 /// a part when the part's distance to p is at most the radius, and the disc swept along a
 /// segment touches it when the segment's distance to the part is at most the radius (a true
 /// disc, not a polygon; the distance is 0 where they cross). Each part keeps its axis-aligned box
-/// for a quick reject. This is exact and about 20x faster than an FCL GJK query per pair
-/// (docs/performance.md); the 3-D space-time layer (spacetime.hpp) uses FCL shapes.
+/// for a quick reject. This is exact, and a segment among 20 obstacles takes 146 ns against 9.5 us
+/// with an FCL hull per call (docs/performance.md); the 3-D space-time layer (spacetime.hpp) uses
+/// FCL shapes.
 ///
 /// const methods are thread-safe (no mutable state).
 class ObstacleField {
