@@ -352,4 +352,11 @@ TEST(Cli, PlanBadInputFailsCleanly) {
   expectCleanError("plan --scene " + scene + " --methods nn,magic", "magic");
   expectCleanError("plan --scene " + scene + " --repetitions -3", "--repetitions");
   expectCleanError("plan --scene " + scene + " --frobnicate", "frobnicate");
+  expectCleanError("plan --scene " + scene + " --planner PRM", "--planner: unknown planner 'PRM'");
+  expectCleanError("plan --scene " + scene + " --planner STRRTstar",
+                   "--planner: STRRTstar plans in space-time");
+  const std::string fixed_wing =
+      std::string(OBSPACE_SOURCE_DIR) + "/scenarios/scenes/sensor_field_fw.yaml";
+  expectCleanError("plan --scene " + fixed_wing + " --planner RRTstar",
+                   "--planner: RRTstar needs a symmetric state space");
 }

@@ -126,6 +126,8 @@ TEST(Scene, BadScenesNameTheKey) {
                          "min_speed: 1,"),
                 "name: RRTConnect", "name: RRTstar"),
        "planner.name: RRTstar needs a symmetric state space"},
+      {replaced(kValid, "name: RRTConnect", "name: STRRTstar"),
+       "planner.name: STRRTstar plans in space-time"},
       {"", "empty scene file"},
   };
   for (const Case& c : cases) {

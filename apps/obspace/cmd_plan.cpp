@@ -109,6 +109,8 @@ int runPlan(const PlanArgs& args) {
     if (const std::string error = planning::unknownPlannerMessage(args.planner); !error.empty())
       throw InvalidInput("--planner: " + error);
     scene.planner = args.planner;
+    if (const std::string error = planning::plannerMismatch(scene); !error.empty())
+      throw InvalidInput("--planner: " + error);
   }
   planning::PlanOptions opt = args.options;
   opt.methods = splitList(args.methods, "--methods");

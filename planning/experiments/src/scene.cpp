@@ -163,6 +163,16 @@ double distanceToCentralRegion(const scenarios::Instance& instance, const SceneO
 
 }  // namespace
 
+std::string plannerMismatch(const Scene& s) {
+  if (s.fixedWing() && s.planner == "RRTstar")
+    return "RRTstar needs a symmetric state space; Dubins curves are not (use RRTConnect, RRT "
+           "or, with moving obstacles, STRRTstar)";
+  if (!s.moving() && s.planner == "STRRTstar")
+    return "STRRTstar plans in space-time: the scene has no moving obstacle (use RRTConnect or "
+           "RRTstar)";
+  return "";
+}
+
 bool Scene::moving() const {
   return std::any_of(obstacles.begin(), obstacles.end(), [](const SceneObstacle& o) {
     return scenarios::makeFamily(o.family)->moving();
@@ -285,10 +295,6 @@ Scene loadScene(const std::string& path) {
     planner.fail("planner.name", error);
   s.plan_time = planner.number("time", 0.0, 600.0, true);
   s.repetitions = planner.integer("repetitions", 1, 10000);
-  if (s.fixedWing() && s.planner == "RRTstar")
-    planner.fail("planner.name",
-                 "RRTstar needs a symmetric state space; Dubins curves are not "
-                 "(use RRTConnect, RRT or, with moving obstacles, STRRTstar)");
   s.episodes = top.integer("episodes", 0, 1e6);
 
   const YAML::Node list = top.get("obstacles");
@@ -366,6 +372,8 @@ Scene loadScene(const std::string& path) {
     }
     s.obstacles.push_back(std::move(o));
   }
+  if (const std::string error = plannerMismatch(s); !error.empty())
+    planner.fail("planner.name", error);
   return s;
 }
 

@@ -84,6 +84,11 @@ void attachCertificate(SceneObstacle& o, const std::string& method,
 /// `obspace plan --certificate` does); returns how many; throws if none or one does not match.
 std::size_t applyCertificate(Scene& scene, const std::string& path);
 
+/// "" if the scene's planner can plan it, else why not: RRTstar needs a symmetric space (not a
+/// fixed-wing ego's Dubins curves), STRRTstar a moving obstacle. Checked by loadScene and by
+/// `plan --planner`.
+std::string plannerMismatch(const Scene& scene);
+
 /// Reads and validates a scene file; throws InvalidInput naming the file and the bad key.
 Scene loadScene(const std::string& path);
 
