@@ -19,6 +19,8 @@
 #include <obspace/learned/nn.hpp>
 #include <obspace/scenarios/evaluation.hpp>
 
+#include "test_util.hpp"
+
 namespace obspace {
 namespace {
 
@@ -71,6 +73,42 @@ INSTANTIATE_TEST_SUITE_P(
                       std::pair{"behavior", "paper"}, std::pair{"behavior", "family"},
                       std::pair{"sensor", "paper"}, std::pair{"sensor", "family"}),
     [](const auto& info) { return std::string(info.param.first) + "_" + info.param.second; });
+
+// Inputs far from the training range (issue 12, item 3): each shipped family model takes other
+// sample counts and, because it normalises its input by the samples' mean and spread, gives the
+// same space moved by an offset of 1e6 m and scaled by spreads of 1e-3 and 1e4: a valid polygon
+// whose area scales with the square of the spread (within 1%) and whose centroid moves with the
+// offset.
+TEST(ShippedModel, FamilyModelsHandleOtherCountsOffsetsAndSpreads) {
+  registerLearnedGenerators();
+  configureTorchRuntime(1);
+  const Eigen::Matrix2d cov = (Eigen::Matrix2d() << 9.0, 2.0, 2.0, 4.0).finished();
+  for (const char* family : {"motion", "behavior", "sensor"}) {
+    GeneratorConfig config;
+    config.nn_family = family;
+    const GeneratorPtr nn = makeGenerator("nn", config);
+    const PointMatrix base = test::gaussian(100, Point2(3.0, -2.0), cov, 7);
+    const ConvexPolygon p = nn->generate(Samples(base), 0.9);
+    ASSERT_GT(p.area(), 0.0) << family;
+    for (const int n : {30, 50, 200, 1000}) {
+      const ConvexPolygon q =
+          nn->generate(Samples(test::gaussian(n, Point2(3.0, -2.0), cov, 8)), 0.9);
+      EXPECT_GT(q.area(), 0.3 * p.area()) << family << " n=" << n;
+      EXPECT_LT(q.area(), 3.0 * p.area()) << family << " n=" << n;
+    }
+    const PointMatrix shifted = base.rowwise() + Eigen::RowVector2d(1e6, -1e6);
+    const ConvexPolygon far = nn->generate(Samples(shifted), 0.9);
+    EXPECT_NEAR(far.area(), p.area(), 0.01 * p.area()) << family;
+    EXPECT_LT((far.centroid() - p.centroid() - Point2(1e6, -1e6)).norm(),
+              1e-3 * std::sqrt(p.area()))
+        << family;
+    for (const double spread : {1e-3, 1e4}) {
+      const ConvexPolygon scaled = nn->generate(Samples(PointMatrix(base * spread)), 0.9);
+      EXPECT_NEAR(scaled.area(), p.area() * spread * spread, 0.01 * p.area() * spread * spread)
+          << family << " spread " << spread;
+    }
+  }
+}
 
 }  // namespace
 }  // namespace obspace

@@ -129,4 +129,15 @@ TEST(ConvexPolygon, EmptyPointSetHasZeroCoverage) {
 }
 
 }  // namespace
+// Far from the origin the area and centroid keep their precision (they are computed relative to
+// the first vertex: with absolute coordinates at 1e6 m a centroid was off by tenths of a metre).
+TEST(ConvexPolygon, AreaAndCentroidFarFromTheOrigin) {
+  const Point2 o(1e6, -1e6);
+  const ConvexPolygon p({o + Point2(0, 0), o + Point2(7, 1), o + Point2(6, 9), o + Point2(-2, 5)});
+  const ConvexPolygon q({Point2(0, 0), Point2(7, 1), Point2(6, 9), Point2(-2, 5)});
+  EXPECT_NEAR(p.area(), q.area(), 1e-9 * q.area());
+  EXPECT_LT((p.centroid() - o - q.centroid()).norm(), 1e-8);
+  EXPECT_LT((p.scaled(1.3).centroid() - o - q.centroid()).norm(), 1e-8);
+}
+
 }  // namespace obspace

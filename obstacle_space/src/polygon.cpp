@@ -108,16 +108,19 @@ double ConvexPolygon::area() const {
 }
 
 Point2 ConvexPolygon::centroid() const {
+  // Relative to the first vertex: with absolute coordinates far from the origin (1e6 m) the
+  // cross products cancel and the centroid is off by tenths of a metre.
+  const Point2 o = vertices_.front();
   Point2 sum = Point2::Zero();
   double twice = 0.0;
   for (std::size_t k = 0; k < vertices_.size(); ++k) {
-    const Point2& a = vertices_[k];
-    const Point2& b = vertices_[(k + 1) % vertices_.size()];
+    const Point2 a = vertices_[k] - o;
+    const Point2 b = vertices_[(k + 1) % vertices_.size()] - o;
     const double w = cross(a, b);
     sum += w * (a + b);
     twice += w;
   }
-  return sum / (3.0 * twice);
+  return o + sum / (3.0 * twice);
 }
 
 bool ConvexPolygon::contains(const Point2& p) const {
