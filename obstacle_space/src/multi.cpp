@@ -85,13 +85,6 @@ std::vector<Point2> startCentres(const PointMatrix& z, int k, int restart, std::
   return centres;
 }
 
-PointMatrix rowsOf(const PointMatrix& points, const std::vector<Eigen::Index>& rows) {
-  PointMatrix out(static_cast<Eigen::Index>(rows.size()), 2);
-  for (std::size_t r = 0; r < rows.size(); ++r)
-    out.row(static_cast<Eigen::Index>(r)) = points.row(rows[r]);
-  return out;
-}
-
 /// The within-cluster levels minimising sum_j c_j (-ln(1 - a_j)) subject to sum_j w_j a_j = alpha
 /// (Lagrange: a_j = 1 - c_j / (l w_j)); clusters below kMinLevel are dropped (level 0) and the
 /// rest re-solved. Empty when no allocation reaches alpha.
@@ -190,7 +183,7 @@ MultiPlan MultiPartGenerator::plan(const Samples& samples, double alpha) const {
     std::vector<Samples> parts;
     try {
       for (const auto& m : candidate.members) {
-        parts.emplace_back(rowsOf(x, m));
+        parts.emplace_back(x(m, Eigen::all));
         w.push_back(static_cast<double>(m.size()) / static_cast<double>(n));
         cdet.push_back(std::sqrt(std::max(parts.back().covariance().determinant(), 0.0)));
       }
@@ -229,7 +222,8 @@ ObstacleSpace MultiPartGenerator::generateSpace(const Samples& samples, double a
     return base_->generateSpace(samples, alpha);
   std::vector<ConvexPolygon> parts;
   for (std::size_t j = 0; j < p.members.size(); ++j)
-    parts.push_back(base_->generate(Samples(rowsOf(samples.points(), p.members[j])), p.levels[j]));
+    parts.push_back(
+        base_->generate(Samples(samples.points()(p.members[j], Eigen::all)), p.levels[j]));
   return ObstacleSpace(std::move(parts));
 }
 

@@ -37,13 +37,6 @@ std::vector<Eigen::Index> distinctIndices(Eigen::Index n, int count, std::mt1993
   }
 }
 
-PointMatrix rowsOf(const PointMatrix& pool, const std::vector<Eigen::Index>& idx) {
-  PointMatrix out(static_cast<Eigen::Index>(idx.size()), 2);
-  for (std::size_t k = 0; k < idx.size(); ++k)
-    out.row(static_cast<Eigen::Index>(k)) = pool.row(idx[k]);
-  return out;
-}
-
 struct Task {
   std::size_t instance, alpha;
   Samples visible;
@@ -58,7 +51,8 @@ std::vector<Task> validationTasks(const Dataset& d, int per_alpha, int visible,
     for (int t = 0; t < per_alpha; ++t) {
       const std::size_t i = static_cast<std::size_t>(t) % d.validation.size();
       const PointMatrix& pool = d.validation[i].pool;
-      tasks.push_back({i, a, Samples(rowsOf(pool, distinctIndices(pool.rows(), visible, rng)))});
+      tasks.push_back(
+          {i, a, Samples(pool(distinctIndices(pool.rows(), visible, rng), Eigen::all))});
     }
   }
   return tasks;
@@ -231,7 +225,7 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
       inst.push_back(pick_instance(rng));
       alpha_idx.push_back(pick_alpha(rng));
       const PointMatrix& pool = d.train[inst.back()].pool;
-      sets.push_back(rowsOf(pool, distinctIndices(pool.rows(), cfg.visible, rng)));
+      sets.push_back(pool(distinctIndices(pool.rows(), cfg.visible, rng), Eigen::all));
       alphas.push_back(d.alphas[alpha_idx.back()]);
     }
     std::vector<const PointMatrix*> ptrs;

@@ -32,6 +32,22 @@ const ob::StateSpace* planeSpace(const ob::StateSpace& space) {
   return nullptr;
 }
 
+// How deep the plane component `plane` (from planeSpace) sits in space: 0 for the space itself,
+// else the first component of each compound level.
+int planeDepth(const ob::StateSpace& space, const ob::StateSpace* plane) {
+  int depth = 0;
+  for (const ob::StateSpace* s = &space; s != plane; ++depth)
+    s = s->as<ob::CompoundStateSpace>()->getSubspace(0).get();
+  return depth;
+}
+
+// The plane component of a state whose plane component sits `depth` compound levels down.
+const ob::State* planeState(const ob::State* state, int depth) {
+  for (int d = 0; d < depth; ++d)
+    state = state->as<ob::CompoundState>()->components[0];
+  return state;
+}
+
 }  // namespace
 
 PlaneProjection planeProjection(const ompl::base::StateSpace& space) {
@@ -42,14 +58,9 @@ PlaneProjection planeProjection(const ompl::base::StateSpace& space) {
                        "Dubins, Reeds-Shepp, or a compound starting with one): pass a projection");
   }
   const bool se2 = dynamic_cast<const ob::SE2StateSpace*>(plane) != nullptr;
-  // How deep the plane component sits: 0 for the space itself, else the first component of each
-  // compound level.
-  int depth = 0;
-  for (const ob::StateSpace* s = &space; s != plane; ++depth)
-    s = s->as<ob::CompoundStateSpace>()->getSubspace(0).get();
+  const int depth = planeDepth(space, plane);
   return [se2, depth](const ob::State* state) {
-    for (int d = 0; d < depth; ++d)
-      state = state->as<ob::CompoundState>()->components[0];
+    state = planeState(state, depth);
     if (se2) {
       const auto* v = state->as<ob::SE2StateSpace::StateType>();
       return Point2(v->getX(), v->getY());
@@ -223,15 +234,9 @@ PlaneView::PlaneView(const ompl::base::StateSpace& space) : xy_(planeProjection(
     return;
   // Dubins or Reeds-Shepp, alone or as a compound's first component: the plane component's own
   // distance is the length of its curve.
-  int depth = 0;
-  for (const ob::StateSpace* s = &space; s != plane; ++depth)
-    s = s->as<ob::CompoundStateSpace>()->getSubspace(0).get();
+  const int depth = planeDepth(space, plane);
   length_ = [plane, depth](const ob::State* a, const ob::State* b) {
-    for (int d = 0; d < depth; ++d) {
-      a = a->as<ob::CompoundState>()->components[0];
-      b = b->as<ob::CompoundState>()->components[0];
-    }
-    return plane->distance(a, b);
+    return plane->distance(planeState(a, depth), planeState(b, depth));
   };
 }
 

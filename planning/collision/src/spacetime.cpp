@@ -531,6 +531,8 @@ SpaceTimeGoal::SpaceTimeGoal(const ompl::base::SpaceInformationPtr& si,
       goal_(goal),
       view_(*si->getStateSpace()),
       extent_(extent),
+      heading_(dynamic_cast<const ompl::base::CompoundStateSpace*>(si->getStateSpace().get()) !=
+               nullptr),
       seeds_(std::move(seeds)) {
   setThreshold(tolerance);
   reseed();
@@ -547,9 +549,7 @@ double SpaceTimeGoal::distanceGoal(const ompl::base::State* state) const {
 void SpaceTimeGoal::sampleGoal(ompl::base::State* state) const {
   const double earliest = std::min((goal_ - start_).norm() / extent_.speed, extent_.horizon);
   const double t = rng_.uniformReal(earliest, extent_.horizon);
-  const bool heading =
-      dynamic_cast<const ompl::base::CompoundStateSpace*>(si_->getStateSpace().get()) != nullptr;
-  view_.place(state, goal_, heading ? rng_.uniformReal(-std::numbers::pi, std::numbers::pi) : 0.0,
+  view_.place(state, goal_, heading_ ? rng_.uniformReal(-std::numbers::pi, std::numbers::pi) : 0.0,
               t);
 }
 

@@ -233,6 +233,7 @@ class SpaceTimeGoal : public ompl::base::GoalSampleableRegion {
   Point2 start_, goal_;
   SpaceTimeView view_;
   SpaceTimeExtent extent_;
+  bool heading_;  // the space's states have a heading (compounds): goal headings are drawn
   std::shared_ptr<SeedSequence> seeds_;
   mutable ompl::RNG rng_;
 };
