@@ -5,6 +5,8 @@ Per method and alpha: certified scale, measured correctness with its Wilson and 
 95% intervals, mean area, and the area over the best single-part method's (gauss, hotelling, ilp,
 bb, nn) at the same alpha.
 Usage: scripts/certified_tables.py docs/results/behavior_family_certified_conditional.json ...
+       scripts/certified_tables.py --summary [_conditional]   (the compact tables of certificates.md:
+       correctness / area over the best single-part method's, families behavior, sensor, motion)
 """
 import json
 import sys
@@ -32,5 +34,33 @@ def table(path):
     return "\n".join(out)
 
 
+def summary(suffix):
+    cols, cells, methods = [], {}, []
+    for family in ("behavior", "sensor", "motion"):
+        rows = json.load(open(f"docs/results/{family}_family_certified{suffix}.json"))["rows"]
+        best = {}
+        for r in rows:
+            if r["method"] in SINGLE:
+                best[r["alpha"]] = min(best.get(r["alpha"], float("inf")), r["mean_area"])
+        for a in sorted(best):
+            cols.append((family, a))
+        for r in rows:
+            m = f"{r['method']}:{r['samples']}"
+            if m not in methods:
+                methods.append(m)
+            c = f"{100 * r['correctness']:.1f}%"
+            if r["correctness"] < 0.95:
+                c = f"**{c}**"
+            cells[(m, family, r["alpha"])] = f"{c} / {r['mean_area'] / best[r['alpha']]:.2f}"
+    out = ["| method | " + " | ".join(f"{f} {a:.2f}" for f, a in cols) + " |",
+           "|---|" + "---|" * len(cols)]
+    for m in methods:
+        out.append(f"| {m} | " + " | ".join(cells.get((m, f, a), "-") for f, a in cols) + " |")
+    return "\n".join(out)
+
+
 if __name__ == "__main__":
-    print("\n\n".join(table(p) for p in sys.argv[1:]))
+    if sys.argv[1:2] == ["--summary"]:
+        print(summary(sys.argv[2] if len(sys.argv) > 2 else ""))
+    else:
+        print("\n\n".join(table(p) for p in sys.argv[1:]))

@@ -190,7 +190,8 @@ def calibrated(out, family):
                f"{100 * data['calibrate']:.0f}% of 200 calibration tasks per alpha (on 20 instances of their own) "
                f"land above alpha; then the 1000 evaluation tasks per alpha on 50 other instances. "
                f"Wall time {data['wall_s']:.0f} s. Cells: correctness % / coverage error pp / mean area as a ratio "
-               f"to gauss's / scale.\n")
+               f"to gauss's / scale. nn here is issue 4's family model (paper recipe), measured then; the "
+               f"shipped family models are compared at certified correctness below.\n")
     out.append("| CL | " + " | ".join(f"{m}(100)" for m in methods) + " |")
     out.append("|---|" + "---|" * len(methods))
     for a in ALPHAS:

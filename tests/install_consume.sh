@@ -45,7 +45,7 @@ for name, path in models["shipped"].items():
     assert path and os.path.realpath(path).startswith(prefix + "/share/obspace/models/"), (name, path)
 print("models found under the relocated prefix:", len(models["shipped"]))
 PY
-  "$prefix/bin/obspace" example --n 300 --seed 4 --out samples.csv
+  "$prefix/bin/obspace" example --n 150 --seed 4 --out samples.csv
   "$prefix/bin/obspace" generate --method nn --family motion --alpha 0.9 --input samples.csv --json nn.json > /dev/null
   grep -q '"method": "nn"' nn.json || fail "generate --method nn wrote no polygon"
   cmake -S "$src/tests/cmake_export/full" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \

@@ -8,6 +8,7 @@
 
 #include <obspace/experiments/dataset.hpp>
 #include <obspace/learned/nn.hpp>
+#include <obspace/obstacle_space/generators.hpp>
 
 #include "test_util.hpp"
 
@@ -230,6 +231,75 @@ TEST(Nn, ResumedTrainingEqualsUninterruptedTraining) {
     for (std::size_t k = 0; k < a.size(); ++k)
       EXPECT_EQ(a.vertices()[k], b.vertices()[k]) << "alpha " << alpha << " vertex " << k;
   }
+}
+
+}  // namespace
+}  // namespace obspace
+
+namespace obspace {
+namespace {
+
+// Issue 12's network: whitened input, support-function output, coverage loss.
+TrainConfig tinyCoverageTraining(std::uint64_t seed) {
+  TrainConfig c = tinyTraining(seed);
+  c.net.input = "whiten-scale";
+  c.net.output = "support";
+  c.net.directions = 12;
+  c.visible_min = 40;
+  c.visible_max = 150;
+  c.coverage_truth = 200;
+  return c;
+}
+
+// Trains on a dataset without expert labels (the coverage loss needs none); the spaces are
+// convex by construction (never repaired), follow a rotation, reflection and translation of the
+// samples exactly (the whitening factors them out), and sample counts outside the trained range
+// are refused with the range in the message.
+TEST(Nn, WhitenedSupportModelIsEquivariantAndRefusesUntrainedCounts) {
+  Dataset unlabelled = smallDataset();
+  for (DatasetInstance& inst : unlabelled.train)
+    inst.labels.clear();
+  EXPECT_NE(errorOf([&] { trainModel(unlabelled, tinyTraining(1)); }).find("needs them"),
+            std::string::npos);
+  const NnModelPtr model = trainModel(unlabelled, tinyCoverageTraining(3));
+  EXPECT_EQ(model->acceptedCounts(), std::make_pair(40, 150));
+  const auto path = temp("support.obsnn");
+  model->save(path);
+  const NnModelPtr loaded = NnModel::load(path);
+  const PointMatrix pts = smallDataset().validation[0].pool.topRows(100);
+  const Samples s(pts);
+  const ConvexPolygon p = model->generate({&s}, {0.9})[0];
+  EXPECT_LT((loaded->generate({&s}, {0.9})[0].centroid() - p.centroid()).norm(), 1e-9);
+  const double th = 2.1;
+  Eigen::Matrix2d rot;
+  rot << std::cos(th), -std::sin(th), std::sin(th), std::cos(th);
+  const Eigen::Matrix2d flip = (Eigen::Matrix2d() << 1.0, 0.0, 0.0, -1.0).finished();
+  for (const Eigen::Matrix2d& m : {Eigen::Matrix2d(rot), Eigen::Matrix2d(rot * flip)}) {
+    const Point2 t(250.0, -40.0);
+    const Samples moved(PointMatrix((pts * m.transpose()).rowwise() + t.transpose()));
+    int repaired = 0;
+    const ConvexPolygon q = model->generate({&moved}, {0.9}, true, &repaired)[0];
+    EXPECT_EQ(repaired, 0);
+    EXPECT_NEAR(q.area(), p.area(), 1e-5 * p.area());
+    EXPECT_LT((q.centroid() - (m * p.centroid() + t)).norm(), 1e-5 * std::sqrt(p.area()));
+  }
+  const Samples few(pts.topRows(30)), many(smallDataset().validation[0].pool.topRows(151));
+  EXPECT_NE(errorOf([&] { model->generate({&few}, {0.9}); }).find("trained for 40 to 150 samples"),
+            std::string::npos);
+  EXPECT_NE(errorOf([&] { model->generate({&many}, {0.9}); }).find("not 151"), std::string::npos);
+  // multi with this model as its base never splits off a part smaller than the model accepts.
+  const auto nn = std::make_shared<NnGenerator>(model);
+  const MultiPartGenerator multi(nn);
+  EXPECT_EQ(multi.minSamples(), 40);
+  PointMatrix two(100, 2);
+  two.topRows(50) = pts.topRows(50);
+  two.bottomRows(50) = pts.bottomRows(50).rowwise() + Eigen::RowVector2d(80.0, 0.0);
+  EXPECT_NO_THROW(multi.generateSpace(Samples(two), 0.9));
+  // The loss must match the output.
+  TrainConfig wrong = tinyCoverageTraining(3);
+  wrong.loss = "mse";
+  EXPECT_NE(errorOf([&] { trainModel(smallDataset(), wrong); }).find("quad output"),
+            std::string::npos);
 }
 
 }  // namespace

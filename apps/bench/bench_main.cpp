@@ -58,10 +58,11 @@ void coverage(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * truth.rows());
 }
 
-// nn with the shipped motion paper model: `batch` spaces per call (time per space = Time / batch),
-// on 1 or 2 LibTorch threads.
-void nn(benchmark::State& state) {
-  const auto path = shippedModelPath("motion", "paper");
+// nn with a shipped motion model (paper: the paper's network; family: the whitened support-output
+// network of issue 12): `batch` spaces per call (time per space = Time / batch), on 1 or 2
+// LibTorch threads.
+void nn(benchmark::State& state, const char* protocol) {
+  const auto path = shippedModelPath("motion", protocol);
   if (!std::filesystem::exists(path)) {
     state.SkipWithError("no shipped model");
     return;
@@ -88,7 +89,16 @@ void nn(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(nn)->Args({1, 1})->Args({256, 1})->Args({256, 2})->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(nn, paper, "paper")
+    ->Args({1, 1})
+    ->Args({256, 1})
+    ->Args({256, 2})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(nn, family, "family")
+    ->Args({1, 1})
+    ->Args({256, 1})
+    ->Args({256, 2})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(generator, bb, "bb")->Arg(100)->Arg(2000)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(generator, ilp, "ilp")->Arg(100)->Arg(2000)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(generator, expert, "expert")->Arg(100)->Arg(2000)->Unit(benchmark::kMillisecond);

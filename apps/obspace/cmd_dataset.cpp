@@ -54,9 +54,10 @@ Subcommand addDataset(CLI::App& parent, const Context& context) {
   sub->add_option("--label-frames", s.label_frames, "frames tuned per alpha")
       ->capture_default_str()
       ->check(CLI::Range(1, 10000));
-  sub->add_option("--labels", s.labels, "smallest tuned spaces kept per alpha")
+  sub->add_option("--labels", s.labels,
+                  "smallest tuned spaces kept per alpha (0: none, for the coverage loss)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 10000));
+      ->check(CLI::Range(0, 10000));
   sub->add_option("--alphas", a->alphas, "confidence levels")->capture_default_str();
   sub->add_option("--threads", s.threads, "worker threads (0: all cores)")->capture_default_str();
   sub->add_option("--out", a->out, "dataset file to write (by convention under datasets/)")

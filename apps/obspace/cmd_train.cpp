@@ -35,9 +35,15 @@ int runTrain(const TrainArgs& a, const std::string& command) {
   manifest["dataset_seed"] = d.seed;
   manifest["train_instances"] = d.train.size();
   manifest["validation_instances"] = d.validation.size();
-  manifest["network"] = {{"d_model", cfg.net.d_model},         {"heads", cfg.net.heads},
-                         {"layers", cfg.net.layers},           {"feedforward", cfg.net.feedforward},
-                         {"head_hidden", cfg.net.head_hidden}, {"dropout", cfg.net.dropout}};
+  manifest["network"] = {{"d_model", cfg.net.d_model},
+                         {"heads", cfg.net.heads},
+                         {"layers", cfg.net.layers},
+                         {"feedforward", cfg.net.feedforward},
+                         {"head_hidden", cfg.net.head_hidden},
+                         {"dropout", cfg.net.dropout},
+                         {"input", cfg.net.input},
+                         {"output", cfg.net.output},
+                         {"directions", cfg.net.directions}};
   manifest["wall_s"] = (nowMs() - t0) / 1e3;
   model->setManifest(manifest.dump());
   model->save(a.out);
@@ -91,6 +97,34 @@ Subcommand addTrain(CLI::App& parent, const Context& context) {
   sub->add_option("--normalization", c.normalization, "auto, fixed or set")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "fixed", "set"}));
+  sub->add_option("--input", c.net.input,
+                  "input normalisation: minmax (paper), whiten or whiten-scale")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"minmax", "whiten", "whiten-scale"}));
+  sub->add_option("--output", c.net.output, "output: quad (4 vertices) or support (K directions)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"quad", "support"}));
+  sub->add_option("--directions", c.net.directions, "support output: directions K")
+      ->capture_default_str()
+      ->check(CLI::Range(3, 64));
+  sub->add_option("--loss", c.loss, "auto, mse (multi-label, quad) or coverage (support)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "mse", "coverage"}));
+  sub->add_option("--tail-z", c.coverage_tail_z, "coverage loss: tail of the needed scale aimed at")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 5.0));
+  sub->add_option("--coverage-truth", c.coverage_truth, "coverage loss: held-out pool samples")
+      ->capture_default_str()
+      ->check(CLI::Range(20, 100000));
+  sub->add_option("--visible", c.visible, "samples per input set")
+      ->capture_default_str()
+      ->check(CLI::Range(10, 100000));
+  sub->add_option("--visible-min", c.visible_min, "fewest samples per set (0: --visible)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
+  sub->add_option("--visible-max", c.visible_max, "most samples per set (0: --visible)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
   sub->add_option("--checkpoint", c.checkpoint, "checkpoint file written at each report");
   sub->add_option("--resume", c.resume, "continue from a checkpoint");
   return {sub, [a, command = context.command] { return runTrain(*a, command); }};

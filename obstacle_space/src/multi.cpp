@@ -161,7 +161,7 @@ MultiPlan MultiPartGenerator::plan(const Samples& samples, double alpha) const {
                              (x.rowwise() - samples.mean().transpose()).transpose()))
                             .transpose();
   const auto min_size = std::max<Eigen::Index>(
-      Samples::kMinCount, static_cast<Eigen::Index>(std::ceil(options_.min_share * n)));
+      base_->minSamples(), static_cast<Eigen::Index>(std::ceil(options_.min_share * n)));
   for (int k = 2; k <= options_.max_parts; ++k) {
     Clustering c;
     for (int restart = 0; restart <= options_.kmeans_restarts; ++restart) {

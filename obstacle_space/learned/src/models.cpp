@@ -97,7 +97,7 @@ void registerLearnedGenerators() {
                    const std::filesystem::path model =
                        !c.nn_model.empty() ? findModel(c.nn_model)
                                            : shippedModelPath(c.nn_family, c.nn_protocol);
-                   return std::make_shared<NnGenerator>(model, c.nn_family);
+                   return std::make_shared<NnGenerator>(model, c.nn_any_family ? "" : c.nn_family);
                  });
   });
 }

@@ -2,6 +2,7 @@
 // Internal: the LibTorch network and what training and inference share. Only nn_model.cpp and
 // nn_train.cpp include this (and with it <torch/torch.h>).
 
+#include <cmath>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -13,13 +14,13 @@
 
 namespace obspace::detail {
 
-/// alpha token + embedded points -> encoder -> 2-layer head on the alpha token -> 8 numbers in
-/// min-max-normalised coordinates (paper Sec. "Neural networks architecture"). No positional
-/// encoding: the input is a set.
+/// alpha token + embedded points -> encoder -> 2-layer head on the alpha token (paper Sec.
+/// "Neural networks architecture"). No positional encoding: the input is a set. The alpha token
+/// embeds the set's features (alpha; for whitened input also the anisotropy and the count).
 struct NetImpl : torch::nn::Module {
   explicit NetImpl(const NnConfig& c);
-  /// points: (B, N, 2) normalised; alpha: (B, 1). Returns (B, 8).
-  torch::Tensor forward(const torch::Tensor& points, const torch::Tensor& alpha);
+  /// points: (B, N, 2) normalised; features: (B, featureCount). Returns (B, outputCount).
+  torch::Tensor forward(const torch::Tensor& points, const torch::Tensor& features);
 
   torch::nn::Linear point_embed{nullptr}, alpha_embed{nullptr};
   torch::nn::TransformerEncoder encoder{nullptr};
@@ -27,27 +28,64 @@ struct NetImpl : torch::nn::Module {
 };
 TORCH_MODULE(Net);
 
+inline bool whitened(const NnConfig& c) {
+  return c.input == "whiten" || c.input == "whiten-scale";
+}
+/// whiten-scale: the set's absolute spread (log of its standard deviations in metres) is an
+/// input too, so the network can use the family's prior on the size.
+inline bool scaleFeatures(const NnConfig& c) {
+  return c.input == "whiten-scale";
+}
+inline bool supportOutput(const NnConfig& c) {
+  return c.output == "support";
+}
+inline int featureCount(const NnConfig& c) {
+  return scaleFeatures(c) ? 5 : (whitened(c) ? 3 : 1);
+}
+inline int outputCount(const NnConfig& c) {
+  return supportOutput(c) ? 2 + c.directions : 8;
+}
+/// Throws InvalidInput for sizes or modes the network cannot be built with.
+void checkConfig(const NnConfig& c);
+
 /// The alpha feature fed to the alpha embedding: (alpha - 0.9) / 0.1, order 1 over 0.8..0.99.
 inline double alphaFeature(double alpha) {
   return (alpha - 0.9) / 0.1;
 }
+/// Radius of a standard normal's alpha region, sqrt(-2 ln(1 - alpha)): the support output's
+/// prior in whitened coordinates (the network starts as a Gaussian fit).
+inline double gaussRadius(double alpha) {
+  return std::sqrt(-2.0 * std::log(1.0 - alpha));
+}
 
-/// Inputs of equal size stacked: normalised points (B, N, 2) with each set's min and range.
+/// world = origin + A w: how a set's normalised coordinates w map back to the world.
+struct SetFrame {
+  Point2 origin = Point2::Zero();
+  Eigen::Matrix2d A = Eigen::Matrix2d::Identity();
+  Point2 toLocal(const Point2& x) const { return A.inverse() * (x - origin); }
+};
+
+/// Inputs of equal size stacked: normalised points (B, N, 2), features (B, F), each set's frame.
 struct Batch {
-  torch::Tensor points, alpha;
-  std::vector<Point2> lo, span;
+  torch::Tensor points, features;
+  std::vector<SetFrame> frames;
 };
 /// With `fixed` given, every set is normalised with that one min and range (a model of one known
 /// obstacle), else each with its own.
 struct Normalizer {
   Point2 lo, span;
 };
+/// The frame of one set: min-max (fixed or its own), or whitened.
+SetFrame setFrame(const PointMatrix& set, const NnConfig& c,
+                  const std::optional<Normalizer>& fixed);
 Batch makeBatch(const std::vector<const PointMatrix*>& sets, const std::vector<double>& alphas,
-                const std::optional<Normalizer>& fixed);
+                const NnConfig& c, const std::optional<Normalizer>& fixed);
 
-/// Denormalises one output row and makes it a valid convex polygon: the 4 vertices if they are
-/// strictly convex and counter-clockwise, else their convex hull; *repaired counts the latter.
-ConvexPolygon outputPolygon(const float* row, const Point2& lo, const Point2& span, int* repaired);
+/// Makes one output row a valid convex polygon in the world. Quad: the 4 vertices if strictly
+/// convex and counter-clockwise, else their convex hull (*repaired counts those). Support: the
+/// intersection of the K half-planes (never repaired).
+ConvexPolygon outputPolygon(const float* row, const SetFrame& frame, const NnConfig& c,
+                            double alpha, int* repaired);
 
 inline ConvexPolygon scaled(const ConvexPolygon& p, double s) {
   return p.scaled(s);
@@ -57,7 +95,8 @@ struct ModelState {
   NnConfig config;
   std::string family, protocol, manifest = "{}";
   std::vector<double> alphas, scales;
-  std::optional<Normalizer> fixed;  ///< normalisation: fixed (known obstacle) or per set
+  std::optional<Normalizer> fixed;       ///< normalisation: fixed (known obstacle) or per set
+  int visible_min = 0, visible_max = 0;  ///< accepted sample counts (0: any)
 };
 
 }  // namespace obspace::detail

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <mutex>
+#include <numbers>
 #include <optional>
 #include <sstream>
 
@@ -18,80 +19,194 @@
 namespace obspace {
 namespace detail {
 
-NetImpl::NetImpl(const NnConfig& c) {
+void checkConfig(const NnConfig& c) {
   if (c.d_model < 4 || c.heads < 1 || c.d_model % c.heads != 0 || c.layers < 1 ||
       c.feedforward < 1 || c.head_hidden < 1 || !(c.dropout >= 0.0 && c.dropout < 1.0)) {
     throw InvalidInput("invalid network sizes (d_model must be a multiple of heads)");
   }
+  if (c.input != "minmax" && c.input != "whiten" && c.input != "whiten-scale") {
+    throw InvalidInput("network input must be minmax, whiten or whiten-scale, not '" + c.input +
+                       "'");
+  }
+  if (c.output != "quad" && c.output != "support")
+    throw InvalidInput("network output must be quad or support, not '" + c.output + "'");
+  if (supportOutput(c) && (c.directions < 3 || c.directions > 64))
+    throw InvalidInput("support output needs 3 to 64 directions");
+}
+
+NetImpl::NetImpl(const NnConfig& c) {
+  checkConfig(c);
   point_embed = register_module("point_embed", torch::nn::Linear(2, c.d_model));
-  alpha_embed = register_module("alpha_embed", torch::nn::Linear(1, c.d_model));
+  alpha_embed = register_module("alpha_embed", torch::nn::Linear(featureCount(c), c.d_model));
   auto layer = torch::nn::TransformerEncoderLayerOptions(c.d_model, c.heads)
                    .dim_feedforward(c.feedforward)
                    .dropout(c.dropout);
   encoder = register_module("encoder", torch::nn::TransformerEncoder(
                                            torch::nn::TransformerEncoderOptions(layer, c.layers)));
   head1 = register_module("head1", torch::nn::Linear(c.d_model, c.head_hidden));
-  head2 = register_module("head2", torch::nn::Linear(c.head_hidden, 8));
-  // Start from the square [0.1, 0.9]^2 in canonical order, a sensible prior in min-max space.
+  head2 = register_module("head2", torch::nn::Linear(c.head_hidden, outputCount(c)));
   torch::NoGradGuard guard;
   head2->weight.mul_(0.1);
-  head2->bias.copy_(torch::tensor({0.1, 0.1, 0.9, 0.1, 0.9, 0.9, 0.1, 0.9}));
+  if (supportOutput(c)) {
+    // Centre 0 and every support distance at the Gaussian radius: a Gaussian fit's region.
+    head2->bias.zero_();
+  } else {
+    // The square [0.1, 0.9]^2 in canonical order, a sensible prior in min-max space.
+    head2->bias.copy_(torch::tensor({0.1, 0.1, 0.9, 0.1, 0.9, 0.9, 0.1, 0.9}));
+  }
 }
 
-torch::Tensor NetImpl::forward(const torch::Tensor& points, const torch::Tensor& alpha) {
-  const torch::Tensor p = point_embed(points);              // (B, N, d)
-  const torch::Tensor a = alpha_embed(alpha).unsqueeze(1);  // (B, 1, d)
-  torch::Tensor x = torch::cat({a, p}, 1).transpose(0, 1);  // (N + 1, B, d): LibTorch 1.13 layout
+torch::Tensor NetImpl::forward(const torch::Tensor& points, const torch::Tensor& features) {
+  const torch::Tensor p = point_embed(points);                 // (B, N, d)
+  const torch::Tensor a = alpha_embed(features).unsqueeze(1);  // (B, 1, d)
+  torch::Tensor x = torch::cat({a, p}, 1).transpose(0, 1);     // (N + 1, B, d): LibTorch 1.13
   x = encoder(x);
   return head2(torch::gelu(head1(x[0])));
 }
 
+namespace {
+
+// Mean and principal axes scaled to unit variance, each axis's sign chosen so the third moment
+// along it is >= 0: rotation, scale, anisotropy and reflections are factored out.
+SetFrame whiteningFrame(const PointMatrix& s) {
+  const Point2 mean = s.colwise().mean().transpose();
+  const PointMatrix centred = s.rowwise() - mean.transpose();
+  const Eigen::Matrix2d cov = centred.transpose() * centred / static_cast<double>(s.rows() - 1);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+  Eigen::Matrix2d u;
+  u.col(0) = eig.eigenvectors().col(1);  // major axis first
+  u.col(1) = eig.eigenvectors().col(0);
+  const double l1 = std::max(eig.eigenvalues()(1), 1e-300);
+  const double l2 = std::max(eig.eigenvalues()(0), 1e-12 * l1);
+  const Eigen::Vector2d sd(std::sqrt(l1), std::sqrt(l2));
+  const Eigen::ArrayXXd w = ((centred * u).array().rowwise() / sd.transpose().array());
+  for (int j = 0; j < 2; ++j) {
+    if (w.col(j).cube().sum() < 0.0)
+      u.col(j) = -u.col(j);
+  }
+  return SetFrame{mean, u * sd.asDiagonal()};
+}
+
+}  // namespace
+
+SetFrame setFrame(const PointMatrix& s, const NnConfig& c, const std::optional<Normalizer>& fixed) {
+  if (whitened(c))
+    return whiteningFrame(s);
+  const Point2 lo = fixed ? fixed->lo : Point2(s.colwise().minCoeff().transpose());
+  const Point2 span =
+      fixed ? fixed->span : Point2((s.colwise().maxCoeff().transpose() - lo).cwiseMax(1e-12));
+  SetFrame f;
+  f.origin = lo;
+  f.A = span.asDiagonal();
+  return f;
+}
+
 Batch makeBatch(const std::vector<const PointMatrix*>& sets, const std::vector<double>& alphas,
-                const std::optional<Normalizer>& fixed) {
+                const NnConfig& c, const std::optional<Normalizer>& fixed) {
   const std::size_t b = sets.size();
   const Eigen::Index n = sets.front()->rows();
+  const int nf = featureCount(c);
   Batch out;
   out.points = torch::empty({static_cast<long>(b), n, 2});
-  out.alpha = torch::empty({static_cast<long>(b), 1});
+  out.features = torch::empty({static_cast<long>(b), nf});
   float* pp = out.points.data_ptr<float>();
-  float* pa = out.alpha.data_ptr<float>();
+  float* pf = out.features.data_ptr<float>();
   for (std::size_t k = 0; k < b; ++k) {
     const PointMatrix& s = *sets[k];
-    const Point2 lo = fixed ? fixed->lo : Point2(s.colwise().minCoeff().transpose());
-    const Point2 span =
-        fixed ? fixed->span : Point2((s.colwise().maxCoeff().transpose() - lo).cwiseMax(1e-12));
-    out.lo.push_back(lo);
-    out.span.push_back(span);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      *pp++ = static_cast<float>((s(i, 0) - lo.x()) / span.x());
-      *pp++ = static_cast<float>((s(i, 1) - lo.y()) / span.y());
+    const SetFrame f = setFrame(s, c, fixed);
+    out.frames.push_back(f);
+    if (whitened(c)) {
+      const Eigen::Matrix2d inv = f.A.inverse();
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const Point2 w = inv * (s.row(i).transpose() - f.origin);
+        *pp++ = static_cast<float>(w.x());
+        *pp++ = static_cast<float>(w.y());
+      }
+    } else {
+      const Point2 lo = f.origin, span = f.A.diagonal();
+      for (Eigen::Index i = 0; i < n; ++i) {
+        *pp++ = static_cast<float>((s(i, 0) - lo.x()) / span.x());
+        *pp++ = static_cast<float>((s(i, 1) - lo.y()) / span.y());
+      }
     }
-    pa[k] = static_cast<float>(alphaFeature(alphas[k]));
+    *pf++ = static_cast<float>(alphaFeature(alphas[k]));
+    if (whitened(c)) {
+      // Anisotropy (the whitening divides it out) and the count, both of order 1.
+      const double ratio = f.A.col(0).norm() / f.A.col(1).norm();
+      *pf++ = static_cast<float>(0.5 * std::log(ratio));
+      *pf++ = static_cast<float>(std::log(static_cast<double>(n) / 100.0));
+    }
+    if (scaleFeatures(c)) {
+      *pf++ = static_cast<float>(0.25 * std::log(f.A.col(0).norm()));
+      *pf++ = static_cast<float>(0.25 * std::log(f.A.col(1).norm()));
+    }
   }
   return out;
 }
 
-ConvexPolygon outputPolygon(const float* row, const Point2& lo, const Point2& span, int* repaired) {
-  std::vector<Point2> v;
-  for (int k = 0; k < 4; ++k) {
-    v.emplace_back(lo.x() + span.x() * row[2 * k], lo.y() + span.y() * row[2 * k + 1]);
+namespace {
+
+ConvexPolygon hullOrBox(const std::vector<Point2>& v, const SetFrame& f) {
+  try {
+    return ConvexPolygon::convexHull(v);
+  } catch (const InvalidInput&) {
+    // (Nearly) collinear outputs: fall back to a small box around their centre.
+    Point2 c = Point2::Zero();
+    for (const Point2& p : v)
+      c += p / static_cast<double>(v.size());
+    const Point2 e1 = 0.01 * f.A.col(0), e2 = 0.01 * f.A.col(1);
+    return ConvexPolygon::parallelogram(c - 0.5 * (e1 + e2), e1, e2);
   }
+}
+
+// {y : u_k . (y - c) <= rho_k}: its vertices are where consecutive edges of the hull of the
+// dual points u_k / rho_k meet (polar duality), counter-clockwise.
+std::vector<Point2> supportVertices(const float* row, int k_dirs, double alpha) {
+  const Point2 c(row[0], row[1]);
+  std::vector<Point2> dual;
+  for (int k = 0; k < k_dirs; ++k) {
+    const double th = 2.0 * std::numbers::pi * k / k_dirs;
+    const double rho = gaussRadius(alpha) * std::exp(std::clamp<double>(row[2 + k], -10.0, 10.0));
+    dual.emplace_back(std::cos(th) / rho, std::sin(th) / rho);
+  }
+  const ConvexPolygon hull = ConvexPolygon::convexHull(dual);
+  const std::vector<Point2>& h = hull.vertices();
+  std::vector<Point2> v;
+  for (std::size_t j = 0; j < h.size(); ++j) {
+    const Point2& a = h[j];
+    const Point2& b = h[(j + 1) % h.size()];
+    Eigen::Matrix2d m;
+    m << a.x(), a.y(), b.x(), b.y();
+    v.push_back(c + m.inverse() * Point2(1.0, 1.0));
+  }
+  return v;
+}
+
+}  // namespace
+
+ConvexPolygon outputPolygon(const float* row, const SetFrame& f, const NnConfig& c, double alpha,
+                            int* repaired) {
+  std::vector<Point2> v;
+  if (supportOutput(c)) {
+    for (const Point2& y : supportVertices(row, c.directions, alpha))
+      v.push_back(f.origin + f.A * y);
+    if (f.A.determinant() < 0.0)
+      std::reverse(v.begin(), v.end());
+    try {
+      return ConvexPolygon(v);
+    } catch (const InvalidInput&) {
+      return hullOrBox(v, f);  // only when mapping back loses precision; not a repair
+    }
+  }
+  for (int k = 0; k < 4; ++k)
+    v.push_back(f.origin + f.A * Point2(row[2 * k], row[2 * k + 1]));
   try {
     return ConvexPolygon(v);
   } catch (const InvalidInput&) {
   }
   if (repaired)
     ++*repaired;
-  try {
-    return ConvexPolygon::convexHull(v);
-  } catch (const InvalidInput&) {
-    // Four (nearly) collinear outputs: fall back to a small box around their centre.
-    Point2 c = Point2::Zero();
-    for (const Point2& p : v)
-      c += p / 4.0;
-    const Point2 e1(0.01 * span.x(), 0.0), e2(0.0, 0.01 * span.y());
-    return ConvexPolygon::parallelogram(c - 0.5 * (e1 + e2), e1, e2);
-  }
+  return hullOrBox(v, f);
 }
 
 }  // namespace detail
@@ -102,9 +217,27 @@ constexpr char kModelMagic[8] = {'O', 'B', 'S', 'P', 'N', 'N', 'E', 'T'};
 constexpr std::uint32_t kModelVersion = 1;
 
 nlohmann::json configJson(const NnConfig& c) {
-  return {{"d_model", c.d_model},         {"heads", c.heads},
-          {"layers", c.layers},           {"feedforward", c.feedforward},
-          {"head_hidden", c.head_hidden}, {"dropout", c.dropout}};
+  return {{"d_model", c.d_model},
+          {"heads", c.heads},
+          {"layers", c.layers},
+          {"feedforward", c.feedforward},
+          {"head_hidden", c.head_hidden},
+          {"dropout", c.dropout},
+          {"input", c.input},
+          {"output", c.output},
+          {"directions", c.directions}};
+}
+
+// Model files written before whitened input and support output have neither key.
+NnConfig configFrom(const nlohmann::json& j) {
+  NnConfig c{j.at("d_model").get<int>(),     j.at("heads").get<int>(),
+             j.at("layers").get<int>(),      j.at("feedforward").get<int>(),
+             j.at("head_hidden").get<int>(), j.at("dropout").get<double>()};
+  c.input = j.value("input", std::string("minmax"));
+  c.output = j.value("output", std::string("quad"));
+  c.directions = j.value("directions", 16);
+  detail::checkConfig(c);
+  return c;
 }
 
 // Calibration scale at alpha: linear interpolation between the trained alphas, clamped.
@@ -143,6 +276,9 @@ const std::string& NnModel::family() const {
 }
 const std::string& NnModel::protocol() const {
   return impl_->state.protocol;
+}
+std::pair<int, int> NnModel::acceptedCounts() const {
+  return {impl_->state.visible_min, impl_->state.visible_max};
 }
 std::string NnModel::manifest() const {
   return impl_->state.manifest;
@@ -184,6 +320,8 @@ void NnModel::save(const std::filesystem::path& path) const {
           {"fixed_span", impl_->state.fixed ? std::vector<double>{impl_->state.fixed->span.x(),
                                                                   impl_->state.fixed->span.y()}
                                             : std::vector<double>{}},
+          {"visible_min", impl_->state.visible_min},
+          {"visible_max", impl_->state.visible_max},
           {"manifest", nlohmann::json::parse(impl_->state.manifest)}}
           .dump();
   torch::serialize::OutputArchive archive;
@@ -201,11 +339,11 @@ std::shared_ptr<NnModel> NnModel::load(const std::filesystem::path& path) {
     const auto h = nlohmann::json::parse(c.header);
     impl->state.family = h.at("family").get<std::string>();
     impl->state.protocol = h.at("protocol").get<std::string>();
-    const auto& cfg = h.at("config");
-    impl->state.config =
-        NnConfig{cfg.at("d_model").get<int>(),     cfg.at("heads").get<int>(),
-                 cfg.at("layers").get<int>(),      cfg.at("feedforward").get<int>(),
-                 cfg.at("head_hidden").get<int>(), cfg.at("dropout").get<double>()};
+    impl->state.config = configFrom(h.at("config"));
+    impl->state.visible_min = h.value("visible_min", 0);
+    impl->state.visible_max = h.value("visible_max", 0);
+    if (impl->state.visible_min < 0 || impl->state.visible_max < impl->state.visible_min)
+      throw InvalidInput(path.string() + ": corrupt model sample-count range");
     impl->state.alphas = h.at("alphas").get<std::vector<double>>();
     impl->state.scales = h.at("scales").get<std::vector<double>>();
     impl->state.manifest = h.at("manifest").dump();
@@ -244,6 +382,15 @@ std::vector<ConvexPolygon> NnModel::generate(const std::vector<const Samples*>& 
     throw InvalidInput("one alpha per sample set is needed");
   for (double a : alphas)
     requireAlpha(a);
+  const auto [lo, hi] = acceptedCounts();
+  for (const Samples* s : samples) {
+    if (hi > 0 && (s->size() < lo || s->size() > hi)) {
+      throw InvalidInput(
+          "the " + impl_->state.family + " nn model was trained for " +
+          (lo == hi ? std::to_string(lo) : std::to_string(lo) + " to " + std::to_string(hi)) +
+          " samples, not " + std::to_string(s->size()) + " (docs/learning.md: sample counts)");
+    }
+  }
   std::vector<std::optional<ConvexPolygon>> out(samples.size());
   // One forward pass per distinct set size.
   std::vector<std::size_t> order(samples.size());
@@ -264,12 +411,15 @@ std::vector<ConvexPolygon> NnModel::generate(const std::vector<const Samples*>& 
       sets.push_back(&samples[order[k]]->points());
       a.push_back(alphas[order[k]]);
     }
-    const detail::Batch batch = detail::makeBatch(sets, a, impl_->state.fixed);
-    const torch::Tensor y = impl_->net->forward(batch.points, batch.alpha).contiguous();
+    const NnConfig& cfg = impl_->state.config;
+    const detail::Batch batch = detail::makeBatch(sets, a, cfg, impl_->state.fixed);
+    const torch::Tensor y = impl_->net->forward(batch.points, batch.features).contiguous();
     const float* rows = y.data_ptr<float>();
+    const int width = detail::outputCount(cfg);
     for (std::size_t k = begin; k < end; ++k) {
       const std::size_t i = k - begin;
-      ConvexPolygon p = detail::outputPolygon(rows + 8 * i, batch.lo[i], batch.span[i], repaired);
+      ConvexPolygon p =
+          detail::outputPolygon(rows + width * i, batch.frames[i], cfg, a[i], repaired);
       if (calibrated) {
         p = detail::scaled(p, scaleAt(impl_->state.alphas, impl_->state.scales, a[i]));
       }
@@ -294,6 +444,10 @@ NnGenerator::NnGenerator(const std::filesystem::path& model, const std::string& 
 NnGenerator::NnGenerator(NnModelPtr model) : model_(std::move(model)) {
   if (!model_)
     throw InvalidInput("nn generator needs a model");
+}
+
+Eigen::Index NnGenerator::minSamples() const {
+  return std::max<Eigen::Index>(Samples::kMinCount, model_->acceptedCounts().first);
 }
 
 ConvexPolygon NnGenerator::generate(const Samples& samples, double alpha) const {

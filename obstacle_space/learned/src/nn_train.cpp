@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -35,6 +36,19 @@ std::vector<Eigen::Index> distinctIndices(Eigen::Index n, int count, std::mt1993
       return idx;
     *std::find(idx.begin(), idx.end(), *dup) = pick(rng);
   }
+}
+
+// The first `count` entries of a random permutation of [0, n) (partial Fisher-Yates).
+std::vector<Eigen::Index> shuffledPrefix(Eigen::Index n, Eigen::Index count, std::mt19937_64& rng) {
+  std::vector<Eigen::Index> idx(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i)
+    idx[static_cast<std::size_t>(i)] = i;
+  for (Eigen::Index i = 0; i < count; ++i) {
+    std::uniform_int_distribution<Eigen::Index> pick(i, n - 1);
+    std::swap(idx[static_cast<std::size_t>(i)], idx[static_cast<std::size_t>(pick(rng))]);
+  }
+  idx.resize(static_cast<std::size_t>(count));
+  return idx;
 }
 
 struct Task {
@@ -128,6 +142,75 @@ void fromBytes(const std::string& bytes,
   use(archive);
 }
 
+// The expert labels of one example as targets in the set's normalised coordinates. Min-max
+// frames keep the canonical order (a positive diagonal map); whitening frames rotate and may
+// reflect, so each label is put back in canonical order there.
+void writeTargets(const std::vector<Quad>& labels, const std::vector<std::size_t>& order,
+                  int targets, const detail::SetFrame& f, bool whiten, float*& out) {
+  for (int t = 0; t < targets; ++t) {
+    const Quad& q = labels[order[static_cast<std::size_t>(t) % order.size()]];
+    if (!whiten) {
+      const Point2 lo = f.origin, span = f.A.diagonal();
+      for (int k = 0; k < 4; ++k) {
+        *out++ = static_cast<float>((q[2 * k] - lo.x()) / span.x());
+        *out++ = static_cast<float>((q[2 * k + 1] - lo.y()) / span.y());
+      }
+      continue;
+    }
+    std::vector<Point2> v;
+    for (int k = 0; k < 4; ++k)
+      v.push_back(f.toLocal(Point2(q[2 * k], q[2 * k + 1])));
+    if (f.A.determinant() < 0.0)
+      std::reverse(v.begin(), v.end());
+    for (double x : canonicalQuad(ConvexPolygon(v)))
+      *out++ = static_cast<float>(x);
+  }
+}
+
+// The coverage loss of a batch of one alpha (support output, whitened coordinates). The space
+// is {y : u_k . y <= h_k}, h_k = u_k . c + rho_k; its vertices are where consecutive lines meet
+// (a negative edge length means a redundant half-plane: penalised, so the vertices are exact).
+// Each example's needed scale q is the alpha quantile of its held-out samples' gauge about the
+// polygon's centroid g, max_k u_k . (x - g) / (h_k - u_k . g), i.e. the scale about the centroid
+// at which the space holds alpha of them, the quantity a certificate ranks. The loss is
+// mean log A + 2 (mean log q + z sd log q): the log of the area after a certificate that scales
+// to the z-quantile of q over obstacles. A small (log q)^2 pins the free overall scale near 1.
+torch::Tensor coverageLoss(const torch::Tensor& out, const torch::Tensor& truth, double alpha,
+                           const NnConfig& c, double z) {
+  const int k = c.directions;
+  const double step = 2.0 * std::numbers::pi / k;
+  const torch::Tensor th = torch::arange(k, torch::kFloat) * step;
+  const torch::Tensor cs = torch::cos(th), sn = torch::sin(th);
+  const torch::Tensor dirs = torch::stack({cs, sn}, 1);  // (K, 2)
+  const torch::Tensor centre = out.slice(1, 0, 2);       // (B, 2)
+  const torch::Tensor rho =
+      (std::log(detail::gaussRadius(alpha)) + out.slice(1, 2, 2 + k).clamp(-10.0, 10.0)).exp();
+  const torch::Tensor h = torch::matmul(centre, dirs.t()) + rho;  // (B, K)
+  // Vertex between lines k and k + 1.
+  const torch::Tensor h1 = h.roll(-1, 1), cs1 = cs.roll(-1), sn1 = sn.roll(-1);
+  const torch::Tensor vx = (h * sn1 - h1 * sn) / std::sin(step);
+  const torch::Tensor vy = (h1 * cs - h * cs1) / std::sin(step);
+  const torch::Tensor edge = (rho.roll(1, 1) + rho.roll(-1, 1) - 2.0 * std::cos(step) * rho) /
+                             std::sin(step);  // edge length on line k
+  // Shoelace area and centroid of the vertex ring.
+  const torch::Tensor vx1 = vx.roll(-1, 1), vy1 = vy.roll(-1, 1);
+  const torch::Tensor cross = vx * vy1 - vx1 * vy;
+  const torch::Tensor area = (0.5 * cross.sum(1)).clamp_min(1e-9);  // (B)
+  const torch::Tensor gx = ((vx + vx1) * cross).sum(1) / (6.0 * area);
+  const torch::Tensor gy = ((vy + vy1) * cross).sum(1) / (6.0 * area);
+  const torch::Tensor g = torch::stack({gx, gy}, 1);                             // (B, 2)
+  const torch::Tensor slack = (h - torch::matmul(g, dirs.t())).clamp_min(1e-6);  // (B, K)
+  const torch::Tensor proj = torch::matmul(truth - g.unsqueeze(1), dirs.t());    // (B, M, K)
+  const torch::Tensor gauge = std::get<0>((proj / slack.unsqueeze(1)).max(2));   // (B, M)
+  const auto m = truth.size(1);
+  const long at = std::clamp<long>(static_cast<long>(std::ceil(alpha * m)) - 1, 2, m - 3);
+  const torch::Tensor sorted = std::get<0>(gauge.sort(1));
+  const torch::Tensor q = sorted.slice(1, at - 2, at + 3).mean(1).clamp_min(1e-6);  // (B)
+  const torch::Tensor log_q = q.log();
+  return area.log().mean() + 2.0 * (log_q.mean() + z * log_q.std()) + 0.1 * log_q.pow(2).mean() +
+         10.0 * (torch::relu(-edge) / rho).sum(1).mean();
+}
+
 }  // namespace
 
 std::vector<double> calibrateModel(NnModel& model, const Dataset& d, const TrainConfig& cfg) {
@@ -151,16 +234,39 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
   if (cfg.steps < 1 || cfg.batch < 1 || cfg.targets < 1 || cfg.visible < Samples::kMinCount) {
     throw InvalidInput("training needs steps, batch and targets >= 1 and visible >= 10");
   }
+  detail::checkConfig(cfg.net);
+  const bool support = detail::supportOutput(cfg.net);
+  const std::string loss_kind = cfg.loss == "auto" ? (support ? "coverage" : "mse") : cfg.loss;
+  if (loss_kind != "mse" && loss_kind != "coverage")
+    throw InvalidInput("loss must be auto, mse or coverage, not '" + cfg.loss + "'");
+  if ((loss_kind == "mse") == support) {
+    throw InvalidInput(
+        "the multi-label mse loss needs quad output, the coverage loss support "
+        "output");
+  }
+  const bool coverage = loss_kind == "coverage";
+  const int vmin = cfg.visible_min > 0 ? cfg.visible_min : cfg.visible;
+  const int vmax = cfg.visible_max > 0 ? cfg.visible_max : cfg.visible;
+  if (vmin < Samples::kMinCount || vmax < vmin || cfg.visible < vmin || cfg.visible > vmax)
+    throw InvalidInput("training sample counts need 10 <= visible_min <= visible <= visible_max");
+  if (coverage && !(cfg.coverage_tail_z >= 0.0 && cfg.coverage_truth >= 20))
+    throw InvalidInput("coverage loss needs tail_z >= 0 and at least 20 truth samples");
+  Eigen::Index min_pool = std::numeric_limits<Eigen::Index>::max();
   for (const DatasetInstance& inst : d.train) {
+    min_pool = std::min(min_pool, inst.pool.rows());
+    if (coverage)
+      continue;
     if (inst.labels.size() != d.alphas.size())
-      throw InvalidInput("training instance without labels");
+      throw InvalidInput("training instance without labels (the mse loss needs them)");
     for (const auto& l : inst.labels) {
       if (l.empty())
         throw InvalidInput("training instance with no label for an alpha");
     }
-    if (inst.pool.rows() < cfg.visible)
-      throw InvalidInput("training pool smaller than a visible set");
   }
+  if (min_pool < vmax + (coverage ? 20 : 0))
+    throw InvalidInput("training pool smaller than a visible set (plus 20 held-out samples)");
+  const Eigen::Index truth_m =
+      coverage ? std::min<Eigen::Index>(cfg.coverage_truth, min_pool - vmax) : 0;
   torch::manual_seed(cfg.seed);
   const auto start = std::chrono::steady_clock::now();
 
@@ -170,11 +276,19 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
   impl->state.protocol = d.protocol;
   impl->state.alphas = d.alphas;
   impl->state.scales.assign(d.alphas.size(), 1.0);
-  const bool fixed =
-      cfg.normalization == "fixed" || (cfg.normalization == "auto" && d.protocol == "paper");
+  const bool whiten = detail::whitened(cfg.net);
+  if (whiten) {
+    // Whitened models serve the counts they were trained on (docs/learning.md).
+    impl->state.visible_min = vmin;
+    impl->state.visible_max = vmax;
+  }
+  const bool fixed = !whiten && (cfg.normalization == "fixed" ||
+                                 (cfg.normalization == "auto" && d.protocol == "paper"));
   if (cfg.normalization != "fixed" && cfg.normalization != "set" && cfg.normalization != "auto") {
     throw InvalidInput("normalization must be auto, fixed or set");
   }
+  if (whiten && cfg.normalization == "fixed")
+    throw InvalidInput("whitened input normalises each set; it has no fixed normaliser");
   if (fixed) {
     // One min-max for the whole training data: the model serves one known obstacle.
     Point2 lo = Point2::Constant(1e300), hi = Point2::Constant(-1e300);
@@ -218,42 +332,61 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
     for (auto& group : adam.param_groups()) {
       static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     }
-    std::vector<PointMatrix> sets;
+    std::vector<PointMatrix> sets, truths;
     std::vector<double> alphas;
     std::vector<std::size_t> inst, alpha_idx;
+    // The coverage loss takes one alpha per batch (its spread term is over the batch).
+    const std::size_t batch_alpha = coverage ? pick_alpha(rng) : 0;
+    const int n = vmin == vmax ? vmin : std::uniform_int_distribution<int>(vmin, vmax)(rng);
     for (int b = 0; b < cfg.batch; ++b) {
       inst.push_back(pick_instance(rng));
-      alpha_idx.push_back(pick_alpha(rng));
+      alpha_idx.push_back(coverage ? batch_alpha : pick_alpha(rng));
       const PointMatrix& pool = d.train[inst.back()].pool;
-      sets.push_back(pool(distinctIndices(pool.rows(), cfg.visible, rng), Eigen::all));
+      if (coverage) {
+        const std::vector<Eigen::Index> idx = shuffledPrefix(pool.rows(), n + truth_m, rng);
+        sets.push_back(pool(std::vector<Eigen::Index>(idx.begin(), idx.begin() + n), Eigen::all));
+        truths.push_back(pool(std::vector<Eigen::Index>(idx.begin() + n, idx.end()), Eigen::all));
+      } else {
+        sets.push_back(pool(distinctIndices(pool.rows(), n, rng), Eigen::all));
+      }
       alphas.push_back(d.alphas[alpha_idx.back()]);
     }
     std::vector<const PointMatrix*> ptrs;
     for (const PointMatrix& s : sets)
       ptrs.push_back(&s);
-    const detail::Batch batch = detail::makeBatch(ptrs, alphas, norm);
-    // Targets: `targets` labels of the example's alpha (with replacement when fewer exist),
-    // normalised with the example's own min-max.
-    torch::Tensor target = torch::empty({cfg.batch, cfg.targets, 8});
-    float* pt = target.data_ptr<float>();
-    for (int b = 0; b < cfg.batch; ++b) {
-      const auto& labels = d.train[inst[b]].labels[alpha_idx[b]];
-      std::vector<std::size_t> order(labels.size());
-      for (std::size_t k = 0; k < order.size(); ++k)
-        order[k] = k;
-      std::shuffle(order.begin(), order.end(), rng);
-      for (int t = 0; t < cfg.targets; ++t) {
-        const Quad& q = labels[order[static_cast<std::size_t>(t) % order.size()]];
-        for (int k = 0; k < 4; ++k) {
-          *pt++ = static_cast<float>((q[2 * k] - batch.lo[b].x()) / batch.span[b].x());
-          *pt++ = static_cast<float>((q[2 * k + 1] - batch.lo[b].y()) / batch.span[b].y());
+    const detail::Batch batch = detail::makeBatch(ptrs, alphas, cfg.net, norm);
+    const torch::Tensor out = net->forward(batch.points, batch.features);
+    torch::Tensor loss;
+    if (coverage) {
+      // Held-out pool samples in each set's whitened coordinates.
+      torch::Tensor truth = torch::empty({cfg.batch, static_cast<long>(truth_m), 2});
+      float* pt = truth.data_ptr<float>();
+      for (int b = 0; b < cfg.batch; ++b) {
+        const detail::SetFrame& f = batch.frames[static_cast<std::size_t>(b)];
+        for (Eigen::Index i = 0; i < truth_m; ++i) {
+          const Point2 w = f.toLocal(truths[static_cast<std::size_t>(b)].row(i).transpose());
+          *pt++ = static_cast<float>(w.x());
+          *pt++ = static_cast<float>(w.y());
         }
       }
+      loss = coverageLoss(out, truth, d.alphas[batch_alpha], cfg.net, cfg.coverage_tail_z);
+    } else {
+      // Targets: `targets` labels of the example's alpha (with replacement when fewer exist),
+      // in the example's normalised coordinates.
+      torch::Tensor target = torch::empty({cfg.batch, cfg.targets, 8});
+      float* pt = target.data_ptr<float>();
+      for (int b = 0; b < cfg.batch; ++b) {
+        const auto& labels = d.train[inst[b]].labels[alpha_idx[b]];
+        std::vector<std::size_t> order(labels.size());
+        for (std::size_t k = 0; k < order.size(); ++k)
+          order[k] = k;
+        std::shuffle(order.begin(), order.end(), rng);
+        writeTargets(labels, order, cfg.targets, batch.frames[b], whiten, pt);
+      }
+      // Paper Eq. (Loss): the minimum over the targets of the 8-element MSE.
+      const torch::Tensor mse = (out.unsqueeze(1) - target).pow(2).mean(2);  // (B, T)
+      loss = std::get<0>(mse.min(1)).mean();
     }
-    const torch::Tensor out = net->forward(batch.points, batch.alpha);  // (B, 8)
-    // Paper Eq. (Loss): the minimum over the targets of the 8-element MSE.
-    const torch::Tensor mse = (out.unsqueeze(1) - target).pow(2).mean(2);  // (B, T)
-    const torch::Tensor loss = std::get<0>(mse.min(1)).mean();
     adam.zero_grad();
     loss.backward();
     adam.step();
@@ -302,10 +435,18 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
       {"batch", cfg.batch},
       {"visible", cfg.visible},
       {"targets", cfg.targets},
+      {"visible_min", vmin},
+      {"visible_max", vmax},
+      {"loss", loss_kind},
+      {"coverage_tail_z", coverage ? nlohmann::json(cfg.coverage_tail_z) : nlohmann::json()},
+      {"coverage_truth", coverage ? nlohmann::json(truth_m) : nlohmann::json()},
+      {"input", cfg.net.input},
+      {"output", cfg.net.output},
+      {"directions", support ? nlohmann::json(cfg.net.directions) : nlohmann::json()},
       {"learning_rate", cfg.learning_rate},
       {"final_learning_rate", cfg.final_learning_rate},
       {"threads", cfg.threads},
-      {"normalization", fixed ? "fixed" : "set"},
+      {"normalization", whiten ? "whiten" : (fixed ? "fixed" : "set")},
       {"seed", cfg.seed},
       {"validation_tasks_per_alpha", cfg.validation_tasks},
       {"validation_mae_pp_uncalibrated", v.mae_pp},

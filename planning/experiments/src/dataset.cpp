@@ -30,8 +30,8 @@ Dataset buildDataset(const DatasetSpec& spec, const ProgressFn& progress) {
     requireAlpha(a);
   if (spec.alphas.empty())
     throw InvalidInput("dataset needs at least one alpha");
-  if (spec.labels < 1 || spec.label_frames < spec.labels) {
-    throw InvalidInput("dataset needs 1 <= labels <= label frames");
+  if (spec.labels < 0 || (spec.labels > 0 && spec.label_frames < spec.labels)) {
+    throw InvalidInput("dataset needs 0 <= labels <= label frames (0: no expert labels)");
   }
   const bool paper = spec.protocol == Protocol::kPaper;
   if (!paper && (spec.instances < 1 || spec.validation_instances < 1)) {
@@ -69,7 +69,7 @@ Dataset buildDataset(const DatasetSpec& spec, const ProgressFn& progress) {
     DatasetInstance out;
     out.description = inst->describe();
     out.pool = inst->sample(pool, pool_rng);
-    if (train) {
+    if (train && spec.labels > 0) {
       Rng truth_rng(streamSeed("train/truth", s, spec.seed));
       const Samples truth(inst->sample(label_truth, truth_rng));
       const std::vector<Frame> frames =
@@ -86,7 +86,7 @@ Dataset buildDataset(const DatasetSpec& spec, const ProgressFn& progress) {
           labels.push_back(canonicalQuad(tuned[l].polygon));
         out.labels.push_back(std::move(labels));
       }
-    } else {
+    } else if (!train) {
       Rng truth_rng(streamSeed("train/validation-truth", s, spec.seed));
       out.truth = inst->sample(validation_truth, truth_rng);
     }

@@ -34,6 +34,9 @@ class Generator {
   }
   /// Registry name ("bb", "ilp", ...).
   virtual std::string_view name() const = 0;
+  /// The fewest samples generate() accepts (a learned generator serves the counts it was trained
+  /// for; multi splits no part smaller than its base's minimum).
+  virtual Eigen::Index minSamples() const { return Samples::kMinCount; }
 };
 
 using GeneratorPtr = std::shared_ptr<const Generator>;
@@ -54,6 +57,7 @@ struct GeneratorConfig {
   std::string nn_model;                ///< nn: model file (empty: the shipped model of nn_family)
   std::string nn_family;               ///< nn: the family the model must be trained for
   std::string nn_protocol = "family";  ///< nn: which shipped model when nn_model is empty
+  bool nn_any_family = false;  ///< nn: accept a model of another family (to measure transfer)
 };
 
 /// Registry of generators by name. The classical ones (bb, ilp, expert, optimal, gauss, tolerance)

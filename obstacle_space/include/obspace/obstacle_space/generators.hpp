@@ -165,6 +165,7 @@ class MultiPartGenerator final : public Generator {
   /// The hull of generateSpace's parts (a single polygon holding the union).
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "multi"; }
+  Eigen::Index minSamples() const override { return base_->minSamples(); }
   /// The chosen clusters and levels (one cluster of every sample at level alpha for k = 1).
   MultiPlan plan(const Samples& samples, double alpha) const;
 

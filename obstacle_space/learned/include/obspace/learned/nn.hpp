@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <obspace/obstacle_space/generator.hpp>
@@ -25,6 +26,16 @@ struct NnConfig {
   int feedforward = 128;
   int head_hidden = 128;  ///< width of the 2-layer head on the alpha token
   double dropout = 0.0;
+  /// Input normalisation: "minmax" (the paper's x' = (x - min) / (max - min), per set or fixed)
+  /// or "whiten" (each set by its mean and principal axes, scaled to unit variance, axis signs
+  /// fixed by the third moment; the anisotropy and the sample count become inputs). The network
+  /// predicts in these coordinates and the output is mapped back (docs/learning.md).
+  std::string input = "minmax";
+  /// Output: "quad" (4 vertices, the paper's) or "support" (a centre and the support distances
+  /// in `directions` evenly spaced directions: an intersection of half-planes, convex by
+  /// construction).
+  std::string output = "quad";
+  int directions = 16;  ///< support output: K, in [3, 64]
 };
 
 /// 8 numbers: 4 vertices (x0, y0, ..., x3, y3), counter-clockwise from the canonical first vertex.
@@ -66,7 +77,18 @@ struct TrainConfig {
   int steps = 4000;   ///< optimiser steps
   int batch = 64;     ///< examples per step
   int visible = 100;  ///< samples per input set
-  int targets = 10;   ///< expert labels per example (paper: 10); the loss takes the min
+  /// Sample counts trained on: each step draws one count in [visible_min, visible_max] (0: both
+  /// equal visible). A whitened model refuses other counts; docs/learning.md says why.
+  int visible_min = 0;
+  int visible_max = 0;
+  /// "mse" (the paper's multi-label loss on expert labels; quad output), "coverage" (the certified
+  /// area surrogate: log area + 2 (mean + tail_z sd) of the log needed scale over the batch,
+  /// measured on held-out pool samples; support output) or "auto" (mse for quad, coverage for
+  /// support).
+  std::string loss = "auto";
+  double coverage_tail_z = 2.33;  ///< coverage loss: the quantile of the needed scale aimed at
+  int coverage_truth = 1000;      ///< coverage loss: pool samples (not visible) per example
+  int targets = 10;               ///< expert labels per example (paper: 10); the loss takes the min
   double learning_rate = 1e-3;
   double final_learning_rate = 5e-5;  ///< cosine decay from learning_rate to this
   int threads = 2;  ///< LibTorch intra-op threads the caller set (recorded in the manifest)
@@ -119,6 +141,8 @@ class NnModel {
 
   /// The family and protocol the model was trained for.
   const std::string& family() const;
+  /// The sample counts the model accepts: [min, max] (0, 0: any). generate() refuses others.
+  std::pair<int, int> acceptedCounts() const;
   const std::string& protocol() const;
   /// The manifest (JSON object): sizes, data, training, calibration; extended by the caller.
   std::string manifest() const;
@@ -151,6 +175,7 @@ class NnGenerator final : public Generator {
   explicit NnGenerator(NnModelPtr model);
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "nn"; }
+  Eigen::Index minSamples() const override;
   const NnModel& model() const { return *model_; }
 
  private:

@@ -26,7 +26,7 @@ struct DatasetSpec {
   Eigen::Index validation_truth =
       0;                  ///< truth of validation instances (0: 50,000 paper, 20,000 family)
   int label_frames = 32;  ///< frames the expert is tuned in, per alpha
-  int labels = 16;        ///< smallest tuned parallelograms kept per alpha
+  int labels = 16;        ///< smallest tuned parallelograms kept per alpha (0: no expert labels)
   std::vector<double> alphas{0.8, 0.85, 0.9, 0.95, 0.99};
   int threads = 0;           ///< 0: all cores
   GeneratorConfig expert{};  ///< KDE and tolerance of the expert
