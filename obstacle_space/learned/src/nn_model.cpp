@@ -339,7 +339,11 @@ std::shared_ptr<NnModel> NnModel::load(const std::filesystem::path& path) {
     const auto h = nlohmann::json::parse(c.header);
     impl->state.family = h.at("family").get<std::string>();
     impl->state.protocol = h.at("protocol").get<std::string>();
-    impl->state.config = configFrom(h.at("config"));
+    try {
+      impl->state.config = configFrom(h.at("config"));
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(path.string() + ": corrupt model header (" + e.what() + ")");
+    }
     impl->state.visible_min = h.value("visible_min", 0);
     impl->state.visible_max = h.value("visible_max", 0);
     if (impl->state.visible_min < 0 || impl->state.visible_max < impl->state.visible_min)

@@ -1,8 +1,10 @@
 #pragma once
 /// \file
 /// The learned generator (paper Sec. "Neural networks architecture"): a LibTorch transformer that
-/// maps ~100 min-max-normalised samples and alpha to the 4 vertices of an obstacle space, its
-/// multi-label training data, training, and model files. LibTorch stays out of this header.
+/// maps ~100 normalised samples and alpha to an obstacle space, either the paper's way (min-max
+/// input, 4 vertices, multi-label loss) or issue 12's (whitened input, a support function in K
+/// directions, a coverage loss); its training data, training, and model files (docs/learning.md).
+/// LibTorch stays out of this header.
 
 #include <array>
 #include <cstdint>
