@@ -8,9 +8,10 @@ methods), whose gauss, ilp, bb and tolerance rows are the yardstick. Cells: nn's
 certified correctness over the best of those four at that alpha; in bold where nn's measured
 correctness on the 1000 test tasks is below 95%.
 """
-import json
 import os
 import sys
+
+from nn_ablation import best_classical, rows
 
 HERE = os.path.join(os.path.dirname(__file__), "..", "docs", "results", "ablation")
 FAMILIES = ("motion", "sensor", "behavior")
@@ -27,18 +28,9 @@ ROWS = (
 )
 
 
-def rows(path):
-    return json.load(open(path))["rows"]
-
-
 def best(family):
-    b = {}
-    for r in rows(os.path.join(HERE, f"a0_paper_recipe_{family}.json")):
-        if r["method"] in ("gauss", "ilp", "bb", "tolerance"):
-            a = round(r["alpha"], 4)
-            if a not in b or r["mean_area"] < b[a]:
-                b[a] = r["mean_area"]
-    return b
+    b = best_classical(rows(os.path.join(HERE, f"a0_paper_recipe_{family}.json")))
+    return {round(a, 4): area for a, (_, area) in b.items()}
 
 
 def main():

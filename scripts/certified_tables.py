@@ -14,12 +14,18 @@ import sys
 SINGLE = {"gauss", "hotelling", "ilp", "bb", "nn"}
 
 
-def table(path):
-    rows = json.load(open(path))["rows"]
+def best_single(rows):
+    """Per alpha, the least mean area of a single-part method."""
     best = {}
     for r in rows:
         if r["method"] in SINGLE:
             best[r["alpha"]] = min(best.get(r["alpha"], float("inf")), r["mean_area"])
+    return best
+
+
+def table(path):
+    rows = json.load(open(path))["rows"]
+    best = best_single(rows)
     out = [f"`{path}`", "",
            "| method | alpha | scale | correctness | Wilson 95% | by instance 95% | mean area [m^2] | / best single |",
            "|---|---|---|---|---|---|---|---|"]
@@ -38,10 +44,7 @@ def summary(suffix):
     cols, cells, methods = [], {}, []
     for family in ("behavior", "sensor", "motion"):
         rows = json.load(open(f"docs/results/{family}_family_certified{suffix}.json"))["rows"]
-        best = {}
-        for r in rows:
-            if r["method"] in SINGLE:
-                best[r["alpha"]] = min(best.get(r["alpha"], float("inf")), r["mean_area"])
+        best = best_single(rows)
         for a in sorted(best):
             cols.append((family, a))
         for r in rows:

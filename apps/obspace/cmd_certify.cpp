@@ -44,10 +44,7 @@ Subcommand addCertify(CLI::App& parent, const Context&) {
       ->check(CLI::Range(0, 256));
   sub->add_option("--out", a->out, "certificate file to write (JSON; '-': stdout)")->required();
   addGeneratorOptions(*sub, c.generators);
-  sub->add_option("--nn-model", c.generators.nn_model,
-                  "nn: model file (default: the shipped model of the family and protocol)");
-  sub->add_flag("--nn-other-family", c.generators.nn_any_family,
-                "nn: accept a model trained for another family (to measure transfer)");
+  addNnModelOptions(*sub, c.generators);
   return {sub, [a] {
             scenarios::CertifyConfig config = a->config;
             const std::vector<scenarios::MethodSpec> m = scenarios::parseMethodList(a->method);

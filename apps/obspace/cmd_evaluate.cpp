@@ -260,10 +260,7 @@ Subcommand addEvaluate(CLI::App& parent, const Context&) {
                   "apply this certificate (obspace certify) to its method instead of calibrating; "
                   "repeatable");
   addGeneratorOptions(*sub, c.generators);
-  sub->add_option("--nn-model", c.generators.nn_model,
-                  "nn: model file (default: the shipped model of the family and protocol)");
-  sub->add_flag("--nn-other-family", c.generators.nn_any_family,
-                "nn: accept a model trained for another family (to measure transfer)");
+  addNnModelOptions(*sub, c.generators);
   return {sub, [a] { return runEvaluate(*a); }};
 }
 

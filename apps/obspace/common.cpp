@@ -54,6 +54,13 @@ void addGeneratorOptions(CLI::App& app, GeneratorConfig& config) {
       ->check(CLI::Range(0.01, 1.0));
 }
 
+void addNnModelOptions(CLI::App& app, GeneratorConfig& config) {
+  app.add_option("--nn-model", config.nn_model,
+                 "nn: model file (default: the shipped model of the family and protocol)");
+  app.add_flag("--nn-other-family", config.nn_any_family,
+               "nn: accept a model trained for another family (to measure transfer)");
+}
+
 void addCalibrationOptions(CLI::App& app, TrainConfig& config) {
   app.add_option("--validation-tasks", config.validation_tasks, "held-out tasks per alpha")
       ->capture_default_str()

@@ -16,6 +16,8 @@ namespace obspace::cli {
 
 /// Adds the KDE and frame-search options shared by every generating subcommand.
 void addGeneratorOptions(CLI::App& app, GeneratorConfig& config);
+/// Adds --nn-model and --nn-other-family (commands without their own --model: evaluate, certify).
+void addNnModelOptions(CLI::App& app, GeneratorConfig& config);
 
 /// Adds the held-out validation and calibration options shared by train and calibrate.
 void addCalibrationOptions(CLI::App& app, TrainConfig& config);

@@ -78,6 +78,9 @@ struct Normalizer {
 /// The frame of one set: min-max (fixed or its own), or whitened.
 SetFrame setFrame(const PointMatrix& set, const NnConfig& c,
                   const std::optional<Normalizer>& fixed);
+/// Appends each row of `points` in the frame's local coordinates, A^-1 (x - origin), as 2 floats
+/// (the network's input of a whitened set, and the coverage loss's held-out samples).
+void writeLocal(const PointMatrix& points, const SetFrame& f, float*& out);
 Batch makeBatch(const std::vector<const PointMatrix*>& sets, const std::vector<double>& alphas,
                 const NnConfig& c, const std::optional<Normalizer>& fixed);
 

@@ -101,6 +101,15 @@ SetFrame setFrame(const PointMatrix& s, const NnConfig& c, const std::optional<N
   return f;
 }
 
+void writeLocal(const PointMatrix& points, const SetFrame& f, float*& out) {
+  const Eigen::Matrix2d inv = f.A.inverse();
+  for (Eigen::Index i = 0; i < points.rows(); ++i) {
+    const Point2 w = inv * (points.row(i).transpose() - f.origin);
+    *out++ = static_cast<float>(w.x());
+    *out++ = static_cast<float>(w.y());
+  }
+}
+
 Batch makeBatch(const std::vector<const PointMatrix*>& sets, const std::vector<double>& alphas,
                 const NnConfig& c, const std::optional<Normalizer>& fixed) {
   const std::size_t b = sets.size();
@@ -116,12 +125,7 @@ Batch makeBatch(const std::vector<const PointMatrix*>& sets, const std::vector<d
     const SetFrame f = setFrame(s, c, fixed);
     out.frames.push_back(f);
     if (whitened(c)) {
-      const Eigen::Matrix2d inv = f.A.inverse();
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const Point2 w = inv * (s.row(i).transpose() - f.origin);
-        *pp++ = static_cast<float>(w.x());
-        *pp++ = static_cast<float>(w.y());
-      }
+      writeLocal(s, f, pp);
     } else {
       const Point2 lo = f.origin, span = f.A.diagonal();
       for (Eigen::Index i = 0; i < n; ++i) {

@@ -362,12 +362,8 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
       torch::Tensor truth = torch::empty({cfg.batch, static_cast<long>(truth_m), 2});
       float* pt = truth.data_ptr<float>();
       for (int b = 0; b < cfg.batch; ++b) {
-        const detail::SetFrame& f = batch.frames[static_cast<std::size_t>(b)];
-        for (Eigen::Index i = 0; i < truth_m; ++i) {
-          const Point2 w = f.toLocal(truths[static_cast<std::size_t>(b)].row(i).transpose());
-          *pt++ = static_cast<float>(w.x());
-          *pt++ = static_cast<float>(w.y());
-        }
+        const auto k = static_cast<std::size_t>(b);
+        detail::writeLocal(truths[k], batch.frames[k], pt);
       }
       loss = coverageLoss(out, truth, d.alphas[batch_alpha], cfg.net, cfg.coverage_tail_z);
     } else {
