@@ -29,6 +29,8 @@ option(OBSPACE_BUILD_EXPERIMENTS
 option(OBSPACE_BUILD_APPS "Build the obspace command-line apps" ${PROJECT_IS_TOP_LEVEL})
 option(OBSPACE_BUILD_TESTS "Build the obspace tests" ${PROJECT_IS_TOP_LEVEL})
 option(OBSPACE_BUILD_BENCHMARKS "Build the obspace benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(OBSPACE_BUILD_FUZZERS "Build the fuzz targets (tests/fuzz; docs/reliability.md)"
+       ${PROJECT_IS_TOP_LEVEL})
 
 if(OBSPACE_BUILD_EXPERIMENTS AND NOT (OBSPACE_BUILD_LEARNED AND OBSPACE_BUILD_COLLISION
                                       AND OBSPACE_BUILD_SCENARIOS))
@@ -94,6 +96,12 @@ if(OBSPACE_BUILD_TESTS)
   obspace_require(nlohmann_json_FOUND nlohmann-json3-dev)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(OBSPACE_BUILD_FUZZERS)
+  find_package(nlohmann_json 3 QUIET CONFIG)
+  obspace_require(nlohmann_json_FOUND nlohmann-json3-dev)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 # The CMake package: find_package(obspace [COMPONENTS ...]) finds the requested libraries and only

@@ -6,6 +6,7 @@ obspace_add_library(obstacle_space SOURCES
   src/frame.cpp
   src/generators.cpp
   src/kde.cpp
+  src/limits.cpp
   src/multi.cpp
   src/parallel.cpp
   src/polygon.cpp

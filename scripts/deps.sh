@@ -14,6 +14,7 @@ PACKAGES=(
   libcairo2-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   ompl-demos python3-matplotlib
+  clang-14 libclang-rt-14-dev libfuzzer-14-dev time
 )
 
 missing=()

@@ -12,15 +12,20 @@ add_executable(obspace_tests
   test_models.cpp
   test_certify.cpp
   test_space.cpp
+  test_extremes.cpp
+  test_corrupt.cpp
 )
 target_link_libraries(obspace_tests PRIVATE obspace::experiments obspace_test_support
                                             GTest::gtest_main nlohmann_json::nlohmann_json
                                             obspace_warnings)
 target_compile_definitions(obspace_tests PRIVATE OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# test_corrupt.cpp re-seals corrupted files with the container's own checksum (an internal header).
+target_include_directories(obspace_tests PRIVATE ${PROJECT_SOURCE_DIR}/obstacle_space/learned/src)
 gtest_discover_tests(obspace_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 add_executable(obspace_planning_tests test_planning.cpp test_spacetime.cpp test_scene.cpp
-                                      test_runner.cpp test_fixed_wing.cpp)
+                                      test_runner.cpp test_fixed_wing.cpp
+                                      test_concurrency.cpp test_workers.cpp)
 target_link_libraries(obspace_planning_tests PRIVATE obspace::experiments obspace_test_support
                                                      GTest::gtest_main obspace_warnings)
 target_compile_definitions(obspace_planning_tests PRIVATE OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

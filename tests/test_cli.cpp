@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -359,4 +361,109 @@ TEST(Cli, PlanBadInputFailsCleanly) {
       std::string(OBSPACE_SOURCE_DIR) + "/scenarios/scenes/sensor_field_fw.yaml";
   expectCleanError("plan --scene " + fixed_wing + " --planner RRTstar",
                    "--planner: RRTstar needs a symmetric state space");
+}
+
+namespace {
+
+// Determinism (docs/reliability.md): the same seed gives byte-identical JSON from generate,
+// compare, evaluate and plan (a first-solution planner), and evaluate and plan do not depend on
+// the thread count. Timing fields are the only ones allowed to differ, and `command` (the
+// command line, which names the thread count).
+std::string withoutTiming(const std::string& text) {
+  static const std::set<std::string> timing = {"ms",
+                                               "mean_ms",
+                                               "sampling_s",
+                                               "wall_s",
+                                               "plan_ms_mean",
+                                               "motion_checks_per_s",
+                                               "validity_checks_per_s",
+                                               "command"};
+  std::function<void(nlohmann::json&)> strip = [&](nlohmann::json& j) {
+    if (j.is_object()) {
+      for (auto it = j.begin(); it != j.end();) {
+        if (timing.count(it.key()) != 0) {
+          it = j.erase(it);
+        } else {
+          strip(*it);
+          ++it;
+        }
+      }
+    } else if (j.is_array()) {
+      for (auto& e : j)
+        strip(e);
+    }
+  };
+  nlohmann::json j = nlohmann::json::parse(text);
+  strip(j);
+  return j.dump(1);
+}
+
+}  // namespace
+
+TEST(Cli, SameSeedSameJsonWhateverTheThreadCount) {
+  const std::string gen = "generate --input " + kExample + " --alpha 0.9 --json - --method ";
+  for (const char* m : {"ilp", "tolerance", "multi"}) {
+    const Result a = run(gen + m), b = run(gen + m);
+    ASSERT_EQ(a.code, 0) << m << ": " << a.err;
+    EXPECT_EQ(a.out, b.out) << m;  // no timing field: byte-identical as written
+  }
+  const std::string cmp = "compare --input " + kExample + " --alphas 0.8,0.95 --json ";
+  const std::string c1 = file("cmp1.json", ""), c2 = file("cmp2.json", "");
+  ASSERT_EQ(run(cmp + c1).code, 0);
+  ASSERT_EQ(run(cmp + c2).code, 0);
+  EXPECT_EQ(withoutTiming(slurp(c1)), withoutTiming(slurp(c2)));
+
+  const std::string ev =
+      "evaluate --family sensor --protocol family --instances 3 --methods gauss:50,ilp:50,"
+      "tolerance:50,multi:100,nn:100 --alphas 0.8,0.9 --tasks 6 --truth 2000 --pool 2000 "
+      "--json - --threads ";
+  const Result e1 = run(ev + "1"), e2 = run(ev + "2"), e2b = run(ev + "2");
+  ASSERT_EQ(e1.code, 0) << e1.err;
+  ASSERT_EQ(e2.code, 0) << e2.err;
+  EXPECT_EQ(withoutTiming(e1.out), withoutTiming(e2.out));
+  EXPECT_EQ(withoutTiming(e2.out), withoutTiming(e2b.out));
+
+  const std::string scene = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_small.yaml";
+  const std::string pl =
+      "plan --scene " + scene + " --methods bb,gauss --planner RRTConnect --json - --threads ";
+  const Result p1 = run(pl + "1"), p2 = run(pl + "2");
+  ASSERT_EQ(p1.code, 0) << p1.err;
+  ASSERT_EQ(p2.code, 0) << p2.err;
+  const std::string j1 = withoutTiming(p1.out.substr(p1.out.find('{')));
+  EXPECT_EQ(j1, withoutTiming(p2.out.substr(p2.out.find('{'))));
+  EXPECT_NE(j1.find("path_length_mean"), std::string::npos);
+}
+
+// A worker that throws (here an nn task with more samples than the model serves, found only
+// inside evaluate's pool) stops the run with that error and exit code 2, one line on stderr.
+TEST(Cli, AWorkerErrorStopsTheRunCleanly) {
+  const Result r =
+      run("evaluate --family sensor --protocol family --instances 2 --methods nn:250 --alphas 0.9 "
+          "--tasks 4 --truth 2000 --pool 2000 --threads 2 --json -");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;  // no partial result
+  // Progress lines, then the worker's error as the last line.
+  const std::string last = r.err.substr(r.err.rfind('\n', r.err.size() - 2) + 1);
+  EXPECT_EQ(last.rfind("obspace: error: ", 0), 0u) << r.err;
+  EXPECT_NE(last.find("trained for 30 to 200 samples, not 250"), std::string::npos) << r.err;
+}
+
+// Requests that cannot fit in memory are refused before anything is allocated, with the estimate
+// (docs/reliability.md: memory and size bounds). Each returns at once.
+TEST(Cli, HugeRequestsAreRefusedBeforeAllocating) {
+  expectCleanError("evaluate --family sensor --protocol family --truth 100000000 --tasks 100",
+                   "this evaluation (tasks, truth, pool, instances, grid) needs about");
+  expectCleanError("evaluate --family sensor --grid 2048 --threads 256 --tasks 3",
+                   "more than this machine's");
+  expectCleanError(
+      "dataset --family sensor --protocol family --pool 1000000000 --out " + file("huge.obsds", ""),
+      "this dataset (instances, pool, truth, labels) needs about");
+  // plan refuses once the scene's spaces are built (progress lines first, then the error).
+  const Result p = run("plan --scene " + std::string(OBSPACE_SOURCE_DIR) +
+                       "/tests/data/scene_moving.yaml --episodes 10000000");
+  EXPECT_EQ(p.code, 2) << p.err;
+  EXPECT_TRUE(p.out.empty()) << p.out;
+  EXPECT_NE(p.err.find("obspace: error: "), std::string::npos) << p.err;
+  EXPECT_NE(p.err.find("episodes x obstacle tracks needs about"), std::string::npos) << p.err;
+  expectCleanError("evaluate --family sensor --tasks 100000000", "--tasks");
 }

@@ -143,7 +143,11 @@ TEST(ShippedModel, FamilyModelsHandleOtherCountsOffsetsAndSpreads) {
 TEST(ShippedModel, FamilyModelsCertifiedOnFewInstancesKeepCorrectnessOnFreshOnes) {
   registerLearnedGenerators();
   configureTorchRuntime(1);
-  for (const char* family : {"motion", "behavior", "sensor"}) {
+  // Under the sanitizers the behavior family (39 GMM fits) is left out: over 5 minutes at -O1.
+  const std::vector<const char*> families =
+      test::kSanitized ? std::vector<const char*>{"motion", "sensor"}
+                       : std::vector<const char*>{"motion", "behavior", "sensor"};
+  for (const char* family : families) {
     scenarios::EvaluationConfig c;
     c.family = family;
     c.protocol = scenarios::Protocol::kFamily;

@@ -53,6 +53,32 @@ TEST(Samples, RejectsIdenticalAndCollinear) {
   EXPECT_THROW(Samples{vertical}, InvalidInput);
 }
 
+// Found by fuzzing (tests/fuzz/corpus/generators/regression_kde_nan.bin): coordinates near 1e6 m
+// spread below their floating-point resolution, and huge ones whose squares overflow, made NaN
+// KDE grids. Both are refused at the edge now, with the reason.
+TEST(Samples, RejectsHugeCoordinatesAndSpreadsBelowTheirPrecision) {
+  PointMatrix p = grid(12);
+  p(3, 0) = 2e12;
+  EXPECT_THROW(Samples{p}, InvalidInput);
+  PointMatrix far = grid(12);
+  far.array() *= 1e-8;
+  far.col(0).array() += 1e6;
+  try {
+    Samples s(far);
+    FAIL() << "a 1e-8 m spread at 1e6 m accepted";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("floating-point precision"), std::string::npos)
+        << e.what();
+  }
+  PointMatrix ok = grid(12);
+  ok.array() *= 1e-4;  // 0.1 mm at 1e6 m: resolved
+  ok.col(0).array() += 1e6;
+  EXPECT_NO_THROW(Samples{ok});
+  PointMatrix tiny = grid(12);
+  tiny.array() *= 1e-9;  // a nanometre spread at the origin is fine
+  EXPECT_NO_THROW(Samples{tiny});
+}
+
 TEST(MinMaxNormalizer, MapsToUnitSquareAndBack) {
   const Samples s(test::mixture(500, 3));
   const MinMaxNormalizer norm(s);

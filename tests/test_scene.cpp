@@ -98,6 +98,11 @@ TEST(Scene, BadScenesNameTheKey) {
       {replaced(kValid, "visible: 60", "visible: 3"), "obstacles[0].visible: 3 is out of range"},
       {replaced(kValid, "visible: 60}", "visible: 60, colour: red}"),
        "obstacles[0].colour: unknown key"},
+      // Found by fuzzing (tests/fuzz/corpus/scene/regression_list_as_key.yaml): a key that is
+      // itself a list escaped as a yaml-cpp conversion error, not a scene error.
+      {replaced(kValid, "world: {x:", "world: {[1, 2]: 0, x:"),
+       "world: has a key that is not a name"},
+      {replaced(kValid, "episodes: 4", "[episodes]: 4"), "scene: has a key that is not a name"},
       {replaced(kValid, "visible: 60}", "visible: 60, model: nowhere.obsnn}"),
        "obstacles[0].model: model file"},
       {replaced(kValid, "position: [-3, 0.5]", "position: [-9, 0]"),

@@ -2,6 +2,7 @@
 # calibration, and where shipped models are found. LibTorch stays in its sources (private).
 obspace_add_library(learned SOURCES
   src/container.cpp
+  src/model_file.cpp
   src/models.cpp
   src/nn_dataset.cpp
   src/nn_model.cpp

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <istream>
 #include <limits>
 #include <optional>
 #include <string>
@@ -49,7 +50,10 @@ PointMatrix readPointsCsv(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in)
     throw InvalidInput(where + ": cannot be opened for reading");
+  return readPointsCsv(in, where);
+}
 
+PointMatrix readPointsCsv(std::istream& in, const std::string& where) {
   std::vector<double> xs, ys;
   std::string line;
   std::size_t line_no = 0;

@@ -131,6 +131,8 @@ KdeGrid::KdeGrid(const Samples& samples, const Frame& frame, const KdeOptions& o
   lo_ = qmin - options.padding * sigma;
   const Point2 hi = qmax + options.padding * sigma;
   cell_ = (hi - lo_) / static_cast<double>(n_);
+  if (!(cell_.x() > 0.0 && cell_.y() > 0.0) || !cell_.allFinite() || !lo_.allFinite())
+    throw InvalidInput("the samples are too concentrated for a KDE grid in this frame");
 
   // Linear binning onto cell centres: each sample splits its unit weight over the 4 nearest.
   const int n = n_;

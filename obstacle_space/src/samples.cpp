@@ -1,7 +1,10 @@
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/samples.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <sstream>
 #include <string>
 
 #include <Eigen/Eigenvalues>
@@ -20,6 +23,9 @@ Samples::Samples(PointMatrix points) : points_(std::move(points)) {
     if (!std::isfinite(points_(i, 0)) || !std::isfinite(points_(i, 1))) {
       throw InvalidInput("sample " + std::to_string(i) + " has a NaN or infinite coordinate");
     }
+    if (std::abs(points_(i, 0)) > kMaxCoordinate || std::abs(points_(i, 1)) > kMaxCoordinate) {
+      throw InvalidInput("sample " + std::to_string(i) + " lies beyond 1e12 m of the origin");
+    }
   }
   if (n < kMinCount) {
     throw InvalidInput("need at least " + std::to_string(kMinCount) + " samples, got " +
@@ -34,6 +40,19 @@ Samples::Samples(PointMatrix points) : points_(std::move(points)) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov, Eigen::EigenvaluesOnly);
   if (eig.eigenvalues()(0) <= 1e-12 * eig.eigenvalues()(1)) {
     throw InvalidInput("all samples lie on one line; a 2-D spread is needed");
+  }
+  // Spreads finer than the coordinates' floating-point resolution: fewer than 10^4 representable
+  // steps across one standard deviation along the minor axis (sd 2.2e-6 m at 1e6 m from the
+  // origin) leave every later step at rounding noise.
+  const double magnitude = points_.cwiseAbs().maxCoeff();
+  const double resolution = 1e4 * std::numeric_limits<double>::epsilon() * magnitude;
+  if (!(std::sqrt(eig.eigenvalues()(0)) > resolution)) {
+    std::ostringstream m;
+    m << "the samples spread less than floating-point precision resolves at their distance from "
+         "the origin (minor-axis sd "
+      << std::sqrt(std::max(0.0, eig.eigenvalues()(0))) << " m at " << magnitude
+      << " m; subtract an origin first)";
+    throw InvalidInput(m.str());
   }
 }
 

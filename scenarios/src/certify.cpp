@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -201,6 +202,9 @@ void saveCertificate(const std::filesystem::path& path, const Certificate& c) {
 }
 
 Certificate loadCertificate(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InvalidInput(path.string() + ": cannot open the certificate (not a file)");
   std::ifstream in(path);
   if (!in)
     throw InvalidInput(path.string() + ": cannot open the certificate");

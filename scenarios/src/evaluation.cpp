@@ -1,5 +1,6 @@
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/generators.hpp>
+#include <obspace/obstacle_space/limits.hpp>
 #include <obspace/obstacle_space/parallel.hpp>
 #include <obspace/scenarios/certify.hpp>
 #include <obspace/scenarios/evaluation.hpp>
@@ -177,6 +178,29 @@ std::uint64_t evaluationInstanceSeed(std::uint64_t seed, int k) {
   return streamSeed("evaluate/instance", seed, static_cast<std::uint64_t>(k));
 }
 
+namespace {
+
+// Task counts are ints and jobs are tasks x alphas: bounded well inside int.
+constexpr int kMaxTasks = 10000000;
+
+// Bytes an evaluation holds at its peak: every instance's truth and pool (evaluated and
+// calibration instances), one result cell per method, alpha and task, and a KDE grid with its
+// zero-padded FFT buffers per thread. Doubles: the counts may be absurd.
+double memoryEstimate(const EvaluationConfig& c) {
+  const double per_instance =
+      16.0 * (static_cast<double>(c.truth) + static_cast<double>(poolSize(c)));
+  const double instances =
+      static_cast<double>(instanceCount(c)) +
+      (c.calibrate > 0.0 || c.certify > 0.0 ? std::max(c.calibration_instances, 1) : 0);
+  const double cells = 24.0 * static_cast<double>(c.methods.size()) *
+                       static_cast<double>(c.alphas.size()) *
+                       (static_cast<double>(c.tasks) + std::max(c.calibration_tasks, 0));
+  const double grid = 2.0 * c.generators.kde.grid_size;
+  return instances * per_instance + cells + resolveThreads(c.threads) * 48.0 * grid * grid;
+}
+
+}  // namespace
+
 void validate(const EvaluationConfig& c) {
   makeFamily(c.family);
   if (c.methods.empty())
@@ -196,8 +220,8 @@ void validate(const EvaluationConfig& c) {
     throw InvalidInput("no alphas to evaluate");
   for (double a : c.alphas)
     requireAlpha(a);
-  if (c.tasks < 1)
-    throw InvalidInput("tasks must be at least 1");
+  if (c.tasks < 1 || c.tasks > kMaxTasks || c.calibration_tasks > kMaxTasks)
+    throw InvalidInput("tasks must be between 1 and " + std::to_string(kMaxTasks));
   for (const std::string& path : c.certificates) {
     const Certificate cert = loadCertificate(path);
     if (c.protocol != Protocol::kFamily)
@@ -223,6 +247,7 @@ void validate(const EvaluationConfig& c) {
   }
   if (c.threads < 0)
     throw InvalidInput("threads must be >= 0");
+  requireMemory(memoryEstimate(c), "this evaluation (tasks, truth, pool, instances, grid)");
   if (c.certify != 0.0) {
     if (c.calibrate > 0.0)
       throw InvalidInput("certify and calibrate exclude each other");

@@ -10,6 +10,14 @@
 
 namespace obspace::test {
 
+/// True in the sanitizer builds (the `debug` preset's ASan + UBSan, the `tsan` preset), where the
+/// few longest tests run on fewer or smaller cases (docs/reliability.md says which).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 /// The axis-aligned square with lower-left corner (x0, y0).
 inline ConvexPolygon square(double x0, double y0, double side) {
   return ConvexPolygon(

@@ -45,17 +45,24 @@ void writeContainer(const std::filesystem::path& path, const char magic[8], std:
 
 Container readContainer(const std::filesystem::path& path, const char magic[8],
                         std::uint32_t version, const char* what) {
-  const std::string where = path.string() + ": ";
   std::ifstream f(path, std::ios::binary);
   if (!f)
-    throw InvalidInput(where + "cannot open " + what + " file");
+    throw InvalidInput(path.string() + ": cannot open " + what + " file");
   const std::string data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  return parseContainer(data, magic, version, what, path.string());
+}
+
+Container parseContainer(const std::string& data, const char magic[8], std::uint32_t version,
+                         const char* what, const std::string& name) {
+  const std::string where = name + ": ";
   if (data.size() < 8 || std::memcmp(data.data(), magic, 8) != 0) {
     throw InvalidInput(where + "not an obspace " + what + " file");
   }
   std::size_t at = 8;
-  auto need = [&](std::size_t n) {
-    if (data.size() < at + n + 8)
+  // Every length is checked against the bytes that are left (the trailing checksum excluded)
+  // before anything is allocated or copied: no length in a corrupt file can overflow or allocate.
+  auto need = [&](std::uint64_t n) {
+    if (data.size() < at + 8 || n > data.size() - at - 8)
       throw InvalidInput(where + what + " file is truncated");
   };
   auto get = [&](auto& v) {
@@ -77,7 +84,7 @@ Container readContainer(const std::filesystem::path& path, const char magic[8],
   at += len;
   std::uint64_t count = 0;
   get(count);
-  if (count > (1u << 24))
+  if (count > (1u << 24) || count > (data.size() - at) / 8)
     throw InvalidInput(where + what + " file is corrupt (section count)");
   for (std::uint64_t k = 0; k < count; ++k) {
     get(len);

@@ -26,5 +26,9 @@ void writeContainer(const std::filesystem::path& path, const char magic[8], std:
 /// (missing, not this kind of file, unsupported version, truncated, checksum mismatch).
 Container readContainer(const std::filesystem::path& path, const char magic[8],
                         std::uint32_t version, const char* what);
+/// The same on a file's bytes; `name` names it in messages. Every length is checked against the
+/// bytes left before anything is allocated.
+Container parseContainer(const std::string& data, const char magic[8], std::uint32_t version,
+                         const char* what, const std::string& name);
 
 }  // namespace obspace::detail

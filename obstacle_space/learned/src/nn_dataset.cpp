@@ -8,13 +8,10 @@
 #include <obspace/learned/nn.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
-#include "container.hpp"
+#include "dataset_file.hpp"
 
 namespace obspace {
 namespace {
-
-constexpr char kDatasetMagic[8] = {'O', 'B', 'S', 'P', 'D', 'S', 'E', 'T'};
-constexpr std::uint32_t kDatasetVersion = 1;
 
 std::string bytesOf(const double* p, std::size_t n) {
   return std::string(reinterpret_cast<const char*>(p), n * sizeof(double));
@@ -24,7 +21,8 @@ PointMatrix pointsFrom(const std::string& bytes, const std::string& where) {
   if (bytes.size() % (2 * sizeof(double)) != 0)
     throw InvalidInput(where + ": corrupt point block");
   PointMatrix p(static_cast<Eigen::Index>(bytes.size() / (2 * sizeof(double))), 2);
-  std::memcpy(p.data(), bytes.data(), bytes.size());
+  if (!bytes.empty())
+    std::memcpy(p.data(), bytes.data(), bytes.size());
   if (!p.allFinite())
     throw InvalidInput(where + ": non-finite values in dataset");
   return p;
@@ -81,13 +79,16 @@ void saveDataset(const std::filesystem::path& path, const Dataset& d) {
     h[set == &d.train ? "train" : "validation"] = list;
   }
   c.header = h.dump();
-  detail::writeContainer(path, kDatasetMagic, kDatasetVersion, c);
+  detail::writeContainer(path, detail::kDatasetMagic, detail::kDatasetVersion, c);
 }
 
 Dataset loadDataset(const std::filesystem::path& path) {
-  const detail::Container c =
-      detail::readContainer(path, kDatasetMagic, kDatasetVersion, "dataset");
-  const std::string where = path.string();
+  return detail::datasetFrom(
+      detail::readContainer(path, detail::kDatasetMagic, detail::kDatasetVersion, "dataset"),
+      path.string());
+}
+
+Dataset detail::datasetFrom(const detail::Container& c, const std::string& where) {
   Dataset d;
   try {
     const auto h = nlohmann::json::parse(c.header);
@@ -96,6 +97,12 @@ Dataset loadDataset(const std::filesystem::path& path) {
     d.seed = h.at("seed").get<std::uint64_t>();
     d.alphas = h.at("alphas").get<std::vector<double>>();
     d.command = h.value("command", "");
+    for (std::size_t k = 0; k < d.alphas.size(); ++k) {
+      if (!(d.alphas[k] > 0.0 && d.alphas[k] < 1.0) || (k > 0 && !(d.alphas[k] > d.alphas[k - 1])))
+        throw InvalidInput(where + ": corrupt dataset header (alphas must increase within (0, 1))");
+    }
+    if (d.alphas.empty())
+      throw InvalidInput(where + ": corrupt dataset header (no alphas)");
     std::size_t section = 0;
     for (const char* key : {"train", "validation"}) {
       auto& set = std::string(key) == "train" ? d.train : d.validation;
@@ -109,11 +116,15 @@ Dataset loadDataset(const std::filesystem::path& path) {
         const std::string& lb = c.sections[section++];
         const auto counts = e.at("labels").get<std::vector<std::size_t>>();
         std::size_t total = 0;
-        for (std::size_t n : counts)
+        for (std::size_t n : counts) {
+          if (n > lb.size() / sizeof(Quad) - total)
+            throw InvalidInput(where + ": dataset header does not match its data");
           total += n;
+        }
         if (inst.pool.rows() != e.at("pool").get<Eigen::Index>() ||
             inst.truth.rows() != e.at("truth").get<Eigen::Index>() ||
-            lb.size() != total * sizeof(Quad) ||
+            lb.size() != total * sizeof(Quad) || inst.pool.rows() == 0 ||
+            (&set == &d.validation && inst.truth.rows() == 0) ||
             (!counts.empty() && counts.size() != d.alphas.size())) {
           throw InvalidInput(where + ": dataset header does not match its data");
         }

@@ -12,6 +12,8 @@
 
 #include <obspace/learned/nn.hpp>
 
+#include "model_file.hpp"
+
 namespace obspace::detail {
 
 /// alpha token + embedded points -> encoder -> 2-layer head on the alpha token (paper Sec.
@@ -45,8 +47,6 @@ inline int featureCount(const NnConfig& c) {
 inline int outputCount(const NnConfig& c) {
   return supportOutput(c) ? 2 + c.directions : 8;
 }
-/// Throws InvalidInput for sizes or modes the network cannot be built with.
-void checkConfig(const NnConfig& c);
 
 /// The alpha feature fed to the alpha embedding: (alpha - 0.9) / 0.1, order 1 over 0.8..0.99.
 inline double alphaFeature(double alpha) {
@@ -70,11 +70,6 @@ struct Batch {
   torch::Tensor points, features;
   std::vector<SetFrame> frames;
 };
-/// With `fixed` given, every set is normalised with that one min and range (a model of one known
-/// obstacle), else each with its own.
-struct Normalizer {
-  Point2 lo, span;
-};
 /// The frame of one set: min-max (fixed or its own), or whitened.
 SetFrame setFrame(const PointMatrix& set, const NnConfig& c,
                   const std::optional<Normalizer>& fixed);
@@ -93,14 +88,6 @@ ConvexPolygon outputPolygon(const float* row, const SetFrame& frame, const NnCon
 inline ConvexPolygon scaled(const ConvexPolygon& p, double s) {
   return p.scaled(s);
 }
-
-struct ModelState {
-  NnConfig config;
-  std::string family, protocol, manifest = "{}";
-  std::vector<double> alphas, scales;
-  std::optional<Normalizer> fixed;       ///< normalisation: fixed (known obstacle) or per set
-  int visible_min = 0, visible_max = 0;  ///< accepted sample counts (0: any)
-};
 
 }  // namespace obspace::detail
 

@@ -3,36 +3,21 @@
 #include <malloc.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <mutex>
 #include <numbers>
 #include <optional>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
 #include <obspace/obstacle_space/error.hpp>
 
 #include "container.hpp"
+#include "model_file.hpp"
 #include "nn_internal.hpp"
 
 namespace obspace {
 namespace detail {
-
-void checkConfig(const NnConfig& c) {
-  if (c.d_model < 4 || c.heads < 1 || c.d_model % c.heads != 0 || c.layers < 1 ||
-      c.feedforward < 1 || c.head_hidden < 1 || !(c.dropout >= 0.0 && c.dropout < 1.0)) {
-    throw InvalidInput("invalid network sizes (d_model must be a multiple of heads)");
-  }
-  if (c.input != "minmax" && c.input != "whiten" && c.input != "whiten-scale") {
-    throw InvalidInput("network input must be minmax, whiten or whiten-scale, not '" + c.input +
-                       "'");
-  }
-  if (c.output != "quad" && c.output != "support")
-    throw InvalidInput("network output must be quad or support, not '" + c.output + "'");
-  if (supportOutput(c) && (c.directions < 3 || c.directions > 64))
-    throw InvalidInput("support output needs 3 to 64 directions");
-}
 
 NetImpl::NetImpl(const NnConfig& c) {
   checkConfig(c);
@@ -217,33 +202,6 @@ ConvexPolygon outputPolygon(const float* row, const SetFrame& f, const NnConfig&
 
 namespace {
 
-constexpr char kModelMagic[8] = {'O', 'B', 'S', 'P', 'N', 'N', 'E', 'T'};
-constexpr std::uint32_t kModelVersion = 1;
-
-nlohmann::json configJson(const NnConfig& c) {
-  return {{"d_model", c.d_model},
-          {"heads", c.heads},
-          {"layers", c.layers},
-          {"feedforward", c.feedforward},
-          {"head_hidden", c.head_hidden},
-          {"dropout", c.dropout},
-          {"input", c.input},
-          {"output", c.output},
-          {"directions", c.directions}};
-}
-
-// Model files written before whitened input and support output have neither key.
-NnConfig configFrom(const nlohmann::json& j) {
-  NnConfig c{j.at("d_model").get<int>(),     j.at("heads").get<int>(),
-             j.at("layers").get<int>(),      j.at("feedforward").get<int>(),
-             j.at("head_hidden").get<int>(), j.at("dropout").get<double>()};
-  c.input = j.value("input", std::string("minmax"));
-  c.output = j.value("output", std::string("quad"));
-  c.directions = j.value("directions", 16);
-  detail::checkConfig(c);
-  return c;
-}
-
 // Calibration scale at alpha: linear interpolation between the trained alphas, clamped.
 double scaleAt(const std::vector<double>& alphas, const std::vector<double>& scales, double a) {
   if (alphas.empty())
@@ -261,7 +219,15 @@ double scaleAt(const std::vector<double>& alphas, const std::vector<double>& sca
 
 }  // namespace
 
+namespace {
+// The intra-op thread count configureTorchRuntime asked for (0: never called). LibTorch's
+// OpenMP thread count belongs to each thread, so inference applies it on the thread it runs on:
+// results then do not depend on which worker runs a task.
+std::atomic<int> g_torch_threads{0};
+}  // namespace
+
 void configureTorchRuntime(int threads) {
+  g_torch_threads = std::max(1, threads);
   static std::once_flag once;
   std::call_once(once, [] {
     // LibTorch's large buffers: keep them in the heap instead of mmap/munmap per allocation
@@ -310,66 +276,26 @@ void NnModel::setCalibration(std::vector<double> scales) {
 void NnModel::save(const std::filesystem::path& path) const {
   const std::lock_guard<std::mutex> lock(impl_->mutex);
   detail::Container c;
-  c.header =
-      nlohmann::json{
-          {"family", impl_->state.family},
-          {"protocol", impl_->state.protocol},
-          {"config", configJson(impl_->state.config)},
-          {"alphas", impl_->state.alphas},
-          {"scales", impl_->state.scales},
-          {"normalization", impl_->state.fixed ? "fixed" : "set"},
-          {"fixed_lo", impl_->state.fixed ? std::vector<double>{impl_->state.fixed->lo.x(),
-                                                                impl_->state.fixed->lo.y()}
-                                          : std::vector<double>{}},
-          {"fixed_span", impl_->state.fixed ? std::vector<double>{impl_->state.fixed->span.x(),
-                                                                  impl_->state.fixed->span.y()}
-                                            : std::vector<double>{}},
-          {"visible_min", impl_->state.visible_min},
-          {"visible_max", impl_->state.visible_max},
-          {"manifest", nlohmann::json::parse(impl_->state.manifest)}}
-          .dump();
+  c.header = detail::modelHeaderJson(impl_->state);
   torch::serialize::OutputArchive archive;
   impl_->net->save(archive);
   std::ostringstream bytes;
   archive.save_to(bytes);
   c.sections.push_back(bytes.str());
-  detail::writeContainer(path, kModelMagic, kModelVersion, c);
+  detail::writeContainer(path, detail::kModelMagic, detail::kModelVersion, c);
 }
 
 std::shared_ptr<NnModel> NnModel::load(const std::filesystem::path& path) {
-  const detail::Container c = detail::readContainer(path, kModelMagic, kModelVersion, "model");
+  const detail::Container c =
+      detail::readContainer(path, detail::kModelMagic, detail::kModelVersion, "model");
   auto impl = std::make_unique<Impl>();
-  try {
-    const auto h = nlohmann::json::parse(c.header);
-    impl->state.family = h.at("family").get<std::string>();
-    impl->state.protocol = h.at("protocol").get<std::string>();
-    try {
-      impl->state.config = configFrom(h.at("config"));
-    } catch (const InvalidInput& e) {
-      throw InvalidInput(path.string() + ": corrupt model header (" + e.what() + ")");
-    }
-    impl->state.visible_min = h.value("visible_min", 0);
-    impl->state.visible_max = h.value("visible_max", 0);
-    if (impl->state.visible_min < 0 || impl->state.visible_max < impl->state.visible_min)
-      throw InvalidInput(path.string() + ": corrupt model sample-count range");
-    impl->state.alphas = h.at("alphas").get<std::vector<double>>();
-    impl->state.scales = h.at("scales").get<std::vector<double>>();
-    impl->state.manifest = h.at("manifest").dump();
-    if (h.at("normalization").get<std::string>() == "fixed") {
-      const auto lo = h.at("fixed_lo").get<std::vector<double>>();
-      const auto span = h.at("fixed_span").get<std::vector<double>>();
-      if (lo.size() != 2 || span.size() != 2 || !(span[0] > 0.0) || !(span[1] > 0.0)) {
-        throw InvalidInput(path.string() + ": corrupt model normaliser");
-      }
-      impl->state.fixed = detail::Normalizer{Point2(lo[0], lo[1]), Point2(span[0], span[1])};
-    }
-    if (impl->state.alphas.size() != impl->state.scales.size() || c.sections.size() != 1) {
-      throw InvalidInput(path.string() + ": corrupt model header");
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw InvalidInput(path.string() + ": corrupt model header (" + e.what() + ")");
-  }
+  impl->state = detail::parseModelHeader(c, path.string());
   impl->net = detail::Net(impl->state.config);
+  // LibTorch's archive replaces each tensor whatever its shape: the shapes the header's network
+  // has are checked after loading, and every weight must be finite.
+  std::vector<std::vector<std::int64_t>> shapes;
+  for (const torch::Tensor& t : impl->net->parameters())
+    shapes.push_back(t.sizes().vec());
   try {
     std::istringstream bytes(c.sections[0]);
     torch::serialize::InputArchive archive;
@@ -378,6 +304,15 @@ std::shared_ptr<NnModel> NnModel::load(const std::filesystem::path& path) {
   } catch (const c10::Error& e) {
     throw InvalidInput(path.string() + ": model weights do not load (" +
                        std::string(e.what_without_backtrace()) + ")");
+  }
+  const std::vector<torch::Tensor> loaded = impl->net->parameters();
+  for (std::size_t k = 0; k < loaded.size(); ++k) {
+    if (k >= shapes.size() || loaded[k].sizes().vec() != shapes[k] ||
+        loaded[k].scalar_type() != torch::kFloat32) {
+      throw InvalidInput(path.string() + ": model weights do not match the header's network");
+    }
+    if (!torch::isfinite(loaded[k]).all().item<bool>())
+      throw InvalidInput(path.string() + ": model weights are not finite");
   }
   impl->net->eval();
   return std::make_shared<NnModel>(std::move(impl));
@@ -408,6 +343,8 @@ std::vector<ConvexPolygon> NnModel::generate(const std::vector<const Samples*>& 
     return samples[a]->size() < samples[b]->size();
   });
   const std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (const int want = g_torch_threads.load(); want > 0 && at::get_num_threads() != want)
+    at::set_num_threads(want);
   c10::InferenceMode guard;
   for (std::size_t begin = 0; begin < order.size();) {
     std::size_t end = begin;

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/limits.hpp>
 
 #include "container.hpp"
 #include "nn_internal.hpp"
@@ -227,6 +228,19 @@ std::vector<double> calibrateModel(NnModel& model, const Dataset& d, const Train
   return scales;
 }
 
+namespace {
+
+// Bytes of a training step's activations, forward and backward (3x the forward's): per token
+// and layer the attention and feed-forward activations and the attention weights.
+double stepMemory(const NnConfig& net, int batch, int visible, Eigen::Index truth) {
+  const double tokens = static_cast<double>(batch) * (visible + 1.0);
+  const double per_token =
+      12.0 * net.d_model + 2.0 * net.feedforward + 2.0 * net.heads * (visible + 1.0);
+  return 3.0 * 4.0 * tokens * net.layers * per_token + 16.0 * batch * static_cast<double>(truth);
+}
+
+}  // namespace
+
 std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
                                     const std::function<void(const TrainProgress&)>& progress) {
   if (d.validation.empty())
@@ -267,6 +281,8 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
     throw InvalidInput("training pool smaller than a visible set (plus 20 held-out samples)");
   const Eigen::Index truth_m =
       coverage ? std::min<Eigen::Index>(cfg.coverage_truth, min_pool - vmax) : 0;
+  requireMemory(stepMemory(cfg.net, cfg.batch, vmax, truth_m),
+                "a training step (batch, visible_max, network sizes)");
   torch::manual_seed(cfg.seed);
   const auto start = std::chrono::steady_clock::now();
 

@@ -1,6 +1,7 @@
 #include <obspace/experiments/dataset.hpp>
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/generators.hpp>
+#include <obspace/obstacle_space/limits.hpp>
 #include <obspace/obstacle_space/parallel.hpp>
 
 #include <algorithm>
@@ -30,6 +31,10 @@ Dataset buildDataset(const DatasetSpec& spec, const ProgressFn& progress) {
     requireAlpha(a);
   if (spec.alphas.empty())
     throw InvalidInput("dataset needs at least one alpha");
+  if (!std::is_sorted(spec.alphas.begin(), spec.alphas.end()) ||
+      std::adjacent_find(spec.alphas.begin(), spec.alphas.end()) != spec.alphas.end()) {
+    throw InvalidInput("dataset alphas must be given in increasing order, each once");
+  }
   if (spec.labels < 0 || (spec.labels > 0 && spec.label_frames < spec.labels)) {
     throw InvalidInput("dataset needs 0 <= labels <= label frames (0: no expert labels)");
   }
@@ -40,6 +45,16 @@ Dataset buildDataset(const DatasetSpec& spec, const ProgressFn& progress) {
   const Eigen::Index pool = orDefault(spec.pool, paper, 200000, 2000);
   const Eigen::Index label_truth = orDefault(spec.label_truth, paper, 50000, 10000);
   const Eigen::Index validation_truth = orDefault(spec.validation_truth, paper, 50000, 20000);
+  if (pool < 1 || label_truth < 1 || validation_truth < 1)
+    throw InvalidInput("dataset pool and truth sizes must be >= 1");
+  const int ntrain = paper ? 1 : spec.instances;
+  const int nval = paper ? 1 : spec.validation_instances;
+  // The dataset in memory: every instance's pool and truth, and the labels (8 doubles each).
+  const double points = static_cast<double>(ntrain) * static_cast<double>(pool + label_truth) +
+                        static_cast<double>(nval) * static_cast<double>(pool + validation_truth);
+  const double labels = static_cast<double>(ntrain) * static_cast<double>(spec.alphas.size()) *
+                        static_cast<double>(spec.labels);
+  requireMemory(16.0 * points + 64.0 * labels, "this dataset (instances, pool, truth, labels)");
   const ExpertGenerator expert(spec.expert.kde, 1, spec.expert.expert_tolerance);
 
   Dataset d;
@@ -50,8 +65,6 @@ Dataset buildDataset(const DatasetSpec& spec, const ProgressFn& progress) {
 
   // Jobs: training instances (labelled), then validation instances (truth only). Under the
   // paper protocol both are the one instance, drawn from different streams.
-  const int ntrain = paper ? 1 : spec.instances;
-  const int nval = paper ? 1 : spec.validation_instances;
   d.train.resize(static_cast<std::size_t>(ntrain));
   d.validation.resize(static_cast<std::size_t>(nval));
   std::atomic<int> done{0};

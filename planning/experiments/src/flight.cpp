@@ -167,6 +167,8 @@ FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<Obs
   for (const ObstacleTrack& track : tracks) {
     if (track.positions.empty())
       throw InvalidInput("flight: obstacle track without positions");
+    if (!(track.dt > 0.0) || !std::isfinite(track.dt))
+      throw InvalidInput("flight: obstacle track with a time step that is not positive");
     b2BodyDef def;
     def.type = b2_kinematicBody;
     def.allowSleep = false;

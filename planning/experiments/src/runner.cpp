@@ -2,6 +2,7 @@
 #include <obspace/experiments/problem.hpp>
 #include <obspace/experiments/runner.hpp>
 #include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/limits.hpp>
 #include <obspace/obstacle_space/parallel.hpp>
 #include <obspace/scenarios/certify.hpp>
 #include <obspace/scenarios/family.hpp>
@@ -313,6 +314,11 @@ std::vector<std::vector<ObstacleTrack>> realiseTruths(const Scene& scene,
                                                       int episodes, std::uint64_t seed) {
   const double track_dt = std::min(0.5, scene.slice / 2.0);
   const double track_end = scene.horizon + flightConfig(scene).settle + 1.0;
+  // Each episode's track of each obstacle, and the realised positions on the way (2x).
+  double points = 0.0;
+  for (const PlacedObstacle& o : obstacles)
+    points += o.instance->moving() ? std::floor(track_end / track_dt) + 1.0 : 1.0;
+  requireMemory(2.0 * 16.0 * points * episodes, scene.path + ": episodes x obstacle tracks");
   std::vector<std::vector<ObstacleTrack>> tracks(static_cast<std::size_t>(episodes));
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     const PlacedObstacle& o = obstacles[i];

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -30,6 +31,8 @@ class Map {
       fail(where_.empty() ? "scene" : where_, "must be a mapping");
     std::set<std::string> ok(allowed.begin(), allowed.end());
     for (const auto& kv : node_) {
+      if (!kv.first.IsScalar())
+        fail(where_.empty() ? "scene" : where_, "has a key that is not a name");
       const std::string k = kv.first.as<std::string>();
       if (!ok.count(k)) {
         std::string list;
@@ -209,12 +212,25 @@ std::size_t applyCertificate(Scene& scene, const std::string& path) {
   return applied;
 }
 
-Scene loadScene(const std::string& path) {
+namespace {
+Scene parseSceneYaml(const std::string& text, const std::string& path);
+}  // namespace
+
+Scene parseScene(const std::string& text, const std::string& path) {
+  // Every YAML node access above is checked; this net turns any yaml-cpp error that escapes the
+  // checks (found by fuzzing: a key that is itself a list) into a message naming the file.
+  try {
+    return parseSceneYaml(text, path);
+  } catch (const YAML::Exception& e) {
+    throw InvalidInput(path + ": not a valid scene (" + e.what() + ")");
+  }
+}
+
+namespace {
+Scene parseSceneYaml(const std::string& text, const std::string& path) {
   YAML::Node root;
   try {
-    if (!std::filesystem::is_regular_file(path))
-      throw InvalidInput(path + ": scene file not found");
-    root = YAML::LoadFile(path);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw InvalidInput(path + ": not a valid YAML scene (" + e.what() + ")");
   }
@@ -335,6 +351,8 @@ Scene loadScene(const std::string& path) {
       if (!certs.IsMap())
         m.fail(where + ".certificates", "must map methods to certificate files");
       for (const auto& kv : certs) {
+        if (!kv.first.IsScalar())
+          m.fail(where + ".certificates", "must map method names to certificate files");
         const std::string method = kv.first.as<std::string>();
         const std::string key = where + ".certificates." + method;
         if (!kv.second.IsScalar())
@@ -356,24 +374,43 @@ Scene loadScene(const std::string& path) {
     if (o.family == "behavior" && o.time_offset + (family->moving() ? s.horizon : 0.0) > 150.0)
       m.fail(where + ".time_offset",
              "time_offset + time.horizon must be <= 150 s (the behavior predictor's span)");
-    // Refuse an obstacle whose central alpha region lies within the separation radius of the
-    // start at t = 0 or of the goal at the horizon.
-    o.built = family->instance(o.instance);
-    const scenarios::InstancePtr& inst = o.built;
-    for (const auto& [what, p, t] : {std::tuple{"start at t = 0", s.start, 0.0},
-                                     std::tuple{"goal at the horizon", s.goal, s.horizon}}) {
-      const double d = distanceToCentralRegion(*inst, o, p, t, s.alpha);
-      if (d <= s.separation) {
-        std::ostringstream msg;
-        msg << "overlaps the ego's " << what << ": the region holding alpha of its positions is "
-            << d << " m from it, within the separation radius " << s.separation << " m";
-        m.fail(where, msg.str());
-      }
-    }
     s.obstacles.push_back(std::move(o));
   }
   if (const std::string error = plannerMismatch(s); !error.empty())
     planner.fail("planner.name", error);
+  return s;
+}
+}  // namespace
+
+void buildSceneObstacles(Scene& s) {
+  for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
+    SceneObstacle& o = s.obstacles[i];
+    if (!o.built)
+      o.built = scenarios::makeFamily(o.family)->instance(o.instance);
+    // Refuse an obstacle whose central alpha region lies within the separation radius of the
+    // start at t = 0 or of the goal at the horizon.
+    for (const auto& [what, p, t] : {std::tuple{"start at t = 0", s.start, 0.0},
+                                     std::tuple{"goal at the horizon", s.goal, s.horizon}}) {
+      const double d = distanceToCentralRegion(*o.built, o, p, t, s.alpha);
+      if (d <= s.separation) {
+        std::ostringstream msg;
+        msg << s.path << ": obstacles[" << i << "]: overlaps the ego's " << what
+            << ": the region holding alpha of its positions is " << d
+            << " m from it, within the separation radius " << s.separation << " m";
+        throw InvalidInput(msg.str());
+      }
+    }
+  }
+}
+
+Scene loadScene(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!std::filesystem::is_regular_file(path) || !f)
+    throw InvalidInput(path + ": scene file not found");
+  std::ostringstream text;
+  text << f.rdbuf();
+  Scene s = parseScene(text.str(), path);
+  buildSceneObstacles(s);
   return s;
 }
 

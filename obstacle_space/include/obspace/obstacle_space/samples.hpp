@@ -26,7 +26,13 @@ class Samples {
   /// bandwidth, is estimated with some stability; the paper's networks see 100.
   static constexpr Eigen::Index kMinCount = 10;
 
-  /// Validates and takes the points; throws InvalidInput naming the first offending row.
+  /// Largest coordinate accepted [m]: beyond it squared spreads lose all precision.
+  static constexpr double kMaxCoordinate = 1e12;
+
+  /// Validates and takes the points; throws InvalidInput naming the first offending row for a
+  /// NaN, infinite or out-of-range coordinate, and refuses fewer than kMinCount points, identical
+  /// or collinear points, and a spread below the floating-point resolution of the coordinates
+  /// (minor-axis sd under 10^4 epsilon times the largest |coordinate|).
   explicit Samples(PointMatrix points);
 
   /// The positions, one row per sample [m].

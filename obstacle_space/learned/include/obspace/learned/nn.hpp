@@ -190,7 +190,9 @@ class NnGenerator final : public Generator {
 void registerLearnedGenerators();
 
 /// Opt-in process tuning for LibTorch, for applications (the library never calls it): sets
-/// LibTorch's intra-op thread count, and on the first call tunes glibc's malloc so LibTorch's
+/// LibTorch's intra-op thread count (on this thread now, and on any thread when it next runs nn
+/// inference: LibTorch's OpenMP count is per thread, and results must not depend on which worker
+/// thread runs a task), and on the first call tunes glibc's malloc so LibTorch's
 /// large buffers stay in the heap (M_MMAP_MAX 0, M_TRIM_THRESHOLD 512 MiB: 6x faster batched
 /// inference, 2.6x faster training, docs/performance.md). Both are process-wide settings.
 void configureTorchRuntime(int threads);

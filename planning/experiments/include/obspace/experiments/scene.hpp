@@ -89,7 +89,16 @@ std::size_t applyCertificate(Scene& scene, const std::string& path);
 /// `plan --planner`.
 std::string plannerMismatch(const Scene& scene);
 
-/// Reads and validates a scene file; throws InvalidInput naming the file and the bad key.
+/// Parses and validates a scene's YAML text (`path` names it in messages and anchors relative
+/// model and certificate paths); the obstacles' family instances are not built yet. Throws
+/// InvalidInput naming the file and the bad key.
+Scene parseScene(const std::string& text, const std::string& path);
+
+/// Builds each obstacle's family instance (a behavior instance fits its GMM) and refuses an
+/// obstacle whose central region overlaps the ego's start or goal.
+void buildSceneObstacles(Scene& scene);
+
+/// Reads and validates a scene file: parseScene + buildSceneObstacles.
 Scene loadScene(const std::string& path);
 
 }  // namespace obspace::planning

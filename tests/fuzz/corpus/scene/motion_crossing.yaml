@@ -1,0 +1,32 @@
+# Two aircraft-like obstacles (motion family) crossing the ego UAV's corridor from opposite sides.
+name: motion_crossing
+alpha: 0.9
+world: {x: [-1000, 1000], y: [-1000, 1000]}   # m
+ego:
+  start: [-900, 0]        # m
+  goal: [900, 0]          # m
+  speed: 40               # m/s: the planner's speed bound and the cruise speed flown
+  separation: 40          # m: required separation radius
+  acceleration: 10        # m/s^2: the flight controller's limit
+  goal_tolerance: 25      # m
+time:
+  horizon: 70             # s planned
+  slice: 2.5              # s between obstacle-space slices
+planner:
+  name: STRRTstar
+  time: 5                 # s per run (STRRTstar improves its arrival time until then)
+  repetitions: 10
+episodes: 100             # flights per solved plan
+obstacles:
+  - family: motion
+    instance: 6           # heading 0.02 rad, 59 m/s, turning right
+    position: [-250, -1300]
+    rotation: 90          # flies north across the corridor
+    time_offset: 3
+    visible: 100
+  - family: motion
+    instance: 4           # heading -0.08 rad, 69 m/s, turning left
+    position: [350, 1500]
+    rotation: -90         # flies south across the corridor
+    time_offset: 3
+    visible: 100
