@@ -26,7 +26,13 @@ for t in "${targets[@]}"; do
   max_len=4096
   [[ $t == model ]] && max_len=70000
   echo "fuzz: $t (${run_limit[*]})" >&2
-  build-fuzz/bin/fuzz_"$t" "${run_limit[@]}" -max_len=$max_len -timeout=10 -rss_limit_mb=4096 \
+  log="build-fuzz/findings/$t.log"
+  if ! build-fuzz/bin/fuzz_"$t" "${run_limit[@]}" -max_len=$max_len -timeout=10 -rss_limit_mb=4096 \
     -seed=1 -print_final_stats=1 -artifact_prefix="build-fuzz/findings/$t-" \
-    "build-fuzz/corpus/$t" "tests/fuzz/corpus/$t" 2>&1 | tail -n 12
+    "build-fuzz/corpus/$t" "tests/fuzz/corpus/$t" >"$log" 2>&1; then
+    tail -n 60 "$log" >&2
+    echo "fuzz: $t found a problem; the input is in build-fuzz/findings/ (log: $log)" >&2
+    exit 1
+  fi
+  grep -E '^(Done|stat::(number_of_executed_units|average_exec_per_sec|new_units_added|peak_rss_mb))' "$log" >&2
 done

@@ -19,9 +19,9 @@ measure() {
 "$bin" example --n 150 --seed 1 >"$out/s150.csv"
 echo "| command | invocation | peak RSS [MiB] | wall [m:s] |"
 echo "|---|---|---|---|"
-measure generate-ilp "$bin" generate --input scenarios/examples/motion_arc_2000.csv --method ilp --alphas 0.9
-measure generate-optimal "$bin" generate --input scenarios/examples/motion_arc_2000.csv --method optimal --alphas 0.9
-measure generate-nn "$bin" generate --input "$out/s150.csv" --method nn --family motion --alphas 0.9
+measure generate-ilp "$bin" generate --input scenarios/examples/motion_arc_2000.csv --method ilp --alpha 0.9
+measure generate-optimal "$bin" generate --input scenarios/examples/motion_arc_2000.csv --method optimal --alpha 0.9
+measure generate-nn "$bin" generate --input "$out/s150.csv" --method nn --family motion --alpha 0.9
 measure evaluate-paper "$bin" evaluate --family motion --methods bb:100,ilp:100,gauss:100,nn:100 --tasks 100 --threads 2 --json "$out/eval.json"
 measure dataset "$bin" dataset --family sensor --protocol family --instances 1000 --validation-instances 30 --labels 0 --seed 1 --threads 2 --out "$out/sensor_cov1000.obsds"
 measure train "$bin" train --data "$out/sensor_cov1000.obsds" --out "$out/m.obsnn" --steps 200 --batch 128 --threads 2 --seed 1 --validate-every 1000 --validation-tasks 200 --d-model 32 --heads 2 --layers 1 --ff 64 --head-hidden 64 --input whiten-scale --output support --visible-min 30 --visible-max 200

@@ -17,7 +17,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 step() { echo "tsan: $*" >&2; "$@" >"$tmp/out" 2>"$tmp/err" || { cat "$tmp/err" >&2; exit 1; }; }
 step "$bin/obspace_planning_tests" --gtest_filter='Concurrency.*:Workers.*'
-step "$bin/obspace_tests" --gtest_filter='Parallel.*:Generators.SameSeedSameOutputAcrossThreads:Nn.*Batch*'
+step "$bin/obspace_tests" --gtest_filter='Parallel.*:Generators.SameSeedSameOutputAcrossThreads:Evaluation.DeterministicAcrossThreadsAndMethodLists'
 step "$bin/obspace" evaluate --family sensor --protocol family --instances 4 \
   --methods nn:100,ilp:100,gauss:100,multi:100 --alphas 0.8,0.9 --tasks 8 --truth 4000 \
   --pool 4000 --threads 2 --json "$tmp/eval.json"

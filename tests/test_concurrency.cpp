@@ -115,6 +115,9 @@ TEST(Concurrency, PlanarCheckersAnswerFourThreadsAsOne) {
     expectThreadSafe(si, *checker, *motion, name);
     EXPECT_EQ(checker->calls(), 5u * 2u * kStates) << name;  // isValid + clearance, 1 + 4 runs
     EXPECT_EQ(motion->calls(), 5u * kStates) << name;
+    // OMPL's own motion counters, bumped from four threads, lose no count either.
+    EXPECT_EQ(motion->getValidMotionCount() + motion->getInvalidMotionCount(), 5u * kStates)
+        << name;
   }
 }
 

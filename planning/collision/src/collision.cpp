@@ -385,10 +385,7 @@ bool SweptMotionValidator::checkMotion(const ompl::base::State* s1,
   } catch (...) {
     ok = false;
   }
-  if (!ok)
-    ++invalid_;
-  else
-    ++valid_;
+  countMotion(ok, valid_, invalid_);
   return ok;
 }
 

@@ -647,7 +647,7 @@ bool SpaceTimeMotionValidator::checkMotion(const ompl::base::State* s1,
   } catch (...) {
     ok = false;
   }
-  ok ? ++valid_ : ++invalid_;
+  countMotion(ok, valid_, invalid_);
   return ok;
 }
 

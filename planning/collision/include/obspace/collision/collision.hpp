@@ -94,6 +94,11 @@ class FieldQueries {
  protected:
   explicit FieldQueries(std::shared_ptr<const Field> field) : field_(std::move(field)) {}
   void countCall() const { ++calls_; }
+  /// Counts a motion in OMPL's MotionValidator::valid_ / invalid_ (plain unsigned members, read
+  /// by OMPL after planning) atomically: parallel planners check motions from several threads.
+  static void countMotion(bool ok, unsigned int& valid, unsigned int& invalid) {
+    std::atomic_ref<unsigned int>(ok ? valid : invalid).fetch_add(1, std::memory_order_relaxed);
+  }
   std::shared_ptr<const Field> field_;
 
  private:
