@@ -466,4 +466,9 @@ TEST(Cli, HugeRequestsAreRefusedBeforeAllocating) {
   EXPECT_NE(p.err.find("obspace: error: "), std::string::npos) << p.err;
   EXPECT_NE(p.err.find("episodes x obstacle tracks needs about"), std::string::npos) << p.err;
   expectCleanError("evaluate --family sensor --tasks 100000000", "--tasks");
+  expectCleanError(
+      "certify --family sensor --method gauss:100 --truth 100000000 --threads 256 "
+      "--out " +
+          file("huge.cert.json", ""),
+      "certify (truth, samples, grid, threads) needs about");
 }

@@ -1,5 +1,6 @@
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/generators.hpp>
+#include <obspace/obstacle_space/limits.hpp>
 #include <obspace/obstacle_space/parallel.hpp>
 #include <obspace/obstacle_space/version.hpp>
 #include <obspace/scenarios/certify.hpp>
@@ -31,6 +32,12 @@ void validate(const CertifyConfig& c) {
                   c.confidence_delta);
   if (c.truth < 1000)
     throw InvalidInput("certify: at least 1000 truth samples per instance");
+  // Each worker holds one instance's truth and visible samples and a zero-padded KDE grid.
+  const double grid = 2.0 * c.generators.kde.grid_size;
+  requireMemory(resolveThreads(c.threads) *
+                    (16.0 * (static_cast<double>(c.truth) + static_cast<double>(c.method.samples)) +
+                     48.0 * grid * grid),
+                "certify (truth, samples, grid, threads)");
 }
 
 }  // namespace
