@@ -29,6 +29,7 @@ option(OBSPACE_BUILD_EXPERIMENTS
 option(OBSPACE_BUILD_APPS "Build the obspace command-line apps" ${PROJECT_IS_TOP_LEVEL})
 option(OBSPACE_BUILD_TESTS "Build the obspace tests" ${PROJECT_IS_TOP_LEVEL})
 option(OBSPACE_BUILD_BENCHMARKS "Build the obspace benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(OBSPACE_WITH_MPI "Let the app run sharded under mpirun or srun when MPI is installed" ON)
 option(OBSPACE_BUILD_FUZZERS "Build the fuzz targets (tests/fuzz; docs/reliability.md)"
        ${PROJECT_IS_TOP_LEVEL})
 

@@ -13,7 +13,13 @@ add_executable(obspace
   obspace/cmd_train.cpp
   obspace/common.cpp
   obspace/plot.cpp
+  obspace/processes.cpp
 )
+if(MPI_CXX_FOUND)
+  # Only the app links MPI: the libraries take a Cluster (cluster.hpp) and never start MPI.
+  target_link_libraries(obspace PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(obspace PRIVATE OBSPACE_HAVE_MPI=1)
+endif()
 target_link_libraries(obspace PRIVATE obspace::experiments CLI11::CLI11
                                       nlohmann_json::nlohmann_json PkgConfig::CAIRO obspace_warnings)
 # The installed app finds its libraries relative to itself, so a relocated prefix still works.

@@ -67,8 +67,19 @@ macro(obspace_find_experiments)
   obspace_require(yaml-cpp_FOUND libyaml-cpp-dev)
 endmacro()
 
-# The apps: CLI11, Cairo (pictures), nlohmann_json; benchmarks and tests their own.
+# The apps: CLI11, Cairo (pictures), nlohmann_json; benchmarks and tests their own. MPI (the C
+# API, FindMPI) is optional: with it the app runs sharded under mpirun or srun (docs/scale.md);
+# without it, one process. OBSPACE_WITH_MPI=OFF leaves it out even when it is installed.
 macro(obspace_find_apps)
+  if(OBSPACE_WITH_MPI)
+    set(MPI_CXX_SKIP_MPICXX ON)  # the C API from C++: no deprecated C++ bindings
+    find_package(MPI QUIET COMPONENTS CXX)
+    if(MPI_CXX_FOUND)
+      message(STATUS "obspace: MPI ${MPI_CXX_VERSION} found: the app runs sharded under mpirun")
+    else()
+      message(STATUS "obspace: MPI not found (libopenmpi-dev): the app runs as one process")
+    endif()
+  endif()
   find_package(CLI11 QUIET CONFIG)
   obspace_require(CLI11_FOUND libcli11-dev)
   if(NOT TARGET PkgConfig::CAIRO)

@@ -2,7 +2,9 @@
 # registry. Eigen (public headers), FFTW (the KDE, private), threads (parallel.hpp). Never LibTorch.
 obspace_add_library(obstacle_space SOURCES
   src/box_search.cpp
+  src/cluster.cpp
   src/csv.cpp
+  src/files.cpp
   src/frame.cpp
   src/generators.cpp
   src/kde.cpp

@@ -15,6 +15,7 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   ompl-demos python3-matplotlib
   clang-14 libclang-rt-14-dev libfuzzer-14-dev time
+  libopenmpi-dev openmpi-bin
 )
 
 missing=()

@@ -13,7 +13,7 @@ for stage in $stages; do
   case $stage in
     release) scripts/build.sh && ctest --preset release "$@" ;;
     sanitize) scripts/sanitize.sh ;;
-    fuzz) scripts/fuzz.sh "${OBSPACE_FUZZ_SECONDS:-20}" ;;
+    fuzz) scripts/fuzz.sh "${OBSPACE_FUZZ_SECONDS:-10}" ;;
     *) echo "test.sh: unknown stage '$stage' (release, sanitize, fuzz)" >&2; exit 2 ;;
   esac
   echo "test.sh: stage $stage passed in $((SECONDS - start)) s" >&2

@@ -41,6 +41,19 @@ target_compile_definitions(obspace_cli_tests PRIVATE
   OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(obspace_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# The app under mpirun (docs/scale.md): only where the app was built with MPI. Left out of the
+# sanitizer stage (OpenMPI's own allocations are reported as leaks there).
+if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+  add_executable(obspace_mpi_tests test_mpi.cpp)
+  target_link_libraries(obspace_mpi_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json
+                                                  obspace_warnings)
+  target_compile_definitions(obspace_mpi_tests PRIVATE
+    OBSPACE_BIN="$<TARGET_FILE:obspace>"
+    OBSPACE_MPIEXEC="${MPIEXEC_EXECUTABLE}"
+    OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(obspace_mpi_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS mpi)
+endif()
+
 # Planner Arena: the OMPL benchmark log goes through /usr/bin/ompl_benchmark_statistics.
 add_test(NAME planner_arena_log
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/planner_arena.sh $<TARGET_FILE:obspace>

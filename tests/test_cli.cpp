@@ -18,32 +18,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "support/cli_run.hpp"
+
 namespace {
 
-struct Result {
-  int code;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using obspace::test::Result;
+using obspace::test::slurp;
 
 Result run(const std::string& args) {
-  static int counter = 0;
-  const auto dir = std::filesystem::temp_directory_path();
-  const auto out =
-      dir / ("obspace_cli_out_" + std::to_string(getpid()) + "_" + std::to_string(++counter));
-  const auto err =
-      dir / ("obspace_cli_err_" + std::to_string(getpid()) + "_" + std::to_string(counter));
-  const std::string cmd = std::string(OBSPACE_BIN) + " " + args + " >" + out.string() + " 2>" +
-                          err.string() + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128, slurp(out), slurp(err)};
+  return obspace::test::runShell(std::string(OBSPACE_BIN) + " " + args);
 }
 
 std::string file(const std::string& name, const std::string& text) {

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include <obspace/obstacle_space/error.hpp>
@@ -36,13 +38,20 @@ TEST(Parallel, AThrowingJobFailsTheCallWithItsMessage) {
         ++started;
         if (j == 37)
           throw InvalidInput("job 37 failed");
+        // Jobs take a millisecond, so all 10,000 would take seconds: far longer than the
+        // failing job's unwinding, even under the sanitizers (CI once saw trivial jobs outrun it).
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
       });
       FAIL() << "no exception";
     } catch (const InvalidInput& e) {
       EXPECT_STREQ(e.what(), "job 37 failed");
     }
-    // No new job starts once one has failed: far fewer than all 10,000 ran.
-    EXPECT_LT(started.load(), 10000);
+    // No new job starts once one has failed: one thread stops right after job 37, more threads
+    // finish only the jobs they had started.
+    if (threads == 1) {
+      EXPECT_EQ(started.load(), 38);
+    }
+    EXPECT_LT(started.load(), 1000);
   }
 }
 

@@ -6,6 +6,7 @@
 #include <obspace/scenarios/certify.hpp>
 
 #include "common.hpp"
+#include "processes.hpp"
 
 namespace obspace::cli {
 
@@ -45,8 +46,10 @@ Subcommand addCertify(CLI::App& parent, const Context&) {
   sub->add_option("--out", a->out, "certificate file to write (JSON; '-': stdout)")->required();
   addGeneratorOptions(*sub, c.generators);
   addNnModelOptions(*sub, c.generators);
-  return {sub, [a] {
+  addCheckpointOption(*sub, c.sharding);
+  return {sub, [a, sub] {
             scenarios::CertifyConfig config = a->config;
+            config.sharding = shardingOf(*sub, config.sharding);
             const std::vector<scenarios::MethodSpec> m = scenarios::parseMethodList(a->method);
             if (m.size() != 1)
               throw InvalidInput("--method: one METHOD:SAMPLES");
@@ -55,8 +58,10 @@ Subcommand addCertify(CLI::App& parent, const Context&) {
             if (config.method.method == "nn" && config.generators.nn_family.empty())
               config.generators.nn_family = config.family;
             configureTorchRuntime(1);
-            const scenarios::Certificate cert = scenarios::certify(
-                config, [](const std::string& line) { std::cerr << line << '\n'; });
+            const scenarios::Certificate cert =
+                scenarios::certify(config, [](const std::string& line) { progressLine(line); });
+            if (!writesOutputs())
+              return 0;
             if (a->out == "-")
               std::cout << scenarios::certificateJson(cert) << '\n';
             else

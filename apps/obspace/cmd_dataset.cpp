@@ -7,6 +7,7 @@
 #include <obspace/experiments/dataset.hpp>
 
 #include "common.hpp"
+#include "processes.hpp"
 
 namespace obspace::cli {
 namespace {
@@ -17,12 +18,15 @@ struct DatasetArgs {
   std::string alphas = joinList(scenarios::DatasetSpec{}.alphas);
 };
 
-int runDataset(const DatasetArgs& a, const std::string& command) {
+int runDataset(const DatasetArgs& a, const std::string& command, const CLI::App& app) {
   scenarios::DatasetSpec spec = a.spec;
+  spec.sharding = shardingOf(app, spec.sharding);
   spec.protocol = scenarios::parseProtocol(a.protocol);
   spec.alphas = parseAlphas(a.alphas);
   const double t0 = nowMs();
-  Dataset d = scenarios::buildDataset(spec, [](const std::string& m) { std::cerr << m << '\n'; });
+  Dataset d = scenarios::buildDataset(spec, [](const std::string& m) { progressLine(m); });
+  if (!writesOutputs())
+    return 0;  // rank 0 has every instance and writes
   d.command = command;
   saveDataset(a.out, d);
   std::fprintf(stderr, "dataset: %zu training and %zu validation instances in %.1f s -> %s\n",
@@ -63,7 +67,8 @@ Subcommand addDataset(CLI::App& parent, const Context& context) {
   sub->add_option("--out", a->out, "dataset file to write (by convention under datasets/)")
       ->required();
   addGeneratorOptions(*sub, s.expert);
-  return {sub, [a, command = context.command] { return runDataset(*a, command); }};
+  addCheckpointOption(*sub, s.sharding);
+  return {sub, [a, sub, command = context.command] { return runDataset(*a, command, *sub); }};
 }
 
 }  // namespace obspace::cli

@@ -12,6 +12,7 @@
 
 #include "common.hpp"
 #include "plot.hpp"
+#include "processes.hpp"
 
 namespace obspace::cli {
 namespace {
@@ -79,8 +80,9 @@ struct EvaluateArgs {
   double figure_alpha = 0.0;
 };
 
-int runEvaluate(const EvaluateArgs& args) {
+int runEvaluate(const EvaluateArgs& args, const CLI::App& app) {
   scenarios::EvaluationConfig c = args.config;
+  c.sharding = shardingOf(app, c.sharding);
   c.protocol = scenarios::parseProtocol(args.protocol);
   c.methods = scenarios::parseMethodList(args.methods);
   c.alphas = parseAlphas(args.alphas);
@@ -90,7 +92,9 @@ int runEvaluate(const EvaluateArgs& args) {
     requireAlpha(args.figure_alpha);
 
   const scenarios::EvaluationResult r =
-      scenarios::evaluate(c, [](const std::string& msg) { std::cerr << msg << '\n'; });
+      scenarios::evaluate(c, [](const std::string& msg) { progressLine(msg); });
+  if (!writesOutputs())
+    return 0;  // rank 0 has every task's result and writes
 
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& row : r.rows) {
@@ -136,11 +140,8 @@ int runEvaluate(const EvaluateArgs& args) {
   const std::string md = markdown(c, r);
   if (!args.json.empty())
     writeJson(args.json, out);
-  if (!args.markdown.empty()) {
-    std::ofstream f(args.markdown);
-    if (!f || !(f << md))
-      throw InvalidInput(args.markdown + ": cannot be written");
-  }
+  if (!args.markdown.empty())
+    writeText(args.markdown, md);
   if (args.json != "-")
     std::cout << md;
 
@@ -261,7 +262,8 @@ Subcommand addEvaluate(CLI::App& parent, const Context&) {
                   "repeatable");
   addGeneratorOptions(*sub, c.generators);
   addNnModelOptions(*sub, c.generators);
-  return {sub, [a] { return runEvaluate(*a); }};
+  addCheckpointOption(*sub, c.sharding);
+  return {sub, [a, sub] { return runEvaluate(*a, *sub); }};
 }
 
 Subcommand addSample(CLI::App& parent, const Context&) {

@@ -13,6 +13,7 @@
 
 #include "common.hpp"
 #include "plot.hpp"
+#include "processes.hpp"
 
 namespace obspace::cli {
 namespace {
@@ -101,7 +102,7 @@ std::string reportMarkdown(const planning::PlanReport& r) {
   return s.str();
 }
 
-int runPlan(const PlanArgs& args) {
+int runPlan(const PlanArgs& args, const CLI::App& app) {
   planning::Scene scene = planning::loadScene(args.scene);
   for (const std::string& cert : args.certificates)
     planning::applyCertificate(scene, cert);
@@ -112,10 +113,16 @@ int runPlan(const PlanArgs& args) {
     if (const std::string error = planning::plannerMismatch(scene); !error.empty())
       throw InvalidInput("--planner: " + error);
   }
+  // Spaces are built one at a time: one LibTorch thread, and nn's spaces do not depend on the
+  // machine's core count or on how mpirun binds the ranks.
+  configureTorchRuntime(1);
   planning::PlanOptions opt = args.options;
   opt.methods = splitList(args.methods, "--methods");
-  opt.progress = [](const std::string& line) { std::cerr << line << '\n'; };
+  opt.progress = [](const std::string& line) { progressLine(line); };
+  opt.sharding = shardingOf(app, opt.sharding);
   const planning::PlanReport report = planning::runScene(scene, opt);
+  if (!writesOutputs())
+    return 0;  // rank 0 has every run and writes
   const nlohmann::json json = reportJson(report, args);
   if (!args.json.empty())
     writeJson(args.json, json);
@@ -162,7 +169,7 @@ Subcommand addPlan(CLI::App& parent, const Context& context) {
   sub->add_option("--markdown", a->markdown, "write the table as Markdown to FILE ('-': stdout)");
   sub->add_option("--png", a->png, "draw the scene, spaces and paths to FILE.png or FILE.svg");
   sub->add_option("--ompl-log", a->ompl_log, "write OMPL's benchmark log (for Planner Arena)");
-  return {sub, [a] { return runPlan(*a); }};
+  return {sub, [a, sub] { return runPlan(*a, *sub); }};
 }
 
 }  // namespace obspace::cli

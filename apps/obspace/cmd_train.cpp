@@ -6,6 +6,7 @@
 #include <obspace/learned/nn.hpp>
 
 #include "common.hpp"
+#include "processes.hpp"
 
 namespace obspace::cli {
 namespace {
@@ -17,16 +18,19 @@ struct TrainArgs {
 
 int runTrain(const TrainArgs& a, const std::string& command) {
   const Dataset d = loadDataset(a.data);
-  const TrainConfig& cfg = a.config;
+  TrainConfig cfg = a.config;
+  cfg.cluster = processes();
   configureTorchRuntime(cfg.threads);
   const double t0 = nowMs();
   const std::shared_ptr<NnModel> model = trainModel(d, cfg, [](const TrainProgress& p) {
     std::fprintf(stderr,
-                 "train: step %d loss %.5f held-out coverage error %.2f pp correctness %.1f%% "
+                 "%strain: step %d loss %.5f held-out coverage error %.2f pp correctness %.1f%% "
                  "(uncalibrated) %.0f s\n",
-                 p.step, p.loss, p.validation_mae_pp, 100.0 * p.validation_correctness,
-                 p.elapsed_s);
+                 rankPrefix().c_str(), p.step, p.loss, p.validation_mae_pp,
+                 100.0 * p.validation_correctness, p.elapsed_s);
   });
+  if (!writesOutputs())
+    return 0;  // every rank holds the same model; rank 0 writes it
   auto manifest = nlohmann::json::parse(model->manifest());
   manifest["family"] = model->family();
   manifest["protocol"] = model->protocol();

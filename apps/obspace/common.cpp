@@ -1,4 +1,5 @@
 #include "common.hpp"
+#include "processes.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -9,6 +10,8 @@
 #include <sstream>
 
 #include <ompl/util/Console.h>
+
+#include <obspace/obstacle_space/files.hpp>
 
 namespace obspace::cli {
 
@@ -90,12 +93,7 @@ void writeJson(const std::string& path, const nlohmann::json& json) {
     std::cout << json.dump(2) << '\n';
     return;
   }
-  std::ofstream out(path);
-  if (!out)
-    throw InvalidInput(path + ": cannot be opened for writing");
-  out << json.dump(2) << '\n';
-  if (!out)
-    throw InvalidInput(path + ": write failed");
+  writeFileAtomically(path, json.dump(2) + "\n");
 }
 
 std::vector<double> parseAlphas(const std::string& list) {
@@ -187,10 +185,7 @@ void writeText(const std::string& path, const std::string& text) {
     std::cout << text;
     return;
   }
-  std::ofstream out(path);
-  out << text;
-  if (!out)
-    throw InvalidInput(path + ": cannot be written");
+  writeFileAtomically(path, text);
 }
 
 std::uint64_t fileChecksum(const std::string& path) {
@@ -243,10 +238,10 @@ int runParsed(const std::vector<Subcommand>& subcommands) {
         return sub.run();
     }
   } catch (const InvalidInput& e) {
-    std::cerr << "obspace: error: " << e.what() << '\n';
+    progressLine(std::string("obspace: error: ") + e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "obspace: internal error: " << e.what() << '\n';
+    progressLine(std::string("obspace: internal error: ") + e.what());
     return 3;
   }
   return 1;

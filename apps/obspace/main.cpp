@@ -3,13 +3,16 @@
 
 #include <iostream>
 
+#include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/version.hpp>
 
 #include "common.hpp"
+#include "processes.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int runApp(int argc, char** argv) {
   using namespace obspace;
-  cli::configureProcess();
   CLI::App app{"obspace: probabilistic obstacle spaces from few samples"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("obspace ") + kVersion);
@@ -36,4 +39,18 @@ int main(int argc, char** argv) {
     return 2;
   }
   return cli::runParsed(subcommands);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace obspace;
+  try {
+    cli::startProcesses(argc, argv);  // MPI, when a launcher started this process
+  } catch (const InvalidInput& e) {
+    std::cerr << "obspace: error: " << e.what() << '\n';
+    return 2;
+  }
+  cli::configureProcess();
+  return cli::finishProcesses(runApp(argc, argv));
 }

@@ -1,4 +1,6 @@
+#include <obspace/obstacle_space/cluster.hpp>
 #include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/files.hpp>
 #include <obspace/obstacle_space/generators.hpp>
 #include <obspace/obstacle_space/limits.hpp>
 #include <obspace/obstacle_space/parallel.hpp>
@@ -121,21 +123,32 @@ Certificate certify(const CertifyConfig& config, const ProgressFn& progress) {
   const GeneratorPtr generator = makeGenerator(config.method.method, config.generators);
   const int K = config.calibration_instances;
   const std::size_t na = config.alphas.size();
+  // Job k: calibration instance k. Every process gets every needed scale.
+  const std::vector<std::string> records = runSharded(
+      K, resolveThreads(config.threads),
+      [&](int k) {
+        const std::uint64_t s =
+            streamSeed("certify/instance", config.seed, static_cast<std::uint64_t>(k));
+        const InstancePtr instance = family->instance(s);
+        Rng truth_rng(streamSeed("certify/truth", s, config.seed));
+        const PointMatrix truth = instance->sample(config.truth, truth_rng);
+        Rng visible_rng(streamSeed("certify/visible", s, config.seed));
+        const Samples visible(instance->sample(config.method.samples, visible_rng));
+        std::vector<double> out(na);
+        for (std::size_t a = 0; a < na; ++a) {
+          const ObstacleSpace space = generator->generateSpace(visible, config.alphas[a]);
+          out[a] = neededScale(space, truth, config.alphas[a]);
+        }
+        return RecordWriter().f64s(out).take();
+      },
+      config.sharding, "certify " + config.sharding.key, true);
   std::vector<double> need(static_cast<std::size_t>(K) * na);
-  parallelFor(K, resolveThreads(config.threads), [&](int k) {
-    const std::uint64_t s =
-        streamSeed("certify/instance", config.seed, static_cast<std::uint64_t>(k));
-    const InstancePtr instance = family->instance(s);
-    Rng truth_rng(streamSeed("certify/truth", s, config.seed));
-    const PointMatrix truth = instance->sample(config.truth, truth_rng);
-    Rng visible_rng(streamSeed("certify/visible", s, config.seed));
-    const Samples visible(instance->sample(config.method.samples, visible_rng));
-    for (std::size_t a = 0; a < na; ++a) {
-      const ObstacleSpace space = generator->generateSpace(visible, config.alphas[a]);
-      need[a * static_cast<std::size_t>(K) + static_cast<std::size_t>(k)] =
-          neededScale(space, truth, config.alphas[a]);
-    }
-  });
+  for (int k = 0; k < K; ++k) {
+    RecordReader r(records[static_cast<std::size_t>(k)]);
+    const std::vector<double> v = r.f64s();
+    for (std::size_t a = 0; a < na; ++a)
+      need[a * static_cast<std::size_t>(K) + static_cast<std::size_t>(k)] = v.at(a);
+  }
   Certificate c;
   c.method = config.method.method;
   c.samples = config.method.samples;
@@ -202,10 +215,7 @@ std::string certificateJson(const Certificate& c) {
 }
 
 void saveCertificate(const std::filesystem::path& path, const Certificate& c) {
-  std::ofstream out(path);
-  out << certificateJson(c) << '\n';
-  if (!out)
-    throw InvalidInput(path.string() + ": cannot be written");
+  writeFileAtomically(path.string(), certificateJson(c) + "\n");
 }
 
 Certificate loadCertificate(const std::filesystem::path& path) {

@@ -1,3 +1,4 @@
+#include <obspace/obstacle_space/cluster.hpp>
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/generators.hpp>
 #include <obspace/obstacle_space/limits.hpp>
@@ -53,6 +54,36 @@ InstanceData prepare(const EvaluationConfig& c, const Family& family, int k,
   Rng pool_rng(streamSeed(calibration ? "evaluate/calibration-pool" : "evaluate/pool", s, c.seed));
   d.pool = d.instance->sample(poolSize(c), pool_rng);
   return d;
+}
+
+// The owner group of job (task t = job / na, alpha job % na): the task's instance when there are
+// at least as many instances as processes (so each process samples only its instances), else the
+// task. Either way by index alone.
+std::function<int(int)> ownerGroup(int instances, int tasks, int na, const Cluster& cluster) {
+  const int used = std::min(instances, tasks);
+  if (used >= cluster.size())
+    return [=](int job) { return (job / na) % used; };
+  return [=](int job) { return job / na; };
+}
+
+// Draws the instances that this process's jobs of ownerGroup(...) use; the others stay empty.
+void prepareOwned(std::vector<InstanceData>& data, const EvaluationConfig& c, const Family& family,
+                  bool calibration, int tasks, int na, const Cluster& cluster, int threads) {
+  const int n = static_cast<int>(data.size());
+  const std::function<int(int)> group = ownerGroup(n, tasks, na, cluster);
+  std::vector<int> used;
+  std::vector<char> seen(data.size(), 0);
+  for (int job = 0; job < tasks * na; ++job) {
+    const int k = (job / na) % n;
+    if (group(job) % cluster.size() == cluster.rank() && !seen[static_cast<std::size_t>(k)]) {
+      seen[static_cast<std::size_t>(k)] = 1;
+      used.push_back(k);
+    }
+  }
+  parallelFor(static_cast<int>(used.size()), threads, [&](int i) {
+    const int k = used[static_cast<std::size_t>(i)];
+    data[static_cast<std::size_t>(k)] = prepare(c, family, k, calibration);
+  });
 }
 
 // count distinct rows of pool, by a partial Fisher-Yates shuffle of an index array that is undone
@@ -268,12 +299,13 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
       progress(msg);
   };
 
+  const Cluster& cluster = orLocal(config.sharding.cluster);
+  const int na_jobs = static_cast<int>(config.alphas.size());
   say("evaluate: drawing " + std::to_string(config.truth) + " truth and " +
-      std::to_string(poolSize(config)) + " pool samples for " + std::to_string(ninst) +
-      " instance(s) of " + config.family);
+      std::to_string(poolSize(config)) + " pool samples for the instance(s) of " + config.family +
+      " this process's tasks use (of " + std::to_string(ninst) + ")");
   std::vector<InstanceData> data(static_cast<std::size_t>(ninst));
-  parallelFor(ninst, threads,
-              [&](int k) { data[static_cast<std::size_t>(k)] = prepare(config, *family, k); });
+  prepareOwned(data, config, *family, false, config.tasks, na_jobs, cluster, threads);
   const double sampling_s = seconds(start);
   say("evaluate: sampling took " + std::to_string(sampling_s) + " s");
 
@@ -303,34 +335,46 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
     const int nc = config.protocol == Protocol::kPaper ? 1 : config.calibration_instances;
     say("evaluate: calibrating every method on " + std::to_string(config.calibration_tasks) +
         " tasks per alpha from " + std::to_string(nc) + " calibration instance(s)");
-    std::vector<InstanceData> cal(static_cast<std::size_t>(nc));
-    parallelFor(nc, threads, [&](int k) {
-      cal[static_cast<std::size_t>(k)] = prepare(config, *family, k, true);
-    });
     // Certifying under the family protocol: one task on each calibration instance.
     const int ct =
         certifying && config.protocol == Protocol::kFamily ? nc : config.calibration_tasks;
+    std::vector<InstanceData> cal(static_cast<std::size_t>(nc));
+    prepareOwned(cal, config, *family, true, ct, na_jobs, cluster, threads);
+    // Every process needs every scale: the records go to all.
+    const std::vector<std::string> records = runSharded(
+        ct * na_jobs, threads,
+        [&](int job) {
+          const int t = job / na_jobs;
+          const std::size_t a = static_cast<std::size_t>(job % na_jobs);
+          const InstanceData& d = cal[static_cast<std::size_t>(t % nc)];
+          thread_local std::vector<Eigen::Index> index;
+          std::vector<double> out(nm);
+          for (Eigen::Index count : counts) {
+            Rng rng(streamSeed("evaluate/calibration-visible", config.seed,
+                               static_cast<std::uint64_t>(t) * 64 + a,
+                               static_cast<std::uint64_t>(count)));
+            const Samples visible(drawVisible(d.pool, count, rng, index));
+            for (std::size_t m = 0; m < nm; ++m) {
+              if (config.methods[m].samples != count)
+                continue;
+              const ObstacleSpace poly = generators[m]->generateSpace(visible, config.alphas[a]);
+              out[m] = certifying ? neededScale(poly, d.truth, config.alphas[a])
+                                  : coverageScale(poly, d.truth, config.alphas[a], 0.2, 5.0);
+            }
+          }
+          return RecordWriter().f64s(out).take();
+        },
+        config.sharding, "evaluate/calibration " + config.sharding.key, true,
+        ownerGroup(nc, ct, na_jobs, cluster));
     std::vector<double> need(nm * na * static_cast<std::size_t>(ct));
-    parallelFor(ct * static_cast<int>(na), threads, [&](int job) {
-      const int t = job / static_cast<int>(na);
-      const std::size_t a = static_cast<std::size_t>(job % static_cast<int>(na));
-      const InstanceData& d = cal[static_cast<std::size_t>(t % nc)];
-      thread_local std::vector<Eigen::Index> index;
-      for (Eigen::Index count : counts) {
-        Rng rng(streamSeed("evaluate/calibration-visible", config.seed,
-                           static_cast<std::uint64_t>(t) * 64 + a,
-                           static_cast<std::uint64_t>(count)));
-        const Samples visible(drawVisible(d.pool, count, rng, index));
-        for (std::size_t m = 0; m < nm; ++m) {
-          if (config.methods[m].samples != count)
-            continue;
-          const ObstacleSpace poly = generators[m]->generateSpace(visible, config.alphas[a]);
-          need[(m * na + a) * static_cast<std::size_t>(ct) + static_cast<std::size_t>(t)] =
-              certifying ? neededScale(poly, d.truth, config.alphas[a])
-                         : coverageScale(poly, d.truth, config.alphas[a], 0.2, 5.0);
-        }
-      }
-    });
+    for (int job = 0; job < ct * na_jobs; ++job) {
+      RecordReader r(records[static_cast<std::size_t>(job)]);
+      const std::vector<double> v = r.f64s();
+      const auto t = static_cast<std::size_t>(job / na_jobs);
+      const auto a = static_cast<std::size_t>(job % na_jobs);
+      for (std::size_t m = 0; m < nm; ++m)
+        need[(m * na + a) * static_cast<std::size_t>(ct) + t] = v.at(m);
+    }
     for (std::size_t k = 0; k < nm * na; ++k) {
       std::vector<double> v(need.begin() + static_cast<long>(k * ct),
                             need.begin() + static_cast<long>((k + 1) * ct));
@@ -367,39 +411,62 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
     }
   }
 
-  const int jobs = nt * static_cast<int>(na);
+  const int jobs = nt * na_jobs;
+  const std::function<int(int)> group = ownerGroup(ninst, nt, na_jobs, cluster);
+  int owned = 0;
+  for (int job = 0; job < jobs; ++job)
+    owned += group(job) % cluster.size() == cluster.rank();
   std::atomic<int> done{0};
   std::mutex say_mutex;
-  const int every = std::max(1, jobs / 20);
-  parallelFor(jobs, threads, [&](int job) {
-    const int t = job / static_cast<int>(na);
-    const std::size_t a = static_cast<std::size_t>(job % static_cast<int>(na));
-    const InstanceData& d = data[static_cast<std::size_t>(t % ninst)];
-    thread_local std::vector<Eigen::Index> index;
-    for (Eigen::Index count : counts) {
-      Rng rng = visibleRng(config, t, a, count);
-      const Samples visible(drawVisible(d.pool, count, rng, index));
-      for (std::size_t m = 0; m < nm; ++m) {
-        if (config.methods[m].samples != count)
-          continue;
-        const auto t0 = std::chrono::steady_clock::now();
-        ObstacleSpace poly = generators[m]->generateSpace(visible, config.alphas[a]);
-        const double ms = 1e3 * seconds(t0);
-        if (scale[m * na + a] != 1.0)
-          poly = poly.scaled(scale[m * na + a]);
-        at(m, a, t) = Cell{poly.coverage(d.truth), poly.area(), ms};
-      }
-    }
-    const int finished = ++done;
-    if (finished % every == 0 || finished == jobs) {
-      const std::lock_guard<std::mutex> lock(say_mutex);
-      say("evaluate: " + std::to_string(finished) + "/" + std::to_string(jobs) + " tasks, " +
-          std::to_string(static_cast<int>(seconds(start))) + " s");
-    }
-  });
+  const int every = std::max(1, owned / 20);
+  const std::vector<std::string> records = runSharded(
+      jobs, threads,
+      [&](int job) {
+        const int t = job / na_jobs;
+        const std::size_t a = static_cast<std::size_t>(job % na_jobs);
+        const InstanceData& d = data[static_cast<std::size_t>(t % ninst)];
+        thread_local std::vector<Eigen::Index> index;
+        std::vector<double> out(3 * nm);  // coverage, area, ms of each method
+        for (Eigen::Index count : counts) {
+          Rng rng = visibleRng(config, t, a, count);
+          const Samples visible(drawVisible(d.pool, count, rng, index));
+          for (std::size_t m = 0; m < nm; ++m) {
+            if (config.methods[m].samples != count)
+              continue;
+            const auto t0 = std::chrono::steady_clock::now();
+            ObstacleSpace poly = generators[m]->generateSpace(visible, config.alphas[a]);
+            out[3 * m + 2] = 1e3 * seconds(t0);
+            if (scale[m * na + a] != 1.0)
+              poly = poly.scaled(scale[m * na + a]);
+            out[3 * m] = poly.coverage(d.truth);
+            out[3 * m + 1] = poly.area();
+          }
+        }
+        const int finished = ++done;
+        if (finished % every == 0 || finished == owned) {
+          const std::lock_guard<std::mutex> lock(say_mutex);
+          say("evaluate: " + std::to_string(finished) + "/" + std::to_string(owned) + " tasks, " +
+              std::to_string(static_cast<int>(seconds(start))) + " s");
+        }
+        return RecordWriter().f64s(out).take();
+      },
+      config.sharding, "evaluate/tasks " + config.sharding.key, false, group);
 
   EvaluationResult result;
   result.instances = ninst;
+  result.sampling_s = sampling_s;
+  if (!cluster.root()) {  // process 0 alone has the records and reports
+    result.wall_s = seconds(start);
+    return result;
+  }
+  for (int job = 0; job < jobs; ++job) {
+    RecordReader r(records[static_cast<std::size_t>(job)]);
+    const std::vector<double> v = r.f64s();
+    const int t = job / na_jobs;
+    const auto a = static_cast<std::size_t>(job % na_jobs);
+    for (std::size_t m = 0; m < nm; ++m)
+      at(m, a, t) = Cell{v.at(3 * m), v.at(3 * m + 1), v.at(3 * m + 2)};
+  }
   for (std::size_t m = 0; m < nm; ++m) {
     for (std::size_t a = 0; a < na; ++a) {
       EvaluationRow row;
@@ -442,7 +509,6 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
       result.rows.push_back(row);
     }
   }
-  result.sampling_s = sampling_s;
   result.wall_s = seconds(start);
   return result;
 }

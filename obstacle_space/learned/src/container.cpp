@@ -1,5 +1,7 @@
 #include "container.hpp"
 
+#include <obspace/obstacle_space/files.hpp>
+
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -35,12 +37,7 @@ void writeContainer(const std::filesystem::path& path, const char magic[8], std:
     out += s;
   }
   put(out, fnv1a(out.data(), out.size()));
-  std::ofstream f(path, std::ios::binary);
-  if (!f)
-    throw InvalidInput(path.string() + ": cannot be opened for writing");
-  f.write(out.data(), static_cast<std::streamsize>(out.size()));
-  if (!f)
-    throw InvalidInput(path.string() + ": write failed");
+  writeFileAtomically(path.string(), out);
 }
 
 Container readContainer(const std::filesystem::path& path, const char magic[8],

@@ -176,8 +176,12 @@ void writeTargets(const std::vector<Quad>& labels, const std::vector<std::size_t
 // at which the space holds alpha of them, the quantity a certificate ranks. The loss is
 // mean log A + 2 (mean log q + z sd log q): the log of the area after a certificate that scales
 // to the z-quantile of q over obstacles. A small (log q)^2 pins the free overall scale near 1.
-torch::Tensor coverageLoss(const torch::Tensor& out, const torch::Tensor& truth, double alpha,
-                           const NnConfig& c, double z) {
+struct CoverageTerms {
+  torch::Tensor log_area, log_q, edge;  // per example (B)
+};
+
+CoverageTerms coverageTerms(const torch::Tensor& out, const torch::Tensor& truth, double alpha,
+                            const NnConfig& c) {
   const int k = c.directions;
   const double step = 2.0 * std::numbers::pi / k;
   const torch::Tensor th = torch::arange(k, torch::kFloat) * step;
@@ -207,9 +211,58 @@ torch::Tensor coverageLoss(const torch::Tensor& out, const torch::Tensor& truth,
   const long at = std::clamp<long>(static_cast<long>(std::ceil(alpha * m)) - 1, 2, m - 3);
   const torch::Tensor sorted = std::get<0>(gauge.sort(1));
   const torch::Tensor q = sorted.slice(1, at - 2, at + 3).mean(1).clamp_min(1e-6);  // (B)
-  const torch::Tensor log_q = q.log();
-  return area.log().mean() + 2.0 * (log_q.mean() + z * log_q.std()) + 0.1 * log_q.pow(2).mean() +
-         10.0 * (torch::relu(-edge) / rho).sum(1).mean();
+  return {area.log(), q.log(), (torch::relu(-edge) / rho).sum(1)};
+}
+
+// The loss of a whole batch on one process.
+torch::Tensor coverageLoss(const CoverageTerms& t, double z) {
+  return t.log_area.mean() + 2.0 * (t.log_q.mean() + z * t.log_q.std()) +
+         0.1 * t.log_q.pow(2).mean() + 10.0 * t.edge.mean();
+}
+
+// A process's share of the loss of a batch of `batch` examples split over processes: its
+// gradient, summed over the processes, is the whole batch's. The spread term's gradient comes
+// from the batch's mean and sd of log q (summed first) through fixed weights; `value` is this
+// share of the batch's loss, whose sum is the loss.
+torch::Tensor coverageLossShare(const CoverageTerms& t, double z, int batch, const Cluster& cluster,
+                                double& value) {
+  const torch::Tensor lq = t.log_q.detach().to(torch::kDouble);
+  std::array<double, 2> sums{lq.sum().item<double>(), lq.pow(2).sum().item<double>()};
+  cluster.allreduceSum(sums);
+  const double n = batch;
+  const double mean = sums[0] / n;
+  const double sd = std::sqrt(std::max(0.0, (sums[1] - n * mean * mean) / (n - 1.0)));
+  const torch::Tensor weight = (t.log_q.detach() - mean) / ((n - 1.0) * std::max(sd, 1e-12));
+  const torch::Tensor mean_part =
+      (t.log_area.sum() + 2.0 * t.log_q.sum() + 0.1 * t.log_q.pow(2).sum() + 10.0 * t.edge.sum()) /
+      n;
+  value = mean_part.item<double>() + (cluster.root() ? 2.0 * z * sd : 0.0);
+  return mean_part + 2.0 * z * (t.log_q * weight).sum();
+}
+
+// Sums every parameter's gradient over the processes (as doubles), with `value` riding along.
+void allreduceGradients(const std::vector<torch::Tensor>& params, const Cluster& cluster,
+                        double& value) {
+  std::vector<double> flat;
+  for (const torch::Tensor& p : params) {
+    const torch::Tensor g = p.grad().defined() ? p.grad().to(torch::kDouble).contiguous().view(-1)
+                                               : torch::zeros({p.numel()}, torch::kDouble);
+    const double* d = g.data_ptr<double>();
+    flat.insert(flat.end(), d, d + g.numel());
+  }
+  flat.push_back(value);
+  cluster.allreduceSum(flat);
+  std::size_t at = 0;
+  for (const torch::Tensor& p : params) {
+    const torch::Tensor g =
+        torch::from_blob(flat.data() + at, {p.numel()}, torch::kDouble).to(torch::kFloat);
+    at += static_cast<std::size_t>(p.numel());
+    if (p.grad().defined())
+      p.mutable_grad().copy_(g.view_as(p));
+    else
+      p.mutable_grad() = g.view_as(p).clone();
+  }
+  value = flat.back();
 }
 
 }  // namespace
@@ -319,6 +372,12 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
   detail::Net net = impl->net;
   auto model = std::make_shared<NnModel>(std::move(impl));
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(cfg.learning_rate));
+  const Cluster& cluster = orLocal(cfg.cluster);
+  const int ranks = cluster.size();
+  if (cfg.batch < ranks)
+    throw InvalidInput("the batch (" + std::to_string(cfg.batch) + ") is smaller than the " +
+                       std::to_string(ranks) + " processes it is split over");
+  const std::vector<torch::Tensor> params = net->parameters();
   std::mt19937_64 rng(cfg.seed);
   int step0 = 0;
   std::vector<double> trace;
@@ -367,25 +426,33 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
       }
       alphas.push_back(d.alphas[alpha_idx.back()]);
     }
+    // This process's contiguous share [lo, hi) of the batch (all of it alone).
+    const int lo = static_cast<int>(static_cast<long>(cfg.batch) * cluster.rank() / ranks);
+    const int hi = static_cast<int>(static_cast<long>(cfg.batch) * (cluster.rank() + 1) / ranks);
+    const int local = hi - lo;
     std::vector<const PointMatrix*> ptrs;
-    for (const PointMatrix& s : sets)
-      ptrs.push_back(&s);
-    const detail::Batch batch = detail::makeBatch(ptrs, alphas, cfg.net, norm);
+    for (int b = lo; b < hi; ++b)
+      ptrs.push_back(&sets[static_cast<std::size_t>(b)]);
+    const std::vector<double> local_alphas(alphas.begin() + lo, alphas.begin() + hi);
+    const detail::Batch batch = detail::makeBatch(ptrs, local_alphas, cfg.net, norm);
     const torch::Tensor out = net->forward(batch.points, batch.features);
     torch::Tensor loss;
+    double l = 0.0;  // the batch's loss
     if (coverage) {
       // Held-out pool samples in each set's whitened coordinates.
-      torch::Tensor truth = torch::empty({cfg.batch, static_cast<long>(truth_m), 2});
+      torch::Tensor truth = torch::empty({local, static_cast<long>(truth_m), 2});
       float* pt = truth.data_ptr<float>();
-      for (int b = 0; b < cfg.batch; ++b) {
+      for (int b = lo; b < hi; ++b) {
         const auto k = static_cast<std::size_t>(b);
-        detail::writeLocal(truths[k], batch.frames[k], pt);
+        detail::writeLocal(truths[k], batch.frames[k - lo], pt);
       }
-      loss = coverageLoss(out, truth, d.alphas[batch_alpha], cfg.net, cfg.coverage_tail_z);
+      const CoverageTerms terms = coverageTerms(out, truth, d.alphas[batch_alpha], cfg.net);
+      loss = ranks == 1 ? coverageLoss(terms, cfg.coverage_tail_z)
+                        : coverageLossShare(terms, cfg.coverage_tail_z, cfg.batch, cluster, l);
     } else {
       // Targets: `targets` labels of the example's alpha (with replacement when fewer exist),
-      // in the example's normalised coordinates.
-      torch::Tensor target = torch::empty({cfg.batch, cfg.targets, 8});
+      // in the example's normalised coordinates. Every process draws every example's order.
+      torch::Tensor target = torch::empty({local, cfg.targets, 8});
       float* pt = target.data_ptr<float>();
       for (int b = 0; b < cfg.batch; ++b) {
         const auto& labels = d.train[inst[b]].labels[alpha_idx[b]];
@@ -393,16 +460,23 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
         for (std::size_t k = 0; k < order.size(); ++k)
           order[k] = k;
         std::shuffle(order.begin(), order.end(), rng);
-        writeTargets(labels, order, cfg.targets, batch.frames[b], whiten, pt);
+        if (b >= lo && b < hi)
+          writeTargets(labels, order, cfg.targets, batch.frames[b - lo], whiten, pt);
       }
       // Paper Eq. (Loss): the minimum over the targets of the 8-element MSE.
       const torch::Tensor mse = (out.unsqueeze(1) - target).pow(2).mean(2);  // (B, T)
-      loss = std::get<0>(mse.min(1)).mean();
+      loss = ranks == 1 ? std::get<0>(mse.min(1)).mean()
+                        : std::get<0>(mse.min(1)).sum() / static_cast<double>(cfg.batch);
+      if (ranks > 1)
+        l = loss.item<double>();
     }
     adam.zero_grad();
     loss.backward();
+    if (ranks > 1)
+      allreduceGradients(params, cluster, l);
+    else
+      l = loss.item<double>();
     adam.step();
-    const double l = loss.item<double>();
     trace.push_back(l);
     loss_sum += l;
     ++loss_count;
@@ -422,7 +496,7 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
       loss_count = 0;
       if (progress)
         progress(p);
-      if (!cfg.checkpoint.empty()) {
+      if (!cfg.checkpoint.empty() && cluster.root()) {
         detail::Container c;
         std::ostringstream rs;
         rs << rng;
@@ -442,7 +516,7 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
   for (std::size_t k = trace.size() > 10 ? trace.size() - 10 : 0; k < trace.size(); ++k) {
     trace_tail.push_back(trace[k]);
   }
-  model->setManifest(nlohmann::json{
+  nlohmann::json manifest{
       {"steps", cfg.steps},
       {"batch", cfg.batch},
       {"visible", cfg.visible},
@@ -467,8 +541,10 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
       {"calibration_margin_sigmas", cfg.calibration_margin_sigmas},
       {"scales", scales},
       {"last_losses", trace_tail},
-      {"train_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}}
-                         .dump());
+      {"train_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
+  if (ranks > 1)
+    manifest["ranks"] = ranks;  // data-parallel: the batch was split over this many processes
+  model->setManifest(manifest.dump());
   return model;
 }
 

@@ -1,4 +1,5 @@
 #include <obspace/experiments/dataset.hpp>
+#include <obspace/obstacle_space/cluster.hpp>
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/generators.hpp>
 #include <obspace/obstacle_space/limits.hpp>
@@ -7,9 +8,60 @@
 #include <algorithm>
 #include <atomic>
 #include <mutex>
+#include <span>
+#include <stdexcept>
 
 namespace obspace::scenarios {
 namespace {
+
+void writePoints(RecordWriter& w, const PointMatrix& m) {
+  w.u64(static_cast<std::uint64_t>(m.rows()));
+  w.f64s(std::span<const double>(m.data(), static_cast<std::size_t>(m.size())));
+}
+
+PointMatrix readPoints(RecordReader& r) {
+  const auto rows = static_cast<Eigen::Index>(r.u64());
+  const std::vector<double> v = r.f64s();
+  if (static_cast<Eigen::Index>(v.size()) != 2 * rows)
+    throw std::runtime_error("dataset record: a point block of the wrong size");
+  PointMatrix m(rows, 2);
+  std::copy(v.begin(), v.end(), m.data());
+  return m;
+}
+
+// One instance as the record a sharded dataset job returns.
+std::string instanceRecord(const DatasetInstance& inst) {
+  RecordWriter w;
+  w.str(inst.description);
+  writePoints(w, inst.pool);
+  writePoints(w, inst.truth);
+  w.u64(inst.labels.size());
+  for (const std::vector<Quad>& labels : inst.labels) {
+    w.u64(labels.size());
+    for (const Quad& q : labels)
+      w.f64s(q);
+  }
+  return w.take();
+}
+
+DatasetInstance instanceFromRecord(const std::string& bytes) {
+  RecordReader r(bytes);
+  DatasetInstance inst;
+  inst.description = r.str();
+  inst.pool = readPoints(r);
+  inst.truth = readPoints(r);
+  inst.labels.resize(r.u64());
+  for (std::vector<Quad>& labels : inst.labels) {
+    labels.resize(r.u64());
+    for (Quad& q : labels) {
+      const std::vector<double> v = r.f64s();
+      if (v.size() != q.size())
+        throw std::runtime_error("dataset record: a label of the wrong size");
+      std::copy(v.begin(), v.end(), q.begin());
+    }
+  }
+  return inst;
+}
 
 Eigen::Index orDefault(Eigen::Index v, bool paper, Eigen::Index p, Eigen::Index f) {
   return v > 0 ? v : (paper ? p : f);
@@ -70,46 +122,57 @@ Dataset buildDataset(const DatasetSpec& spec, const ProgressFn& progress) {
   std::atomic<int> done{0};
   std::mutex mutex;
   const int jobs = ntrain + nval;
-  parallelFor(jobs, resolveThreads(spec.threads), [&](int j) {
+  const std::vector<std::string> records = runSharded(
+      jobs, resolveThreads(spec.threads),
+      [&](int j) {
+        const bool train = j < ntrain;
+        const int k = train ? j : j - ntrain;
+        const std::uint64_t s = paper ? spec.instance_seed
+                                      : (train ? trainingInstanceSeed(spec.seed, k)
+                                               : validationInstanceSeed(spec.seed, k));
+        const InstancePtr inst = family->instance(s);
+        const char* tag = train ? "train/pool" : "train/validation-pool";
+        Rng pool_rng(streamSeed(tag, s, spec.seed));
+        DatasetInstance out;
+        out.description = inst->describe();
+        out.pool = inst->sample(pool, pool_rng);
+        if (train && spec.labels > 0) {
+          Rng truth_rng(streamSeed("train/truth", s, spec.seed));
+          const Samples truth(inst->sample(label_truth, truth_rng));
+          const std::vector<Frame> frames =
+              frameFamily(Frame::principalAxes(truth).theta(), spec.label_frames);
+          for (double alpha : spec.alphas) {
+            std::vector<ExpertSpace> tuned;
+            for (const Frame& f : frames)
+              tuned.push_back(expert.tune(truth, alpha, f));
+            std::stable_sort(tuned.begin(), tuned.end(), [](const auto& a, const auto& b) {
+              return a.polygon.area() < b.polygon.area();
+            });
+            std::vector<Quad> labels;
+            for (int l = 0; l < spec.labels; ++l)
+              labels.push_back(canonicalQuad(tuned[l].polygon));
+            out.labels.push_back(std::move(labels));
+          }
+        } else if (!train) {
+          Rng truth_rng(streamSeed("train/validation-truth", s, spec.seed));
+          out.truth = inst->sample(validation_truth, truth_rng);
+        }
+        const int finished = ++done;
+        if (progress && (finished % std::max(1, jobs / 20) == 0)) {
+          const std::lock_guard<std::mutex> lock(mutex);
+          progress("dataset: " + std::to_string(finished) + " instances of " +
+                   std::to_string(jobs) + " done here");
+        }
+        return instanceRecord(out);
+      },
+      spec.sharding, "dataset " + spec.sharding.key);
+  if (records.empty())  // not process 0: it alone holds the dataset
+    return d;
+  for (int j = 0; j < jobs; ++j) {
     const bool train = j < ntrain;
-    const int k = train ? j : j - ntrain;
-    const std::uint64_t s =
-        paper ? spec.instance_seed
-              : (train ? trainingInstanceSeed(spec.seed, k) : validationInstanceSeed(spec.seed, k));
-    const InstancePtr inst = family->instance(s);
-    const char* tag = train ? "train/pool" : "train/validation-pool";
-    Rng pool_rng(streamSeed(tag, s, spec.seed));
-    DatasetInstance out;
-    out.description = inst->describe();
-    out.pool = inst->sample(pool, pool_rng);
-    if (train && spec.labels > 0) {
-      Rng truth_rng(streamSeed("train/truth", s, spec.seed));
-      const Samples truth(inst->sample(label_truth, truth_rng));
-      const std::vector<Frame> frames =
-          frameFamily(Frame::principalAxes(truth).theta(), spec.label_frames);
-      for (double alpha : spec.alphas) {
-        std::vector<ExpertSpace> tuned;
-        for (const Frame& f : frames)
-          tuned.push_back(expert.tune(truth, alpha, f));
-        std::stable_sort(tuned.begin(), tuned.end(), [](const auto& a, const auto& b) {
-          return a.polygon.area() < b.polygon.area();
-        });
-        std::vector<Quad> labels;
-        for (int l = 0; l < spec.labels; ++l)
-          labels.push_back(canonicalQuad(tuned[l].polygon));
-        out.labels.push_back(std::move(labels));
-      }
-    } else if (!train) {
-      Rng truth_rng(streamSeed("train/validation-truth", s, spec.seed));
-      out.truth = inst->sample(validation_truth, truth_rng);
-    }
-    (train ? d.train : d.validation)[static_cast<std::size_t>(k)] = std::move(out);
-    const int finished = ++done;
-    if (progress && (finished % std::max(1, jobs / 20) == 0 || finished == jobs)) {
-      const std::lock_guard<std::mutex> lock(mutex);
-      progress("dataset: " + std::to_string(finished) + "/" + std::to_string(jobs) + " instances");
-    }
-  });
+    const auto k = static_cast<std::size_t>(train ? j : j - ntrain);
+    (train ? d.train : d.validation)[k] = instanceFromRecord(records[static_cast<std::size_t>(j)]);
+  }
   return d;
 }
 

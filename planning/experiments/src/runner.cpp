@@ -1,6 +1,7 @@
 #include <obspace/experiments/planners.hpp>
 #include <obspace/experiments/problem.hpp>
 #include <obspace/experiments/runner.hpp>
+#include <obspace/obstacle_space/cluster.hpp>
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/limits.hpp>
 #include <obspace/obstacle_space/parallel.hpp>
@@ -29,76 +30,204 @@ std::uint64_t runSeed(std::uint64_t seed, int rep) {
   return scenarios::streamSeed("plan/planner", seed, static_cast<std::uint64_t>(rep));
 }
 
-std::string runLabel(const MethodResult& row, int reps) {
-  return "plan: " + row.method + " run " + std::to_string(row.runs) + "/" + std::to_string(reps);
+// What one planning run (a method, a repetition) produced: on the process that ran it, then
+// on process 0, which folds every run into the rows in (method, repetition) order.
+struct RunRecord {
+  std::size_t method = 0;
+  int rep = 0;
+  ompl::tools::Benchmark::RunProperties properties;  // OMPL's log of the run
+  ompl::tools::Benchmark::RunProgressData progress;
+  double seconds = 0.0, state_checks = 0.0, motion_checks = 0.0;
+  bool solved = false;
+  std::vector<Waypoint> plan;  // as flown
+  double length = 0.0, arrival = 0.0;
+  bool flyable = false;
+  FlightSummary flight;
+};
+
+void writeMap(RecordWriter& w, const std::map<std::string, std::string>& m) {
+  w.u64(m.size());
+  for (const auto& [k, v] : m)
+    w.str(k).str(v);
 }
 
-// Plans every method `reps` times through one ompl::tools::Benchmark (so the runs also come out
-// as an OMPL benchmark log), each run seeded from opt.seed and its repetition; calls
-// solved(m, waypoints, run) for each solved run, which may add run properties. Returns the log;
-// rethrows the first error a callback raised.
-using SolvedFn = std::function<void(std::size_t, const std::vector<Waypoint>&,
-                                    ompl::tools::Benchmark::RunProperties&)>;
-std::string planAll(PlanningProblem& problem, const Scene& scene, std::vector<MethodResult>& rows,
-                    std::vector<RunTotals>& totals, int reps, const PlanOptions& opt,
-                    const SolvedFn& solved) {
+std::map<std::string, std::string> readMap(RecordReader& r) {
+  std::map<std::string, std::string> m;
+  for (std::uint64_t n = r.u64(); n > 0; --n) {
+    std::string k = r.str();
+    m[k] = r.str();
+  }
+  return m;
+}
+
+std::string runRecordBytes(const RunRecord& run) {
+  RecordWriter w;
+  w.u64(run.method).u64(static_cast<std::uint64_t>(run.rep));
+  writeMap(w, run.properties);
+  w.u64(run.progress.size());
+  for (const auto& m : run.progress)
+    writeMap(w, m);
+  w.f64(run.seconds).f64(run.state_checks).f64(run.motion_checks).u64(run.solved);
+  std::vector<double> plan;
+  for (const Waypoint& p : run.plan)
+    plan.insert(plan.end(), {p.p.x(), p.p.y(), p.t});
+  w.f64s(plan).f64(run.length).f64(run.arrival).u64(run.flyable);
+  const FlightSummary& f = run.flight;
+  w.u64(f.flights).u64(f.losses).f64(f.min_distance).f64(f.max_tracking_error).f64(f.length);
+  w.f64(f.duration);
+  return w.take();
+}
+
+RunRecord runRecordFrom(const std::string& bytes) {
+  RecordReader r(bytes);
+  RunRecord run;
+  run.method = r.u64();
+  run.rep = static_cast<int>(r.u64());
+  run.properties = readMap(r);
+  run.progress.resize(r.u64());
+  for (auto& m : run.progress)
+    m = readMap(r);
+  run.seconds = r.f64();
+  run.state_checks = r.f64();
+  run.motion_checks = r.f64();
+  run.solved = r.u64() != 0;
+  const std::vector<double> plan = r.f64s();
+  for (std::size_t k = 0; k + 2 < plan.size(); k += 3)
+    run.plan.push_back({Point2(plan[k], plan[k + 1]), plan[k + 2]});
+  run.length = r.f64();
+  run.arrival = r.f64();
+  run.flyable = r.u64() != 0;
+  FlightSummary& f = run.flight;
+  f.flights = r.u64();
+  f.losses = r.u64();
+  f.min_distance = r.f64();
+  f.max_tracking_error = r.f64();
+  f.length = r.f64();
+  f.duration = r.f64();
+  return run;
+}
+
+// Adds one run to its method's row and totals.
+void foldRun(MethodResult& row, RunTotals& t, const RunRecord& run) {
+  ++row.runs;
+  t.ms += 1000.0 * run.seconds;
+  t.checks_per_s += run.seconds > 0.0 ? run.state_checks / run.seconds : 0.0;
+  t.motions_per_s += run.seconds > 0.0 ? run.motion_checks / run.seconds : 0.0;
+  if (!run.solved)
+    return;
+  ++row.solved;
+  t.length += run.length;
+  t.length_sq += run.length * run.length;
+  t.arrival += run.arrival;
+  t.arrival_sq += run.arrival * run.arrival;
+  row.paths.push_back(run.plan);
+  if (run.flyable) {
+    row.flights += run.flight.flights;
+    row.losses += run.flight.losses;
+    row.min_distance = std::min(row.min_distance, run.flight.min_distance);
+    row.max_tracking_error = std::max(row.max_tracking_error, run.flight.max_tracking_error);
+  } else {
+    ++row.not_flyable;
+  }
+}
+
+// OMPL's benchmark with its experiment open, so process 0 can log every process's runs.
+class ShardedBenchmark : public ompl::tools::Benchmark {
+ public:
+  using Benchmark::Benchmark;
+  CompleteExperiment& experiment() { return exp_; }
+};
+
+// Plans every method on this process's repetitions (rep % processes == rank) through one
+// ompl::tools::Benchmark (so the runs also come out as an OMPL benchmark log), each run seeded
+// from opt.seed and its repetition; solved(run, waypoints) completes the record of each solved
+// run (flights). Returns the bench and this process's run records.
+using SolvedFn = std::function<void(RunRecord&, const std::vector<Waypoint>&)>;
+std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& bench,
+                                 const Scene& scene, const std::vector<std::string>& methods,
+                                 const std::vector<int>& reps, const PlanOptions& opt,
+                                 const SolvedFn& solved) {
   og::SimpleSetup& ss = problem.setup();
-  ompl::tools::Benchmark bench(ss, scene.name);
   std::map<std::string, std::size_t> index;
-  for (std::size_t m = 0; m < rows.size(); ++m) {
+  for (std::size_t m = 0; m < methods.size(); ++m) {
     ob::PlannerPtr planner =
         makePlanner(scene.planner, ss.getSpaceInformation(), problem.spaceTimeContext());
-    planner->setName(scene.planner + "_" + rows[m].method);
+    planner->setName(scene.planner + "_" + methods[m]);
     index[planner->getName()] = m;
     bench.addPlanner(planner);
   }
+  std::vector<RunRecord> records;
   std::size_t current = 0;
-  int rep = 0;
+  std::size_t next = 0;  // into reps
   std::exception_ptr error;
   bench.setPlannerSwitchEvent([&](const ob::PlannerPtr& p) {
     current = index.at(p->getName());
-    rep = 0;
+    next = 0;
     problem.useField(current);
   });
   bench.setPreRunEvent([&](const ob::PlannerPtr& p) {
-    const std::uint32_t planner_seed = problem.beginRun(runSeed(opt.seed, rep++));
+    records.push_back({});
+    records.back().method = current;
+    records.back().rep = reps.at(next++);
+    const std::uint32_t planner_seed = problem.beginRun(runSeed(opt.seed, records.back().rep));
     if (auto* r = dynamic_cast<Reseedable*>(p.get()))
       r->reseed(planner_seed);
   });
   bench.setPostRunEvent([&](const ob::PlannerPtr&, ompl::tools::Benchmark::RunProperties& run) {
-    MethodResult& row = rows[current];
-    RunTotals& t = totals[current];
-    const double seconds = std::stod(run["time REAL"]);
-    const auto vc = static_cast<double>(problem.stateChecks());
-    const auto mc = static_cast<double>(problem.motionChecks());
-    ++row.runs;
-    t.ms += 1000.0 * seconds;
-    t.checks_per_s += seconds > 0.0 ? vc / seconds : 0.0;
-    t.motions_per_s += seconds > 0.0 ? mc / seconds : 0.0;
-    run["validity checks INTEGER"] = std::to_string(static_cast<std::uint64_t>(vc));
-    run["motion checks INTEGER"] = std::to_string(static_cast<std::uint64_t>(mc));
+    RunRecord& rec = records.back();
+    rec.seconds = std::stod(run["time REAL"]);
+    rec.state_checks = static_cast<double>(problem.stateChecks());
+    rec.motion_checks = static_cast<double>(problem.motionChecks());
+    run["validity checks INTEGER"] = std::to_string(static_cast<std::uint64_t>(rec.state_checks));
+    run["motion checks INTEGER"] = std::to_string(static_cast<std::uint64_t>(rec.motion_checks));
+    const std::string label = "plan: " + methods[current] + " run " + std::to_string(rec.rep + 1) +
+                              "/" + std::to_string(scene.repetitions);
     if (!ss.getProblemDefinition()->hasExactSolution()) {
       if (opt.progress)
-        opt.progress(runLabel(row, reps) + ": not solved");
+        opt.progress(label + ": not solved");
+      rec.properties = run;
       return;
     }
     og::PathGeometric path(*ss.getProblemDefinition()->getSolutionPath()->as<og::PathGeometric>());
     shortcutPath(path);
     try {
       if (!error)
-        solved(current, problem.waypoints(path), run);
+        solved(rec, problem.waypoints(path));
     } catch (...) {
       error = std::current_exception();  // OMPL's benchmark would log and swallow it
     }
+    run["flown path length REAL"] = std::to_string(rec.length);
+    run["arrival time REAL"] = std::to_string(rec.arrival);
+    run["max tracking error REAL"] = std::to_string(rec.flight.max_tracking_error);
+    run["flights INTEGER"] = std::to_string(rec.flight.flights);
+    run["loss of separation flights INTEGER"] = std::to_string(rec.flight.losses);
+    rec.properties = run;
+    if (opt.progress && !error) {
+      std::string what = label + ": length " + std::to_string(std::lround(rec.length)) +
+                         " m, arrival " + std::to_string(std::lround(rec.arrival)) + " s, ";
+      what += rec.flyable ? std::to_string(rec.flight.losses) + "/" +
+                                std::to_string(rec.flight.flights) + " flights lost separation"
+                          : "not flyable (tracking error " +
+                                std::to_string(rec.flight.max_tracking_error) + " m)";
+      opt.progress(what);
+    }
   });
-  ompl::tools::Benchmark::Request request(scene.plan_time, 4096.0, static_cast<unsigned>(reps),
-                                          0.05, false, false, false);
-  bench.benchmark(request);
+  if (!reps.empty()) {
+    ompl::tools::Benchmark::Request request(
+        scene.plan_time, 4096.0, static_cast<unsigned>(reps.size()), 0.05, false, false, false);
+    bench.benchmark(request);
+  }
   if (error)
     std::rethrow_exception(error);
-  std::ostringstream log;
-  bench.saveResultsToStream(log);
-  return log.str();
+  // Runs OMPL logged, with their progress data, in the records' order (planner, then run).
+  std::size_t k = 0;
+  for (const auto& planner : bench.experiment().planners) {
+    for (std::size_t r = 0; r < planner.runs.size() && k < records.size(); ++r, ++k) {
+      if (r < planner.runsProgressData.size())
+        records[k].progress = planner.runsProgressData[r];
+    }
+  }
+  return records;
 }
 
 }  // namespace
@@ -135,48 +264,73 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
 
   const std::unique_ptr<PlanningProblem> problem = makePlanningProblem(scene, spaces);
   const FlightConfig flight = flightConfig(scene);
-  std::vector<RunTotals> totals(report.rows.size());
-  auto fly = [&](std::size_t m, const std::vector<Waypoint>& planned,
-                 ompl::tools::Benchmark::RunProperties& run) {
-    MethodResult& row = report.rows[m];
-    const std::vector<Waypoint> plan = flyable(planned, scene, *problem);
-    const FlightSummary f = flyPlan(plan, tracks, flight, opt.threads);
-    const bool flown = f.flights > 0;
-    const double len = flown ? f.length : planarLength(plan);
-    const double arrival = report.moving || !flown ? plan.back().t : f.duration;
-    const bool flyable = f.max_tracking_error <= kTrackingLimit * scene.separation;
-    ++row.solved;
-    totals[m].length += len;
-    totals[m].length_sq += len * len;
-    totals[m].arrival += arrival;
-    totals[m].arrival_sq += arrival * arrival;
-    row.paths.push_back(plan);
-    if (flyable) {
-      row.flights += f.flights;
-      row.losses += f.losses;
-      row.min_distance = std::min(row.min_distance, f.min_distance);
-      row.max_tracking_error = std::max(row.max_tracking_error, f.max_tracking_error);
-    } else {
-      ++row.not_flyable;
-    }
-    run["flown path length REAL"] = std::to_string(len);
-    run["arrival time REAL"] = std::to_string(arrival);
-    run["max tracking error REAL"] = std::to_string(f.max_tracking_error);
-    run["flights INTEGER"] = std::to_string(f.flights);
-    run["loss of separation flights INTEGER"] = std::to_string(f.losses);
-    if (opt.progress) {
-      std::string what = runLabel(row, reps) + ": length " + std::to_string(std::lround(len)) +
-                         " m, arrival " + std::to_string(std::lround(arrival)) + " s, ";
-      what += flyable
-                  ? std::to_string(f.losses) + "/" + std::to_string(f.flights) +
-                        " flights lost separation"
-                  : "not flyable (tracking error " + std::to_string(f.max_tracking_error) + " m)";
-      opt.progress(what);
-    }
+  auto fly = [&](RunRecord& run, const std::vector<Waypoint>& planned) {
+    run.plan = flyable(planned, scene, *problem);
+    run.flight = flyPlan(run.plan, tracks, flight, opt.threads);
+    const bool flown = run.flight.flights > 0;
+    run.solved = true;
+    run.length = flown ? run.flight.length : planarLength(run.plan);
+    run.arrival = report.moving || !flown ? run.plan.back().t : run.flight.duration;
+    run.flyable = run.flight.max_tracking_error <= kTrackingLimit * scene.separation;
   };
-  report.ompl_log = planAll(*problem, scene, report.rows, totals, reps, opt, fly);
-  for (std::size_t m = 0; m < report.rows.size(); ++m)
+
+  // Repetition r runs on process r % processes; process 0 gathers every run and logs them all.
+  const Cluster& cluster = orLocal(opt.sharding.cluster);
+  std::vector<int> owned;
+  for (int r = cluster.rank(); r < reps; r += cluster.size())
+    owned.push_back(r);
+  ShardedBenchmark bench(problem->setup(), scene.name);
+  Scene logged = scene;
+  logged.repetitions = reps;
+  const std::vector<std::string> parts = gatherWork(
+      cluster,
+      [&] {
+        RecordWriter w;
+        const std::vector<RunRecord> runs =
+            planOwned(*problem, bench, logged, opt.methods, owned, opt, fly);
+        w.u64(runs.size());
+        for (const RunRecord& run : runs)
+          w.str(runRecordBytes(run));
+        return w.take();
+      },
+      false);
+  if (!cluster.root())
+    return report;  // process 0 alone reports
+
+  std::vector<RunRecord> runs(opt.methods.size() * static_cast<std::size_t>(reps));
+  for (const std::string& part : parts) {
+    RecordReader r(part);
+    for (std::uint64_t n = r.u64(); n > 0; --n) {
+      RunRecord run = runRecordFrom(r.str());
+      runs.at(run.method * static_cast<std::size_t>(reps) + static_cast<std::size_t>(run.rep)) =
+          std::move(run);
+    }
+  }
+  std::vector<RunTotals> totals(report.rows.size());
+  auto& planners = bench.experiment().planners;
+  for (std::size_t m = 0; m < report.rows.size(); ++m) {
+    if (m < planners.size()) {
+      planners[m].runs.clear();
+      planners[m].runsProgressData.clear();
+    }
+    for (int r = 0; r < reps; ++r) {
+      const RunRecord& run = runs[m * static_cast<std::size_t>(reps) + static_cast<std::size_t>(r)];
+      foldRun(report.rows[m], totals[m], run);
+      if (m < planners.size()) {
+        planners[m].runs.push_back(run.properties);
+        planners[m].runsProgressData.push_back(run.progress);
+      }
+    }
     summarise(report.rows[m], totals[m]);
+    // OMPL logs a progress section when the list is not empty: only for planners that report.
+    if (m < planners.size() &&
+        std::all_of(planners[m].runsProgressData.begin(), planners[m].runsProgressData.end(),
+                    [](const auto& p) { return p.empty(); }))
+      planners[m].runsProgressData.clear();
+  }
+  std::ostringstream log;
+  bench.saveResultsToStream(log);
+  report.ompl_log = log.str();
   return report;
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <obspace/obstacle_space/cluster.hpp>
 #include <obspace/obstacle_space/generator.hpp>
 #include <obspace/scenarios/evaluation.hpp>
 
@@ -54,6 +55,9 @@ struct CertifyConfig {
   std::uint64_t seed = 1;           ///< streams "certify/..." (never evaluate's)
   int threads = 0;                  ///< 0: all cores
   GeneratorConfig generators{};
+  /// Processes the calibration instances spread over (cluster.hpp); every process gets the
+  /// certificate, process 0 writes it.
+  Sharding sharding{};
 };
 
 /// A certificate: per alpha, the scale about the centroid to apply to the method's spaces.

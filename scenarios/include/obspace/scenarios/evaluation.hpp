@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include <obspace/obstacle_space/cluster.hpp>
 #include <obspace/obstacle_space/generator.hpp>
 #include <obspace/scenarios/family.hpp>
 
@@ -47,6 +48,9 @@ struct EvaluationConfig {
   Eigen::Index pool = 0;               ///< visible-sample pool per instance; 0: automatic
   int threads = 0;                     ///< 0: all cores
   GeneratorConfig generators{};
+  /// Processes the tasks spread over (cluster.hpp; default: this one). Only process 0 gets the
+  /// rows: the others return a result without rows.
+  Sharding sharding{};
   /// > 0: compare at equal correctness. Before the evaluation every method gets, per alpha, the
   /// scale about each polygon's centroid that puts this share of calibration tasks above alpha;
   /// calibration tasks come from their own instances ("evaluate/calibration-instance") or, under

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include <obspace/obstacle_space/cluster.hpp>
 #include <obspace/obstacle_space/generator.hpp>
 
 namespace obspace {
@@ -106,6 +107,11 @@ struct TrainConfig {
                                            ///< validation truth's coverage estimate
   std::filesystem::path checkpoint;        ///< written every validate_every steps if not empty
   std::filesystem::path resume;            ///< continue from this checkpoint if not empty
+  /// Data-parallel training (docs/scale.md): with several processes each one computes the
+  /// gradient of its contiguous share of every batch and the gradients are summed over the
+  /// processes (Cluster::allreduceSum) before the step, so every process keeps the same model;
+  /// only process 0 writes checkpoints. Null: this process alone (the batch is not split).
+  std::shared_ptr<const Cluster> cluster;
 };
 
 /// One progress record of training.

@@ -30,6 +30,9 @@ struct DatasetSpec {
   std::vector<double> alphas{0.8, 0.85, 0.9, 0.95, 0.99};
   int threads = 0;           ///< 0: all cores
   GeneratorConfig expert{};  ///< KDE and tolerance of the expert
+  /// Processes the instances spread over (cluster.hpp). Only process 0 gets the instances: the
+  /// others return a dataset without them.
+  Sharding sharding{};
 };
 
 /// The seed of training instance k ("train/instance"), and of validation instance k

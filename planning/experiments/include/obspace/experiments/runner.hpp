@@ -14,6 +14,7 @@
 #include <obspace/collision/moving_obstacle.hpp>
 #include <obspace/experiments/flight.hpp>
 #include <obspace/experiments/scene.hpp>
+#include <obspace/obstacle_space/cluster.hpp>
 #include <obspace/obstacle_space/generator.hpp>
 #include <obspace/obstacle_space/samples.hpp>
 
@@ -31,6 +32,9 @@ struct PlanOptions {
   int threads = 2;  ///< flight threads (any count gives the same result)
   /// Progress lines (for stderr); may be empty.
   std::function<void(const std::string&)> progress;
+  /// Processes the planning runs spread over (cluster.hpp): repetition r runs on process
+  /// r % processes, with its flights. Only process 0 gets the rows and the log.
+  Sharding sharding{};
 };
 
 /// One method's results over all repetitions.
