@@ -166,8 +166,11 @@ Dataset buildDataset(const DatasetSpec& spec, const ProgressFn& progress) {
         return instanceRecord(out);
       },
       spec.sharding, "dataset " + spec.sharding.key);
-  if (records.empty())  // not process 0: it alone holds the dataset
+  if (records.empty()) {  // not process 0: it alone holds the dataset
+    d.train.clear();
+    d.validation.clear();
     return d;
+  }
   for (int j = 0; j < jobs; ++j) {
     const bool train = j < ntrain;
     const auto k = static_cast<std::size_t>(train ? j : j - ntrain);

@@ -33,7 +33,8 @@ struct PlanOptions {
   /// Progress lines (for stderr); may be empty.
   std::function<void(const std::string&)> progress;
   /// Processes the planning runs spread over (cluster.hpp): repetition r runs on process
-  /// r % processes, with its flights. Only process 0 gets the rows and the log.
+  /// r % processes, with its flights. Only process 0 gets the rows' results and the log (the
+  /// others return rows with their spaces and no runs).
   Sharding sharding{};
 };
 
