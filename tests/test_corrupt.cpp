@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <obspace/learned/nn.hpp>
+#include <obspace/obstacle_space/files.hpp>
 
 #include "container.hpp"
 #include "test_util.hpp"
@@ -39,7 +40,7 @@ fs::path writeBytes(const std::string& name, const std::string& bytes) {
 
 // The file with its trailing checksum recomputed: what only the structural checks can catch.
 std::string resealed(std::string bytes) {
-  const std::uint64_t h = detail::fnv1a(bytes.data(), bytes.size() - 8);
+  const std::uint64_t h = fnv1a(std::string_view(bytes).substr(0, bytes.size() - 8));
   std::memcpy(bytes.data() + bytes.size() - 8, &h, 8);
   return bytes;
 }

@@ -191,10 +191,7 @@ void writeText(const std::string& path, const std::string& text) {
 std::uint64_t fileChecksum(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   const std::string data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : data)
-    h = (h ^ c) * 0x100000001b3ULL;
-  return h;
+  return fnv1a(data);
 }
 
 namespace {

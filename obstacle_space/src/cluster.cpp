@@ -1,5 +1,6 @@
 #include <obspace/obstacle_space/cluster.hpp>
 #include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/files.hpp>
 #include <obspace/obstacle_space/parallel.hpp>
 
 #include <bit>
@@ -21,14 +22,6 @@ namespace fs = std::filesystem;
 static_assert(std::endian::native == std::endian::little, "records are little-endian");
 
 constexpr char kCheckpointMagic[8] = {'O', 'B', 'S', 'S', 'H', 'R', 'D', '1'};
-
-std::uint64_t fnv1a(std::string_view bytes, std::uint64_t h = 1469598103934665603ull) {
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 std::string hex(std::uint64_t v) {
   std::ostringstream s;

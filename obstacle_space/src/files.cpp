@@ -9,6 +9,12 @@
 
 namespace obspace {
 
+std::uint64_t fnv1a(std::string_view bytes, std::uint64_t h) {
+  for (const unsigned char c : bytes)
+    h = (h ^ c) * 0x100000001b3ULL;
+  return h;
+}
+
 void writeFileAtomically(const std::string& path, const std::string& bytes) {
   const std::string temp = path + ".tmp-" + std::to_string(::getpid());
   {

@@ -6,6 +6,8 @@
 #include <cstring>
 #include <string>
 
+#include <obspace/obstacle_space/files.hpp>
+
 #include "container.hpp"
 
 namespace obspace::fuzz {
@@ -19,7 +21,7 @@ inline std::string containerBytes(const std::uint8_t* data, std::size_t size) {
     return {};
   std::string file(reinterpret_cast<const char*>(data + 1), size - 1);
   if ((data[0] & 1) != 0 && file.size() >= 8) {
-    const std::uint64_t h = detail::fnv1a(file.data(), file.size() - 8);
+    const std::uint64_t h = fnv1a(std::string_view(file).substr(0, file.size() - 8));
     std::memcpy(file.data() + file.size() - 8, &h, 8);
   }
   return file;

@@ -19,12 +19,6 @@ void put(std::string& out, T v) {
 
 }  // namespace
 
-std::uint64_t fnv1a(const char* data, std::size_t size, std::uint64_t h) {
-  for (std::size_t k = 0; k < size; ++k)
-    h = (h ^ static_cast<unsigned char>(data[k])) * 0x100000001b3ULL;
-  return h;
-}
-
 void writeContainer(const std::filesystem::path& path, const char magic[8], std::uint32_t version,
                     const Container& c) {
   std::string out(magic, 8);
@@ -36,7 +30,7 @@ void writeContainer(const std::filesystem::path& path, const char magic[8], std:
     put(out, static_cast<std::uint64_t>(s.size()));
     out += s;
   }
-  put(out, fnv1a(out.data(), out.size()));
+  put(out, fnv1a(out));
   writeFileAtomically(path.string(), out);
 }
 
@@ -93,7 +87,7 @@ Container parseContainer(const std::string& data, const char magic[8], std::uint
     throw InvalidInput(where + what + " file is corrupt (length)");
   std::uint64_t stored = 0;
   std::memcpy(&stored, data.data() + at, 8);
-  if (stored != fnv1a(data.data(), at)) {
+  if (stored != fnv1a(std::string_view(data).substr(0, at))) {
     throw InvalidInput(where + what + " file is corrupt (checksum mismatch)");
   }
   return c;

@@ -17,9 +17,6 @@ struct Container {
   std::vector<std::string> sections;  ///< raw bytes
 };
 
-/// FNV-1a 64 of a byte range.
-std::uint64_t fnv1a(const char* data, std::size_t size, std::uint64_t h = 0xcbf29ce484222325ULL);
-
 void writeContainer(const std::filesystem::path& path, const char magic[8], std::uint32_t version,
                     const Container& c);
 /// Reads and verifies a container; throws InvalidInput naming the file and what is wrong
