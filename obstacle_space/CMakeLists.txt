@@ -10,12 +10,23 @@ obspace_add_library(obstacle_space SOURCES
   src/kde.cpp
   src/limits.cpp
   src/multi.cpp
+  src/options.cpp
   src/parallel.cpp
   src/polygon.cpp
   src/registry.cpp
   src/samples.cpp
   src/space.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/revision.cpp
 )
+# The source revision, read from git at every build (cmake/Revision.cmake rewrites revision.cpp
+# only when it changes).
+add_custom_target(obspace_revision
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/revision.cpp
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/revision.cpp -P ${PROJECT_SOURCE_DIR}/cmake/Revision.cmake
+  COMMENT "obspace: reading the source revision"
+  VERBATIM)
+add_dependencies(obspace_obstacle_space obspace_revision)
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/obspace/obstacle_space/version.hpp
                @ONLY)
 target_include_directories(obspace_obstacle_space PUBLIC

@@ -7,6 +7,7 @@ obspace_add_library(scenarios SOURCES
   src/family.cpp
   src/gmm.cpp
   src/motion.cpp
+  src/records.cpp
   src/sensor.cpp
 )
 target_link_libraries(obspace_scenarios

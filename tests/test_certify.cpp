@@ -7,10 +7,15 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <numeric>
 #include <random>
+#include <tuple>
+
+#include <fstream>
 
 #include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/generators.hpp>
 #include <obspace/scenarios/certify.hpp>
 
 #include "test_util.hpp"
@@ -28,7 +33,8 @@ TEST(Certify, ConformalRankIsCeilOfKPlusOneTimesOneMinusDelta) {
     conformalRank(10, 0.05);
     FAIL();
   } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("at least 19 calibration tasks"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("needs at least 19 calibration instances"),
+              std::string::npos)
         << e.what();
   }
   EXPECT_THROW(conformalRank(100, 0.0), InvalidInput);
@@ -37,7 +43,7 @@ TEST(Certify, ConformalRankIsCeilOfKPlusOneTimesOneMinusDelta) {
   std::vector<double> scores(99);
   std::iota(scores.begin(), scores.end(), 1.0);  // 1..99
   std::reverse(scores.begin(), scores.end());
-  EXPECT_EQ(conformalQuantile(scores, 0.1), 90.0);
+  EXPECT_EQ(certifiedQuantile(scores, CertificateRule::kMarginal, 0.1, 0.0), 90.0);
   // Exchangeable scores: a new score exceeds the quantile with probability <= delta. Checked on
   // uniform scores: P(U > U_(k)) = 1 - k / (K + 1) exactly.
   std::mt19937_64 rng(3);
@@ -48,7 +54,7 @@ TEST(Certify, ConformalRankIsCeilOfKPlusOneTimesOneMinusDelta) {
     std::vector<double> s(39);
     for (double& x : s)
       x = u(rng);
-    above += u(rng) > conformalQuantile(s, 0.05);
+    above += u(rng) > certifiedQuantile(s, CertificateRule::kMarginal, 0.05, 0.0);
   }
   EXPECT_NEAR(static_cast<double>(above) / trials, 1.0 - 38.0 / 40.0, 0.006);  // 0.05, sd 0.0015
 }
@@ -60,8 +66,36 @@ TEST(Certify, ConditionalRankIsTheBinomialOrderStatistic) {
   EXPECT_THROW(conditionalRank(50, 0.05, 0.05), InvalidInput);            // needs K >= 59
   std::vector<double> scores(100);
   std::iota(scores.begin(), scores.end(), 1.0);
-  EXPECT_EQ(conformalQuantile(scores, 0.05, 0.05), 99.0);
-  EXPECT_EQ(conformalQuantile(scores, 0.05), 96.0);
+  EXPECT_EQ(certifiedQuantile(scores, CertificateRule::kConditional, 0.05, 0.05), 99.0);
+  EXPECT_EQ(certifiedQuantile(scores, CertificateRule::kMarginal, 0.05, 0.0), 96.0);
+}
+
+// The fewest calibration instances each rule needs, and the default K = max(100, that minimum);
+// a K below the minimum is refused with the minimum in the message.
+TEST(Certify, MinimumCalibrationAndTheDefault) {
+  using R = CertificateRule;
+  EXPECT_EQ(minimumCalibration(R::kMarginal, 0.05, 0.0), 19u);
+  EXPECT_EQ(minimumCalibration(R::kConditional, 0.05, 0.05), 59u);  // 0.95^59 = 0.048 <= 0.05
+  EXPECT_EQ(minimumCalibration(R::kConditional, 0.01, 0.05), 299u);
+  for (const auto& [rule, delta, cd] :
+       {std::tuple{R::kMarginal, 0.05, 0.0}, std::tuple{R::kConditional, 0.05, 0.05},
+        std::tuple{R::kConditional, 0.01, 0.05}, std::tuple{R::kConditional, 0.1, 0.01}}) {
+    const std::size_t k = minimumCalibration(rule, delta, cd);
+    EXPECT_NO_THROW(certificateRank(k, rule, delta, cd)) << k;  // exactly the smallest K
+    EXPECT_THROW(certificateRank(k - 1, rule, delta, cd), InvalidInput) << k;
+  }
+  EXPECT_EQ(defaultCalibration(R::kConditional, 0.05, 0.05), 100);
+  EXPECT_EQ(defaultCalibration(R::kConditional, 0.01, 0.05), 299);
+  try {
+    certificateRank(20, R::kConditional, 0.05, 0.05);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("needs at least 59 calibration instances (have 20)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(parseRule("marginal"), R::kMarginal);
+  EXPECT_THROW(parseRule("pac"), InvalidInput);
 }
 
 TEST(Certify, WilsonIntervalKnownValues) {
@@ -94,25 +128,29 @@ TEST(Certify, CertificateHoldsOnFreshInstances) {
   const CertifyConfig c = shortSensorRun("gauss", 39);
   const Certificate cert = certify(c);
   ASSERT_EQ(cert.scales.size(), 1u);
-  EXPECT_GT(cert.scales[0], 0.5);
+  ASSERT_EQ(cert.scales[0].size(), 1u);
+  EXPECT_GT(cert.scales[0][0], 0.5);
+  EXPECT_EQ(cert.rule, CertificateRule::kConditional);  // the default rule
+  EXPECT_EQ(cert.identity, makeGenerator("gauss")->identity());
   EXPECT_EQ(certify(c).scales, cert.scales);  // deterministic
   const auto path = std::filesystem::temp_directory_path() /
                     ("obspace_cert_" + std::to_string(::getpid()) + ".json");
   saveCertificate(path, cert);
   const Certificate back = loadCertificate(path);
   EXPECT_EQ(back.scales, cert.scales);
-  EXPECT_EQ(back.method, "gauss");
-  EXPECT_EQ(back.scaleAt(0.9), cert.scales[0]);
+  EXPECT_EQ(back.method(), "gauss");
+  EXPECT_EQ(back.identity, cert.identity);
+  EXPECT_EQ(back.scaleAt(0.9), cert.scales[0][0]);
+  EXPECT_EQ(back.scaleAt(0.9, 123.0), cert.scales[0][0]);  // static family: any lead time
   EXPECT_THROW(back.scaleAt(0.8), InvalidInput);
-  EXPECT_THROW(back.requireFor("gauss", 50), InvalidInput);
-  CertifyConfig strict = c;  // the training-conditional rule: never a smaller scale
-  strict.calibration_instances = 59;
-  strict.confidence_delta = 0.05;
-  const Certificate s = certify(strict);
-  EXPECT_GT(s.confidence_delta, 0.0);
-  CertifyConfig marginal = strict;
-  marginal.confidence_delta = 0.0;
-  EXPECT_GE(s.scales[0], certify(marginal).scales[0]);
+  EXPECT_THROW(back.requireFor(makeGenerator("gauss")->identity(), 50), InvalidInput);
+  EXPECT_THROW(back.requireFor(makeGenerator("hotelling")->identity(), 100), InvalidInput);
+  EXPECT_NO_THROW(back.requireFor(makeGenerator("gauss")->identity(), 100));
+  CertifyConfig marginal = c;  // the training-conditional rule: never a smaller scale
+  marginal.rule = CertificateRule::kMarginal;
+  const Certificate m = certify(marginal);
+  EXPECT_EQ(m.confidence_delta, 0.0);
+  EXPECT_GE(cert.scales[0][0], m.scales[0][0]);
 
   EvaluationConfig e;
   e.family = "sensor";
@@ -139,7 +177,7 @@ TEST(Certify, CertificateHoldsOnFreshInstances) {
   applied.certificates = {path.string()};
   const EvaluationResult with_cert = evaluate(applied);
   EXPECT_TRUE(with_cert.rows[0].certified);
-  EXPECT_EQ(with_cert.rows[0].scale, cert.scales[0]);
+  EXPECT_EQ(with_cert.rows[0].scale, cert.scales[0][0]);
   EXPECT_EQ(with_cert.rows[0].delta, 0.1);
   applied.family = "motion";  // a certificate of another family is refused
   EXPECT_THROW(evaluate(applied), InvalidInput);
@@ -160,17 +198,110 @@ TEST(Certify, CertificateHoldsOnFreshInstances) {
 
 // A multi-part method certifies like any other: every part scaled about its own centroid.
 TEST(Certify, MultiPartSpacesCertify) {
-  const CertifyConfig c = shortSensorRun("multi", 19);
+  CertifyConfig c = shortSensorRun("multi", 19);
+  c.rule = CertificateRule::kMarginal;
   const Certificate cert = certify(c);
   ASSERT_EQ(cert.scales.size(), 1u);
-  EXPECT_TRUE(std::isfinite(cert.scales[0]));
-  EXPECT_GT(cert.scales[0], 0.5);
+  EXPECT_TRUE(std::isfinite(cert.scales[0][0]));
+  EXPECT_GT(cert.scales[0][0], 0.5);
+  EXPECT_EQ(cert.identity.value("base.method"), "ilp");
   // neededScale of a two-part space: the smallest scale whose union holds more than alpha.
   const ObstacleSpace two({ConvexPolygon({{0, 0}, {1, 0}, {1, 1}, {0, 1}}),
                            ConvexPolygon({{5, 0}, {6, 0}, {6, 1}, {5, 1}})});
   PointMatrix truth(4, 2);
   truth << 0.5, 0.5, 5.5, 0.5, 0.5, 0.9, 5.5, 1.4;  // the last needs scale 1.8 about (5.5, 0.5)
   EXPECT_NEAR(neededScale(two, truth, 0.8), 1.8, 1e-6);
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InvalidInput& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A certificate is applied only to the generator it was made for: another option (the KDE grid),
+// another base of multi, or an older file without an identity is refused with one line naming
+// what differs or how to remake it.
+TEST(Certify, CertificatesMatchTheirGeneratorsIdentity) {
+  CertifyConfig c = shortSensorRun("ilp", 29);
+  const Certificate cert = certify(c);
+  MethodOptions coarse;
+  coarse.set("grid", "16");
+  const std::string grid =
+      errorOf([&] { cert.requireFor(makeGenerator("ilp", coarse)->identity(), 100); });
+  EXPECT_NE(grid.find("grid is 128 in the certificate, 16 here"), std::string::npos) << grid;
+  EXPECT_EQ(grid.find('\n'), std::string::npos);  // one line
+  MethodOptions bb;
+  bb.set("base", "bb");
+  const Certificate multi = certify(shortSensorRun("multi", 29));
+  EXPECT_NE(errorOf([&] {
+              multi.requireFor(makeGenerator("multi", bb)->identity(), 100);
+            }).find("base.method is ilp in the certificate, bb here"),
+            std::string::npos);
+  // Another generator's certificate in evaluate: refused, naming the file and the key.
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("obspace_cert_id_" + std::to_string(::getpid()) + ".json");
+  saveCertificate(path, cert);
+  EvaluationConfig e;
+  e.family = "sensor";
+  e.protocol = Protocol::kFamily;
+  e.methods = parseMethodList("ilp:100");
+  e.methods[0].options = coarse;
+  e.alphas = {0.9};
+  e.tasks = 10;
+  e.instances = 2;
+  e.truth = 2000;
+  e.pool = 1000;
+  e.certificates = {path.string()};
+  const std::string applied = errorOf([&] { validate(e); });
+  EXPECT_NE(applied.find(path.string()), std::string::npos) << applied;
+  EXPECT_NE(applied.find("grid is 128 in the certificate, 16 here"), std::string::npos) << applied;
+  // A file of the old format (no identity) is refused with the command that remakes it.
+  {
+    std::ofstream old(path);
+    old << R"({"kind": "obspace certificate", "method": "nn", "samples": 100, "family": "sensor",
+              "alphas": [0.8, 0.9], "scales": [1.0, 1.0], "delta": 0.05,
+              "calibration_instances": 100, "truth": 20000, "seed": 1, "version": "0.2.0"})";
+  }
+  const std::string old = errorOf([&] { loadCertificate(path); });
+  EXPECT_NE(old.find("names no generator identity"), std::string::npos) << old;
+  EXPECT_NE(old.find("obspace certify --method nn:100 --family sensor --alphas 0.8,0.9"),
+            std::string::npos)
+      << old;
+  std::filesystem::remove(path);
+}
+
+// A moving family's certificate covers the lead times it was calibrated at, each with its own
+// scales, and refuses others and the family's sampling time; a static family refuses lead times.
+TEST(Certify, LeadTimesOfAMovingFamily) {
+  CertifyConfig c;
+  c.family = "motion";
+  c.method = {"gauss", 100};
+  c.alphas = {0.9};
+  c.delta = 0.1;
+  c.rule = CertificateRule::kMarginal;
+  c.calibration_instances = 9;
+  c.truth = 2000;
+  c.threads = 2;
+  c.lead_times = {10.0, 30.0};
+  const Certificate cert = certify(c);
+  ASSERT_EQ(cert.scales.size(), 2u);
+  EXPECT_TRUE(cert.family_moves);
+  EXPECT_TRUE(cert.coversLeadTime(30.0));
+  EXPECT_FALSE(cert.coversLeadTime(20.0));
+  EXPECT_EQ(cert.scaleAt(0.9, 10.0), cert.scales[0][0]);
+  EXPECT_EQ(cert.scaleAt(0.9, 30.0), cert.scales[1][0]);
+  EXPECT_NE(errorOf([&] { cert.scaleAt(0.9, 20.0); }).find("lead times 10, 30 s, not 20 s"),
+            std::string::npos);
+  EXPECT_NE(errorOf([&] { cert.scaleAt(0.9); }).find("not the family's sampling time"),
+            std::string::npos);
+  EXPECT_NE(guaranteeSentence(cert).find("at one of the certified lead times"), std::string::npos);
+  CertifyConfig still = c;
+  still.family = "sensor";
+  EXPECT_NE(errorOf([&] { certify(still); }).find("do not move"), std::string::npos);
 }
 
 }  // namespace

@@ -25,9 +25,9 @@ std::vector<std::string> allMethods() {
   return GeneratorRegistry::instance().names();
 }
 
-GeneratorConfig config() {
-  GeneratorConfig c;
-  c.nn_family = "sensor";
+MethodOptions config() {
+  MethodOptions c;
+  c.context["family"] = "sensor";
   return c;
 }
 
@@ -90,23 +90,37 @@ TEST(Extremes, OffsetsOf1e6MetresMoveTheSpaceWithTheSamples) {
 TEST(Extremes, SpreadsOf1e6And1e4MetresScaleTheSpace) {
   const PointMatrix p = base();
   for (const std::string& m : allMethods()) {
-    const GeneratorPtr g = makeGenerator(m, config());
+    const bool learned = m.find("nn") != std::string::npos;
+    MethodOptions unchecked = config();  // nn without its fit check: the raw contract below
+    if (learned)
+      unchecked.set(m == "nn" ? "fit_check" : "base.fit_check", "off");
+    const GeneratorPtr g = makeGenerator(m, config()), raw = makeGenerator(m, unchecked);
     const auto a = attempt(*g, p, 0.9, m);
     ASSERT_TRUE(a) << m;
     for (const double k : {1e-6, 1e4}) {
       const std::string what = m + " spread x" + std::to_string(k);
       const PointMatrix q = p * k;
-      const auto b = attempt(*g, q, 0.9, what);
-      ASSERT_TRUE(b) << what << ": refused";
-      if (m.find("nn") != std::string::npos) {
+      if (learned) {
         // nn takes the set's absolute spread as an input (the family's prior on size), so far
         // outside the spreads it was trained on its coverage is not promised (docs/learning.md,
-        // robustness: measured 0.72 of the samples at 1e4 m for alpha 0.9); its contract there is
-        // a valid space around the samples' mean, of a size that follows the spread.
+        // robustness). With its fit check (the default) a space holding far less of its samples
+        // than on its family is refused, never returned; without it, the contract is a valid
+        // space around the samples' mean, of a size that follows the spread.
+        try {
+          const ObstacleSpace checked = g->generateSpace(Samples(q), 0.9);
+          expectValid(checked, what);
+          EXPECT_GE(sampleCoverage(checked, q), 0.9 - kFitMargin - 0.1) << what;
+        } catch (const ModelMismatch& e) {
+          EXPECT_NE(std::string(e.what()).find("does not fit these samples"), std::string::npos);
+        }
+        const auto b = attempt(*raw, q, 0.9, what);
+        ASSERT_TRUE(b) << what << ": refused without the fit check";
         EXPECT_TRUE(b->contains(Samples(q).mean())) << what;
         EXPECT_GT(b->area() / (a->area() * k * k), 0.2) << what;
         EXPECT_LT(b->area() / (a->area() * k * k), 5.0) << what;
       } else {
+        const auto b = attempt(*g, q, 0.9, what);
+        ASSERT_TRUE(b) << what << ": refused";
         expectCoverage(*b, q, 0.9, what);
         EXPECT_NEAR(b->area() / (a->area() * k * k), 1.0, 0.01) << what;  // scale-equivariant
       }

@@ -45,11 +45,12 @@ TEST(Generators, RefuseBadAlphaAndUnknownNames) {
     makeGenerator("nope");
     FAIL();
   } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("known: bb, expert, gauss, hotelling, ilp, multi, nn, optimal, tolerance"),
+    EXPECT_NE(std::string(e.what()).find(
+                  "known: bb, expert, gauss, hotelling, ilp, multi, nn, optimal, tolerance"),
               std::string::npos)
         << e.what();
   }
-  EXPECT_THROW(GeneratorRegistry::instance().add("bb", "dup", nullptr), InvalidInput);
+  EXPECT_THROW(GeneratorRegistry::instance().add("bb", "dup", {}, nullptr), InvalidInput);
 }
 
 // bb: axis-aligned, and holds at least alpha of the KDE mass, so it overshoots sample coverage.
@@ -66,7 +67,7 @@ TEST(Generators, BoundingBoxIsAxisAligned) {
 // ilp and expert reach coverage >= alpha on the samples they were built from; the expert is
 // within its tolerance above alpha.
 TEST(Generators, IlpAndExpertReachAlphaOnTheirSamples) {
-  const ExpertGenerator expert({}, 16, 0.005);
+  const ExpertGenerator expert(ExpertOptions{{}, 16, 0.005});
   for (std::uint64_t seed : {1u, 2u}) {
     const Samples s(test::mixture(20000, seed));
     for (double alpha : {0.8, 0.85, 0.9, 0.95, 0.99}) {
@@ -225,7 +226,7 @@ namespace {
 // the full grid (docs/method.md reports the worst ratio this test prints).
 TEST(Generators, CoarseToFineOptimalMatchesExhaustiveSearch) {
   const OptimalGenerator fast;
-  const OptimalGenerator exhaustive({}, 256, 0);
+  const OptimalGenerator exhaustive(OptimalOptions{{}, 256, 0});
   double worst = 0.0;
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     Eigen::Matrix2d shear;
@@ -271,7 +272,7 @@ TEST(Tolerance, GaugeIsTheScaleThatReachesThePoint) {
 // correlated Gaussian, the share of spaces whose true coverage (20,000 fresh samples) reaches
 // alpha is at least 1 - delta = 0.95 up to 3 binomial sd (0.011).
 TEST(Tolerance, CoversAlphaWithProbabilityOneMinusDelta) {
-  const ToleranceGenerator g(0.05, 1);
+  const ToleranceGenerator g(ToleranceOptions{0.05, 1});
   const PointMatrix truth = test::gaussian(20000, Point2(3, -2), test::correlatedCov(), 99);
   for (double alpha : {0.8, 0.9, 0.95}) {
     int ok = 0;

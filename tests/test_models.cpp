@@ -86,8 +86,8 @@ TEST(ShippedModel, FamilyModelsHandleOtherCountsOffsetsAndSpreads) {
   configureTorchRuntime(1);
   const Eigen::Matrix2d cov = (Eigen::Matrix2d() << 9.0, 2.0, 2.0, 4.0).finished();
   for (const char* family : {"motion", "behavior", "sensor"}) {
-    GeneratorConfig config;
-    config.nn_family = family;
+    MethodOptions config;
+    config.set("family", family);
     const GeneratorPtr nn = makeGenerator("nn", config);
     const auto& model = dynamic_cast<const NnGenerator&>(*nn).model();
     const auto [lo, hi] = model.acceptedCounts();
@@ -120,9 +120,20 @@ TEST(ShippedModel, FamilyModelsHandleOtherCountsOffsetsAndSpreads) {
     EXPECT_LT((far.centroid() - p.centroid() - Point2(1e6, -1e6)).norm(),
               1e-3 * std::sqrt(p.area()))
         << family;
+    // Far outside the trained spreads the fit check may refuse (it never returns a space that
+    // holds far less of its samples than on the family); without it the space stays valid.
+    MethodOptions unchecked = config;
+    unchecked.set("fit_check", "off");
+    const GeneratorPtr raw = makeGenerator("nn", unchecked);
     for (const double spread : {1e-3, 1e4}) {
       const PointMatrix pts = base * spread;
-      const ConvexPolygon scaled = nn->generate(Samples(pts), 0.9);
+      try {
+        const ConvexPolygon checked = nn->generate(Samples(pts), 0.9);
+        EXPECT_GE(checked.coverage(pts), model.fitThreshold(0.9)) << family << " " << spread;
+      } catch (const ModelMismatch&) {
+        std::printf("[ %s ] spread %g: refused by the fit check\n", family, spread);
+      }
+      const ConvexPolygon scaled = raw->generate(Samples(pts), 0.9);
       const double ratio = scaled.area() / (p.area() * spread * spread);
       EXPECT_GT(ratio, 0.2) << family << " spread " << spread;
       EXPECT_LT(ratio, 5.0) << family << " spread " << spread;
@@ -157,6 +168,7 @@ TEST(ShippedModel, FamilyModelsCertifiedOnFewInstancesKeepCorrectnessOnFreshOnes
     c.truth = 5000;
     c.instances = 20;
     c.certify = 0.05;
+    c.certify_rule = scenarios::CertificateRule::kMarginal;
     c.calibration_instances = 19;
     c.seed = 3;
     c.threads = 2;

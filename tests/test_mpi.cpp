@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/cli_run.hpp"
+#include "support/comparable.hpp"
 
 namespace {
 
@@ -40,57 +41,32 @@ Result obspace(const fs::path& where, int ranks, const std::string& args,
                                  OBSPACE_BIN + " " + args);
 }
 
-// The JSON with its timing fields (the only ones allowed to differ) set to 0.
-std::string withoutTiming(const std::string& text, const std::vector<std::string>& top,
-                          const std::vector<std::string>& per_row) {
-  nlohmann::json j = nlohmann::json::parse(text);
-  for (const std::string& k : top)
-    j.at(k) = 0;
-  for (auto& row : j.at("rows")) {
-    for (const std::string& k : per_row)
-      row.at(k) = 0;
-  }
-  return j.dump(1);
-}
-
 const std::string kScene = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_small.yaml";
 
 TEST(Mpi, ShardedCommandsWriteTheOutputsOfOneProcessForOneTwoAndThreeRanks) {
   struct Command {
     std::string name, args, out;
-    std::vector<std::string> top, per_row;  // timing fields of JSON outputs (empty: bytes)
-    bool json;
+    bool json;  // compared with the run-specific fields masked (comparable), else as bytes
   };
   const std::vector<Command> commands{
       {"evaluate",
        "evaluate --family motion --protocol family --methods bb:100,gauss:100,nn:100 --tasks 12 "
        "--instances 4 --truth 5000 --pool 2000 --alphas 0.8,0.9 --calibrate-to 0.9 "
        "--calibration-instances 3 --calibration-tasks 5 --threads 1 --json out.json",
-       "out.json",
-       {"wall_s", "sampling_s"},
-       {"mean_ms"},
-       true},
+       "out.json", true},
       {"dataset",
        "dataset --family sensor --protocol family --instances 5 --validation-instances 3 "
        "--labels 2 --label-frames 4 --label-truth 2000 --pool 400 --alphas 0.8,0.9 --threads 1 "
        "--out out.bin",
-       "out.bin",
-       {},
-       {},
-       false},
+       "out.bin", false},
       {"certify",
-       "certify --method gauss:100 --family motion --calibration-instances 20 --truth 5000 "
+       "certify --method gauss:100 --family motion --calibration-instances 20 --rule marginal "
+       "--truth 5000 "
        "--threads 1 --out out.json",
-       "out.json",
-       {},
-       {},
-       false},
+       "out.json", true},
       {"plan",
        "plan --scene " + kScene + " --methods nn,gauss --repetitions 5 --threads 1 --json out.json",
-       "out.json",
-       {},
-       {"plan_ms_mean", "validity_checks_per_s", "motion_checks_per_s"},
-       true},
+       "out.json", true},
   };
   for (const Command& c : commands) {
     std::string alone;
@@ -100,7 +76,7 @@ TEST(Mpi, ShardedCommandsWriteTheOutputsOfOneProcessForOneTwoAndThreeRanks) {
       ASSERT_EQ(r.code, 0) << c.name << " on " << ranks << " ranks: " << r.err;
       const std::string bytes = slurp(d / c.out);
       ASSERT_FALSE(bytes.empty()) << c.name;
-      const std::string compared = c.json ? withoutTiming(bytes, c.top, c.per_row) : bytes;
+      const std::string compared = c.json ? obspace::test::comparable(bytes) : bytes;
       if (ranks == 0) {
         alone = compared;
       } else {
@@ -115,7 +91,8 @@ TEST(Mpi, ShardedCommandsWriteTheOutputsOfOneProcessForOneTwoAndThreeRanks) {
 
 TEST(Mpi, AFailingRankFailsTheRunWithoutOutputAndACheckpointResumesOnOtherRanks) {
   const std::string args =
-      "certify --method gauss:100 --family motion --calibration-instances 20 --truth 5000 "
+      "certify --method gauss:100 --family motion --calibration-instances 20 --rule marginal "
+      "--truth 5000 "
       "--threads 1 --out cert.json";
   const fs::path base = dir("fault-base");
   ASSERT_EQ(obspace(base, 0, args).code, 0);
@@ -132,7 +109,8 @@ TEST(Mpi, AFailingRankFailsTheRunWithoutOutputAndACheckpointResumesOnOtherRanks)
   // it ran again. The certificate is the one of a single process.
   const Result resumed = obspace(d, 3, args + " --checkpoint ck", "OBSPACE_FAIL_JOB=0");
   ASSERT_EQ(resumed.code, 0) << resumed.err;
-  EXPECT_EQ(slurp(d / "cert.json"), slurp(base / "cert.json"));
+  EXPECT_EQ(obspace::test::comparable(slurp(d / "cert.json")),
+            obspace::test::comparable(slurp(base / "cert.json")));
   // Without the checkpoint, the same drill fails: the fault is real.
   EXPECT_NE(obspace(d, 3, args, "OBSPACE_FAIL_JOB=0").code, 0);
   // A checkpoint directory cannot be where a file is.
@@ -154,15 +132,16 @@ TEST(Mpi, DataParallelTrainingMatchesOneRankTraining) {
                                                               "--coverage-truth 200")}) {
     const std::string train =
         "train --data data.bin --steps 30 --batch 12 --validate-every 30 "
-        "--threads 1 " +
+        "--threads 1 --fit-tasks 0 " +
         net;
     ASSERT_EQ(obspace(d, 0, train + " --out one.bin").code, 0);
     const Result two = obspace(d, 2, train + " --out two.bin");
     ASSERT_EQ(two.code, 0) << two.err;
     std::vector<nlohmann::json> spaces, manifests;
     for (const std::string m : {"one.bin", "two.bin"}) {
-      const Result g = obspace(
-          d, 0, "generate --method nn --model " + m + " --input s.csv --alpha 0.9 --json -");
+      const Result g = obspace(d, 0,
+                               "generate --method nn --model " + m +
+                                   " --nn-fit-check off --input s.csv --alpha 0.9 --json -");
       ASSERT_EQ(g.code, 0) << g.err;
       spaces.push_back(nlohmann::json::parse(g.out));
       manifests.push_back(nlohmann::json::parse(slurp(d / (m + ".json"))));

@@ -29,6 +29,15 @@ void spit(const std::filesystem::path& p, const std::string& s) {
   std::ofstream(p, std::ios::binary) << s;
 }
 
+// nn options for a test model, which has no fit record: the fit check off.
+NnOptions unchecked(const std::filesystem::path& model, const std::string& family) {
+  NnOptions o;
+  o.model = model.string();
+  o.family = family;
+  o.fit_check = false;
+  return o;
+}
+
 std::string errorOf(const std::function<void()>& f) {
   try {
     f();
@@ -150,11 +159,11 @@ TEST(Nn, ModelFileRoundTripsAndGeneratesConvexSpaces) {
     EXPECT_GT(s, 0.0);
   const auto path = temp("model.obsnn");
   model->save(path);
-  const NnGenerator gen(path, "sensor");
+  const NnGenerator gen(unchecked(path, "sensor"));
   EXPECT_EQ(gen.model().family(), "sensor");
   const Samples s(smallDataset().validation[0].pool.topRows(100));
   const Samples s2(smallDataset().validation[1].pool.topRows(80));
-  const ConvexPolygon direct = NnGenerator(model).generate(s, 0.9);
+  const ConvexPolygon direct = NnGenerator(model, false).generate(s, 0.9);
   const ConvexPolygon loaded = gen.generate(s, 0.9);
   ASSERT_EQ(direct.size(), loaded.size());
   for (std::size_t k = 0; k < direct.size(); ++k) {
@@ -179,10 +188,15 @@ TEST(Nn, RefusesMissingCorruptAndForeignModels) {
   const NnModelPtr model = trainModel(smallDataset(), tinyTraining(3));
   const auto path = temp("m.obsnn");
   model->save(path);
-  EXPECT_NE(errorOf([&] { NnGenerator g(path, "motion"); }).find("trained for family 'sensor'"),
+  EXPECT_NE(errorOf([&] {
+              NnGenerator g(unchecked(path, "motion"));
+            }).find("trained for family 'sensor'"),
             std::string::npos);
-  EXPECT_NE(errorOf([&] { NnGenerator g(temp("none.obsnn")); }).find("cannot open"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf([&] { NnGenerator g(unchecked(temp("none.obsnn").string(), "")); }).find("not found"),
+      std::string::npos);
+  // A model without a fit record is refused while the fit check is on (the default).
+  EXPECT_NE(errorOf([&] { NnGenerator g(model); }).find("has no fit record"), std::string::npos);
   const std::string bytes = slurp(path);
   spit(path, bytes.substr(0, bytes.size() - 100));
   EXPECT_NE(errorOf([&] { NnModel::load(path); }).find("model file"), std::string::npos);
@@ -192,9 +206,9 @@ TEST(Nn, RefusesMissingCorruptAndForeignModels) {
   EXPECT_NE(errorOf([&] { NnModel::load(path); }).find("checksum"), std::string::npos);
   registerLearnedGenerators();
   registerLearnedGenerators();  // idempotent
-  GeneratorConfig c;            // no model file, no family: nothing to load
+  MethodOptions c;              // no model file, no family: nothing to load
   EXPECT_NE(errorOf([&] { makeGenerator("nn", c); }).find("model file"), std::string::npos);
-  c.nn_model = "no_such_model.obsnn";  // not a path: looked for in the search path, all named
+  c.set("model", "no_such_model.obsnn");  // not a path: looked for in the search path
   const std::string missing = errorOf([&] { makeGenerator("nn", c); });
   EXPECT_NE(missing.find("looked in: "), std::string::npos) << missing;
   for (const auto& dir : modelSearchPath())
@@ -288,7 +302,7 @@ TEST(Nn, WhitenedSupportModelIsEquivariantAndRefusesUntrainedCounts) {
             std::string::npos);
   EXPECT_NE(errorOf([&] { model->generate({&many}, {0.9}); }).find("not 151"), std::string::npos);
   // multi with this model as its base never splits off a part smaller than the model accepts.
-  const auto nn = std::make_shared<NnGenerator>(model);
+  const auto nn = std::make_shared<NnGenerator>(model, false);
   const MultiPartGenerator multi(nn);
   EXPECT_EQ(multi.minSamples(), 40);
   PointMatrix two(100, 2);

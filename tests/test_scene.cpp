@@ -9,6 +9,7 @@
 #include <fstream>
 #include <string>
 
+#include <obspace/experiments/flight.hpp>
 #include <obspace/experiments/scene.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
@@ -123,8 +124,9 @@ TEST(Scene, BadScenesNameTheKey) {
        "ego.min_speed: must be below ego.speed"},
       {replaced(kValid, "speed: 2,", "speed: 2, model: fixed_wing, turn_radius: 3, min_speed: 0,"),
        "ego.min_speed: 0 is out of range"},
-      {replaced(kValid, "speed: 2,",
-                "speed: 2, model: fixed_wing, turn_radius: 0.1, min_speed: 1,"),
+      {replaced(replaced(kValid, "speed: 2,",
+                         "speed: 2, model: fixed_wing, turn_radius: 0.1, min_speed: 1,"),
+                "slice: 40}", "slice: 40, control_step: 0.05}"),
        "time.control_step: too coarse"},
       {replaced(replaced(kValid, "speed: 2,",
                          "speed: 2, model: fixed_wing, turn_radius: 9, "
@@ -162,6 +164,14 @@ TEST(Scene, FixedWingEgoKeys) {
                      "speed: 2, model: fixed_wing, turn_radius: 9, min_speed: 1.5, heading: 90,")));
   EXPECT_NEAR(h.start_heading, std::numbers::pi / 2, 1e-12);
   EXPECT_FALSE(loadScene(write(kValid)).fixedWing());  // holonomic by default
+  EXPECT_DOUBLE_EQ(loadScene(write(kValid)).control_step, 0.05);
+  // A scene that omits time.control_step never fails because of its default: with a turn radius
+  // too tight for 0.05 s, the default is the largest step the guidance resolves.
+  const Scene tight = loadScene(write(replaced(
+      kValid, "speed: 2,", "speed: 2, model: fixed_wing, turn_radius: 0.1, min_speed: 1,")));
+  const double most = kLookaheadShare * tight.planTurnRadius() / tight.speed / kLookaheadSteps;
+  EXPECT_LT(most, 0.05);
+  EXPECT_DOUBLE_EQ(tight.control_step, most);
 }
 
 TEST(Scene, MotionObstacleNeedsPositiveTimeOffset) {
@@ -183,11 +193,12 @@ namespace {
 
 scenarios::Certificate sceneCertificate(const std::string& family) {
   scenarios::Certificate c;
-  c.method = "gauss";
+  c.identity = makeGenerator("gauss")->identity();
   c.samples = 60;
   c.family = family;
+  c.family_moves = family != "sensor";
   c.alphas = {0.8, 0.9};
-  c.scales = {1.1, 1.25};
+  c.scales = {{1.1, 1.25}};
   c.delta = 0.05;
   c.calibration_instances = 100;
   c.truth = 20000;
@@ -207,8 +218,8 @@ TEST(Scene, CertificatesScaleTheirMethodsSpaces) {
   ASSERT_EQ(s.obstacles[0].certificates.count("gauss"), 1u);
   const std::vector<PlacedObstacle> placed = placeObstacles(s);
   const GeneratorSet set({"gauss", "ilp"}, placed);
-  EXPECT_EQ(set.scale(0, 0, 0.9), 1.25);
-  EXPECT_EQ(set.scale(1, 0, 0.9), 1.0);  // ilp has no certificate
+  EXPECT_EQ(set.scale(0, 0, 0.9, 0.0), 1.25);
+  EXPECT_EQ(set.scale(1, 0, 0.9, 0.0), 1.0);  // ilp has no certificate
   const std::vector<std::vector<PointMatrix>> visible = drawVisible(placed, {0.0}, 1);
   const MethodResult scaled = buildSpaces("gauss", set, 0, visible, {0.0}, 0.9);
   const double unscaled = makeGenerator("gauss")->generate(Samples(visible[0][0]), 0.9).area();

@@ -118,16 +118,16 @@ PointMatrix twoLobes(Eigen::Index n, std::uint64_t seed) {
 TEST(Multi, OnePartIsExactlyTheBaseMethod) {
   const Samples s(test::mixture(100, 4));
   for (const std::string base : {"ilp", "gauss", "bb"}) {
-    GeneratorConfig c;
-    c.multi_base = base;
-    c.multi_parts = 1;
+    MethodOptions c;
+    c.set("base", base).set("parts", "1");
     const ObstacleSpace multi = makeGenerator("multi", c)->generateSpace(s, 0.9);
     const ConvexPolygon single = makeGenerator(base)->generate(s, 0.9);
     ASSERT_EQ(multi.size(), 1u) << base;
     EXPECT_EQ(multi.parts()[0].vertices(), single.vertices()) << base;
     // The same through the multi-<base> name.
-    c.multi_base = "ilp";
-    EXPECT_EQ(makeGenerator("multi-" + base, c)->generateSpace(s, 0.9).parts()[0].vertices(),
+    MethodOptions one_part;
+    one_part.set("parts", "1");
+    EXPECT_EQ(makeGenerator("multi-" + base, one_part)->generateSpace(s, 0.9).parts()[0].vertices(),
               single.vertices());
   }
   // One Gaussian lobe: the default (3 parts at most) keeps one part, the base polygon.
@@ -160,15 +160,28 @@ TEST(Multi, SeparatedModesGetOnePartEachAndASmallerSpace) {
 }
 
 TEST(Multi, RefusesBadSettings) {
-  GeneratorConfig c;
-  c.multi_parts = 0;
-  EXPECT_THROW(makeGenerator("multi", c), InvalidInput);
-  c.multi_parts = 3;
-  c.multi_base = "multi";
-  EXPECT_THROW(makeGenerator("multi", c), InvalidInput);
-  c.multi_base = "nope";
-  EXPECT_THROW(makeGenerator("multi", c), InvalidInput);
+  auto with = [](const std::string& key, const std::string& value) {
+    MethodOptions c;
+    c.set(key, value);
+    return c;
+  };
+  EXPECT_THROW(makeGenerator("multi", with("parts", "0")), InvalidInput);
+  EXPECT_THROW(makeGenerator("multi", with("base", "multi")), InvalidInput);
+  EXPECT_THROW(makeGenerator("multi", with("base", "nope")), InvalidInput);
   EXPECT_THROW(makeGenerator("multi-nope"), InvalidInput);
+  // The base's options go to the base, under "base.": one it does not read names the base.
+  const std::string unread = [&] {
+    try {
+      makeGenerator("multi", with("base.tolerance", "0.01"));
+    } catch (const InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  }();
+  EXPECT_NE(unread.find("method ilp does not read the option 'tolerance'"), std::string::npos)
+      << unread;
+  // multi-<base> and base=<other> contradict each other.
+  EXPECT_THROW(makeGenerator("multi-gauss", with("base", "bb")), InvalidInput);
 }
 
 TEST(Hotelling, ScalesTheChiSquareEllipseByTheFiniteSampleFactor) {

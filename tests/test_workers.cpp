@@ -25,6 +25,7 @@ class Flaky : public Generator {
     return gauss_->generate(s, alpha);
   }
   std::string_view name() const override { return "test-flaky"; }
+  Identity identity() const override { return Identity("test-flaky"); }
 
  private:
   GeneratorPtr gauss_ = makeGenerator("gauss");
@@ -41,9 +42,8 @@ void expectThrowsWith(const std::function<void()>& run, const std::string& needl
 }
 
 TEST(Workers, AnEvaluationWorkerThatThrowsFailsTheRun) {
-  GeneratorRegistry::instance().add(
-      "test-flaky", "refuses every third set",
-      [](const GeneratorConfig&) { return std::make_shared<Flaky>(); });
+  GeneratorRegistry::instance().add("test-flaky", "refuses every third set", {},
+                                    [](const MethodOptions&) { return std::make_shared<Flaky>(); });
   for (int threads : {1, 2, 4}) {
     scenarios::EvaluationConfig c;
     c.family = "sensor";

@@ -3,9 +3,11 @@
 #include <cstdio>
 #include <memory>
 
+#include <obspace/experiments/qualify.hpp>
 #include <obspace/learned/nn.hpp>
 
 #include "common.hpp"
+#include "processes.hpp"
 
 namespace obspace::cli {
 namespace {
@@ -15,7 +17,7 @@ struct CalibrateArgs {
   TrainConfig config;
 };
 
-int runCalibrate(const CalibrateArgs& a, const std::string& command) {
+int runCalibrate(const CalibrateArgs& a, const Context& context) {
   const Dataset d = loadDataset(a.data);
   const std::shared_ptr<NnModel> model = NnModel::load(a.model);
   const std::vector<double> before = model->scales();
@@ -26,12 +28,20 @@ int runCalibrate(const CalibrateArgs& a, const std::string& command) {
   manifest["calibration_correctness"] = a.config.calibration_correctness;
   manifest["calibration_margin_sigmas"] = a.config.calibration_margin_sigmas;
   manifest["validation_tasks_per_alpha"] = a.config.validation_tasks;
-  manifest["calibrate_command"] = command;
-  model->setManifest(manifest.dump());
+  manifest["calibrate_command"] = context.command;
+  if (!model->fit().empty()) {  // the fit record measured the old scales: measure it again
+    scenarios::FitSpec spec;
+    spec.tasks = model->fit().tasks;
+    if (d.instance_seed != 0)
+      spec.instance_seed = d.instance_seed;
+    FitRecord fit =
+        scenarios::measureFit(*model, spec, [](const std::string& m) { progressLine(m); });
+    fit.measured_by = context.command;
+    model->setFit(fit);
+    manifest["fit"] = fitJson(model->fit());
+  }
   const std::string out = a.out.empty() ? a.model : a.out;
-  model->save(out);
-  manifest["model_fnv1a64"] = fileChecksum(out);
-  writeJson(out + ".json", manifest);
+  saveModelWithManifest(*model, out, manifest);
   std::fprintf(stderr, "calibrate: scales");
   for (std::size_t k = 0; k < scales.size(); ++k)
     std::fprintf(stderr, " %.3f (was %.3f)", scales[k], before[k]);
@@ -56,7 +66,7 @@ Subcommand addCalibrate(CLI::App& parent, const Context& context) {
       ->check(CLI::Range(0.0, 20.0));
   sub->add_option("--seed", c.seed, "seed of the held-out tasks (as in training)")
       ->capture_default_str();
-  return {sub, [a, command = context.command] { return runCalibrate(*a, command); }};
+  return {sub, [a, context] { return runCalibrate(*a, context); }};
 }
 
 }  // namespace obspace::cli

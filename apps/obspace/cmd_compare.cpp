@@ -1,3 +1,5 @@
+// obspace compare: every listed method side by side on one sample file.
+
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -8,19 +10,46 @@
 namespace obspace::cli {
 namespace {
 
-int runCompare(const GeneratorConfig& config, const std::string& input, const std::string& alphas,
-               const std::string& methods, const std::string& json) {
-  const std::vector<double> levels = parseAlphas(alphas);
-  const std::vector<std::string> names = splitList(methods, "--methods");
+struct CompareArgs {
+  GeneratorFlags flags;
+  std::string input, json, family, alphas = "0.8,0.9,0.95", methods = "bb,ilp,expert,optimal,gauss";
+};
+
+int runCompare(const CompareArgs& a, const Context& context) {
+  const std::vector<double> levels = parseAlphas(a.alphas);
+  const std::vector<std::string> names = splitList(a.methods, "--methods");
+  if (!a.family.empty())
+    requireFamily(a.family, "--family");
+  configureTorchRuntime(1);
+  const std::vector<MethodOptions> options = routeOptions(a.flags, names);
   std::vector<GeneratorPtr> generators;
-  for (const std::string& m : names)
-    generators.push_back(makeGenerator(m, config));
-  const Samples samples(readPointsCsv(input));
-  const OptimalGenerator bound(config.kde);
+  std::vector<Identity> identities;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    MethodOptions o = options[k];
+    if (!a.family.empty())
+      o.context["family"] = a.family;
+    generators.push_back(makeGenerator(names[k], o));
+    identities.push_back(generators.back()->identity());
+  }
+  const Samples samples(readPointsCsv(a.input));
+  // The KDE lower bound uses optimal's KDE when listed (the default KDE otherwise).
+  OptimalOptions bound_options;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (names[k] == "optimal") {
+      if (const auto* g = dynamic_cast<const OptimalGenerator*>(generators[k].get()))
+        bound_options = g->options();
+    }
+  }
+  const OptimalGenerator bound(bound_options);
+  // Tables go to stdout unless the JSON does (--json -): then stdout is JSON alone.
+  const bool tables = a.json != "-";
+  std::ostringstream text;
+  char line[256];
 
   nlohmann::json rows = nlohmann::json::array();
-  std::printf("obstacle spaces for %lld samples from %s\n", static_cast<long long>(samples.size()),
-              input.c_str());
+  std::snprintf(line, sizeof line, "obstacle spaces for %lld samples from %s\n",
+                static_cast<long long>(samples.size()), a.input.c_str());
+  text << line;
   for (double alpha : levels) {
     std::vector<ObstacleSpace> polygons;
     std::vector<double> ms;
@@ -33,49 +62,60 @@ int runCompare(const GeneratorConfig& config, const std::string& input, const st
         optimal_area = polygons.back().area();
     }
     const double hdr = bound.hdrArea(samples, alpha);
-    std::printf("\nalpha = %.3f   (KDE %.3f highest-density region: %.1f m^2, a lower bound)\n",
-                alpha, alpha, hdr);
-    std::printf("| %-8s | %8s | %12s | %10s | %10s | %10s |\n", "method", "parts", "area [m^2]",
-                "/ optimal", "coverage", "time [ms]");
-    std::printf("|%s|%s|%s|%s|%s|%s|\n", "----------", "----------", "--------------",
-                "------------", "------------", "------------");
+    std::snprintf(line, sizeof line,
+                  "\nalpha = %.3f   (KDE %.3f highest-density region: %.1f m^2, a lower bound)\n",
+                  alpha, alpha, hdr);
+    text << line;
+    std::snprintf(line, sizeof line, "| %-8s | %8s | %12s | %10s | %10s | %10s |\n", "method",
+                  "parts", "area [m^2]", "/ optimal", "coverage", "time [ms]");
+    text << line
+         << "|----------|----------|--------------|------------|------------|----------"
+            "--|\n";
     for (std::size_t k = 0; k < generators.size(); ++k) {
       const double area = polygons[k].area();
       const double coverage = polygons[k].coverage(samples.points());
       char ratio[32] = "-";
       if (optimal_area > 0.0)
         std::snprintf(ratio, sizeof ratio, "%.3f", area / optimal_area);
-      std::printf("| %-8s | %8zu | %12.1f | %10s | %9.2f%% | %10.2f |\n", names[k].c_str(),
-                  polygons[k].size(), area, ratio, 100.0 * coverage, ms[k]);
+      std::snprintf(line, sizeof line, "| %-8s | %8zu | %12.1f | %10s | %9.2f%% | %10.2f |\n",
+                    names[k].c_str(), polygons[k].size(), area, ratio, 100.0 * coverage, ms[k]);
+      text << line;
       nlohmann::json row = polygonJson(names[k], alpha, polygons[k]);
       row["coverage_of_input"] = coverage;
       row["ms"] = ms[k];
       row["hdr_area"] = hdr;
+      row["identity"] = identityObject(identities[k]);
       rows.push_back(row);
     }
   }
-  std::printf("\ncoverage: share of the input samples inside each polygon (in-sample).\n");
-  if (!json.empty())
-    writeJson(json, {{"input", input}, {"rows", rows}});
+  const nlohmann::json prov = provenance(context, nlohmann::json::object(), identities);
+  text << "\ncoverage: share of the input samples inside each polygon (in-sample).\n"
+       << provenanceFooter(prov) << '\n';
+  if (tables)
+    std::cout << text.str();
+  if (!a.json.empty())
+    writeJson(a.json, {{"input", a.input}, {"rows", rows}, {"provenance", prov}});
   return 0;
 }
 
 }  // namespace
 
-Subcommand addCompare(CLI::App& parent, const Context&) {
-  struct Args {
-    GeneratorConfig config;
-    std::string input, json, alphas = "0.8,0.9,0.95", methods = "bb,ilp,expert,optimal,gauss";
-  };
-  auto a = std::make_shared<Args>();
-  CLI::App* sub = parent.add_subcommand("compare", "every classical method on one sample file");
+Subcommand addCompare(CLI::App& parent, const Context& context) {
+  auto a = std::make_shared<CompareArgs>();
+  CLI::App* sub = parent.add_subcommand("compare", "every listed method on one sample file");
   sub->add_option("--input", a->input, "CSV file of x,y samples [m]")->required();
   sub->add_option("--alphas", a->alphas, "comma-separated confidence levels")
       ->capture_default_str();
-  sub->add_option("--methods", a->methods, "comma-separated generators")->capture_default_str();
-  sub->add_option("--json", a->json, "write all polygons as JSON to FILE ('-': stdout)");
-  addGeneratorOptions(*sub, a->config);
-  return {sub, [a] { return runCompare(a->config, a->input, a->alphas, a->methods, a->json); }};
+  sub->add_option("--methods", a->methods,
+                  "comma-separated generators (nn: with --family or "
+                  "--model)")
+      ->capture_default_str();
+  sub->add_option("--family", a->family,
+                  "the family the samples are from (nn: its shipped model without --model)");
+  sub->add_option("--json", a->json,
+                  "write all polygons as JSON to FILE ('-': stdout, and no tables)");
+  addGeneratorFlags(*sub, a->flags, NnFlags::kOwn);
+  return {sub, [a, context] { return runCompare(*a, context); }};
 }
 
 }  // namespace obspace::cli

@@ -18,8 +18,9 @@ struct DatasetArgs {
   std::string alphas = joinList(scenarios::DatasetSpec{}.alphas);
 };
 
-int runDataset(const DatasetArgs& a, const std::string& command, const CLI::App& app) {
+int runDataset(const DatasetArgs& a, const Context& context, const CLI::App& app) {
   scenarios::DatasetSpec spec = a.spec;
+  requireFamily(spec.family, "--family");
   spec.sharding = shardingOf(app, spec.sharding);
   spec.protocol = scenarios::parseProtocol(a.protocol);
   spec.alphas = parseAlphas(a.alphas);
@@ -27,7 +28,10 @@ int runDataset(const DatasetArgs& a, const std::string& command, const CLI::App&
   Dataset d = scenarios::buildDataset(spec, [](const std::string& m) { progressLine(m); });
   if (!writesOutputs())
     return 0;  // rank 0 has every instance and writes
-  d.command = command;
+  d.command = context.command;
+  d.provenance = provenance(context, {{"seed", spec.seed}, {"instance_seed", spec.instance_seed}},
+                            {ExpertGenerator(spec.expert).identity()})
+                     .dump();
   saveDataset(a.out, d);
   std::fprintf(stderr, "dataset: %zu training and %zu validation instances in %.1f s -> %s\n",
                d.train.size(), d.validation.size(), (nowMs() - t0) / 1e3, a.out.c_str());
@@ -52,9 +56,15 @@ Subcommand addDataset(CLI::App& parent, const Context& context) {
   sub->add_option("--seed", s.seed, "seed of the training streams")->capture_default_str();
   sub->add_option("--instance-seed", s.instance_seed, "paper: the instance")->capture_default_str();
   sub->add_option("--pool", s.pool, "visible-sample pool per instance (0: automatic)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(Eigen::Index{0}, Eigen::Index{1000000000000}));
   sub->add_option("--label-truth", s.label_truth, "samples the expert is tuned on (0: auto)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(Eigen::Index{0}, Eigen::Index{1000000000000}));
+  sub->add_option("--validation-truth", s.validation_truth,
+                  "truth samples of each validation instance (0: auto)")
+      ->capture_default_str()
+      ->check(CLI::Range(Eigen::Index{0}, Eigen::Index{1000000000000}));
   sub->add_option("--label-frames", s.label_frames, "frames tuned per alpha")
       ->capture_default_str()
       ->check(CLI::Range(1, 10000));
@@ -63,12 +73,22 @@ Subcommand addDataset(CLI::App& parent, const Context& context) {
       ->capture_default_str()
       ->check(CLI::Range(0, 10000));
   sub->add_option("--alphas", a->alphas, "confidence levels")->capture_default_str();
-  sub->add_option("--threads", s.threads, "worker threads (0: all cores)")->capture_default_str();
+  addThreadsOption(*sub, s.threads, "worker threads");
   sub->add_option("--out", a->out, "dataset file to write (by convention under datasets/)")
       ->required();
-  addGeneratorOptions(*sub, s.expert);
+  sub->add_option("--grid", s.expert.kde.grid_size, "the expert's KDE grid cells per axis")
+      ->capture_default_str()
+      ->check(CLI::Range(16, 2048));
+  sub->add_option("--bandwidth-scale", s.expert.kde.bandwidth_scale,
+                  "the expert's factor on Scott's bandwidth")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 1e3));
+  sub->add_option("--expert-tolerance", s.expert.tolerance,
+                  "the expert's allowed coverage above alpha")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-6, 0.499999));
   addCheckpointOption(*sub, s.sharding);
-  return {sub, [a, sub, command = context.command] { return runDataset(*a, command, *sub); }};
+  return {sub, [a, sub, context] { return runDataset(*a, context, *sub); }};
 }
 
 }  // namespace obspace::cli

@@ -1,5 +1,6 @@
 // obspace evaluate: the paper's evaluation protocol on one family, as JSON, Markdown and a picture.
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -8,6 +9,7 @@
 
 #include <obspace/learned/nn.hpp>
 
+#include <obspace/scenarios/certify.hpp>
 #include <obspace/scenarios/evaluation.hpp>
 
 #include "common.hpp"
@@ -23,7 +25,8 @@ std::string pct(double x) {
   return buf;
 }
 
-std::string markdown(const scenarios::EvaluationConfig& c, const scenarios::EvaluationResult& r) {
+std::string markdown(const scenarios::EvaluationConfig& c, const scenarios::EvaluationResult& r,
+                     const nlohmann::json& prov) {
   std::ostringstream md;
   const bool paper = c.protocol == scenarios::Protocol::kPaper;
   md << "#### " << c.family << ", " << (paper ? "paper" : "family") << " protocol\n\n"
@@ -68,24 +71,95 @@ std::string markdown(const scenarios::EvaluationConfig& c, const scenarios::Eval
           std::snprintf(buf, sizeof buf, "%.2f / %.3g", row.rmse_pp, row.mean_ms);
           return std::string(buf);
         });
+  const bool any_certified =
+      std::any_of(r.rows.begin(), r.rows.end(), [](const auto& row) { return row.certified; });
+  if (any_certified) {
+    bool flagged = false;
+    table(
+        "Certified rows: scale / correctness, 95% interval (by instance); ! marks a row whose "
+        "interval stays below 1 - delta",
+        [&](const scenarios::EvaluationRow& row) {
+          if (!row.certified)
+            return std::string("-");
+          const bool by_instance = r.instances >= 2;
+          std::snprintf(buf, sizeof buf, "%.3f / %s [%.1f, %.1f]%s", row.scale,
+                        pct(row.correctness).c_str(),
+                        100.0 * (by_instance ? row.correctness_instance_lo : row.correctness_lo),
+                        100.0 * (by_instance ? row.correctness_instance_hi : row.correctness_hi),
+                        row.consistent ? "" : " !");
+          flagged |= !row.consistent;
+          return std::string(buf);
+        });
+    md << "Certified at delta " << c.certify << " with the " << scenarios::ruleName(c.certify_rule)
+       << " rule"
+       << (c.certify_rule == scenarios::CertificateRule::kConditional
+               ? " (confidence delta " + std::to_string(c.certify_confidence).substr(0, 4) + ")"
+               : std::string())
+       << (r.calibration_instances > 0
+               ? " on " + std::to_string(r.calibration_instances) + " calibration instances"
+               : std::string())
+       << (flagged ? ". Rows marked ! measured a correctness whose 95% interval stays below "
+                     "1 - delta; about 2.5% of rows whose guarantee holds are marked by chance "
+                     "(one-sided at 95%), so a mark is a reason to look, not a proof."
+                   : ". Every certified row is consistent with its guarantee.")
+       << "\n\n";
+  }
+  md << "_" << provenanceFooter(prov) << "_\n";
   return md.str();
 }
 
 struct EvaluateArgs {
   scenarios::EvaluationConfig config;
+  GeneratorFlags flags;
   std::string protocol = scenarios::protocolName(scenarios::EvaluationConfig{}.protocol);
   std::string methods = "bb:100,bb:2000,ilp:100,ilp:2000,optimal:10000";
   std::string alphas = joinList(scenarios::EvaluationConfig{}.alphas);
+  std::string rule = scenarios::ruleName(scenarios::EvaluationConfig{}.certify_rule);
   std::string json, markdown, figure;
   double figure_alpha = 0.0;
 };
 
-int runEvaluate(const EvaluateArgs& args, const CLI::App& app) {
+nlohmann::json rowJson(const scenarios::EvaluationRow& row) {
+  nlohmann::json j{{"method", row.method},
+                   {"samples", row.samples},
+                   {"alpha", row.alpha},
+                   {"mae_pp", row.mae_pp},
+                   {"rmse_pp", row.rmse_pp},
+                   {"mse", row.mse},
+                   {"min_coverage", row.min_coverage},
+                   {"max_coverage", row.max_coverage},
+                   {"correctness", row.correctness},
+                   {"mean_area", row.mean_area},
+                   {"mean_ms", row.mean_ms},
+                   {"tasks", row.tasks},
+                   {"scale", row.scale},
+                   {"identity", identityObject(row.identity)}};
+  if (row.certified) {
+    j["certified"] = true;
+    j["delta"] = row.delta;
+    j["correctness_ci95"] = {row.correctness_lo, row.correctness_hi};
+    j["correctness_ci95_instances"] = {row.correctness_instance_lo, row.correctness_instance_hi};
+    j["consistent"] = row.consistent;
+  }
+  return j;
+}
+
+int runEvaluate(const EvaluateArgs& args, const CLI::App& app, const Context& context) {
   scenarios::EvaluationConfig c = args.config;
   c.sharding = shardingOf(app, c.sharding);
+  requireFamily(c.family, "--family");
   c.protocol = scenarios::parseProtocol(args.protocol);
   c.methods = scenarios::parseMethodList(args.methods);
+  std::vector<std::string> names;
+  for (const scenarios::MethodSpec& m : c.methods)
+    names.push_back(m.method);
+  const std::vector<MethodOptions> options = routeOptions(args.flags, names);
+  for (std::size_t k = 0; k < c.methods.size(); ++k)
+    c.methods[k].options = options[k];
   c.alphas = parseAlphas(args.alphas);
+  c.certify_rule = scenarios::parseRule(args.rule);
+  if (app.count("--certify-rule") + app.count("--certify-confidence") > 0 && c.certify == 0.0)
+    throw InvalidInput("--certify-rule and --certify-confidence apply with --certify D only");
   configureTorchRuntime(1);  // one polygon at a time per worker: one LibTorch thread is fastest
   scenarios::validate(c);
   if (!args.figure.empty() && args.figure_alpha != 0.0)
@@ -97,28 +171,13 @@ int runEvaluate(const EvaluateArgs& args, const CLI::App& app) {
     return 0;  // rank 0 has every task's result and writes
 
   nlohmann::json rows = nlohmann::json::array();
+  std::vector<Identity> identities;
   for (const auto& row : r.rows) {
-    rows.push_back({{"method", row.method},
-                    {"samples", row.samples},
-                    {"alpha", row.alpha},
-                    {"mae_pp", row.mae_pp},
-                    {"rmse_pp", row.rmse_pp},
-                    {"mse", row.mse},
-                    {"min_coverage", row.min_coverage},
-                    {"max_coverage", row.max_coverage},
-                    {"correctness", row.correctness},
-                    {"mean_area", row.mean_area},
-                    {"mean_ms", row.mean_ms},
-                    {"tasks", row.tasks},
-                    {"scale", row.scale}});
-    if (row.certified) {
-      rows.back()["certified"] = true;
-      rows.back()["delta"] = row.delta;
-      rows.back()["correctness_ci95"] = {row.correctness_lo, row.correctness_hi};
-      rows.back()["correctness_ci95_instances"] = {row.correctness_instance_lo,
-                                                   row.correctness_instance_hi};
-    }
+    rows.push_back(rowJson(row));
+    identities.push_back(row.identity);
   }
+  const nlohmann::json prov =
+      provenance(context, {{"seed", c.seed}, {"instance_seed", c.instance_seed}}, identities);
   nlohmann::json out{{"family", c.family},
                      {"protocol", args.protocol},
                      {"seed", c.seed},
@@ -130,19 +189,23 @@ int runEvaluate(const EvaluateArgs& args, const CLI::App& app) {
                      {"sampling_s", r.sampling_s},
                      {"calibrate", c.calibrate},
                      {"rows", rows}};
+  if (c.calibrate > 0.0 || c.certify > 0.0)
+    out["calibration_instances"] = r.calibration_instances;
   if (c.certify > 0.0) {
     out["certify_delta"] = c.certify;
-    out["certify_confidence_delta"] = c.certify_confidence;
-    out["calibration_instances"] = c.calibration_instances;
+    out["certify_rule"] = scenarios::ruleName(c.certify_rule);
+    out["certify_confidence_delta"] =
+        c.certify_rule == scenarios::CertificateRule::kConditional ? c.certify_confidence : 0.0;
   }
   if (!c.certificates.empty())
     out["certificates"] = c.certificates;
-  const std::string md = markdown(c, r);
+  out["provenance"] = prov;
+  const std::string md = markdown(c, r, prov);
   if (!args.json.empty())
     writeJson(args.json, out);
   if (!args.markdown.empty())
     writeText(args.markdown, md);
-  if (args.json != "-")
+  if (args.json != "-" && args.markdown != "-")
     std::cout << md;
 
   if (!args.figure.empty()) {
@@ -153,6 +216,7 @@ int runEvaluate(const EvaluateArgs& args, const CLI::App& app) {
     std::snprintf(title, sizeof title, "%s, %s protocol, task 0, alpha = %.2f", c.family.c_str(),
                   args.protocol.c_str(), alpha);
     pic.title = title;
+    pic.footer = provenanceFooter(prov);
     pic.truth = ex.truth;
     // The smallest visible set is the one the paper draws enlarged.
     std::size_t smallest = 0;
@@ -205,7 +269,7 @@ int runSample(const std::string& family, std::uint64_t instance_seed, std::uint6
 
 }  // namespace
 
-Subcommand addEvaluate(CLI::App& parent, const Context&) {
+Subcommand addEvaluate(CLI::App& parent, const Context& context) {
   auto a = std::make_shared<EvaluateArgs>();
   scenarios::EvaluationConfig& c = a->config;
   CLI::App* sub =
@@ -231,11 +295,9 @@ Subcommand addEvaluate(CLI::App& parent, const Context&) {
   sub->add_option("--pool", c.pool, "visible-sample pool per instance (0: automatic)")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000000));
-  sub->add_option("--threads", c.threads, "worker threads (0: all cores)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 256));
+  addThreadsOption(*sub, c.threads, "worker threads");
   sub->add_option("--json", a->json, "write the rows as JSON to FILE ('-': stdout)");
-  sub->add_option("--markdown", a->markdown, "write the tables as Markdown to FILE");
+  sub->add_option("--markdown", a->markdown, "write the tables as Markdown to FILE ('-': stdout)");
   sub->add_option("--figure", a->figure, "draw task 0 to FILE.png or FILE.svg");
   sub->add_option("--figure-alpha", a->figure_alpha, "alpha of the figure (default: first)");
   sub->add_option("--calibrate-to", c.calibrate,
@@ -243,27 +305,35 @@ Subcommand addEvaluate(CLI::App& parent, const Context&) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.999999));
   sub->add_option("--calibration-instances", c.calibration_instances,
-                  "family protocol: instances for --calibrate-to")
-      ->capture_default_str();
-  sub->add_option("--calibration-tasks", c.calibration_tasks, "tasks per alpha for --calibrate-to")
-      ->capture_default_str();
+                  "family protocol: calibration instances (0: 20 for --calibrate-to; for "
+                  "--certify max(100, the rule's minimum))")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
+  sub->add_option("--calibration-tasks", c.calibration_tasks,
+                  "tasks per alpha for --calibrate-to (and --certify under the paper protocol)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000000));
   sub->add_option("--certify", c.certify,
-                  "compare at certified correctness: split-conformal certificate of every method "
-                  "with this delta, on --calibration-instances fresh instances (0: off)")
+                  "compare at certified correctness: certify every method at this delta on "
+                  "--calibration-instances fresh instances (0: off)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.999999));
+  sub->add_option("--certify-rule", a->rule,
+                  "with --certify: conditional (holds for this calibration with confidence "
+                  "1 - --certify-confidence) or marginal (holds on average over calibrations, not "
+                  "per certificate)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"conditional", "marginal"}));
   sub->add_option("--certify-confidence", c.certify_confidence,
-                  "with --certify: 0 for the marginal rule, else the confidence delta of the "
-                  "training-conditional rule")
+                  "conditional rule: the confidence delta over the calibration draw")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.999999));
+      ->check(CLI::Range(1e-6, 0.999999));
   sub->add_option("--certificate", c.certificates,
-                  "apply this certificate (obspace certify) to its method instead of calibrating; "
-                  "repeatable");
-  addGeneratorOptions(*sub, c.generators);
-  addNnModelOptions(*sub, c.generators);
+                  "apply this certificate (obspace certify) to the method whose generator it was "
+                  "made for, instead of calibrating; repeatable");
+  addGeneratorFlags(*sub, a->flags, NnFlags::kPrefixed);
   addCheckpointOption(*sub, c.sharding);
-  return {sub, [a, sub] { return runEvaluate(*a, *sub); }};
+  return {sub, [a, sub, context] { return runEvaluate(*a, *sub, context); }};
 }
 
 Subcommand addSample(CLI::App& parent, const Context&) {

@@ -1,8 +1,10 @@
 // obspace generate: one obstacle space from a CSV of samples.
 
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include <obspace/learned/nn.hpp>
 #include <obspace/scenarios/certify.hpp>
@@ -13,22 +15,54 @@ namespace obspace::cli {
 namespace {
 
 struct GenerateArgs {
-  GeneratorConfig config;
-  std::string method, input, json, certificate;
+  GeneratorFlags flags;
+  std::string method, input, json, certificate, family;
   double alpha = 0.0;
+  double lead_time = std::nan("");
 };
 
-int runGenerate(const GenerateArgs& a) {
+// The certificate's scale for this generator and its samples: refused unless it is for exactly
+// this generator (identity), sample count, the family the user names and the lead time.
+double certifiedScale(const GenerateArgs& a, const scenarios::Certificate& cert,
+                      const Generator& generator, Eigen::Index n) {
+  cert.requireFor(generator.identity(), n);
+  if (!a.family.empty())
+    cert.requireFamily(a.family);
+  if (!cert.family_moves) {
+    if (!std::isnan(a.lead_time))
+      throw InvalidInput("--lead-time: the certificate's family (" + cert.family +
+                         ") does not move: its certificate covers every time");
+    return cert.scaleAt(a.alpha);
+  }
+  if (std::isnan(a.lead_time)) {
+    if (!cert.lead_times.empty())
+      throw InvalidInput(cert.where() + "the certificate covers " + cert.leadTimesText() +
+                         ": say which one the samples describe with --lead-time T");
+    return cert.scaleAt(a.alpha);
+  }
+  return cert.scaleAt(a.alpha, a.lead_time);
+}
+
+int runGenerate(const GenerateArgs& a, const Context& context) {
   requireAlpha(a.alpha);
+  if (!a.family.empty())
+    requireFamily(a.family, "--family");
+  std::optional<scenarios::Certificate> cert;
+  if (!a.certificate.empty())
+    cert = scenarios::loadCertificate(a.certificate);
   configureTorchRuntime(1);
-  const GeneratorPtr generator =
-      makeGenerator(a.method, a.config);  // unknown names fail before I/O
+  MethodOptions options = routeOptions(a.flags, {a.method}).front();
+  // The samples' family: as given, else the certificate's (applying it asserts that family).
+  const std::string family = !a.family.empty() ? a.family : cert ? cert->family : "";
+  if (!family.empty())
+    options.context["family"] = family;
+  const GeneratorPtr generator = makeGenerator(a.method, options);  // bad options fail before I/O
   const Samples samples(readPointsCsv(a.input));
   ObstacleSpace space = generator->generateSpace(samples, a.alpha);
+  double scale = 1.0;
   if (!a.certificate.empty()) {
-    const scenarios::Certificate cert = scenarios::loadCertificate(a.certificate);
-    cert.requireFor(a.method, samples.size());
-    space = space.scaled(cert.scaleAt(a.alpha));
+    scale = certifiedScale(a, *cert, *generator, samples.size());
+    space = space.scaled(scale);
   }
   if (a.json != "-") {
     std::cout << std::setprecision(10) << a.method << " alpha=" << a.alpha
@@ -41,37 +75,46 @@ int runGenerate(const GenerateArgs& a) {
         std::cout << v.x() << ',' << v.y() << '\n';
     }
   }
-  if (!a.json.empty())
-    writeJson(a.json, polygonJson(a.method, a.alpha, space));
+  if (!a.json.empty()) {
+    nlohmann::json out = polygonJson(a.method, a.alpha, space);
+    out["input"] = a.input;
+    out["coverage_of_input"] = space.coverage(samples.points());
+    out["identity"] = identityObject(generator->identity());
+    if (!a.certificate.empty()) {
+      out["certificate"] = a.certificate;
+      out["certified_scale"] = scale;
+    }
+    out["provenance"] = provenance(context, nlohmann::json::object(), {generator->identity()});
+    writeJson(a.json, out);
+  }
   return 0;
 }
 
 }  // namespace
 
-Subcommand addGenerate(CLI::App& parent, const Context&) {
+Subcommand addGenerate(CLI::App& parent, const Context& context) {
   auto a = std::make_shared<GenerateArgs>();
   CLI::App* sub =
       parent.add_subcommand("generate", "build one obstacle space from a CSV of x,y rows");
   sub->add_option("--method", a->method,
                   "generator: " + joinList(GeneratorRegistry::instance().names()))
       ->required();
-  sub->add_option("--model", a->config.nn_model,
-                  "nn: model file, or a model name found in the model search path");
-  sub->add_option("--family", a->config.nn_family,
-                  "nn: the family the model must serve (without --model: its shipped model)");
-  sub->add_option("--protocol", a->config.nn_protocol, "nn: which shipped model of the family")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"paper", "family"}));
+  sub->add_option("--family", a->family,
+                  "the family the samples are from: nn's shipped model (without --model) or the "
+                  "family its model must serve; checked against --certificate (default: the "
+                  "certificate's family)");
   sub->add_option("--alpha", a->alpha, "confidence level in (0, 1)")->required();
   sub->add_option("--input", a->input, "CSV file of x,y samples [m]")->required();
   sub->add_option(
       "--json", a->json,
       "write the space (parts, and vertices for one part) as JSON to FILE ('-': stdout)");
   sub->add_option("--certificate", a->certificate,
-                  "scale the space by this certificate (obspace certify) for its method, sample "
-                  "count and alpha");
-  addGeneratorOptions(*sub, a->config);
-  return {sub, [a] { return runGenerate(*a); }};
+                  "scale the space by this certificate (obspace certify), refused unless it is for "
+                  "this generator (method, options, model), sample count, family and alpha");
+  sub->add_option("--lead-time", a->lead_time,
+                  "with a certificate of a moving family: the lead time [s] the samples describe");
+  addGeneratorFlags(*sub, a->flags, NnFlags::kOwn);
+  return {sub, [a, context] { return runGenerate(*a, context); }};
 }
 
 }  // namespace obspace::cli

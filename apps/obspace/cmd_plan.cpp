@@ -20,35 +20,69 @@ namespace {
 
 struct PlanArgs {
   planning::PlanOptions options;
-  std::string scene, json, markdown, png, ompl_log, command;
+  GeneratorFlags flags;
+  std::string scene, json, markdown, png, ompl_log;
   std::string methods = joinList(planning::PlanOptions{}.methods);
   std::vector<std::string> certificates;  ///< --certificate files
   std::string planner;                    ///< --planner: overrides the scene's
 };
 
-nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (const planning::MethodResult& m : r.rows) {
-    rows.push_back({{"method", m.method},
-                    {"runs", m.runs},
-                    {"solved", m.runs > 0 ? static_cast<double>(m.solved) / m.runs : 0.0},
-                    {"solved_runs", m.solved},
-                    {"path_length_mean", m.path_length_mean},
-                    {"path_length_std", m.path_length_std},
-                    {"arrival_time_mean", m.arrival_time_mean},
-                    {"arrival_time_std", m.arrival_time_std},
-                    {"not_flyable", m.not_flyable},
-                    {"plan_ms_mean", m.plan_ms_mean},
-                    {"validity_checks_per_s", m.checks_per_second},
-                    {"motion_checks_per_s", m.motion_checks_per_second},
-                    {"flights", m.flights},
-                    {"losses", m.losses},
-                    {"los_rate", m.los_rate},
-                    {"los_upper95", m.los_upper95},
-                    {"min_distance_m", m.min_distance},
-                    {"max_tracking_error_m", m.max_tracking_error},
-                    {"space_area_mean_m2", m.space_area_mean}});
+// A number, or null when the row has nothing to measure it on (never 0 in its place).
+nlohmann::json valueOrNull(bool have, double value) {
+  return have && std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
+nlohmann::json rowJson(const planning::MethodResult& m, const Identity& identity) {
+  const bool solved = m.solved > 0, flown = m.flights > 0;
+  return {{"method", m.method},
+          {"identity", identityObject(identity)},
+          {"runs", m.runs},
+          {"solved", m.runs > 0 ? static_cast<double>(m.solved) / m.runs : 0.0},
+          {"solved_runs", m.solved},
+          {"reason", m.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(m.reason)},
+          {"path_length_mean", valueOrNull(solved, m.path_length_mean)},
+          {"path_length_std", valueOrNull(solved, m.path_length_std)},
+          {"arrival_time_mean", valueOrNull(solved, m.arrival_time_mean)},
+          {"arrival_time_std", valueOrNull(solved, m.arrival_time_std)},
+          {"not_flyable", m.not_flyable},
+          {"not_flyable_max_tracking_error_m",
+           valueOrNull(m.not_flyable > 0, m.unflyable_tracking_error)},
+          {"plan_ms_mean", m.plan_ms_mean},
+          {"validity_checks_per_s", m.checks_per_second},
+          {"motion_checks_per_s", m.motion_checks_per_second},
+          {"flights", m.flights},
+          {"losses", m.losses},
+          {"los_rate", valueOrNull(flown, m.los_rate)},
+          {"los_upper95", valueOrNull(flown, m.los_upper95)},
+          {"min_distance_m", valueOrNull(flown, m.min_distance)},
+          {"max_tracking_error_m", valueOrNull(flown, m.max_tracking_error)},
+          {"space_area_mean_m2", m.space_area_mean}};
+}
+
+// The identity of each method's generator on the scene's first obstacle (others may differ by
+// model: the provenance lists every one).
+std::vector<Identity> methodIdentities(const planning::Scene& scene,
+                                       const planning::PlanOptions& opt,
+                                       std::vector<Identity>* all) {
+  std::vector<Identity> first;
+  for (const std::string& method : opt.methods) {
+    const auto given = opt.options.find(method);
+    const MethodOptions o = given == opt.options.end() ? MethodOptions{} : given->second;
+    for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
+      const Identity id = planning::sceneGenerator(method, scene.obstacles[i], o)->identity();
+      if (i == 0)
+        first.push_back(id);
+      all->push_back(id);
+    }
   }
+  return first;
+}
+
+nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args,
+                          const std::vector<Identity>& identities, const nlohmann::json& prov) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (std::size_t k = 0; k < r.rows.size(); ++k)
+    rows.push_back(rowJson(r.rows[k], identities.at(k)));
   return {{"scene", r.scene.name},
           {"scene_file", r.scene.path},
           {"certificates", args.certificates},
@@ -58,11 +92,11 @@ nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args) {
           {"planner", r.scene.planner},
           {"plan_time_s", r.scene.plan_time},
           {"seed", args.options.seed},
-          {"command", args.command},
-          {"rows", rows}};
+          {"rows", rows},
+          {"provenance", prov}};
 }
 
-std::string reportMarkdown(const planning::PlanReport& r) {
+std::string reportMarkdown(const planning::PlanReport& r, const nlohmann::json& prov) {
   std::ostringstream s;
   char buf[512];
   s << "Scene `" << r.scene.name << "`: alpha = " << r.scene.alpha << ", planner "
@@ -85,24 +119,52 @@ std::string reportMarkdown(const planning::PlanReport& r) {
     std::snprintf(out, sizeof out, "%.3fx", value / base);
     return std::string(out);
   };
+  auto fixed = [](bool have, const char* format, double v) {
+    if (!have || !std::isfinite(v))
+      return std::string("n/a");
+    char out[64];
+    std::snprintf(out, sizeof out, format, v);
+    return std::string(out);
+  };
+  std::string reasons;
   for (const auto& m : r.rows) {
-    const bool have = bb != nullptr && m.solved > 0;
+    const bool solved = m.solved > 0, flown = m.flights > 0;
+    const bool have = bb != nullptr && solved;
     const std::string vs_len = versus(m.path_length_mean, bb ? bb->path_length_mean : 0.0, have);
     const std::string vs_arr = versus(m.arrival_time_mean, bb ? bb->arrival_time_mean : 0.0, have);
+    const std::string length = solved ? fixed(true, "%.1f", m.path_length_mean) + " ± " +
+                                            fixed(true, "%.1f", m.path_length_std)
+                                      : "n/a";
+    const std::string arrival = solved ? fixed(true, "%.1f", m.arrival_time_mean) + " ± " +
+                                             fixed(true, "%.1f", m.arrival_time_std)
+                                       : "n/a";
     std::snprintf(buf, sizeof buf,
-                  "| %s | %d/%d | %.1f ± %.1f | %s | %.1f ± %.1f | %s | %.1f | %.3g | %d | %llu | "
-                  "%.4f | %.4f | %.2f | %.2f | %.4g |\n",
-                  m.method.c_str(), m.solved, m.runs, m.path_length_mean, m.path_length_std,
-                  vs_len.c_str(), m.arrival_time_mean, m.arrival_time_std, vs_arr.c_str(),
-                  m.plan_ms_mean, m.checks_per_second, m.not_flyable,
-                  static_cast<unsigned long long>(m.flights), m.los_rate, m.los_upper95,
-                  m.max_tracking_error, m.min_distance, m.space_area_mean);
+                  "| %s | %d/%d | %s | %s | %s | %s | %.1f | %.3g | %d | %llu | %s | %s | %s | %s "
+                  "| %.4g |\n",
+                  m.method.c_str(), m.solved, m.runs, length.c_str(), vs_len.c_str(),
+                  arrival.c_str(), vs_arr.c_str(), m.plan_ms_mean, m.checks_per_second,
+                  m.not_flyable, static_cast<unsigned long long>(m.flights),
+                  fixed(flown, "%.4f", m.los_rate).c_str(),
+                  fixed(flown, "%.4f", m.los_upper95).c_str(),
+                  fixed(flown, "%.2f", m.max_tracking_error).c_str(),
+                  fixed(flown, "%.2f", m.min_distance).c_str(), m.space_area_mean);
     s << buf;
+    if (!m.reason.empty())
+      reasons += "- " + m.method + ": " + m.reason + "\n";
+    if (m.not_flyable > 0) {
+      std::snprintf(buf, sizeof buf,
+                    "- %s: %d solved plan(s) not flyable (largest tracking error %.1f m)\n",
+                    m.method.c_str(), m.not_flyable, m.unflyable_tracking_error);
+      reasons += buf;
+    }
   }
+  if (!reasons.empty())
+    s << "\n" << reasons;
+  s << "\n_" << provenanceFooter(prov) << "_\n";
   return s.str();
 }
 
-int runPlan(const PlanArgs& args, const CLI::App& app) {
+int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
   planning::Scene scene = planning::loadScene(args.scene);
   for (const std::string& cert : args.certificates)
     planning::applyCertificate(scene, cert);
@@ -118,21 +180,27 @@ int runPlan(const PlanArgs& args, const CLI::App& app) {
   configureTorchRuntime(1);
   planning::PlanOptions opt = args.options;
   opt.methods = splitList(args.methods, "--methods");
+  const std::vector<MethodOptions> options = routeOptions(args.flags, opt.methods);
+  for (std::size_t k = 0; k < opt.methods.size(); ++k)
+    opt.options[opt.methods[k]] = options[k];
   opt.progress = [](const std::string& line) { progressLine(line); };
   opt.sharding = shardingOf(app, opt.sharding);
   const planning::PlanReport report = planning::runScene(scene, opt);
   if (!writesOutputs())
     return 0;  // rank 0 has every run and writes
-  const nlohmann::json json = reportJson(report, args);
+  std::vector<Identity> every;
+  const std::vector<Identity> identities = methodIdentities(scene, opt, &every);
+  const nlohmann::json prov = provenance(context, {{"seed", opt.seed}}, every);
+  const nlohmann::json json = reportJson(report, args, identities, prov);
   if (!args.json.empty())
     writeJson(args.json, json);
-  const std::string md = reportMarkdown(report);
+  const std::string md = reportMarkdown(report, prov);
   if (!args.markdown.empty())
     writeText(args.markdown, md);
   if (!args.ompl_log.empty())
     writeText(args.ompl_log, report.ompl_log);
   if (!args.png.empty())
-    drawPlanPicture(args.png, report);
+    drawPlanPicture(args.png, report, provenanceFooter(prov));
   if (args.json != "-" && args.markdown != "-")
     std::cout << md;
   return 0;
@@ -142,7 +210,6 @@ int runPlan(const PlanArgs& args, const CLI::App& app) {
 
 Subcommand addPlan(CLI::App& parent, const Context& context) {
   auto a = std::make_shared<PlanArgs>();
-  a->command = context.command;
   planning::PlanOptions& o = a->options;
   CLI::App* sub = parent.add_subcommand(
       "plan", "plan a scene with every method's obstacle spaces and fly the plans in Box2D");
@@ -162,14 +229,13 @@ Subcommand addPlan(CLI::App& parent, const Context& context) {
       ->check(CLI::Range(-1, 10000000));
   sub->add_option("--seed", o.seed, "seed of the visible samples, planner and flights")
       ->capture_default_str();
-  sub->add_option("--threads", o.threads, "flight threads")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 256));
+  addThreadsOption(*sub, o.threads, "flight threads");
   sub->add_option("--json", a->json, "write the results as JSON to FILE ('-': stdout)");
   sub->add_option("--markdown", a->markdown, "write the table as Markdown to FILE ('-': stdout)");
   sub->add_option("--png", a->png, "draw the scene, spaces and paths to FILE.png or FILE.svg");
   sub->add_option("--ompl-log", a->ompl_log, "write OMPL's benchmark log (for Planner Arena)");
-  return {sub, [a, sub] { return runPlan(*a, *sub); }};
+  addGeneratorFlags(*sub, a->flags, NnFlags::kPrefixed);
+  return {sub, [a, sub, context] { return runPlan(*a, *sub, context); }};
 }
 
 }  // namespace obspace::cli

@@ -3,7 +3,9 @@
 #include <cstdio>
 #include <memory>
 
+#include <obspace/experiments/qualify.hpp>
 #include <obspace/learned/nn.hpp>
+#include <obspace/obstacle_space/parallel.hpp>
 
 #include "common.hpp"
 #include "processes.hpp"
@@ -14,12 +16,14 @@ namespace {
 struct TrainArgs {
   std::string data, out;
   TrainConfig config;
+  scenarios::FitSpec fit;
 };
 
-int runTrain(const TrainArgs& a, const std::string& command) {
+int runTrain(const TrainArgs& a, const Context& context) {
   const Dataset d = loadDataset(a.data);
   TrainConfig cfg = a.config;
   cfg.cluster = processes();
+  cfg.threads = resolveThreads(cfg.threads);
   configureTorchRuntime(cfg.threads);
   const double t0 = nowMs();
   const std::shared_ptr<NnModel> model = trainModel(d, cfg, [](const TrainProgress& p) {
@@ -35,7 +39,7 @@ int runTrain(const TrainArgs& a, const std::string& command) {
   manifest["family"] = model->family();
   manifest["protocol"] = model->protocol();
   manifest["dataset_command"] = d.command;
-  manifest["train_command"] = command;
+  manifest["train_command"] = context.command;
   manifest["dataset_seed"] = d.seed;
   manifest["train_instances"] = d.train.size();
   manifest["validation_instances"] = d.validation.size();
@@ -49,10 +53,19 @@ int runTrain(const TrainArgs& a, const std::string& command) {
                          {"output", cfg.net.output},
                          {"directions", cfg.net.directions}};
   manifest["wall_s"] = (nowMs() - t0) / 1e3;
-  model->setManifest(manifest.dump());
-  model->save(a.out);
-  manifest["model_fnv1a64"] = fileChecksum(a.out);
-  writeJson(a.out + ".json", manifest);
+  manifest["provenance"] = provenance(context, {{"seed", cfg.seed}, {"dataset_seed", d.seed}}, {});
+  if (a.fit.tasks > 0) {
+    configureTorchRuntime(1);  // the fit record does not depend on the core count
+    scenarios::FitSpec fit = a.fit;
+    if (d.instance_seed != 0)
+      fit.instance_seed = d.instance_seed;
+    FitRecord record =
+        scenarios::measureFit(*model, fit, [](const std::string& m) { progressLine(m); });
+    record.measured_by = context.command;
+    model->setFit(record);
+    manifest["fit"] = fitJson(model->fit());
+  }
+  saveModelWithManifest(*model, a.out, manifest);
   std::fprintf(stderr, "train: calibrated scales");
   for (double s : model->scales())
     std::fprintf(stderr, " %.3f", s);
@@ -91,9 +104,12 @@ Subcommand addTrain(CLI::App& parent, const Context& context) {
   sub->add_option("--dropout", c.net.dropout, "dropout")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.9));
-  sub->add_option("--threads", c.threads, "LibTorch threads")
+  addThreadsOption(*sub, c.threads, "LibTorch threads");
+  sub->add_option("--fit-tasks", a->fit.tasks,
+                  "visible sets per alpha for the fit record (docs/learning.md; 0: none, and nn "
+                  "then refuses the model unless its fit check is off)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 64));
+      ->check(CLI::Range(0, 10000000));
   sub->add_option("--seed", c.seed, "seed")->capture_default_str();
   sub->add_option("--validate-every", c.validate_every, "steps between reports")
       ->capture_default_str();
@@ -131,7 +147,7 @@ Subcommand addTrain(CLI::App& parent, const Context& context) {
       ->check(CLI::Range(0, 100000));
   sub->add_option("--checkpoint", c.checkpoint, "checkpoint file written at each report");
   sub->add_option("--resume", c.resume, "continue from a checkpoint");
-  return {sub, [a, command = context.command] { return runTrain(*a, command); }};
+  return {sub, [a, context] { return runTrain(*a, context); }};
 }
 
 }  // namespace obspace::cli

@@ -1,67 +1,241 @@
 #include "common.hpp"
 #include "processes.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iostream>
 #include <iterator>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include <ompl/util/Console.h>
 
 #include <obspace/obstacle_space/files.hpp>
+#include <obspace/obstacle_space/version.hpp>
+#include <obspace/scenarios/family.hpp>
+#include <obspace/scenarios/records.hpp>
 
 namespace obspace::cli {
 
-void addGeneratorOptions(CLI::App& app, GeneratorConfig& config) {
-  app.add_option("--grid", config.kde.grid_size, "KDE grid cells per axis")
-      ->capture_default_str()
-      ->check(CLI::Range(16, 2048));
-  app.add_option("--bandwidth-scale", config.kde.bandwidth_scale,
-                 "factor on Scott's bandwidth n^(-1/6)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  app.add_option("--ilp-frames", config.ilp_frames, "frames searched by ilp")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
-  app.add_option("--optimal-frames", config.optimal_frames, "frames of optimal's coarse pass")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
-  app.add_option("--optimal-refine", config.optimal_refine,
-                 "frames optimal refines on the full grid (0: exhaustive over all frames)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 100000));
-  app.add_option("--expert-frames", config.expert_frames, "frames tried by expert")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
-  app.add_option("--expert-tolerance", config.expert_tolerance,
-                 "expert: allowed coverage above alpha")
-      ->capture_default_str()
-      ->check(CLI::Range(1e-6, 0.5));
-  app.add_option("--tolerance-delta", config.tolerance_delta,
-                 "tolerance: allowed probability of coverage below alpha")
-      ->capture_default_str()
-      ->check(CLI::Range(1e-6, 0.999999));
-  app.add_option("--tolerance-seed", config.tolerance_seed, "tolerance: seed of the sample split")
-      ->capture_default_str();
-  app.add_option("--multi-base", config.multi_base, "multi: the single-part method of each part")
-      ->capture_default_str();
-  app.add_option("--multi-parts", config.multi_parts, "multi: most parts (1: the base method)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 8));
-  app.add_option("--multi-prefer-fewer", config.multi_prefer_fewer,
-                 "multi: k parts replace fewer only below this share of their area")
-      ->capture_default_str()
-      ->check(CLI::Range(0.01, 1.0));
+namespace {
+
+// A generator flag: the option key it sets and the methods that read it.
+struct FlagRoute {
+  const char* flag;
+  const char* key;
+  std::vector<std::string> methods;
+  const char* help;
+};
+
+const std::vector<FlagRoute>& flagRoutes(NnFlags nn) {
+  static const std::vector<std::string> kde{"bb", "ilp", "expert", "optimal"};
+  static const std::vector<FlagRoute> common{
+      {"--grid", "grid", kde, "KDE grid cells per axis (bb, ilp, expert, optimal; default 128)"},
+      {"--bandwidth-scale", "bandwidth_scale", kde, "factor on Scott's bandwidth (default 1)"},
+      {"--ilp-frames", "frames", {"ilp"}, "frames searched by ilp (default 1)"},
+      {"--optimal-frames", "frames", {"optimal"}, "frames of optimal's coarse pass (default 48)"},
+      {"--optimal-refine",
+       "refine",
+       {"optimal"},
+       "frames optimal refines on the full grid (0: exhaustive; default 2)"},
+      {"--expert-frames", "frames", {"expert"}, "frames tried by expert (default 16)"},
+      {"--expert-tolerance",
+       "tolerance",
+       {"expert"},
+       "expert: allowed coverage above alpha (default 0.005)"},
+      {"--tolerance-delta",
+       "delta",
+       {"tolerance"},
+       "tolerance: allowed probability of coverage below alpha (default 0.05)"},
+      {"--tolerance-seed",
+       "seed",
+       {"tolerance"},
+       "tolerance: seed of the sample split (default 1)"},
+      {"--multi-base",
+       "base",
+       {"multi"},
+       "multi: the single-part method of each part (default ilp)"},
+      {"--multi-parts", "parts", {"multi"}, "multi: most parts (1: the base method; default 3)"},
+      {"--multi-prefer-fewer",
+       "prefer_fewer",
+       {"multi"},
+       "multi: k parts replace fewer only below this share of their area (default 0.8)"},
+      {"--nn-other-family",
+       "any_family",
+       {"nn"},
+       "nn: on to accept a model trained for another family (to measure transfer)"},
+      {"--nn-fit-check",
+       "fit_check",
+       {"nn"},
+       "nn: off to keep spaces that hold far less of their input than on the model's own family "
+       "(default on; docs/learning.md)"}};
+  static const std::vector<FlagRoute> own = [] {
+    std::vector<FlagRoute> r = common;
+    r.push_back({"--model", "model", {"nn"}, "nn: model file, or a model name in the search path"});
+    r.push_back({"--protocol", "protocol", {"nn"}, "nn: which shipped model: paper or family"});
+    return r;
+  }();
+  static const std::vector<FlagRoute> prefixed = [] {
+    std::vector<FlagRoute> r = common;
+    r.push_back({"--nn-model",
+                 "model",
+                 {"nn"},
+                 "nn: model file (default: the shipped model of the family and protocol)"});
+    return r;
+  }();
+  return nn == NnFlags::kOwn ? own : prefixed;
 }
 
-void addNnModelOptions(CLI::App& app, GeneratorConfig& config) {
-  app.add_option("--nn-model", config.nn_model,
-                 "nn: model file (default: the shipped model of the family and protocol)");
-  app.add_flag("--nn-other-family", config.nn_any_family,
-               "nn: accept a model trained for another family (to measure transfer)");
+std::string listOf(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& i : items)
+    out += (out.empty() ? "" : ", ") + i;
+  return out;
+}
+
+// A method name and, for multi, its base: "multi-nn" -> (multi, nn); "multi" -> (multi, base).
+std::pair<std::string, std::string> splitMulti(const std::string& method, const std::string& base) {
+  if (method.rfind("multi-", 0) == 0 && method.size() > 6)
+    return {"multi", method.substr(6)};
+  if (method == "multi")
+    return {"multi", base.empty() ? "ilp" : base};
+  return {method, ""};
+}
+
+}  // namespace
+
+void addGeneratorFlags(CLI::App& app, GeneratorFlags& flags, NnFlags nn) {
+  for (const FlagRoute& r : flagRoutes(nn)) {
+    const std::string flag = r.flag;
+    app.add_option_function<std::string>(
+           flag, [&flags, flag](const std::string& v) { flags.given[flag] = v; }, r.help)
+        ->type_name("VALUE");
+  }
+  app.add_option("--option", flags.generic,
+                 "any method option as METHOD.KEY=VALUE (e.g. ilp.padding=5, multi.base.grid=64; "
+                 "docs/method.md lists them); repeatable")
+      ->type_name("M.KEY=VALUE");
+}
+
+std::vector<MethodOptions> routeOptions(const GeneratorFlags& flags,
+                                        const std::vector<std::string>& methods) {
+  std::vector<MethodOptions> out(methods.size());
+  const auto base_flag = flags.given.find("--multi-base");
+  const std::string base = base_flag == flags.given.end() ? "" : base_flag->second;
+  // Every flag either table has (a command registers one table, so only its flags are given).
+  std::vector<const FlagRoute*> routes;
+  for (const FlagRoute& r : flagRoutes(NnFlags::kOwn))
+    routes.push_back(&r);
+  for (const FlagRoute& r : flagRoutes(NnFlags::kPrefixed)) {
+    if (std::string(r.flag) == "--nn-model")
+      routes.push_back(&r);
+  }
+  for (const FlagRoute* r : routes) {
+    const auto given = flags.given.find(r->flag);
+    if (given == flags.given.end())
+      continue;
+    const auto reads = [&](const std::string& m) {
+      return std::find(r->methods.begin(), r->methods.end(), m) != r->methods.end();
+    };
+    bool taken = false;
+    for (std::size_t k = 0; k < methods.size(); ++k) {
+      const auto [method, mbase] = splitMulti(methods[k], base);
+      if (reads(method)) {
+        if (std::string(r->key) == "base" && methods[k] != "multi")
+          continue;  // multi-<base> names its base itself
+        out[k].set(r->key, given->second);
+        taken = true;
+      } else if (!mbase.empty() && reads(mbase)) {
+        out[k].set(std::string("base.") + r->key, given->second);
+        taken = true;
+      }
+    }
+    if (!taken) {
+      throw InvalidInput(
+          std::string(r->flag) + ": " +
+          (methods.size() == 1 ? "method " + methods.front() + " does"
+                               : "none of the methods (" + listOf(methods) + ") does") +
+          " not read it (it is read by " + listOf(r->methods) + ", and by multi over them)");
+    }
+  }
+  for (const std::string& entry : flags.generic) {
+    const std::size_t dot = entry.find('.'), eq = entry.find('=');
+    if (dot == std::string::npos || eq == std::string::npos || dot == 0 || dot > eq ||
+        eq == dot + 1)
+      throw InvalidInput("--option: '" + entry + "' is not METHOD.KEY=VALUE");
+    const std::string method = entry.substr(0, dot);
+    const std::string key = entry.substr(dot + 1, eq - dot - 1);
+    const auto it = std::find(methods.begin(), methods.end(), method);
+    if (it == methods.end())
+      throw InvalidInput("--option " + entry + ": method " + method + " is not among " +
+                         listOf(methods));
+    out[static_cast<std::size_t>(it - methods.begin())].set(key, entry.substr(eq + 1));
+  }
+  return out;
+}
+
+void addThreadsOption(CLI::App& app, int& threads, const std::string& what) {
+  app.add_option("--threads", threads, what + " (0: all cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
+}
+
+void requireFamily(const std::string& family, const std::string& option) {
+  const std::vector<std::string> known = scenarios::familyNames();
+  if (std::find(known.begin(), known.end(), family) == known.end())
+    throw InvalidInput(option + ": unknown family '" + family + "' (known: " + listOf(known) + ")");
+}
+
+nlohmann::json identityObject(const Identity& identity) {
+  return nlohmann::json::parse(scenarios::identityJson(identity));
+}
+
+nlohmann::json provenance(const Context& context, const nlohmann::json& seeds,
+                          const std::vector<Identity>& generators) {
+  nlohmann::json gens = nlohmann::json::array(), models = nlohmann::json::array();
+  std::set<std::string> seen_generators, seen_models;
+  for (const Identity& id : generators) {
+    if (seen_generators.insert(id.text()).second)
+      gens.push_back(identityObject(id));
+    // Every model an identity names (its own, or its base's): keys *model_fnv1a64.
+    for (const Identity::Entry& e : id.entries()) {
+      const std::string suffix = "model_fnv1a64";
+      if (e.key.size() < suffix.size() ||
+          e.key.compare(e.key.size() - suffix.size(), suffix.size(), suffix) != 0)
+        continue;
+      const std::string prefix = e.key.substr(0, e.key.size() - suffix.size());
+      if (!seen_models.insert(e.value).second)
+        continue;
+      models.push_back({{"name", id.value(prefix + "model")},
+                        {"fnv1a64", e.value},
+                        {"family", id.value(prefix + "family")},
+                        {"protocol", id.value(prefix + "protocol")}});
+    }
+  }
+  return {{"obspace_version", kVersion},
+          {"revision", buildRevision()},
+          {"dirty", buildRevisionDirty()},
+          {"command", context.command},
+          {"seeds", seeds.is_null() ? nlohmann::json::object() : seeds},
+          {"generators", gens},
+          {"models", models}};
+}
+
+std::string provenanceFooter(const nlohmann::json& p) {
+  std::string revision = p.value("revision", std::string("unknown"));
+  if (revision.size() > 12)
+    revision = revision.substr(0, 12);
+  if (p.value("dirty", false))
+    revision += " (dirty)";
+  std::string models;
+  for (const auto& m : p.value("models", nlohmann::json::array()))
+    models += (models.empty() ? "" : ", ") + m.value("name", std::string("?")) + " " +
+              m.value("fnv1a64", std::string()).substr(0, 8);
+  return "obspace " + p.value("obspace_version", std::string("?")) + ", revision " + revision +
+         (models.empty() ? "" : ", models: " + models);
 }
 
 void addCalibrationOptions(CLI::App& app, TrainConfig& config) {
@@ -192,6 +366,25 @@ std::uint64_t fileChecksum(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   const std::string data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   return fnv1a(data);
+}
+
+nlohmann::json fitJson(const FitRecord& fit) {
+  return {{"alphas", fit.alphas},
+          {"coverage_q001", fit.coverage_q001},
+          {"tasks_per_alpha", fit.tasks},
+          {"measured_by", fit.measured_by},
+          {"margin", kFitMargin},
+          {"rule",
+           "nn refuses a space that holds less of its own input than coverage_q001 (at "
+           "its alpha, interpolated) less margin"}};
+}
+
+void saveModelWithManifest(NnModel& model, const std::string& path, nlohmann::json manifest) {
+  manifest.erase("model_fnv1a64");
+  model.setManifest(manifest.dump());
+  model.save(path);
+  manifest["model_fnv1a64"] = model.checksum();
+  writeJson(path + ".json", manifest);
 }
 
 namespace {

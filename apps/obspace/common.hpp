@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -14,10 +15,32 @@
 
 namespace obspace::cli {
 
-/// Adds the KDE and frame-search options shared by every generating subcommand.
-void addGeneratorOptions(CLI::App& app, GeneratorConfig& config);
-/// Adds --nn-model and --nn-other-family (commands without their own --model: evaluate, certify).
-void addNnModelOptions(CLI::App& app, GeneratorConfig& config);
+/// The generator flags of a command as given (--grid, --ilp-frames, ..., --option M.KEY=VALUE):
+/// routeOptions turns them into each listed method's options.
+struct GeneratorFlags {
+  std::map<std::string, std::string> given;  ///< flag ("--grid") -> value, only those given
+  std::vector<std::string> generic;          ///< --option METHOD.KEY=VALUE entries
+};
+
+/// How a command names nn's flags: generate and compare have --model and --protocol (their
+/// samples come from a file), evaluate and certify --nn-model (their own --protocol picks the
+/// shipped model).
+enum class NnFlags { kOwn, kPrefixed };
+
+/// Adds the generator flags: KDE and frame searches, tolerance, multi, nn and --option.
+void addGeneratorFlags(CLI::App& app, GeneratorFlags& flags, NnFlags nn);
+
+/// Each listed method's options from the flags: a flag goes to every listed method that reads it
+/// (multi-<base> and multi with --multi-base: to its base, as base.KEY); a flag no listed method
+/// reads is refused naming the methods that would. The factories check values and ranges.
+std::vector<MethodOptions> routeOptions(const GeneratorFlags& flags,
+                                        const std::vector<std::string>& methods);
+
+/// Adds --threads N with the meaning every subcommand shares: N worker threads, 0 all cores.
+void addThreadsOption(CLI::App& app, int& threads, const std::string& what);
+
+/// Throws InvalidInput naming the known families unless `family` is one.
+void requireFamily(const std::string& family, const std::string& option);
 
 /// Adds the held-out validation and calibration options shared by train and calibrate.
 void addCalibrationOptions(CLI::App& app, TrainConfig& config);
@@ -48,6 +71,13 @@ std::string joinList(const std::vector<double>& values);
 /// FNV-1a 64 of a file's bytes (recorded in model manifests).
 std::uint64_t fileChecksum(const std::string& path);
 
+/// A fit record as the manifest shows it.
+nlohmann::json fitJson(const FitRecord& fit);
+
+/// Saves the model with `manifest` embedded (without its checksum), then the sidecar
+/// FILE.json: the manifest plus model_fnv1a64, the checksum of the file as written.
+void saveModelWithManifest(NnModel& model, const std::string& path, nlohmann::json manifest);
+
 /// Writes text to a file, or to stdout for "-"; throws InvalidInput if it cannot be written.
 void writeText(const std::string& path, const std::string& text);
 
@@ -61,8 +91,21 @@ struct Subcommand {
 /// What a subcommand may need besides its options: the command line as typed (for manifests and
 /// reports).
 struct Context {
-  std::string command;
+  std::string command;            ///< "build/bin/obspace ARGS..." (shell-quoted where needed)
+  std::vector<std::string> args;  ///< the arguments after the program name, as given
 };
+
+/// The provenance object every output JSON carries (docs/architecture.md, "Provenance"):
+/// obspace version, source revision and dirty flag, the command line, the seeds, and the identity
+/// of every generator used with the models they read.
+nlohmann::json provenance(const Context& context, const nlohmann::json& seeds,
+                          const std::vector<Identity>& generators);
+
+/// The one-line footer of Markdown tables and pictures: version, revision and model names.
+std::string provenanceFooter(const nlohmann::json& provenance);
+
+/// The identity as JSON (scenarios::identityJson, parsed).
+nlohmann::json identityObject(const Identity& identity);
 
 // One registration function per subcommand, each in its own cmd_<name>.cpp.
 Subcommand addGenerate(CLI::App& parent, const Context& context);
@@ -76,12 +119,13 @@ Subcommand addTrain(CLI::App& parent, const Context& context);
 Subcommand addCalibrate(CLI::App& parent, const Context& context);
 Subcommand addPlan(CLI::App& parent, const Context& context);
 Subcommand addModels(CLI::App& parent, const Context& context);
+Subcommand addQualify(CLI::App& parent, const Context& context);
 
 /// Every subcommand's registration function, in the order --help lists them.
 using AddFn = Subcommand (*)(CLI::App&, const Context&);
-inline constexpr AddFn kSubcommands[] = {addGenerate,  addCompare, addExample, addSample,
-                                         addEvaluate,  addCertify, addDataset, addTrain,
-                                         addCalibrate, addPlan,    addModels};
+inline constexpr AddFn kSubcommands[] = {addGenerate, addCompare,   addExample, addSample,
+                                         addEvaluate, addCertify,   addDataset, addTrain,
+                                         addQualify,  addCalibrate, addPlan,    addModels};
 
 /// Process-wide settings of the app (never made by the libraries): OMPL's console messages to
 /// stderr (warnings and errors) and the learned generator registered. Subcommands that run

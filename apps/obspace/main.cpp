@@ -17,9 +17,19 @@ int runApp(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("obspace ") + kVersion);
 
-  cli::Context context{"build/bin/obspace"};
-  for (int k = 1; k < argc; ++k)
-    context.command += std::string(" ") + argv[k];
+  cli::Context context{"build/bin/obspace", {}};
+  for (int k = 1; k < argc; ++k) {
+    const std::string arg = argv[k];
+    context.args.push_back(arg);
+    // Quoted for a POSIX shell where it would not survive as one word.
+    const bool plain = !arg.empty() && arg.find_first_not_of(
+                                           "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                           "0123456789-_.,:/=+@%") == std::string::npos;
+    std::string quoted = "'";
+    for (char c : arg)
+      quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    context.command += " " + (plain ? arg : quoted + "'");
+  }
   std::vector<cli::Subcommand> subcommands;
   for (const cli::AddFn add : cli::kSubcommands)
     subcommands.push_back(add(app, context));

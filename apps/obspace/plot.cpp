@@ -30,6 +30,18 @@ struct View {
   double py(double y) const { return kHeight - kMargin - (y - y0) * scale; }
 };
 
+// One small grey line at the bottom-left of a picture of the given height (nothing if empty).
+void footerLine(cairo_t* cr, const std::string& text, int height) {
+  if (text.empty())
+    return;
+  cairo_save(cr);
+  cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
+  cairo_set_font_size(cr, 10.0);
+  cairo_move_to(cr, 8.0, height - 6.0);
+  cairo_show_text(cr, text.c_str());
+  cairo_restore(cr);
+}
+
 // The polygon's closed outline as the current Cairo path, through a view's px/py (View, PanelView).
 template <class ViewT>
 void polygonPath(cairo_t* cr, const ViewT& v, const ConvexPolygon& p) {
@@ -269,6 +281,7 @@ void render(cairo_t* cr, const Picture& pic) {
     cairo_stroke(cr);
     entry(name);
   }
+  footerLine(cr, pic.footer, kHeight);
 }
 
 }  // namespace
@@ -282,7 +295,7 @@ void drawPicture(const std::string& path, const Picture& picture) {
 namespace obspace::cli {
 namespace {
 
-constexpr int kPanelW = 620, kPanelH = 560, kPanelMargin = 50, kHeader = 40;
+constexpr int kPanelW = 620, kPanelH = 560, kPanelMargin = 50, kHeader = 40, kFooter = 18;
 
 // World -> panel pixels, the world box fitted into one panel.
 struct PanelView {
@@ -403,11 +416,15 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
 
 }  // namespace
 
-void drawPlanPicture(const std::string& path, const planning::PlanReport& report) {
+void drawPlanPicture(const std::string& path, const planning::PlanReport& report,
+                     const std::string& footer) {
   const int n = std::max<int>(1, static_cast<int>(report.rows.size()));
   const int cols = std::min(n, 3), rows = (n + cols - 1) / cols;
-  writeSurface(path, cols * kPanelW, kHeader + rows * kPanelH,
-               [&](cairo_t* cr) { renderPlan(cr, report, cols); });
+  const int height = kHeader + rows * kPanelH + (footer.empty() ? 0 : kFooter);
+  writeSurface(path, cols * kPanelW, height, [&](cairo_t* cr) {
+    renderPlan(cr, report, cols);
+    footerLine(cr, footer, height);
+  });
 }
 
 }  // namespace obspace::cli

@@ -18,6 +18,7 @@ struct Picture {
   std::vector<std::pair<std::string, ObstacleSpace>> polygons;  ///< one colour each (all parts)
   scenarios::Sketch sketch;                                     ///< paths, circles, markers
   bool fit_sketch = false;  ///< include the sketch in the view bounds
+  std::string footer;  ///< one small line at the bottom (provenance: version, revision, models)
 };
 
 /// Writes the picture to a .png or .svg file; throws InvalidInput if it cannot be written.
@@ -25,6 +26,8 @@ void drawPicture(const std::string& path, const Picture& picture);
 
 /// One panel per method: the world, start and goal, the method's obstacle spaces (every slice of a
 /// moving obstacle, darker later), a few true obstacle tracks, and the method's planned paths.
-void drawPlanPicture(const std::string& path, const planning::PlanReport& report);
+/// footer: one small line at the bottom (provenance).
+void drawPlanPicture(const std::string& path, const planning::PlanReport& report,
+                     const std::string& footer = "");
 
 }  // namespace obspace::cli

@@ -38,15 +38,28 @@ ConvexPolygon smallestOverFrames(const Samples& samples, int count, InFrame&& in
 
 }  // namespace
 
+void addKdeIdentity(Identity& id, const KdeOptions& kde) {
+  id.add("grid", kde.grid_size)
+      .add("bandwidth_rule", kde.rule == BandwidthRule::kScott ? "scott" : "silverman")
+      .add("bandwidth_scale", kde.bandwidth_scale)
+      .add("padding", kde.padding);
+}
+
 // ---- bb -----------------------------------------------------------------------------------------
 
-BoundingBoxGenerator::BoundingBoxGenerator(KdeOptions kde) : kde_(kde) {
-  validate(kde_);
+BoundingBoxGenerator::BoundingBoxGenerator(BbOptions options) : options_(options) {
+  validate(options_.kde);
+}
+
+Identity BoundingBoxGenerator::identity() const {
+  Identity id("bb");
+  addKdeIdentity(id, options_.kde);
+  return id;
 }
 
 ConvexPolygon BoundingBoxGenerator::generate(const Samples& samples, double alpha) const {
   requireAlpha(alpha);
-  const KdeGrid grid(samples, Frame::axisAligned(), kde_);
+  const KdeGrid grid(samples, Frame::axisAligned(), options_.kde);
   const int n = grid.size();
   int i0 = n, j0 = n, i1 = -1, j1 = -1;
   double mass = 0.0;
@@ -64,15 +77,22 @@ ConvexPolygon BoundingBoxGenerator::generate(const Samples& samples, double alph
 
 // ---- ilp ----------------------------------------------------------------------------------------
 
-IlpGenerator::IlpGenerator(KdeOptions kde, int frames) : kde_(kde), frames_(frames) {
-  validate(kde_);
-  requireFrames(frames_, "ilp");
+IlpGenerator::IlpGenerator(IlpOptions options) : options_(options) {
+  validate(options_.kde);
+  requireFrames(options_.frames, "ilp");
+}
+
+Identity IlpGenerator::identity() const {
+  Identity id("ilp");
+  addKdeIdentity(id, options_.kde);
+  id.add("frames", options_.frames);
+  return id;
 }
 
 ConvexPolygon IlpGenerator::generate(const Samples& samples, double alpha) const {
   requireAlpha(alpha);
-  return smallestOverFrames(samples, frames_, [&](const Frame& frame) {
-    const KdeGrid grid(samples, frame, kde_);
+  return smallestOverFrames(samples, options_.frames, [&](const Frame& frame) {
+    const KdeGrid grid(samples, frame, options_.kde);
     const BoxApproxResult box = boxApprox(grid, alpha);
     return grid.boxPolygon(box.i0, box.j0, box.i1, box.j1);
   });
@@ -80,18 +100,25 @@ ConvexPolygon IlpGenerator::generate(const Samples& samples, double alpha) const
 
 // ---- expert -------------------------------------------------------------------------------------
 
-ExpertGenerator::ExpertGenerator(KdeOptions kde, int frames, double tolerance)
-    : kde_(kde), frames_(frames), tolerance_(tolerance) {
-  validate(kde_);
-  requireFrames(frames_, "expert");
-  if (!std::isfinite(tolerance_) || tolerance_ <= 0.0 || tolerance_ >= 0.5) {
+ExpertGenerator::ExpertGenerator(ExpertOptions options) : options_(options) {
+  validate(options_.kde);
+  requireFrames(options_.frames, "expert");
+  if (!std::isfinite(options_.tolerance) || options_.tolerance <= 0.0 ||
+      options_.tolerance >= 0.5) {
     throw InvalidInput("expert tolerance must lie in (0, 0.5)");
   }
 }
 
+Identity ExpertGenerator::identity() const {
+  Identity id("expert");
+  addKdeIdentity(id, options_.kde);
+  id.add("frames", options_.frames).add("tolerance", options_.tolerance);
+  return id;
+}
+
 ExpertSpace ExpertGenerator::tune(const Samples& samples, double alpha, const Frame& frame) const {
   requireAlpha(alpha);
-  const KdeGrid grid(samples, frame, kde_);
+  const KdeGrid grid(samples, frame, options_.kde);
   const std::vector<detail::BoxStep> steps = detail::boxSequence(grid);
   const PointMatrix q = frame.toFrame(samples.points());
   const double* q0 = q.col(0).data();
@@ -144,7 +171,7 @@ ExpertSpace ExpertGenerator::tune(const Samples& samples, double alpha, const Fr
       best_cov = cov;
       best_tau = tau;
       tau_hi = tau;
-      if (cov <= alpha + tolerance_)
+      if (cov <= alpha + options_.tolerance)
         break;
     } else {
       tau_lo = tau;
@@ -154,13 +181,14 @@ ExpertSpace ExpertGenerator::tune(const Samples& samples, double alpha, const Fr
   const Point2 e1 = frame.toWorld(Point2(best.a1 - best.a0, 0.0));
   const Point2 e2 = frame.toWorld(Point2(0.0, best.b1 - best.b0));
   return ExpertSpace{ConvexPolygon::parallelogram(corner, e1, e2), frame, best_cov, best_tau,
-                     best_cov >= alpha && best_cov <= alpha + tolerance_};
+                     best_cov >= alpha && best_cov <= alpha + options_.tolerance};
 }
 
 ConvexPolygon ExpertGenerator::generate(const Samples& samples, double alpha) const {
   requireAlpha(alpha);
-  return smallestOverFrames(
-      samples, frames_, [&](const Frame& frame) { return tune(samples, alpha, frame).polygon; });
+  return smallestOverFrames(samples, options_.frames, [&](const Frame& frame) {
+    return tune(samples, alpha, frame).polygon;
+  });
 }
 
 std::vector<ExpertSpace> ExpertGenerator::generateMany(const Samples& samples, double alpha,
@@ -177,19 +205,22 @@ std::vector<ExpertSpace> ExpertGenerator::generateMany(const Samples& samples, d
 
 // ---- optimal ------------------------------------------------------------------------------------
 
-OptimalGenerator::OptimalGenerator(KdeOptions kde, int frames, int refine_starts,
-                                   int refine_evaluations)
-    : kde_(kde),
-      frames_(frames),
-      refine_starts_(refine_starts),
-      refine_evaluations_(refine_evaluations) {
-  validate(kde_);
-  requireFrames(frames_, "optimal");
-  if (refine_starts_ < 0 || refine_starts_ > frames_) {
+OptimalGenerator::OptimalGenerator(OptimalOptions options) : options_(options) {
+  validate(options_.kde);
+  requireFrames(options_.frames, "optimal");
+  if (options_.refine_starts < 0 || options_.refine_starts > options_.frames) {
     throw InvalidInput("optimal refine starts must be in [0, frames]");
   }
-  if (refine_evaluations_ < 1)
+  if (options_.refine_evaluations < 1)
     throw InvalidInput("optimal refine evaluations must be >= 1");
+}
+
+Identity OptimalGenerator::identity() const {
+  Identity id("optimal");
+  addKdeIdentity(id, options_.kde);
+  id.add("frames", options_.frames).add("refine", options_.refine_starts);
+  id.add("refine_evaluations", options_.refine_evaluations);
+  return id;
 }
 
 ConvexPolygon OptimalGenerator::generate(const Samples& samples, double alpha) const {
@@ -199,14 +230,16 @@ ConvexPolygon OptimalGenerator::generate(const Samples& samples, double alpha) c
     const BoxApproxResult box = minimumAreaBox(grid, alpha);
     return grid.boxPolygon(box.i0, box.j0, box.i1, box.j1);
   };
-  if (refine_starts_ == 0) {
-    return smallestOverFrames(samples, frames_, [&](const Frame& f) { return boxIn(f, kde_); });
+  if (options_.refine_starts == 0) {
+    return smallestOverFrames(samples, options_.frames,
+                              [&](const Frame& f) { return boxIn(f, options_.kde); });
   }
 
   // Coarse pass: every frame of the family on a grid of half the size.
-  KdeOptions coarse = kde_;
-  coarse.grid_size = std::max(16, kde_.grid_size / 2);
-  const std::vector<Frame> frames = frameFamily(Frame::principalAxes(samples).theta(), frames_);
+  KdeOptions coarse = options_.kde;
+  coarse.grid_size = std::max(16, options_.kde.grid_size / 2);
+  const std::vector<Frame> frames =
+      frameFamily(Frame::principalAxes(samples).theta(), options_.frames);
   std::vector<std::pair<double, std::size_t>> ranked;
   for (std::size_t k = 0; k < frames.size(); ++k) {
     ranked.emplace_back(boxIn(frames[k], coarse).area(), k);
@@ -217,21 +250,21 @@ ConvexPolygon OptimalGenerator::generate(const Samples& samples, double alpha) c
   // frames; skew stays in [45, 90] deg, the family's range. The first step is about the
   // family's spacing, halved whenever no neighbour improves.
   constexpr double kQuarterPi = Frame::kHalfPi / 2.0;
-  const double spacing = std::sqrt(2.0 * Frame::kHalfPi * kQuarterPi / frames_);
+  const double spacing = std::sqrt(2.0 * Frame::kHalfPi * kQuarterPi / options_.frames);
   std::optional<ConvexPolygon> best;
-  for (int s = 0; s < refine_starts_; ++s) {
+  for (int s = 0; s < options_.refine_starts; ++s) {
     const Frame& start = frames[ranked[static_cast<std::size_t>(s)].second];
     double theta = start.theta(), skew = start.skew();
-    ConvexPolygon here = boxIn(start, kde_);
+    ConvexPolygon here = boxIn(start, options_.kde);
     double step = 0.5 * spacing;
-    for (int evals = 0; evals < refine_evaluations_ && step > 1e-3;) {
+    for (int evals = 0; evals < options_.refine_evaluations && step > 1e-3;) {
       bool moved = false;
       for (const auto& [dt, ds] : {std::pair{1.0, 0.0}, {-1.0, 0.0}, {0.0, 1.0}, {0.0, -1.0}}) {
         const double nt = theta + dt * step;
         const double ns = std::clamp(skew + ds * step, kQuarterPi, Frame::kHalfPi);
         if (ds != 0.0 && ns == skew)
           continue;
-        ConvexPolygon candidate = boxIn(Frame(nt, ns), kde_);
+        ConvexPolygon candidate = boxIn(Frame(nt, ns), options_.kde);
         ++evals;
         if (candidate.area() < here.area()) {
           here = std::move(candidate);
@@ -240,7 +273,7 @@ ConvexPolygon OptimalGenerator::generate(const Samples& samples, double alpha) c
           moved = true;
           break;
         }
-        if (evals >= refine_evaluations_)
+        if (evals >= options_.refine_evaluations)
           break;
       }
       if (!moved)
@@ -253,7 +286,7 @@ ConvexPolygon OptimalGenerator::generate(const Samples& samples, double alpha) c
 }
 
 double OptimalGenerator::hdrArea(const Samples& samples, double alpha) const {
-  return KdeGrid(samples, Frame::axisAligned(), kde_).hdrArea(alpha);
+  return KdeGrid(samples, Frame::axisAligned(), options_.kde).hdrArea(alpha);
 }
 
 // ---- gauss --------------------------------------------------------------------------------------
@@ -311,10 +344,13 @@ int toleranceRank(int m, double alpha, double delta) {
                      " at delta " + std::to_string(delta));
 }
 
-ToleranceGenerator::ToleranceGenerator(double delta, std::uint64_t seed)
-    : delta_(delta), seed_(seed) {
-  if (!(delta > 0.0 && delta < 1.0))
+ToleranceGenerator::ToleranceGenerator(ToleranceOptions options) : options_(options) {
+  if (!(options_.delta > 0.0 && options_.delta < 1.0))
     throw InvalidInput("tolerance: delta must be in (0, 1)");
+}
+
+Identity ToleranceGenerator::identity() const {
+  return Identity("tolerance").add("delta", options_.delta).add("seed", options_.seed);
 }
 
 ConvexPolygon ToleranceGenerator::generate(const Samples& samples, double alpha) const {
@@ -323,13 +359,13 @@ ConvexPolygon ToleranceGenerator::generate(const Samples& samples, double alpha)
   const Eigen::Index n = pts.rows();
   std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
   std::iota(order.begin(), order.end(), Eigen::Index{0});
-  std::mt19937_64 rng(seed_);
+  std::mt19937_64 rng(options_.seed);
   std::shuffle(order.begin(), order.end(), rng);
   // A third fits the shape, two thirds calibrate (alpha 0.95 at delta 0.05 needs 59).
   const Eigen::Index fit = std::max<Eigen::Index>(Samples::kMinCount, n / 3), m = n - fit;
   if (m < 1)
     throw InvalidInput("tolerance: too few samples to split");
-  const int rank = toleranceRank(static_cast<int>(m), alpha, delta_);  // before any work
+  const int rank = toleranceRank(static_cast<int>(m), alpha, options_.delta);  // before any work
   PointMatrix half(fit, 2);
   for (Eigen::Index i = 0; i < fit; ++i)
     half.row(i) = pts.row(order[static_cast<std::size_t>(i)]);

@@ -137,6 +137,17 @@ MultiPartGenerator::MultiPartGenerator(GeneratorPtr base, MultiOptions options)
     throw InvalidInput("multi: kmeans_restarts must be >= 0");
 }
 
+Identity MultiPartGenerator::identity() const {
+  Identity id("multi");
+  id.add("parts", options_.max_parts)
+      .add("prefer_fewer", options_.prefer_fewer)
+      .add("min_share", options_.min_share)
+      .add("kmeans_restarts", options_.kmeans_restarts)
+      .add("seed", options_.seed);
+  id.nest("base", base_->identity());
+  return id;
+}
+
 MultiPlan MultiPartGenerator::plan(const Samples& samples, double alpha) const {
   requireAlpha(alpha);
   const PointMatrix& x = samples.points();

@@ -5,6 +5,7 @@ obspace_add_library(experiments SOURCES
   src/flight.cpp
   src/planners.cpp
   src/problem.cpp
+  src/qualify.cpp
   src/runner.cpp
   src/scene.cpp
 )

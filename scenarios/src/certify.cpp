@@ -7,6 +7,7 @@
 #include <obspace/obstacle_space/version.hpp>
 #include <obspace/scenarios/certify.hpp>
 #include <obspace/scenarios/family.hpp>
+#include <obspace/scenarios/records.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -21,38 +22,106 @@ namespace obspace::scenarios {
 namespace {
 
 constexpr double kMaxScale = 50.0;
+constexpr int kFormat = 2;               // certificate file format (1: obspace 0.2, no identity)
+constexpr double kLeadTolerance = 1e-6;  // [s] a slice's lead time matches a certified one
+constexpr std::size_t kMaxLeadTimes = 2000;
 
-void validate(const CertifyConfig& c) {
-  makeFamily(c.family);  // throws naming the known families
+std::string number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// The KDE grid a generator's identity names (its own or its base's), for memory estimates.
+double gridOf(const Identity& id) {
+  for (const char* key : {"grid", "base.grid"}) {
+    const std::string v = id.value(key);
+    if (!v.empty())
+      return std::stod(v);
+  }
+  return 0.0;
+}
+
+void validate(const CertifyConfig& c, const Identity& identity, bool moves) {
   if (c.method.samples < Samples::kMinCount)
     throw InvalidInput("certify: at least " + std::to_string(Samples::kMinCount) + " samples");
   if (c.alphas.empty())
     throw InvalidInput("certify: no alpha given");
   for (double a : c.alphas)
     requireAlpha(a);
-  certificateRank(static_cast<std::size_t>(std::max(c.calibration_instances, 0)), c.delta,
-                  c.confidence_delta);
+  if (c.calibration_instances < 0)
+    throw InvalidInput("certify: calibration instances must be >= 0 (0: the default)");
+  if (c.threads < 0)
+    throw InvalidInput("certify: threads must be >= 0 (0: all cores)");
+  const int K = c.calibration_instances > 0
+                    ? c.calibration_instances
+                    : defaultCalibration(c.rule, c.delta, c.confidence_delta);
+  certificateRank(static_cast<std::size_t>(K), c.rule, c.delta, c.confidence_delta);
   if (c.truth < 1000)
     throw InvalidInput("certify: at least 1000 truth samples per instance");
+  if (!c.lead_times.empty() && !moves)
+    throw InvalidInput("certify: " + c.family +
+                       " obstacles do not move: a certificate covers every time, --lead-times "
+                       "does not apply");
+  if (c.lead_times.size() > kMaxLeadTimes)
+    throw InvalidInput("certify: at most " + std::to_string(kMaxLeadTimes) + " lead times");
+  for (std::size_t k = 0; k < c.lead_times.size(); ++k) {
+    const double t = c.lead_times[k];
+    if (!std::isfinite(t) || t < 0.0 || (k > 0 && !(t > c.lead_times[k - 1] + kLeadTolerance)))
+      throw InvalidInput("certify: lead times must be finite, >= 0 s and increasing");
+  }
   // Each worker holds one instance's truth and visible samples and a zero-padded KDE grid.
-  const double grid = 2.0 * c.generators.kde.grid_size;
+  const double grid = 2.0 * gridOf(identity);
   requireMemory(resolveThreads(c.threads) *
                     (16.0 * (static_cast<double>(c.truth) + static_cast<double>(c.method.samples)) +
                      48.0 * grid * grid),
                 "certify (truth, samples, grid, threads)");
 }
 
+std::string rankText(const Certificate& c) {
+  return c.rule == CertificateRule::kConditional
+             ? "scale = k-th smallest needed scale of K tasks, k the smallest with "
+               "P(Binomial(K, 1 - delta) <= k - 1) >= 1 - confidence_delta"
+             : "scale = k-th smallest needed scale of K tasks, k = ceil((K + 1)(1 - delta))";
+}
+
+// The old (format 1) file's fields as the command that remakes it.
+std::string remakeCommand(const nlohmann::json& j) {
+  std::ostringstream cmd;
+  cmd << "obspace certify --method " << j.value("method", std::string("METHOD")) << ":"
+      << j.value("samples", 100) << " --family " << j.value("family", std::string("FAMILY"));
+  if (j.contains("alphas") && j.at("alphas").is_array()) {
+    cmd << " --alphas ";
+    for (std::size_t k = 0; k < j.at("alphas").size(); ++k)
+      cmd << (k ? "," : "") << j.at("alphas")[k].get<double>();
+  }
+  cmd << " --out FILE";
+  return cmd.str();
+}
+
 }  // namespace
+
+std::string ruleName(CertificateRule rule) {
+  return rule == CertificateRule::kConditional ? "conditional" : "marginal";
+}
+
+CertificateRule parseRule(std::string_view name) {
+  if (name == "conditional")
+    return CertificateRule::kConditional;
+  if (name == "marginal")
+    return CertificateRule::kMarginal;
+  throw InvalidInput("unknown certificate rule '" + std::string(name) +
+                     "' (known: conditional, marginal)");
+}
 
 std::size_t conformalRank(std::size_t calibration_tasks, double delta) {
   if (!(delta > 0.0 && delta < 1.0))
     throw InvalidInput("delta must be in (0, 1)");
   const double k = std::ceil((static_cast<double>(calibration_tasks) + 1.0) * (1.0 - delta) - 1e-9);
   if (k > static_cast<double>(calibration_tasks)) {
-    const auto needed = static_cast<long>(std::ceil(1.0 / delta - 1e-9)) - 1;
-    throw InvalidInput("delta " + std::to_string(delta) + " needs at least " +
-                       std::to_string(needed) + " calibration tasks (have " +
-                       std::to_string(calibration_tasks) + ")");
+    throw InvalidInput("the marginal rule at delta " + number(delta) + " needs at least " +
+                       std::to_string(minimumCalibration(CertificateRule::kMarginal, delta, 0.0)) +
+                       " calibration instances (have " + std::to_string(calibration_tasks) + ")");
   }
   return static_cast<std::size_t>(std::max(1.0, k));
 }
@@ -60,17 +129,46 @@ std::size_t conformalRank(std::size_t calibration_tasks, double delta) {
 std::size_t conditionalRank(std::size_t calibration_tasks, double delta, double confidence_delta) {
   if (!(delta > 0.0 && delta < 1.0))
     throw InvalidInput("delta must be in (0, 1)");
+  if (!(confidence_delta > 0.0 && confidence_delta < 1.0))
+    throw InvalidInput("the confidence delta must be in (0, 1)");
+  const std::size_t need =
+      minimumCalibration(CertificateRule::kConditional, delta, confidence_delta);
+  if (calibration_tasks < need) {
+    throw InvalidInput("the conditional rule at delta " + number(delta) + " and confidence delta " +
+                       number(confidence_delta) + " needs at least " + std::to_string(need) +
+                       " calibration instances (have " + std::to_string(calibration_tasks) + ")");
+  }
   return static_cast<std::size_t>(
       toleranceRank(static_cast<int>(calibration_tasks), 1.0 - delta, confidence_delta));
 }
 
-std::size_t certificateRank(std::size_t calibration_tasks, double delta, double confidence_delta) {
-  return confidence_delta > 0.0 ? conditionalRank(calibration_tasks, delta, confidence_delta)
-                                : conformalRank(calibration_tasks, delta);
+std::size_t minimumCalibration(CertificateRule rule, double delta, double confidence_delta) {
+  if (!(delta > 0.0 && delta < 1.0))
+    throw InvalidInput("delta must be in (0, 1)");
+  if (rule == CertificateRule::kMarginal)
+    return static_cast<std::size_t>(std::max(1.0, std::ceil(1.0 / delta - 1.0 - 1e-9)));
+  if (!(confidence_delta > 0.0 && confidence_delta < 1.0))
+    throw InvalidInput("the confidence delta must be in (0, 1)");
+  // The rank exists once P(Binomial(K, 1 - delta) <= K - 1) = 1 - (1 - delta)^K >= 1 - cd.
+  return static_cast<std::size_t>(
+      std::max(1.0, std::ceil(std::log(confidence_delta) / std::log1p(-delta) - 1e-9)));
 }
 
-double conformalQuantile(std::vector<double> scores, double delta, double confidence_delta) {
-  const std::size_t k = certificateRank(scores.size(), delta, confidence_delta);
+int defaultCalibration(CertificateRule rule, double delta, double confidence_delta) {
+  return static_cast<int>(
+      std::max<std::size_t>(100, minimumCalibration(rule, delta, confidence_delta)));
+}
+
+std::size_t certificateRank(std::size_t calibration_tasks, CertificateRule rule, double delta,
+                            double confidence_delta) {
+  return rule == CertificateRule::kConditional
+             ? conditionalRank(calibration_tasks, delta, confidence_delta)
+             : conformalRank(calibration_tasks, delta);
+}
+
+double certifiedQuantile(std::vector<double> scores, CertificateRule rule, double delta,
+                         double confidence_delta) {
+  const std::size_t k = certificateRank(scores.size(), rule, delta, confidence_delta);
   std::nth_element(scores.begin(), scores.begin() + static_cast<std::ptrdiff_t>(k - 1),
                    scores.end());
   return scores[k - 1];
@@ -87,28 +185,80 @@ Interval wilson95(std::uint64_t k, std::uint64_t n) {
   return {std::max(0.0, (centre - half) / d), std::min(1.0, (centre + half) / d)};
 }
 
-double Certificate::scaleAt(double alpha) const {
-  for (std::size_t k = 0; k < alphas.size(); ++k) {
-    if (std::abs(alphas[k] - alpha) < 1e-12)
-      return scales[k];
-  }
-  std::ostringstream known;
-  for (double a : alphas)
-    known << (known.tellp() > 0 ? ", " : "") << a;
-  throw InvalidInput("the certificate does not cover alpha " + std::to_string(alpha) +
-                     " (certified: " + known.str() + ")");
+// ---- Certificate --------------------------------------------------------------------------------
+
+bool Certificate::coversLeadTime(double t) const {
+  if (!family_moves)
+    return true;
+  return std::any_of(lead_times.begin(), lead_times.end(),
+                     [&](double l) { return std::abs(l - t) <= kLeadTolerance; });
 }
 
-void Certificate::requireFor(const std::string& m, Eigen::Index n) const {
-  if (m != method || n != samples) {
-    throw InvalidInput("the certificate is for " + method + ":" + std::to_string(samples) +
-                       ", not " + m + ":" + std::to_string(n));
+std::string Certificate::leadTimesText() const {
+  if (!family_moves)
+    return "every time (static family)";
+  if (lead_times.empty())
+    return "the family's sampling time only";
+  std::string out = "lead times ";
+  for (std::size_t k = 0; k < lead_times.size(); ++k) {
+    if (lead_times.size() > 8 && k == 3) {
+      out += ", ...";
+      k = lead_times.size() - 2;
+      continue;
+    }
+    out += (k ? ", " : "") + number(lead_times[k]);
+  }
+  return out + " s";
+}
+
+namespace {
+std::size_t alphaIndex(const Certificate& c, double alpha) {
+  for (std::size_t k = 0; k < c.alphas.size(); ++k) {
+    if (std::abs(c.alphas[k] - alpha) < 1e-12)
+      return k;
+  }
+  std::string known;
+  for (double a : c.alphas)
+    known += (known.empty() ? "" : ", ") + number(a);
+  throw InvalidInput(c.where() + "the certificate does not cover alpha " + number(alpha) +
+                     " (certified: " + known + ")");
+}
+}  // namespace
+
+double Certificate::scaleAt(double alpha) const {
+  if (family_moves && !lead_times.empty())
+    throw InvalidInput(where() + "the certificate covers " + leadTimesText() +
+                       ", not the family's sampling time");
+  return scales.at(0).at(alphaIndex(*this, alpha));
+}
+
+double Certificate::scaleAt(double alpha, double lead_time) const {
+  const std::size_t a = alphaIndex(*this, alpha);
+  if (!family_moves)
+    return scales.at(0).at(a);
+  for (std::size_t k = 0; k < lead_times.size(); ++k) {
+    if (std::abs(lead_times[k] - lead_time) <= kLeadTolerance)
+      return scales.at(k).at(a);
+  }
+  throw InvalidInput(where() + "the certificate covers " + leadTimesText() + ", not " +
+                     number(lead_time) + " s");
+}
+
+void Certificate::requireFor(const Identity& generator, Eigen::Index n) const {
+  const std::string diff = identity.difference(generator, "in the certificate", "here");
+  if (!diff.empty()) {
+    throw InvalidInput(where() + "the certificate is for another generator: " + diff +
+                       " (certificate: " + identity.text() + "; here: " + generator.text() + ")");
+  }
+  if (n != samples) {
+    throw InvalidInput(where() + "the certificate is for " + label() + ", not " +
+                       std::to_string(n) + " samples");
   }
 }
 
 void Certificate::requireFamily(const std::string& f) const {
   if (f != family)
-    throw InvalidInput("the certificate is for family " + family + ", not " + f);
+    throw InvalidInput(where() + "the certificate is for family " + family + ", not " + f);
 }
 
 double neededScale(const ObstacleSpace& space, const PointMatrix& truth, double alpha) {
@@ -117,100 +267,144 @@ double neededScale(const ObstacleSpace& space, const PointMatrix& truth, double 
   return coverageScale(space, truth, alpha, 1.0 / kMaxScale, kMaxScale);
 }
 
+// ---- certify ------------------------------------------------------------------------------------
+
 Certificate certify(const CertifyConfig& config, const ProgressFn& progress) {
-  validate(config);
-  const FamilyPtr family = makeFamily(config.family);
-  const GeneratorPtr generator = makeGenerator(config.method.method, config.generators);
-  const int K = config.calibration_instances;
+  const FamilyPtr family = makeFamily(config.family);  // throws naming the known families
+  const GeneratorPtr generator = makeGenerator(config.method.method, config.method.options);
+  validate(config, generator->identity(), family->moving());
+  const int K = config.calibration_instances > 0
+                    ? config.calibration_instances
+                    : defaultCalibration(config.rule, config.delta, config.confidence_delta);
   const std::size_t na = config.alphas.size();
-  // Job k: calibration instance k. Every process gets every needed scale.
+  const bool at_times = !config.lead_times.empty();
+  const std::size_t nl = at_times ? config.lead_times.size() : 1;
+  // Job k: calibration instance k, every lead time and alpha. Every process gets every score.
   const std::vector<std::string> records = runSharded(
       K, resolveThreads(config.threads),
       [&](int k) {
         const std::uint64_t s =
             streamSeed("certify/instance", config.seed, static_cast<std::uint64_t>(k));
         const InstancePtr instance = family->instance(s);
-        Rng truth_rng(streamSeed("certify/truth", s, config.seed));
-        const PointMatrix truth = instance->sample(config.truth, truth_rng);
-        Rng visible_rng(streamSeed("certify/visible", s, config.seed));
-        const Samples visible(instance->sample(config.method.samples, visible_rng));
-        std::vector<double> out(na);
-        for (std::size_t a = 0; a < na; ++a) {
-          const ObstacleSpace space = generator->generateSpace(visible, config.alphas[a]);
-          out[a] = neededScale(space, truth, config.alphas[a]);
+        std::vector<double> out(nl * na);
+        for (std::size_t l = 0; l < nl; ++l) {
+          Rng truth_rng(at_times ? streamSeed("certify/truth-at", s, config.seed, l)
+                                 : streamSeed("certify/truth", s, config.seed));
+          Rng visible_rng(at_times ? streamSeed("certify/visible-at", s, config.seed, l)
+                                   : streamSeed("certify/visible", s, config.seed));
+          const double t = at_times ? config.lead_times[l] : 0.0;
+          const PointMatrix truth = at_times ? instance->sampleAt(t, config.truth, truth_rng)
+                                             : instance->sample(config.truth, truth_rng);
+          const Samples visible(at_times ? instance->sampleAt(t, config.method.samples, visible_rng)
+                                         : instance->sample(config.method.samples, visible_rng));
+          for (std::size_t a = 0; a < na; ++a) {
+            const ObstacleSpace space = generator->generateSpace(visible, config.alphas[a]);
+            out[l * na + a] = neededScale(space, truth, config.alphas[a]);
+          }
         }
         return RecordWriter().f64s(out).take();
       },
       config.sharding, "certify " + config.sharding.key, true);
-  std::vector<double> need(static_cast<std::size_t>(K) * na);
-  for (int k = 0; k < K; ++k) {
-    RecordReader r(records[static_cast<std::size_t>(k)]);
-    const std::vector<double> v = r.f64s();
-    for (std::size_t a = 0; a < na; ++a)
-      need[a * static_cast<std::size_t>(K) + static_cast<std::size_t>(k)] = v.at(a);
-  }
+
   Certificate c;
-  c.method = config.method.method;
+  c.identity = generator->identity();
   c.samples = config.method.samples;
   c.family = config.family;
+  c.family_moves = family->moving();
+  c.lead_times = config.lead_times;
   c.alphas = config.alphas;
+  c.rule = config.rule;
   c.delta = config.delta;
-  c.confidence_delta = config.confidence_delta;
+  c.confidence_delta = config.rule == CertificateRule::kConditional ? config.confidence_delta : 0.0;
   c.calibration_instances = K;
   c.truth = config.truth;
   c.seed = config.seed;
   c.version = kVersion;
-  for (std::size_t a = 0; a < na; ++a) {
-    const std::vector<double> v(need.begin() + static_cast<std::ptrdiff_t>(a * K),
-                                need.begin() + static_cast<std::ptrdiff_t>((a + 1) * K));
-    const double scale = conformalQuantile(v, config.delta, config.confidence_delta);
-    if (!std::isfinite(scale)) {
-      throw InvalidInput("certify: " + config.method.label() + " cannot be certified at alpha " +
-                         std::to_string(config.alphas[a]) +
-                         ": too many calibration tasks need more than a 50x scale");
+  std::vector<std::vector<double>> need(nl * na, std::vector<double>(static_cast<std::size_t>(K)));
+  for (int k = 0; k < K; ++k) {
+    RecordReader r(records[static_cast<std::size_t>(k)]);
+    const std::vector<double> v = r.f64s();
+    for (std::size_t j = 0; j < nl * na; ++j)
+      need[j][static_cast<std::size_t>(k)] = v.at(j);
+  }
+  for (std::size_t l = 0; l < nl; ++l) {
+    std::vector<double> row;
+    for (std::size_t a = 0; a < na; ++a) {
+      const double scale =
+          certifiedQuantile(need[l * na + a], config.rule, config.delta, config.confidence_delta);
+      if (!std::isfinite(scale)) {
+        throw InvalidInput(
+            "certify: " + config.method.label() + " cannot be certified at alpha " +
+            number(config.alphas[a]) +
+            (at_times ? " and lead time " + number(config.lead_times[l]) + " s" : std::string()) +
+            ": too many calibration tasks need more than a 50x scale");
+      }
+      row.push_back(scale);
+      if (progress)
+        progress("certify: alpha " + number(config.alphas[a]) +
+                 (at_times ? ", lead time " + number(config.lead_times[l]) + " s" : "") +
+                 ": scale " + std::to_string(scale));
     }
-    c.scales.push_back(scale);
-    if (progress)
-      progress("certify: alpha " + std::to_string(config.alphas[a]) + ": scale " +
-               std::to_string(scale));
+    c.scales.push_back(std::move(row));
   }
   return c;
 }
 
+// ---- files --------------------------------------------------------------------------------------
+
+std::string guaranteeSentence(const Certificate& c) {
+  std::ostringstream s;
+  s << "For a fresh obstacle of family '" << c.family << "' and " << c.samples
+    << " fresh visible samples of its position";
+  if (c.family_moves)
+    s << (c.lead_times.empty() ? " at the family's sampling time"
+                               : " at one of the certified lead times");
+  s << ", the " << c.method() << " obstacle space of the generator identified here, scaled about "
+    << "each part's centroid by the certified scale of alpha (and of that lead time), holds at "
+       "least alpha of the obstacle's position distribution with probability at least "
+    << 1.0 - c.delta;
+  if (c.rule == CertificateRule::kConditional)
+    s << "; this holds for this certificate with confidence " << 1.0 - c.confidence_delta
+      << " over its calibration draw";
+  else
+    s << " on average over calibration draws (marginal rule), not for each certificate";
+  s << ".";
+  return s.str();
+}
+
 std::string certificateJson(const Certificate& c) {
-  std::ostringstream statement;
-  statement << "For a fresh obstacle of family '" << c.family << "' and " << c.samples
-            << " fresh visible samples of it, the " << c.method
-            << " obstacle space scaled about its centroid by the scale of alpha holds at least "
-               "alpha of the obstacle's position distribution with probability at least "
-            << 1.0 - c.delta << " (delta " << c.delta << ")";
-  if (c.confidence_delta > 0.0)
-    statement << ", for this calibration with confidence " << 1.0 - c.confidence_delta;
-  statement << ".";
-  const nlohmann::json j{
-      {"kind", "obspace certificate"},
-      {"method", c.method},
-      {"samples", c.samples},
-      {"family", c.family},
-      {"alphas", c.alphas},
-      {"scales", c.scales},
-      {"delta", c.delta},
-      {"calibration_instances", c.calibration_instances},
-      {"truth", c.truth},
-      {"seed", c.seed},
-      {"version", c.version},
-      {"guarantee", statement.str()},
-      {"assumption",
-       "split conformal, finite sample: the calibration tasks (one per fresh instance from the "
-       "family's generator, streams certify/*) and the new task are exchangeable; the coverage is "
-       "measured on the instance's truth samples; the probability is over both the calibration "
-       "draw and the new task (marginal, not per instance)"},
-      {"confidence_delta", c.confidence_delta},
-      {"rule",
-       c.confidence_delta > 0.0
-           ? "scale = k-th smallest needed scale of K tasks, k the smallest with "
-             "P(Binomial(K, 1 - delta) <= k - 1) >= 1 - confidence_delta"
-           : "scale = k-th smallest needed scale of K tasks, k = ceil((K + 1)(1 - delta))"}};
+  nlohmann::ordered_json j;
+  j["kind"] = "obspace certificate";
+  j["format"] = kFormat;
+  j["identity"] = nlohmann::ordered_json::parse(identityJson(c.identity));
+  j["method"] = c.method();
+  j["samples"] = c.samples;
+  j["family"] = c.family;
+  j["family_moves"] = c.family_moves;
+  j["lead_times"] = c.lead_times;
+  j["covers"] = c.leadTimesText();
+  j["alphas"] = c.alphas;
+  j["scales"] = c.scales;
+  j["rule"] = ruleName(c.rule);
+  j["delta"] = c.delta;
+  j["confidence_delta"] = c.confidence_delta;
+  j["calibration_instances"] = c.calibration_instances;
+  j["truth"] = c.truth;
+  j["seed"] = c.seed;
+  j["version"] = c.version;
+  j["guarantee"] = guaranteeSentence(c);
+  j["assumptions"] = {
+      "exchangeability: the calibration obstacles (one fresh instance each, streams certify/*) "
+      "and the new obstacle are independent draws of the family's generator",
+      "the visible samples are independent draws of the obstacle's position distribution (at "
+      "the lead time, for a moving family) and the generator is exactly the identified one",
+      "coverage is measured on `truth` fresh samples of that distribution (at alpha 0.9 and "
+      "20,000 samples, a standard error of about 0.2 percentage points)",
+      "each lead time is certified on its own: the statement holds per space, not jointly over "
+      "the slices of a track"};
+  j["rank_rule"] = rankText(c);
+  j["provenance"] = c.provenance.empty() ? nlohmann::ordered_json::object()
+                                         : nlohmann::ordered_json::parse(c.provenance);
   return j.dump(2);
 }
 
@@ -219,40 +413,79 @@ void saveCertificate(const std::filesystem::path& path, const Certificate& c) {
 }
 
 Certificate loadCertificate(const std::filesystem::path& path) {
+  const std::string where = path.string();
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
-    throw InvalidInput(path.string() + ": cannot open the certificate (not a file)");
+    throw InvalidInput(where + ": cannot open the certificate (not a file)");
   std::ifstream in(path);
   if (!in)
-    throw InvalidInput(path.string() + ": cannot open the certificate");
+    throw InvalidInput(where + ": cannot open the certificate");
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
-    if (j.at("kind") != "obspace certificate")
-      throw InvalidInput(path.string() + ": not an obspace certificate");
+    if (!j.is_object() || j.value("kind", std::string()) != "obspace certificate")
+      throw InvalidInput(where + ": not an obspace certificate");
+    if (!j.contains("identity")) {
+      throw InvalidInput(
+          where + ": the certificate names no generator identity (made by obspace " +
+          j.value("version", std::string("0.2")) +
+          "), so it cannot be matched to a generator; regenerate it: " + remakeCommand(j));
+    }
+    if (j.value("format", 0) != kFormat)
+      throw InvalidInput(where + ": certificate format " + std::to_string(j.value("format", 0)) +
+                         " is not supported (" + std::to_string(kFormat) + " is)");
     Certificate c;
-    c.method = j.at("method").get<std::string>();
+    c.source = where;
+    c.identity = identityFromJson(j.at("identity").dump(), where);
     c.samples = j.at("samples").get<Eigen::Index>();
     c.family = j.at("family").get<std::string>();
+    c.family_moves = j.at("family_moves").get<bool>();
+    c.lead_times = j.at("lead_times").get<std::vector<double>>();
     c.alphas = j.at("alphas").get<std::vector<double>>();
-    c.scales = j.at("scales").get<std::vector<double>>();
+    c.scales = j.at("scales").get<std::vector<std::vector<double>>>();
+    c.rule = parseRule(j.at("rule").get<std::string>());
     c.delta = j.at("delta").get<double>();
-    c.confidence_delta = j.value("confidence_delta", 0.0);
+    c.confidence_delta = j.at("confidence_delta").get<double>();
     c.calibration_instances = j.at("calibration_instances").get<int>();
     c.truth = j.at("truth").get<Eigen::Index>();
     c.seed = j.at("seed").get<std::uint64_t>();
     c.version = j.at("version").get<std::string>();
-    if (c.alphas.empty() || c.alphas.size() != c.scales.size())
-      throw InvalidInput(path.string() + ": one scale per alpha is needed");
-    for (std::size_t k = 0; k < c.alphas.size(); ++k) {
-      requireAlpha(c.alphas[k]);
-      if (!(c.scales[k] > 0.0) || !std::isfinite(c.scales[k]))
-        throw InvalidInput(path.string() + ": scales must be positive and finite");
+    if (j.contains("provenance"))
+      c.provenance = j.at("provenance").dump();
+    if (c.samples < Samples::kMinCount)
+      throw InvalidInput(where + ": the sample count is below " +
+                         std::to_string(Samples::kMinCount));
+    const std::size_t rows = c.lead_times.empty() ? 1 : c.lead_times.size();
+    if (c.alphas.empty() || c.scales.size() != rows)
+      throw InvalidInput(where + ": one row of scales per lead time is needed");
+    if (!c.family_moves && !c.lead_times.empty())
+      throw InvalidInput(where + ": lead times given for a static family");
+    for (std::size_t k = 0; k < c.lead_times.size(); ++k) {
+      if (!std::isfinite(c.lead_times[k]) || c.lead_times[k] < 0.0 ||
+          (k > 0 && !(c.lead_times[k] > c.lead_times[k - 1])))
+        throw InvalidInput(where + ": lead times must be finite, >= 0 and increasing");
     }
-    certificateRank(static_cast<std::size_t>(std::max(c.calibration_instances, 0)), c.delta,
-                    c.confidence_delta);
+    for (const std::vector<double>& row : c.scales) {
+      if (row.size() != c.alphas.size())
+        throw InvalidInput(where + ": one scale per alpha is needed");
+      for (double s : row) {
+        if (!(s > 0.0) || !std::isfinite(s))
+          throw InvalidInput(where + ": scales must be positive and finite");
+      }
+    }
+    for (double a : c.alphas)
+      requireAlpha(a);
+    if (c.calibration_instances < 1)
+      throw InvalidInput(where + ": calibration instances must be >= 1");
+    certificateRank(static_cast<std::size_t>(c.calibration_instances), c.rule, c.delta,
+                    c.rule == CertificateRule::kConditional ? c.confidence_delta : 0.0);
     return c;
   } catch (const nlohmann::json::exception& e) {
-    throw InvalidInput(path.string() + ": corrupt certificate (" + e.what() + ")");
+    throw InvalidInput(where + ": corrupt certificate (" + e.what() + ")");
+  } catch (const InvalidInput& e) {
+    const std::string what = e.what();
+    if (what.rfind(where, 0) == 0)
+      throw;
+    throw InvalidInput(where + ": " + what);
   }
 }
 

@@ -115,15 +115,33 @@ Rng visibleRng(const EvaluationConfig& c, int task, std::size_t alpha_index, Eig
                         static_cast<std::uint64_t>(count)));
 }
 
-// The generator settings with nn pointed at the family (and, without a model file, at the shipped
-// model of the family and protocol).
-GeneratorConfig generatorsFor(const EvaluationConfig& c) {
-  GeneratorConfig g = c.generators;
-  if (g.nn_family.empty())
-    g.nn_family = c.family;
-  if (g.nn_model.empty())
-    g.nn_protocol = protocolName(c.protocol);
-  return g;
+// The calibration instances a configuration uses (family protocol; 1 under the paper protocol).
+int calibrationInstances(const EvaluationConfig& c) {
+  if (c.protocol == Protocol::kPaper)
+    return 1;
+  if (c.calibration_instances > 0)
+    return c.calibration_instances;
+  return c.certify > 0.0 ? defaultCalibration(c.certify_rule, c.certify, c.certify_confidence) : 20;
+}
+
+std::vector<GeneratorPtr> makeGenerators(const EvaluationConfig& c) {
+  std::vector<GeneratorPtr> out;
+  for (const MethodSpec& m : c.methods)
+    out.push_back(makeMethod(m, c.family, protocolName(c.protocol)));
+  return out;
+}
+
+// The largest KDE grid among the generators (0 without one), for memory estimates.
+double largestGrid(const std::vector<GeneratorPtr>& generators) {
+  double grid = 0.0;
+  for (const GeneratorPtr& g : generators) {
+    const Identity id = g->identity();
+    for (const char* key : {"grid", "base.grid"}) {
+      if (const std::string v = id.value(key); !v.empty())
+        grid = std::max(grid, std::stod(v));
+    }
+  }
+  return grid;
 }
 
 // Task t runs on instance t % instances: the mean of the per-instance rates +- 1.96 standard
@@ -148,6 +166,14 @@ Interval clusteredInterval(int tasks, int instances, const std::function<bool(in
 }
 
 }  // namespace
+
+GeneratorPtr makeMethod(const MethodSpec& method, const std::string& family,
+                        const std::string& protocol) {
+  MethodOptions o = method.options;
+  o.context.emplace("family", family);
+  o.context.emplace("protocol", protocol);
+  return makeGenerator(method.method, o);
+}
 
 std::vector<MethodSpec> parseMethodList(std::string_view list) {
   std::vector<MethodSpec> out;
@@ -217,16 +243,16 @@ constexpr int kMaxTasks = 10000000;
 // Bytes an evaluation holds at its peak: every instance's truth and pool (evaluated and
 // calibration instances), one result cell per method, alpha and task, and a KDE grid with its
 // zero-padded FFT buffers per thread. Doubles: the counts may be absurd.
-double memoryEstimate(const EvaluationConfig& c) {
+double memoryEstimate(const EvaluationConfig& c, double grid_size) {
   const double per_instance =
       16.0 * (static_cast<double>(c.truth) + static_cast<double>(poolSize(c)));
   const double instances =
       static_cast<double>(instanceCount(c)) +
-      (c.calibrate > 0.0 || c.certify > 0.0 ? std::max(c.calibration_instances, 1) : 0);
+      (c.calibrate > 0.0 || c.certify > 0.0 ? std::max(calibrationInstances(c), 1) : 0);
   const double cells = 24.0 * static_cast<double>(c.methods.size()) *
                        static_cast<double>(c.alphas.size()) *
                        (static_cast<double>(c.tasks) + std::max(c.calibration_tasks, 0));
-  const double grid = 2.0 * c.generators.kde.grid_size;
+  const double grid = 2.0 * grid_size;
   return instances * per_instance + cells + resolveThreads(c.threads) * 48.0 * grid * grid;
 }
 
@@ -236,8 +262,8 @@ void validate(const EvaluationConfig& c) {
   makeFamily(c.family);
   if (c.methods.empty())
     throw InvalidInput("no methods to evaluate");
+  const std::vector<GeneratorPtr> generators = makeGenerators(c);  // bad options fail here
   for (const MethodSpec& m : c.methods) {
-    makeGenerator(m.method, generatorsFor(c));
     if (m.samples < Samples::kMinCount) {
       throw InvalidInput(m.label() + ": sample count below the minimum of " +
                          std::to_string(Samples::kMinCount));
@@ -251,25 +277,33 @@ void validate(const EvaluationConfig& c) {
     throw InvalidInput("no alphas to evaluate");
   for (double a : c.alphas)
     requireAlpha(a);
-  if (c.tasks < 1 || c.tasks > kMaxTasks || c.calibration_tasks > kMaxTasks)
+  if (c.tasks < 1 || c.tasks > kMaxTasks)
     throw InvalidInput("tasks must be between 1 and " + std::to_string(kMaxTasks));
+  if (c.calibration_tasks < 1 || c.calibration_tasks > kMaxTasks)
+    throw InvalidInput("calibration tasks must be between 1 and " + std::to_string(kMaxTasks));
+  if (c.calibration_instances < 0)
+    throw InvalidInput("calibration instances must be >= 0 (0: the default)");
   for (const std::string& path : c.certificates) {
-    const Certificate cert = loadCertificate(path);
+    const Certificate cert = loadCertificate(path);  // messages name the file
     if (c.protocol != Protocol::kFamily)
       throw InvalidInput(path + ": certificates apply under the family protocol only");
-    try {  // every mismatch names the file
-      cert.requireFamily(c.family);
-      const bool listed = std::any_of(c.methods.begin(), c.methods.end(), [&](const MethodSpec& m) {
-        return m.method == cert.method && m.samples == cert.samples;
-      });
-      if (!listed)
-        throw InvalidInput("the certificate's method " + cert.method + ":" +
-                           std::to_string(cert.samples) + " is not evaluated");
-      for (double a : c.alphas)
-        cert.scaleAt(a);  // throws naming the certified alphas
-    } catch (const InvalidInput& e) {
-      throw InvalidInput(path + ": " + e.what());
+    cert.requireFamily(c.family);
+    std::string why = "its method " + cert.label() + " is not evaluated";
+    bool matched = false;
+    for (std::size_t m = 0; m < c.methods.size() && !matched; ++m) {
+      if (generators[m]->identity().method() != cert.method())
+        continue;
+      try {
+        cert.requireFor(generators[m]->identity(), c.methods[m].samples);
+        matched = true;
+      } catch (const InvalidInput& e) {
+        why = e.what();
+      }
     }
+    if (!matched)
+      throw InvalidInput(why.rfind(path, 0) == 0 ? why : path + ": " + why);
+    for (double a : c.alphas)
+      cert.scaleAt(a);  // throws naming the certified alphas, or that it covers lead times
   }
   if (c.truth < 1000)
     throw InvalidInput("truth samples must be at least 1000");
@@ -277,14 +311,15 @@ void validate(const EvaluationConfig& c) {
     throw InvalidInput("instances must be at least 1");
   }
   if (c.threads < 0)
-    throw InvalidInput("threads must be >= 0");
-  requireMemory(memoryEstimate(c), "this evaluation (tasks, truth, pool, instances, grid)");
+    throw InvalidInput("threads must be >= 0 (0: all cores)");
+  requireMemory(memoryEstimate(c, largestGrid(generators)),
+                "this evaluation (tasks, truth, pool, instances, grid)");
   if (c.certify != 0.0) {
     if (c.calibrate > 0.0)
       throw InvalidInput("certify and calibrate exclude each other");
-    const int k = c.protocol == Protocol::kFamily ? c.calibration_instances : c.calibration_tasks;
-    certificateRank(static_cast<std::size_t>(std::max(k, 0)), c.certify,
-                    c.certify_confidence);  // delta valid and K big enough
+    const int k = c.protocol == Protocol::kFamily ? calibrationInstances(c) : c.calibration_tasks;
+    // delta valid and K big enough (the message names the minimum)
+    certificateRank(static_cast<std::size_t>(k), c.certify_rule, c.certify, c.certify_confidence);
   }
 }
 
@@ -309,9 +344,7 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
   const double sampling_s = seconds(start);
   say("evaluate: sampling took " + std::to_string(sampling_s) + " s");
 
-  std::vector<GeneratorPtr> generators;
-  for (const MethodSpec& m : config.methods)
-    generators.push_back(makeGenerator(m.method, generatorsFor(config)));
+  const std::vector<GeneratorPtr> generators = makeGenerators(config);
   std::set<Eigen::Index> counts;
   for (const MethodSpec& m : config.methods)
     counts.insert(m.samples);
@@ -332,7 +365,7 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
   std::vector<double> scale(nm * na, 1.0);
   const bool certifying = config.certify > 0.0;
   if (config.calibrate > 0.0 || certifying) {
-    const int nc = config.protocol == Protocol::kPaper ? 1 : config.calibration_instances;
+    const int nc = calibrationInstances(config);
     say("evaluate: calibrating every method on " + std::to_string(config.calibration_tasks) +
         " tasks per alpha from " + std::to_string(nc) + " calibration instance(s)");
     // Certifying under the family protocol: one task on each calibration instance.
@@ -379,7 +412,8 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
       std::vector<double> v(need.begin() + static_cast<long>(k * ct),
                             need.begin() + static_cast<long>((k + 1) * ct));
       if (certifying) {
-        scale[k] = conformalQuantile(v, config.certify, config.certify_confidence);
+        scale[k] =
+            certifiedQuantile(v, config.certify_rule, config.certify, config.certify_confidence);
         if (!std::isfinite(scale[k])) {
           throw InvalidInput("evaluate: " + config.methods[k / na].label() +
                              " cannot be certified at alpha " +
@@ -400,7 +434,8 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
   for (const std::string& path : config.certificates) {
     const Certificate cert = loadCertificate(path);
     for (std::size_t m = 0; m < nm; ++m) {
-      if (config.methods[m].method != cert.method || config.methods[m].samples != cert.samples)
+      if (config.methods[m].samples != cert.samples ||
+          !cert.identity.difference(generators[m]->identity()).empty())
         continue;
       for (std::size_t a = 0; a < na; ++a) {
         scale[m * na + a] = cert.scaleAt(config.alphas[a]);
@@ -454,6 +489,8 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
 
   EvaluationResult result;
   result.instances = ninst;
+  result.calibration_instances =
+      config.calibrate > 0.0 || certifying ? calibrationInstances(config) : 0;
   result.sampling_s = sampling_s;
   if (!cluster.root()) {  // process 0 alone has the records and reports
     result.wall_s = seconds(start);
@@ -504,6 +541,11 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
       row.correctness_instance_hi = clustered.hi;
       row.certified = certified[m * na + a] != 0;
       row.delta = delta[m * na + a];
+      row.identity = generators[m]->identity();
+      // Consistent with the guarantee when the interval reaches 1 - delta (the clustered one
+      // when the tasks spread over several instances).
+      const double upper = ninst >= 2 ? row.correctness_instance_hi : row.correctness_hi;
+      row.consistent = !row.certified || upper >= 1.0 - row.delta;
       row.mean_area = area / nt;
       row.mean_ms = ms / nt;
       result.rows.push_back(row);
@@ -530,7 +572,7 @@ TaskExample exampleTask(const EvaluationConfig& config, double alpha) {
     ex.visible.push_back(drawVisible(d.pool, m.samples, rng, index));
     const Samples visible(ex.visible.back());
     ex.polygons.push_back(
-        makeGenerator(m.method, generatorsFor(config))->generateSpace(visible, alpha));
+        makeMethod(m, config.family, protocolName(config.protocol))->generateSpace(visible, alpha));
     ex.coverage.push_back(ex.polygons.back().coverage(d.truth));
   }
   return ex;

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -34,14 +35,19 @@ const std::vector<std::string>& methods() {
 }
 
 // The smallest grid and fewest frames: the code paths of the defaults at a fuzzing rate.
-obspace::GeneratorConfig config() {
-  obspace::GeneratorConfig c;
-  c.kde.grid_size = 16;
-  c.optimal_frames = 2;
-  c.optimal_refine = 0;
-  c.expert_frames = 1;
-  c.multi_parts = 2;
-  c.nn_family = "sensor";
+obspace::MethodOptions config(const std::string& method) {
+  obspace::MethodOptions c;
+  c.context["family"] = "sensor";  // nn (and multi-nn's base): the shipped sensor model
+  if (method == "bb" || method == "ilp" || method == "expert" || method == "optimal")
+    c.set("grid", "16");
+  if (method == "optimal")
+    c.set("frames", "2").set("refine", "0");
+  if (method == "expert")
+    c.set("frames", "1");
+  if (method == "multi")
+    c.set("parts", "2").set("base.grid", "16");
+  if (method == "multi-nn")
+    c.set("parts", "2");
   return c;
 }
 
@@ -64,7 +70,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const bool registered = (registerLearnedGenerators(), true);
   (void)registered;
 #endif
-  static const GeneratorConfig cfg = config();
   const std::string& method = methods()[data[0] % methods().size()];
   const double alpha = (static_cast<double>(data[1] | (data[2] << 8)) + 0.5) / 65536.0;
   const double scale = std::pow(10.0, static_cast<int>(data[3] % 25) - 12);
@@ -89,7 +94,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   }
   try {
-    const GeneratorPtr g = makeGenerator(method, cfg);
+    static std::map<std::string, GeneratorPtr> made;  // nn loads its model once
+    if (!made.count(method))
+      made[method] = makeGenerator(method, config(method));
+    const GeneratorPtr& g = made[method];
     const Samples samples(p);
     const ObstacleSpace space = g->generateSpace(samples, alpha);
     for (const ConvexPolygon& part : space.parts())

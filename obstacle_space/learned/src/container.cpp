@@ -19,8 +19,7 @@ void put(std::string& out, T v) {
 
 }  // namespace
 
-void writeContainer(const std::filesystem::path& path, const char magic[8], std::uint32_t version,
-                    const Container& c) {
+std::string containerBytes(const char magic[8], std::uint32_t version, const Container& c) {
   std::string out(magic, 8);
   put(out, version);
   put(out, static_cast<std::uint64_t>(c.header.size()));
@@ -31,7 +30,12 @@ void writeContainer(const std::filesystem::path& path, const char magic[8], std:
     out += s;
   }
   put(out, fnv1a(out));
-  writeFileAtomically(path.string(), out);
+  return out;
+}
+
+void writeContainer(const std::filesystem::path& path, const char magic[8], std::uint32_t version,
+                    const Container& c) {
+  writeFileAtomically(path.string(), containerBytes(magic, version, c));
 }
 
 Container readContainer(const std::filesystem::path& path, const char magic[8],
@@ -90,6 +94,7 @@ Container parseContainer(const std::string& data, const char magic[8], std::uint
   if (stored != fnv1a(std::string_view(data).substr(0, at))) {
     throw InvalidInput(where + what + " file is corrupt (checksum mismatch)");
   }
+  c.file_fnv1a64 = fnv1a(data);
   return c;
 }
 

@@ -15,8 +15,11 @@ namespace obspace::detail {
 struct Container {
   std::string header;                 ///< JSON text
   std::vector<std::string> sections;  ///< raw bytes
+  std::uint64_t file_fnv1a64 = 0;     ///< FNV-1a 64 of the whole file (set by the readers)
 };
 
+/// The file's bytes (what writeContainer writes).
+std::string containerBytes(const char magic[8], std::uint32_t version, const Container& c);
 void writeContainer(const std::filesystem::path& path, const char magic[8], std::uint32_t version,
                     const Container& c);
 /// Reads and verifies a container; throws InvalidInput naming the file and what is wrong

@@ -50,7 +50,28 @@ void checkCalibration(const std::vector<double>& alphas, const std::vector<doubl
   }
 }
 
+nlohmann::json fitJson(const FitRecord& f) {
+  return {{"alphas", f.alphas},
+          {"coverage_q001", f.coverage_q001},
+          {"tasks", f.tasks},
+          {"measured_by", f.measured_by}};
+}
+
 }  // namespace
+
+void checkFit(const FitRecord& f, const std::string& where) {
+  if (f.empty() && f.coverage_q001.empty())
+    return;
+  const std::string bad = where + ": corrupt fit record ";
+  if (f.alphas.size() != f.coverage_q001.size() || f.tasks < 1)
+    throw InvalidInput(bad + "(one quantile per alpha and tasks >= 1 are needed)");
+  for (std::size_t k = 0; k < f.alphas.size(); ++k) {
+    if (!(f.alphas[k] > 0.0 && f.alphas[k] < 1.0) || (k > 0 && !(f.alphas[k] > f.alphas[k - 1])))
+      throw InvalidInput(bad + "(alphas must increase within (0, 1))");
+    if (!(f.coverage_q001[k] >= 0.0 && f.coverage_q001[k] <= 1.0))
+      throw InvalidInput(bad + "(quantiles must lie in [0, 1])");
+  }
+}
 
 void checkConfig(const NnConfig& c) {
   if (c.d_model < 4 || c.heads < 1 || c.d_model % c.heads != 0 || c.layers < 1 ||
@@ -85,6 +106,7 @@ std::string modelHeaderJson(const ModelState& s) {
                         {"fixed_span", s.fixed ? pair(s.fixed->span) : std::vector<double>{}},
                         {"visible_min", s.visible_min},
                         {"visible_max", s.visible_max},
+                        {"fit", s.fit.empty() ? nlohmann::json() : fitJson(s.fit)},
                         {"manifest", nlohmann::json::parse(s.manifest)}}
       .dump();
 }
@@ -107,6 +129,13 @@ ModelState parseModelHeader(const Container& c, const std::string& where) {
     s.alphas = h.at("alphas").get<std::vector<double>>();
     s.scales = h.at("scales").get<std::vector<double>>();
     s.manifest = h.at("manifest").dump();
+    if (h.contains("fit") && !h.at("fit").is_null()) {
+      const auto& f = h.at("fit");
+      s.fit.alphas = f.at("alphas").get<std::vector<double>>();
+      s.fit.coverage_q001 = f.at("coverage_q001").get<std::vector<double>>();
+      s.fit.tasks = f.at("tasks").get<int>();
+      s.fit.measured_by = f.value("measured_by", "");
+    }
     const std::string norm = h.at("normalization").get<std::string>();
     if (norm == "fixed") {
       const auto lo = h.at("fixed_lo").get<std::vector<double>>();
@@ -126,6 +155,7 @@ ModelState parseModelHeader(const Container& c, const std::string& where) {
     throw InvalidInput(where + ": corrupt model header (" + e.what() + ")");
   }
   checkCalibration(s.alphas, s.scales, where);
+  checkFit(s.fit, where);
   return s;
 }
 

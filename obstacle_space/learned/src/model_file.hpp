@@ -28,7 +28,13 @@ struct ModelState {
   std::vector<double> alphas, scales;
   std::optional<Normalizer> fixed;       ///< normalisation: fixed (known obstacle) or per set
   int visible_min = 0, visible_max = 0;  ///< accepted sample counts (0: any)
+  FitRecord fit;                         ///< in-sample coverage on its family (may be empty)
+  std::uint64_t checksum = 0;            ///< FNV-1a 64 of the file (0: not loaded from one)
+  std::string file_name;                 ///< the file's name ("" : made in memory)
 };
+
+/// Throws InvalidInput (naming `where`) unless the record is empty or well formed.
+void checkFit(const FitRecord& fit, const std::string& where);
 
 /// Throws InvalidInput for sizes or modes the network cannot be built with, including sizes too
 /// large to be a model of this kind (a corrupt header must not allocate gigabytes).

@@ -90,15 +90,25 @@ void registerLearnedGenerators() {
     GeneratorRegistry& registry = GeneratorRegistry::instance();
     if (registry.contains("nn"))
       return;
-    registry.add("nn", "learned transformer generator (paper method), from a model file",
-                 [](const GeneratorConfig& c) -> GeneratorPtr {
-                   if (c.nn_model.empty() && c.nn_family.empty())
-                     throw InvalidInput("nn needs a model file (--model FILE) or a family");
-                   const std::filesystem::path model =
-                       !c.nn_model.empty() ? findModel(c.nn_model)
-                                           : shippedModelPath(c.nn_family, c.nn_protocol);
-                   return std::make_shared<NnGenerator>(model, c.nn_any_family ? "" : c.nn_family);
-                 });
+    registry.add(
+        "nn", "learned transformer generator (paper method), from a model file",
+        {{"model", "", "model file or name (default: the shipped model of family and protocol)"},
+         {"family", "", "the family the model must be trained for"},
+         {"protocol", "family", "which shipped model of the family: paper or family"},
+         {"any_family", "off", "accept a model trained for another family (to measure transfer)"},
+         {"fit_check", "on",
+          "refuse spaces that hold far less of their input than on the model's own family"}},
+        [](const MethodOptions& options) -> GeneratorPtr {
+          OptionReader r("nn", options);
+          NnOptions o;
+          o.model = r.text("model", "");
+          o.family = r.text("family", "");
+          o.protocol = r.choice("protocol", o.protocol, {"paper", "family"});
+          o.any_family = r.flag("any_family", o.any_family);
+          o.fit_check = r.flag("fit_check", o.fit_check);
+          r.finish();
+          return std::make_shared<NnGenerator>(o);
+        });
   });
 }
 

@@ -50,11 +50,11 @@ Quad canonicalQuad(const ConvexPolygon& polygon) {
 
 void saveDataset(const std::filesystem::path& path, const Dataset& d) {
   detail::Container c;
-  nlohmann::json h{{"family", d.family},
-                   {"protocol", d.protocol},
-                   {"seed", d.seed},
-                   {"alphas", d.alphas},
-                   {"command", d.command}};
+  nlohmann::json h{{"family", d.family}, {"protocol", d.protocol},
+                   {"seed", d.seed},     {"instance_seed", d.instance_seed},
+                   {"alphas", d.alphas}, {"command", d.command}};
+  if (!d.provenance.empty())
+    h["provenance"] = nlohmann::json::parse(d.provenance);
   for (const auto* set : {&d.train, &d.validation}) {
     nlohmann::json list = nlohmann::json::array();
     for (const DatasetInstance& inst : *set) {
@@ -97,6 +97,12 @@ Dataset detail::datasetFrom(const detail::Container& c, const std::string& where
     d.seed = h.at("seed").get<std::uint64_t>();
     d.alphas = h.at("alphas").get<std::vector<double>>();
     d.command = h.value("command", "");
+    d.instance_seed = h.value("instance_seed", std::uint64_t{0});
+    if (h.contains("provenance")) {
+      if (!h["provenance"].is_object())
+        throw InvalidInput(where + ": corrupt dataset header (provenance is not an object)");
+      d.provenance = h["provenance"].dump();
+    }
     for (std::size_t k = 0; k < d.alphas.size(); ++k) {
       if (!(d.alphas[k] > 0.0 && d.alphas[k] < 1.0) || (k > 0 && !(d.alphas[k] > d.alphas[k - 1])))
         throw InvalidInput(where + ": corrupt dataset header (alphas must increase within (0, 1))");

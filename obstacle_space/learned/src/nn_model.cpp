@@ -5,12 +5,15 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <mutex>
 #include <numbers>
 #include <optional>
 #include <sstream>
 
 #include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/files.hpp>
 
 #include "container.hpp"
 #include "model_file.hpp"
@@ -255,6 +258,7 @@ std::string NnModel::manifest() const {
 }
 void NnModel::setManifest(std::string json) {
   impl_->state.manifest = std::move(json);
+  impl_->state.checksum = 0;  // the file's bytes change
 }
 const std::vector<double>& NnModel::alphas() const {
   return impl_->state.alphas;
@@ -263,6 +267,7 @@ const std::vector<double>& NnModel::scales() const {
   return impl_->state.scales;
 }
 void NnModel::setCalibration(std::vector<double> scales) {
+  impl_->state.checksum = 0;  // the file's bytes change
   if (scales.size() != impl_->state.alphas.size())
     throw InvalidInput("one scale per alpha is needed");
   for (double s : scales) {
@@ -273,16 +278,57 @@ void NnModel::setCalibration(std::vector<double> scales) {
   impl_->state.scales = std::move(scales);
 }
 
-void NnModel::save(const std::filesystem::path& path) const {
-  const std::lock_guard<std::mutex> lock(impl_->mutex);
+namespace {
+// The model file's bytes (the caller holds the model's mutex).
+std::string modelBytes(const NnModel::Impl& impl) {
   detail::Container c;
-  c.header = detail::modelHeaderJson(impl_->state);
+  c.header = detail::modelHeaderJson(impl.state);
   torch::serialize::OutputArchive archive;
-  impl_->net->save(archive);
+  impl.net->save(archive);
   std::ostringstream bytes;
   archive.save_to(bytes);
   c.sections.push_back(bytes.str());
-  detail::writeContainer(path, detail::kModelMagic, detail::kModelVersion, c);
+  return detail::containerBytes(detail::kModelMagic, detail::kModelVersion, c);
+}
+}  // namespace
+
+void NnModel::save(const std::filesystem::path& path) const {
+  const std::lock_guard<std::mutex> lock(impl_->mutex);
+  const std::string bytes = modelBytes(*impl_);
+  writeFileAtomically(path.string(), bytes);
+  impl_->state.checksum = fnv1a(bytes);
+  impl_->state.file_name = path.filename().string();
+}
+
+std::uint64_t NnModel::checksum() const {
+  const std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (impl_->state.checksum == 0)
+    impl_->state.checksum = fnv1a(modelBytes(*impl_));
+  return impl_->state.checksum;
+}
+
+const std::string& NnModel::fileName() const {
+  return impl_->state.file_name;
+}
+
+const FitRecord& NnModel::fit() const {
+  return impl_->state.fit;
+}
+
+void NnModel::setFit(FitRecord fit) {
+  detail::checkFit(fit, "fit record");
+  if (fit.empty())
+    throw InvalidInput("fit record: no alphas");
+  const std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->state.fit = std::move(fit);
+  impl_->state.checksum = 0;  // the file's bytes change
+}
+
+double NnModel::fitThreshold(double alpha) const {
+  const FitRecord& f = impl_->state.fit;
+  if (f.empty() || alpha < f.alphas.front() - 1e-12)
+    return -std::numeric_limits<double>::infinity();
+  return scaleAt(f.alphas, f.coverage_q001, alpha) - kFitMargin;
 }
 
 std::shared_ptr<NnModel> NnModel::load(const std::filesystem::path& path) {
@@ -290,6 +336,8 @@ std::shared_ptr<NnModel> NnModel::load(const std::filesystem::path& path) {
       detail::readContainer(path, detail::kModelMagic, detail::kModelVersion, "model");
   auto impl = std::make_unique<Impl>();
   impl->state = detail::parseModelHeader(c, path.string());
+  impl->state.checksum = c.file_fnv1a64;
+  impl->state.file_name = path.filename().string();
   impl->net = detail::Net(impl->state.config);
   // LibTorch's archive replaces each tensor whatever its shape: the shapes the header's network
   // has are checked after loading, and every weight must be finite.
@@ -378,17 +426,57 @@ std::vector<ConvexPolygon> NnModel::generate(const std::vector<const Samples*>& 
   return result;
 }
 
-NnGenerator::NnGenerator(const std::filesystem::path& model, const std::string& expected_family)
-    : model_(NnModel::load(model)) {
-  if (!expected_family.empty() && model_->family() != expected_family) {
-    throw InvalidInput(model.string() + ": model was trained for family '" + model_->family() +
-                       "', not '" + expected_family + "'");
+namespace {
+
+std::string percent(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f%%", 100.0 * x);
+  return buf;
+}
+
+std::string hex64(std::uint64_t v) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+NnModelPtr loadFor(const NnOptions& o) {
+  if (o.model.empty() && o.family.empty())
+    throw InvalidInput("nn needs a model file (option model) or a family");
+  const std::filesystem::path path =
+      !o.model.empty() ? findModel(o.model) : shippedModelPath(o.family, o.protocol);
+  NnModelPtr model = NnModel::load(path);
+  if (!o.family.empty() && !o.any_family && model->family() != o.family) {
+    throw InvalidInput(path.string() + ": model was trained for family '" + model->family() +
+                       "', not '" + o.family + "'");
+  }
+  return model;
+}
+
+}  // namespace
+
+NnGenerator::NnGenerator(const NnOptions& options)
+    : NnGenerator(loadFor(options), options.fit_check) {}
+
+NnGenerator::NnGenerator(NnModelPtr model, bool fit_check)
+    : model_(std::move(model)), fit_check_(fit_check) {
+  if (!model_)
+    throw InvalidInput("nn generator needs a model");
+  if (fit_check_ && model_->fit().empty()) {
+    const std::string name = model_->fileName().empty() ? "the model" : model_->fileName();
+    throw InvalidInput("nn: " + name +
+                       " has no fit record, so spaces that do not fit their samples cannot be "
+                       "refused: run `obspace qualify --model FILE` (or set fit_check off)");
   }
 }
 
-NnGenerator::NnGenerator(NnModelPtr model) : model_(std::move(model)) {
-  if (!model_)
-    throw InvalidInput("nn generator needs a model");
+Identity NnGenerator::identity() const {
+  Identity id("nn");
+  id.add("model_fnv1a64", hex64(model_->checksum()));
+  id.add("family", model_->family()).add("protocol", model_->protocol());
+  if (!model_->fileName().empty())
+    id.note("model", model_->fileName());
+  return id;
 }
 
 Eigen::Index NnGenerator::minSamples() const {
@@ -396,7 +484,24 @@ Eigen::Index NnGenerator::minSamples() const {
 }
 
 ConvexPolygon NnGenerator::generate(const Samples& samples, double alpha) const {
-  return model_->generate({&samples}, {alpha}).front();
+  ConvexPolygon space = model_->generate({&samples}, {alpha}).front();
+  if (!fit_check_)
+    return space;
+  const double threshold = model_->fitThreshold(alpha);
+  const double held = space.coverage(samples.points());
+  if (held < threshold) {
+    const FitRecord& f = model_->fit();
+    throw ModelMismatch(
+        "nn: this model does not fit these samples: " +
+        (model_->fileName().empty() ? std::string("the model") : model_->fileName()) + " (" +
+        model_->family() + ", " + model_->protocol() + " protocol) holds " + percent(held) +
+        " of its " + std::to_string(samples.size()) + " input samples at alpha " +
+        std::to_string(alpha).substr(0, 5) + ", where on its own obstacles the 0.1% quantile is " +
+        percent(threshold + kFitMargin) + " over " + std::to_string(f.tasks) +
+        " tasks (refused below " + percent(threshold) +
+        "; the nn option fit_check=off, obspace --nn-fit-check off, overrides)");
+  }
+  return space;
 }
 
 }  // namespace obspace

@@ -107,12 +107,15 @@ Dataset buildDataset(const DatasetSpec& spec, const ProgressFn& progress) {
   const double labels = static_cast<double>(ntrain) * static_cast<double>(spec.alphas.size()) *
                         static_cast<double>(spec.labels);
   requireMemory(16.0 * points + 64.0 * labels, "this dataset (instances, pool, truth, labels)");
-  const ExpertGenerator expert(spec.expert.kde, 1, spec.expert.expert_tolerance);
+  ExpertOptions expert_options = spec.expert;
+  expert_options.frames = 1;  // tune() is called per frame
+  const ExpertGenerator expert(expert_options);
 
   Dataset d;
   d.family = spec.family;
   d.protocol = paper ? "paper" : "family";
   d.seed = spec.seed;
+  d.instance_seed = paper ? spec.instance_seed : 0;
   d.alphas = spec.alphas;
 
   // Jobs: training instances (labelled), then validation instances (truth only). Under the

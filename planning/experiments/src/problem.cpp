@@ -53,9 +53,18 @@ class FieldProblem : public PlanningProblem {
   }
   std::uint64_t stateChecks() const override { return checker_->calls(); }
   std::uint64_t motionChecks() const override { return validator_->calls(); }
+  std::string blockedEndpoint() const override {
+    if (!startFree())
+      return "the start lies within the separation radius of this method's obstacle space";
+    if (!goalFree())
+      return "the goal lies within the separation radius of this method's obstacle space";
+    return "";
+  }
 
  protected:
   virtual void restartGoal() {}
+  virtual bool startFree() const = 0;
+  virtual bool goalFree() const = 0;
   // Builds the setup over the space, with field 0 in the checker and validator.
   template <typename... ValidatorArgs>
   void build(const ob::StateSpacePtr& space, const ValidatorArgs&... args) {
@@ -190,6 +199,8 @@ class PlanarProblem final
       setup_->setStartAndGoalStates(start, goal, scene.goal_tolerance);
     }
     setup_->setup();
+    start_ = scene.start;
+    goal_point_ = scene.goal;
   }
   std::vector<Waypoint> waypoints(const og::PathGeometric& path) const override {
     std::vector<Waypoint> timed = densify(path, *view_, spacing_, {}, speed_);
@@ -215,6 +226,8 @@ class PlanarProblem final
     if (goal_)
       goal_->reseed();
   }
+  bool startFree() const override { return checker_->field().isFree(start_); }
+  bool goalFree() const override { return checker_->field().isFree(goal_point_); }
 
  private:
   // Reach the goal position within the tolerance with any heading (fixed-wing); goal states at
@@ -246,6 +259,7 @@ class PlanarProblem final
   };
 
   double speed_, accel_, step_, spacing_;
+  Point2 start_{0.0, 0.0}, goal_point_{0.0, 0.0};
   std::unique_ptr<PlaneView> view_;
   std::shared_ptr<PlanarGoal> goal_;
 };
@@ -290,6 +304,9 @@ class SpaceTimeProblem final
     setup_->setOptimizationObjective(
         std::make_shared<ArrivalTimeObjective>(setup_->getSpaceInformation(), *view_));
     setup_->setup();
+    start_ = scene.start;
+    goal_point_ = scene.goal;
+    times_ = scene.sliceTimes();
   }
   std::vector<Waypoint> waypoints(const og::PathGeometric& path) const override {
     const SpaceTimeView& view = *view_;
@@ -313,8 +330,18 @@ class SpaceTimeProblem final
 
  protected:
   void restartGoal() override { goal_->reseed(); }
+  bool startFree() const override { return checker_->field().isFree(start_, 0.0); }
+  bool goalFree() const override {
+    for (double t : times_) {
+      if (checker_->field().isFree(goal_point_, t))
+        return true;
+    }
+    return false;
+  }
 
  private:
+  Point2 start_{0.0, 0.0}, goal_point_{0.0, 0.0};
+  std::vector<double> times_;
   SpeedBounds speeds_;
   double spacing_;
   std::unique_ptr<SpaceTimeView> view_;

@@ -128,6 +128,8 @@ void foldRun(MethodResult& row, RunTotals& t, const RunRecord& run) {
     row.max_tracking_error = std::max(row.max_tracking_error, run.flight.max_tracking_error);
   } else {
     ++row.not_flyable;
+    row.unflyable_tracking_error =
+        std::max(row.unflyable_tracking_error, run.flight.max_tracking_error);
   }
 }
 
@@ -145,6 +147,7 @@ class ShardedBenchmark : public ompl::tools::Benchmark {
 using SolvedFn = std::function<void(RunRecord&, const std::vector<Waypoint>&)>;
 std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& bench,
                                  const Scene& scene, const std::vector<std::string>& methods,
+                                 const std::vector<std::string>& reasons,
                                  const std::vector<int>& reps, const PlanOptions& opt,
                                  const SolvedFn& solved) {
   og::SimpleSetup& ss = problem.setup();
@@ -184,7 +187,8 @@ std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& ben
                               "/" + std::to_string(scene.repetitions);
     if (!ss.getProblemDefinition()->hasExactSolution()) {
       if (opt.progress)
-        opt.progress(label + ": not solved");
+        opt.progress(label + ": not solved" +
+                     (reasons[current].empty() ? "" : " (" + reasons[current] + ")"));
       rec.properties = run;
       return;
     }
@@ -239,7 +243,7 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
   const int episodes = opt.episodes >= 0 ? opt.episodes : scene.episodes;
   requireKnownMethods(opt.methods);  // before any work
   const std::vector<PlacedObstacle> obstacles = placeObstacles(scene);
-  const GeneratorSet generators(opt.methods, obstacles);  // unknown methods fail here
+  const GeneratorSet generators(opt.methods, obstacles, scene.path, opt.options);  // fail early
 
   PlanReport report;
   report.scene = scene;
@@ -263,10 +267,20 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
                                tracks.begin() + std::min<std::ptrdiff_t>(std::ssize(tracks), 20));
 
   const std::unique_ptr<PlanningProblem> problem = makePlanningProblem(scene, spaces);
+  // A method whose space holds the start (or the goal at every slice) leaves no run a chance.
+  std::vector<std::string> reasons;
+  for (std::size_t m = 0; m < opt.methods.size(); ++m) {
+    problem->useField(m);
+    reasons.push_back(problem->blockedEndpoint());
+    report.rows[m].reason = reasons.back();
+    if (opt.progress && !reasons.back().empty())
+      opt.progress("plan: " + opt.methods[m] + ": " + reasons.back());
+  }
+  problem->useField(0);
   const FlightConfig flight = flightConfig(scene);
   auto fly = [&](RunRecord& run, const std::vector<Waypoint>& planned) {
     run.plan = flyable(planned, scene, *problem);
-    run.flight = flyPlan(run.plan, tracks, flight, opt.threads);
+    run.flight = flyPlan(run.plan, tracks, flight, resolveThreads(opt.threads));
     const bool flown = run.flight.flights > 0;
     run.solved = true;
     run.length = flown ? run.flight.length : planarLength(run.plan);
@@ -287,7 +301,7 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
       [&] {
         RecordWriter w;
         const std::vector<RunRecord> runs =
-            planOwned(*problem, bench, logged, opt.methods, owned, opt, fly);
+            planOwned(*problem, bench, logged, opt.methods, reasons, owned, opt, fly);
         w.u64(runs.size());
         for (const RunRecord& run : runs)
           w.str(runRecordBytes(run));
@@ -387,24 +401,44 @@ void requireKnownMethods(const std::vector<std::string>& methods) {
 }
 
 GeneratorSet::GeneratorSet(const std::vector<std::string>& methods,
-                           const std::vector<PlacedObstacle>& obstacles) {
+                           const std::vector<PlacedObstacle>& obstacles,
+                           const std::string& scene_path,
+                           const std::map<std::string, MethodOptions>& options) {
   requireKnownMethods(methods);
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    time_offsets_.push_back(obstacles[i].spec.time_offset);
+    names_.push_back((scene_path.empty() ? "" : scene_path + ": ") + "obstacles[" +
+                     std::to_string(i) + "] (" + obstacles[i].spec.family + ")");
+  }
   std::map<std::tuple<std::string, std::string, std::string>, std::size_t> seen;
   for (const std::string& method : methods) {
     std::vector<std::size_t> row;
     std::vector<std::optional<scenarios::Certificate>> certs;
-    for (const PlacedObstacle& o : obstacles) {
-      const auto key = std::make_tuple(method, o.spec.family, o.spec.model);
+    for (std::size_t i = 0; i < obstacles.size(); ++i) {
+      const SceneObstacle& o = obstacles[i].spec;
+      const auto key = std::make_tuple(method, o.family, o.model);
       auto [it, fresh] = seen.emplace(key, cache_.size());
       if (fresh) {
-        GeneratorConfig config;
-        config.nn_family = o.spec.family;
-        config.nn_model = o.spec.model;
-        cache_.push_back(makeGenerator(method, config));
+        const auto given = options.find(method);
+        cache_.push_back(
+            sceneGenerator(method, o, given == options.end() ? MethodOptions{} : given->second));
+      }
+      const Generator& g = *cache_[it->second];
+      if (o.visible < g.minSamples() || (g.maxSamples() > 0 && o.visible > g.maxSamples())) {
+        throw InvalidInput(names_[i] + ": visible: " + std::to_string(o.visible) +
+                           " is outside the " + std::to_string(g.minSamples()) + " to " +
+                           std::to_string(g.maxSamples()) + " samples method " + method +
+                           " accepts (" + g.identity().text() + ")");
       }
       row.push_back(it->second);
-      const auto cert = o.spec.certificates.find(method);
-      certs.push_back(cert == o.spec.certificates.end()
+      const auto cert = o.certificates.find(method);
+      try {  // checked at load too; the method's options may differ here
+        if (cert != o.certificates.end())
+          cert->second.requireFor(g.identity(), o.visible);
+      } catch (const InvalidInput& e) {
+        throw InvalidInput(names_[i] + ", method " + method + ": " + e.what());
+      }
+      certs.push_back(cert == o.certificates.end()
                           ? std::nullopt
                           : std::optional<scenarios::Certificate>(cert->second));
     }
@@ -413,9 +447,13 @@ GeneratorSet::GeneratorSet(const std::vector<std::string>& methods,
   }
 }
 
-double GeneratorSet::scale(std::size_t m, std::size_t i, double alpha) const {
+double GeneratorSet::scale(std::size_t m, std::size_t i, double alpha, double t) const {
   const std::optional<scenarios::Certificate>& cert = certificates_.at(m).at(i);
-  return cert ? cert->scaleAt(alpha) : 1.0;
+  return cert ? cert->scaleAt(alpha, time_offsets_.at(i) + t) : 1.0;
+}
+
+std::string GeneratorSet::obstacleName(std::size_t i) const {
+  return names_.at(i);
 }
 
 const Generator& GeneratorSet::at(std::size_t m, std::size_t i) const {
@@ -432,9 +470,16 @@ MethodResult buildSpaces(const std::string& method, const GeneratorSet& generato
   int count = 0;
   for (std::size_t i = 0; i < visible.size(); ++i) {
     MovingObstacle mo;
-    const double scale = generators.scale(m, i, alpha);
     for (std::size_t k = 0; k < visible[i].size(); ++k) {
-      mo.spaces.push_back(generators.at(m, i).generateSpace(Samples(visible[i][k]), alpha));
+      try {
+        mo.spaces.push_back(generators.at(m, i).generateSpace(Samples(visible[i][k]), alpha));
+      } catch (const InvalidInput& e) {  // a model that does not fit, a count it refuses
+        std::ostringstream where;
+        where << generators.obstacleName(i) << ", method " << method << ", scene time " << times[k]
+              << " s: " << e.what();
+        throw InvalidInput(where.str());
+      }
+      const double scale = generators.scale(m, i, alpha, times[k]);
       if (scale != 1.0)
         mo.spaces.back() = mo.spaces.back().scaled(scale);
       mo.times.push_back(times[k]);
@@ -564,8 +609,6 @@ void summarise(MethodResult& row, const RunTotals& t) {
     row.checks_per_second = t.checks_per_s / row.runs;
     row.motion_checks_per_second = t.motions_per_s / row.runs;
   }
-  if (row.flights == 0)
-    row.min_distance = 0.0;
   row.los_rate = row.flights > 0 ? static_cast<double>(row.losses) / row.flights : 0.0;
   row.los_upper95 = wilsonUpper95(row.losses, row.flights);
 }

@@ -190,21 +190,53 @@ std::vector<double> Scene::sliceTimes() const {
   return t;
 }
 
-void attachCertificate(SceneObstacle& o, const std::string& method,
-                       const scenarios::Certificate& cert, double alpha) {
-  cert.requireFor(method, o.visible);
-  cert.requireFamily(o.family);
-  cert.scaleAt(alpha);
+GeneratorPtr sceneGenerator(const std::string& method, const SceneObstacle& o,
+                            const MethodOptions& given) {
+  MethodOptions options = given;
+  options.context["family"] = o.family;
+  if (!o.model.empty())
+    options.context["model"] = o.model;
+  return makeGenerator(method, options);
+}
+
+void attachCertificate(SceneObstacle& o, std::size_t i, const std::string& method,
+                       const scenarios::Certificate& cert, const Scene& scene,
+                       const std::string& where) {
+  const std::string who = (where.empty() ? "obstacles[" + std::to_string(i) + "] (" + o.family +
+                                               ", method " + method + ")"
+                                         : where) +
+                          ": ";
+  try {
+    cert.requireFamily(o.family);
+    cert.requireFor(sceneGenerator(method, o)->identity(), o.visible);
+    if (!scenarios::makeFamily(o.family)->moving()) {
+      cert.scaleAt(scene.alpha, 0.0);
+    } else {
+      for (double t : scene.sliceTimes()) {
+        if (!cert.coversLeadTime(leadTime(o, t))) {
+          std::ostringstream m;
+          m << "at scene time " << t << " s (lead time " << leadTime(o, t)
+            << " s) the certificate covers " << cert.leadTimesText()
+            << " (certify it with --lead-times)";
+          throw InvalidInput(cert.where() + m.str());
+        }
+        cert.scaleAt(scene.alpha, leadTime(o, t));
+      }
+    }
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(scene.path + ": " + who + e.what());
+  }
   o.certificates.insert_or_assign(method, cert);
 }
 
-std::size_t applyCertificate(Scene& scene, const std::string& path) {
+std::size_t applyCertificate(Scene& scene, const std::string& path, const std::string& method) {
   const scenarios::Certificate cert = scenarios::loadCertificate(path);
+  const std::string m = method.empty() ? cert.method() : method;
   std::size_t applied = 0;
-  for (SceneObstacle& o : scene.obstacles) {
-    if (o.family != cert.family)
+  for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
+    if (scene.obstacles[i].family != cert.family)
       continue;
-    attachCertificate(o, cert.method, cert, scene.alpha);
+    attachCertificate(scene.obstacles[i], i, m, cert, scene);
     ++applied;
   }
   if (applied == 0)
@@ -290,11 +322,14 @@ Scene parseSceneYaml(const std::string& text, const std::string& path) {
   Map time(top.get("time"), "time", path, {"horizon", "slice", "control_step"});
   s.horizon = time.number("horizon", 0.0, 1e5, true);
   s.slice = time.number("slice", 0.0, s.horizon, true);
-  s.control_step = time.number("control_step", 0.0, 1.0, true, s.control_step);
+  // The fixed-wing guidance resolves its lookahead in kLookaheadSteps steps at least: a scene that
+  // omits the step gets the largest such step (or 0.05 s when that is smaller).
+  const double most =
+      s.fixedWing() ? kLookaheadShare * s.planTurnRadius() / s.speed / kLookaheadSteps : 1.0;
+  s.control_step = time.number("control_step", 0.0, 1.0, true, std::min(s.control_step, most));
   if (s.horizon / s.slice > 2000.0)
     time.fail("time.slice", "gives more than 2000 slices");
   if (s.fixedWing()) {
-    const double most = kLookaheadShare * s.planTurnRadius() / s.speed / kLookaheadSteps;
     if (s.control_step > most) {
       std::ostringstream m;
       m << "too coarse for fixed-wing guidance with this turn radius and speed (at most " << most
@@ -360,11 +395,14 @@ Scene parseSceneYaml(const std::string& text, const std::string& path) {
         std::filesystem::path p(kv.second.as<std::string>());
         if (p.is_relative())
           p = std::filesystem::path(path).parent_path() / p;
+        // A certificate's messages name the scene, the obstacle and the file.
+        scenarios::Certificate cert;
         try {
-          attachCertificate(o, method, scenarios::loadCertificate(p), s.alpha);
+          cert = scenarios::loadCertificate(p);
         } catch (const InvalidInput& e) {
           m.fail(key, e.what());
         }
+        attachCertificate(o, i, method, cert, s, key);
       }
     }
     if (o.family == "motion" && !(o.time_offset > 0.0))
@@ -382,11 +420,47 @@ Scene parseSceneYaml(const std::string& text, const std::string& path) {
 }
 }  // namespace
 
+namespace {
+
+// An obstacle's own model (`model` key): its accepted counts and its fit on a visible draw of the
+// obstacle, placed in the world as the scene places it, at the first slice.
+void checkObstacleModel(const Scene& s, std::size_t i) {
+  const SceneObstacle& o = s.obstacles[i];
+  if (o.model.empty())
+    return;
+  const std::string where = s.path + ": obstacles[" + std::to_string(i) + "]";
+  GeneratorPtr nn;
+  try {
+    nn = sceneGenerator("nn", o);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(where + ".model: " + e.what());
+  }
+  const Eigen::Index lo = nn->minSamples(), hi = nn->maxSamples();
+  if (o.visible < lo || (hi > 0 && o.visible > hi)) {
+    throw InvalidInput(where + ".visible: " + std::to_string(o.visible) + " is outside the " +
+                       std::to_string(lo) + " to " + std::to_string(hi) + " samples the model " +
+                       o.model + " accepts");
+  }
+  scenarios::Rng rng(scenarios::streamSeed("scene/fit-check", o.instance));
+  const PointMatrix local = o.built->sampleAt(leadTime(o, 0.0), o.visible, rng);
+  const Eigen::Matrix2d R = Eigen::Rotation2D<double>(o.rotation).toRotationMatrix();
+  PointMatrix world = (local.rowwise() - o.built->anchor().transpose()) * R.transpose();
+  world.rowwise() += o.position.transpose();
+  try {
+    nn->generateSpace(Samples(world), s.alpha);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(where + ".model: " + e.what());
+  }
+}
+
+}  // namespace
+
 void buildSceneObstacles(Scene& s) {
   for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
     SceneObstacle& o = s.obstacles[i];
     if (!o.built)
       o.built = scenarios::makeFamily(o.family)->instance(o.instance);
+    checkObstacleModel(s, i);
     // Refuse an obstacle whose central alpha region lies within the separation radius of the
     // start at t = 0 or of the goal at the horizon.
     for (const auto& [what, p, t] : {std::tuple{"start at t = 0", s.start, 0.0},

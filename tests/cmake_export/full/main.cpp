@@ -17,8 +17,8 @@ int main(int argc, char** argv) {
   try {
     obspace::registerLearnedGenerators();
     const auto model = obspace::shippedModelPath("motion", "family");
-    obspace::GeneratorConfig config;
-    config.nn_family = "motion";
+    obspace::MethodOptions config;
+    config.set("family", "motion");
     const auto instance = obspace::scenarios::makeFamily("motion")->instance(3);
     obspace::scenarios::Rng rng(obspace::scenarios::streamSeed("consumer", 1));
     const obspace::Samples visible(instance->sample(100, rng));

@@ -10,6 +10,9 @@
 
 namespace obspace {
 
+/// Adds a KDE's settings (grid, bandwidth rule and scale, padding) to an identity.
+void addKdeIdentity(Identity& identity, const KdeOptions& kde);
+
 /// Result of the paper's ILP heuristic (Algorithm 1) on one KDE grid.
 struct BoxApproxResult {
   int i0, j0, i1, j1;  ///< the box, inclusive cell ranges along u and v
@@ -25,28 +28,42 @@ BoxApproxResult boxApprox(const KdeGrid& grid, double mass_target);
 /// and a two-pointer sweep over columns for each pair of rows: O(N^3) for an N x N grid).
 BoxApproxResult minimumAreaBox(const KdeGrid& grid, double mass_target);
 
+/// Options of bb (its KDE; defaults in docs/method.md).
+struct BbOptions {
+  KdeOptions kde{};
+};
+
 /// bb: the axis-aligned bounding box of the KDE's alpha highest-density region (paper baseline).
 class BoundingBoxGenerator final : public Generator {
  public:
-  explicit BoundingBoxGenerator(KdeOptions kde = {});
+  explicit BoundingBoxGenerator(BbOptions options = {});
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "bb"; }
+  Identity identity() const override;
+  const BbOptions& options() const { return options_; }
 
  private:
-  KdeOptions kde_;
+  BbOptions options_;
+};
+
+/// Options of ilp.
+struct IlpOptions {
+  KdeOptions kde{};
+  int frames = 1;  ///< frames searched (1: the principal-axes rectangle), in [1, 100000]
 };
 
 /// ilp: paper Algorithm 1 with mass target alpha, in the principal-axes frame of the samples, or
 /// the smallest result over frameFamily(principal angle, frames) when frames > 1.
 class IlpGenerator final : public Generator {
  public:
-  explicit IlpGenerator(KdeOptions kde = {}, int frames = 1);
+  explicit IlpGenerator(IlpOptions options = {});
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "ilp"; }
+  Identity identity() const override;
+  const IlpOptions& options() const { return options_; }
 
  private:
-  KdeOptions kde_;
-  int frames_;
+  IlpOptions options_;
 };
 
 /// One fine-tuned expert parallelogram.
@@ -58,16 +75,25 @@ struct ExpertSpace {
   bool within_tolerance;  ///< coverage in [alpha, alpha + tolerance]
 };
 
+/// Options of expert.
+struct ExpertOptions {
+  KdeOptions kde{};
+  int frames = 16;           ///< frames tried by generate(), the smallest kept; in [1, 100000]
+  double tolerance = 0.005;  ///< coverage may exceed alpha by at most this; in (0, 0.5)
+};
+
 /// expert: the fine-tuned ILP heuristic that labels training data. Given many samples of the
 /// true distribution it runs Algorithm 1 with an internal mass target tuned by bisection until
 /// the polygon's coverage of those same samples is alpha (never below, at most `tolerance`
 /// above where the grid allows; see docs/method.md).
 class ExpertGenerator final : public Generator {
  public:
-  explicit ExpertGenerator(KdeOptions kde = {}, int frames = 16, double tolerance = 0.005);
+  explicit ExpertGenerator(ExpertOptions options = {});
   /// The smallest tuned parallelogram over frameFamily(principal angle, frames).
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "expert"; }
+  Identity identity() const override;
+  const ExpertOptions& options() const { return options_; }
 
   /// The tuned parallelogram in one frame.
   ExpertSpace tune(const Samples& samples, double alpha, const Frame& frame) const;
@@ -76,33 +102,37 @@ class ExpertGenerator final : public Generator {
                                         std::uint64_t seed) const;
 
  private:
-  KdeOptions kde_;
-  int frames_;
-  double tolerance_;
+  ExpertOptions options_;
+};
+
+/// Options of optimal.
+struct OptimalOptions {
+  KdeOptions kde{};
+  int frames = 48;              ///< frames of the coarse pass (frameFamily); in [1, 100000]
+  int refine_starts = 2;        ///< best coarse frames refined on the full grid (0: exhaustive)
+  int refine_evaluations = 10;  ///< boxes each refinement evaluates; >= 1
 };
 
 /// optimal: the reference "smallest convex quadrilateral with coverage alpha": the exact
 /// minimum-area box of KDE mass >= alpha in a frame (minimumAreaBox), minimised over frames.
 ///
-/// With refine_starts = 0 the frames are the first `frames` of frameFamily, each on the full grid.
-/// With refine_starts > 0 (the default) the search is coarse-to-fine: those frames on a grid of
-/// half the size, then a compass search over (rotation, skew) on the full grid from the best
-/// refine_starts of them (docs/method.md measures its gap to an exhaustive search).
+/// With options.refine_starts = 0 the frames are the first `frames` of frameFamily, each on the
+/// full grid. With refine_starts > 0 (the default) the search is coarse-to-fine: those frames on a
+/// grid of half the size, then a compass search over (rotation, skew) on the full grid from the
+/// best refine_starts of them (docs/method.md measures its gap to an exhaustive search).
 class OptimalGenerator final : public Generator {
  public:
-  explicit OptimalGenerator(KdeOptions kde = {}, int frames = 48, int refine_starts = 2,
-                            int refine_evaluations = 10);
+  explicit OptimalGenerator(OptimalOptions options = {});
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "optimal"; }
+  Identity identity() const override;
+  const OptimalOptions& options() const { return options_; }
   /// Area [m^2] of the KDE's alpha highest-density region: a lower bound for any region
   /// holding KDE mass alpha, convex or not.
   double hdrArea(const Samples& samples, double alpha) const;
 
  private:
-  KdeOptions kde_;
-  int frames_;
-  int refine_starts_;
-  int refine_evaluations_;
+  OptimalOptions options_;
 };
 
 /// gauss: what most planners do today: fit the sample mean and covariance, take the chi-square
@@ -112,6 +142,7 @@ class GaussGenerator final : public Generator {
  public:
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "gauss"; }
+  Identity identity() const override { return Identity("gauss"); }
 };
 
 /// The principal-axes rectangle of the sample ellipse (x - mean)' S^-1 (x - mean) <= r2 (what
@@ -127,6 +158,7 @@ class HotellingGenerator final : public Generator {
  public:
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "hotelling"; }
+  Identity identity() const override { return Identity("hotelling"); }
 };
 
 /// Settings of the multi-part generator; every field has a documented default.
@@ -165,7 +197,10 @@ class MultiPartGenerator final : public Generator {
   /// The hull of generateSpace's parts (a single polygon holding the union).
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "multi"; }
+  /// multi's options and its base's identity (keys "base.*").
+  Identity identity() const override;
   Eigen::Index minSamples() const override { return base_->minSamples(); }
+  Eigen::Index maxSamples() const override { return base_->maxSamples(); }
   /// The chosen clusters and levels (one cluster of every sample at level alpha for k = 1).
   MultiPlan plan(const Samples& samples, double alpha) const;
 
@@ -186,6 +221,12 @@ double gauge(const ConvexPolygon& polygon, const Point2& p);
 /// r <= m will do (too few points for alpha and delta).
 int toleranceRank(int m, double alpha, double delta);
 
+/// Options of tolerance.
+struct ToleranceOptions {
+  double delta = 0.05;     ///< allowed probability of coverage below alpha; in (0, 1)
+  std::uint64_t seed = 1;  ///< seed of the fit/calibration split
+};
+
 /// tolerance: a per-task, distribution-free tolerance region (docs/certificates.md). The visible
 /// samples are split by a seeded shuffle: a third (at least 10) fits the shape (gauss's
 /// principal-axes rectangle at alpha), the other two thirds' gauges about its centroid give the
@@ -194,13 +235,14 @@ int toleranceRank(int m, double alpha, double delta);
 /// is too small for alpha and delta (59 points for alpha 0.95 at delta 0.05, so about 89 samples).
 class ToleranceGenerator final : public Generator {
  public:
-  explicit ToleranceGenerator(double delta = 0.05, std::uint64_t seed = 1);
+  explicit ToleranceGenerator(ToleranceOptions options = {});
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "tolerance"; }
+  Identity identity() const override;
+  const ToleranceOptions& options() const { return options_; }
 
  private:
-  double delta_;
-  std::uint64_t seed_;
+  ToleranceOptions options_;
 };
 
 }  // namespace obspace

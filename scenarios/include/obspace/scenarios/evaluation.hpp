@@ -15,16 +15,31 @@
 
 namespace obspace::scenarios {
 
-/// One column of an evaluation: a registered generator fed `samples` visible samples per task.
+/// One column of an evaluation: a registered generator, its options, fed `samples` visible
+/// samples per task.
 struct MethodSpec {
   std::string method;
   Eigen::Index samples = 100;
+  MethodOptions options;  ///< read by the method's factory (unread options are refused)
   std::string label() const { return method + ":" + std::to_string(samples); }
 };
+
+/// The generator of a method spec on a family: its options, with the family and protocol offered
+/// as context (nn takes them to pick or check its model).
+GeneratorPtr makeMethod(const MethodSpec& method, const std::string& family,
+                        const std::string& protocol);
 
 /// Parses "bb:100,ilp:2000"; throws InvalidInput on a malformed entry, a count below
 /// Samples::kMinCount or an unknown method.
 std::vector<MethodSpec> parseMethodList(std::string_view list);
+
+/// How a certificate's scale is taken from its K calibration scores (docs/certificates.md):
+///  - conditional (training-conditional, the default): with probability >= 1 - confidence_delta
+///    over the calibration draw, this certificate's scaled space holds for a fresh obstacle with
+///    probability >= 1 - delta;
+///  - marginal: the classic split-conformal rank: the probability >= 1 - delta holds on average
+///    over calibration draws, not for each certificate.
+enum class CertificateRule { kConditional, kMarginal };
 
 /// paper: one instance, every task a fresh draw from it. family: tasks spread over many instances.
 enum class Protocol { kPaper, kFamily };
@@ -47,7 +62,6 @@ struct EvaluationConfig {
   int instances = 50;                  ///< family protocol: instances the tasks spread over
   Eigen::Index pool = 0;               ///< visible-sample pool per instance; 0: automatic
   int threads = 0;                     ///< 0: all cores
-  GeneratorConfig generators{};
   /// Processes the tasks spread over (cluster.hpp; default: this one). Only process 0 gets the
   /// rows: the others return a result without rows.
   Sharding sharding{};
@@ -56,19 +70,22 @@ struct EvaluationConfig {
   /// calibration tasks come from their own instances ("evaluate/calibration-instance") or, under
   /// the paper protocol, their own draws of the instance: never the evaluated ones.
   double calibrate = 0.0;
-  int calibration_instances = 20;  ///< family protocol
-  int calibration_tasks = 100;     ///< per alpha
+  /// Family protocol: calibration instances (0: 20 for calibrate, defaultCalibration() for
+  /// certify).
+  int calibration_instances = 0;
+  int calibration_tasks = 100;  ///< per alpha (calibrate; certify under the paper protocol)
   /// > 0: compare at certified correctness with this delta (docs/certificates.md): every method
   /// is certified per alpha on its own calibration tasks (family protocol: one task on each of
   /// calibration_instances fresh instances; paper protocol: calibration_tasks draws of the
-  /// instance) with the split-conformal rule, then evaluated. Excludes calibrate.
+  /// instance) with certify_rule, then evaluated. Excludes calibrate.
   double certify = 0.0;
-  /// With certify: 0 for the marginal split-conformal rank, > 0 for the training-conditional rank
-  /// at this confidence delta (certify.hpp: conditionalRank).
-  double certify_confidence = 0.0;
+  /// With certify: the training-conditional rule (default) at certify_confidence, or marginal.
+  CertificateRule certify_rule = CertificateRule::kConditional;
+  double certify_confidence = 0.05;
   /// Certificate files (obspace certify) to apply instead of calibrating: each must be for this
-  /// family, one of the listed methods (method and sample count) and every alpha; that method's
-  /// rows use its scales and are reported certified with its delta. Family protocol only.
+  /// family, the identity of one of the listed methods (options and model included) and its
+  /// sample count, every alpha, and the family's sampling time; that method's rows use its
+  /// scales and are reported certified with its delta. Family protocol only.
   std::vector<std::string> certificates;
 };
 
@@ -107,10 +124,16 @@ struct EvaluationRow {
   /// [0, 1]); wider than Wilson's when the rate varies between instances.
   double correctness_instance_lo = 0.0;
   double correctness_instance_hi = 1.0;
+  /// Certified rows: the measured correctness is consistent with the guarantee (the 95% interval
+  /// of the correctness, instance-clustered when there are several instances, reaches
+  /// 1 - delta). About 2.5% of rows whose guarantee holds are flagged inconsistent by chance.
+  bool consistent = true;
+  Identity identity;  ///< of the method's generator
 };
 
 struct EvaluationResult {
   std::vector<EvaluationRow> rows;  ///< methods outer, alphas inner
+  int calibration_instances = 0;    ///< used (calibrate or certify; family protocol)
   double wall_s = 0.0;              ///< whole run
   double sampling_s = 0.0;          ///< drawing truth and pools
   int instances = 0;

@@ -2,8 +2,9 @@
 /// \file
 /// The learned generator (paper Sec. "Neural networks architecture"): a LibTorch transformer that
 /// maps ~100 normalised samples and alpha to an obstacle space, either the paper's way (min-max
-/// input, 4 vertices, multi-label loss) or issue 12's (whitened input, a support function in K
-/// directions, a coverage loss); its training data, training, and model files (docs/learning.md).
+/// input, 4 vertices, multi-label loss) or the family models' (whitened input, a support function
+/// in K directions, a coverage loss); its training data, training, and model files
+/// (docs/learning.md).
 /// LibTorch stays out of this header.
 
 #include <array>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include <obspace/obstacle_space/cluster.hpp>
+#include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/generator.hpp>
 
 namespace obspace {
@@ -63,10 +65,12 @@ struct Dataset {
   std::string family;
   std::string protocol;  ///< "paper" or "family"
   std::uint64_t seed = 0;
+  std::uint64_t instance_seed = 0;  ///< paper protocol: the one instance (0: not recorded)
   std::vector<double> alphas;
   std::vector<DatasetInstance> train;
   std::vector<DatasetInstance> validation;
-  std::string command;  ///< how it was made
+  std::string command;     ///< how it was made
+  std::string provenance;  ///< JSON object: what made it (version, revision, command, seeds)
 };
 
 /// Writes a dataset: magic, version, header, payload and an FNV-1a 64 checksum.
@@ -123,6 +127,22 @@ struct TrainProgress {
   double elapsed_s = 0.0;
 };
 
+/// How much of their own input a model's spaces hold on the obstacles it was made for: per alpha,
+/// the 0.1% quantile of in-sample coverage (the share of the visible samples inside the
+/// calibrated space) over `tasks` tasks of its family and protocol, at sample counts spread over
+/// the accepted range (docs/learning.md, "Fit check"). nn refuses a space whose in-sample coverage
+/// falls below fitThreshold(alpha): this quantile less kFitMargin.
+struct FitRecord {
+  std::vector<double> alphas;         ///< increasing, in (0, 1)
+  std::vector<double> coverage_q001;  ///< per alpha
+  int tasks = 0;                      ///< per alpha
+  std::string measured_by;            ///< the command (or recipe) that measured it
+  bool empty() const { return alphas.empty(); }
+};
+
+/// How far below the recorded 0.1% quantile an in-sample coverage must fall to be refused.
+inline constexpr double kFitMargin = 0.15;
+
 class NnModel;
 using NnModelPtr = std::shared_ptr<const NnModel>;
 
@@ -155,6 +175,19 @@ class NnModel {
   /// The manifest (JSON object): sizes, data, training, calibration; extended by the caller.
   std::string manifest() const;
   void setManifest(std::string json);
+  /// FNV-1a 64 of the model file's bytes (of the bytes save() would write, for a model that was
+  /// never loaded): what a certificate and every output record as the model's identity.
+  std::uint64_t checksum() const;
+  /// The file name the model was loaded from ("" for a model made in memory).
+  const std::string& fileName() const;
+  /// The fit record (empty if never measured: obspace qualify).
+  const FitRecord& fit() const;
+  /// Replaces the fit record (alphas increasing in (0, 1), one quantile in [0, 1] each).
+  void setFit(FitRecord fit);
+  /// The least in-sample coverage nn accepts at alpha: the recorded quantile, interpolated
+  /// linearly between recorded alphas and held above the last, less kFitMargin; -infinity below
+  /// the first recorded alpha or without a record (nothing to compare with).
+  double fitThreshold(double alpha) const;
   /// Calibration scale per trained alpha (1 = uncalibrated).
   const std::vector<double>& alphas() const;
   const std::vector<double>& scales() const;
@@ -175,24 +208,51 @@ class NnModel {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Options of nn (docs/learning.md).
+struct NnOptions {
+  /// Model file or name (findModel); empty: the shipped model of `family` and `protocol`.
+  std::string model;
+  /// The family the model must be trained for (empty: any, with a model file given).
+  std::string family;
+  std::string protocol = "family";  ///< which shipped model of the family: paper or family
+  bool any_family = false;          ///< accept a model of another family (to measure transfer)
+  /// Refuse a space that holds far less of its own input than the model's spaces do on its own
+  /// family (FitRecord); off: an expert's override.
+  bool fit_check = true;
+};
+
+/// Thrown when a model's space does not fit the samples it was made from (the fit check).
+class ModelMismatch : public InvalidInput {
+ public:
+  using InvalidInput::InvalidInput;
+};
+
 /// nn: the registered learned generator. Throws InvalidInput at construction if the model is
-/// missing or corrupt, or trained for another family than expected_family (when not empty).
+/// missing or corrupt, trained for another family than options.family (unless any_family), or
+/// has no fit record while fit_check is on.
 class NnGenerator final : public Generator {
  public:
-  NnGenerator(const std::filesystem::path& model, const std::string& expected_family = "");
-  explicit NnGenerator(NnModelPtr model);
+  explicit NnGenerator(const NnOptions& options);
+  /// A model in memory (fit_check applies as in options).
+  explicit NnGenerator(NnModelPtr model, bool fit_check = true);
+  /// The calibrated space; throws ModelMismatch when fit_check is on and the space holds less of
+  /// the samples than model().fitThreshold(alpha).
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "nn"; }
+  /// method nn, the model's checksum, family and protocol (its file name noted, not compared).
+  Identity identity() const override;
   Eigen::Index minSamples() const override;
+  Eigen::Index maxSamples() const override { return model_->acceptedCounts().second; }
   const NnModel& model() const { return *model_; }
 
  private:
   NnModelPtr model_;
+  bool fit_check_ = true;
 };
 
 /// Registers the learned generator `nn` in GeneratorRegistry::instance() (its factory reads
-/// GeneratorConfig::nn_model, or finds the shipped model of nn_family and nn_protocol with
-/// findModel). Idempotent and thread-safe; the only way `nn` enters the registry.
+/// NnOptions: keys model, family, protocol, any_family, fit_check). Idempotent and thread-safe;
+/// the only way `nn` enters the registry.
 void registerLearnedGenerators();
 
 /// Opt-in process tuning for LibTorch, for applications (the library never calls it): sets

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <obspace/learned/nn.hpp>
+#include <obspace/obstacle_space/generators.hpp>
 #include <obspace/scenarios/evaluation.hpp>
 
 namespace obspace::scenarios {
@@ -28,8 +29,8 @@ struct DatasetSpec {
   int label_frames = 32;  ///< frames the expert is tuned in, per alpha
   int labels = 16;        ///< smallest tuned parallelograms kept per alpha (0: no expert labels)
   std::vector<double> alphas{0.8, 0.85, 0.9, 0.95, 0.99};
-  int threads = 0;           ///< 0: all cores
-  GeneratorConfig expert{};  ///< KDE and tolerance of the expert
+  int threads = 0;         ///< 0: all cores
+  ExpertOptions expert{};  ///< KDE and tolerance of the expert (its frames: label_frames)
   /// Processes the instances spread over (cluster.hpp). Only process 0 gets the instances: the
   /// others return a dataset without them.
   Sharding sharding{};

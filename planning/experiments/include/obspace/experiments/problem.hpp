@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <obspace/collision/moving_obstacle.hpp>
@@ -47,6 +48,10 @@ class PlanningProblem {
   /// True if the timed waypoints, joined by straight (space-time) segments, are clear of the
   /// current field's obstacles with margin [m] to spare and within the speed bound (space-time).
   virtual bool pathFree(const std::vector<Waypoint>& path, double margin) const = 0;
+  /// Why no run on the current field can succeed, or "": the start lies within the separation
+  /// radius of an obstacle space at time 0, or the goal does (at every slice time, in
+  /// space-time).
+  virtual std::string blockedEndpoint() const = 0;
   /// The space-time view and speed bounds (space-time problems), for planners that need them.
   virtual std::optional<SpaceTimeContext> spaceTimeContext() const = 0;
 };

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,10 +27,12 @@ namespace obspace::planning {
 
 struct PlanOptions {
   std::vector<std::string> methods{"nn", "bb", "ilp", "optimal", "gauss"};
+  /// Options of a method by name (none: its defaults), read by its factory (sceneGenerator).
+  std::map<std::string, MethodOptions> options;
   int repetitions = 0;  ///< planning runs per method (0: the scene's)
   int episodes = -1;    ///< flights per solved plan (-1: the scene's)
   std::uint64_t seed = 1;
-  int threads = 2;  ///< flight threads (any count gives the same result)
+  int threads = 2;  ///< flight threads, 0: all cores (any count gives the same result)
   /// Progress lines (for stderr); may be empty.
   std::function<void(const std::string&)> progress;
   /// Processes the planning runs spread over (cluster.hpp): repetition r runs on process
@@ -55,8 +58,15 @@ struct MethodResult {
   double motion_checks_per_second = 0.0;
   std::uint64_t flights = 0, losses = 0;  ///< episodes flown and those with a loss of separation
   double los_rate = 0.0, los_upper95 = 1.0;
-  double min_distance = 0.0;                 ///< [m] closest ego-obstacle distance over all flights
-  double max_tracking_error = 0.0;           ///< [m] over the flyable plans' flights
+  /// [m] closest ego-obstacle distance over the flyable plans' flights (infinity: none flown;
+  /// reports write null)
+  double min_distance = 0.0;
+  /// [m] over the flyable plans' flights (reports write null when none was flown)
+  double max_tracking_error = 0.0;
+  /// [m] largest tracking error of the plans that were not flyable (0: none)
+  double unflyable_tracking_error = 0.0;
+  /// Why no run could start ("" when they could): the start or goal lies in this method's space.
+  std::string reason;
   double space_area_mean = 0.0;              ///< [m^2] mean area of this method's obstacle spaces
   std::vector<MovingObstacle> spaces;        ///< per obstacle
   std::vector<std::vector<Waypoint>> paths;  ///< solved plans (timed, world frame)
@@ -97,17 +107,21 @@ std::vector<std::vector<PointMatrix>> drawVisible(const std::vector<PlacedObstac
 /// Throws InvalidInput (naming the registered methods) unless every method is registered.
 void requireKnownMethods(const std::vector<std::string>& methods);
 
-/// Builds the generators of the methods once each (per distinct nn family and model of the
-/// obstacles), failing on an unknown method before any work.
+/// Builds the generators of the methods once each (per distinct family and model of the
+/// obstacles, sceneGenerator), failing on an unknown method, a bad option or a visible sample
+/// count a generator does not accept (naming the scene file and obstacle) before any work.
 class GeneratorSet {
  public:
   GeneratorSet(const std::vector<std::string>& methods,
-               const std::vector<PlacedObstacle>& obstacles);
+               const std::vector<PlacedObstacle>& obstacles, const std::string& scene_path = "",
+               const std::map<std::string, MethodOptions>& options = {});
   /// The generator of method m for obstacle i.
   const Generator& at(std::size_t m, std::size_t i) const;
-  /// The scale of method m's spaces for obstacle i at alpha: its certificate's (the obstacle's
-  /// `certificates` key), else 1.
-  double scale(std::size_t m, std::size_t i, double alpha) const;
+  /// The scale of method m's spaces for obstacle i at alpha and scene time t: its certificate's
+  /// (the obstacle's `certificates` key) at the slice's lead time, else 1.
+  double scale(std::size_t m, std::size_t i, double alpha, double t) const;
+  /// "FILE: obstacles[i] (family)": how messages name obstacle i.
+  std::string obstacleName(std::size_t i) const;
   std::size_t built() const { return cache_.size(); }
 
  private:
@@ -115,6 +129,8 @@ class GeneratorSet {
   // [method][obstacle]: the obstacle's certificate for the method, if any
   std::vector<std::vector<std::optional<scenarios::Certificate>>> certificates_;
   std::vector<GeneratorPtr> cache_;
+  std::vector<double> time_offsets_;  // per obstacle [s]
+  std::vector<std::string> names_;    // per obstacle, for messages
 };
 
 /// Method m's obstacle spaces: row.spaces (per obstacle, per slice) and row.space_area_mean.

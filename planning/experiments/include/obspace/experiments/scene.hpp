@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <obspace/obstacle_space/generator.hpp>
 #include <obspace/obstacle_space/polygon.hpp>
 #include <obspace/scenarios/certify.hpp>
 #include <obspace/scenarios/family.hpp>
@@ -26,8 +27,8 @@ struct SceneObstacle {
   int visible = 100;           ///< visible samples per obstacle space
   std::string model;           ///< nn: a model file for this obstacle (empty: the shipped one)
   /// method -> certificate (obspace certify), read once by loadScene or applyCertificate: that
-  /// method's spaces of this obstacle are scaled by its scale at the scene's alpha (its family,
-  /// method, sample count and alpha are checked when it is attached).
+  /// method's spaces of this obstacle are scaled by its scale at the scene's alpha and each
+  /// slice's lead time (attachCertificate checks everything when it is attached).
   std::map<std::string, scenarios::Certificate> certificates;
   /// The family's instance, built once by loadScene (a behavior instance fits its GMM, about a
   /// second); runScene builds it when empty.
@@ -59,7 +60,9 @@ struct Scene {
   double start_heading = 0.0;  ///< fixed-wing: heading at the start [rad] (default: to the goal)
   double horizon = 0.0;        ///< planned time span [s]
   double slice = 0.0;          ///< time between obstacle-space slices [s]
-  double control_step = 0.05;  ///< flight simulation step [s]
+  /// Flight simulation step [s]; default 0.05, or for a fixed-wing ego the largest step its
+  /// guidance resolves (kLookaheadShare * planTurnRadius / speed / kLookaheadSteps) when smaller.
+  double control_step = 0.05;
   std::string planner = "RRTConnect";  ///< one of plannerNames() (planners.hpp)
   double plan_time = 1.0;              ///< planner time budget per run [s]
   int repetitions = 10;                ///< planning runs per method
@@ -75,14 +78,30 @@ struct Scene {
   std::vector<double> sliceTimes() const;
 };
 
-/// Attaches a certificate to obstacle o for method: refused (InvalidInput) unless it is for that
-/// method, o's visible sample count, o's family and alpha.
-void attachCertificate(SceneObstacle& o, const std::string& method,
-                       const scenarios::Certificate& cert, double alpha);
+/// The generator a scene uses for method on obstacle o: the method's options (none by default)
+/// with the obstacle's family and model offered as context (nn reads them; others ignore them).
+GeneratorPtr sceneGenerator(const std::string& method, const SceneObstacle& o,
+                            const MethodOptions& options = {});
 
-/// Attaches the certificate to every obstacle of its family, for its method (what
-/// `obspace plan --certificate` does); returns how many; throws if none or one does not match.
-std::size_t applyCertificate(Scene& scene, const std::string& path);
+/// Lead time [s] of obstacle o's space at scene time t: the instance's own time, time_offset + t
+/// (what a certificate of a moving family must cover).
+inline double leadTime(const SceneObstacle& o, double t) {
+  return o.time_offset + t;
+}
+
+/// Attaches a certificate to obstacle o (index i of the scene) for method: refused
+/// (InvalidInput, one line naming the scene file and `where`, by default "obstacles[i] (family,
+/// method m)") unless it is for the identity of the generator the scene builds (sceneGenerator),
+/// o's visible sample count, o's family, the scene's alpha and, for a moving family, the lead
+/// time of every slice.
+void attachCertificate(SceneObstacle& o, std::size_t i, const std::string& method,
+                       const scenarios::Certificate& cert, const Scene& scene,
+                       const std::string& where = "");
+
+/// Attaches the certificate to every obstacle of its family, for the method named like its
+/// identity's method or as `method` when given (what `obspace plan --certificate` does); returns
+/// how many; throws if none or one does not match.
+std::size_t applyCertificate(Scene& scene, const std::string& path, const std::string& method = "");
 
 /// "" if the scene's planner can plan it, else why not: RRTstar needs a symmetric space (not a
 /// fixed-wing ego's Dubins curves), STRRTstar a moving obstacle. Checked by loadScene and by
@@ -94,8 +113,11 @@ std::string plannerMismatch(const Scene& scene);
 /// InvalidInput naming the file and the bad key.
 Scene parseScene(const std::string& text, const std::string& path);
 
-/// Builds each obstacle's family instance (a behavior instance fits its GMM) and refuses an
-/// obstacle whose central region overlaps the ego's start or goal.
+/// Builds each obstacle's family instance (a behavior instance fits its GMM), refuses an obstacle
+/// whose central region overlaps the ego's start or goal, and checks an obstacle's own nn model
+/// (`model` key) at load: its accepted sample counts against `visible`, and its fit on a visible
+/// draw of the obstacle at the scene's alpha (a model that does not fit the obstacle is refused,
+/// naming the obstacle).
 void buildSceneObstacles(Scene& scene);
 
 /// Reads and validates a scene file: parseScene + buildSceneObstacles.

@@ -1,0 +1,78 @@
+#include <obspace/experiments/qualify.hpp>
+#include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/parallel.hpp>
+#include <obspace/scenarios/family.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+namespace obspace::scenarios {
+
+FitRecord measureFit(const NnModel& model, const FitSpec& spec, const ProgressFn& progress) {
+  if (spec.tasks < 1000 || spec.tasks > 10000000)
+    throw InvalidInput("qualify: tasks per alpha must be in [1000, 10000000] (a 0.1% quantile)");
+  if (spec.instances < 1 || spec.pool < 200 || spec.samples < Samples::kMinCount)
+    throw InvalidInput("qualify: instances >= 1, pool >= 200 and samples >= 10 are needed");
+  const FamilyPtr family = makeFamily(model.family());
+  const bool paper = model.protocol() == "paper";
+  const int ninst = paper ? 1 : spec.instances;
+  const auto [lo, hi] = model.acceptedCounts();
+  const Eigen::Index most = hi > 0 ? hi : spec.samples;
+  if (most > spec.pool)
+    throw InvalidInput("qualify: the pool must hold the largest visible set");
+  if (progress)
+    progress("qualify: drawing " + std::to_string(ninst) + " " + model.family() + " instance(s)");
+  std::vector<PointMatrix> pools(static_cast<std::size_t>(ninst));
+  parallelFor(ninst, resolveThreads(spec.threads), [&](int k) {
+    const std::uint64_t s =
+        paper ? spec.instance_seed
+              : streamSeed("qualify/instance", spec.seed, static_cast<std::uint64_t>(k));
+    Rng rng(streamSeed("qualify/pool", s, spec.seed));
+    pools[static_cast<std::size_t>(k)] = family->instance(s)->sample(spec.pool, rng);
+  });
+
+  FitRecord fit;
+  fit.alphas = model.alphas();
+  fit.tasks = spec.tasks;
+  for (std::size_t a = 0; a < fit.alphas.size(); ++a) {
+    std::vector<double> held(static_cast<std::size_t>(spec.tasks));
+    constexpr int kBatch = 256;
+    for (int begin = 0; begin < spec.tasks; begin += kBatch) {
+      const int end = std::min(spec.tasks, begin + kBatch);
+      std::vector<Samples> sets;
+      for (int t = begin; t < end; ++t) {
+        Rng rng(streamSeed("qualify/visible", spec.seed, static_cast<std::uint64_t>(t) * 64 + a));
+        const Eigen::Index n =
+            hi > 0 ? std::uniform_int_distribution<Eigen::Index>(lo, hi)(rng) : spec.samples;
+        const PointMatrix& pool = pools[static_cast<std::size_t>(t % ninst)];
+        std::vector<Eigen::Index> index(static_cast<std::size_t>(pool.rows()));
+        std::iota(index.begin(), index.end(), Eigen::Index{0});
+        PointMatrix v(n, 2);
+        for (Eigen::Index i = 0; i < n; ++i) {  // a partial Fisher-Yates draw without repeats
+          const auto j = std::uniform_int_distribution<Eigen::Index>(i, pool.rows() - 1)(rng);
+          std::swap(index[static_cast<std::size_t>(i)], index[static_cast<std::size_t>(j)]);
+          v.row(i) = pool.row(index[static_cast<std::size_t>(i)]);
+        }
+        sets.emplace_back(v);
+      }
+      std::vector<const Samples*> ptrs;
+      for (const Samples& s : sets)
+        ptrs.push_back(&s);
+      const std::vector<ConvexPolygon> spaces =
+          model.generate(ptrs, std::vector<double>(ptrs.size(), fit.alphas[a]));
+      for (std::size_t k = 0; k < spaces.size(); ++k)
+        held[static_cast<std::size_t>(begin) + k] = spaces[k].coverage(sets[k].points());
+    }
+    const auto q = static_cast<std::size_t>(std::floor(0.001 * spec.tasks));
+    std::nth_element(held.begin(), held.begin() + static_cast<std::ptrdiff_t>(q), held.end());
+    fit.coverage_q001.push_back(held[q]);
+    if (progress)
+      progress("qualify: alpha " + std::to_string(fit.alphas[a]) +
+               ": 0.1% quantile of in-sample coverage " + std::to_string(held[q]));
+  }
+  return fit;
+}
+
+}  // namespace obspace::scenarios
