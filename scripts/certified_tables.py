@@ -3,13 +3,17 @@
 
 Per method and alpha: certified scale, measured correctness with its Wilson and instance-clustered
 95% intervals, mean area, and the area over the best single-part method's (gauss, hotelling, ilp,
-bb, nn) at the same alpha.
+bb, nn) at the same alpha. In the summary, bold: measured correctness below 1 - delta; "!": the
+row's instance-clustered 95% interval stays below 1 - delta (inconsistent with the guarantee).
 Usage: scripts/certified_tables.py docs/results/behavior_family_certified_conditional.json ...
        scripts/certified_tables.py --summary [_conditional]   (the compact tables of certificates.md:
        correctness / area over the best single-part method's, families behavior, sensor, motion)
 """
 import json
+import os
 import sys
+
+os.chdir(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
 SINGLE = {"gauss", "hotelling", "ilp", "bb", "nn"}
 
@@ -52,8 +56,10 @@ def summary(suffix):
             if m not in methods:
                 methods.append(m)
             c = f"{100 * r['correctness']:.1f}%"
-            if r["correctness"] < 0.95:
+            if r["correctness"] < 1.0 - r.get("delta", 0.05):
                 c = f"**{c}**"
+            if not r.get("consistent", True):
+                c += " !"
             cells[(m, family, r["alpha"])] = f"{c} / {r['mean_area'] / best[r['alpha']]:.2f}"
     out = ["| method | " + " | ".join(f"{f} {a:.2f}" for f, a in cols) + " |",
            "|---|" + "---|" * len(cols)]

@@ -16,7 +16,9 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RES = os.path.join(ROOT, "docs", "results")
 OUT = os.path.join(ROOT, "build", "check_tables")
-TIMING = {"mean_ms"}
+# The fields allowed to differ between two runs of one command: the shared list.
+_FIELDS = json.load(open(os.path.join(ROOT, "scripts", "run_specific_fields.json")))
+TIMING = set(_FIELDS["timing"])
 
 
 def command(d, out):
@@ -38,8 +40,10 @@ def command(d, out):
         cmd += ["--calibrate-to", repr(d["calibrate"]), "--calibration-tasks", "200"]
     if d.get("certify_delta", 0.0) > 0.0:
         cmd += ["--certify", repr(d["certify_delta"]),
-                "--certify-confidence", repr(d.get("certify_confidence_delta", 0.0)),
+                "--certify-rule", d.get("certify_rule", "conditional"),
                 "--calibration-instances", str(d["calibration_instances"])]
+        if d.get("certify_rule", "conditional") == "conditional":
+            cmd += ["--certify-confidence", repr(d["certify_confidence_delta"])]
     return cmd
 
 
@@ -73,4 +77,5 @@ def main():
     sys.exit(1 if failed else 0)
 
 
-main()
+if __name__ == "__main__":
+    main()

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes docs/results.md from the JSON files of `obspace evaluate` in docs/results/, next to the
-paper's numbers (transcribed from its Tables). Usage: scripts/results_tables.py"""
+paper's numbers (transcribed from its Tables). Usage: scripts/results_tables.py [--stdout]"""
 import json
 import os
 import sys
@@ -217,7 +217,11 @@ def main():
     tail = os.path.join(RES, "README.tail.md")
     if os.path.exists(tail):
         out.append(open(tail).read())
-    open(os.path.join(ROOT, "docs", "results.md"), "w").write("\n".join(out) + "\n")
+    text = "\n".join(out) + "\n"
+    if "--stdout" in sys.argv[1:]:  # scripts/doc_tables.py --check compares it with the file
+        sys.stdout.write(text)
+    else:
+        open(os.path.join(ROOT, "docs", "results.md"), "w").write(text)
 
 
 if __name__ == "__main__":

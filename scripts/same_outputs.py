@@ -1,23 +1,27 @@
 #!/usr/bin/env python3
 """Compares the outputs of a one-process and a sharded run (scripts/scale_speedup.sh).
 
-JSON: equal once the timing fields (docs/scale.md) are set to 0. Models: the largest difference
+JSON: equal once the run-specific fields (scripts/run_specific_fields.json) are masked. Models: the largest difference
 of the calibrated scales and of the last training loss (data-parallel training matches within a
 tolerance, not bytes). Anything else: the bytes.
 Usage: same_outputs.py A B   (prints one word or a short phrase for the table)
 """
 import json
+import os
 import sys
 
-TIMING = {"wall_s", "sampling_s", "mean_ms", "plan_ms_mean", "validity_checks_per_s",
-          "motion_checks_per_s", "train_s"}
+# The fields allowed to differ between two runs of one command: the shared list.
+_FIELDS = json.load(open(os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                                      "run_specific_fields.json")))
+TIMING, PROVENANCE = set(_FIELDS["timing"]), set(_FIELDS["provenance"])
 
 
-def masked(node):
+def masked(node, in_provenance=False):
     if isinstance(node, dict):
-        return {k: 0 if k in TIMING else masked(v) for k, v in node.items()}
+        return {k: None if k in TIMING or (in_provenance and k in PROVENANCE)
+                else masked(v, in_provenance or k == "provenance") for k, v in node.items()}
     if isinstance(node, list):
-        return [masked(v) for v in node]
+        return [masked(v, in_provenance) for v in node]
     return node
 
 

@@ -32,7 +32,7 @@ target_compile_definitions(obspace_planning_tests PRIVATE OBSPACE_SOURCE_DIR="${
 gtest_discover_tests(obspace_planning_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # End-to-end tests of the CLI: run the real binary, check exit codes, stdout and stderr.
-add_executable(obspace_cli_tests test_cli.cpp)
+add_executable(obspace_cli_tests test_cli.cpp test_trust.cpp)
 target_link_libraries(obspace_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json
                                                 obspace_warnings)
 target_compile_definitions(obspace_cli_tests PRIVATE
@@ -83,3 +83,12 @@ add_executable(obspace_core_tests core/test_core.cpp)
 target_link_libraries(obspace_core_tests PRIVATE obspace::obstacle_space obspace_test_support
                                                  GTest::gtest_main obspace_warnings)
 gtest_discover_tests(obspace_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Every recorded result names the shipped models (or ablation variants) that made it and carries
+# its provenance, and every table and number of README.md and docs/ equals its JSON
+# (scripts/check_recorded.py, scripts/doc_tables.py).
+find_program(OBSPACE_PYTHON3 python3)
+if(OBSPACE_PYTHON3)
+  add_test(NAME recorded_results
+           COMMAND ${OBSPACE_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_recorded.py)
+endif()

@@ -111,7 +111,7 @@ TEST(Certify, WilsonIntervalKnownValues) {
 CertifyConfig shortSensorRun(const std::string& method, int calibration_instances) {
   CertifyConfig c;
   c.family = "sensor";
-  c.method = {method, 100};
+  c.method = {method, 100, {}};
   c.alphas = {0.9};
   c.delta = 0.1;
   c.calibration_instances = calibration_instances;
@@ -279,7 +279,7 @@ TEST(Certify, CertificatesMatchTheirGeneratorsIdentity) {
 TEST(Certify, LeadTimesOfAMovingFamily) {
   CertifyConfig c;
   c.family = "motion";
-  c.method = {"gauss", 100};
+  c.method = {"gauss", 100, {}};
   c.alphas = {0.9};
   c.delta = 0.1;
   c.rule = CertificateRule::kMarginal;

@@ -48,7 +48,7 @@ TEST(Workers, AnEvaluationWorkerThatThrowsFailsTheRun) {
     scenarios::EvaluationConfig c;
     c.family = "sensor";
     c.protocol = scenarios::Protocol::kFamily;
-    c.methods = {{"test-flaky", 50}};
+    c.methods = {{"test-flaky", 50, {}}};
     c.alphas = {0.9};
     c.tasks = 12;
     c.instances = 3;

@@ -40,6 +40,7 @@ int runCalibrate(const CalibrateArgs& a, const Context& context) {
     model->setFit(fit);
     manifest["fit"] = fitJson(model->fit());
   }
+  manifest["provenance"] = provenance(context, {{"seed", a.config.seed}}, {});
   const std::string out = a.out.empty() ? a.model : a.out;
   saveModelWithManifest(*model, out, manifest);
   std::fprintf(stderr, "calibrate: scales");

@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <fstream>
+#include <iterator>
 #include <memory>
 
+#include <obspace/experiments/scene.hpp>
 #include <obspace/scenarios/certify.hpp>
 #include <obspace/scenarios/records.hpp>
 
@@ -18,6 +21,7 @@ struct CertifyArgs {
   scenarios::CertifyConfig config;
   GeneratorFlags flags;
   std::string method, out, alphas, lead_times;
+  std::vector<std::string> scenes;  ///< --lead-times-from
   std::string rule = scenarios::ruleName(scenarios::CertifyConfig{}.rule);
 };
 
@@ -70,6 +74,24 @@ int runCertify(const CertifyArgs& a, const CLI::App& app, const Context& context
     throw InvalidInput("--confidence-delta applies to the conditional rule only");
   if (!a.lead_times.empty())
     config.lead_times = parseLeadTimes(a.lead_times);
+  // Every slice's lead time of the scenes' obstacles of this family (parsed, not built).
+  for (const std::string& path : a.scenes) {
+    std::ifstream in(path);
+    if (!in)
+      throw InvalidInput("--lead-times-from: " + path + ": scene file not found");
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const planning::Scene scene = planning::parseScene(text, path);
+    for (const planning::SceneObstacle& o : scene.obstacles) {
+      if (o.family != config.family)
+        continue;
+      for (double t : scene.sliceTimes())
+        config.lead_times.push_back(planning::leadTime(o, t));
+    }
+  }
+  std::sort(config.lead_times.begin(), config.lead_times.end());
+  config.lead_times.erase(std::unique(config.lead_times.begin(), config.lead_times.end(),
+                                      [](double x, double y) { return std::abs(x - y) <= 1e-6; }),
+                          config.lead_times.end());
   configureTorchRuntime(1);
   scenarios::Certificate cert =
       scenarios::certify(config, [](const std::string& line) { progressLine(line); });
@@ -81,6 +103,7 @@ int runCertify(const CertifyArgs& a, const CLI::App& app, const Context& context
     std::cout << scenarios::certificateJson(cert) << '\n';
   else
     scenarios::saveCertificate(a.out, cert);
+  progressLine("certify: " + scenarios::guaranteeSentence(cert));
   return 0;
 }
 
@@ -120,6 +143,9 @@ Subcommand addCertify(CLI::App& parent, const Context& context) {
   sub->add_option("--lead-times", a->lead_times,
                   "moving families: the lead times [s] to certify, '3,5.5,8' or 'START:STOP:STEP' "
                   "(default: the family's own sampling time)");
+  sub->add_option("--lead-times-from", a->scenes,
+                  "moving families: certify every slice's lead time of this scene's obstacles of "
+                  "the family (with --lead-times, the union); repeatable");
   sub->add_option("--seed", c.seed, "seed of the calibration streams")->capture_default_str();
   addThreadsOption(*sub, c.threads, "worker threads");
   sub->add_option("--out", a->out, "certificate file to write (JSON; '-': stdout)")->required();

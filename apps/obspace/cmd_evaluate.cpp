@@ -238,7 +238,7 @@ int runEvaluate(const EvaluateArgs& args, const CLI::App& app, const Context& co
 }
 
 int runSample(const std::string& family, std::uint64_t instance_seed, std::uint64_t seed, int n,
-              const std::string& out, const std::string& png) {
+              const std::string& out, const std::string& png, const Context& context) {
   const scenarios::FamilyPtr f = scenarios::makeFamily(family);
   const scenarios::InstancePtr instance = f->instance(instance_seed);
   scenarios::Rng rng(scenarios::streamSeed("sample", seed));
@@ -262,6 +262,8 @@ int runSample(const std::string& family, std::uint64_t instance_seed, std::uint6
     pic.truth = points;
     pic.sketch = instance->sketch();
     pic.fit_sketch = true;
+    pic.footer = provenanceFooter(
+        provenance(context, {{"seed", seed}, {"instance_seed", instance_seed}}, {}));
     drawPicture(png, pic);
   }
   return 0;
@@ -336,7 +338,7 @@ Subcommand addEvaluate(CLI::App& parent, const Context& context) {
   return {sub, [a, sub, context] { return runEvaluate(*a, *sub, context); }};
 }
 
-Subcommand addSample(CLI::App& parent, const Context&) {
+Subcommand addSample(CLI::App& parent, const Context& context) {
   struct Args {
     std::string family, png, out;
     std::uint64_t instance_seed = scenarios::EvaluationConfig{}.instance_seed, seed = 1;
@@ -352,9 +354,9 @@ Subcommand addSample(CLI::App& parent, const Context&) {
       ->check(CLI::Range(1, 10000000));
   sub->add_option("--out", a->out, "CSV file to write ('-': stdout, the default without --png)");
   sub->add_option("--png", a->png, "draw the samples and the instance to FILE.png or FILE.svg");
-  return {sub, [a] {
+  return {sub, [a, context] {
             const std::string out = a->out.empty() && a->png.empty() ? "-" : a->out;
-            return runSample(a->family, a->instance_seed, a->seed, a->n, out, a->png);
+            return runSample(a->family, a->instance_seed, a->seed, a->n, out, a->png, context);
           }};
 }
 

@@ -2,6 +2,7 @@
 
 #include <iostream>
 #include <memory>
+#include <vector>
 
 #include <obspace/learned/nn.hpp>
 #include <obspace/scenarios/evaluation.hpp>
@@ -11,16 +12,18 @@
 
 namespace obspace::cli {
 
-Subcommand addModels(CLI::App& parent, const Context&) {
+Subcommand addModels(CLI::App& parent, const Context& context) {
   auto json = std::make_shared<std::string>();
   CLI::App* sub = parent.add_subcommand(
       "models", "the model search path and the file each shipped model is found in");
   sub->add_option("--json", *json, "write the same as JSON to FILE ('-': stdout)");
-  return {sub, [json] {
+  return {sub, [json, context] {
             nlohmann::json search = nlohmann::json::array();
             for (const auto& dir : modelSearchPath())
               search.push_back(dir.string());
             nlohmann::json shipped = nlohmann::json::object();
+            nlohmann::json identities = nlohmann::json::object();
+            std::vector<Identity> found;
             int missing = 0;
             for (const std::string& family : scenarios::familyNames()) {
               for (const scenarios::Protocol p :
@@ -28,7 +31,12 @@ Subcommand addModels(CLI::App& parent, const Context&) {
                 const std::string protocol = scenarios::protocolName(p);
                 const std::string name = shippedModelName(family, protocol);
                 try {
-                  shipped[name] = shippedModelPath(family, protocol).string();
+                  const auto path = shippedModelPath(family, protocol);
+                  shipped[name] = path.string();
+                  NnOptions o;
+                  o.model = path.string();
+                  found.push_back(NnGenerator(o).identity());
+                  identities[name] = identityObject(found.back());
                 } catch (const InvalidInput&) {
                   shipped[name] = nullptr;
                   ++missing;
@@ -44,7 +52,10 @@ Subcommand addModels(CLI::App& parent, const Context&) {
                           << (path.is_null() ? "not found" : path.get<std::string>()) << '\n';
             }
             if (!json->empty())
-              writeJson(*json, {{"search_path", search}, {"shipped", shipped}});
+              writeJson(*json, {{"search_path", search},
+                                {"shipped", shipped},
+                                {"identities", identities},
+                                {"provenance", provenance(context, nlohmann::json::object(), found)}});
             return missing == 0 ? 0 : 1;
           }};
 }

@@ -28,6 +28,8 @@ int runQualify(const QualifyArgs& a, const Context& context) {
   auto manifest = nlohmann::json::parse(model->manifest());
   manifest["fit"] = fitJson(model->fit());
   manifest["fit_command"] = context.command;
+  // What wrote the file as it is now (the weights are the training's: train_command).
+  manifest["provenance"] = provenance(context, {{"seed", a.spec.seed}}, {});
   const std::string out = a.out.empty() ? findModel(a.model).string() : a.out;
   saveModelWithManifest(*model, out, manifest);
   std::fprintf(stderr, "qualify: 0.1%% quantiles of in-sample coverage");

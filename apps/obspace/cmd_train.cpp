@@ -81,9 +81,9 @@ Subcommand addTrain(CLI::App& parent, const Context& context) {
   CLI::App* sub = parent.add_subcommand("train", "train the network on a dataset");
   sub->add_option("--data", a->data, "dataset file")->required();
   sub->add_option("--out", a->out, "model file to write (and FILE.json, its manifest)")->required();
-  sub->add_option("--steps", c.steps, "optimiser steps")
+  sub->add_option("--steps", c.steps, "optimiser steps (0: the untrained network, calibrated)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 100000000));
+      ->check(CLI::Range(0, 100000000));
   sub->add_option("--batch", c.batch, "examples per step")
       ->capture_default_str()
       ->check(CLI::Range(1, 65536));
@@ -96,11 +96,21 @@ Subcommand addTrain(CLI::App& parent, const Context& context) {
   sub->add_option("--final-lr", c.final_learning_rate, "final learning rate")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  sub->add_option("--d-model", c.net.d_model, "embedding width")->capture_default_str();
-  sub->add_option("--heads", c.net.heads, "attention heads")->capture_default_str();
-  sub->add_option("--layers", c.net.layers, "encoder layers")->capture_default_str();
-  sub->add_option("--ff", c.net.feedforward, "feed-forward width")->capture_default_str();
-  sub->add_option("--head-hidden", c.net.head_hidden, "head width")->capture_default_str();
+  sub->add_option("--d-model", c.net.d_model, "embedding width (a multiple of --heads)")
+      ->capture_default_str()
+      ->check(CLI::Range(4, 4096));
+  sub->add_option("--heads", c.net.heads, "attention heads")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  sub->add_option("--layers", c.net.layers, "encoder layers")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 32));
+  sub->add_option("--ff", c.net.feedforward, "feed-forward width")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4096));
+  sub->add_option("--head-hidden", c.net.head_hidden, "head width")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4096));
   sub->add_option("--dropout", c.net.dropout, "dropout")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.9));
@@ -111,7 +121,8 @@ Subcommand addTrain(CLI::App& parent, const Context& context) {
       ->capture_default_str()
       ->check(CLI::Range(0, 10000000));
   sub->add_option("--seed", c.seed, "seed")->capture_default_str();
-  sub->add_option("--validate-every", c.validate_every, "steps between reports")
+  sub->add_option("--validate-every", c.validate_every, "steps between validation reports (0: never)")
+      ->check(CLI::Range(0, 100000000))
       ->capture_default_str();
   addCalibrationOptions(*sub, c);
   sub->add_option("--normalization", c.normalization, "auto, fixed or set")

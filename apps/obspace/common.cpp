@@ -110,6 +110,11 @@ std::pair<std::string, std::string> splitMulti(const std::string& method, const 
 void addGeneratorFlags(CLI::App& app, GeneratorFlags& flags, NnFlags nn) {
   for (const FlagRoute& r : flagRoutes(nn)) {
     const std::string flag = r.flag;
+    if (flag == "--nn-other-family") {  // a switch: given means on
+      app.add_flag_function(
+          flag, [&flags, flag](std::int64_t) { flags.given[flag] = "on"; }, r.help);
+      continue;
+    }
     app.add_option_function<std::string>(
            flag, [&flags, flag](const std::string& v) { flags.given[flag] = v; }, r.help)
         ->type_name("VALUE");

@@ -91,18 +91,20 @@ std::string Identity::difference(const Identity& other, const std::string& here,
         std::find_if(list.begin(), list.end(), [&](const Entry* e) { return e->key == key; });
     return it == list.end() ? nullptr : *it;
   };
+  std::string out;
+  auto say = [&out](const std::string& what) { out += (out.empty() ? "" : "; ") + what; };
   for (const Entry* e : mine) {
     const Entry* o = lookup(theirs, e->key);
     if (o == nullptr)
-      return e->key + " is " + e->value + " " + here + ", absent " + there;
-    if (o->value != e->value)
-      return e->key + " is " + e->value + " " + here + ", " + o->value + " " + there;
+      say(e->key + " is " + e->value + " " + here + ", absent " + there);
+    else if (o->value != e->value)
+      say(e->key + " is " + e->value + " " + here + ", " + o->value + " " + there);
   }
   for (const Entry* o : theirs) {
     if (lookup(mine, o->key) == nullptr)
-      return o->key + " is absent " + here + ", " + o->value + " " + there;
+      say(o->key + " is absent " + here + ", " + o->value + " " + there);
   }
-  return "";
+  return out;
 }
 
 MethodOptions& MethodOptions::set(const std::string& key, const std::string& value) {

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
 
@@ -421,7 +422,8 @@ Certificate loadCertificate(const std::filesystem::path& path) {
   if (!in)
     throw InvalidInput(where + ": cannot open the certificate");
   try {
-    const nlohmann::json j = nlohmann::json::parse(in);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const nlohmann::json j = nlohmann::json::parse(text);
     if (!j.is_object() || j.value("kind", std::string()) != "obspace certificate")
       throw InvalidInput(where + ": not an obspace certificate");
     if (!j.contains("identity")) {
@@ -433,9 +435,11 @@ Certificate loadCertificate(const std::filesystem::path& path) {
     if (j.value("format", 0) != kFormat)
       throw InvalidInput(where + ": certificate format " + std::to_string(j.value("format", 0)) +
                          " is not supported (" + std::to_string(kFormat) + " is)");
+    // The identity in the file's own key order (the generator's), which messages follow.
+    const std::string identityText = nlohmann::ordered_json::parse(text).at("identity").dump();
     Certificate c;
     c.source = where;
-    c.identity = identityFromJson(j.at("identity").dump(), where);
+    c.identity = identityFromJson(identityText, where);
     c.samples = j.at("samples").get<Eigen::Index>();
     c.family = j.at("family").get<std::string>();
     c.family_moves = j.at("family_moves").get<bool>();

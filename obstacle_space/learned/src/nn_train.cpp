@@ -298,8 +298,10 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
                                     const std::function<void(const TrainProgress&)>& progress) {
   if (d.validation.empty())
     throw InvalidInput("dataset has no validation instances");
-  if (cfg.steps < 1 || cfg.batch < 1 || cfg.targets < 1 || cfg.visible < Samples::kMinCount) {
-    throw InvalidInput("training needs steps, batch and targets >= 1 and visible >= 10");
+  if (cfg.steps < 0 || cfg.batch < 1 || cfg.targets < 1 || cfg.visible < Samples::kMinCount) {
+    throw InvalidInput(
+        "training needs steps >= 0 (0: the untrained network, calibrated), batch and targets >= 1 "
+        "and visible >= 10");
   }
   detail::checkConfig(cfg.net);
   const bool support = detail::supportOutput(cfg.net);

@@ -50,9 +50,9 @@ class Identity {
 
   /// "method=ilp grid=128 ..." (compared and descriptive entries).
   std::string text() const;
-  /// "" when the compared entries are equal, else the first difference, e.g.
-  /// "model_fnv1a64 is 1b2c... here, 9f01... there" (a key missing on one side says "absent");
-  /// `here` and `there` name the two sides.
+  /// "" when the compared entries are equal, else every difference in this identity's order,
+  /// e.g. "model_fnv1a64 is 1b2c... here, 9f01... there; family is sensor here, motion there" (a
+  /// key missing on one side says "absent"); `here` and `there` name the two sides.
   std::string difference(const Identity& other, const std::string& here = "here",
                          const std::string& there = "there") const;
   bool operator==(const Identity& other) const { return difference(other).empty(); }

@@ -81,7 +81,7 @@ Dataset loadDataset(const std::filesystem::path& path);
 /// Settings of one training run.
 struct TrainConfig {
   NnConfig net{};
-  int steps = 4000;   ///< optimiser steps
+  int steps = 4000;   ///< optimiser steps (0: the untrained network, calibrated)
   int batch = 64;     ///< examples per step
   int visible = 100;  ///< samples per input set
   /// Sample counts trained on: each step draws one count in [visible_min, visible_max] (0: both

@@ -1,0 +1,104 @@
+#!/usr/bin/env python3
+"""Checks that every recorded result names what made it, and that it is today's (CTest:
+recorded_results; docs/architecture.md, "Provenance").
+
+- Every shipped model's sidecar manifest names the checksum of the model file beside it.
+- Every recorded JSON (docs/results/**, docs/planning/*.json, scenarios/certificates/*.json,
+  docs/performance/*.json) carries a provenance object with the keys every output has; every
+  model it names (provenance.models, and any identity's *model_fnv1a64) is a shipped model, or,
+  under docs/results/ablation/, a variant recorded in variants.json.
+- Every certificate names the identity of the generator it was made for.
+- The tables and numbers of README.md and docs/ equal their JSON (scripts/doc_tables.py --check).
+
+Usage: check_recorded.py   (exit 1 with one line per problem)
+"""
+import glob
+import json
+import os
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+KEYS = {"obspace_version", "revision", "dirty", "command", "seeds", "generators", "models"}
+
+
+def fnv1a64(path):
+    h = 0xcbf29ce484222325
+    for b in open(path, "rb").read():
+        h = ((h ^ b) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+    return "%016x" % h
+
+
+def models_named(node, found):
+    """Every value of a key ending in model_fnv1a64, and every provenance model, in the tree."""
+    if isinstance(node, dict):
+        for k, v in node.items():
+            if k.endswith("model_fnv1a64") and isinstance(v, str):
+                found.add(v)
+            elif k == "models" and isinstance(v, list):
+                found.update(m["fnv1a64"] for m in v if isinstance(m, dict) and "fnv1a64" in m)
+            else:
+                models_named(v, found)
+    elif isinstance(node, list):
+        for v in node:
+            models_named(v, found)
+    return found
+
+
+def main():
+    problems = []
+    shipped = {}
+    for manifest in sorted(glob.glob(os.path.join(ROOT, "scenarios", "models", "*.obsnn.json"))):
+        model = manifest[:-5]
+        m = json.load(open(manifest))
+        want = fnv1a64(model)
+        if "%016x" % m.get("model_fnv1a64", 0) != want:
+            problems.append(f"{os.path.relpath(manifest, ROOT)}: model_fnv1a64 is not the "
+                            f"checksum of {os.path.basename(model)} ({want})")
+        shipped[want] = os.path.basename(model)
+    variants_path = os.path.join(ROOT, "docs", "results", "ablation", "variants.json")
+    variants = {}
+    if os.path.exists(variants_path):
+        for name, v in json.load(open(variants_path))["variants"].items():
+            variants[v["model_fnv1a64"]] = name
+
+    recorded = sorted(
+        glob.glob(os.path.join(ROOT, "docs", "results", "**", "*.json"), recursive=True) +
+        glob.glob(os.path.join(ROOT, "docs", "planning", "*.json")) +
+        glob.glob(os.path.join(ROOT, "docs", "performance", "*.json")) +
+        glob.glob(os.path.join(ROOT, "scenarios", "certificates", "*.json")))
+    for path in recorded:
+        rel = os.path.relpath(path, ROOT)
+        if rel.endswith(("variants.json", "regeneration.json")):
+            continue
+        d = json.load(open(path))
+        p = d.get("provenance")
+        if not isinstance(p, dict) or not KEYS <= set(p):
+            problems.append(f"{rel}: no provenance with the keys {sorted(KEYS)}")
+            continue
+        allowed = dict(shipped)
+        if "ablation" in rel.split(os.sep):
+            allowed.update(variants)
+        for fnv in sorted(models_named(d, set())):
+            if fnv not in allowed:
+                problems.append(f"{rel}: names model {fnv}, neither a shipped model nor a "
+                                f"recorded variant (regenerate it: scripts/regenerate_results.sh)")
+        if rel.startswith("scenarios"):
+            if "identity" not in d or "method" not in d["identity"]:
+                problems.append(f"{rel}: the certificate names no generator identity")
+
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "doc_tables.py"), "--check"],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        problems += [line for line in r.stderr.splitlines() if "differs" in line or "Error" in line]
+        if not any("differs" in line for line in r.stderr.splitlines()):
+            problems.append("doc_tables.py --check failed: " + r.stderr.strip()[-500:])
+    for line in problems:
+        print("check_recorded: " + line, file=sys.stderr)
+    print(f"check_recorded: {len(recorded)} recorded files, {len(shipped)} shipped models, "
+          f"{len(variants)} variants; {len(problems)} problems", file=sys.stderr)
+    sys.exit(1 if problems else 0)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# Regenerates every recorded result from the shipped models and the committed code: the
+# certificates, the evaluation tables and figures, the planning scenes, the ablation, the
+# benchmarks, the models' recorded quality and the tables and numbers in README.md and docs/.
+#
+# Usage: scripts/regenerate_results.sh [PART ...]   (default: every part, in this order)
+#   certificates  scenarios/certificates/ (scripts/make_certificates.sh)
+#   evaluation    docs/results/*.json, *.md, docs/img/eval_*.png, docs/results.md, and each
+#                 shipped model's recorded quality (its manifest's `evaluation`)
+#   figures       docs/img/family_*.png, docs/img/nn_family_behavior.png
+#   planning      docs/planning/ (every bundled scene; multi-part and certified variants)
+#   ablation      docs/results/ablation/ (variants trained into datasets/ablation/, their
+#                 identities recorded in docs/results/ablation/variants.json)
+#   performance   docs/performance/*.json (Google Benchmark; run alone on the machine)
+#   docs          the generated tables and values of README.md and docs/*.md (scripts/doc_tables.py)
+# Each part's wall time goes to docs/results/regeneration.json. Build first (scripts/build.sh);
+# run on an otherwise idle machine: planning budgets and benchmarks are timed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin=${OBSPACE_BIN:-build/bin/obspace}
+export OBSPACE_BIN=$bin
+parts=("$@")
+[[ ${#parts[@]} -gt 0 ]] || parts=(certificates evaluation figures planning ablation performance docs)
+
+record() {  # record PART SECONDS
+  python3 - "$1" "$2" <<'PY'
+import json, os, subprocess, sys, time
+path = "docs/results/regeneration.json"
+d = json.load(open(path)) if os.path.exists(path) else {"parts": {}}
+# The revision the binary was built from (what made the results), not the checkout's HEAD now.
+prov = json.loads(subprocess.run([os.environ["OBSPACE_BIN"], "models", "--json", "-"],
+                                 capture_output=True, text=True).stdout)["provenance"]
+rev = prov["revision"] + (" (dirty)" if prov["dirty"] else "")
+d["parts"][sys.argv[1]] = {"wall_s": float(sys.argv[2]), "revision": rev,
+                           "date": time.strftime("%Y-%m-%d", time.gmtime())}
+d["command"] = "scripts/regenerate_results.sh PART"
+d["total_wall_s"] = sum(p["wall_s"] for p in d["parts"].values())
+with open(path, "w") as f:
+    json.dump(d, f, indent=2, sort_keys=True)
+    f.write("\n")
+PY
+}
+
+evaluate() {  # evaluate NAME ARGS...: docs/results/NAME.json (and .md)
+  local name=$1
+  shift
+  echo "== evaluate $name" >&2
+  "$bin" evaluate "$@" --seed 1 --json "docs/results/$name.json" \
+    --markdown "docs/results/$name.md" > /dev/null
+}
+
+part_certificates() {
+  scripts/make_certificates.sh
+}
+
+part_evaluation() {
+  local counts
+  for family in motion behavior sensor; do
+    if [[ $family == behavior ]]; then counts=(300 6000 30000); else counts=(100 2000 10000); fi
+    local classical="bb:${counts[0]},bb:${counts[1]},ilp:${counts[0]},ilp:${counts[1]},optimal:${counts[2]},gauss:100"
+    for protocol in paper family; do
+      evaluate "${family}_${protocol}" --family "$family" --protocol "$protocol" \
+        --methods "$classical" --tasks 1000 --truth 100000 \
+        --figure "docs/img/eval_${family}_${protocol}.png" --figure-alpha 0.9
+      evaluate "${family}_${protocol}_nn" --family "$family" --protocol "$protocol" \
+        --methods nn:100 --tasks 1000 --truth 100000
+      python3 scripts/record_model_quality.py "scenarios/models/${family}_${protocol}.obsnn.json" \
+        "docs/results/${family}_${protocol}_nn.json" \
+        "build/bin/obspace evaluate --family $family --protocol $protocol --methods nn:100 --tasks 1000 --truth 100000 --seed 1 --json docs/results/${family}_${protocol}_nn.json"
+    done
+    evaluate "${family}_family_calibrated" --family "$family" --protocol family \
+      --methods nn:100,gauss:100,bb:100,ilp:100 --tasks 1000 --truth 100000 \
+      --calibrate-to 0.99 --calibration-tasks 200
+    local certified=gauss:100,hotelling:100,ilp:100,bb:100,nn:100,tolerance:100,multi:100,multi-gauss:100,multi-nn:100
+    evaluate "${family}_family_certified_conditional" --family "$family" --protocol family \
+      --methods "$certified" --alphas 0.8,0.9,0.95 --tasks 1000 --truth 20000 --certify 0.05
+    evaluate "${family}_family_certified" --family "$family" --protocol family \
+      --methods "$certified" --alphas 0.8,0.9,0.95 --tasks 1000 --truth 20000 --certify 0.05 \
+      --certify-rule marginal
+  done
+  python3 scripts/results_tables.py
+}
+
+part_figures() {
+  for family in motion behavior sensor; do
+    "$bin" sample --family "$family" --n 20000 --png "docs/img/family_$family.png" > /dev/null
+  done
+  "$bin" evaluate --family behavior --protocol family --methods nn:100,ilp:100,gauss:100 \
+    --alphas 0.9 --tasks 1 --instances 1 --truth 20000 --seed 1 \
+    --figure docs/img/nn_family_behavior.png > /dev/null
+}
+
+part_planning() {
+  scripts/planning_results.sh
+  scripts/planning_parts.sh
+  python3 scripts/planning_doc.py
+}
+
+part_ablation() {
+  scripts/ablation.sh
+}
+
+part_performance() {
+  scripts/benchmarks.sh
+}
+
+part_docs() {
+  python3 scripts/doc_tables.py --write
+}
+
+for part in "${parts[@]}"; do
+  if ! declare -F "part_$part" > /dev/null; then
+    echo "regenerate_results.sh: unknown part '$part' (certificates evaluation figures planning ablation performance docs)" >&2
+    exit 2
+  fi
+  start=$SECONDS
+  "part_$part"
+  record "$part" $((SECONDS - start))
+  echo "regenerate_results.sh: $part took $((SECONDS - start)) s" >&2
+done
