@@ -355,15 +355,16 @@ Certificate certify(const CertifyConfig& config, const ProgressFn& progress) {
 
 std::string guaranteeSentence(const Certificate& c) {
   std::ostringstream s;
+  const bool times = c.family_moves && !c.lead_times.empty();
   s << "For a fresh obstacle of family '" << c.family << "' and " << c.samples
     << " fresh visible samples of its position";
   if (c.family_moves)
-    s << (c.lead_times.empty() ? " at the family's sampling time"
-                               : " at one of the certified lead times");
+    s << (times ? " at one of the certified lead times" : " at the family's sampling time");
   s << ", the " << c.method() << " obstacle space of the generator identified here, scaled about "
-    << "each part's centroid by the certified scale of alpha (and of that lead time), holds at "
-       "least alpha of the obstacle's position distribution with probability at least "
-    << 1.0 - c.delta;
+    << (c.method() == "multi" ? "each part's centroid" : "its centroid")
+    << " by the certified scale of alpha" << (times ? " and that lead time" : "")
+    << ", holds at least alpha of the obstacle's position distribution"
+    << (times ? " at that time" : "") << " with probability at least " << 1.0 - c.delta;
   if (c.rule == CertificateRule::kConditional)
     s << "; this holds for this certificate with confidence " << 1.0 - c.confidence_delta
       << " over its calibration draw";
