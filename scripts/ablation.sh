@@ -5,15 +5,20 @@
 # classical yardstick is docs/results/F_family_certified_conditional.json (same seed, tasks,
 # truth and calibration: each method's rows do not depend on the other methods of a run); the
 # final row is the shipped family model; cross_M_on_F is the shipped model of M on family F.
-# About an hour on the 2-core machine (training dominates).
+#
+# Usage: scripts/ablation.sh [shipped] [variants]   (default: both)
+#   shipped   the rows of the shipped models: final_F.json and cross_M_on_F.json (minutes)
+#   variants  the trained variants a*_F.json and variants.json (about 90 minutes on the 2-core
+#             machine: the labelled datasets and training dominate; datasets are kept)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${OBSPACE_BIN:-build/bin/obspace}
 data=datasets/ablation
 models=$data/models
 res=docs/results/ablation
+parts=("$@")
+[[ ${#parts[@]} -gt 0 ]] || parts=(shipped variants)
 mkdir -p "$models" "$res"
-rm -f "$res"/*.json
 
 dataset() {  # dataset NAME FAMILY ARGS...: datasets/ablation/NAME_FAMILY.obsds, once
   local name=$1 family=$2
@@ -53,35 +58,43 @@ row() {  # row NAME FAMILIES DATASET_KIND TRAIN_ARGS...
   done
 }
 
-row a0_paper_recipe "motion sensor behavior" labels200 --steps 3000 --batch 64
-row a1_whiten_quad_mse "motion sensor behavior" labels200 --steps 2000 --batch 64 "${small[@]}" \
-  --input whiten --output quad
-row a2_gauss_prior motion cov200 --steps 0 "${small[@]}" --input whiten --output support
-row a3_whiten_support_coverage motion cov200 --steps 3000 --batch 64 "${small[@]}" \
-  --input whiten --output support
-row a3b_paper_size_net_600_steps motion cov200 --steps 600 --batch 64 --input whiten \
-  --output support
-row a4_scale_inputs motion cov200 --steps 2000 --batch 64 "${small[@]}" --input whiten-scale \
-  --output support
-row a5_1000_instances "motion sensor behavior" cov1000 --steps 2000 --batch 64 "${small[@]}" \
-  --input whiten-scale --output support
-row a6_longer "motion sensor" cov1000 --steps 4000 --batch 128 "${small[@]}" \
-  --input whiten-scale --output support
+part_variants() {
+  rm -f "$res"/a*_*.json "$res/variants.json"
+  row a0_paper_recipe "motion sensor behavior" labels200 --steps 3000 --batch 64
+  row a1_whiten_quad_mse "motion sensor behavior" labels200 --steps 2000 --batch 64 "${small[@]}" \
+    --input whiten --output quad
+  row a2_gauss_prior motion cov200 --steps 0 "${small[@]}" --input whiten --output support
+  row a3_whiten_support_coverage motion cov200 --steps 3000 --batch 64 "${small[@]}" \
+    --input whiten --output support
+  row a3b_paper_size_net_600_steps motion cov200 --steps 600 --batch 64 --input whiten \
+    --output support
+  row a4_scale_inputs motion cov200 --steps 2000 --batch 64 "${small[@]}" --input whiten-scale \
+    --output support
+  row a5_1000_instances "motion sensor behavior" cov1000 --steps 2000 --batch 64 "${small[@]}" \
+    --input whiten-scale --output support
+  row a6_longer "motion sensor" cov1000 --steps 4000 --batch 128 "${small[@]}" \
+    --input whiten-scale --output support
+  write_variants
+}
 
-for family in motion sensor behavior; do
-  echo "== final $family" >&2
-  evaluate "$res/final_$family.json" "$family" 0.8,0.9,0.95
-  for model in motion sensor behavior; do
-    [[ $model == "$family" ]] && continue
-    echo "== cross $model on $family" >&2
-    # Another family's model, measured as it is: its fit check (a guard against exactly this
-    # use) is off, so the transfer is measured rather than refused.
-    evaluate "$res/cross_${model}_on_$family.json" "$family" 0.9 \
-      --nn-model "scenarios/models/${model}_family.obsnn" --nn-other-family --nn-fit-check off
+part_shipped() {
+  rm -f "$res"/final_*.json "$res"/cross_*.json
+  for family in motion sensor behavior; do
+    echo "== final $family" >&2
+    evaluate "$res/final_$family.json" "$family" 0.8,0.9,0.95
+    for model in motion sensor behavior; do
+      [[ $model == "$family" ]] && continue
+      echo "== cross $model on $family" >&2
+      # Another family's model, measured as it is: its fit check (a guard against exactly this
+      # use) is off, so the transfer is measured rather than refused.
+      evaluate "$res/cross_${model}_on_$family.json" "$family" 0.9 \
+        --nn-model "scenarios/models/${model}_family.obsnn" --nn-other-family --nn-fit-check off
+    done
   done
-done
+}
 
-python3 - "${variants[@]}" <<'PY'
+write_variants() {
+  python3 - "${variants[@]}" <<'PY'
 import json, os, sys
 out = {"about": "The ablation's trained variants (not shipped; scripts/ablation.sh remakes them "
                 "into datasets/ablation/): each row's model, its identity and the commands that "
@@ -98,3 +111,12 @@ with open("docs/results/ablation/variants.json", "w") as f:
     json.dump(out, f, indent=2, sort_keys=True)
     f.write("\n")
 PY
+}
+
+for part in "${parts[@]}"; do
+  case $part in
+    shipped) part_shipped ;;
+    variants) part_variants ;;
+    *) echo "ablation.sh: unknown part '$part' (shipped variants)" >&2; exit 2 ;;
+  esac
+done

@@ -13,14 +13,13 @@ python3 - <<'PY'
 import json, subprocess
 path = "docs/performance/bench.json"
 d = json.load(open(path))
-rev = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
-dirty = bool(subprocess.run(["git", "status", "--porcelain"], capture_output=True,
-                            text=True).stdout.strip())
-version = subprocess.run(["build/bin/obspace", "--version"], capture_output=True,
-                         text=True).stdout.split()[-1]
-# The nn benchmarks run the shipped motion models (apps/bench/bench_main.cpp).
-ids = json.loads(subprocess.run(["build/bin/obspace", "models", "--json", "-"], capture_output=True,
-                                text=True).stdout)["identities"]
+# The revision and version the binaries were built from (what made the numbers), not the
+# checkout's HEAD now; the nn benchmarks run the shipped motion models (apps/bench/bench_main.cpp).
+models_json = json.loads(subprocess.run(["build/bin/obspace", "models", "--json", "-"],
+                                        capture_output=True, text=True).stdout)
+built = models_json["provenance"]
+rev, dirty, version = built["revision"], built["dirty"], built["obspace_version"]
+ids = models_json["identities"]
 models = [{"name": n, "fnv1a64": ids[n]["model_fnv1a64"], "family": ids[n]["family"],
            "protocol": ids[n]["protocol"]} for n in ("motion_paper.obsnn", "motion_family.obsnn")]
 d["provenance"] = {"obspace_version": version, "revision": rev, "dirty": dirty,

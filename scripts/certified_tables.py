@@ -8,6 +8,11 @@ row's instance-clustered 95% interval stays below 1 - delta (inconsistent with t
 Usage: scripts/certified_tables.py docs/results/behavior_family_certified_conditional.json ...
        scripts/certified_tables.py --summary [_conditional]   (the compact tables of certificates.md:
        correctness / area over the best single-part method's, families behavior, sensor, motion)
+       scripts/certified_tables.py --shortfalls [_conditional] (the rows below 1 - delta, as a list)
+       scripts/certified_tables.py --areas                    (nn, multi and multi-nn against the
+       best classical and the best single-part method, conditional rule)
+       scripts/certified_tables.py --targets                  (nn's area target, <= 0.90x the
+       best classical method's, and correctness >= 95%, per family: met or missed by how much)
 """
 import json
 import os
@@ -68,7 +73,80 @@ def summary(suffix):
     return "\n".join(out)
 
 
+FAMILIES = ("behavior", "sensor", "motion")
+CLASSICAL = ("gauss", "hotelling", "ilp", "bb", "tolerance")
+
+
+def load(family, suffix):
+    return json.load(open(f"docs/results/{family}_family_certified{suffix}.json"))["rows"]
+
+
+def shortfalls(suffix):
+    n, out, flagged = 0, [], 0
+    for family in FAMILIES:
+        for r in load(family, suffix):
+            n += 1
+            target = 1.0 - r.get("delta", 0.05)
+            flagged += not r.get("consistent", True)
+            if r["correctness"] < target:
+                c = r["correctness_ci95_instances"]
+                out.append(f"- {r['method']}:{r['samples']} on {family} at {r['alpha']:.2f}: "
+                           f"{100 * r['correctness']:.1f}% (by instance, 95% interval "
+                           f"[{100 * c[0]:.1f}, {100 * c[1]:.1f}])"
+                           + ("; **inconsistent with the guarantee**"
+                              if not r.get("consistent", True) else "; consistent with it"))
+    head = (f"{n - len(out)} of {n} rows measured a correctness of at least 95%; "
+            f"{flagged} {'row is' if flagged == 1 else 'rows are'} inconsistent with the guarantee "
+            f"(interval below 95%)" + (":" if out else "."))
+    print("\n".join([head] + out))
+
+
+def areas():
+    print("| family | alpha | best classical | nn / best classical | best single-part | "
+          "multi / best single | multi-nn / best single |")
+    print("|---|---|---|---|---|---|---|")
+    for family in FAMILIES:
+        rows = load(family, "_conditional")
+        by = {(r["method"], round(r["alpha"], 4)): r for r in rows}
+        for a in sorted({round(r["alpha"], 4) for r in rows}):
+            classical = min((by[(m, a)]["mean_area"], m) for m in CLASSICAL if (m, a) in by)
+            single = min((by[(m, a)]["mean_area"], m) for m in SINGLE if (m, a) in by)
+            print(f"| {family} | {a:.2f} | {classical[1]} | "
+                  f"{by[('nn', a)]['mean_area'] / classical[0]:.3f} | {single[1]} | "
+                  f"{by[('multi', a)]['mean_area'] / single[0]:.3f} | "
+                  f"{by[('multi-nn', a)]['mean_area'] / single[0]:.3f} |")
+
+
+def targets(limit=0.90):
+    print("| family | best classical (per alpha) | nn / best classical, 0.80 / 0.90 / 0.95 | "
+          f"area <= {limit:.2f}x | nn correctness | >= 95% |")
+    print("|---|---|---|---|---|---|")
+    for family in FAMILIES:
+        rows = load(family, "_conditional")
+        by = {(r["method"], round(r["alpha"], 4)): r for r in rows}
+        alphas = sorted({round(r["alpha"], 4) for r in rows})
+        ratio, best, correct = [], [], []
+        for a in alphas:
+            classical = min((by[(m, a)]["mean_area"], m) for m in CLASSICAL if (m, a) in by)
+            ratio.append(by[("nn", a)]["mean_area"] / classical[0])
+            best.append(classical[1])
+            correct.append(by[("nn", a)]["correctness"])
+        missed = [(a, r) for a, r in zip(alphas, ratio) if r > limit + 5e-4]
+        area = ("yes" if not missed else "**no**: by " + ", ".join(
+            f"{100 * (r - limit):.1f} points at {a:.2f}" for a, r in missed))
+        names = "/".join(dict.fromkeys(best))
+        print(f"| {family} | {names} | {' / '.join(f'{r:.3f}' for r in ratio)} | {area} | "
+              f"{' / '.join(f'{100 * c:.1f}' for c in correct)}% | "
+              f"{'yes' if min(correct) >= 0.95 else '**no**'} |")
+
+
 if __name__ == "__main__":
+    if sys.argv[1:2] == ["--targets"]:
+        sys.exit(targets())
+    if sys.argv[1:2] == ["--shortfalls"]:
+        sys.exit(shortfalls(sys.argv[2] if len(sys.argv) > 2 else ""))
+    if sys.argv[1:2] == ["--areas"]:
+        sys.exit(areas())
     if sys.argv[1:2] == ["--summary"]:
         print(summary(sys.argv[2] if len(sys.argv) > 2 else ""))
     else:

@@ -8,10 +8,13 @@ recorded_results; docs/architecture.md, "Provenance").
   model it names (provenance.models, and any identity's *model_fnv1a64) is a shipped model, or,
   under docs/results/ablation/, a variant recorded in variants.json.
 - Every certificate names the identity of the generator it was made for.
+- A file listed in scripts/pending_results.json (not yet regenerated, with the reason) is
+  reported, not checked; a listed file that carries a provenance is a problem (drop its entry).
 - The tables and numbers of README.md and docs/ equal their JSON (scripts/doc_tables.py --check).
 
 Usage: check_recorded.py   (exit 1 with one line per problem)
 """
+import fnmatch
 import glob
 import json
 import os
@@ -67,12 +70,22 @@ def main():
         glob.glob(os.path.join(ROOT, "docs", "planning", "*.json")) +
         glob.glob(os.path.join(ROOT, "docs", "performance", "*.json")) +
         glob.glob(os.path.join(ROOT, "scenarios", "certificates", "*.json")))
+    pending = json.load(open(os.path.join(ROOT, "scripts", "pending_results.json")))["pending"]
+    waiting = {}
     for path in recorded:
         rel = os.path.relpath(path, ROOT)
         if rel.endswith(("variants.json", "regeneration.json")):
             continue
         d = json.load(open(path))
         p = d.get("provenance")
+        entry = next((e for e in pending if fnmatch.fnmatch(rel, e["glob"])), None)
+        if entry is not None:
+            if isinstance(p, dict):
+                problems.append(f"{rel}: carries a provenance but is listed as pending in "
+                                f"scripts/pending_results.json ({entry['glob']}): drop the entry")
+            else:
+                waiting.setdefault(entry["glob"], []).append(rel)
+            continue
         if not isinstance(p, dict) or not KEYS <= set(p):
             problems.append(f"{rel}: no provenance with the keys {sorted(KEYS)}")
             continue
@@ -95,6 +108,10 @@ def main():
             problems.append("doc_tables.py --check failed: " + r.stderr.strip()[-500:])
     for line in problems:
         print("check_recorded: " + line, file=sys.stderr)
+    for entry in pending:
+        if entry["glob"] in waiting:
+            print(f"check_recorded: pending, not checked: {len(waiting[entry['glob']])} files "
+                  f"{entry['glob']}: {entry['reason']}", file=sys.stderr)
     print(f"check_recorded: {len(recorded)} recorded files, {len(shipped)} shipped models, "
           f"{len(variants)} variants; {len(problems)} problems", file=sys.stderr)
     sys.exit(1 if problems else 0)

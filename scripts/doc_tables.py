@@ -7,13 +7,15 @@ Three kinds of generated text, each regenerated from what it names:
     e.g. docs/planning/sensor_field.md, less its trailing newline);
   - an inline value `<!--v FILE:EXPR:FORMAT-->TEXT<!--/v-->`: EXPR is a path into the JSON FILE
     (keys separated by dots; `[key=value,...]` picks the first list element whose fields match,
-    `[N]` an index), optionally `PATH / PATH` (a ratio; the second may be `@OTHER.json:PATH`), and
+    `[N]` an index), optionally divided by further terms, `A / B / ...` (a term is a path, a
+    number, or `@OTHER.json:PATH` into another file), and
     FORMAT one of pct0 pct1 pct2 (a share as a percentage), f0..f4 (fixed decimals), c0 (an
     integer with thousands separators), g3 (3 significant digits);
   - whole files: docs/results.md (scripts/results_tables.py --stdout).
 
-Usage: doc_tables.py --check    exit 1, listing every difference (CTest: docs_match_results)
-       doc_tables.py --write    rewrite the generated text in place
+Usage: doc_tables.py --check [DOC ...]   exit 1, listing every difference (CTest: recorded_results)
+       doc_tables.py --write [DOC ...]   rewrite the generated text in place
+       (DOC: a path as listed, e.g. docs/performance.md; default: every document)
 """
 import json
 import os
@@ -22,11 +24,12 @@ import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DOCS = ["README.md"] + sorted(
+DOCS = ["README.md", os.path.join("scenarios", "models", "README.md")] + sorted(
     os.path.join("docs", n) for n in os.listdir(os.path.join(ROOT, "docs")) if n.endswith(".md"))
 WHOLE = {os.path.join("docs", "results.md"): ["python3", "scripts/results_tables.py", "--stdout"]}
 BLOCK = re.compile(r"(<!-- generated: (.+?) -->\n)(.*?)(<!-- end generated -->)", re.S)
-VALUE = re.compile(r"(<!--v (.+?)-->)(.*?)(<!--/v-->)", re.S)
+# Not inside a code span: a doc may quote the syntax as `<!--v ...-->`.
+VALUE = re.compile(r"(?<!`)(<!--v (.+?)-->)(.*?)(<!--/v-->)", re.S)
 _json = {}
 
 
@@ -67,18 +70,23 @@ def walk(node, path, where):
 
 
 def evaluate(spec, where):
-    file, expr, fmt = spec.split(":", 2) if spec.count(":") >= 2 else (None, None, None)
-    if file is None:
+    if spec.count(":") < 2:
         raise ValueError(f"{where}: a value is FILE:EXPR:FORMAT, not '{spec}'")
-    terms = [t.strip() for t in expr.split(" / ")] if " / " in expr else [expr]
+    file, rest = spec.split(":", 1)
+    expr, fmt = rest.rsplit(":", 1)
+    terms = [t.strip() for t in expr.split(" / ")]
     values = []
     for t in terms:
-        if t.startswith("@"):
+        if re.fullmatch(r"[0-9.eE+-]+", t):
+            values.append(float(t))
+        elif t.startswith("@"):
             other, path = t[1:].split(":", 1)
             values.append(walk(load(other), path, where))
         else:
             values.append(walk(load(file), t, where))
-    v = values[0] / values[1] if len(values) == 2 else values[0]
+    v = values[0]
+    for d in values[1:]:
+        v /= d
     return render(v, fmt, where)
 
 
@@ -121,9 +129,13 @@ def main():
     mode = sys.argv[1] if len(sys.argv) > 1 else "--check"
     if mode not in ("--check", "--write"):
         sys.exit(__doc__)
+    only = sys.argv[2:]
+    unknown = [d for d in only if d not in DOCS]
+    if unknown:
+        sys.exit(f"doc_tables: not a generated document: {', '.join(unknown)}")
     failed = 0
     counts = [0, 0]
-    for name in DOCS:
+    for name in (only or DOCS):
         path = os.path.join(ROOT, name)
         old = open(path).read()
         counts[0] += len(BLOCK.findall(old))

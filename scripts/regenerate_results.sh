@@ -5,7 +5,8 @@
 #
 # Usage: scripts/regenerate_results.sh [PART ...]   (default: every part, in this order)
 #   certificates  scenarios/certificates/ (scripts/make_certificates.sh)
-#   evaluation    docs/results/*.json, *.md, docs/img/eval_*.png, docs/results.md, and each
+#   evaluation    docs/results/*.json, *.md, docs/img/eval_*.png, docs/results.md, the README's
+#                 compare table (docs/results/compare_motion_arc.json), and each
 #                 shipped model's recorded quality (its manifest's `evaluation`)
 #   figures       docs/img/family_*.png, docs/img/nn_family_behavior.png
 #   planning      docs/planning/ (every bundled scene; multi-part and certified variants)
@@ -14,7 +15,9 @@
 #   performance   docs/performance/*.json (Google Benchmark; run alone on the machine)
 #   docs          the generated tables and values of README.md and docs/*.md (scripts/doc_tables.py)
 # Each part's wall time goes to docs/results/regeneration.json. Build first (scripts/build.sh);
-# run on an otherwise idle machine: planning budgets and benchmarks are timed.
+# run on an otherwise idle machine: planning budgets and benchmarks are timed. A result knowingly
+# left for later is listed, with the reason, in scripts/pending_results.json (drop its entry once
+# regenerated: scripts/check_recorded.py fails on a listed file that carries a provenance).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${OBSPACE_BIN:-build/bin/obspace}
@@ -53,7 +56,31 @@ part_certificates() {
   scripts/make_certificates.sh
 }
 
-part_evaluation() {
+part_evaluation() {  # the short runs first: the models' recorded quality and the certified tables
+  echo "== compare motion_arc_2000" >&2
+  "$bin" compare --input scenarios/examples/motion_arc_2000.csv \
+    --json docs/results/compare_motion_arc.json > /dev/null
+  local family protocol
+  for family in motion behavior sensor; do
+    for protocol in paper family; do
+      evaluate "${family}_${protocol}_nn" --family "$family" --protocol "$protocol" \
+        --methods nn:100 --tasks 1000 --truth 100000
+      python3 scripts/record_model_quality.py "scenarios/models/${family}_${protocol}.obsnn.json" \
+        "docs/results/${family}_${protocol}_nn.json" \
+        "build/bin/obspace evaluate --family $family --protocol $protocol --methods nn:100 --tasks 1000 --truth 100000 --seed 1 --json docs/results/${family}_${protocol}_nn.json"
+    done
+  done
+  local certified=gauss:100,hotelling:100,ilp:100,bb:100,nn:100,tolerance:100,multi:100,multi-gauss:100,multi-nn:100
+  for family in motion behavior sensor; do
+    evaluate "${family}_family_certified_conditional" --family "$family" --protocol family \
+      --methods "$certified" --alphas 0.8,0.9,0.95 --tasks 1000 --truth 20000 --certify 0.05
+    evaluate "${family}_family_certified" --family "$family" --protocol family \
+      --methods "$certified" --alphas 0.8,0.9,0.95 --tasks 1000 --truth 20000 --certify 0.05 \
+      --certify-rule marginal
+    evaluate "${family}_family_calibrated" --family "$family" --protocol family \
+      --methods nn:100,gauss:100,bb:100,ilp:100 --tasks 1000 --truth 100000 \
+      --calibrate-to 0.99 --calibration-tasks 200
+  done
   local counts
   for family in motion behavior sensor; do
     if [[ $family == behavior ]]; then counts=(300 6000 30000); else counts=(100 2000 10000); fi
@@ -62,21 +89,7 @@ part_evaluation() {
       evaluate "${family}_${protocol}" --family "$family" --protocol "$protocol" \
         --methods "$classical" --tasks 1000 --truth 100000 \
         --figure "docs/img/eval_${family}_${protocol}.png" --figure-alpha 0.9
-      evaluate "${family}_${protocol}_nn" --family "$family" --protocol "$protocol" \
-        --methods nn:100 --tasks 1000 --truth 100000
-      python3 scripts/record_model_quality.py "scenarios/models/${family}_${protocol}.obsnn.json" \
-        "docs/results/${family}_${protocol}_nn.json" \
-        "build/bin/obspace evaluate --family $family --protocol $protocol --methods nn:100 --tasks 1000 --truth 100000 --seed 1 --json docs/results/${family}_${protocol}_nn.json"
     done
-    evaluate "${family}_family_calibrated" --family "$family" --protocol family \
-      --methods nn:100,gauss:100,bb:100,ilp:100 --tasks 1000 --truth 100000 \
-      --calibrate-to 0.99 --calibration-tasks 200
-    local certified=gauss:100,hotelling:100,ilp:100,bb:100,nn:100,tolerance:100,multi:100,multi-gauss:100,multi-nn:100
-    evaluate "${family}_family_certified_conditional" --family "$family" --protocol family \
-      --methods "$certified" --alphas 0.8,0.9,0.95 --tasks 1000 --truth 20000 --certify 0.05
-    evaluate "${family}_family_certified" --family "$family" --protocol family \
-      --methods "$certified" --alphas 0.8,0.9,0.95 --tasks 1000 --truth 20000 --certify 0.05 \
-      --certify-rule marginal
   done
   python3 scripts/results_tables.py
 }
@@ -93,7 +106,6 @@ part_figures() {
 part_planning() {
   scripts/planning_results.sh
   scripts/planning_parts.sh
-  python3 scripts/planning_doc.py
 }
 
 part_ablation() {

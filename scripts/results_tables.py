@@ -120,6 +120,12 @@ def section(out, family, protocol):
                f"time of the classical run {meta['wall_s']:.0f} s (of which sampling "
                f"{meta['sampling_s']:.0f} s)"
                + (f"; of the nn run {meta['nn_wall_s']:.0f} s" if "nn_wall_s" in meta else "") + ".\n")
+    if "provenance" not in meta:
+        out.append(f"**The classical columns of this section were recorded before 0.3.0 and are not "
+                   f"yet regenerated** (`docs/results/{family}_{protocol}.json` has no provenance; "
+                   f"it is listed in `scripts/pending_results.json`). The sections of the same kind "
+                   f"regenerated on today's code equal their earlier records to 2e-15 (the last "
+                   f"bit of mean areas) in every other field.\n")
     out.append(f"Coverage error, mean absolute in pp (range of coverage over tasks in %), few samples:\n")
     out.append(f"| CL | NN ours | NN paper | BB({few}) ours | BB({few}) paper | ILP({few}) ours | ILP({few}) paper | gauss(100) ours |")
     out.append("|---|---|---|---|---|---|---|---|")
@@ -187,11 +193,13 @@ def calibrated(out, family):
             methods.append(r["method"])
     out.append(f"### {family}, family protocol, at equal correctness\n")
     out.append(f"Every method with 100 samples, scaled per alpha about each polygon's centroid so that "
-               f"{100 * data['calibrate']:.0f}% of 200 calibration tasks per alpha (on 20 instances of their own) "
+               f"{100 * data['calibrate']:.0f}% of 200 calibration tasks per alpha (on "
+               f"{data.get('calibration_instances', 20)} instances of their own) "
                f"land above alpha; then the 1000 evaluation tasks per alpha on 50 other instances. "
                f"Wall time {data['wall_s']:.0f} s. Cells: correctness % / coverage error pp / mean area as a ratio "
-               f"to gauss's / scale. nn here is issue 4's family model (paper recipe), measured then; the "
-               f"shipped family models are compared at certified correctness below.\n")
+               f"to gauss's / scale. nn is the shipped family model; this calibration (a quantile "
+               f"over tasks clustered in 20 instances) is not a certificate: the certified comparison "
+               f"is below and in docs/certificates.md.\n")
     out.append("| CL | " + " | ".join(f"{m}(100)" for m in methods) + " |")
     out.append("|---|" + "---|" * len(methods))
     for a in ALPHAS:
@@ -205,8 +213,38 @@ def calibrated(out, family):
     out.append("")
 
 
+def nn_paper():
+    """The paper models on their own obstacle: correctness, error and area ranges over alphas."""
+    print("| family | correctness | mean coverage error | area / BB(few) | area / optimal |")
+    print("|---|---|---|---|---|")
+    for family in ("motion", "behavior", "sensor"):
+        rows, _ = load(family, "paper")
+        p = PAPER[family]
+        nn = [rows[("nn", 100, round(a, 4))] for a in ALPHAS]
+        bb = [rows[("bb", p["few"], round(a, 4))] for a in ALPHAS]
+        opt = [rows[("optimal", p["optimal"], round(a, 4))] for a in ALPHAS]
+        corr = [r["correctness"] for r in nn]
+        err = [r["mae_pp"] for r in nn]
+        to_bb = [r["mean_area"] / b["mean_area"] for r, b in zip(nn, bb)]
+        to_opt = [r["mean_area"] / o["mean_area"] for r, o in zip(nn, opt)]
+        c = (f"{100 * min(corr):.1f}% at every alpha" if min(corr) == max(corr)
+             else f"{100 * min(corr):.1f}-{100 * max(corr):.1f}%")
+        print(f"| {family} | {c} | {min(err):.2f}-{max(err):.2f} pp | "
+              f"{min(to_bb):.2f}-{max(to_bb):.2f} (of BB({p['few']})) | "
+              f"{min(to_opt):.2f}-{max(to_opt):.2f} (of optimal({p['optimal']})) |")
+
+
+def templated(text):
+    """The generated blocks and values of a head or tail template (scripts/doc_tables.py)."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import doc_tables
+    return doc_tables.regenerate("docs/results.md", text)
+
+
 def main():
-    head = open(os.path.join(RES, "README.head.md")).read()
+    if "--nn-paper" in sys.argv[1:]:
+        return nn_paper()
+    head = templated(open(os.path.join(RES, "README.head.md")).read())
     out = [head]
     for protocol in ("paper", "family"):
         out.append(f"## {protocol} protocol\n")
@@ -216,7 +254,7 @@ def main():
                 calibrated(out, family)
     tail = os.path.join(RES, "README.tail.md")
     if os.path.exists(tail):
-        out.append(open(tail).read())
+        out.append(templated(open(tail).read()))
     text = "\n".join(out) + "\n"
     if "--stdout" in sys.argv[1:]:  # scripts/doc_tables.py --check compares it with the file
         sys.stdout.write(text)

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/cli_run.hpp"
+#include "support/comparable.hpp"
 
 namespace {
 
@@ -352,33 +353,10 @@ namespace {
 // compare, evaluate and plan (a first-solution planner), and evaluate and plan do not depend on
 // the thread count. Timing fields are the only ones allowed to differ, and `command` (the
 // command line, which names the thread count).
+// Outputs compared with the run-specific fields masked: the one shared list
+// (scripts/run_specific_fields.json: timings, and the provenance's command line and revision).
 std::string withoutTiming(const std::string& text) {
-  static const std::set<std::string> timing = {"ms",
-                                               "mean_ms",
-                                               "sampling_s",
-                                               "wall_s",
-                                               "plan_ms_mean",
-                                               "motion_checks_per_s",
-                                               "validity_checks_per_s",
-                                               "command"};
-  std::function<void(nlohmann::json&)> strip = [&](nlohmann::json& j) {
-    if (j.is_object()) {
-      for (auto it = j.begin(); it != j.end();) {
-        if (timing.count(it.key()) != 0) {
-          it = j.erase(it);
-        } else {
-          strip(*it);
-          ++it;
-        }
-      }
-    } else if (j.is_array()) {
-      for (auto& e : j)
-        strip(e);
-    }
-  };
-  nlohmann::json j = nlohmann::json::parse(text);
-  strip(j);
-  return j.dump(1);
+  return obspace::test::comparable(text);
 }
 
 }  // namespace

@@ -41,6 +41,9 @@ TEST_P(ShippedModel, ReproducesItsRecordedQuality) {
   std::ifstream in(model.string() + ".json");
   ASSERT_TRUE(in) << model << ".json";
   const nlohmann::json manifest = nlohmann::json::parse(in);
+  ASSERT_TRUE(manifest.contains("evaluation"))
+      << model << ".json records no evaluation (calibrate and qualify rewrite the manifest): run "
+      << "scripts/regenerate_results.sh evaluation";
   const nlohmann::json& recorded = manifest.at("evaluation");
 
   scenarios::EvaluationConfig c;
