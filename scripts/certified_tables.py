@@ -101,16 +101,25 @@ def shortfalls(suffix):
     print("\n".join([head] + out))
 
 
+def by_method_alpha(rows):
+    """Rows keyed by (method, alpha), and the sorted alphas."""
+    return ({(r["method"], round(r["alpha"], 4)): r for r in rows},
+            sorted({round(r["alpha"], 4) for r in rows}))
+
+
+def least_area(by, methods, a):
+    """(mean area, method) of the smallest of methods at alpha a."""
+    return min((by[(m, a)]["mean_area"], m) for m in methods if (m, a) in by)
+
+
 def areas():
     print("| family | alpha | best classical | nn / best classical | best single-part | "
           "multi / best single | multi-nn / best single |")
     print("|---|---|---|---|---|---|---|")
     for family in FAMILIES:
-        rows = load(family, "_conditional")
-        by = {(r["method"], round(r["alpha"], 4)): r for r in rows}
-        for a in sorted({round(r["alpha"], 4) for r in rows}):
-            classical = min((by[(m, a)]["mean_area"], m) for m in CLASSICAL if (m, a) in by)
-            single = min((by[(m, a)]["mean_area"], m) for m in SINGLE if (m, a) in by)
+        by, alphas = by_method_alpha(load(family, "_conditional"))
+        for a in alphas:
+            classical, single = least_area(by, CLASSICAL, a), least_area(by, SINGLE, a)
             print(f"| {family} | {a:.2f} | {classical[1]} | "
                   f"{by[('nn', a)]['mean_area'] / classical[0]:.3f} | {single[1]} | "
                   f"{by[('multi', a)]['mean_area'] / single[0]:.3f} | "
@@ -122,12 +131,10 @@ def targets(limit=0.90):
           f"area <= {limit:.2f}x | nn correctness | >= 95% |")
     print("|---|---|---|---|---|---|")
     for family in FAMILIES:
-        rows = load(family, "_conditional")
-        by = {(r["method"], round(r["alpha"], 4)): r for r in rows}
-        alphas = sorted({round(r["alpha"], 4) for r in rows})
+        by, alphas = by_method_alpha(load(family, "_conditional"))
         ratio, best, correct = [], [], []
         for a in alphas:
-            classical = min((by[(m, a)]["mean_area"], m) for m in CLASSICAL if (m, a) in by)
+            classical = least_area(by, CLASSICAL, a)
             ratio.append(by[("nn", a)]["mean_area"] / classical[0])
             best.append(classical[1])
             correct.append(by[("nn", a)]["correctness"])
