@@ -24,7 +24,7 @@ target_include_directories(obspace_tests PRIVATE ${PROJECT_SOURCE_DIR}/obstacle_
 gtest_discover_tests(obspace_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 add_executable(obspace_planning_tests test_planning.cpp test_spacetime.cpp test_scene.cpp
-                                      test_runner.cpp test_fixed_wing.cpp
+                                      test_runner.cpp test_fixed_wing.cpp test_tubes.cpp
                                       test_concurrency.cpp test_workers.cpp)
 target_link_libraries(obspace_planning_tests PRIVATE obspace::experiments obspace_test_support
                                                      GTest::gtest_main obspace_warnings)

@@ -395,6 +395,36 @@ TEST(Cli, SameSeedSameJsonWhateverTheThreadCount) {
   EXPECT_NE(j1.find("path_length_mean"), std::string::npos);
 }
 
+// With an iteration budget an optimising planner (STRRTstar, which improves its arrival until the
+// budget ends) gives the same plans for any flight-thread count and on a rerun; each run uses its
+// whole budget; the JSON says which budget it used; --time switches back to the wall clock.
+TEST(Cli, IterationBudgetPlansDoNotDependOnThreadsOrReruns) {
+  const std::string scene = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_moving_fw.yaml";
+  const std::string pl = "plan --scene " + scene +
+                         " --methods bb,gauss --repetitions 2 --episodes 3 --iterations 3000 "
+                         "--json - --threads ";
+  const Result p1 = run(pl + "1"), p2 = run(pl + "2"), p2b = run(pl + "2");
+  ASSERT_EQ(p1.code, 0) << p1.err;
+  ASSERT_EQ(p2.code, 0) << p2.err;
+  const std::string j1 = withoutTiming(p1.out);
+  EXPECT_EQ(j1, withoutTiming(p2.out));
+  EXPECT_EQ(j1, withoutTiming(p2b.out));
+  const nlohmann::json j = nlohmann::json::parse(p1.out);
+  EXPECT_EQ(j["budget"], nlohmann::json({{"iterations", 3000}}));
+  for (const auto& row : j["rows"]) {
+    EXPECT_EQ(row["iterations_mean"], 3000.0) << row["method"];
+    EXPECT_EQ(row["time_limited_runs"], 0) << row["method"];
+    EXPECT_GT(row["motion_checks_mean"].get<double>(), 0.0) << row["method"];
+  }
+  const Result timed = run("plan --scene " + scene +
+                           " --methods gauss --repetitions 1 --episodes 1 --time 0.2 --json -");
+  ASSERT_EQ(timed.code, 0) << timed.err;
+  EXPECT_EQ(nlohmann::json::parse(timed.out)["budget"], nlohmann::json({{"seconds", 0.2}}));
+  expectCleanError("plan --scene " + scene + " --iterations 10 --time 1",
+                   "give one planner budget");
+  expectCleanError("plan --scene " + scene + " --iterations 0", "--iterations");
+}
+
 // A worker that throws (here an nn task with more samples than the model serves, found only
 // inside evaluate's pool) stops the run with that error and exit code 2, one line on stderr.
 TEST(Cli, AWorkerErrorStopsTheRunCleanly) {

@@ -291,13 +291,17 @@ struct Corridor {
     ss->addStartState(s0);
     ss->setGoal(std::make_shared<SpaceTimeGoal>(si, extent, start, goal, 0.5, seeds));
   }
-  // Arrival time of the planner's solution after `seconds` (infinity if none).
-  double solve(const ob::PlannerPtr& planner, double seconds, std::uint64_t seed) {
+  // Arrival time of the planner's solution after `iterations` evaluations of its termination
+  // condition (an iteration budget: the same on any machine; infinity if none).
+  double solve(const ob::PlannerPtr& planner, std::uint64_t iterations, std::uint64_t seed) {
     seeds->reset(seed);
     ss->clear();
     ss->setPlanner(planner);
     ss->setup();
-    if (!ss->solve(seconds) || !ss->haveExactSolutionPath())
+    std::uint64_t used = 0;
+    const ob::PlannerTerminationCondition budget(
+        [&used, iterations] { return ++used > iterations; });
+    if (!ss->solve(budget) || !ss->haveExactSolutionPath())
       return std::numeric_limits<double>::infinity();
     const og::PathGeometric& path = ss->getSolutionPath();
     return path.getState(path.getStateCount() - 1)
@@ -313,9 +317,9 @@ TEST(FixedWing, STRRTstarConvergesToTheAnalyticArrivalTime) {
     auto st = std::make_shared<STRRTstar>(si, SpaceTimeView(*si->getStateSpace()),
                                           SpeedBounds{0.0, 10.0});
     st->setSeed(static_cast<std::uint32_t>(seed));
-    const double arrival = c.solve(st, 3.0, seed);
+    const double arrival = c.solve(st, 100000, seed);
     auto rrt = std::make_shared<og::RRT>(si);
-    const double first = c.solve(rrt, 3.0, seed);
+    const double first = c.solve(rrt, 100000, seed);
     std::cerr << "corridor seed " << seed << ": STRRTstar " << arrival << " s, RRT " << first
               << " s, optimum " << Corridor::kOptimum << " s\n";
     EXPECT_GE(arrival, Corridor::kOptimum - 0.02);  // sound: never faster than possible

@@ -67,6 +67,12 @@ TEST(Mpi, ShardedCommandsWriteTheOutputsOfOneProcessForOneTwoAndThreeRanks) {
       {"plan",
        "plan --scene " + kScene + " --methods nn,gauss --repetitions 5 --threads 1 --json out.json",
        "out.json", true},
+      // An optimising planner on an iteration budget: the same plans on any number of ranks.
+      {"plan-strrtstar",
+       "plan --scene " + std::string(OBSPACE_SOURCE_DIR) +
+           "/tests/data/scene_moving_fw.yaml --methods bb,gauss --repetitions 3 --episodes 2 "
+           "--iterations 2000 --threads 1 --json out.json",
+       "out.json", true},
   };
   for (const Command& c : commands) {
     std::string alone;

@@ -21,7 +21,7 @@ alpha: 0.9
 world: {x: [-10, 10], y: [-6, 6]}
 ego: {start: [-9, 0], goal: [9, 0], speed: 2, separation: 0.4, acceleration: 2, goal_tolerance: 0.3}
 time: {horizon: 40, slice: 40}
-planner: {name: RRTConnect, time: 0.5, repetitions: 2}
+planner: {name: RRTConnect, iterations: 20000, repetitions: 2}
 episodes: 4
 obstacles:
   - {family: sensor, instance: 3, position: [-3, 0.5], visible: 60}
@@ -57,6 +57,12 @@ TEST(Scene, ValidSceneLoads) {
   EXPECT_DOUBLE_EQ(s.alpha, 0.9);
   EXPECT_DOUBLE_EQ(s.start.x(), -9.0);
   EXPECT_EQ(s.repetitions, 2);
+  EXPECT_EQ(s.plan_iterations, 20000u);
+  EXPECT_EQ(budgetText(s), "20000 iterations");
+  const Scene timed = loadScene(write(replaced(kValid, "iterations: 20000", "time: 1.5")));
+  EXPECT_EQ(timed.plan_iterations, 0u);
+  EXPECT_DOUBLE_EQ(timed.plan_time, 1.5);
+  EXPECT_EQ(budgetText(timed), "1.5 s");
   ASSERT_EQ(s.obstacles.size(), 1u);
   EXPECT_EQ(s.obstacles[0].family, "sensor");
   EXPECT_EQ(s.obstacles[0].visible, 60);
@@ -75,6 +81,7 @@ TEST(Scene, BundledScenesLoad) {
     if (s.fixedWing() && s.moving()) {
       EXPECT_EQ(s.planner, "STRRTstar") << name;
     }
+    EXPECT_GT(s.plan_iterations, 0u) << name << ": bundled scenes plan on iteration budgets";
   }
 }
 
@@ -93,6 +100,13 @@ TEST(Scene, BadScenesNameTheKey) {
       {replaced(kValid, "goal: [9, 0]", "goal: [90, 0]"), "ego.goal: lies outside the world"},
       {replaced(kValid, "x: [-10, 10]", "x: [10, -10]"), "world.x: must be [low, high]"},
       {replaced(kValid, "name: RRTConnect", "name: PRM"), "planner.name: unknown planner 'PRM'"},
+      {replaced(kValid, "iterations: 20000", "iterations: 20000, time: 1"),
+       "planner: give one budget: iterations"},
+      {replaced(kValid, "iterations: 20000, ", ""), "planner: give one budget: iterations"},
+      {replaced(kValid, "iterations: 20000", "iterations: 0"),
+       "planner.iterations: 0 is out of range"},
+      {replaced(kValid, "iterations: 20000", "iterations: 10.5"),
+       "planner.iterations: must be a whole"},
       {replaced(kValid, "repetitions: 2", "repetitions: 2.5"),
        "planner.repetitions: must be a whole"},
       {replaced(kValid, "family: sensor", "family: weather"), "obstacles[0].family"},

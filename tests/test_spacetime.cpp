@@ -231,7 +231,8 @@ TEST(SpaceTime, MotionValidatorFindsTheLastValidFraction) {
   b[0] = 10, b[1] = 0, b[2] = 14.0;  // 10 m in 12 s: within the 1 m/s bound
   std::pair<ompl::base::State*, double> last(last_state.get(), -1.0);
   EXPECT_FALSE(motion->checkMotion(a.get(), b.get(), last));
-  const double expected = (4.0 - r / std::cos(std::numbers::pi / 16)) / 10.0;
+  // The disc is checked exactly (tubes.hpp): contact when the centre is r before the face at 4.
+  const double expected = (4.0 - r) / 10.0;
   EXPECT_GT(last.second, 0.0);
   EXPECT_LT(last.second, 1.0);
   EXPECT_NEAR(last.second, expected, 1e-6);

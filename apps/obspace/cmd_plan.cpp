@@ -25,7 +25,16 @@ struct PlanArgs {
   std::string methods = joinList(planning::PlanOptions{}.methods);
   std::vector<std::string> certificates;  ///< --certificate files
   std::string planner;                    ///< --planner: overrides the scene's
+  std::uint64_t iterations = 0;           ///< --iterations: overrides the scene's budget
+  double seconds = 0.0;                   ///< --time: overrides the scene's budget
 };
+
+// The planner budget as the JSON says it: {"iterations": N} or {"seconds": S}.
+nlohmann::json budgetJson(const planning::Scene& s) {
+  if (s.plan_iterations > 0)
+    return {{"iterations", s.plan_iterations}};
+  return {{"seconds", s.plan_time}};
+}
 
 // A number, or null when the row has nothing to measure it on (never 0 in its place).
 nlohmann::json valueOrNull(bool have, double value) {
@@ -47,6 +56,10 @@ nlohmann::json rowJson(const planning::MethodResult& m, const Identity& identity
           {"not_flyable", m.not_flyable},
           {"not_flyable_max_tracking_error_m",
            valueOrNull(m.not_flyable > 0, m.unflyable_tracking_error)},
+          {"iterations_mean", m.iterations_mean},
+          {"validity_checks_mean", m.state_checks_mean},
+          {"motion_checks_mean", m.motion_checks_mean},
+          {"time_limited_runs", m.time_limited},
           {"plan_ms_mean", m.plan_ms_mean},
           {"validity_checks_per_s", m.checks_per_second},
           {"motion_checks_per_s", m.motion_checks_per_second},
@@ -90,7 +103,7 @@ nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args,
           {"space_time", r.moving},
           {"ego_model", r.scene.fixedWing() ? "fixed_wing" : "holonomic"},
           {"planner", r.scene.planner},
-          {"plan_time_s", r.scene.plan_time},
+          {"budget", budgetJson(r.scene)},
           {"seed", args.options.seed},
           {"rows", rows},
           {"provenance", prov}};
@@ -100,7 +113,7 @@ std::string reportMarkdown(const planning::PlanReport& r, const nlohmann::json& 
   std::ostringstream s;
   char buf[512];
   s << "Scene `" << r.scene.name << "`: alpha = " << r.scene.alpha << ", planner "
-    << r.scene.planner << " (" << r.scene.plan_time << " s), "
+    << r.scene.planner << " (" << planning::budgetText(r.scene) << " per run), "
     << (r.moving ? "space-time" : "planar") << ", "
     << (r.scene.fixedWing() ? "fixed-wing ego (Dubins)" : "holonomic ego") << ".\n\n";
   s << "| method | solved | flown length [m] | vs bb | arrival [s] | vs bb | plan [ms] | "
@@ -157,6 +170,13 @@ std::string reportMarkdown(const planning::PlanReport& r, const nlohmann::json& 
                     m.method.c_str(), m.not_flyable, m.unflyable_tracking_error);
       reasons += buf;
     }
+    if (m.time_limited > 0) {
+      std::snprintf(buf, sizeof buf,
+                    "- %s: %d run(s) stopped at the %.0f s safety limit before their iteration "
+                    "budget: this row depends on the machine\n",
+                    m.method.c_str(), m.time_limited, planning::kIterationTimeLimit);
+      reasons += buf;
+    }
   }
   if (!reasons.empty())
     s << "\n" << reasons;
@@ -174,6 +194,14 @@ int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
     scene.planner = args.planner;
     if (const std::string error = planning::plannerMismatch(scene); !error.empty())
       throw InvalidInput("--planner: " + error);
+  }
+  if (args.iterations > 0 && args.seconds > 0.0)
+    throw InvalidInput("--iterations and --time: give one planner budget");
+  if (args.iterations > 0) {
+    scene.plan_iterations = args.iterations;
+  } else if (args.seconds > 0.0) {
+    scene.plan_iterations = 0;
+    scene.plan_time = args.seconds;
   }
   // Spaces are built one at a time: one LibTorch thread, and nn's spaces do not depend on the
   // machine's core count or on how mpirun binds the ranks.
@@ -218,6 +246,14 @@ Subcommand addPlan(CLI::App& parent, const Context& context) {
                   "planner instead of the scene's planner.name (RRT, RRTConnect, RRTstar, "
                   "STRRTstar)");
   sub->add_option("--methods", a->methods, "comma-separated generators")->capture_default_str();
+  sub->add_option("--iterations", a->iterations,
+                  "planner budget per run in iterations, the same on every machine, instead of "
+                  "the scene's planner.iterations or planner.time")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1000000000}));
+  sub->add_option("--time", a->seconds,
+                  "planner budget per run in seconds of wall clock (results then depend on the "
+                  "machine) instead of the scene's")
+      ->check(CLI::Range(1e-3, 600.0));
   sub->add_option("--certificate", a->certificates,
                   "scale a method's spaces by this certificate (obspace certify) for every "
                   "obstacle of its family; repeatable");

@@ -314,9 +314,9 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
   cairo_move_to(cr, 20, 26);
   char head[512];
   std::snprintf(head, sizeof head,
-                "%s: alpha %.2f, %s, %s %.1f s; grey: true obstacle tracks of %zu flights",
+                "%s: alpha %.2f, %s, %s %s; grey: true obstacle tracks of %zu flights",
                 s.name.c_str(), s.alpha, r.moving ? "space-time" : "planar", s.planner.c_str(),
-                s.plan_time, r.example_tracks.size());
+                planning::budgetText(s).c_str(), r.example_tracks.size());
   cairo_show_text(cr, head);
   const double w = s.x1 - s.x0, h = s.y1 - s.y0;
   const double scale =

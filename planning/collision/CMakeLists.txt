@@ -7,6 +7,7 @@ obspace_add_library(collision SOURCES
   src/dubins.cpp
   src/shapes.cpp
   src/spacetime.cpp
+  src/tubes.cpp
   src/strrtstar.cpp
 )
 target_link_libraries(obspace_collision PUBLIC obspace::obstacle_space fcl obspace_ompl)

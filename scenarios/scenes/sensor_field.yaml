@@ -15,7 +15,7 @@ time:
   slice: 60               # s (static scene: one space per obstacle)
 planner:
   name: RRTstar
-  time: 1                 # s per run (RRT* refines its path until then)
+  iterations: 10000     # iterations per run (RRT* refines its path until then)
   repetitions: 10
 episodes: 100             # flights per solved plan
 obstacles:

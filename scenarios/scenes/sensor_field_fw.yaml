@@ -20,7 +20,7 @@ time:
   control_step: 0.005     # s: the guidance looks 0.0625 s ahead (10% of the 1.25 m planned radius)
 planner:
   name: RRTConnect        # RRT* needs a symmetric space; Dubins curves are not
-  time: 2                 # s per run
+  iterations: 100000    # iterations per run at most (RRTConnect stops at its first path)
   repetitions: 10
 episodes: 100             # flights per solved plan
 obstacles:

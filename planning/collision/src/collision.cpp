@@ -1,4 +1,5 @@
 #include <obspace/collision/collision.hpp>
+#include <obspace/collision/dubins.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
 #include <algorithm>
@@ -235,6 +236,8 @@ PlaneView::PlaneView(const ompl::base::StateSpace& space) : xy_(planeProjection(
   // Dubins or Reeds-Shepp, alone or as a compound's first component: the plane component's own
   // distance is the length of its curve.
   const int depth = planeDepth(space, plane);
+  dubins_ = dynamic_cast<const DubinsSpace*>(plane);
+  depth_ = depth;
   length_ = [plane, depth](const ob::State* a, const ob::State* b) {
     return plane->distance(planeState(a, depth), planeState(b, depth));
   };
@@ -244,6 +247,10 @@ PlaneView::PlaneView(PlaneProjection xy, PlanarLength length)
     : xy_(std::move(xy)), length_(std::move(length)) {
   if (!xy_)
     throw InvalidInput("PlaneView needs a projection");
+}
+
+const ompl::base::State* PlaneView::planeStateOf(const ompl::base::State* s) const {
+  return planeState(s, depth_);
 }
 
 double PlaneView::length(const ompl::base::State* a, const ompl::base::State* b) const {
@@ -268,6 +275,67 @@ double chordDeviation(double s, double c) {
   return 0.5 * std::sqrt(std::max(0.0, s * s - c * c));
 }
 
+namespace {
+
+// Pieces of a Dubins path: one per straight segment, and each arc cut into the fewest equal
+// pieces whose chordDeviation is within max_deviation (or that are at most 2 max_deviation long,
+// whose bound is then within it too). The arcs' points are stepped by one rotation about their
+// centre. end: the path's end as the state gives it.
+CurvePieces cutDubins(const DubinsCurve& path, const Point2& end, double max_deviation) {
+  CurvePieces out;
+  const double total = path.length();
+  if (!std::isfinite(total))
+    throw InvalidInput("cutCurve: the motion's length is not finite");
+  Point2 p(path.x, path.y);
+  double h = path.heading, s = 0.0;
+  out.fractions = {0.0};
+  out.points = {p};
+  auto push = [&](const Point2& q, double piece) {
+    out.deviations.push_back(chordDeviation(piece, (q - out.points.back()).norm()));
+    out.fractions.push_back(total > 0.0 ? std::min(1.0, s / total) : 1.0);
+    out.points.push_back(q);
+  };
+  for (int i = 0; i < 3; ++i) {
+    const double phi = path.word.lengths[i], len = path.rho * phi;
+    if (!(len > 0.0))
+      continue;
+    if (path.word.turns[i] == DubinsWord::straight) {
+      p += len * Point2(std::cos(h), std::sin(h));
+      s += len;
+      push(p, len);
+      continue;
+    }
+    const double k = path.word.turns[i];  // +1 left, -1 right
+    auto bound = [&](int n) {
+      return chordDeviation(len / n, 2.0 * path.rho * std::sin(0.5 * phi / n));
+    };
+    int n = 1;
+    while (n < 4096 && bound(n) > max_deviation && len / n > 2.0 * max_deviation)
+      ++n;
+    const Point2 centre = p + path.rho * k * Point2(-std::sin(h), std::cos(h));
+    const Eigen::Rotation2Dd step(k * phi / n);
+    Point2 v = p - centre;
+    for (int j = 0; j < n; ++j) {
+      v = step * v;
+      s += len / n;
+      push(centre + v, len / n);
+    }
+    p = out.points.back();
+    h += k * phi;
+  }
+  // Close on the state's own end (rounding aside, the last point is already there).
+  if (out.points.size() == 1) {
+    out.fractions.push_back(1.0), out.points.push_back(end), out.deviations.push_back(0.0);
+  } else {
+    out.deviations.back() += (end - out.points.back()).norm();
+    out.points.back() = end;
+    out.fractions.back() = 1.0;
+  }
+  return out;
+}
+
+}  // namespace
+
 CurvePieces cutCurve(const ompl::base::SpaceInformation& si, const PlaneView& view,
                      const ompl::base::State* s1, const ompl::base::State* s2,
                      double max_deviation) {
@@ -281,6 +349,9 @@ CurvePieces cutCurve(const ompl::base::SpaceInformation& si, const PlaneView& vi
     out.fractions.push_back(1.0), out.points.push_back(b), out.deviations.push_back(0.0);
     return out;
   }
+  if (view.dubins() != nullptr)
+    return cutDubins(view.dubins()->curve(view.planeStateOf(s1), view.planeStateOf(s2)), b,
+                     max_deviation);
   const double total = view.length(s1, s2);
   if (!std::isfinite(total))
     throw InvalidInput("cutCurve: the motion's length is not finite");

@@ -130,9 +130,33 @@ DubinsSpace::DubinsSpace(double turning_radius) : ob::DubinsStateSpace(turning_r
 DubinsWord DubinsSpace::word(const ob::State* a, const ob::State* b) const {
   const auto* s1 = a->as<StateType>();
   const auto* s2 = b->as<StateType>();
+  // A motion check asks for the same pair's word several times (its length, then its pieces):
+  // each thread keeps its last answer (a pure memo: the same inputs give the same word).
+  thread_local struct {
+    std::array<double, 7> key{};
+    DubinsWord word;
+    bool valid = false;
+  } last;
+  const std::array<double, 7> key{s1->getX(), s1->getY(),   s1->getYaw(), s2->getX(),
+                                  s2->getY(), s2->getYaw(), rho_};
+  if (last.valid && last.key == key)
+    return last.word;
   const double dx = s2->getX() - s1->getX(), dy = s2->getY() - s1->getY();
   const double th = std::atan2(dy, dx);
-  return shortestDubins(std::hypot(dx, dy) / rho_, s1->getYaw() - th, s2->getYaw() - th);
+  last.word = shortestDubins(std::hypot(dx, dy) / rho_, s1->getYaw() - th, s2->getYaw() - th);
+  last.key = key;
+  last.valid = true;
+  return last.word;
+}
+
+Point2 DubinsCurve::at(double s) const {
+  const Pose p = follow({0.0, 0.0, heading}, word, s / rho);
+  return {x + rho * p.x, y + rho * p.y};
+}
+
+DubinsCurve DubinsSpace::curve(const ob::State* a, const ob::State* b) const {
+  const auto* s = a->as<StateType>();
+  return {s->getX(), s->getY(), s->getYaw(), rho_, word(a, b)};
 }
 
 double DubinsSpace::distance(const ob::State* a, const ob::State* b) const {

@@ -173,8 +173,6 @@ ConvexPolygon sliceCrossSection(const ConvexPolygon& a, const ConvexPolygon& b, 
 
 namespace {
 
-// The field's FCL shapes, after checking its arguments: one tube per pair of consecutive slices of
-// a moving obstacle, one prism over all time for a static one.
 using SliceMatches = std::vector<std::vector<std::vector<std::pair<std::size_t, std::size_t>>>>;
 
 // matchParts of every pair of consecutive slices of every obstacle.
@@ -188,25 +186,25 @@ SliceMatches allMatches(const std::vector<MovingObstacle>& obstacles) {
   return out;
 }
 
-std::vector<std::shared_ptr<fcl::CollisionGeometryd>> tubes(
-    const std::vector<MovingObstacle>& obstacles, const SliceMatches& matches, double radius,
-    double time_scale, double horizon) {
+// The field's tubes, after checking its arguments: one per matched pair of parts of consecutive
+// slices of a moving obstacle, one over all time per part of a static one.
+std::vector<TubeSpec> tubes(const std::vector<MovingObstacle>& obstacles,
+                            const SliceMatches& matches, double radius, double time_scale,
+                            double horizon) {
   if (!(radius > 0.0) || !std::isfinite(radius))
     throw InvalidInput("separation radius must be > 0");
   if (!(time_scale > 0.0) || !std::isfinite(time_scale))
     throw InvalidInput("time scale must be > 0");
   if (!(horizon > 0.0) || !std::isfinite(horizon))
     throw InvalidInput("planning horizon must be > 0");
-  std::vector<std::shared_ptr<fcl::CollisionGeometryd>> shapes;
-  // Static obstacles span a little beyond [0, horizon] so boundary times are covered.
-  const double z0 = -time_scale * horizon, z1 = 2.0 * time_scale * horizon;
+  std::vector<TubeSpec> out;
   for (std::size_t n = 0; n < obstacles.size(); ++n) {
     const MovingObstacle& o = obstacles[n];
     if (o.spaces.empty() || o.spaces.size() != std::max<std::size_t>(o.times.size(), 1))
       throw InvalidInput("moving obstacle: one space per time needed");
     if (o.spaces.size() == 1) {
       for (const ConvexPolygon& part : o.spaces[0].parts())
-        shapes.push_back(makePrism(part, z0, z1));
+        out.push_back(TubeSpec::fixed(part));
       continue;
     }
     for (std::size_t k = 0; k + 1 < o.times.size(); ++k) {
@@ -216,13 +214,22 @@ std::vector<std::shared_ptr<fcl::CollisionGeometryd>> tubes(
     if (o.times.front() > 0.0 || o.times.back() < horizon)
       throw InvalidInput("moving obstacle: its times must cover [0, horizon]");
     for (std::size_t k = 0; k + 1 < o.times.size(); ++k) {
-      for (const auto& [i, j] : matches[n][k]) {
-        shapes.push_back(makeSliceHull(o.spaces[k].parts()[i], o.times[k] * time_scale,
-                                       o.spaces[k + 1].parts()[j], o.times[k + 1] * time_scale));
-      }
+      for (const auto& [i, j] : matches[n][k])
+        out.push_back(
+            {o.spaces[k].parts()[i], o.spaces[k + 1].parts()[j], o.times[k], o.times[k + 1]});
     }
   }
-  return shapes;
+  return out;
+}
+
+// Time buckets of the field's index: about one per slice interval of its finest obstacle.
+std::size_t bucketCount(const std::vector<MovingObstacle>& obstacles, double horizon) {
+  double finest = horizon;
+  for (const MovingObstacle& o : obstacles) {
+    for (std::size_t k = 0; k + 1 < o.times.size(); ++k)
+      finest = std::min(finest, o.times[k + 1] - o.times[k]);
+  }
+  return static_cast<std::size_t>(std::clamp(std::ceil(horizon / finest), 1.0, 4096.0));
 }
 
 }  // namespace
@@ -255,16 +262,13 @@ SpaceTimeField::SpaceTimeField(const std::vector<MovingObstacle>& obstacles, dou
       horizon_(horizon),
       obstacles_(obstacles),
       matches_(allMatches(obstacles)),
-      shapes_(tubes(obstacles, matches_, radius, time_scale, horizon)) {}
+      tubes_(tubes(obstacles, matches_, radius, time_scale, horizon), horizon,
+             bucketCount(obstacles, horizon)) {}
 
 SpaceTimeField::~SpaceTimeField() = default;
 
 bool SpaceTimeField::isFree(const Point2& p, double t) const {
-  // The disc at one instant: a cylinder one millisecond thick.
-  const double thickness = 1e-3 * time_scale_;
-  fcl::CollisionObjectd ego(std::make_shared<fcl::Cylinderd>(radius_, thickness),
-                            fcl::Transform3d(Eigen::Translation3d(p.x(), p.y(), t * time_scale_)));
-  return !shapes_.hits(ego);
+  return !tubes_.hits(p, t, p, t, radius_);
 }
 
 bool SpaceTimeField::isSegmentFree(const Point2& a, double ta, const Point2& b, double tb,
@@ -273,9 +277,19 @@ bool SpaceTimeField::isSegmentFree(const Point2& a, double ta, const Point2& b, 
     throw InvalidInput("space-time segment must go forward in time");
   if (!(margin >= 0.0))
     throw InvalidInput("space-time segment margin must be >= 0");
-  fcl::CollisionObjectd swept(
-      detail::makeSweptDisc(a, ta * time_scale_, b, tb * time_scale_, radius_ + margin));
-  return !shapes_.hits(swept);
+  return !tubes_.hits(a, ta, b, tb, radius_ + margin);
+}
+
+bool SpaceTimeField::isChainFree(const std::vector<Point2>& points,
+                                 const std::vector<double>& times,
+                                 const std::vector<double>& margins) const {
+  for (std::size_t k = 0; k < margins.size(); ++k) {
+    if (!(margins[k] >= 0.0))
+      throw InvalidInput("space-time chain margins must be >= 0");
+    if (k + 1 < times.size() && !(times[k + 1] > times[k]))
+      throw InvalidInput("space-time chain must go forward in time");
+  }
+  return !tubes_.hitsChain(points, times, margins, radius_);
 }
 
 std::vector<ObstacleSpace> SpaceTimeField::crossSections(double t) const {
@@ -624,13 +638,12 @@ bool SpaceTimeMotionValidator::sweptFree(const ompl::base::State* s1, const ompl
   si_->getStateSpace()->interpolate(s1, s2, f, end);
   bool free = true;
   try {
-    const CurvePieces c = cutCurve(*si_, view_.plane(), s1, end, max_deviation_);
+    CurvePieces c = cutCurve(*si_, view_.plane(), s1, end, max_deviation_);
     free = piecesInside(view_.plane(), c);
     const double te = ta + f * (tb - ta);
-    for (std::size_t k = 0; free && k + 1 < c.points.size(); ++k) {
-      free = field_->isSegmentFree(c.points[k], ta + c.fractions[k] * (te - ta), c.points[k + 1],
-                                   ta + c.fractions[k + 1] * (te - ta), c.deviations[k]);
-    }
+    for (double& t : c.fractions)  // fractions of the motion to times
+      t = ta + t * (te - ta);
+    free = free && field_->isChainFree(c.points, c.fractions, c.deviations);
   } catch (...) {
     free = false;
   }

@@ -3,6 +3,7 @@
 #include <obspace/obstacle_space/error.hpp>
 
 #include <functional>
+#include <type_traits>
 #include <utility>
 
 #include <ompl/geometric/planners/rrt/RRT.h>
@@ -15,23 +16,41 @@ namespace {
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
+// A planner with a reseedable generator and an iteration count: solve() runs the planner under
+// the given condition or-ed with one that counts its evaluations and ends the run after the limit.
 template <typename Planner>
-class Seeded final : public Planner, public Reseedable {
+class Budgeted final : public Planner, public Reseedable, public IterationBudgeted {
  public:
-  explicit Seeded(const ob::SpaceInformationPtr& si) : Planner(si) {}
-  void reseed(std::uint32_t seed) override { this->rng_.setLocalSeed(seed); }
+  using Planner::Planner;
+  using Planner::solve;
+  void reseed(std::uint32_t seed) override {
+    if constexpr (std::is_base_of_v<STRRTstar, Planner>)
+      this->setSeed(seed);
+    else
+      this->rng_.setLocalSeed(seed);
+  }
+  void setIterationLimit(std::uint64_t n) override { limit_ = n; }
+  std::uint64_t iterations() const override { return used_; }
+  ob::PlannerStatus solve(const ob::PlannerTerminationCondition& ptc) override {
+    used_ = 0;
+    const ob::PlannerTerminationCondition counted([this] {
+      if (limit_ > 0 && used_ >= limit_)
+        return true;
+      ++used_;
+      return false;
+    });
+    return Planner::solve(ob::plannerOrTerminationCondition(ptc, counted));
+  }
+
+ private:
+  std::uint64_t limit_ = 0;
+  std::uint64_t used_ = 0;
 };
 
 template <typename Planner>
 ob::PlannerPtr make(const ob::SpaceInformationPtr& si) {
-  return std::make_shared<Seeded<Planner>>(si);
+  return std::make_shared<Budgeted<Planner>>(si);
 }
-
-class SeededSTRRTstar final : public STRRTstar, public Reseedable {
- public:
-  using STRRTstar::STRRTstar;
-  void reseed(std::uint32_t seed) override { setSeed(seed); }
-};
 
 ob::PlannerPtr makeST(const ob::SpaceInformationPtr& si,
                       const std::optional<SpaceTimeContext>& st) {
@@ -39,7 +58,7 @@ ob::PlannerPtr makeST(const ob::SpaceInformationPtr& si,
     throw InvalidInput(
         "STRRTstar plans in space-time: the scene has no moving obstacle (use "
         "RRTConnect or RRTstar)");
-  return std::make_shared<SeededSTRRTstar>(si, st->view, st->speeds);
+  return std::make_shared<Budgeted<STRRTstar>>(si, st->view, st->speeds);
 }
 
 template <typename Planner>

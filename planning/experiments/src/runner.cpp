@@ -38,6 +38,8 @@ struct RunRecord {
   ompl::tools::Benchmark::RunProperties properties;  // OMPL's log of the run
   ompl::tools::Benchmark::RunProgressData progress;
   double seconds = 0.0, state_checks = 0.0, motion_checks = 0.0;
+  std::uint64_t iterations = 0;
+  bool time_limited = false;  // an iteration budget's run ended by kIterationTimeLimit
   bool solved = false;
   std::vector<Waypoint> plan;  // as flown
   double length = 0.0, arrival = 0.0;
@@ -68,6 +70,7 @@ std::string runRecordBytes(const RunRecord& run) {
   for (const auto& m : run.progress)
     writeMap(w, m);
   w.f64(run.seconds).f64(run.state_checks).f64(run.motion_checks).u64(run.solved);
+  w.u64(run.iterations).u64(run.time_limited);
   std::vector<double> plan;
   for (const Waypoint& p : run.plan)
     plan.insert(plan.end(), {p.p.x(), p.p.y(), p.t});
@@ -91,6 +94,8 @@ RunRecord runRecordFrom(const std::string& bytes) {
   run.state_checks = r.f64();
   run.motion_checks = r.f64();
   run.solved = r.u64() != 0;
+  run.iterations = r.u64();
+  run.time_limited = r.u64() != 0;
   const std::vector<double> plan = r.f64s();
   for (std::size_t k = 0; k + 2 < plan.size(); k += 3)
     run.plan.push_back({Point2(plan[k], plan[k + 1]), plan[k + 2]});
@@ -113,6 +118,10 @@ void foldRun(MethodResult& row, RunTotals& t, const RunRecord& run) {
   t.ms += 1000.0 * run.seconds;
   t.checks_per_s += run.seconds > 0.0 ? run.state_checks / run.seconds : 0.0;
   t.motions_per_s += run.seconds > 0.0 ? run.motion_checks / run.seconds : 0.0;
+  t.iterations += static_cast<double>(run.iterations);
+  t.state_checks += run.state_checks;
+  t.motion_checks += run.motion_checks;
+  row.time_limited += run.time_limited ? 1 : 0;
   if (!run.solved)
     return;
   ++row.solved;
@@ -156,6 +165,7 @@ std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& ben
     ob::PlannerPtr planner =
         makePlanner(scene.planner, ss.getSpaceInformation(), problem.spaceTimeContext());
     planner->setName(scene.planner + "_" + methods[m]);
+    dynamic_cast<IterationBudgeted&>(*planner).setIterationLimit(scene.plan_iterations);
     index[planner->getName()] = m;
     bench.addPlanner(planner);
   }
@@ -176,9 +186,13 @@ std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& ben
     if (auto* r = dynamic_cast<Reseedable*>(p.get()))
       r->reseed(planner_seed);
   });
-  bench.setPostRunEvent([&](const ob::PlannerPtr&, ompl::tools::Benchmark::RunProperties& run) {
+  bench.setPostRunEvent([&](const ob::PlannerPtr& p, ompl::tools::Benchmark::RunProperties& run) {
     RunRecord& rec = records.back();
     rec.seconds = std::stod(run["time REAL"]);
+    rec.iterations = dynamic_cast<const IterationBudgeted&>(*p).iterations();
+    rec.time_limited = scene.plan_iterations > 0 && rec.iterations < scene.plan_iterations &&
+                       rec.seconds >= 0.99 * kIterationTimeLimit;
+    run["budget iterations INTEGER"] = std::to_string(rec.iterations);
     rec.state_checks = static_cast<double>(problem.stateChecks());
     rec.motion_checks = static_cast<double>(problem.motionChecks());
     run["validity checks INTEGER"] = std::to_string(static_cast<std::uint64_t>(rec.state_checks));
@@ -217,8 +231,9 @@ std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& ben
     }
   });
   if (!reps.empty()) {
-    ompl::tools::Benchmark::Request request(
-        scene.plan_time, 4096.0, static_cast<unsigned>(reps.size()), 0.05, false, false, false);
+    const double seconds = scene.plan_iterations > 0 ? kIterationTimeLimit : scene.plan_time;
+    ompl::tools::Benchmark::Request request(seconds, 4096.0, static_cast<unsigned>(reps.size()),
+                                            0.05, false, false, false);
     bench.benchmark(request);
   }
   if (error)
@@ -608,6 +623,9 @@ void summarise(MethodResult& row, const RunTotals& t) {
     row.plan_ms_mean = t.ms / row.runs;
     row.checks_per_second = t.checks_per_s / row.runs;
     row.motion_checks_per_second = t.motions_per_s / row.runs;
+    row.iterations_mean = t.iterations / row.runs;
+    row.state_checks_mean = t.state_checks / row.runs;
+    row.motion_checks_mean = t.motion_checks / row.runs;
   }
   row.los_rate = row.flights > 0 ? static_cast<double>(row.losses) / row.flights : 0.0;
   row.los_upper95 = wilsonUpper95(row.losses, row.flights);

@@ -166,6 +166,14 @@ double distanceToCentralRegion(const scenarios::Instance& instance, const SceneO
 
 }  // namespace
 
+std::string budgetText(const Scene& s) {
+  if (s.plan_iterations > 0)
+    return std::to_string(s.plan_iterations) + " iterations";
+  std::ostringstream out;
+  out << s.plan_time << " s";
+  return out.str();
+}
+
 std::string plannerMismatch(const Scene& s) {
   if (s.fixedWing() && s.planner == "RRTstar")
     return "RRTstar needs a symmetric state space; Dubins curves are not (use RRTConnect, RRT "
@@ -340,11 +348,18 @@ Scene parseSceneYaml(const std::string& text, const std::string& path) {
   if ((s.goal - s.start).norm() - s.goal_tolerance > s.speed * s.horizon)
     top.fail("time.horizon", "too short: the goal cannot be reached at ego.speed");
 
-  Map planner(top.get("planner"), "planner", path, {"name", "time", "repetitions"});
+  Map planner(top.get("planner"), "planner", path, {"name", "time", "iterations", "repetitions"});
   s.planner = planner.scalar<std::string>("name");
   if (const std::string error = unknownPlannerMessage(s.planner); !error.empty())
     planner.fail("planner.name", error);
-  s.plan_time = planner.number("time", 0.0, 600.0, true);
+  if (planner.has("iterations") == planner.has("time"))
+    planner.fail("planner",
+                 "give one budget: iterations (a count, the same on every machine) or "
+                 "time (seconds)");
+  if (planner.has("iterations"))
+    s.plan_iterations = static_cast<std::uint64_t>(planner.integer("iterations", 1, 1e9));
+  else
+    s.plan_time = planner.number("time", 0.0, 600.0, true);
   s.repetitions = planner.integer("repetitions", 1, 10000);
   s.episodes = top.integer("episodes", 0, 1e6);
 

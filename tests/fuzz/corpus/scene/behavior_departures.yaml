@@ -15,7 +15,7 @@ time:
   slice: 5                # s between obstacle-space slices
 planner:
   name: STRRTstar
-  time: 5                 # s per run (STRRTstar improves its arrival time until then)
+  iterations: 200000    # iterations per run (STRRTstar improves its arrival time until then)
   repetitions: 10
 episodes: 100             # flights per solved plan
 obstacles:

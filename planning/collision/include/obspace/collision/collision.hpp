@@ -21,6 +21,8 @@
 
 namespace obspace::planning {
 
+class DubinsSpace;
+
 /// The polygon as a closed FCL convex prism from z0 to z1: top face counter-clockwise seen from
 /// above, bottom face reversed, one quad per side; validated with throw_if_invalid.
 std::shared_ptr<fcl::Convexd> makePrism(const ConvexPolygon& polygon, double z0 = -1.0,
@@ -140,9 +142,16 @@ class PlaneView {
   /// True if the disc of radius margin about p lies within the plane bounds of the built-in
   /// space (always true for a user's view, which has none).
   bool inside(const Point2& p, double margin) const;
+  /// The plane component when it is a DubinsSpace (dubins.hpp), else null: cutCurve then cuts
+  /// the path's arcs directly instead of halving the interpolation.
+  const DubinsSpace* dubins() const { return dubins_; }
+  /// The plane component's state of s (the built-in view of a Dubins space).
+  const ompl::base::State* planeStateOf(const ompl::base::State* s) const;
 
  private:
   PlaneProjection xy_;
+  const DubinsSpace* dubins_ = nullptr;
+  int depth_ = 0;
   PlanarLength length_;  // empty: straight
   bool bounded_ = false;
   double x0_ = 0.0, x1_ = 0.0, y0_ = 0.0, y1_ = 0.0;

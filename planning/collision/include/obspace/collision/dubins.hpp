@@ -14,6 +14,8 @@
 
 #include <ompl/base/spaces/DubinsStateSpace.h>
 
+#include <obspace/obstacle_space/polygon.hpp>
+
 namespace obspace::planning {
 
 /// A Dubins path in units of the turning radius: three segments (L, R or S) and their lengths.
@@ -28,6 +30,16 @@ struct DubinsWord {
 /// radius (d >= 0; a, b any angles). Verified by integration; never throws or aborts.
 DubinsWord shortestDubins(double d, double a, double b);
 
+/// One Dubins path in metres: its start pose, turning radius and word.
+struct DubinsCurve {
+  double x = 0.0, y = 0.0, heading = 0.0;  ///< start [m, m, rad]
+  double rho = 1.0;                        ///< turning radius [m]
+  DubinsWord word;
+  double length() const { return rho * word.length(); }  ///< [m]
+  /// The position at arc length s [m] in [0, length()] from the start.
+  Point2 at(double s) const;
+};
+
 class DubinsSpace : public ompl::base::DubinsStateSpace {
  public:
   explicit DubinsSpace(double turning_radius);
@@ -37,6 +49,8 @@ class DubinsSpace : public ompl::base::DubinsStateSpace {
   void interpolate(const ompl::base::State* from, const ompl::base::State* to, double t,
                    ompl::base::State* state) const override;
   double turningRadius() const { return rho_; }
+  /// The shortest path from a to b that distance() measures and interpolate() follows.
+  DubinsCurve curve(const ompl::base::State* a, const ompl::base::State* b) const;
 
  private:
   DubinsWord word(const ompl::base::State* a, const ompl::base::State* b) const;

@@ -3,16 +3,17 @@
 /// Planning among moving obstacle spaces in space and time. A state has a plane position
 /// (x [m], y [m]), a time t [s] and, for a fixed-wing ego, a heading (SpaceTimeView reads them).
 /// Each moving obstacle is a sequence of obstacle spaces at slice times t_0 < ... < t_K; between
-/// two slices it is the convex hull of the two polygons lifted to their times, a closed FCL convex
-/// shape (the tube); a multi-part space gives one tube per pair of matched parts (matchParts). The
-/// ego is a disc of the separation radius; swept along a straight space-time segment it is an
-/// oblique prism, also an FCL convex shape, so a whole motion is one collision query. Debian's
+/// two slices it is the convex hull of the two polygons lifted to their times (the tube); a
+/// multi-part space gives one tube per pair of matched parts (matchParts). The ego is a disc of the
+/// separation radius; a straight space-time motion is checked exactly against the tubes with
+/// dedicated 2-D geometry (tubes.hpp: the disc itself, not a polygon around it). Debian's
 /// OMPL 1.5.2 has no SpaceTimeStateSpace, so the space is RealVectorStateSpace(3) with a
 /// speed-weighted metric (holonomic ego), or DubinsSpaceTime, a compound of a Dubins space and a
 /// time (fixed-wing ego); the motion validator enforces forward time and the ego's speed bounds.
 ///
-/// Inside FCL, time is stored as z = t * time_scale [m] (time_scale: the ego's speed), so shapes
-/// have comparable extents on all three axes.
+/// convexHull3d and makeSliceHull build a tube as an FCL convex shape, for users who check tubes
+/// with FCL themselves (and as the reference of the tests); time is then a third axis
+/// z = t * time_scale [m].
 
 #include <atomic>
 #include <cstdint>
@@ -31,6 +32,7 @@
 
 #include <obspace/collision/collision.hpp>
 #include <obspace/collision/moving_obstacle.hpp>
+#include <obspace/collision/tubes.hpp>
 #include <obspace/obstacle_space/polygon.hpp>
 
 namespace obspace::planning {
@@ -48,23 +50,29 @@ std::shared_ptr<fcl::Convexd> makeSliceHull(const ConvexPolygon& a, double za,
 /// Minkowski combination (1 - f) a + f b.
 ConvexPolygon sliceCrossSection(const ConvexPolygon& a, const ConvexPolygon& b, double f);
 
-/// Moving (and static) obstacle spaces in an FCL broad-phase manager over the time span
+/// Moving (and static) obstacle spaces as tubes indexed by time (TubeSet) over the time span
 /// [0, horizon], with the ego's separation radius.
 ///
 /// const methods are thread-safe.
 class SpaceTimeField {
  public:
-  /// radius: separation [m] > 0; time_scale: metres per second of the time axis in FCL (> 0);
-  /// horizon: last planned time [s] > 0. Every moving obstacle's times must cover [0, horizon].
+  /// radius: separation [m] > 0; time_scale: metres per second of a time axis for users who draw
+  /// or check tubes in 3-D (> 0; the checks do not use it); horizon: last planned time [s] > 0.
+  /// Every moving obstacle's times must cover [0, horizon].
   SpaceTimeField(const std::vector<MovingObstacle>& obstacles, double radius, double time_scale,
                  double horizon);
   ~SpaceTimeField();
   /// True if the ego disc at p at time t is clear of every obstacle space.
   bool isFree(const Point2& p, double t) const;
   /// True if the ego disc, grown by margin >= 0 [m], moving straight from (a, ta) to (b, tb),
-  /// tb > ta, is clear: one query with the oblique prism it sweeps.
+  /// tb > ta, is clear of every tube at every common time (exact: tubes.hpp).
   bool isSegmentFree(const Point2& a, double ta, const Point2& b, double tb,
                      double margin = 0.0) const;
+  /// True if the ego disc is clear along a chain of straight pieces: piece k from (points[k],
+  /// times[k]) to (points[k + 1], times[k + 1]), the disc grown by margins[k] >= 0 [m]; times
+  /// increase (a curve cut into chords, cutCurve). The same answer as isSegmentFree per piece.
+  bool isChainFree(const std::vector<Point2>& points, const std::vector<double>& times,
+                   const std::vector<double>& margins) const;
   /// Planar distance [m] at time t from p to the nearest obstacle space's cross-section, minus
   /// the radius (negative: inside).
   double clearance(const Point2& p, double t) const;
@@ -73,8 +81,9 @@ class SpaceTimeField {
   double radius() const { return radius_; }
   double timeScale() const { return time_scale_; }
   double horizon() const { return horizon_; }
-  /// Number of FCL shapes in the manager (tubes and static prisms).
-  std::size_t shapeCount() const { return shapes_.size(); }
+  /// Number of tubes (tubes.hpp): one per matched part pair and slice interval, one per static
+  /// part.
+  std::size_t shapeCount() const { return tubes_.size(); }
 
  private:
   double radius_, time_scale_, horizon_;
@@ -82,7 +91,7 @@ class SpaceTimeField {
   /// [obstacle][k]: matchParts of slices k and k + 1, computed once; the tubes and the
   /// cross-sections both follow it.
   std::vector<std::vector<std::vector<std::pair<std::size_t, std::size_t>>>> matches_;
-  BroadPhase shapes_;
+  TubeSet tubes_;
 };
 
 /// The box a space-time space spans and the ego's top speed: x in [x0, x1], y in [y0, y1] [m],
@@ -239,7 +248,7 @@ class SpaceTimeGoal : public ompl::base::GoalSampleableRegion {
 };
 
 /// OMPL state validity over a SpaceTimeField, for any space with a SpaceTimeView (the built-in
-/// one by default). An exception from FCL counts as not valid and never escapes. Counts its
+/// one by default). An exception counts as not valid and never escapes. Counts its
 /// calls (thread-safe).
 class SpaceTimeValidityChecker : public ompl::base::StateValidityChecker,
                                  public FieldQueries<SpaceTimeField> {
@@ -258,10 +267,10 @@ class SpaceTimeValidityChecker : public ompl::base::StateValidityChecker,
 /// OMPL motion validator for space-time motions: time must strictly increase, the planar speed
 /// along the motion (its planar curve length over its duration) must lie within the speed
 /// bounds, the end state must be valid and the swept ego must be clear. A straight motion is one
-/// FCL query; a curved one (Dubins) is cut into pieces (cutCurve) whose space-time chords are
-/// checked with the disc grown by the piece's deviation bound (sound: the speed is constant along
-/// a motion, so the ego at time t is within that bound of the chord's point at t).
-/// Thread-safe; exceptions count as invalid.
+/// exact query (SpaceTimeField::isSegmentFree); a curved one (Dubins) is cut into pieces (cutCurve)
+/// whose space-time chords are checked with the disc grown by the piece's deviation bound (sound:
+/// the speed is constant along a motion, so the ego at time t is within that bound of the chord's
+/// point at t). Thread-safe; exceptions count as invalid.
 class SpaceTimeMotionValidator : public ompl::base::MotionValidator,
                                  public FieldQueries<SpaceTimeField> {
  public:

@@ -32,6 +32,20 @@ class Reseedable {
   virtual void reseed(std::uint32_t seed) = 0;
 };
 
+/// A planner that counts its iterations and can stop after a number of them, whatever the clock
+/// says (docs/planning.md, "Planner budgets"). An iteration is one evaluation of the termination
+/// condition that lets the planner go on: for STRRTstar one pass of its loop; for OMPL's RRT,
+/// RRTConnect and RRTstar one pass of their main loop, plus one per goal-sampling attempt while
+/// no goal state is known. The count restarts with every solve().
+class IterationBudgeted {
+ public:
+  virtual ~IterationBudgeted() = default;
+  /// Stop after n iterations (0: no iteration limit; the termination condition given decides).
+  virtual void setIterationLimit(std::uint64_t n) = 0;
+  /// Iterations the last solve() ran.
+  virtual std::uint64_t iterations() const = 0;
+};
+
 /// What a space-time planner needs to know beyond the space information: how states lie in
 /// space and time, and the ego's speed bounds. Absent for planar problems.
 struct SpaceTimeContext {
@@ -39,8 +53,8 @@ struct SpaceTimeContext {
   SpeedBounds speeds;
 };
 
-/// A new planner of that name (also a Reseedable); throws InvalidInput for an unknown name, or
-/// for STRRTstar without a space-time context.
+/// A new planner of that name (also a Reseedable and an IterationBudgeted); throws InvalidInput for
+/// an unknown name, or for STRRTstar without a space-time context.
 std::shared_ptr<ompl::base::Planner> makePlanner(
     const std::string& name, const std::shared_ptr<ompl::base::SpaceInformation>& si,
     const std::optional<SpaceTimeContext>& space_time = std::nullopt);

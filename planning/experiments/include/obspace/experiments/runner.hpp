@@ -25,6 +25,10 @@ class PathGeometric;
 
 namespace obspace::planning {
 
+/// The wall-clock limit [s] of a run with an iteration budget: a guard against a budget far
+/// larger than intended, not a budget (runs it ends are counted in MethodResult::time_limited).
+inline constexpr double kIterationTimeLimit = 600.0;
+
 struct PlanOptions {
   std::vector<std::string> methods{"nn", "bb", "ilp", "optimal", "gauss"};
   /// Options of a method by name (none: its defaults), read by its factory (sceneGenerator).
@@ -53,7 +57,13 @@ struct MethodResult {
   /// Solved plans the ego could not fly within 10% of the separation (kTrackingLimit): their
   /// flights are not counted in flights, losses or the rates.
   int not_flyable = 0;
-  double plan_ms_mean = 0.0;       ///< planner time per run [ms]
+  double plan_ms_mean = 0.0;  ///< planner time per run [ms]
+  /// Per run: planner iterations (IterationBudgeted) and validity and motion checks; with an
+  /// iteration budget these, unlike the times and rates, are the same on every machine.
+  double iterations_mean = 0.0, state_checks_mean = 0.0, motion_checks_mean = 0.0;
+  /// Runs of an iteration budget that the wall-clock safety limit (kIterationTimeLimit) ended
+  /// first: then the row depends on the machine (0 in every recorded result).
+  int time_limited = 0;
   double checks_per_second = 0.0;  ///< state validity checks per second of planning
   double motion_checks_per_second = 0.0;
   std::uint64_t flights = 0, losses = 0;  ///< episodes flown and those with a loss of separation
@@ -183,6 +193,7 @@ double planarLength(const std::vector<Waypoint>& path);
 struct RunTotals {
   double length = 0.0, length_sq = 0.0, ms = 0.0, checks_per_s = 0.0, motions_per_s = 0.0;
   double arrival = 0.0, arrival_sq = 0.0;
+  double iterations = 0.0, state_checks = 0.0, motion_checks = 0.0;
 };
 /// Fills the row's means, spread, rates and Wilson bound from its totals and counts.
 void summarise(MethodResult& row, const RunTotals& totals);

@@ -64,9 +64,13 @@ struct Scene {
   /// guidance resolves (kLookaheadShare * planTurnRadius / speed / kLookaheadSteps) when smaller.
   double control_step = 0.05;
   std::string planner = "RRTConnect";  ///< one of plannerNames() (planners.hpp)
-  double plan_time = 1.0;              ///< planner time budget per run [s]
-  int repetitions = 10;                ///< planning runs per method
-  int episodes = 100;                  ///< flights per solved plan
+  /// Planner budget per run: plan_iterations > 0 (scene key planner.iterations) is a count of
+  /// planner iterations (IterationBudgeted, planners.hpp), the same on every machine; else
+  /// plan_time (planner.time) is a wall-clock budget [s]. A scene gives one of the two.
+  std::uint64_t plan_iterations = 0;
+  double plan_time = 1.0;  ///< wall-clock budget per run [s] (plan_iterations == 0)
+  int repetitions = 10;    ///< planning runs per method
+  int episodes = 100;      ///< flights per solved plan
   std::vector<SceneObstacle> obstacles;
 
   /// True if some obstacle moves (then planning is in (x, y, t)); false: planar.
@@ -102,6 +106,9 @@ void attachCertificate(SceneObstacle& o, std::size_t i, const std::string& metho
 /// identity's method or as `method` when given (what `obspace plan --certificate` does); returns
 /// how many; throws if none or one does not match.
 std::size_t applyCertificate(Scene& scene, const std::string& path, const std::string& method = "");
+
+/// The scene's planner budget for people: "20000 iterations" or "1.5 s".
+std::string budgetText(const Scene& scene);
 
 /// "" if the scene's planner can plan it, else why not: RRTstar needs a symmetric space (not a
 /// fixed-wing ego's Dubins curves), STRRTstar a moving obstacle. Checked by loadScene and by
