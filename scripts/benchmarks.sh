@@ -3,19 +3,38 @@
 # repetitions of at least 1 s each (medians reported), to docs/performance/bench.json, and the
 # peak memory of the main commands (scripts/peak_memory.sh) to docs/performance/peak_memory.json.
 # Run alone on the machine, after scripts/build.sh (a few minutes).
+#
+# Usage: scripts/benchmarks.sh [--bin DIR] [--filter REGEX] [--out FILE] [--no-memory]
+#   --bin DIR      the binaries (obspace_bench, obspace) of another build, e.g. an older
+#                  revision's for a before/after comparison on the same machine and day
+#   --filter REGEX only these benchmarks (Google Benchmark's --benchmark_filter)
+#   --out FILE     instead of docs/performance/bench.json
+#   --no-memory    skip the peak-memory table
 set -euo pipefail
 cd "$(dirname "$0")/.."
-mkdir -p docs/performance
-build/bin/obspace_bench --benchmark_min_time=1 --benchmark_repetitions=3 \
-  --benchmark_report_aggregates_only=true --benchmark_out_format=json \
-  --benchmark_out=docs/performance/bench.json > /dev/null
+bin=build/bin filter="" out=docs/performance/bench.json memory=1
+while [[ $# -gt 0 ]]; do
+  case $1 in
+    --bin) bin=$2; shift 2 ;;
+    --filter) filter=$2; shift 2 ;;
+    --out) out=$2; shift 2 ;;
+    --no-memory) memory=0; shift ;;
+    *) echo "benchmarks.sh: unknown option '$1'" >&2; exit 2 ;;
+  esac
+done
+mkdir -p "$(dirname "$out")"
+args=(--benchmark_min_time=1 --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+      --benchmark_out_format=json "--benchmark_out=$out")
+[[ -z $filter ]] || args+=("--benchmark_filter=$filter")
+"$bin/obspace_bench" "${args[@]}" > /dev/null
+export BENCH_OUT=$out BENCH_BIN=$bin BENCH_ARGS="${args[*]}"
 python3 - <<'PY'
-import json, subprocess
-path = "docs/performance/bench.json"
+import json, os, subprocess
+path = os.environ["BENCH_OUT"]
 d = json.load(open(path))
 # The revision and version the binaries were built from (what made the numbers), not the
 # checkout's HEAD now; the nn benchmarks run the shipped motion models (apps/bench/bench_main.cpp).
-models_json = json.loads(subprocess.run(["build/bin/obspace", "models", "--json", "-"],
+models_json = json.loads(subprocess.run([os.environ["BENCH_BIN"] + "/obspace", "models", "--json", "-"],
                                         capture_output=True, text=True).stdout)
 built = models_json["provenance"]
 rev, dirty, version = built["revision"], built["dirty"], built["obspace_version"]
@@ -23,11 +42,9 @@ ids = models_json["identities"]
 models = [{"name": n, "fnv1a64": ids[n]["model_fnv1a64"], "family": ids[n]["family"],
            "protocol": ids[n]["protocol"]} for n in ("motion_paper.obsnn", "motion_family.obsnn")]
 d["provenance"] = {"obspace_version": version, "revision": rev, "dirty": dirty,
-                   "command": "build/bin/obspace_bench --benchmark_min_time=1 "
-                              "--benchmark_repetitions=3 --benchmark_report_aggregates_only=true "
-                              "--benchmark_out_format=json --benchmark_out=docs/performance/bench.json",
+                   "command": os.environ["BENCH_BIN"] + "/obspace_bench " + os.environ["BENCH_ARGS"],
                    "seeds": {}, "generators": [], "models": models}
 json.dump(d, open(path, "w"), indent=2)
 open(path, "a").write("\n")
 PY
-scripts/peak_memory.sh --json docs/performance/peak_memory.json > /dev/null
+[[ $memory == 0 ]] || scripts/peak_memory.sh --json docs/performance/peak_memory.json > /dev/null

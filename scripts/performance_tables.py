@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """The tables of docs/performance.md from docs/performance/bench.json (scripts/benchmarks.sh:
-Google Benchmark, medians of 3 repetitions) and docs/performance/peak_memory.json.
+Google Benchmark, medians of 3 repetitions), docs/performance/bench_checks_4820efd.json (the
+collision checks of the build before the exact tube checks, measured the same day) and
+docs/performance/peak_memory.json.
 
 Usage: performance_tables.py generators|nn|checks|memory
 """
@@ -12,8 +14,8 @@ ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 UNIT = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
 
 
-def medians():
-    d = json.load(open(os.path.join(ROOT, "docs", "performance", "bench.json")))
+def medians(name="bench.json"):
+    d = json.load(open(os.path.join(ROOT, "docs", "performance", name)))
     out = {}
     for b in d["benchmarks"]:
         if b.get("aggregate_name") == "median":
@@ -67,8 +69,9 @@ def nn(m):
 
 
 def checks(m):
-    print("| check | time | per second |")
-    print("|---|---|---|")
+    before = medians("bench_checks_4820efd.json")
+    print("| check | time | per second | before: 4820efd, same day | speed-up |")
+    print("|---|---|---|---|---|")
     for name, label in (
             ("planar_validity_20", "planar state validity (`FieldValidityChecker`)"),
             ("planar_motion_20", "planar straight motion (`SweptMotionValidator`, exact swept disc)"),
@@ -76,8 +79,8 @@ def checks(m):
             ("spacetime_validity_20x12", "space-time state validity (`SpaceTimeValidityChecker`)"),
             ("spacetime_motion_20x12", "space-time straight motion (`SpaceTimeMotionValidator`)"),
             ("dubins_spacetime_motion_20x12", "space-time Dubins motion (along the arcs)")):
-        t = m[f"check/{name}"]
-        print(f"| {label} | {short(t)} | {rate(t)} |")
+        t, b = m[f"check/{name}"], before[f"check/{name}"]
+        print(f"| {label} | {short(t)} | {rate(t)} | {short(b)} | {b / t:.1f}x |")
 
 
 def memory():

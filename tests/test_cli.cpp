@@ -316,11 +316,24 @@ TEST(Cli, PlanWritesJsonPictureAndOmplLog) {
                      k["rows"][m]["path_length_mean"].get<double>());
 }
 
-// A moving scene plans in (x, y, t) and flies the plans.
+// A moving scene plans in (x, y, t) and flies the plans; its picture is small multiples in time
+// (one row per method, four snapshot columns and a label column: 150 + 4 x 330 px wide).
 TEST(Cli, PlanMovingScene) {
   const std::string scene = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_moving.yaml";
-  const Result r = run("plan --scene " + scene + " --methods nn,gauss --json -");
+  const std::string png = file("moving.png", "");
+  const Result r = run("plan --scene " + scene + " --methods nn,gauss --json - --png " + png);
   ASSERT_EQ(r.code, 0) << r.err;
+  const std::string bytes = slurp(png);
+  ASSERT_GT(bytes.size(), 24u);
+  auto be32 = [&bytes](std::size_t at) {
+    return (static_cast<unsigned char>(bytes[at]) << 24) |
+           (static_cast<unsigned char>(bytes[at + 1]) << 16) |
+           (static_cast<unsigned char>(bytes[at + 2]) << 8) |
+           static_cast<unsigned char>(bytes[at + 3]);
+  };
+  EXPECT_EQ(bytes.substr(1, 3), "PNG");
+  EXPECT_EQ(be32(16), 150u + 4u * 330u);             // IHDR width
+  EXPECT_EQ(be32(20), 40u + 24u + 2u * 330u + 18u);  // two methods' rows and the footer
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j["space_time"].get<bool>());
   for (const auto& row : j["rows"]) {

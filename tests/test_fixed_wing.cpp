@@ -328,6 +328,47 @@ TEST(FixedWing, STRRTstarConvergesToTheAnalyticArrivalTime) {
   }
 }
 
+// 50 seeded short runs (3,000 iterations each, a fresh planner per run, as Benchmark runs do):
+// every solution is a chain of valid motions forward in time, never faster than the optimum.
+// Under scripts/sanitize.sh this is the CI share of STRRTstar's ASan + UBSan runs.
+TEST(FixedWing, STRRTstarShortSeededRunsGiveValidPaths) {
+  Corridor c;
+  int solved = 0;
+  for (std::uint64_t seed = 1; seed <= 50; ++seed) {
+    auto si = c.ss->getSpaceInformation();
+    auto st = std::make_shared<STRRTstar>(si, SpaceTimeView(*si->getStateSpace()),
+                                          SpeedBounds{0.0, 10.0});
+    st->setSeed(static_cast<std::uint32_t>(seed));
+    const double arrival = c.solve(st, 3000, seed);
+    if (!std::isfinite(arrival))
+      continue;
+    ++solved;
+    EXPECT_GE(arrival, Corridor::kOptimum - 0.02) << "seed " << seed;
+    const og::PathGeometric& path = c.ss->getSolutionPath();
+    for (std::size_t k = 0; k + 1 < path.getStateCount(); ++k) {
+      EXPECT_TRUE(si->checkMotion(path.getState(k), path.getState(k + 1)))
+          << "seed " << seed << " motion " << k;
+    }
+  }
+  EXPECT_GE(solved, 40);
+}
+
+// The planner's settings are OMPL parameters (a Benchmark log records them), range-checked.
+TEST(FixedWing, STRRTstarSettingsAreOmplParameters) {
+  Corridor c;
+  auto si = c.ss->getSpaceInformation();
+  STRRTstar st(si, SpaceTimeView(*si->getStateSpace()), SpeedBounds{0.0, 10.0});
+  for (const char* name : {"range", "goal_bias", "neighbours"})
+    EXPECT_TRUE(st.params().hasParam(name)) << name;
+  EXPECT_TRUE(st.params().setParam("goal_bias", "0.2"));
+  EXPECT_DOUBLE_EQ(st.getGoalBias(), 0.2);
+  EXPECT_TRUE(st.params().setParam("neighbours", "12"));
+  EXPECT_EQ(st.config().neighbours, 12u);
+  EXPECT_THROW(st.setGoalBias(1.0), InvalidInput);
+  EXPECT_THROW(st.setNeighbours(0), InvalidInput);
+  EXPECT_THROW(st.setRange(-1.0), InvalidInput);
+}
+
 // A fixed-wing flight of a Dubins plan (radius 1.25 x the turn radius, as scenes plan) stays
 // within 10% of the separation of the plan, with speed changes between motions.
 TEST(FixedWing, L1GuidanceFollowsADubinsPlan) {

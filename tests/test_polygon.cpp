@@ -3,6 +3,10 @@
 #include <numbers>
 #include <random>
 
+#include <string>
+
+#include <obspace/obstacle_space/error.hpp>
+
 #include "test_util.hpp"
 
 namespace obspace {
@@ -65,6 +69,33 @@ TEST(ConvexPolygon, HullHoldsEveryPoint) {
   const ConvexPolygon hull = ConvexPolygon::convexHull(pts);
   EXPECT_EQ(hull.countInside(p), p.rows());
   EXPECT_GE(hull.size(), 5u);
+}
+
+// Points a hair off a line (Minkowski blends of random polygons give such sets: the 3-D tubes'
+// cross-sections) once made a hull that its own constructor refused as not strictly convex.
+TEST(ConvexPolygon, HullOfNearlyCollinearPointsIsValid) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int n = 0; n < 2000; ++n) {
+    std::vector<Point2> pts;
+    const Point2 a(100.0 * u(rng), 100.0 * u(rng)), d(u(rng), u(rng));
+    for (int k = 0; k < 12; ++k) {  // on the line a + s d, off it by 1e-15 of the extent or so
+      const double s = 50.0 * u(rng);
+      pts.push_back(a + s * d + 1e-13 * u(rng) * Point2(-d.y(), d.x()));
+    }
+    pts.push_back(a + Point2(5.0 * u(rng), 5.0 * u(rng)));  // one point well off the line
+    pts.push_back(a + Point2(5.0 * u(rng), 5.0 * u(rng)));
+    try {
+      const ConvexPolygon hull = ConvexPolygon::convexHull(pts);
+      EXPECT_GE(hull.size(), 3u);
+      for (const Point2& p : pts)
+        EXPECT_LT(hull.distance(p), 1e-9) << "case " << n;
+    } catch (const InvalidInput& e) {
+      // Only a hull with no area may be refused.
+      EXPECT_NE(std::string(e.what()).find("no area"), std::string::npos)
+          << "case " << n << ": " << e.what();
+    }
+  }
 }
 
 TEST(ConvexPolygon, BatchedCountMatchesPointTest) {

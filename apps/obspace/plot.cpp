@@ -9,6 +9,7 @@
 #include <cairo-svg.h>
 #include <cairo.h>
 
+#include <obspace/collision/spacetime.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
 namespace obspace::cli {
@@ -305,19 +306,36 @@ struct PanelView {
   double py(double y) const { return oy + kPanelH - kPanelMargin - (y - y0) * scale; }
 };
 
-void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
-  const planning::Scene& s = r.scene;
+// The scene's world box, light grey with its outline, as the clip region (inside a cairo_save).
+template <class ViewT>
+void worldBox(cairo_t* cr, const ViewT& v, const planning::Scene& s) {
+  cairo_rectangle(cr, v.px(s.x0), v.py(s.y1), (s.x1 - s.x0) * v.scale, (s.y1 - s.y0) * v.scale);
+  cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
+  cairo_fill_preserve(cr);
+  cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
+  cairo_set_line_width(cr, 1.0);
+  cairo_stroke_preserve(cr);
+  cairo_clip(cr);
+}
+
+// A white page with the title line at the top.
+void titlePage(cairo_t* cr, const char* title) {
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_set_font_size(cr, 16.0);
   cairo_move_to(cr, 20, 26);
+  cairo_show_text(cr, title);
+}
+
+void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
+  const planning::Scene& s = r.scene;
   char head[512];
   std::snprintf(head, sizeof head,
                 "%s: alpha %.2f, %s, %s %s; grey: true obstacle tracks of %zu flights",
                 s.name.c_str(), s.alpha, r.moving ? "space-time" : "planar", s.planner.c_str(),
                 planning::budgetText(s).c_str(), r.example_tracks.size());
-  cairo_show_text(cr, head);
+  titlePage(cr, head);
   const double w = s.x1 - s.x0, h = s.y1 - s.y0;
   const double scale =
       std::min((kPanelW - 2.0 * kPanelMargin) / w, (kPanelH - 2.0 * kPanelMargin) / h);
@@ -330,13 +348,7 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
     v.x0 -= 0.5 * ((kPanelW - 2.0 * kPanelMargin) / scale - w);
     v.y0 -= 0.5 * ((kPanelH - 2.0 * kPanelMargin) / scale - h);
     cairo_save(cr);
-    cairo_rectangle(cr, v.px(s.x0), v.py(s.y1), w * scale, h * scale);
-    cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
-    cairo_fill_preserve(cr);
-    cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
-    cairo_set_line_width(cr, 1.0);
-    cairo_stroke_preserve(cr);
-    cairo_clip(cr);
+    worldBox(cr, v, s);
     // True tracks of a few episodes.
     cairo_set_source_rgba(cr, 0.2, 0.2, 0.2, 0.35);
     cairo_set_line_width(cr, 0.8);
@@ -414,11 +426,178 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
   }
 }
 
+// Moving scenes as small multiples: one row per method, one column per snapshot time.
+constexpr int kSnapshots = 4, kSmall = 330, kSmallMargin = 22, kLabelW = 150;
+
+struct SmallView {
+  double ox, oy, x0, y0, scale;
+  double px(double x) const { return ox + kSmallMargin + (x - x0) * scale; }
+  double py(double y) const { return oy + kSmall - kSmallMargin - (y - y0) * scale; }
+};
+
+// Time in [0, 1] to a colour (viridis-like: dark blue, teal, yellow).
+Colour timeColour(double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  const Colour a{0.27, 0.00, 0.33}, b{0.13, 0.57, 0.55}, c{0.99, 0.91, 0.14};
+  auto mix = [](const Colour& p, const Colour& q, double f) {
+    return Colour{p.r + f * (q.r - p.r), p.g + f * (q.g - p.g), p.b + f * (q.b - p.b)};
+  };
+  return u < 0.5 ? mix(a, b, 2.0 * u) : mix(b, c, 2.0 * u - 1.0);
+}
+
+// The planned position at time t (linear between waypoints, held at the ends).
+Point2 egoAt(const std::vector<planning::Waypoint>& plan, double t) {
+  if (t <= plan.front().t)
+    return plan.front().p;
+  for (std::size_t k = 1; k < plan.size(); ++k) {
+    if (t <= plan[k].t) {
+      const double f = (t - plan[k - 1].t) / std::max(1e-12, plan[k].t - plan[k - 1].t);
+      return plan[k - 1].p + f * (plan[k].p - plan[k - 1].p);
+    }
+  }
+  return plan.back().p;
+}
+
+// The last time any plan of the report arrives (the horizon when none was solved).
+double lastArrival(const planning::PlanReport& r) {
+  double t = 0.0;
+  for (const auto& row : r.rows) {
+    for (const auto& plan : row.paths)
+      t = std::max(t, plan.back().t);
+  }
+  return t > 0.0 ? t : r.scene.horizon;
+}
+
+// One snapshot: the method's obstacle spaces at time t (the tubes' cross-sections), the true
+// obstacle positions of the example flights at t, every plan's trace up to t coloured by time and
+// the ego's disc at t.
+void drawSnapshot(cairo_t* cr, const SmallView& v, const planning::PlanReport& r,
+                  const planning::MethodResult& row, const planning::SpaceTimeField& field,
+                  const Colour& c, double t, double span) {
+  const planning::Scene& s = r.scene;
+  for (const ObstacleSpace& space : field.crossSections(t)) {
+    for (const ConvexPolygon& part : space.parts()) {
+      polygonPath(cr, v, part);
+      cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.25);
+      cairo_fill_preserve(cr);
+      cairo_set_source_rgb(cr, c.r, c.g, c.b);
+      cairo_set_line_width(cr, 1.0);
+      cairo_stroke(cr);
+    }
+  }
+  cairo_set_source_rgba(cr, 0.1, 0.1, 0.1, 0.6);
+  for (const auto& episode : r.example_tracks) {
+    for (const planning::ObstacleTrack& tr : episode) {
+      const Point2 p = tr.at(t);
+      cairo_arc(cr, v.px(p.x()), v.py(p.y()), 1.6, 0, 2 * std::numbers::pi);
+      cairo_fill(cr);
+    }
+  }
+  for (const auto& plan : row.paths) {
+    const int steps = 48;
+    for (int k = 0; k < steps; ++k) {
+      const double t0 = t * k / steps, t1 = t * (k + 1) / steps;
+      const Colour tc = timeColour(t1 / span);
+      cairo_set_source_rgb(cr, tc.r, tc.g, tc.b);
+      cairo_set_line_width(cr, 2.0);
+      const Point2 a = egoAt(plan, t0), b = egoAt(plan, t1);
+      cairo_move_to(cr, v.px(a.x()), v.py(a.y()));
+      cairo_line_to(cr, v.px(b.x()), v.py(b.y()));
+      cairo_stroke(cr);
+    }
+    const Point2 e = egoAt(plan, t);
+    const Colour tc = timeColour(t / span);
+    cairo_arc(cr, v.px(e.x()), v.py(e.y()), std::max(2.5, s.separation * v.scale), 0,
+              2 * std::numbers::pi);
+    cairo_set_source_rgb(cr, tc.r, tc.g, tc.b);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, 1.2);
+    cairo_stroke(cr);
+  }
+  cairo_set_source_rgb(cr, 0.8, 0.1, 0.1);  // the goal
+  cairo_arc(cr, v.px(s.goal.x()), v.py(s.goal.y()), 4.0, 0, 2 * std::numbers::pi);
+  cairo_fill(cr);
+}
+
+// The time legend: a colour bar from 0 to span seconds, at (x, y).
+void timeLegend(cairo_t* cr, double x, double y, double span) {
+  const double w = 240.0, h = 10.0;
+  for (int k = 0; k < 60; ++k) {
+    const Colour tc = timeColour((k + 0.5) / 60.0);
+    cairo_set_source_rgb(cr, tc.r, tc.g, tc.b);
+    cairo_rectangle(cr, x + w * k / 60.0, y, w / 60.0 + 0.5, h);
+    cairo_fill(cr);
+  }
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_font_size(cr, 11.0);
+  char label[96];
+  std::snprintf(label, sizeof label, "plan time: 0 s ... %.0f s", span);
+  cairo_move_to(cr, x + w + 8, y + h);
+  cairo_show_text(cr, label);
+}
+
+void renderPlanInTime(cairo_t* cr, const planning::PlanReport& r) {
+  const planning::Scene& s = r.scene;
+  char head[512];
+  std::snprintf(head, sizeof head,
+                "%s: alpha %.2f, space-time, %s %s; spaces, planned ego (disc) and true obstacle "
+                "positions (%zu flights, dots) at each time",
+                s.name.c_str(), s.alpha, s.planner.c_str(), planning::budgetText(s).c_str(),
+                r.example_tracks.size());
+  titlePage(cr, head);
+  const double span = lastArrival(r);
+  timeLegend(cr, kLabelW + kSmall * (kSnapshots - 2), 34, span);
+  const double w = s.x1 - s.x0, h = s.y1 - s.y0;
+  const double scale =
+      std::min((kSmall - 2.0 * kSmallMargin) / w, (kSmall - 2.0 * kSmallMargin) / h);
+  for (std::size_t m = 0; m < r.rows.size(); ++m) {
+    const planning::MethodResult& row = r.rows[m];
+    const Colour c = kPalette[m % std::size(kPalette)];
+    const planning::SpaceTimeField field(row.spaces, s.separation, s.speed, s.horizon);
+    const double oy = kHeader + 24 + m * kSmall;
+    char label[160];
+    std::snprintf(label, sizeof label, "%s: %d/%d solved", row.method.c_str(), row.solved,
+                  row.runs);
+    cairo_set_source_rgb(cr, c.r, c.g, c.b);
+    cairo_set_font_size(cr, 14.0);
+    cairo_move_to(cr, 12, oy + kSmall / 2.0);
+    cairo_show_text(cr, label);
+    for (int k = 0; k < kSnapshots; ++k) {
+      const double t = span * (k + 1) / (kSnapshots + 1);
+      SmallView v{kLabelW + static_cast<double>(k * kSmall), oy, s.x0, s.y0, scale};
+      v.x0 -= 0.5 * ((kSmall - 2.0 * kSmallMargin) / scale - w);
+      v.y0 -= 0.5 * ((kSmall - 2.0 * kSmallMargin) / scale - h);
+      cairo_save(cr);
+      worldBox(cr, v, s);
+      drawSnapshot(cr, v, r, row, field, c, t, span);
+      cairo_restore(cr);
+      if (m == 0) {
+        char when[32];
+        std::snprintf(when, sizeof when, "t = %.1f s", t);
+        const Colour tc = timeColour(t / span);
+        cairo_set_source_rgb(cr, 0.5 * tc.r, 0.5 * tc.g, 0.5 * tc.b);
+        cairo_set_font_size(cr, 14.0);
+        cairo_move_to(cr, v.ox + kSmallMargin, oy + 8);
+        cairo_show_text(cr, when);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void drawPlanPicture(const std::string& path, const planning::PlanReport& report,
                      const std::string& footer) {
   const int n = std::max<int>(1, static_cast<int>(report.rows.size()));
+  if (report.moving) {  // small multiples in time
+    const int height = kHeader + 24 + n * kSmall + (footer.empty() ? 0 : kFooter);
+    writeSurface(path, kLabelW + kSnapshots * kSmall, height, [&](cairo_t* cr) {
+      renderPlanInTime(cr, report);
+      footerLine(cr, footer, height);
+    });
+    return;
+  }
   const int cols = std::min(n, 3), rows = (n + cols - 1) / cols;
   const int height = kHeader + rows * kPanelH + (footer.empty() ? 0 : kFooter);
   writeSurface(path, cols * kPanelW, height, [&](cairo_t* cr) {

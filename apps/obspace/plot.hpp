@@ -24,9 +24,12 @@ struct Picture {
 /// Writes the picture to a .png or .svg file; throws InvalidInput if it cannot be written.
 void drawPicture(const std::string& path, const Picture& picture);
 
-/// One panel per method: the world, start and goal, the method's obstacle spaces (every slice of a
-/// moving obstacle, darker later), a few true obstacle tracks, and the method's planned paths.
-/// footer: one small line at the bottom (provenance).
+/// Planar scenes: one panel per method with the world, start and goal, the method's obstacle
+/// spaces, a few true obstacle tracks and its planned paths. Moving scenes: small multiples, one
+/// row per method and one column per snapshot time (four, evenly inside the latest arrival): the
+/// spaces at that time, the planned ego's disc and trace coloured by time (legend), and the true
+/// obstacle positions of the example flights at that time. footer: one line at the bottom
+/// (provenance).
 void drawPlanPicture(const std::string& path, const planning::PlanReport& report,
                      const std::string& footer = "");
 

@@ -84,15 +84,21 @@ ConvexPolygon ConvexPolygon::convexHull(std::span<const Point2> points) {
   if (p.size() < 3) {
     throw InvalidInput("convex hull needs at least 3 distinct points");
   }
+  // Turns up to the constructor's tolerance count as straight (its extent is the same: the
+  // farthest coordinate from p[0] is at a hull vertex), so the hull always passes its check.
+  double extent = 0.0;
+  for (const Point2& q : p)
+    extent = std::max(extent, (q - p[0]).cwiseAbs().maxCoeff());
+  const double eps = 1e-12 * extent * extent;
   std::vector<Point2> hull(2 * p.size());
   std::size_t k = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {  // lower chain
-    while (k >= 2 && cross(hull[k - 1] - hull[k - 2], p[i] - hull[k - 2]) <= 0.0)
+    while (k >= 2 && cross(hull[k - 1] - hull[k - 2], p[i] - hull[k - 2]) <= eps)
       --k;
     hull[k++] = p[i];
   }
   for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {  // upper chain
-    while (k >= t && cross(hull[k - 1] - hull[k - 2], p[i - 1] - hull[k - 2]) <= 0.0)
+    while (k >= t && cross(hull[k - 1] - hull[k - 2], p[i - 1] - hull[k - 2]) <= eps)
       --k;
     hull[k++] = p[i - 1];
   }

@@ -49,8 +49,14 @@ STRRTstar::STRRTstar(const ob::SpaceInformationPtr& si, SpaceTimeView view, Spee
       bound_(kInf) {
   if (!(speeds.max > speeds.min) || !(speeds.min >= 0.0))
     throw InvalidInput("STRRTstar needs speed bounds 0 <= min < max");
-  if (!(config.goal_bias >= 0.0 && config.goal_bias < 1.0) || config.neighbours == 0)
-    throw InvalidInput("STRRTstar needs goal_bias in [0, 1) and neighbours >= 1");
+  setRange(config.range);
+  setGoalBias(config.goal_bias);
+  setNeighbours(config.neighbours);
+  declareParam<double>("range", this, &STRRTstar::setRange, &STRRTstar::getRange, "0.:1.:10000.");
+  declareParam<double>("goal_bias", this, &STRRTstar::setGoalBias, &STRRTstar::getGoalBias,
+                       "0.:.05:.95");
+  declareParam<unsigned int>("neighbours", this, &STRRTstar::setNeighbours,
+                             &STRRTstar::getNeighbours, "1:1:64");
   specs_.approximateSolutions = false;
   specs_.optimizingPaths = true;
   specs_.directed = true;
@@ -63,6 +69,24 @@ STRRTstar::~STRRTstar() {
 
 void STRRTstar::setSeed(std::uint32_t seed) {
   rng_.setLocalSeed(seed);
+}
+
+void STRRTstar::setRange(double range) {
+  if (!(range >= 0.0) || !std::isfinite(range))
+    throw InvalidInput("STRRTstar range must be >= 0 (0: 20% of the space's extent)");
+  config_.range = range;
+}
+
+void STRRTstar::setGoalBias(double bias) {
+  if (!(bias >= 0.0 && bias < 1.0))
+    throw InvalidInput("STRRTstar goal_bias must be in [0, 1)");
+  config_.goal_bias = bias;
+}
+
+void STRRTstar::setNeighbours(unsigned int k) {
+  if (k == 0)
+    throw InvalidInput("STRRTstar needs neighbours >= 1");
+  config_.neighbours = k;
 }
 
 void STRRTstar::setup() {

@@ -70,6 +70,15 @@ class STRRTstar : public ompl::base::Planner {
   double bestArrival() const { return best_; }
   /// Seeds the planner's own random generator (goal bias, sample times).
   void setSeed(std::uint32_t seed);
+  /// The settings, also OMPL parameters ("range", "goal_bias", "neighbours" in params(), so an
+  /// ompl::tools::Benchmark log records them); the setters throw InvalidInput out of range.
+  const STRRTstarConfig& config() const { return config_; }
+  void setRange(double range);
+  double getRange() const { return config_.range; }
+  void setGoalBias(double bias);
+  double getGoalBias() const { return config_.goal_bias; }
+  void setNeighbours(unsigned int k);
+  unsigned int getNeighbours() const { return config_.neighbours; }
 
  private:
   struct Motion;
