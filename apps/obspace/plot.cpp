@@ -445,19 +445,6 @@ Colour timeColour(double u) {
   return u < 0.5 ? mix(a, b, 2.0 * u) : mix(b, c, 2.0 * u - 1.0);
 }
 
-// The planned position at time t (linear between waypoints, held at the ends).
-Point2 egoAt(const std::vector<planning::Waypoint>& plan, double t) {
-  if (t <= plan.front().t)
-    return plan.front().p;
-  for (std::size_t k = 1; k < plan.size(); ++k) {
-    if (t <= plan[k].t) {
-      const double f = (t - plan[k - 1].t) / std::max(1e-12, plan[k].t - plan[k - 1].t);
-      return plan[k - 1].p + f * (plan[k].p - plan[k - 1].p);
-    }
-  }
-  return plan.back().p;
-}
-
 // The last time any plan of the report arrives (the horizon when none was solved).
 double lastArrival(const planning::PlanReport& r) {
   double t = 0.0;
@@ -500,12 +487,12 @@ void drawSnapshot(cairo_t* cr, const SmallView& v, const planning::PlanReport& r
       const Colour tc = timeColour(t1 / span);
       cairo_set_source_rgb(cr, tc.r, tc.g, tc.b);
       cairo_set_line_width(cr, 2.0);
-      const Point2 a = egoAt(plan, t0), b = egoAt(plan, t1);
+      const Point2 a = planning::planPosition(plan, t0), b = planning::planPosition(plan, t1);
       cairo_move_to(cr, v.px(a.x()), v.py(a.y()));
       cairo_line_to(cr, v.px(b.x()), v.py(b.y()));
       cairo_stroke(cr);
     }
-    const Point2 e = egoAt(plan, t);
+    const Point2 e = planning::planPosition(plan, t);
     const Colour tc = timeColour(t / span);
     cairo_arc(cr, v.px(e.x()), v.py(e.y()), std::max(2.5, s.separation * v.scale), 0,
               2 * std::numbers::pi);

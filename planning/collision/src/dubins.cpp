@@ -149,11 +149,6 @@ DubinsWord DubinsSpace::word(const ob::State* a, const ob::State* b) const {
   return last.word;
 }
 
-Point2 DubinsCurve::at(double s) const {
-  const Pose p = follow({0.0, 0.0, heading}, word, s / rho);
-  return {x + rho * p.x, y + rho * p.y};
-}
-
 DubinsCurve DubinsSpace::curve(const ob::State* a, const ob::State* b) const {
   const auto* s = a->as<StateType>();
   return {s->getX(), s->getY(), s->getYaw(), rho_, word(a, b)};

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace obspace::planning {
 namespace {
@@ -66,14 +67,17 @@ Point2 reduce(Point2* w, int& n, bool& inside) {
   if (n == 1)
     return w[0];
   if (n == 2) {
-    const Point2 v = nearestOnSegment(w[0], w[1]);
     const Point2 e = w[1] - w[0];
     const double t = e.squaredNorm() > 0.0 ? -w[0].dot(e) / e.squaredNorm() : 0.0;
-    if (t <= 0.0)
+    if (t <= 0.0) {
       n = 1;
-    else if (t >= 1.0)
+      return w[0];
+    }
+    if (t >= 1.0) {
       w[0] = w[1], n = 1;
-    return v;
+      return w[0];
+    }
+    return w[0] + t * e;
   }
   const double area = cross(w[1] - w[0], w[2] - w[0]);
   if (area != 0.0) {
@@ -125,18 +129,35 @@ bool withinRadius(const Projection& proj, double r) {
   return true;
 }
 
-// The exact check of one tube (vertex arrays a, b over [t0, t1]) against the moving disc.
-bool contact(const Point2* a, std::size_t na, const Point2* b, std::size_t nb, double t0, double t1,
-             const Point2& pa, double ta, const Point2& pb, double tb, double r) {
+// The common time [s0, s1] of a tube over [t0, t1] and the motion from (pa, ta) to (pb, tb), with
+// the ego's centre at its ends; none when they share no time.
+struct Window {
+  double s0, s1;
+  Point2 c0, c1;
+};
+std::optional<Window> commonTime(double t0, double t1, const Point2& pa, double ta,
+                                 const Point2& pb, double tb) {
   const double s0 = std::max(ta, t0), s1 = std::min(tb, t1);
   if (s0 > s1)
-    return false;
-  const bool moving = std::isfinite(t0) && std::isfinite(t1);
+    return std::nullopt;
   auto centre = [&](double s) {
     return tb > ta ? Point2(pa + (s - ta) / (tb - ta) * (pb - pa)) : pa;
   };
+  return Window{s0, s1, centre(s0), centre(s1)};
+}
+
+// True if the boxes [lo, hi] and [tlo, thi] meet (touching counts).
+bool boxesMeet(const Point2& lo, const Point2& hi, const Point2& tlo, const Point2& thi) {
+  return lo.x() <= thi.x() && lo.y() <= thi.y() && hi.x() >= tlo.x() && hi.y() >= tlo.y();
+}
+
+// The exact check of one tube (vertex arrays a, b over [t0, t1]) against the disc of radius r
+// during their common time w.
+bool contact(const Point2* a, std::size_t na, const Point2* b, std::size_t nb, double t0, double t1,
+             const Window& w, double r) {
+  const bool moving = std::isfinite(t0) && std::isfinite(t1);
   auto blend = [&](double s) { return moving ? std::clamp((s - t0) / (t1 - t0), 0.0, 1.0) : 0.0; };
-  const Projection proj{a, na, b, nb, {blend(s0), blend(s1)}, {centre(s0), centre(s1)}};
+  const Projection proj{a, na, b, nb, {blend(w.s0), blend(w.s1)}, {w.c0, w.c1}};
   return withinRadius(proj, r);
 }
 
@@ -166,7 +187,8 @@ bool segmentTouchesTube(const TubeSpec& t, const Point2& pa, double ta, const Po
     throw InvalidInput("tube check needs tb >= ta and r >= 0");
   const std::vector<Point2>& a = t.a.vertices();
   const std::vector<Point2>& b = t.b.vertices();
-  return contact(a.data(), a.size(), b.data(), b.size(), t.t0, t.t1, pa, ta, pb, tb, r);
+  const std::optional<Window> w = commonTime(t.t0, t.t1, pa, ta, pb, tb);
+  return w && contact(a.data(), a.size(), b.data(), b.size(), t.t0, t.t1, *w, r);
 }
 
 TubeSet::TubeSet(const std::vector<TubeSpec>& tubes, double horizon, std::size_t buckets)
@@ -192,13 +214,13 @@ TubeSet::TubeSet(const std::vector<TubeSpec>& tubes, double horizon, std::size_t
       tube.hi = tube.hi.cwiseMax(vertices_[k]);
     }
     const auto id = static_cast<std::uint32_t>(tubes_.size());
+    tube.bucket0 = fixed ? 0 : static_cast<std::uint32_t>(bucketOf(t.t0));
     tubes_.push_back(tube);
     if (fixed) {
       fixed_.push_back(id);
       continue;
     }
-    tubes_.back().bucket0 = static_cast<std::uint32_t>(bucketOf(t.t0));
-    for (std::size_t k = bucketOf(t.t0); k <= bucketOf(t.t1); ++k)
+    for (std::size_t k = tube.bucket0; k <= bucketOf(t.t1); ++k)
       buckets_[k].push_back(id);
   }
 }
@@ -212,41 +234,43 @@ std::size_t TubeSet::bucketOf(double t) const {
 
 bool TubeSet::touches(const Tube& t, const Point2& pa, double ta, const Point2& pb, double tb,
                       double r) const {
-  const double s0 = std::max(ta, t.t0), s1 = std::min(tb, t.t1);
-  if (s0 > s1)
+  const std::optional<Window> w = commonTime(t.t0, t.t1, pa, ta, pb, tb);
+  if (!w)
     return false;
   // The centre's box over the common time, grown by r, against the tube's box.
-  const Point2 c0 = tb > ta ? Point2(pa + (s0 - ta) / (tb - ta) * (pb - pa)) : pa;
-  const Point2 c1 = tb > ta ? Point2(pa + (s1 - ta) / (tb - ta) * (pb - pa)) : pa;
-  const Point2 lo = c0.cwiseMin(c1).array() - r, hi = c0.cwiseMax(c1).array() + r;
-  if ((lo.array() > t.hi.array()).any() || (hi.array() < t.lo.array()).any())
+  const Point2 lo = w->c0.cwiseMin(w->c1).array() - r, hi = w->c0.cwiseMax(w->c1).array() + r;
+  if (!boxesMeet(lo, hi, t.lo, t.hi))
     return false;
   const Point2* v = vertices_.data();
-  return contact(v + t.a, t.na, v + t.b, t.nb, t.t0, t.t1, pa, ta, pb, tb, r);
+  return contact(v + t.a, t.na, v + t.b, t.nb, t.t0, t.t1, *w, r);
 }
 
-bool TubeSet::hits(const Point2& pa, double ta, const Point2& pb, double tb, double r) const {
-  // The whole motion's box grown by r: a first reject before each tube's window box.
-  const Point2 lo = pa.cwiseMin(pb).array() - r, hi = pa.cwiseMax(pb).array() + r;
-  auto apart = [&lo, &hi](const Tube& t) {
-    return lo.x() > t.hi.x() || lo.y() > t.hi.y() || hi.x() < t.lo.x() || hi.y() < t.lo.y();
+template <class Visit>
+bool TubeSet::anyNear(const Point2& lo, const Point2& hi, double ta, double tb,
+                      Visit&& visit) const {
+  auto near = [&](std::uint32_t id) {
+    const Tube& t = tubes_[id];
+    return boxesMeet(lo, hi, t.lo, t.hi) && ta <= t.t1 && tb >= t.t0;
   };
   for (const std::uint32_t id : fixed_) {
-    if (!apart(tubes_[id]) && touches(tubes_[id], pa, ta, pb, tb, r))
+    if (near(id) && visit(id))
       return true;
   }
   const std::size_t first = bucketOf(ta), last = bucketOf(tb);
   for (std::size_t k = first; k <= last; ++k) {
     for (const std::uint32_t id : buckets_[k]) {
-      const Tube& t = tubes_[id];
       // Each tube once: in the bucket where the common time starts.
-      if (apart(t) || k != std::max<std::size_t>(first, t.bucket0) ||
-          !touches(t, pa, ta, pb, tb, r))
-        continue;
-      return true;
+      if (k == std::max<std::size_t>(first, tubes_[id].bucket0) && near(id) && visit(id))
+        return true;
     }
   }
   return false;
+}
+
+bool TubeSet::hits(const Point2& pa, double ta, const Point2& pb, double tb, double r) const {
+  const Point2 lo = pa.cwiseMin(pb).array() - r, hi = pa.cwiseMax(pb).array() + r;
+  return anyNear(lo, hi, ta, tb,
+                 [&](std::uint32_t id) { return touches(tubes_[id], pa, ta, pb, tb, r); });
 }
 
 bool TubeSet::hitsChain(const std::vector<Point2>& points, const std::vector<double>& times,
@@ -265,24 +289,12 @@ bool TubeSet::hitsChain(const std::vector<Point2>& points, const std::vector<dou
   }
   lo.array() -= grow;
   hi.array() += grow;
-  const double ta = times.front(), tb = times.back();
-  // The tubes whose box and time span meet the chain's, each once.
+  // The tubes near the whole chain, found once; then each piece against them.
   std::vector<std::uint32_t> near;
-  auto consider = [&](std::uint32_t id) {
-    const Tube& t = tubes_[id];
-    if (lo.x() <= t.hi.x() && lo.y() <= t.hi.y() && hi.x() >= t.lo.x() && hi.y() >= t.lo.y() &&
-        ta <= t.t1 && tb >= t.t0)
-      near.push_back(id);
-  };
-  for (const std::uint32_t id : fixed_)
-    consider(id);
-  const std::size_t first = bucketOf(ta), last = bucketOf(tb);
-  for (std::size_t k = first; k <= last; ++k) {
-    for (const std::uint32_t id : buckets_[k]) {
-      if (k == std::max<std::size_t>(first, tubes_[id].bucket0))
-        consider(id);
-    }
-  }
+  anyNear(lo, hi, times.front(), times.back(), [&near](std::uint32_t id) {
+    near.push_back(id);
+    return false;
+  });
   for (std::size_t k = 0; k < n; ++k) {
     for (const std::uint32_t id : near) {
       if (touches(tubes_[id], points[k], times[k], points[k + 1], times[k + 1], r + margins[k]))

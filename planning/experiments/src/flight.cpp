@@ -36,6 +36,12 @@ class Touches final : public b2ContactListener {
 
 }  // namespace
 
+Point2 planPosition(const std::vector<Waypoint>& plan, double t) {
+  if (plan.empty())
+    throw InvalidInput("planPosition: empty plan");
+  return reference(plan, t).first;
+}
+
 Point2 ObstacleTrack::at(double t) const {
   if (positions.size() == 1 || t <= 0.0)
     return positions.front();

@@ -36,8 +36,6 @@ struct DubinsCurve {
   double rho = 1.0;                        ///< turning radius [m]
   DubinsWord word;
   double length() const { return rho * word.length(); }  ///< [m]
-  /// The position at arc length s [m] in [0, length()] from the start.
-  Point2 at(double s) const;
 };
 
 class DubinsSpace : public ompl::base::DubinsStateSpace {

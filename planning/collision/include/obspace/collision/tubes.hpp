@@ -70,6 +70,10 @@ class TubeSet {
   };
   bool touches(const Tube& tube, const Point2& pa, double ta, const Point2& pb, double tb,
                double r) const;
+  /// Calls visit(id) for each tube whose box meets [lo, hi] and whose time span meets [ta, tb],
+  /// each once, until it returns true (then true).
+  template <class Visit>
+  bool anyNear(const Point2& lo, const Point2& hi, double ta, double tb, Visit&& visit) const;
   std::size_t bucketOf(double t) const;
 
   std::vector<Point2> vertices_;

@@ -23,6 +23,9 @@ struct Waypoint {
   double t;
 };
 
+/// The position of a timed plan at time t (linear between waypoints, held at the ends).
+Point2 planPosition(const std::vector<Waypoint>& plan, double t);
+
 /// A planar path flown at constant speed from time 0 (static scenes).
 std::vector<Waypoint> timeAtSpeed(const std::vector<Point2>& path, double speed);
 
