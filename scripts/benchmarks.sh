@@ -29,21 +29,15 @@ args=(--benchmark_min_time=1 --benchmark_repetitions=3 --benchmark_report_aggreg
 "$bin/obspace_bench" "${args[@]}" > /dev/null
 export BENCH_OUT=$out BENCH_BIN=$bin BENCH_ARGS="${args[*]}"
 python3 - <<'PY'
-import json, os, subprocess
+import json, os, sys
+sys.path.insert(0, "scripts")
+from built import built, provenance
 path = os.environ["BENCH_OUT"]
 d = json.load(open(path))
-# The revision and version the binaries were built from (what made the numbers), not the
-# checkout's HEAD now; the nn benchmarks run the shipped motion models (apps/bench/bench_main.cpp).
-models_json = json.loads(subprocess.run([os.environ["BENCH_BIN"] + "/obspace", "models", "--json", "-"],
-                                        capture_output=True, text=True).stdout)
-built = models_json["provenance"]
-rev, dirty, version = built["revision"], built["dirty"], built["obspace_version"]
-ids = models_json["identities"]
-models = [{"name": n, "fnv1a64": ids[n]["model_fnv1a64"], "family": ids[n]["family"],
-           "protocol": ids[n]["protocol"]} for n in ("motion_paper.obsnn", "motion_family.obsnn")]
-d["provenance"] = {"obspace_version": version, "revision": rev, "dirty": dirty,
-                   "command": os.environ["BENCH_BIN"] + "/obspace_bench " + os.environ["BENCH_ARGS"],
-                   "seeds": {}, "generators": [], "models": models}
+# The nn benchmarks run the shipped motion models (apps/bench/bench_main.cpp).
+d["provenance"] = provenance(built(os.environ["BENCH_BIN"] + "/obspace"),
+                             os.environ["BENCH_BIN"] + "/obspace_bench " + os.environ["BENCH_ARGS"],
+                             ("motion_paper.obsnn", "motion_family.obsnn"))
 json.dump(d, open(path, "w"), indent=2)
 open(path, "a").write("\n")
 PY

@@ -37,24 +37,18 @@ measure train "$bin" train --data "$out/sensor_cov1000.obsds" --out "$out/m.obsn
 measure plan "$bin" plan --scene scenarios/scenes/sensor_field.yaml --threads 2 --json "$out/plan.json"
 if [[ -n $json ]]; then
   python3 - "$rows" "$json" <<'PY'
-import json, subprocess, sys
+import json, sys
+sys.path.insert(0, "scripts")
+from built import built, provenance
 rows = []
 for line in open(sys.argv[1]):
     name, invocation, rss_kib, wall = line.rstrip("\n").split("\t")
     rows.append({"name": name, "invocation": invocation, "peak_rss_mib": int(rss_kib) / 1024,
                  "wall": wall})
-rev = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
-dirty = bool(subprocess.run(["git", "status", "--porcelain"], capture_output=True,
-                            text=True).stdout.strip())
-version = subprocess.run(["build/bin/obspace", "--version"], capture_output=True,
-                         text=True).stdout.split()[-1]
-ids = json.loads(subprocess.run(["build/bin/obspace", "models", "--json", "-"],
-                                capture_output=True, text=True).stdout)["identities"]
-models = [{"name": n, "fnv1a64": ids[n]["model_fnv1a64"], "family": ids[n]["family"],
-           "protocol": ids[n]["protocol"]} for n in ("motion_family.obsnn", "sensor_family.obsnn")]
-out = {"rows": rows, "provenance": {"obspace_version": version, "revision": rev, "dirty": dirty,
-       "command": "scripts/peak_memory.sh --json " + sys.argv[2], "seeds": {},
-       "generators": [], "models": models}}
+# The revision the binary was built from (what made the numbers), as the other recorders take it.
+out = {"rows": rows,
+       "provenance": provenance(built("build/bin/obspace"), "scripts/peak_memory.sh --json " + sys.argv[2],
+                                ("motion_family.obsnn", "sensor_family.obsnn"))}
 with open(sys.argv[2], "w") as f:
     json.dump(out, f, indent=2)
     f.write("\n")

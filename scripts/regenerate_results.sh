@@ -27,13 +27,12 @@ parts=("$@")
 
 record() {  # record PART SECONDS
   python3 - "$1" "$2" <<'PY'
-import json, os, subprocess, sys, time
+import json, os, sys, time
+sys.path.insert(0, "scripts")
+from built import built, revision_text
 path = "docs/results/regeneration.json"
 d = json.load(open(path)) if os.path.exists(path) else {"parts": {}}
-# The revision the binary was built from (what made the results), not the checkout's HEAD now.
-prov = json.loads(subprocess.run([os.environ["OBSPACE_BIN"], "models", "--json", "-"],
-                                 capture_output=True, text=True).stdout)["provenance"]
-rev = prov["revision"] + (" (dirty)" if prov["dirty"] else "")
+rev = revision_text(built(os.environ["OBSPACE_BIN"]))  # the binary's, not the checkout's HEAD
 d["parts"][sys.argv[1]] = {"wall_s": float(sys.argv[2]), "revision": rev,
                            "date": time.strftime("%Y-%m-%d", time.gmtime())}
 d["command"] = "scripts/regenerate_results.sh PART"
