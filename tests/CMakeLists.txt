@@ -1,5 +1,37 @@
 include(GoogleTest)
 
+# How a test binary becomes CTest tests. By default each test case is a CTest test of its own
+# (gtest_discover_tests): one process per case, so a failure or sanitizer report names its case.
+# OBSPACE_TEST_SHARDS=N (the `debug` preset sets it) runs each binary as N CTest tests instead,
+# gtest shards (GTEST_TOTAL_SHARDS/GTEST_SHARD_INDEX), each running every Nth case: every process
+# of a binary linked with LibTorch spends about 2 s (4-5 s under ASan) loading and registering
+# LibTorch's operators before its first test, which was a third of the sanitizer stage's time
+# (docs/reliability.md). A failing shard's output names the failing case.
+set(OBSPACE_TEST_SHARDS 0 CACHE STRING
+    "Run each test binary as this many CTest tests (gtest shards); 0: one CTest test per case")
+set(OBSPACE_TEST_TIMEOUT 300 CACHE STRING "Time limit of one CTest test case, seconds")
+function(obspace_add_gtest target)
+  cmake_parse_arguments(arg "" "LABEL" "" ${ARGN})
+  if(OBSPACE_TEST_SHARDS GREATER 0)
+    math(EXPR last "${OBSPACE_TEST_SHARDS} - 1")
+    math(EXPR limit "${OBSPACE_TEST_TIMEOUT} * 6")
+    foreach(i RANGE ${last})
+      set(name ${target}.shard${i}of${OBSPACE_TEST_SHARDS})
+      add_test(NAME ${name} COMMAND ${target})
+      set_tests_properties(${name} PROPERTIES TIMEOUT ${limit} ENVIRONMENT
+        "GTEST_TOTAL_SHARDS=${OBSPACE_TEST_SHARDS};GTEST_SHARD_INDEX=${i}")
+      if(arg_LABEL)
+        set_tests_properties(${name} PROPERTIES LABELS ${arg_LABEL})
+      endif()
+    endforeach()
+  elseif(arg_LABEL)
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT ${OBSPACE_TEST_TIMEOUT} LABELS ${arg_LABEL})
+  else()
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${OBSPACE_TEST_TIMEOUT})
+  endif()
+endfunction()
+
 add_executable(obspace_tests
   test_samples.cpp
   test_polygon.cpp
@@ -21,15 +53,15 @@ target_link_libraries(obspace_tests PRIVATE obspace::experiments obspace_test_su
 target_compile_definitions(obspace_tests PRIVATE OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # test_corrupt.cpp re-seals corrupted files with the container's own checksum (an internal header).
 target_include_directories(obspace_tests PRIVATE ${PROJECT_SOURCE_DIR}/obstacle_space/learned/src)
-gtest_discover_tests(obspace_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+obspace_add_gtest(obspace_tests)
 
 add_executable(obspace_planning_tests test_planning.cpp test_spacetime.cpp test_scene.cpp
                                       test_runner.cpp test_fixed_wing.cpp test_tubes.cpp
-                                      test_concurrency.cpp test_workers.cpp)
+                                      test_concurrency.cpp test_workers.cpp test_traffic.cpp)
 target_link_libraries(obspace_planning_tests PRIVATE obspace::experiments obspace_test_support
                                                      GTest::gtest_main obspace_warnings)
 target_compile_definitions(obspace_planning_tests PRIVATE OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(obspace_planning_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+obspace_add_gtest(obspace_planning_tests)
 
 # End-to-end tests of the CLI: run the real binary, check exit codes, stdout and stderr.
 add_executable(obspace_cli_tests test_cli.cpp test_trust.cpp)
@@ -39,7 +71,7 @@ target_compile_definitions(obspace_cli_tests PRIVATE
   OBSPACE_BIN="$<TARGET_FILE:obspace>"
   OBSPACE_VERSION="${PROJECT_VERSION}"
   OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(obspace_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+obspace_add_gtest(obspace_cli_tests)
 
 # The app under mpirun (docs/scale.md): only where the app was built with MPI. Left out of the
 # sanitizer stage (OpenMPI's own allocations are reported as leaks there).
@@ -51,7 +83,7 @@ if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
     OBSPACE_BIN="$<TARGET_FILE:obspace>"
     OBSPACE_MPIEXEC="${MPIEXEC_EXECUTABLE}"
     OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(obspace_mpi_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS mpi)
+  obspace_add_gtest(obspace_mpi_tests LABEL mpi)
 endif()
 
 # Planner Arena: the OMPL benchmark log goes through /usr/bin/ompl_benchmark_statistics.
@@ -82,7 +114,7 @@ set_tests_properties(install_consume_collision install_consume_full add_subdirec
 add_executable(obspace_core_tests core/test_core.cpp)
 target_link_libraries(obspace_core_tests PRIVATE obspace::obstacle_space obspace_test_support
                                                  GTest::gtest_main obspace_warnings)
-gtest_discover_tests(obspace_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+obspace_add_gtest(obspace_core_tests)
 
 # Every recorded result names the shipped models (or ablation variants) that made it and carries
 # its provenance, and every table and number of README.md and docs/ equals its JSON

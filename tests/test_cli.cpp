@@ -56,7 +56,8 @@ TEST(Cli, HelpOnEverySubcommand) {
       {"generate", "--method"}, {"compare", "--methods"},  {"example", "--n"},
       {"sample", "--family"},   {"evaluate", "--tasks"},   {"dataset", "--label-frames"},
       {"train", "--steps"},     {"calibrate", "--margin"}, {"plan", "--scene"},
-      {"models", "--json"},     {"certify", "--delta"}};
+      {"models", "--json"},     {"certify", "--delta"},    {"scene", "--traffic"},
+      {"sweep", "--scenes"}};
   const Result top = run("--help");
   EXPECT_EQ(top.code, 0);
   for (const auto& [sub, option] : subs) {

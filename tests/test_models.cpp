@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -35,6 +36,12 @@ class ShippedModel : public ::testing::TestWithParam<std::pair<const char*, cons
 
 TEST_P(ShippedModel, ReproducesItsRecordedQuality) {
   const auto [family, protocol] = GetParam();
+  // Under the sanitizers the behavior family model's run (10 instances, each fitting its GMM)
+  // took over 300 s; its code paths run there in the behavior paper model's and the motion family
+  // model's cases, and this one in the release stage (docs/reliability.md).
+  if (test::kSanitized && std::string_view(family) == "behavior" &&
+      std::string_view(protocol) == "family")
+    GTEST_SKIP() << "behavior_family runs in the release build (over 300 s under the sanitizers)";
   registerLearnedGenerators();
   configureTorchRuntime(1);
   const std::filesystem::path model = shippedModelPath(family, protocol);

@@ -10,6 +10,7 @@
 #include <ompl/geometric/SimpleSetup.h>
 
 #include <obspace/collision/collision.hpp>
+#include <obspace/collision/strrtstar.hpp>
 #include <obspace/experiments/problem.hpp>
 #include <obspace/experiments/runner.hpp>
 #include <obspace/obstacle_space/error.hpp>
@@ -176,6 +177,61 @@ TEST(Runner, SummariseGivesMeansSpreadAndWilsonBound) {
   EXPECT_NEAR(row.plan_ms_mean, 100.0, 1e-12);
   EXPECT_NEAR(row.los_rate, 0.01, 1e-12);
   EXPECT_NEAR(row.los_upper95, wilsonUpper95(3, 300), 1e-15);
+}
+
+// The corner rule: a straight continuation needs nothing; a turn fits when its blend (|dv| / a
+// seconds) takes at most each motion's duration, and then both motions are checked with the disc
+// grown by the blend's stray |dv|^2 / (8 a) plus the rule's margin.
+TEST(Runner, CornerRuleAllowsWhatABlendCanFly) {
+  std::vector<double> margins;
+  bool clear = true;
+  const CornerRule rule(2.0, 0.25, [&](const Point2&, double, const Point2&, double, double m) {
+    margins.push_back(m);
+    return clear;
+  });
+  const Point2 a(0.0, 0.0), b(100.0, 0.0);
+  EXPECT_TRUE(rule.allows(a, 0.0, b, 10.0, Point2(150.0, 0.0), 15.0));  // 10 m/s on
+  EXPECT_TRUE(margins.empty());
+  // 10 m/s east, then 10 m/s north: |dv| = 14.1 m/s, a blend of 7.07 s.
+  EXPECT_TRUE(rule.allows(a, 0.0, b, 10.0, Point2(100.0, 80.0), 18.0));
+  ASSERT_EQ(margins.size(), 2u);
+  EXPECT_NEAR(margins[0], 200.0 / 16.0 + 0.25, 1e-9);
+  EXPECT_EQ(margins[0], margins[1]);
+  EXPECT_FALSE(rule.allows(a, 0.0, b, 10.0, Point2(100.0, 60.0), 16.0));  // 6 s < 7.07 s
+  EXPECT_EQ(margins.size(), 2u);  // refused before any clearance check
+  clear = false;
+  EXPECT_FALSE(rule.allows(a, 0.0, b, 10.0, Point2(100.0, 80.0), 18.0));
+  EXPECT_FALSE(rule.allows(a, 0.0, b, 0.0, Point2(100.0, 80.0), 18.0));  // not forward in time
+  EXPECT_THROW(CornerRule(0.0, 0.0, [](auto&&...) { return true; }), InvalidInput);
+  EXPECT_THROW(CornerRule(1.0, 0.0, {}), InvalidInput);
+}
+
+// Holonomic space-time plans are flown as planned (issue 22): STRRTstar's plans obey the corner
+// rule, so every plan's blends fit and are clear, its acceleration stays within the planned share
+// of the limit, and the ego tracks it within a few centimetres, for every method and seed.
+TEST(Runner, HolonomicSpaceTimePlansAreFlownAsPlanned) {
+  Scene scene = loadScene(kMoving);
+  scene.planner = "STRRTstar";
+  scene.plan_iterations = 20000;
+  scene.repetitions = 4;
+  PlanOptions opt;
+  opt.methods = {"bb", "gauss"};
+  const PlanReport r = runScene(scene, opt);
+  const double accel = kProfileAccelShare * scene.acceleration;
+  for (const MethodResult& row : r.rows) {
+    EXPECT_EQ(row.solved, 4) << row.method;
+    EXPECT_EQ(row.not_flyable, 0) << row.method;
+    EXPECT_EQ(row.flights, 12u) << row.method;
+    EXPECT_LE(row.max_tracking_error, 0.01 * scene.separation) << row.method;
+    for (const std::vector<Waypoint>& plan : row.paths) {
+      ASSERT_GE(plan.size(), 3u);
+      for (std::size_t k = 1; k + 1 < plan.size(); ++k) {
+        const double h0 = plan[k].t - plan[k - 1].t, h1 = plan[k + 1].t - plan[k].t;
+        const Point2 dv = (plan[k + 1].p - plan[k].p) / h1 - (plan[k].p - plan[k - 1].p) / h0;
+        EXPECT_LE(dv.norm() / (0.5 * (h0 + h1)), accel * (1.0 + 1e-6)) << row.method << " " << k;
+      }
+    }
+  }
 }
 
 // A fixed-wing scene end to end: STRRTstar plans Dubins curves in (x, y, heading, t), every plan

@@ -24,9 +24,9 @@ std::uint64_t hashOf(const PointMatrix& p) {
   return h;
 }
 
-PointMatrix draw(const std::string& family, std::uint64_t instance, std::uint64_t seed, int n) {
+PointMatrix draw(const InstancePtr& instance, std::uint64_t seed, int n) {
   Rng rng(seed);
-  return makeFamily(family)->instance(instance)->sample(n, rng);
+  return instance->sample(n, rng);
 }
 
 TEST(Families, SameSeedSameSamplesGoldenHash) {
@@ -35,11 +35,15 @@ TEST(Families, SameSeedSameSamplesGoldenHash) {
   const std::pair<const char*, std::uint64_t> golden[] = {{"motion", 0x4b0c543eb08149e2ULL},
                                                           {"behavior", 0xd10b20d6e55a859aULL},
                                                           {"sensor", 0xdc791c588ecb5f0dULL}};
+  // Each instance is built once (a behavior instance fits its GMM: 3 s here, about 50 s under
+  // the sanitizers); the golden hash itself shows that building one is reproducible.
   for (const auto& [family, hash] : golden) {
-    const PointMatrix a = draw(family, 7, 11, 500), b = draw(family, 7, 11, 500);
+    const FamilyPtr f = makeFamily(family);
+    const InstancePtr seven = f->instance(7);
+    const PointMatrix a = draw(seven, 11, 500), b = draw(seven, 11, 500);
     EXPECT_EQ(hashOf(a), hashOf(b)) << family;
-    EXPECT_NE(hashOf(a), hashOf(draw(family, 7, 12, 500))) << family;
-    EXPECT_NE(hashOf(a), hashOf(draw(family, 8, 11, 500))) << family;
+    EXPECT_NE(hashOf(a), hashOf(draw(seven, 12, 500))) << family;
+    EXPECT_NE(hashOf(a), hashOf(draw(f->instance(8), 11, 500))) << family;
     EXPECT_EQ(hashOf(a), hash) << family << std::hex << " hash 0x" << hashOf(a);
     EXPECT_TRUE(a.allFinite());
   }
@@ -49,8 +53,9 @@ TEST(Families, InstancesDifferInGeometry) {
   for (const std::string& name : familyNames()) {
     const FamilyPtr f = makeFamily(name);
     EXPECT_EQ(f->name(), name);
-    EXPECT_NE(f->instance(1)->describe(), f->instance(2)->describe()) << name;
-    EXPECT_EQ(f->instance(1)->describe(), f->instance(1)->describe()) << name;
+    const std::string one = f->instance(1)->describe();
+    EXPECT_NE(one, f->instance(2)->describe()) << name;
+    EXPECT_EQ(one, f->instance(1)->describe()) << name;  // built again, the same
   }
   EXPECT_THROW(makeFamily("weather"), InvalidInput);
 }

@@ -13,6 +13,10 @@
 #include <obspace/learned/nn.hpp>
 #include <obspace/obstacle_space/obstacle_space.hpp>
 
+namespace obspace::planning {
+struct TrafficConfig;
+}  // namespace obspace::planning
+
 namespace obspace::cli {
 
 /// The generator flags of a command as given (--grid, --ilp-frames, ..., --option M.KEY=VALUE):
@@ -120,12 +124,17 @@ Subcommand addCalibrate(CLI::App& parent, const Context& context);
 Subcommand addPlan(CLI::App& parent, const Context& context);
 Subcommand addModels(CLI::App& parent, const Context& context);
 Subcommand addQualify(CLI::App& parent, const Context& context);
+Subcommand addScene(CLI::App& parent, const Context& context);
+Subcommand addSweep(CLI::App& parent, const Context& context);
+
+/// The traffic generator's options (obspace scene and sweep), bound to c (cmd_scene.cpp).
+void addTrafficOptions(CLI::App& app, planning::TrafficConfig& c);
 
 /// Every subcommand's registration function, in the order --help lists them.
 using AddFn = Subcommand (*)(CLI::App&, const Context&);
-inline constexpr AddFn kSubcommands[] = {addGenerate, addCompare,   addExample, addSample,
-                                         addEvaluate, addCertify,   addDataset, addTrain,
-                                         addQualify,  addCalibrate, addPlan,    addModels};
+inline constexpr AddFn kSubcommands[] = {
+    addGenerate, addCompare, addExample,   addSample, addEvaluate, addCertify, addDataset,
+    addTrain,    addQualify, addCalibrate, addPlan,   addScene,    addSweep,   addModels};
 
 /// Process-wide settings of the app (never made by the libraries): OMPL's console messages to
 /// stderr (warnings and errors) and the learned generator registered. Subcommands that run

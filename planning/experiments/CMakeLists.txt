@@ -8,6 +8,7 @@ obspace_add_library(experiments SOURCES
   src/qualify.cpp
   src/runner.cpp
   src/scene.cpp
+  src/traffic.cpp
 )
 target_link_libraries(obspace_experiments
   PUBLIC obspace::collision obspace::scenarios obspace::learned

@@ -18,6 +18,28 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 }  // namespace
 
+CornerRule::CornerRule(double acceleration, double margin, Clear clear)
+    : acceleration_(acceleration), margin_(margin), clear_(std::move(clear)) {
+  if (!(acceleration > 0.0) || !std::isfinite(acceleration) || !(margin >= 0.0) ||
+      !std::isfinite(margin) || !clear_)
+    throw InvalidInput("corner rule: needs acceleration > 0, margin >= 0 and a clearance check");
+}
+
+bool CornerRule::allows(const Point2& a, double ta, const Point2& b, double tb, const Point2& c,
+                        double tc) const {
+  const double in = tb - ta, out = tc - tb;
+  if (!(in > 0.0) || !(out > 0.0))
+    return false;
+  const double dv = ((c - b) / out - (b - a) / in).norm();
+  if (dv <= 1e-9 * (b - a).norm() / in)
+    return true;  // a straight continuation
+  // The blend takes dv / acceleration seconds, half on each side (flight.cpp's blendCorners).
+  if (dv > acceleration_ * std::min(in, out))
+    return false;
+  const double stray = dv * dv / (8.0 * acceleration_) + margin_;
+  return clear_(a, ta, b, tb, stray) && clear_(b, tb, c, tc, stray);
+}
+
 ArrivalTimeObjective::ArrivalTimeObjective(const ob::SpaceInformationPtr& si, SpaceTimeView view)
     : ob::OptimizationObjective(si), view_(std::move(view)) {
   description_ = "arrival time";
@@ -52,6 +74,8 @@ STRRTstar::STRRTstar(const ob::SpaceInformationPtr& si, SpaceTimeView view, Spee
   setRange(config.range);
   setGoalBias(config.goal_bias);
   setNeighbours(config.neighbours);
+  if (config_.corners && !view_.plane().straight())
+    throw InvalidInput("STRRTstar: a corner rule needs straight motions (not Dubins curves)");
   declareParam<double>("range", this, &STRRTstar::setRange, &STRRTstar::getRange, "0.:1.:10000.");
   declareParam<double>("goal_bias", this, &STRRTstar::setGoalBias, &STRRTstar::getGoalBias,
                        "0.:.05:.95");
@@ -122,6 +146,13 @@ void STRRTstar::clear() {
   best_ = bound_ = kInf;
 }
 
+bool STRRTstar::cornerAllowed(const ob::State* a, const ob::State* b, const ob::State* c) const {
+  if (!config_.corners || a == nullptr || c == nullptr)
+    return true;
+  return config_.corners->allows(view_.xy(a), view_.time(a), view_.xy(b), view_.time(b),
+                                 view_.xy(c), view_.time(c));
+}
+
 double STRRTstar::arrivalBound(const ob::State* s) const {
   const auto* goal = pdef_->getGoal()->as<ob::GoalRegion>();
   const double to_go = std::max(0.0, goal->distanceGoal(s) - goal->getThreshold());
@@ -185,7 +216,8 @@ STRRTstar::Motion* STRRTstar::extend(bool forward, const ob::State* target) {
   if (forward) {
     t = std::clamp(t, tn + fast, tn + slow);
     view_.setTime(m->state, t);
-    if (arrivalBound(m->state) >= bound_ || !si_->checkMotion(near->state, m->state))
+    if (arrivalBound(m->state) >= bound_ || !si_->checkMotion(near->state, m->state) ||
+        !cornerAllowed(near->parent ? near->parent->state : nullptr, near->state, m->state))
       return nullptr;
     m->parent = near;
     start_tree_->add(m);
@@ -198,6 +230,10 @@ STRRTstar::Motion* STRRTstar::extend(bool forward, const ob::State* target) {
       !si_->isValid(m->state))
     return nullptr;
   // Choose parent: the reachable neighbour whose root arrives first, else the nearest.
+  auto reaches = [&](const Motion* g) {
+    return si_->checkMotion(m->state, g->state) &&
+           cornerAllowed(m->state, g->state, g->parent ? g->parent->state : nullptr);
+  };
   std::vector<Motion*> around;
   goal_tree_->nearestK(m, config_.neighbours, around);
   std::sort(around.begin(), around.end(),
@@ -206,13 +242,13 @@ STRRTstar::Motion* STRRTstar::extend(bool forward, const ob::State* target) {
   for (Motion* g : around) {
     if (g->arrival >= near->arrival)
       break;
-    if (si_->checkMotion(m->state, g->state)) {
+    if (reaches(g)) {
       parent = g;
       break;
     }
   }
   if (parent == nullptr) {
-    if (!si_->checkMotion(m->state, near->state))
+    if (!reaches(near))
       return nullptr;
     parent = near;
   }
@@ -221,6 +257,14 @@ STRRTstar::Motion* STRRTstar::extend(bool forward, const ob::State* target) {
   m->arrival = near->arrival;
   goal_tree_->add(m);
   return m;
+}
+
+bool STRRTstar::connects(const Motion* from_start, const Motion* to_goal) const {
+  const ob::State* before = from_start->parent ? from_start->parent->state : nullptr;
+  const ob::State* after = to_goal->parent ? to_goal->parent->state : nullptr;
+  return si_->checkMotion(from_start->state, to_goal->state) &&
+         cornerAllowed(before, from_start->state, to_goal->state) &&
+         cornerAllowed(from_start->state, to_goal->state, after);
 }
 
 void STRRTstar::tryConnect(Motion* fresh, bool forward) {
@@ -240,7 +284,7 @@ void STRRTstar::tryConnect(Motion* fresh, bool forward) {
     for (Motion* g : around) {
       if (g->arrival >= best_)
         break;
-      if (si_->checkMotion(fresh->state, g->state)) {
+      if (connects(fresh, g)) {
         improve(fresh, g);
         return;
       }
@@ -252,7 +296,7 @@ void STRRTstar::tryConnect(Motion* fresh, bool forward) {
   std::vector<Motion*> around;
   start_tree_->nearestK(fresh, config_.neighbours, around);
   for (Motion* a : around) {
-    if (si_->checkMotion(a->state, fresh->state)) {
+    if (connects(a, fresh)) {
       improve(a, fresh);
       return;
     }
@@ -279,7 +323,8 @@ bool STRRTstar::directToGoal(Motion* from) {
   if (!(t < best_))
     return false;
   view_.setTime(m->state, t);
-  if (!si_->satisfiesBounds(m->state) || !si_->checkMotion(from->state, m->state))
+  if (!si_->satisfiesBounds(m->state) || !si_->checkMotion(from->state, m->state) ||
+      !cornerAllowed(from->parent ? from->parent->state : nullptr, from->state, m->state))
     return false;
   m->parent = from;
   start_tree_->add(m);

@@ -138,6 +138,26 @@ std::optional<std::vector<Waypoint>> blendCorners(const std::vector<Waypoint>& p
   return out;
 }
 
+std::vector<Waypoint> withoutSteadyWaypoints(const std::vector<Waypoint>& plan) {
+  if (plan.size() < 3)
+    return plan;
+  auto velocity = [](const Waypoint& a, const Waypoint& b) {
+    return Point2((b.p - a.p) / (b.t - a.t));
+  };
+  std::vector<Waypoint> out{plan.front()};
+  for (std::size_t k = 1; k + 1 < plan.size(); ++k) {
+    if (!(plan[k].t > out.back().t) || !(plan[k + 1].t > plan[k].t)) {
+      out.push_back(plan[k]);  // not a timed motion: blendCorners refuses it
+      continue;
+    }
+    const Point2 in = velocity(out.back(), plan[k]), on = velocity(plan[k], plan[k + 1]);
+    if ((on - in).norm() > 1e-9 * std::max(1.0, in.norm()))
+      out.push_back(plan[k]);
+  }
+  out.push_back(plan.back());
+  return out;
+}
+
 FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<ObstacleTrack>& tracks,
                         const FlightConfig& c) {
   if (plan.empty())

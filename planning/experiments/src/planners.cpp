@@ -58,7 +58,9 @@ ob::PlannerPtr makeST(const ob::SpaceInformationPtr& si,
     throw InvalidInput(
         "STRRTstar plans in space-time: the scene has no moving obstacle (use "
         "RRTConnect or RRTstar)");
-  return std::make_shared<Budgeted<STRRTstar>>(si, st->view, st->speeds);
+  STRRTstarConfig config;
+  config.corners = st->corners;
+  return std::make_shared<Budgeted<STRRTstar>>(si, st->view, st->speeds, config);
 }
 
 template <typename Planner>

@@ -295,6 +295,16 @@ class SpaceTimeProblem final
     });
     view_ = std::make_unique<SpaceTimeView>(*space);
     build(space, speeds_, *view_);
+    if (!scene.fixedWing()) {
+      // What the holonomic ego flies at each corner (runner.cpp's flyable), checked on the field
+      // in use.
+      const double accel = kProfileAccelShare * scene.acceleration;
+      corners_.emplace(
+          accel, chordStray(accel, scene.control_step),
+          [this](const Point2& a, double ta, const Point2& b, double tb, double margin) {
+            return checker_->field().isSegmentFree(a, ta, b, tb, margin);
+          });
+    }
     ob::ScopedState<> s0(space);
     view_->place(s0.get(), scene.start, scene.start_heading, 0.0);
     setup_->addStartState(s0);
@@ -325,7 +335,7 @@ class SpaceTimeProblem final
     return true;
   }
   std::optional<SpaceTimeContext> spaceTimeContext() const override {
-    return SpaceTimeContext{*view_, speeds_};
+    return SpaceTimeContext{*view_, speeds_, corners_};
   }
 
  protected:
@@ -344,6 +354,7 @@ class SpaceTimeProblem final
   std::vector<double> times_;
   SpeedBounds speeds_;
   double spacing_;
+  std::optional<CornerRule> corners_;
   std::unique_ptr<SpaceTimeView> view_;
   std::shared_ptr<SpaceTimeGoal> goal_;
 };

@@ -160,6 +160,7 @@ std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& ben
                                  const std::vector<int>& reps, const PlanOptions& opt,
                                  const SolvedFn& solved) {
   og::SimpleSetup& ss = problem.setup();
+  const std::optional<SpaceTimeContext> context = problem.spaceTimeContext();
   std::map<std::string, std::size_t> index;
   for (std::size_t m = 0; m < methods.size(); ++m) {
     ob::PlannerPtr planner =
@@ -207,7 +208,7 @@ std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& ben
       return;
     }
     og::PathGeometric path(*ss.getProblemDefinition()->getSolutionPath()->as<og::PathGeometric>());
-    shortcutPath(path);
+    shortcutPath(path, context ? &*context : nullptr);
     try {
       if (!error)
         solved(rec, problem.waypoints(path));
@@ -369,10 +370,9 @@ std::vector<Waypoint> flyable(const std::vector<Waypoint>& plan, const Scene& sc
     return plan;  // Dubins curves and rest-to-rest timing are flyable as they come
   const double accel = kProfileAccelShare * scene.acceleration;
   const std::optional<std::vector<Waypoint>> blended =
-      blendCorners(plan, accel, scene.control_step);
-  // The blend's chords of dt stray at most accel dt^2 / 8 from its parabolas.
-  const double margin = accel * scene.control_step * scene.control_step / 8.0;
-  return blended && problem.pathFree(*blended, margin) ? *blended : plan;
+      blendCorners(withoutSteadyWaypoints(plan), accel, scene.control_step);
+  return blended && problem.pathFree(*blended, chordStray(accel, scene.control_step)) ? *blended
+                                                                                      : plan;
 }
 
 PointMatrix PlacedObstacle::toWorld(const PointMatrix& local) const {
@@ -581,23 +581,77 @@ FlightSummary flyPlan(const std::vector<Waypoint>& plan,
   return s;
 }
 
-void shortcutPath(og::PathGeometric& path) {
+void shortcutPath(og::PathGeometric& path, const SpaceTimeContext* context) {
   if (path.getStateCount() < 3)
     return;
   const ob::SpaceInformationPtr& si = path.getSpaceInformation();
   path.interpolate(std::min<unsigned>(64, 4 * static_cast<unsigned>(path.getStateCount())));
   const auto& s = path.getStates();
-  og::PathGeometric out(si);
-  out.append(s.front());
+  const CornerRule* rule = context && context->corners ? &*context->corners : nullptr;
+  // The velocity of the straight motion a -> b, and whether b -> c goes on at it.
+  auto velocity = [&](const ob::State* a, const ob::State* b) {
+    const SpaceTimeView& v = context->view;
+    return Point2((v.xy(b) - v.xy(a)) / (v.time(b) - v.time(a)));
+  };
+  auto steady = [&](const ob::State* a, const ob::State* b, const ob::State* c) {
+    const Point2 u = velocity(a, b), w = velocity(b, c);
+    return (w - u).norm() <= 1e-9 * std::max(1.0, u.norm());
+  };
+  auto corner = [&](const ob::State* a, const ob::State* b, const ob::State* c) {
+    const SpaceTimeView& v = context->view;
+    return rule->allows(v.xy(a), v.time(a), v.xy(b), v.time(b), v.xy(c), v.time(c));
+  };
+  // Where the straight motion that ends at `at` (after kept[k]) begins: an index into kept.
+  auto legStart = [&](const std::vector<ob::State*>& kept, std::size_t k, const ob::State* at) {
+    while (k > 0 && steady(kept[k - 1], kept[k], at))
+      --k;
+    return k;
+  };
+  // Where the straight motion from s[j] through s[j + 1] ends: an index into s.
+  auto legEnd = [&](std::size_t j) {
+    std::size_t e = j + 1;
+    while (e + 1 < s.size() && steady(s[j], s[e], s[e + 1]))
+      ++e;
+    return e;
+  };
+  std::vector<ob::State*> out{s.front()};
+  // A shortcut from s[i] (out's last state) to s[j] makes corners at both its ends and shortens
+  // the motions next to them, so the corners at their other ends are checked again.
+  auto cornersFlyable = [&](std::size_t i, std::size_t j) {
+    if (out.size() >= 2) {
+      const std::size_t b = legStart(out, out.size() - 2, s[i]);
+      if (!corner(out[b], s[i], s[j]))
+        return false;
+      if (b >= 1 && !corner(out[legStart(out, b - 1, out[b])], out[b], s[i]))
+        return false;
+    }
+    if (j + 1 < s.size()) {
+      const std::size_t e = legEnd(j);
+      if (!corner(s[i], s[j], s[e]))
+        return false;
+      if (e + 1 < s.size() && !corner(s[j], s[e], s[legEnd(e)]))
+        return false;
+    }
+    return true;
+  };
   std::size_t i = 0;
   while (i + 1 < s.size()) {
     std::size_t j = s.size() - 1;
-    while (j > i + 1 && !si->checkMotion(s[i], s[j]))
-      --j;
-    out.append(s[j]);
+    for (; j > i + 1; --j) {
+      if (!si->checkMotion(s[i], s[j]))
+        continue;
+      if (rule == nullptr)
+        break;
+      if (cornersFlyable(i, j))
+        break;
+    }
+    out.push_back(s[j]);
     i = j;
   }
-  path = out;
+  og::PathGeometric shortened(si);
+  for (const ob::State* st : out)
+    shortened.append(st);
+  path = shortened;
 }
 
 double planarLength(const std::vector<Waypoint>& w) {

@@ -21,7 +21,9 @@
 /// It runs until the termination condition, reporting each improvement to the problem definition
 /// with its arrival time as cost (ArrivalTimeObjective).
 
+#include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <ompl/base/OptimizationObjective.h>
@@ -45,6 +47,30 @@ class ArrivalTimeObjective : public ompl::base::OptimizationObjective {
   SpaceTimeView view_;
 };
 
+/// What a holonomic ego flies where a timed path turns (flight.hpp's blendCorners): the velocity
+/// change dv between the straight motions (a, ta) -> (b, tb) and (b, tb) -> (c, tc) is flown as a
+/// parabola at constant acceleration over |dv| / acceleration seconds centred on tb. The blend fits
+/// when it takes at most each motion's duration, and it strays at most |dv|^2 / (8 acceleration)
+/// from the straight motions' position at the same time, so both motions must be clear with the
+/// ego's disc grown by that stray plus `margin` (e.g. the chords of a sampled blend).
+class CornerRule {
+ public:
+  /// True if the ego disc grown by margin [m] moving straight from (a, ta) to (b, tb) is clear.
+  using Clear =
+      std::function<bool(const Point2& a, double ta, const Point2& b, double tb, double margin)>;
+  /// acceleration [m/s^2] > 0; margin [m] >= 0; clear must be callable.
+  CornerRule(double acceleration, double margin, Clear clear);
+  /// True if the corner at (b, tb) can be flown (ta < tb < tc). A straight continuation (dv = 0)
+  /// needs no check.
+  bool allows(const Point2& a, double ta, const Point2& b, double tb, const Point2& c,
+              double tc) const;
+  double acceleration() const { return acceleration_; }
+
+ private:
+  double acceleration_, margin_;
+  Clear clear_;
+};
+
 /// The planner's settings, with their defaults.
 struct STRRTstarConfig {
   /// Largest planar step [m] of one extension (0: 20% of the space's maximum extent).
@@ -53,6 +79,10 @@ struct STRRTstarConfig {
   double goal_bias = 0.05;
   /// Goal-tree neighbours considered when choosing a parent and tree nodes tried per connection.
   unsigned int neighbours = 8;
+  /// Holonomic egos: every corner of every tree path and connection obeys this rule, so that each
+  /// plan can be flown as planned with blended corners (none: corners are not checked; a view
+  /// whose motions are not straight, e.g. Dubins, must leave it empty).
+  std::optional<CornerRule> corners;
 };
 
 class STRRTstar : public ompl::base::Planner {
@@ -88,11 +118,18 @@ class STRRTstar : public ompl::base::Planner {
   bool sampleInBound(ompl::base::State* state);
   Motion* extend(bool forward, const ompl::base::State* target);
   void tryConnect(Motion* fresh, bool forward);
+  /// True if the motion from a start-tree node to a goal-tree node is valid and both its corners
+  /// obey the corner rule.
+  bool connects(const Motion* from_start, const Motion* to_goal) const;
   /// Tries the motion from a start-tree node straight to the goal at top speed; true if it
   /// improved the solution.
   bool directToGoal(Motion* from);
   void improve(Motion* from_start, Motion* to_goal);
   void prune();
+  /// True if the corner at b between the motions a -> b and b -> c obeys config().corners (true
+  /// where a or c is null: a path's ends are not corners).
+  bool cornerAllowed(const ompl::base::State* a, const ompl::base::State* b,
+                     const ompl::base::State* c) const;
   /// Earliest arrival [s] possible through a state (its time plus distance to go at top speed).
   double arrivalBound(const ompl::base::State* s) const;
   void freeTrees();

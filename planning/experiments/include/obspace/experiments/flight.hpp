@@ -45,9 +45,20 @@ std::vector<Waypoint> timeRestToRest(const std::vector<Point2>& path, double spe
 std::optional<std::vector<Waypoint>> blendCorners(const std::vector<Waypoint>& plan, double accel,
                                                   double dt);
 
-/// Holonomic plans of static scenes use this share of the ego's acceleration limit, leaving the
-/// rest to the tracking loop.
+/// The same timed path without its interior waypoints where it goes on at the same velocity
+/// (within 1e-9 relative): the motion is unchanged, and each corner's neighbouring motions are
+/// whole, as blendCorners needs.
+std::vector<Waypoint> withoutSteadyWaypoints(const std::vector<Waypoint>& plan);
+
+/// Holonomic plans use this share of the ego's acceleration limit (static scenes' speed profiles,
+/// moving scenes' corner blends), leaving the rest to the tracking loop.
 inline constexpr double kProfileAccelShare = 0.8;
+
+/// [m] How far the chords of a blend sampled every dt seconds stray from its parabolas at
+/// acceleration accel: accel dt^2 / 8.
+inline double chordStray(double accel, double dt) {
+  return accel * dt * dt / 8.0;
+}
 
 /// Fixed-wing guidance looks ahead this share of the planned turn radius (L1 = 0.1 rho): on the
 /// test plan (40 m/s, rho 187.5 m) 0.5 s of lookahead gives 1.1 m worst error, 1 s 4.8 m, 0.2 s

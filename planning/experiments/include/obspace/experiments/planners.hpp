@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <obspace/collision/spacetime.hpp>
+#include <obspace/collision/strrtstar.hpp>
 
 namespace ompl::base {
 class Planner;
@@ -47,10 +48,13 @@ class IterationBudgeted {
 };
 
 /// What a space-time planner needs to know beyond the space information: how states lie in
-/// space and time, and the ego's speed bounds. Absent for planar problems.
+/// space and time, the ego's speed bounds and, for a holonomic ego, the corner rule its plans
+/// must obey to be flown as planned (STRRTstar obeys it; OMPL's planners do not know it). Absent
+/// for planar problems.
 struct SpaceTimeContext {
   SpaceTimeView view;
   SpeedBounds speeds;
+  std::optional<CornerRule> corners;
 };
 
 /// A new planner of that name (also a Reseedable and an IterationBudgeted); throws InvalidInput for

@@ -176,15 +176,20 @@ FlightSummary flyPlan(const std::vector<Waypoint>& plan,
                       const FlightConfig& config, int threads);
 
 class PlanningProblem;
-/// The plan the ego flies: a holonomic space-time plan gets parabolic corner blends
-/// (blendCorners) when they fit and the blended path is still clear of the obstacles (checked on
-/// the problem's current field); otherwise, and for other plans, the plan itself.
+struct SpaceTimeContext;
+/// The plan the ego flies: a holonomic space-time plan, its steady waypoints dropped, gets
+/// parabolic corner blends (blendCorners) when they fit and the blended path is still clear of the
+/// obstacles (checked on the problem's current field); otherwise, and for other plans, the plan
+/// itself. STRRTstar's holonomic plans obey the problem's corner rule, so their blends always fit
+/// and are clear.
 std::vector<Waypoint> flyable(const std::vector<Waypoint>& plan, const Scene& scene,
                               const PlanningProblem& problem);
 
 /// Deterministic shortcutting of a solved path: from each kept state, jump to the farthest later
-/// state a motion reaches (OMPL's PathSimplifier draws from a process-wide random sequence).
-void shortcutPath(ompl::geometric::PathGeometric& path);
+/// state a motion reaches (OMPL's PathSimplifier draws from a process-wide random sequence). With
+/// a space-time context that has a corner rule, a shortcut must also leave both its corners
+/// flyable (the straight motions on either side taken whole, as flyable() merges them).
+void shortcutPath(ompl::geometric::PathGeometric& path, const SpaceTimeContext* context = nullptr);
 
 /// Planar length [m] of a timed path.
 double planarLength(const std::vector<Waypoint>& path);

@@ -1,0 +1,69 @@
+// obspace scene: writes a generated scene file (today: traffic scenes, planning/traffic.hpp).
+
+#include <iostream>
+#include <memory>
+
+#include <obspace/experiments/traffic.hpp>
+#include <obspace/obstacle_space/error.hpp>
+
+#include "common.hpp"
+
+namespace obspace::cli {
+
+void addTrafficOptions(CLI::App& app, planning::TrafficConfig& c) {
+  app.add_option("--aircraft", c.aircraft, "motion-family obstacles (0-8)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 8));
+  app.add_option("--departures", c.departures, "behavior-family obstacles (0-4)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 4));
+  app.add_flag("--fixed-wing", c.fixed_wing, "a fixed-wing ego (Dubins curves, L1 guidance)");
+  app.add_option("--window", c.window,
+                 "[s] predicted means cross the corridor within +-this of the ego's nominal time")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 30.0));
+  app.add_option("--traffic-iterations", c.iterations, "STRRTstar iterations per run")
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1000000000}));
+  app.add_option("--traffic-repetitions", c.repetitions, "planning runs per method")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--traffic-episodes", c.episodes, "flights per solved plan")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10000000));
+}
+
+namespace {
+
+struct SceneArgs {
+  planning::TrafficConfig traffic;
+  bool is_traffic = false;
+  std::uint64_t number = 1;
+  std::string out = "-";
+};
+
+int runScene(const SceneArgs& a) {
+  if (!a.is_traffic)
+    throw InvalidInput("scene: say which generator (--traffic)");
+  writeText(a.out, planning::makeTrafficScene(a.traffic, a.number).yaml);
+  return 0;
+}
+
+}  // namespace
+
+Subcommand addScene(CLI::App& parent, const Context&) {
+  auto a = std::make_shared<SceneArgs>();
+  CLI::App* sub = parent.add_subcommand(
+      "scene", "write a generated scene file: --traffic, conflict-rich moving traffic");
+  sub->add_flag("--traffic", a->is_traffic,
+                "traffic scene: aircraft and departures crossing the ego's corridor near its time "
+                "there (docs/planning.md, \"Traffic scenes\")");
+  sub->add_option("--number", a->number, "the generator's scene number (>= 1; its seed)")
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1000000000}));
+  sub->add_option("--out", a->out, "scene file to write ('-': stdout)")->capture_default_str();
+  addTrafficOptions(*sub, a->traffic);
+  return {sub, [a] { return runScene(*a); }};
+}
+
+}  // namespace obspace::cli

@@ -1,0 +1,143 @@
+// Traffic scenes (traffic.hpp): reproducible, valid, and conflict-rich by construction; the
+// sweep's summary over scenes.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <Eigen/Geometry>
+
+#include <obspace/experiments/scene.hpp>
+#include <obspace/experiments/traffic.hpp>
+#include <obspace/obstacle_space/error.hpp>
+
+namespace obspace::planning {
+namespace {
+
+TrafficConfig aircraftOnly() {
+  TrafficConfig c;
+  c.aircraft = 2;
+  c.departures = 0;  // behavior instances fit a GMM each: kept to one test
+  return c;
+}
+
+TEST(Traffic, ScenesAreReproducibleAndValid) {
+  const TrafficConfig c = aircraftOnly();
+  const TrafficScene a = makeTrafficScene(c, 3), b = makeTrafficScene(c, 3);
+  EXPECT_EQ(a.yaml, b.yaml);
+  EXPECT_NE(a.yaml, makeTrafficScene(c, 4).yaml);
+  Scene s = parseScene(a.yaml, "traffic 3");
+  EXPECT_NO_THROW(buildSceneObstacles(s));
+  EXPECT_EQ(s.name, "traffic_3");
+  ASSERT_EQ(s.obstacles.size(), 2u);
+  EXPECT_EQ(s.planner, "STRRTstar");
+  EXPECT_EQ(s.plan_iterations, c.iterations);
+  EXPECT_FALSE(s.fixedWing());
+  TrafficConfig fw = c;
+  fw.fixed_wing = true;
+  fw.aircraft = 1;
+  const Scene f = parseScene(makeTrafficScene(fw, 3).yaml, "traffic fw 3");
+  EXPECT_TRUE(f.fixedWing());
+  EXPECT_EQ(f.obstacles.front().instance, s.obstacles.front().instance);  // same traffic
+}
+
+// Every obstacle's predicted mean (fresh draws, world frame) passes the crossing point at the
+// crossing time, which lies within the window of the ego's nominal time there.
+TEST(Traffic, PredictedMeansCrossTheCorridorNearTheEgosTime) {
+  TrafficConfig c;
+  c.aircraft = 2;
+  c.departures = 1;
+  const TrafficScene t = makeTrafficScene(c, 7);
+  Scene s = parseScene(t.yaml, "traffic 7");
+  buildSceneObstacles(s);
+  ASSERT_EQ(t.crossings.size(), 3u);
+  EXPECT_EQ(t.crossings[2].family, "behavior");
+  for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
+    const SceneObstacle& o = s.obstacles[i];
+    const TrafficCrossing& x = t.crossings[i];
+    EXPECT_EQ(o.family, x.family);
+    EXPECT_LE(std::abs(x.x), c.corridor);
+    EXPECT_LE(std::abs(x.t - trafficNominalTime(x.x)), c.window + 1e-9);
+    scenarios::Rng rng(99 + i);
+    const PointMatrix local = o.built->sampleAt(o.time_offset + x.t, 4000, rng);
+    const Point2 mean = Eigen::Rotation2D<double>(o.rotation) *
+                            (Point2(local.colwise().mean().transpose()) - o.built->anchor()) +
+                        o.position;
+    EXPECT_LT((mean - Point2(x.x, 0.0)).norm(), 60.0) << i << ": " << mean.transpose();
+  }
+}
+
+// The bundled traffic scenes are the generator's scene 1 with its defaults
+// (scripts/traffic_scenes.sh), byte for byte.
+TEST(Traffic, BundledScenesAreTheGeneratorsFirstScene) {
+  for (const bool fw : {false, true}) {
+    const std::string path = std::string(OBSPACE_SOURCE_DIR) + "/scenarios/scenes/traffic_" +
+                             (fw ? "fw_" : "") + "1.yaml";
+    std::ifstream in(path);
+    ASSERT_TRUE(in) << path;
+    std::ostringstream text;
+    text << in.rdbuf();
+    TrafficConfig c;
+    c.fixed_wing = fw;
+    EXPECT_EQ(text.str(), makeTrafficScene(c, 1).yaml) << path << ": run scripts/traffic_scenes.sh";
+  }
+}
+
+TEST(Traffic, ConfigOutOfRangeIsRefused) {
+  TrafficConfig c = aircraftOnly();
+  EXPECT_THROW(makeTrafficScene(c, 0), InvalidInput);
+  c.aircraft = 0;
+  EXPECT_THROW(makeTrafficScene(c, 1), InvalidInput);  // no obstacle
+  c = aircraftOnly();
+  c.window = -1.0;
+  EXPECT_THROW(makeTrafficScene(c, 1), InvalidInput);
+  c = aircraftOnly();
+  c.corridor = 4500.0;
+  EXPECT_THROW(makeTrafficScene(c, 1), InvalidInput);
+}
+
+MethodResult row(const std::string& method, int solved, double arrival, std::uint64_t flights,
+                 std::uint64_t losses) {
+  MethodResult r;
+  r.method = method;
+  r.runs = 5;
+  r.solved = solved;
+  r.arrival_time_mean = arrival;
+  r.flights = flights;
+  r.losses = losses;
+  return r;
+}
+
+TEST(Traffic, SweepSummaryPoolsScenes) {
+  const std::vector<std::vector<MethodResult>> rows = {
+      {row("nn", 5, 90.0, 100, 1), row("bb", 4, 100.0, 80, 0)},
+      {row("nn", 3, 120.0, 60, 0), row("bb", 5, 100.0, 100, 0)},
+      {row("nn", 4, 80.0, 80, 0), row("bb", 0, 0.0, 0, 0)}};
+  const std::vector<SweepMethod> s = summariseSweep(rows, {11, 12, 13});
+  ASSERT_EQ(s.size(), 2u);
+  const SweepMethod& nn = s[0];
+  EXPECT_EQ(nn.solved, 12);
+  EXPECT_EQ(nn.runs, 15);
+  EXPECT_EQ(nn.worst_solve_deficit, 2);
+  EXPECT_EQ(nn.worst_solve_scene, 12u);
+  EXPECT_EQ(nn.ratio_scenes, 2);  // scene 13: bb solved none
+  EXPECT_NEAR(nn.ratio_mean, 1.05, 1e-12);
+  EXPECT_NEAR(nn.ratio_worst, 1.2, 1e-12);
+  EXPECT_EQ(nn.worst_ratio_scene, 12u);
+  const double half = 12.706 * std::sqrt(2.0 * 0.15 * 0.15) / std::sqrt(2.0);
+  EXPECT_NEAR(nn.ratio_lo, 1.05 - half, 1e-9);
+  EXPECT_NEAR(nn.ratio_hi, 1.05 + half, 1e-9);
+  EXPECT_EQ(nn.flights, 240u);
+  EXPECT_EQ(nn.losses, 1u);
+  EXPECT_NEAR(nn.los_upper95, wilsonUpper95(1, 240), 1e-15);
+  EXPECT_EQ(s[1].worst_solve_deficit, 0);
+  EXPECT_NEAR(s[1].ratio_mean, 1.0, 1e-12);
+  EXPECT_THROW(summariseSweep(rows, {11, 12, 13}, "ilp"), InvalidInput);
+  EXPECT_NEAR(studentT975(19), 2.093, 1e-12);
+  EXPECT_NEAR(studentT975(200), 1.972, 1e-12);
+}
+
+}  // namespace
+}  // namespace obspace::planning
