@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <numbers>
 #include <random>
@@ -332,9 +334,13 @@ TEST(FixedWing, STRRTstarConvergesToTheAnalyticArrivalTime) {
 // every solution is a chain of valid motions forward in time, never faster than the optimum.
 // Under scripts/sanitize.sh this is the CI share of STRRTstar's ASan + UBSan runs.
 TEST(FixedWing, STRRTstarShortSeededRunsGiveValidPaths) {
+  // 50 runs in CI; OBSPACE_STRRTSTAR_RUNS=1000 in the sanitizer build is the by-hand run of
+  // docs/reliability.md.
+  const char* given = std::getenv("OBSPACE_STRRTSTAR_RUNS");
+  const int runs = given ? std::clamp(std::atoi(given), 1, 100000) : 50;
   Corridor c;
   int solved = 0;
-  for (std::uint64_t seed = 1; seed <= 50; ++seed) {
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(runs); ++seed) {
     auto si = c.ss->getSpaceInformation();
     auto st = std::make_shared<STRRTstar>(si, SpaceTimeView(*si->getStateSpace()),
                                           SpeedBounds{0.0, 10.0});
@@ -350,7 +356,7 @@ TEST(FixedWing, STRRTstarShortSeededRunsGiveValidPaths) {
           << "seed " << seed << " motion " << k;
     }
   }
-  EXPECT_GE(solved, 40);
+  EXPECT_GE(solved, runs * 4 / 5);
 }
 
 // The planner's settings are OMPL parameters (a Benchmark log records them), range-checked.
