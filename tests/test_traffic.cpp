@@ -32,6 +32,8 @@ TEST(Traffic, ScenesAreReproducibleAndValid) {
   EXPECT_NO_THROW(buildSceneObstacles(s));
   EXPECT_EQ(s.name, "traffic_3");
   ASSERT_EQ(s.obstacles.size(), 2u);
+  ASSERT_EQ(a.instances.size(), 2u);  // the generator's instances are the scene's own
+  EXPECT_EQ(a.instances[1]->describe(), s.obstacles[1].built->describe());
   EXPECT_EQ(s.planner, "STRRTstar");
   EXPECT_EQ(s.plan_iterations, c.iterations);
   EXPECT_FALSE(s.fixedWing());

@@ -32,8 +32,7 @@ struct SweepArgs {
 std::pair<std::uint64_t, std::uint64_t> sceneRange(const std::string& text) {
   const std::size_t dash = text.find('-');
   try {
-    std::size_t used = 0;
-    const std::uint64_t first = std::stoull(text.substr(0, dash), &used);
+    const std::uint64_t first = std::stoull(text.substr(0, dash));
     const std::uint64_t last =
         dash == std::string::npos ? first : std::stoull(text.substr(dash + 1));
     if (first >= 1 && last >= first && last - first < 10000 && text[0] != '-')
@@ -137,8 +136,11 @@ int runSweep(const SweepArgs& a, const Context& context) {
   for (std::uint64_t k = first; k <= last; ++k) {
     progressLine("sweep: traffic scene " + std::to_string(k) + " (" +
                  std::to_string(k - first + 1) + "/" + std::to_string(last - first + 1) + ")");
-    planning::Scene scene = planning::parseScene(planning::makeTrafficScene(a.traffic, k).yaml,
-                                                 "traffic scene " + std::to_string(k));
+    const planning::TrafficScene traffic = planning::makeTrafficScene(a.traffic, k);
+    planning::Scene scene =
+        planning::parseScene(traffic.yaml, "traffic scene " + std::to_string(k));
+    for (std::size_t i = 0; i < scene.obstacles.size(); ++i)
+      scene.obstacles[i].built = traffic.instances.at(i);  // built once, by the generator
     planning::buildSceneObstacles(scene);
     for (const std::string& method : opt.methods)
       for (const planning::SceneObstacle& o : scene.obstacles)

@@ -151,7 +151,7 @@ std::vector<Waypoint> withoutSteadyWaypoints(const std::vector<Waypoint>& plan) 
       continue;
     }
     const Point2 in = velocity(out.back(), plan[k]), on = velocity(plan[k], plan[k + 1]);
-    if ((on - in).norm() > 1e-9 * std::max(1.0, in.norm()))
+    if (!goesOnSteadily(in, on))
       out.push_back(plan[k]);
   }
   out.push_back(plan.back());

@@ -594,8 +594,7 @@ void shortcutPath(og::PathGeometric& path, const SpaceTimeContext* context) {
     return Point2((v.xy(b) - v.xy(a)) / (v.time(b) - v.time(a)));
   };
   auto steady = [&](const ob::State* a, const ob::State* b, const ob::State* c) {
-    const Point2 u = velocity(a, b), w = velocity(b, c);
-    return (w - u).norm() <= 1e-9 * std::max(1.0, u.norm());
+    return goesOnSteadily(velocity(a, b), velocity(b, c));
   };
   auto corner = [&](const ob::State* a, const ob::State* b, const ob::State* c) {
     const SpaceTimeView& v = context->view;

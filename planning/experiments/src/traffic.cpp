@@ -166,6 +166,7 @@ TrafficScene makeTrafficScene(const TrafficConfig& c, std::uint64_t scene) {
       }
       obstacles += text;
       out.crossings.push_back({x.family, x.x, x.t, x.heading});
+      out.instances.push_back(keep);
       break;
     }
   }

@@ -9,6 +9,7 @@
 /// their uncertainty. A loss of separation is any step at which the
 /// ego's sensor fixture (a circle of the separation radius) touches an obstacle's true position.
 
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -44,6 +45,11 @@ std::vector<Waypoint> timeRestToRest(const std::vector<Point2>& path, double spe
 /// segment.
 std::optional<std::vector<Waypoint>> blendCorners(const std::vector<Waypoint>& plan, double accel,
                                                   double dt);
+
+/// True if velocity `on` goes on at velocity `in` (within 1e-9 relative): no corner between them.
+inline bool goesOnSteadily(const Point2& in, const Point2& on) {
+  return (on - in).norm() <= 1e-9 * std::max(1.0, in.norm());
+}
 
 /// The same timed path without its interior waypoints where it goes on at the same velocity
 /// (within 1e-9 relative): the motion is unchanged, and each corner's neighbouring motions are

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <obspace/experiments/runner.hpp>
+#include <obspace/scenarios/family.hpp>
 
 namespace obspace::planning {
 
@@ -41,10 +42,13 @@ struct TrafficCrossing {
   double heading = 0.0;  ///< [rad] direction of travel there
 };
 
-/// A generated traffic scene: its YAML text and each obstacle's crossing, in obstacle order.
+/// A generated traffic scene: its YAML text and, in obstacle order, each obstacle's crossing and
+/// the family instance the generator built for it (a SceneObstacle's `built`, so that loading the
+/// scene need not build it again).
 struct TrafficScene {
   std::string yaml;
   std::vector<TrafficCrossing> crossings;
+  std::vector<scenarios::InstancePtr> instances;
 };
 
 /// Traffic scene number `scene` (>= 1) of the generator: the same text for the same config and
