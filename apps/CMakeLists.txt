@@ -15,6 +15,7 @@ add_executable(obspace
   obspace/cmd_qualify.cpp
   obspace/cmd_train.cpp
   obspace/common.cpp
+  obspace/html.cpp
   obspace/plot.cpp
   obspace/processes.cpp
 )

@@ -16,6 +16,7 @@ PACKAGES=(
   ompl-demos python3-matplotlib
   clang-14 libclang-rt-14-dev libfuzzer-14-dev time
   libopenmpi-dev openmpi-bin
+  chromium chromium-driver python3-selenium python3-pil
 )
 
 missing=()

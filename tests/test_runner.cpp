@@ -234,6 +234,45 @@ TEST(Runner, HolonomicSpaceTimePlansAreFlownAsPlanned) {
   }
 }
 
+// PlanOptions::flown_tracks (the HTML viewer's flown tracks) records, per solved plan, the ego's
+// track in the first episode, every simulation step from the start to the goal and as close to
+// the plan as the flights' tracking error, and changes no result.
+TEST(Runner, FlownTracksAreRecordedWithoutChangingResults) {
+  Scene scene = loadScene(kMoving);
+  scene.planner = "STRRTstar";
+  scene.plan_iterations = 20000;
+  scene.repetitions = 2;
+  PlanOptions opt;
+  opt.methods = {"gauss"};
+  const PlanReport plain = runScene(scene, opt);
+  opt.flown_tracks = true;
+  const PlanReport r = runScene(scene, opt);
+  ASSERT_EQ(r.rows.size(), 1u);
+  const MethodResult& row = r.rows[0];
+  EXPECT_TRUE(plain.rows[0].flown.empty());
+  EXPECT_EQ(row.solved, plain.rows[0].solved);
+  EXPECT_EQ(row.arrival_time_mean, plain.rows[0].arrival_time_mean);
+  EXPECT_EQ(row.path_length_mean, plain.rows[0].path_length_mean);
+  EXPECT_EQ(row.losses, plain.rows[0].losses);
+  ASSERT_EQ(row.flown.size(), row.paths.size());
+  ASSERT_GT(row.solved, 0);
+  const double step = flightConfig(scene).step;
+  for (std::size_t i = 0; i < row.paths.size(); ++i) {
+    const std::vector<Waypoint>& plan = row.paths[i];
+    const std::vector<Waypoint>& track = row.flown[i];
+    ASSERT_GE(track.size(), 2u);
+    EXPECT_LE((track.front().p - plan.front().p).norm(), 1e-3);
+    EXPECT_LE((track.back().p - plan.back().p).norm(), scene.goal_tolerance);
+    for (std::size_t k = 0; k < track.size(); ++k) {
+      EXPECT_NEAR(track[k].t, k * step, 1e-6);
+      if (track[k].t <= plan.back().t) {
+        EXPECT_LE((track[k].p - planPosition(plan, track[k].t)).norm(),
+                  row.max_tracking_error + 1e-3);
+      }
+    }
+  }
+}
+
 // A fixed-wing scene end to end: STRRTstar plans Dubins curves in (x, y, heading, t), every plan
 // is flown within 10% of the separation, and its arrival time is the planned one.
 TEST(Runner, FixedWingSceneFliesItsPlans) {

@@ -12,6 +12,7 @@
 #include <obspace/obstacle_space/error.hpp>
 
 #include "common.hpp"
+#include "html.hpp"
 #include "plot.hpp"
 #include "processes.hpp"
 
@@ -21,7 +22,7 @@ namespace {
 struct PlanArgs {
   planning::PlanOptions options;
   GeneratorFlags flags;
-  std::string scene, json, markdown, png, ompl_log;
+  std::string scene, json, markdown, png, html, ompl_log;
   std::string methods = joinList(planning::PlanOptions{}.methods);
   std::vector<std::string> certificates;  ///< --certificate files
   std::string planner;                    ///< --planner: overrides the scene's
@@ -213,6 +214,7 @@ int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
     opt.options[opt.methods[k]] = options[k];
   opt.progress = [](const std::string& line) { progressLine(line); };
   opt.sharding = shardingOf(app, opt.sharding);
+  opt.flown_tracks = !args.html.empty();
   const planning::PlanReport report = planning::runScene(scene, opt);
   if (!writesOutputs())
     return 0;  // rank 0 has every run and writes
@@ -229,6 +231,8 @@ int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
     writeText(args.ompl_log, report.ompl_log);
   if (!args.png.empty())
     drawPlanPicture(args.png, report, provenanceFooter(prov));
+  if (!args.html.empty())
+    writePlanHtml(args.html, report, provenanceFooter(prov));
   if (args.json != "-" && args.markdown != "-")
     std::cout << md;
   return 0;
@@ -269,6 +273,9 @@ Subcommand addPlan(CLI::App& parent, const Context& context) {
   sub->add_option("--json", a->json, "write the results as JSON to FILE ('-': stdout)");
   sub->add_option("--markdown", a->markdown, "write the table as Markdown to FILE ('-': stdout)");
   sub->add_option("--png", a->png, "draw the scene, spaces and paths to FILE.png or FILE.svg");
+  sub->add_option("--html", a->html,
+                  "write a self-contained HTML viewer to FILE: every method's plans, spaces and "
+                  "flown tracks with a time slider and a play button");
   sub->add_option("--ompl-log", a->ompl_log, "write OMPL's benchmark log (for Planner Arena)");
   addGeneratorFlags(*sub, a->flags, NnFlags::kPrefixed);
   return {sub, [a, sub, context] { return runPlan(*a, *sub, context); }};

@@ -1,5 +1,7 @@
 #include "plot.hpp"
 
+#include "colours.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -17,13 +19,6 @@ namespace {
 
 constexpr int kWidth = 900, kHeight = 760;
 constexpr double kMargin = 60.0;
-
-struct Colour {
-  double r, g, b;
-};
-constexpr Colour kPalette[] = {{0.84, 0.15, 0.16}, {0.12, 0.47, 0.71}, {0.17, 0.63, 0.17},
-                               {0.58, 0.40, 0.74}, {1.00, 0.50, 0.05}, {0.55, 0.34, 0.29},
-                               {0.89, 0.47, 0.76}, {0.09, 0.75, 0.81}};
 
 struct View {
   double x0, y0, scale;  // world (x0, y0) maps to the plot's lower-left corner
@@ -341,7 +336,7 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
       std::min((kPanelW - 2.0 * kPanelMargin) / w, (kPanelH - 2.0 * kPanelMargin) / h);
   for (std::size_t m = 0; m < r.rows.size(); ++m) {
     const planning::MethodResult& row = r.rows[m];
-    const Colour c = kPalette[m % std::size(kPalette)];
+    const Colour c = methodColour(m);
     PanelView v{static_cast<double>((m % cols) * kPanelW),
                 static_cast<double>(kHeader + (m / cols) * kPanelH), s.x0, s.y0, scale};
     // Centre the world box in the panel.
@@ -434,16 +429,6 @@ struct SmallView {
   double px(double x) const { return ox + kSmallMargin + (x - x0) * scale; }
   double py(double y) const { return oy + kSmall - kSmallMargin - (y - y0) * scale; }
 };
-
-// Time in [0, 1] to a colour (viridis-like: dark blue, teal, yellow).
-Colour timeColour(double u) {
-  u = std::clamp(u, 0.0, 1.0);
-  const Colour a{0.27, 0.00, 0.33}, b{0.13, 0.57, 0.55}, c{0.99, 0.91, 0.14};
-  auto mix = [](const Colour& p, const Colour& q, double f) {
-    return Colour{p.r + f * (q.r - p.r), p.g + f * (q.g - p.g), p.b + f * (q.b - p.b)};
-  };
-  return u < 0.5 ? mix(a, b, 2.0 * u) : mix(b, c, 2.0 * u - 1.0);
-}
 
 // The last time any plan of the report arrives (the horizon when none was solved).
 double lastArrival(const planning::PlanReport& r) {
@@ -540,7 +525,7 @@ void renderPlanInTime(cairo_t* cr, const planning::PlanReport& r) {
       std::min((kSmall - 2.0 * kSmallMargin) / w, (kSmall - 2.0 * kSmallMargin) / h);
   for (std::size_t m = 0; m < r.rows.size(); ++m) {
     const planning::MethodResult& row = r.rows[m];
-    const Colour c = kPalette[m % std::size(kPalette)];
+    const Colour c = methodColour(m);
     const planning::SpaceTimeField field(row.spaces, s.separation, s.speed, s.horizon);
     const double oy = kHeader + 24 + m * kSmall;
     char label[160];

@@ -159,7 +159,7 @@ std::vector<Waypoint> withoutSteadyWaypoints(const std::vector<Waypoint>& plan) 
 }
 
 FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<ObstacleTrack>& tracks,
-                        const FlightConfig& c) {
+                        const FlightConfig& c, std::vector<Waypoint>* track) {
   if (plan.empty())
     throw InvalidInput("flight: empty plan");
   // Box2D works best with bodies of about one unit: one unit is one separation radius, and the
@@ -224,6 +224,8 @@ FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<Obs
     const Point2 v = Point2(ego->GetLinearVelocity().x, ego->GetLinearVelocity().y) * unit;
     r.length += (p - last).norm();
     last = p;
+    if (track)
+      track->push_back({p, t});
     const auto [ref, ref_v] = reference(plan, t);
     if (t <= plan.back().t)
       r.max_tracking_error = std::max(r.max_tracking_error, (ref - p).norm());

@@ -358,6 +358,15 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
                     [](const auto& p) { return p.empty(); }))
       planners[m].runsProgressData.clear();
   }
+  if (opt.flown_tracks && !tracks.empty()) {
+    for (MethodResult& row : report.rows) {
+      for (const std::vector<Waypoint>& plan : row.paths) {
+        std::vector<Waypoint> track;
+        flyEpisode(plan, tracks.front(), flight, &track);
+        row.flown.push_back(std::move(track));
+      }
+    }
+  }
   std::ostringstream log;
   bench.saveResultsToStream(log);
   report.ompl_log = log.str();

@@ -111,9 +111,10 @@ struct FlightResult {
   double length = 0.0;              ///< [m] length of the flown curve
 };
 
-/// Flies the plan once against the given obstacle tracks (world frame).
+/// Flies the plan once against the given obstacle tracks (world frame). track, when given,
+/// receives the ego's flown position at every simulation step (from time 0).
 FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<ObstacleTrack>& tracks,
-                        const FlightConfig& config);
+                        const FlightConfig& config, std::vector<Waypoint>* track = nullptr);
 
 /// Wilson score interval upper bound (95%, z = 1.96) of a rate of k events in n trials.
 double wilsonUpper95(std::uint64_t k, std::uint64_t n);

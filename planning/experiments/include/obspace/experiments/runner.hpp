@@ -43,6 +43,9 @@ struct PlanOptions {
   /// r % processes, with its flights. Only process 0 gets the rows' results and the log (the
   /// others return rows with their spaces and no runs).
   Sharding sharding{};
+  /// Also fly each solved plan once more in the first episode (process 0), recording the ego's
+  /// track (MethodResult::flown, for the HTML viewer); the results are unchanged.
+  bool flown_tracks = false;
 };
 
 /// One method's results over all repetitions.
@@ -80,6 +83,9 @@ struct MethodResult {
   double space_area_mean = 0.0;              ///< [m^2] mean area of this method's obstacle spaces
   std::vector<MovingObstacle> spaces;        ///< per obstacle
   std::vector<std::vector<Waypoint>> paths;  ///< solved plans (timed, world frame)
+  /// With PlanOptions::flown_tracks: the ego's flown track of each plan of paths (in their
+  /// order) in the first episode, every simulation step; otherwise empty.
+  std::vector<std::vector<Waypoint>> flown;
 };
 
 struct PlanReport {
