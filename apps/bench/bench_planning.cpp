@@ -10,9 +10,11 @@
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/datastructures/NearestNeighborsSqrtApprox.h>
 
 #include <obspace/collision/collision.hpp>
 #include <obspace/collision/dubins.hpp>
+#include <obspace/collision/neighbours.hpp>
 #include <obspace/collision/spacetime.hpp>
 
 namespace {
@@ -188,8 +190,64 @@ void dubinsSpaceTimeMotion(benchmark::State& state) {
   timeMotions(state, motion, segments);
 }
 
+// STRRTstar's neighbour queries in (x, y, heading, t): the 8 nearest by Dubins space-time
+// distance among N random states (a 2 km x 2 km world, 120 s, turn radius 187.5 m, 90 m/s), with
+// the exact structure (LowerBoundNeighbours) or OMPL's default for a non-metric space
+// (NearestNeighborsSqrtApprox: nearestK scans every element).
+template <bool kExact>
+void dubinsNeighbours(benchmark::State& state) {
+  auto space = std::make_shared<DubinsSpaceTime>(-1000, 1000, -1000, 1000, 120.0, 187.5, 90.0);
+  const SpaceTimeView view(*space);
+  const double w = space->getSubspaceWeight(1);
+  std::unique_ptr<ompl::NearestNeighbors<ompl::base::State*>> nn;
+  if constexpr (kExact) {
+    nn = std::make_unique<LowerBoundNeighbours<ompl::base::State*, 5>>(
+        [&view, w, &space](ompl::base::State* const& s) {
+          const auto* pose =
+              s->as<ompl::base::CompoundState>()->as<ompl::base::SE2StateSpace::StateType>(0);
+          return dubinsKey(pose->getX(), pose->getY(), pose->getYaw(), view.time(s),
+                           space->turnRadius(), w);
+        },
+        dubinsBound);
+  } else {
+    nn = std::make_unique<ompl::NearestNeighborsSqrtApprox<ompl::base::State*>>();
+  }
+  nn->setDistanceFunction([&](ompl::base::State* const& a, ompl::base::State* const& b) {
+    return space->distance(a, b);
+  });
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1000.0, 1000.0), t(0.0, 120.0),
+      h(-std::numbers::pi, std::numbers::pi);
+  std::vector<ompl::base::State*> states;
+  for (std::int64_t k = 0; k < state.range(0) + 256; ++k) {
+    states.push_back(space->allocState());
+    view.place(states.back(), Point2(u(rng), u(rng)), h(rng), t(rng));
+    if (k < state.range(0))
+      nn->add(states.back());
+  }
+  std::vector<ompl::base::State*> found;
+  std::size_t q = 0;
+  for (auto _ : state) {
+    nn->nearestK(states[static_cast<std::size_t>(state.range(0)) + q++ % 256], 8, found);
+    benchmark::DoNotOptimize(found.data());
+  }
+  state.counters["queries/s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  for (ompl::base::State* s : states)
+    space->freeState(s);
+}
+
 }  // namespace
 
+BENCHMARK(dubinsNeighbours<true>)
+    ->Name("neighbours/dubins_spacetime_k8/exact")
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000);
+BENCHMARK(dubinsNeighbours<false>)
+    ->Name("neighbours/dubins_spacetime_k8/ompl_sqrt_approx")
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000);
 BENCHMARK(dubinsMotion)->Name("check/dubins_motion_20");
 BENCHMARK(dubinsSpaceTimeMotion)->Name("check/dubins_spacetime_motion_20x12");
 BENCHMARK(planarValidity)->Name("check/planar_validity_20");

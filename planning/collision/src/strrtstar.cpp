@@ -1,3 +1,4 @@
+#include <obspace/collision/neighbours.hpp>
 #include <obspace/collision/strrtstar.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
@@ -7,6 +8,7 @@
 
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/tools/config/SelfConfig.h>
 
@@ -118,13 +120,32 @@ void STRRTstar::setup() {
   ompl::tools::SelfConfig sc(si_, getName());
   sc.configurePlannerRange(config_.range);
   for (Tree* tree : {&start_tree_, &goal_tree_}) {
-    tree->reset(ompl::tools::SelfConfig::getDefaultNearestNeighbors<Motion*>(this));
+    tree->reset(makeNeighbours());
     (*tree)->setDistanceFunction(
         [this](const Motion* a, const Motion* b) { return si_->distance(a->state, b->state); });
   }
   objective_ = pdef_ && pdef_->hasOptimizationObjective()
                    ? pdef_->getOptimizationObjective()
                    : std::make_shared<ArrivalTimeObjective>(si_, view_);
+}
+
+ompl::NearestNeighbors<STRRTstar::Motion*>* STRRTstar::makeNeighbours() const {
+  // Dubins space-time: nearestK exact and sub-linear under a lower bound of Dubins length +
+  // w |dt| from position, heading and time (neighbours.hpp; w the compound's time weight), where
+  // OMPL's default for a non-metric space scans every node; nearest() stays OMPL's
+  // sqrt-approximate one, which costs fewer Dubins distances at these trees' sizes
+  // (docs/planning.md). Metric spaces keep OMPL's GNAT (exact); any other space OMPL's default.
+  if (const auto* dubins = dynamic_cast<const DubinsSpaceTime*>(si_->getStateSpace().get())) {
+    const double w = dubins->getSubspaceWeight(1), rho = dubins->turnRadius();
+    return new SqrtNearestExactK<Motion*, 5>(
+        [this, w, rho](Motion* const& m) {
+          const auto* pose = m->state->as<ob::CompoundState>()->as<ob::SE2StateSpace::StateType>(0);
+          return dubinsKey(pose->getX(), pose->getY(), pose->getYaw(), view_.time(m->state), rho,
+                           w);
+        },
+        dubinsBound);
+  }
+  return ompl::tools::SelfConfig::getDefaultNearestNeighbors<Motion*>(this);
 }
 
 void STRRTstar::freeTrees() {

@@ -133,6 +133,8 @@ class STRRTstar : public ompl::base::Planner {
   /// Earliest arrival [s] possible through a state (its time plus distance to go at top speed).
   double arrivalBound(const ompl::base::State* s) const;
   void freeTrees();
+  /// The nearest-neighbour structure of a tree for this space (strrtstar.cpp says which).
+  ompl::NearestNeighbors<Motion*>* makeNeighbours() const;
 
   SpaceTimeView view_;
   SpeedBounds speeds_;
