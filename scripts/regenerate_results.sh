@@ -9,7 +9,8 @@
 #                 compare table (docs/results/compare_motion_arc.json), and each
 #                 shipped model's recorded quality (its manifest's `evaluation`)
 #   figures       docs/img/family_*.png, docs/img/nn_family_behavior.png
-#   planning      docs/planning/ (every bundled scene; multi-part and certified variants)
+#   planning      docs/planning/ (every bundled scene; multi-part and certified variants; the
+#                 holonomic and fixed-wing traffic sweeps)
 #   ablation      docs/results/ablation/ (variants trained into datasets/ablation/, their
 #                 identities recorded in docs/results/ablation/variants.json)
 #   performance   docs/performance/*.json (Google Benchmark; run alone on the machine)
@@ -105,6 +106,8 @@ part_figures() {
 part_planning() {
   scripts/planning_results.sh
   scripts/planning_parts.sh
+  scripts/traffic_sweep.sh
+  scripts/traffic_sweep.sh --fixed-wing
 }
 
 part_ablation() {
