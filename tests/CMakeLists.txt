@@ -94,11 +94,12 @@ add_test(NAME planner_arena_log
 set_tests_properties(planner_arena_log PROPERTIES TIMEOUT 300)
 
 # The plan viewer (obspace plan --html) in headless Chromium through Selenium (Debian's chromium,
-# chromium-driver and python3-selenium, installed by scripts/deps.sh, hence Debian's python3): three times through the
-# slider give different screenshots that show the ego, and the play button plays.
+# chromium-driver and python3-selenium, installed by scripts/deps.sh; hence Debian's python3, not
+# the first on PATH): three times through the slider give different screenshots that show the
+# ego, and the play button plays.
 add_test(NAME html_viewer_chromium
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/html_viewer.py $<TARGET_FILE:obspace>
-                 ${PROJECT_SOURCE_DIR}/scenarios/scenes/motion_crossing.yaml
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/html_viewer.py
+                 $<TARGET_FILE:obspace> ${PROJECT_SOURCE_DIR}/scenarios/scenes/motion_crossing.yaml
                  ${CMAKE_CURRENT_BINARY_DIR}/html_viewer)
 set_tests_properties(html_viewer_chromium PROPERTIES TIMEOUT 300 LABELS browser)
 

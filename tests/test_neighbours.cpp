@@ -12,7 +12,6 @@
 
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
-#include <ompl/base/spaces/SE2StateSpace.h>
 
 #include <obspace/collision/neighbours.hpp>
 #include <obspace/collision/spacetime.hpp>
@@ -42,11 +41,7 @@ struct Fixture {
     return s;
   }
   double distance(ob::State* a, ob::State* b) const { return space->distance(a, b); }
-  std::array<double, 5> key(ob::State* s) const {
-    const auto* pose = s->as<ob::CompoundState>()->as<ob::SE2StateSpace::StateType>(0);
-    return dubinsKey(pose->getX(), pose->getY(), pose->getYaw(), view.time(s), space->turnRadius(),
-                     space->getSubspaceWeight(1));
-  }
+  std::array<double, 5> key(ob::State* s) const { return dubinsKey(*space, s); }
   Neighbours make() const {
     Neighbours nn([this](ob::State* const& s) { return key(s); }, dubinsBound);
     nn.setDistanceFunction(
@@ -64,6 +59,18 @@ std::vector<double> bruteK(const Fixture& f, const std::vector<ob::State*>& all,
   std::sort(d.begin(), d.end());
   d.resize(std::min(k, d.size()));
   return d;
+}
+
+// Expects nn's k nearest to q to be at the distances a scan of pool finds.
+template <class NN>
+void expectExactK(const Fixture& f, const NN& nn, const std::vector<ob::State*>& pool, ob::State* q,
+                  std::size_t k) {
+  std::vector<ob::State*> got;
+  nn.nearestK(q, k, got);
+  const std::vector<double> want = bruteK(f, pool, q, k);
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i)
+    EXPECT_DOUBLE_EQ(f.distance(got[i], q), want[i]) << "k " << k << ", neighbour " << i;
 }
 
 // The bound is below the distance both ways and at least every key coordinate's difference
@@ -101,12 +108,8 @@ TEST(Neighbours, AnswersEqualBruteForceUnderTheDirectedDistance) {
       continue;
     ob::State* q = f.random(rng);
     for (std::size_t k : {1u, 8u, 40u}) {
-      std::vector<ob::State*> got;
-      nn.nearestK(q, k, got);
-      const std::vector<double> want = bruteK(f, all, q, k);
-      ASSERT_EQ(got.size(), want.size());
-      for (std::size_t i = 0; i < got.size(); ++i)
-        EXPECT_DOUBLE_EQ(f.distance(got[i], q), want[i]) << n << " " << k << " " << i;
+      SCOPED_TRACE(n);
+      expectExactK(f, nn, all, q, k);
     }
     EXPECT_DOUBLE_EQ(f.distance(nn.nearest(q), q), bruteK(f, all, q, 1)[0]);
     const double r = bruteK(f, all, q, 25).back();
@@ -142,13 +145,7 @@ TEST(Neighbours, RemoveListAndClearKeepTheAnswersExact) {
   nn.list(listed);
   EXPECT_EQ(listed, kept);  // in the order added
   for (int i = 0; i < 20; ++i) {
-    ob::State* q = f.random(rng);
-    std::vector<ob::State*> got;
-    nn.nearestK(q, 8, got);
-    const std::vector<double> want = bruteK(f, kept, q, 8);
-    ASSERT_EQ(got.size(), want.size());
-    for (std::size_t j = 0; j < got.size(); ++j)
-      EXPECT_DOUBLE_EQ(f.distance(got[j], q), want[j]);
+    expectExactK(f, nn, kept, f.random(rng), 8);
   }
   nn.clear();
   EXPECT_EQ(nn.size(), 0u);

@@ -206,14 +206,20 @@ TEST(Runner, CornerRuleAllowsWhatABlendCanFly) {
   EXPECT_THROW(CornerRule(1.0, 0.0, {}), InvalidInput);
 }
 
+// The holonomic moving test scene planned by STRRTstar on 20,000 iterations, repetitions runs.
+Scene movingSpaceTimeScene(int repetitions) {
+  Scene scene = loadScene(kMoving);
+  scene.planner = "STRRTstar";
+  scene.plan_iterations = 20000;
+  scene.repetitions = repetitions;
+  return scene;
+}
+
 // Holonomic space-time plans are flown as planned (issue 22): STRRTstar's plans obey the corner
 // rule, so every plan's blends fit and are clear, its acceleration stays within the planned share
 // of the limit, and the ego tracks it within a few centimetres, for every method and seed.
 TEST(Runner, HolonomicSpaceTimePlansAreFlownAsPlanned) {
-  Scene scene = loadScene(kMoving);
-  scene.planner = "STRRTstar";
-  scene.plan_iterations = 20000;
-  scene.repetitions = 4;
+  const Scene scene = movingSpaceTimeScene(4);
   PlanOptions opt;
   opt.methods = {"bb", "gauss"};
   const PlanReport r = runScene(scene, opt);
@@ -238,10 +244,7 @@ TEST(Runner, HolonomicSpaceTimePlansAreFlownAsPlanned) {
 // track in the first episode, every simulation step from the start to the goal and as close to
 // the plan as the flights' tracking error, and changes no result.
 TEST(Runner, FlownTracksAreRecordedWithoutChangingResults) {
-  Scene scene = loadScene(kMoving);
-  scene.planner = "STRRTstar";
-  scene.plan_iterations = 20000;
-  scene.repetitions = 2;
+  const Scene scene = movingSpaceTimeScene(2);
   PlanOptions opt;
   opt.methods = {"gauss"};
   const PlanReport plain = runScene(scene, opt);

@@ -198,17 +198,10 @@ template <bool kExact>
 void dubinsNeighbours(benchmark::State& state) {
   auto space = std::make_shared<DubinsSpaceTime>(-1000, 1000, -1000, 1000, 120.0, 187.5, 90.0);
   const SpaceTimeView view(*space);
-  const double w = space->getSubspaceWeight(1);
   std::unique_ptr<ompl::NearestNeighbors<ompl::base::State*>> nn;
   if constexpr (kExact) {
     nn = std::make_unique<LowerBoundNeighbours<ompl::base::State*, 5>>(
-        [&view, w, &space](ompl::base::State* const& s) {
-          const auto* pose =
-              s->as<ompl::base::CompoundState>()->as<ompl::base::SE2StateSpace::StateType>(0);
-          return dubinsKey(pose->getX(), pose->getY(), pose->getYaw(), view.time(s),
-                           space->turnRadius(), w);
-        },
-        dubinsBound);
+        [&space](ompl::base::State* const& s) { return dubinsKey(*space, s); }, dubinsBound);
   } else {
     nn = std::make_unique<ompl::NearestNeighborsSqrtApprox<ompl::base::State*>>();
   }

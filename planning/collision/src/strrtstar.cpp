@@ -8,7 +8,6 @@
 
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/goals/GoalSampleableRegion.h>
-#include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/tools/config/SelfConfig.h>
 
@@ -136,14 +135,8 @@ ompl::NearestNeighbors<STRRTstar::Motion*>* STRRTstar::makeNeighbours() const {
   // sqrt-approximate one, which costs fewer Dubins distances at these trees' sizes
   // (docs/planning.md). Metric spaces keep OMPL's GNAT (exact); any other space OMPL's default.
   if (const auto* dubins = dynamic_cast<const DubinsSpaceTime*>(si_->getStateSpace().get())) {
-    const double w = dubins->getSubspaceWeight(1), rho = dubins->turnRadius();
     return new SqrtNearestExactK<Motion*, 5>(
-        [this, w, rho](Motion* const& m) {
-          const auto* pose = m->state->as<ob::CompoundState>()->as<ob::SE2StateSpace::StateType>(0);
-          return dubinsKey(pose->getX(), pose->getY(), pose->getYaw(), view_.time(m->state), rho,
-                           w);
-        },
-        dubinsBound);
+        [dubins](Motion* const& m) { return dubinsKey(*dubins, m->state); }, dubinsBound);
   }
   return ompl::tools::SelfConfig::getDefaultNearestNeighbors<Motion*>(this);
 }

@@ -31,16 +31,25 @@
 #include <utility>
 #include <vector>
 
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/datastructures/NearestNeighbors.h>
 #include <ompl/datastructures/NearestNeighborsSqrtApprox.h>
 #include <ompl/util/Exception.h>
 
+#include <obspace/collision/spacetime.hpp>
+
 namespace obspace::planning {
 
-/// Keys of (x, y, heading, t) states for Dubins space-time (turn radius rho, time weight w).
-inline std::array<double, 5> dubinsKey(double x, double y, double heading, double t, double rho,
-                                       double w) {
-  return {x, y, rho * std::cos(heading), rho * std::sin(heading), w * t};
+/// The key of a DubinsSpaceTime state: (x, y, rho cos h, rho sin h, w t), rho the turn radius
+/// and w the compound's time weight.
+inline std::array<double, 5> dubinsKey(const DubinsSpaceTime& space, const ompl::base::State* s) {
+  const auto* c = s->as<ompl::base::CompoundState>();
+  const auto* pose = c->as<ompl::base::SE2StateSpace::StateType>(0);
+  const double t = c->as<ompl::base::RealVectorStateSpace::StateType>(1)->values[0];
+  const double rho = space.turnRadius(), w = space.getSubspaceWeight(1);
+  return {pose->getX(), pose->getY(), rho * std::cos(pose->getYaw()),
+          rho * std::sin(pose->getYaw()), w * t};
 }
 
 /// The lower bound of Dubins length + w |dt| between two dubinsKey keys.
