@@ -11,6 +11,7 @@
 #include <numbers>
 #include <random>
 
+#include <ompl/base/PlannerData.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/DubinsStateSpace.h>
@@ -259,21 +260,24 @@ TEST(FixedWing, SpaceTimeViewRefusesUnknownSpaces) {
 }
 
 // The corridor y in [-20, 20], x from 0 to 200, crossed by a block x in [95, 105] that covers
-// the corridor until its trailing edge y = -138 + 10 t passes. The ego (radius 2, 10 m/s) can be
-// at x = 95 no earlier than t = 12 (at y = -20); the fastest arrival flies there, then straight
-// to the goal (200, 0): 12 + sqrt(105^2 + 20^2) / 10, less 0.05 s for the 0.5 m goal tolerance.
+// the corridor until its trailing edge y = -18 + 10 (t - clear_at) passes (clear_at 12: y = -138
+// + 10 t). The ego (radius 2, 10 m/s) can be at x = 95 no earlier than t = clear_at (at y = -20);
+// the fastest arrival flies there, then straight to the goal (200, 0): clear_at + sqrt(105^2 +
+// 20^2) / 10, less 0.05 s for the 0.5 m goal tolerance. The block is `height` tall.
 struct Corridor {
   std::shared_ptr<og::SimpleSetup> ss;
   std::shared_ptr<SeedSequence> seeds = std::make_shared<SeedSequence>();
   static constexpr double kOptimum = 12.0 + 10.68878 - 0.05;
-  Corridor() {
-    const double horizon = 60.0, speed = 10.0;
+  static double optimum(double clear_at) { return clear_at + 10.68878 - 0.05; }
+  explicit Corridor(double clear_at = 12.0, double height = 200.0, double horizon = 60.0) {
+    const double speed = 10.0;
     MovingObstacle block;
     for (double t = 0.0; t <= horizon + 1e-9; t += 5.0) {
+      const double trailing = -18.0 + 10.0 * (t - clear_at);
       block.times.push_back(t);
       block.spaces.emplace_back(
-          ConvexPolygon({Point2(95, -138 + 10 * t), Point2(105, -138 + 10 * t),
-                         Point2(105, 62 + 10 * t), Point2(95, 62 + 10 * t)}));
+          ConvexPolygon({Point2(95, trailing), Point2(105, trailing),
+                         Point2(105, trailing + height), Point2(95, trailing + height)}));
     }
     auto field =
         std::make_shared<SpaceTimeField>(std::vector<MovingObstacle>{block}, 2.0, speed, horizon);
@@ -364,15 +368,85 @@ TEST(FixedWing, STRRTstarSettingsAreOmplParameters) {
   Corridor c;
   auto si = c.ss->getSpaceInformation();
   STRRTstar st(si, SpaceTimeView(*si->getStateSpace()), SpeedBounds{0.0, 10.0});
-  for (const char* name : {"range", "goal_bias", "neighbours"})
+  for (const char* name : {"range", "goal_bias", "neighbours", "time_bound_factor_initial",
+                           "time_bound_factor_increase", "initial_batch_size", "rewire_goal_tree"})
     EXPECT_TRUE(st.params().hasParam(name)) << name;
   EXPECT_TRUE(st.params().setParam("goal_bias", "0.2"));
   EXPECT_DOUBLE_EQ(st.getGoalBias(), 0.2);
   EXPECT_TRUE(st.params().setParam("neighbours", "12"));
   EXPECT_EQ(st.config().neighbours, 12u);
+  EXPECT_TRUE(st.params().setParam("time_bound_factor_initial", "3"));
+  EXPECT_DOUBLE_EQ(st.config().time_bound_factor, 3.0);
+  EXPECT_TRUE(st.params().setParam("time_bound_factor_increase", "1.5"));
+  EXPECT_DOUBLE_EQ(st.config().time_bound_growth, 1.5);
+  EXPECT_TRUE(st.params().setParam("initial_batch_size", "100"));
+  EXPECT_EQ(st.config().batch_size, 100u);
+  EXPECT_TRUE(st.params().setParam("rewire_goal_tree", "0"));
+  EXPECT_FALSE(st.config().rewire_goal_tree);
   EXPECT_THROW(st.setGoalBias(1.0), InvalidInput);
   EXPECT_THROW(st.setNeighbours(0), InvalidInput);
   EXPECT_THROW(st.setRange(-1.0), InvalidInput);
+  EXPECT_THROW(st.setTimeBoundFactor(1.0), InvalidInput);
+  EXPECT_THROW(st.setTimeBoundGrowth(0.5), InvalidInput);
+  EXPECT_THROW(st.setBatchSize(0), InvalidInput);
+}
+
+// The time bound grows in batches: the block clears the corridor only at t = 45, so the optimum
+// (55.64 s) lies beyond the first batch's bound (2 x the earliest arrival's 19.95 s = 39.9 s).
+// The first batch (512 iterations) cannot solve; the second (bound 79.8 s) can, and the planner
+// then converges near the optimum.
+TEST(FixedWing, STRRTstarGrowsItsTimeBoundInBatches) {
+  Corridor c(45.0, 500.0, 90.0);
+  auto si = c.ss->getSpaceInformation();
+  auto st =
+      std::make_shared<STRRTstar>(si, SpaceTimeView(*si->getStateSpace()), SpeedBounds{0.0, 10.0});
+  st->setSeed(1);
+  EXPECT_FALSE(std::isfinite(c.solve(st, 100, 1)));
+  EXPECT_EQ(st->batches(), 1u);
+  EXPECT_NEAR(st->timeBound(), 2.0 * 19.95, 1e-9);
+  EXPECT_FALSE(std::isfinite(c.solve(st, 513, 1)));  // ss->clear() starts a fresh run
+  EXPECT_EQ(st->batches(), 2u);
+  EXPECT_NEAR(st->timeBound(), 4.0 * 19.95, 1e-9);
+  for (std::uint32_t seed : {1u, 2u, 3u}) {
+    st->setSeed(seed);
+    const double arrival = c.solve(st, 60000, seed);
+    std::cerr << "late corridor seed " << seed << ": " << arrival << " s in " << st->batches()
+              << " batches, optimum " << Corridor::optimum(45.0) << " s\n";
+    EXPECT_GE(arrival, Corridor::optimum(45.0) - 0.02);
+    EXPECT_LE(arrival, 1.05 * Corridor::optimum(45.0));
+    EXPECT_GE(st->batches(), 2u);
+  }
+}
+
+// Goal-tree rewiring moves nodes below earlier-arriving new ones; every goal-tree edge it leaves
+// is still a valid motion forward in time, and with rewiring off nothing is moved.
+TEST(FixedWing, STRRTstarRewiresItsGoalTreeSoundly) {
+  Corridor c;
+  auto si = c.ss->getSpaceInformation();
+  for (bool rewire : {true, false}) {
+    auto st = std::make_shared<STRRTstar>(si, SpaceTimeView(*si->getStateSpace()),
+                                          SpeedBounds{0.0, 10.0});
+    st->setRewireGoalTree(rewire);
+    st->setSeed(4);
+    const double arrival = c.solve(st, 20000, 4);
+    EXPECT_GE(arrival, Corridor::kOptimum - 0.02);
+    if (rewire)
+      EXPECT_GT(st->rewires(), 0u);
+    else
+      EXPECT_EQ(st->rewires(), 0u);
+    ob::PlannerData data(si);
+    st->getPlannerData(data);
+    std::size_t edges = 0;
+    for (unsigned int v = 0; v < data.numVertices(); ++v) {
+      std::vector<unsigned int> out;
+      data.getEdges(v, out);
+      for (unsigned int w : out) {
+        ++edges;
+        EXPECT_TRUE(si->checkMotion(data.getVertex(v).getState(), data.getVertex(w).getState()));
+      }
+    }
+    EXPECT_GT(edges, 100u);
+  }
 }
 
 // A fixed-wing flight of a Dubins plan (radius 1.25 x the turn radius, as scenes plan) stays

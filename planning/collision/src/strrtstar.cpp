@@ -60,6 +60,7 @@ struct STRRTstar::Motion {
   ob::State* state = nullptr;
   Motion* parent = nullptr;
   double arrival = 0.0;
+  std::vector<Motion*> children;  // goal tree only (rewiring moves subtrees)
 };
 
 STRRTstar::STRRTstar(const ob::SpaceInformationPtr& si, SpaceTimeView view, SpeedBounds speeds,
@@ -75,6 +76,9 @@ STRRTstar::STRRTstar(const ob::SpaceInformationPtr& si, SpaceTimeView view, Spee
   setRange(config.range);
   setGoalBias(config.goal_bias);
   setNeighbours(config.neighbours);
+  setTimeBoundFactor(config.time_bound_factor);
+  setTimeBoundGrowth(config.time_bound_growth);
+  setBatchSize(config.batch_size);
   if (config_.corners && !view_.plane().straight())
     throw InvalidInput("STRRTstar: a corner rule needs straight motions (not Dubins curves)");
   declareParam<double>("range", this, &STRRTstar::setRange, &STRRTstar::getRange, "0.:1.:10000.");
@@ -82,6 +86,14 @@ STRRTstar::STRRTstar(const ob::SpaceInformationPtr& si, SpaceTimeView view, Spee
                        "0.:.05:.95");
   declareParam<unsigned int>("neighbours", this, &STRRTstar::setNeighbours,
                              &STRRTstar::getNeighbours, "1:1:64");
+  declareParam<double>("time_bound_factor_initial", this, &STRRTstar::setTimeBoundFactor,
+                       &STRRTstar::getTimeBoundFactor, "1.1:.1:100.");
+  declareParam<double>("time_bound_factor_increase", this, &STRRTstar::setTimeBoundGrowth,
+                       &STRRTstar::getTimeBoundGrowth, "1.1:.1:100.");
+  declareParam<unsigned int>("initial_batch_size", this, &STRRTstar::setBatchSize,
+                             &STRRTstar::getBatchSize, "1:1:100000");
+  declareParam<bool>("rewire_goal_tree", this, &STRRTstar::setRewireGoalTree,
+                     &STRRTstar::getRewireGoalTree, "0,1");
   specs_.approximateSolutions = false;
   specs_.optimizingPaths = true;
   specs_.directed = true;
@@ -112,6 +124,28 @@ void STRRTstar::setNeighbours(unsigned int k) {
   if (k == 0)
     throw InvalidInput("STRRTstar needs neighbours >= 1");
   config_.neighbours = k;
+}
+
+void STRRTstar::setTimeBoundFactor(double factor) {
+  if (!(factor > 1.0) || !std::isfinite(factor))
+    throw InvalidInput("STRRTstar time_bound_factor_initial must be > 1");
+  config_.time_bound_factor = factor;
+}
+
+void STRRTstar::setTimeBoundGrowth(double growth) {
+  if (!(growth > 1.0) || !std::isfinite(growth))
+    throw InvalidInput("STRRTstar time_bound_factor_increase must be > 1");
+  config_.time_bound_growth = growth;
+}
+
+void STRRTstar::setBatchSize(unsigned int iterations) {
+  if (iterations == 0)
+    throw InvalidInput("STRRTstar needs initial_batch_size >= 1");
+  config_.batch_size = iterations;
+}
+
+void STRRTstar::setRewireGoalTree(bool rewire) {
+  config_.rewire_goal_tree = rewire;
 }
 
 void STRRTstar::setup() {
@@ -158,6 +192,27 @@ void STRRTstar::clear() {
   freeTrees();
   sampler_.reset();
   best_ = bound_ = kInf;
+  factor_ = batch_length_ = batch_used_ = 0.0;
+  batches_ = 0;
+  rewires_ = 0;
+  solution_start_ = solution_goal_ = nullptr;
+}
+
+double STRRTstar::batchBound() const {
+  // The earliest arrival's duration from the start; 0 (a start in the goal) leaves no bound.
+  const ob::State* start = all_.front()->state;
+  const double duration = arrivalBound(start) - view_.time(start);
+  return duration > 0.0 ? view_.time(start) + factor_ * duration : kInf;
+}
+
+void STRRTstar::countBatchIteration() {
+  if (best_ < kInf || ++batch_used_ < batch_length_)
+    return;
+  factor_ *= config_.time_bound_growth;
+  batch_length_ = static_cast<double>(config_.batch_size) * factor_ / config_.time_bound_factor;
+  batch_used_ = 0.0;
+  ++batches_;
+  bound_ = batchBound();
 }
 
 bool STRRTstar::cornerAllowed(const ob::State* a, const ob::State* b, const ob::State* c) const {
@@ -183,8 +238,10 @@ bool STRRTstar::sampleInBound(ob::State* state) {
     latest = std::max(view_.time(state), earliest);
   if (latest < earliest)
     return false;
-  if (view_.time(state) < earliest || view_.time(state) > latest)
+  if (view_.time(state) < earliest || view_.time(state) > latest) {
     view_.setTime(state, rng_.uniformReal(earliest, latest));
+    return si_->satisfiesBounds(state);  // a bound past the space's horizon
+  }
   return true;
 }
 
@@ -203,7 +260,11 @@ void STRRTstar::addGoalRoot() {
   if (!si_->isValid(m->state))
     return;
   m->arrival = view_.time(m->state);
+  std::vector<Motion*> around;
+  if (config_.rewire_goal_tree && goal_tree_->size() > 0)
+    goal_tree_->nearestK(m, config_.neighbours, around);
   goal_tree_->add(m);
+  rewireGoalTree(m, around);
   tryConnect(m, false);
 }
 
@@ -266,11 +327,57 @@ STRRTstar::Motion* STRRTstar::extend(bool forward, const ob::State* target) {
       return nullptr;
     parent = near;
   }
-  near = parent;
-  m->parent = near;
-  m->arrival = near->arrival;
+  m->parent = parent;
+  m->arrival = parent->arrival;
+  parent->children.push_back(m);
   goal_tree_->add(m);
+  rewireGoalTree(m, around);
   return m;
+}
+
+void STRRTstar::rewireGoalTree(Motion* fresh, const std::vector<Motion*>& around) {
+  if (!config_.rewire_goal_tree)
+    return;
+  const ob::State* after = fresh->parent ? fresh->parent->state : nullptr;
+  bool moved_solution = false;
+  for (Motion* g : around) {
+    // A later arrival only (so g is neither fresh's ancestor nor its descendant: both share
+    // their arrival), and earlier in time (a goal root never qualifies: its time is its
+    // arrival, later than fresh's own).
+    if (!(g->arrival > fresh->arrival) || !(view_.time(g->state) < view_.time(fresh->state)))
+      continue;
+    if (!si_->checkMotion(g->state, fresh->state) || !cornerAllowed(g->state, fresh->state, after))
+      continue;
+    const bool corners = std::all_of(g->children.begin(), g->children.end(), [&](Motion* c) {
+      return cornerAllowed(c->state, g->state, fresh->state);
+    });
+    if (!corners)
+      continue;
+    moved_solution = moved_solution || solution_goal_ == g;
+    reparent(g, fresh);
+    ++rewires_;
+  }
+  // The solution's goal-tree part may now arrive earlier; its connection's corner at the moved
+  // node changed, so the connection is checked again.
+  if (solution_goal_ != nullptr && solution_goal_->arrival < best_ &&
+      (!moved_solution || connects(solution_start_, solution_goal_)))
+    improve(solution_start_, solution_goal_);
+}
+
+void STRRTstar::reparent(Motion* node, Motion* parent) {
+  if (node->parent != nullptr) {
+    auto& siblings = node->parent->children;
+    siblings.erase(std::find(siblings.begin(), siblings.end(), node));
+  }
+  node->parent = parent;
+  parent->children.push_back(node);
+  std::vector<Motion*> stack{node};
+  while (!stack.empty()) {
+    Motion* m = stack.back();
+    stack.pop_back();
+    m->arrival = parent->arrival;
+    stack.insert(stack.end(), m->children.begin(), m->children.end());
+  }
 }
 
 bool STRRTstar::connects(const Motion* from_start, const Motion* to_goal) const {
@@ -359,6 +466,8 @@ void STRRTstar::improve(Motion* from_start, Motion* to_goal) {
   for (const Motion* m = to_goal; m; m = m->parent)
     path->append(m->state);
   best_ = bound_ = arrival;
+  solution_start_ = from_start;
+  solution_goal_ = to_goal;
   ob::PlannerSolution solution(path);
   solution.setPlannerName(getName());
   solution.setOptimized(objective_, path->cost(objective_), true);
@@ -400,9 +509,17 @@ ob::PlannerStatus STRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
   }
   if (!sampler_)
     sampler_ = si_->allocStateSampler();
+  if (factor_ == 0.0) {  // the first batch
+    factor_ = config_.time_bound_factor;
+    batch_length_ = config_.batch_size;
+    batches_ = 1;
+    if (best_ == kInf)
+      bound_ = batchBound();
+  }
   ob::State* target = si_->allocState();
   bool forward = true;
   while (!ptc) {
+    countBatchIteration();
     if (goal_tree_->size() == 0 || rng_.uniform01() < config_.goal_bias) {
       addGoalRoot();
       continue;

@@ -5,22 +5,29 @@
 /// is ours, written from the paper's ideas:
 /// - two trees: one forward in time from the start, one backward from goal states sampled at
 ///   times up to the current time bound (each goal-tree node inherits its root's arrival time);
+/// - a time bound that grows in batches until the first solution: it starts at a factor
+///   (time_bound_factor, 2) over the earliest possible arrival's duration, and each batch of
+///   iterations without a solution multiplies the factor (time_bound_growth, 2); batch n lasts
+///   batch_size x factor_n / factor_1 iterations, so iterations per second of bound stay the same;
 /// - sampling inside the time bound: a state's time is drawn in the window a speed-bounded path
 ///   from the start and to the goal allows, so no sample is wasted on unreachable times;
 /// - steering that respects the speed bounds: the new state's time is clamped so that the motion
 ///   to it is flown at a speed within [min, max] (forward for the start tree, backward for the
 ///   goal tree);
-/// - choose-parent in the goal tree: a new goal-tree node hangs below the reachable neighbour
-///   with the earliest arrival (a node's cost in the start tree is its own time, so rewiring there
-///   changes nothing);
+/// - choose-parent and rewiring in the goal tree: a new goal-tree node hangs below the reachable
+///   neighbour with the earliest arrival, and each neighbour that arrives later and reaches the
+///   new node is hung below it, its subtree taking the earlier arrival (a node's cost in the
+///   start tree is its own time, so rewiring there changes nothing);
 /// - a direct try from every new start-tree node to the goal at top speed (the earliest arrival
 ///   from there), which finds the last leg of a time-optimal path without waiting for samples;
-/// - anytime improvement: each connection that arrives earlier becomes the solution, the time
-///   bound shrinks to it, and nodes that cannot lead to an earlier arrival are pruned (the lower
-///   bound t + distance to goal / max speed only grows along a path, so whole subtrees go).
+/// - anytime improvement: each connection that arrives earlier becomes the solution (also when
+///   rewiring moves the solution's goal-tree part to an earlier root), the time bound shrinks to
+///   it, and nodes that cannot lead to an earlier arrival are pruned (the lower bound t +
+///   distance to goal / max speed only grows along a path, so whole subtrees go).
 /// It runs until the termination condition, reporting each improvement to the problem definition
 /// with its arrival time as cost (ArrivalTimeObjective).
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -77,8 +84,18 @@ struct STRRTstarConfig {
   double range = 0.0;
   /// Chance that an iteration adds a goal-tree root instead of extending.
   double goal_bias = 0.05;
-  /// Goal-tree neighbours considered when choosing a parent and tree nodes tried per connection.
+  /// Goal-tree neighbours considered when choosing a parent and rewiring, and tree nodes tried
+  /// per connection.
   unsigned int neighbours = 8;
+  /// Until the first solution, times are sampled below start time + this factor x the earliest
+  /// possible arrival's duration (> 1; OMPL 1.6's time_bound_factor_initial).
+  double time_bound_factor = 2.0;
+  /// Each batch that ends without a solution multiplies the factor by this (> 1).
+  double time_bound_growth = 2.0;
+  /// Iterations of the first batch (>= 1); batch n has batch_size x factor_n / factor_1.
+  unsigned int batch_size = 512;
+  /// Rewire the goal tree: neighbours of a new goal-tree node that arrive later are hung below it.
+  bool rewire_goal_tree = true;
   /// Holonomic egos: every corner of every tree path and connection obeys this rule, so that each
   /// plan can be flown as planned with blended corners (none: corners are not checked; a view
   /// whose motions are not straight, e.g. Dubins, must leave it empty).
@@ -98,10 +115,18 @@ class STRRTstar : public ompl::base::Planner {
   void getPlannerData(ompl::base::PlannerData& data) const override;
   /// Arrival time [s] of the best solution so far (infinity without one).
   double bestArrival() const { return best_; }
+  /// The bound [s] times are sampled below (the best arrival once there is one).
+  double timeBound() const { return bound_; }
+  /// Batches of the time bound started so far in this run (1 until the first growth).
+  unsigned int batches() const { return batches_; }
+  /// Goal-tree nodes hung below an earlier-arriving new node so far in this run.
+  std::uint64_t rewires() const { return rewires_; }
   /// Seeds the planner's own random generator (goal bias, sample times).
   void setSeed(std::uint32_t seed);
-  /// The settings, also OMPL parameters ("range", "goal_bias", "neighbours" in params(), so an
-  /// ompl::tools::Benchmark log records them); the setters throw InvalidInput out of range.
+  /// The settings, also OMPL parameters ("range", "goal_bias", "neighbours",
+  /// "time_bound_factor_initial", "time_bound_factor_increase", "initial_batch_size" and
+  /// "rewire_goal_tree" in params(), so an ompl::tools::Benchmark log records them); the setters
+  /// throw InvalidInput out of range.
   const STRRTstarConfig& config() const { return config_; }
   void setRange(double range);
   double getRange() const { return config_.range; }
@@ -109,6 +134,14 @@ class STRRTstar : public ompl::base::Planner {
   double getGoalBias() const { return config_.goal_bias; }
   void setNeighbours(unsigned int k);
   unsigned int getNeighbours() const { return config_.neighbours; }
+  void setTimeBoundFactor(double factor);
+  double getTimeBoundFactor() const { return config_.time_bound_factor; }
+  void setTimeBoundGrowth(double growth);
+  double getTimeBoundGrowth() const { return config_.time_bound_growth; }
+  void setBatchSize(unsigned int iterations);
+  unsigned int getBatchSize() const { return config_.batch_size; }
+  void setRewireGoalTree(bool rewire);
+  bool getRewireGoalTree() const { return config_.rewire_goal_tree; }
 
  private:
   struct Motion;
@@ -126,6 +159,14 @@ class STRRTstar : public ompl::base::Planner {
   bool directToGoal(Motion* from);
   void improve(Motion* from_start, Motion* to_goal);
   void prune();
+  /// Hangs the neighbours of a new goal-tree node that arrive later and reach it below it.
+  void rewireGoalTree(Motion* fresh, const std::vector<Motion*>& around);
+  /// Moves node below parent in the goal tree; its subtree takes parent's arrival.
+  void reparent(Motion* node, Motion* parent);
+  /// The time bound of the current batch (before the first solution).
+  double batchBound() const;
+  /// Counts one iteration of the current batch; at its end, grows the bound (no solution yet).
+  void countBatchIteration();
   /// True if the corner at b between the motions a -> b and b -> c obeys config().corners (true
   /// where a or c is null: a path's ends are not corners).
   bool cornerAllowed(const ompl::base::State* a, const ompl::base::State* b,
@@ -145,7 +186,14 @@ class STRRTstar : public ompl::base::Planner {
   std::vector<Motion*> all_;  // owned: every motion ever added in this run
   double best_;               // arrival time of the best solution [s]
   double bound_;              // times sampled are below this [s]
-  double horizon_ = 0.0;
+  // The time bound's batches (before the first solution).
+  double factor_ = 0.0;        // the current batch's factor (0: batches not started)
+  double batch_length_ = 0.0;  // iterations of the current batch
+  double batch_used_ = 0.0;    // of which used
+  unsigned int batches_ = 0;
+  std::uint64_t rewires_ = 0;
+  Motion* solution_start_ = nullptr;  // the best solution's connection (to_goal null: direct)
+  Motion* solution_goal_ = nullptr;
   ompl::base::OptimizationObjectivePtr objective_;
 };
 
