@@ -334,33 +334,40 @@ TEST(FixedWing, STRRTstarConvergesToTheAnalyticArrivalTime) {
   }
 }
 
-// 50 seeded short runs (3,000 iterations each, a fresh planner per run, as Benchmark runs do):
-// every solution is a chain of valid motions forward in time, never faster than the optimum.
-// Under scripts/sanitize.sh this is the CI share of STRRTstar's ASan + UBSan runs.
+// 50 seeded short runs (3,000 iterations each, a fresh planner per run, as Benchmark runs do) on
+// the corridor and on its late variant (the block clears at t = 45, past the first time bound, so
+// the bound grows in batches): every solution is a chain of valid motions forward in time, never
+// faster than the optimum. Under scripts/sanitize.sh this is the CI share of STRRTstar's ASan +
+// UBSan runs.
 TEST(FixedWing, STRRTstarShortSeededRunsGiveValidPaths) {
   // 50 runs in CI; OBSPACE_STRRTSTAR_RUNS=1000 in the sanitizer build is the by-hand run of
   // docs/reliability.md.
   const char* given = std::getenv("OBSPACE_STRRTSTAR_RUNS");
   const int runs = given ? std::clamp(std::atoi(given), 1, 100000) : 50;
-  Corridor c;
-  int solved = 0;
-  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(runs); ++seed) {
-    auto si = c.ss->getSpaceInformation();
-    auto st = std::make_shared<STRRTstar>(si, SpaceTimeView(*si->getStateSpace()),
-                                          SpeedBounds{0.0, 10.0});
-    st->setSeed(static_cast<std::uint32_t>(seed));
-    const double arrival = c.solve(st, 3000, seed);
-    if (!std::isfinite(arrival))
-      continue;
-    ++solved;
-    EXPECT_GE(arrival, Corridor::kOptimum - 0.02) << "seed " << seed;
-    const og::PathGeometric& path = c.ss->getSolutionPath();
-    for (std::size_t k = 0; k + 1 < path.getStateCount(); ++k) {
-      EXPECT_TRUE(si->checkMotion(path.getState(k), path.getState(k + 1)))
-          << "seed " << seed << " motion " << k;
+  Corridor early, late(45.0, 500.0, 90.0);
+  for (Corridor* c : {&early, &late}) {
+    const double optimum = c == &early ? Corridor::kOptimum : Corridor::optimum(45.0);
+    int solved = 0;
+    for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(runs); ++seed) {
+      auto si = c->ss->getSpaceInformation();
+      auto st = std::make_shared<STRRTstar>(si, SpaceTimeView(*si->getStateSpace()),
+                                            SpeedBounds{0.0, 10.0});
+      st->setSeed(static_cast<std::uint32_t>(seed));
+      const double arrival = c->solve(st, 3000, seed);
+      if (!std::isfinite(arrival))
+        continue;
+      ++solved;
+      EXPECT_GE(arrival, optimum - 0.02) << "seed " << seed;
+      const og::PathGeometric& path = c->ss->getSolutionPath();
+      for (std::size_t k = 0; k + 1 < path.getStateCount(); ++k) {
+        EXPECT_TRUE(si->checkMotion(path.getState(k), path.getState(k + 1)))
+            << "seed " << seed << " motion " << k;
+      }
     }
+    std::cerr << (c == &early ? "corridor" : "late corridor") << ": " << solved << " of " << runs
+              << " runs solved\n";
+    EXPECT_GE(solved, runs * 4 / 5);
   }
-  EXPECT_GE(solved, runs * 4 / 5);
 }
 
 // The planner's settings are OMPL parameters (a Benchmark log records them), range-checked.
