@@ -260,11 +260,7 @@ void STRRTstar::addGoalRoot() {
   if (!si_->isValid(m->state))
     return;
   m->arrival = view_.time(m->state);
-  std::vector<Motion*> around;
-  if (config_.rewire_goal_tree && goal_tree_->size() > 0)
-    goal_tree_->nearestK(m, config_.neighbours, around);
   goal_tree_->add(m);
-  rewireGoalTree(m, around);
   tryConnect(m, false);
 }
 

@@ -14,10 +14,12 @@
 /// - steering that respects the speed bounds: the new state's time is clamped so that the motion
 ///   to it is flown at a speed within [min, max] (forward for the start tree, backward for the
 ///   goal tree);
-/// - choose-parent and rewiring in the goal tree: a new goal-tree node hangs below the reachable
-///   neighbour with the earliest arrival, and each neighbour that arrives later and reaches the
-///   new node is hung below it, its subtree taking the earlier arrival (a node's cost in the
-///   start tree is its own time, so rewiring there changes nothing);
+/// - choose-parent and rewiring in the goal tree: a node the backward extension adds hangs below
+///   the reachable neighbour with the earliest arrival, and each of those neighbours that
+///   arrives later and reaches the new node is hung below it, its subtree taking the earlier
+///   arrival (new goal roots are not rewired: their own k-nearest query would cost more than it
+///   gains, docs/planning.md; a node's cost in the start tree is its own time, so rewiring there
+///   changes nothing);
 /// - a direct try from every new start-tree node to the goal at top speed (the earliest arrival
 ///   from there), which finds the last leg of a time-optimal path without waiting for samples;
 /// - anytime improvement: each connection that arrives earlier becomes the solution (also when
@@ -94,7 +96,8 @@ struct STRRTstarConfig {
   double time_bound_growth = 2.0;
   /// Iterations of the first batch (>= 1); batch n has batch_size x factor_n / factor_1.
   unsigned int batch_size = 512;
-  /// Rewire the goal tree: neighbours of a new goal-tree node that arrive later are hung below it.
+  /// Rewire the goal tree: neighbours of a node the backward extension adds that arrive later
+  /// are hung below it.
   bool rewire_goal_tree = true;
   /// Holonomic egos: every corner of every tree path and connection obeys this rule, so that each
   /// plan can be flown as planned with blended corners (none: corners are not checked; a view
