@@ -267,9 +267,13 @@ TEST(FixedWing, SpaceTimeViewRefusesUnknownSpaces) {
 struct Corridor {
   std::shared_ptr<og::SimpleSetup> ss;
   std::shared_ptr<SeedSequence> seeds = std::make_shared<SeedSequence>();
-  static constexpr double kOptimum = 12.0 + 10.68878 - 0.05;
-  static double optimum(double clear_at) { return clear_at + 10.68878 - 0.05; }
-  explicit Corridor(double clear_at = 12.0, double height = 200.0, double horizon = 60.0) {
+  double clear_at;
+  // The fastest arrival [s] (see above).
+  double optimum() const { return clear_at + 10.68878 - 0.05; }
+  // The late variant: the block clears at t = 45, past STRRTstar's first time bound (39.9 s).
+  static Corridor late() { return Corridor(45.0, 500.0, 90.0); }
+  explicit Corridor(double clear_time = 12.0, double height = 200.0, double horizon = 60.0)
+      : clear_at(clear_time) {
     const double speed = 10.0;
     MovingObstacle block;
     for (double t = 0.0; t <= horizon + 1e-9; t += 5.0) {
@@ -327,9 +331,9 @@ TEST(FixedWing, STRRTstarConvergesToTheAnalyticArrivalTime) {
     auto rrt = std::make_shared<og::RRT>(si);
     const double first = c.solve(rrt, 100000, seed);
     std::cerr << "corridor seed " << seed << ": STRRTstar " << arrival << " s, RRT " << first
-              << " s, optimum " << Corridor::kOptimum << " s\n";
-    EXPECT_GE(arrival, Corridor::kOptimum - 0.02);  // sound: never faster than possible
-    EXPECT_LE(arrival, 1.05 * Corridor::kOptimum);
+              << " s, optimum " << c.optimum() << " s\n";
+    EXPECT_GE(arrival, c.optimum() - 0.02);  // sound: never faster than possible
+    EXPECT_LE(arrival, 1.05 * c.optimum());
     EXPECT_LE(arrival, first);
   }
 }
@@ -344,9 +348,8 @@ TEST(FixedWing, STRRTstarShortSeededRunsGiveValidPaths) {
   // docs/reliability.md.
   const char* given = std::getenv("OBSPACE_STRRTSTAR_RUNS");
   const int runs = given ? std::clamp(std::atoi(given), 1, 100000) : 50;
-  Corridor early, late(45.0, 500.0, 90.0);
+  Corridor early, late = Corridor::late();
   for (Corridor* c : {&early, &late}) {
-    const double optimum = c == &early ? Corridor::kOptimum : Corridor::optimum(45.0);
     int solved = 0;
     for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(runs); ++seed) {
       auto si = c->ss->getSpaceInformation();
@@ -357,7 +360,7 @@ TEST(FixedWing, STRRTstarShortSeededRunsGiveValidPaths) {
       if (!std::isfinite(arrival))
         continue;
       ++solved;
-      EXPECT_GE(arrival, optimum - 0.02) << "seed " << seed;
+      EXPECT_GE(arrival, c->optimum() - 0.02) << "seed " << seed;
       const og::PathGeometric& path = c->ss->getSolutionPath();
       for (std::size_t k = 0; k + 1 < path.getStateCount(); ++k) {
         EXPECT_TRUE(si->checkMotion(path.getState(k), path.getState(k + 1)))
@@ -403,7 +406,7 @@ TEST(FixedWing, STRRTstarSettingsAreOmplParameters) {
 // The first batch (512 iterations) cannot solve; the second (bound 79.8 s) can, and the planner
 // then converges near the optimum.
 TEST(FixedWing, STRRTstarGrowsItsTimeBoundInBatches) {
-  Corridor c(45.0, 500.0, 90.0);
+  Corridor c = Corridor::late();
   auto si = c.ss->getSpaceInformation();
   auto st =
       std::make_shared<STRRTstar>(si, SpaceTimeView(*si->getStateSpace()), SpeedBounds{0.0, 10.0});
@@ -418,9 +421,9 @@ TEST(FixedWing, STRRTstarGrowsItsTimeBoundInBatches) {
     st->setSeed(seed);
     const double arrival = c.solve(st, 60000, seed);
     std::cerr << "late corridor seed " << seed << ": " << arrival << " s in " << st->batches()
-              << " batches, optimum " << Corridor::optimum(45.0) << " s\n";
-    EXPECT_GE(arrival, Corridor::optimum(45.0) - 0.02);
-    EXPECT_LE(arrival, 1.05 * Corridor::optimum(45.0));
+              << " batches, optimum " << c.optimum() << " s\n";
+    EXPECT_GE(arrival, c.optimum() - 0.02);
+    EXPECT_LE(arrival, 1.05 * c.optimum());
     EXPECT_GE(st->batches(), 2u);
   }
 }
@@ -436,7 +439,7 @@ TEST(FixedWing, STRRTstarRewiresItsGoalTreeSoundly) {
     st->setRewireGoalTree(rewire);
     st->setSeed(4);
     const double arrival = c.solve(st, 20000, 4);
-    EXPECT_GE(arrival, Corridor::kOptimum - 0.02);
+    EXPECT_GE(arrival, c.optimum() - 0.02);
     if (rewire)
       EXPECT_GT(st->rewires(), 0u);
     else

@@ -505,12 +505,11 @@ ob::PlannerStatus STRRTstar::solve(const ob::PlannerTerminationCondition& ptc) {
   }
   if (!sampler_)
     sampler_ = si_->allocStateSampler();
-  if (factor_ == 0.0) {  // the first batch
+  if (factor_ == 0.0) {  // the first batch of a run (clear() resets both)
     factor_ = config_.time_bound_factor;
     batch_length_ = config_.batch_size;
     batches_ = 1;
-    if (best_ == kInf)
-      bound_ = batchBound();
+    bound_ = batchBound();
   }
   ob::State* target = si_->allocState();
   bool forward = true;

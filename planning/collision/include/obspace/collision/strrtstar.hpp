@@ -162,7 +162,8 @@ class STRRTstar : public ompl::base::Planner {
   bool directToGoal(Motion* from);
   void improve(Motion* from_start, Motion* to_goal);
   void prune();
-  /// Hangs the neighbours of a new goal-tree node that arrive later and reach it below it.
+  /// Hangs those of around (the k nearest of a node the backward extension added) that arrive
+  /// later and reach it below it.
   void rewireGoalTree(Motion* fresh, const std::vector<Motion*>& around);
   /// Moves node below parent in the goal tree; its subtree takes parent's arrival.
   void reparent(Motion* node, Motion* parent);
