@@ -3,6 +3,7 @@ add_executable(obspace
   obspace/main.cpp
   obspace/cmd_calibrate.cpp
   obspace/cmd_certify.cpp
+  obspace/cmd_certify_track.cpp
   obspace/cmd_compare.cpp
   obspace/cmd_dataset.cpp
   obspace/cmd_evaluate.cpp

@@ -1,5 +1,6 @@
 // obspace plan: a scene end to end (spaces from every method, plans, Box2D flights).
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -8,6 +9,7 @@
 #include <sstream>
 
 #include <obspace/experiments/planners.hpp>
+#include <obspace/experiments/risk.hpp>
 #include <obspace/experiments/runner.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
@@ -24,10 +26,12 @@ struct PlanArgs {
   GeneratorFlags flags;
   std::string scene, json, markdown, png, html, ompl_log;
   std::string methods = joinList(planning::PlanOptions{}.methods);
-  std::vector<std::string> certificates;  ///< --certificate files
-  std::string planner;                    ///< --planner: overrides the scene's
-  std::uint64_t iterations = 0;           ///< --iterations: overrides the scene's budget
-  double seconds = 0.0;                   ///< --time: overrides the scene's budget
+  std::vector<std::string> certificates;        ///< --certificate files
+  std::vector<std::string> track_certificates;  ///< --track-certificate files
+  double risk = 0.0;                            ///< --risk: the scene's budget instead
+  std::string planner;                          ///< --planner: overrides the scene's
+  std::uint64_t iterations = 0;                 ///< --iterations: overrides the scene's budget
+  double seconds = 0.0;                         ///< --time: overrides the scene's budget
 };
 
 // The planner budget as the JSON says it: {"iterations": N} or {"seconds": S}.
@@ -44,33 +48,39 @@ nlohmann::json valueOrNull(bool have, double value) {
 
 nlohmann::json rowJson(const planning::MethodResult& m, const Identity& identity) {
   const bool solved = m.solved > 0, flown = m.flights > 0;
-  return {{"method", m.method},
-          {"identity", identityObject(identity)},
-          {"runs", m.runs},
-          {"solved", m.runs > 0 ? static_cast<double>(m.solved) / m.runs : 0.0},
-          {"solved_runs", m.solved},
-          {"reason", m.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(m.reason)},
-          {"path_length_mean", valueOrNull(solved, m.path_length_mean)},
-          {"path_length_std", valueOrNull(solved, m.path_length_std)},
-          {"arrival_time_mean", valueOrNull(solved, m.arrival_time_mean)},
-          {"arrival_time_std", valueOrNull(solved, m.arrival_time_std)},
-          {"not_flyable", m.not_flyable},
-          {"not_flyable_max_tracking_error_m",
-           valueOrNull(m.not_flyable > 0, m.unflyable_tracking_error)},
-          {"iterations_mean", m.iterations_mean},
-          {"validity_checks_mean", m.state_checks_mean},
-          {"motion_checks_mean", m.motion_checks_mean},
-          {"time_limited_runs", m.time_limited},
-          {"plan_ms_mean", m.plan_ms_mean},
-          {"validity_checks_per_s", m.checks_per_second},
-          {"motion_checks_per_s", m.motion_checks_per_second},
-          {"flights", m.flights},
-          {"losses", m.losses},
-          {"los_rate", valueOrNull(flown, m.los_rate)},
-          {"los_upper95", valueOrNull(flown, m.los_upper95)},
-          {"min_distance_m", valueOrNull(flown, m.min_distance)},
-          {"max_tracking_error_m", valueOrNull(flown, m.max_tracking_error)},
-          {"space_area_mean_m2", m.space_area_mean}};
+  return {
+      {"method", m.method},
+      {"identity", identityObject(identity)},
+      {"runs", m.runs},
+      {"solved", m.runs > 0 ? static_cast<double>(m.solved) / m.runs : 0.0},
+      {"solved_runs", m.solved},
+      {"reason", m.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(m.reason)},
+      {"path_length_mean", valueOrNull(solved, m.path_length_mean)},
+      {"path_length_std", valueOrNull(solved, m.path_length_std)},
+      {"arrival_time_mean", valueOrNull(solved, m.arrival_time_mean)},
+      {"arrival_time_std", valueOrNull(solved, m.arrival_time_std)},
+      {"not_flyable", m.not_flyable},
+      {"not_flyable_max_tracking_error_m",
+       valueOrNull(m.not_flyable > 0, m.unflyable_tracking_error)},
+      {"iterations_mean", m.iterations_mean},
+      {"validity_checks_mean", m.state_checks_mean},
+      {"motion_checks_mean", m.motion_checks_mean},
+      {"time_limited_runs", m.time_limited},
+      {"plan_ms_mean", m.plan_ms_mean},
+      {"validity_checks_per_s", m.checks_per_second},
+      {"motion_checks_per_s", m.motion_checks_per_second},
+      {"flights", m.flights},
+      {"losses", m.losses},
+      {"los_rate", valueOrNull(flown, m.los_rate)},
+      {"los_upper95", valueOrNull(flown, m.los_upper95)},
+      {"min_distance_m", valueOrNull(flown, m.min_distance)},
+      {"max_tracking_error_m", valueOrNull(flown, m.max_tracking_error)},
+      {"space_area_mean_m2", m.space_area_mean},
+      {"allocation", m.allocation.empty() ? nlohmann::json(nullptr) : nlohmann::json(m.allocation)},
+      {"levels", m.levels},
+      {"risk_spent", m.allocation.empty() ? nlohmann::json(nullptr) : nlohmann::json(m.risk_spent)},
+      {"allocation_rounds", m.allocation_rounds},
+      {"allocation_arrivals", m.allocation_arrivals}};
 }
 
 // The identity of each method's generator on the scene's first obstacle (others may differ by
@@ -95,12 +105,17 @@ std::vector<Identity> methodIdentities(const planning::Scene& scene,
 nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args,
                           const std::vector<Identity>& identities, const nlohmann::json& prov) {
   nlohmann::json rows = nlohmann::json::array();
-  for (std::size_t k = 0; k < r.rows.size(); ++k)
-    rows.push_back(rowJson(r.rows[k], identities.at(k)));
+  const std::vector<std::string> methods = splitList(args.methods, "--methods");
+  for (const planning::MethodResult& row : r.rows) {
+    const auto at = std::find(methods.begin(), methods.end(), row.generator);
+    rows.push_back(rowJson(row, identities.at(static_cast<std::size_t>(at - methods.begin()))));
+  }
   return {{"scene", r.scene.name},
           {"scene_file", r.scene.path},
           {"certificates", args.certificates},
           {"alpha", r.scene.alpha},
+          {"risk", r.scene.risk > 0.0 ? nlohmann::json(r.scene.risk) : nlohmann::json(nullptr)},
+          {"track_certificates", args.track_certificates},
           {"space_time", r.moving},
           {"ego_model", r.scene.fixedWing() ? "fixed_wing" : "holonomic"},
           {"planner", r.scene.planner},
@@ -189,6 +204,10 @@ int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
   planning::Scene scene = planning::loadScene(args.scene);
   for (const std::string& cert : args.certificates)
     planning::applyCertificate(scene, cert);
+  for (const std::string& cert : args.track_certificates)
+    planning::applyTrackCertificate(scene, planning::loadTrackCertificate(cert));
+  if (args.risk > 0.0)
+    scene.risk = args.risk;
   if (!args.planner.empty()) {
     if (const std::string error = planning::unknownPlannerMessage(args.planner); !error.empty())
       throw InvalidInput("--planner: " + error);
@@ -261,6 +280,14 @@ Subcommand addPlan(CLI::App& parent, const Context& context) {
   sub->add_option("--certificate", a->certificates,
                   "scale a method's spaces by this certificate (obspace certify) for every "
                   "obstacle of its family; repeatable");
+  sub->add_option("--track-certificate", a->track_certificates,
+                  "a track certificate (obspace certify-track) for every obstacle of its family "
+                  "and its method; repeatable");
+  sub->add_option("--risk", a->risk,
+                  "flight-level risk budget D instead of the scene's risk: every method plans "
+                  "with levels a_i, sum of (1 - a_i) <= D, uniform and allocated (rows METHOD and "
+                  "METHOD+alloc)")
+      ->check(CLI::Range(1e-9, 0.999999));
   sub->add_option("--repetitions", o.repetitions, "planning runs per method (0: the scene's)")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));

@@ -2,12 +2,15 @@
 // and writes one table: per scene the solved runs and arrival ratio to bb, over the scenes the
 // pooled solve rate, the mean, worst and 95% interval of the ratio, and loss of separation.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <sstream>
 
+#include <obspace/experiments/risk.hpp>
 #include <obspace/experiments/runner.hpp>
 #include <obspace/experiments/scene.hpp>
 #include <obspace/experiments/traffic.hpp>
@@ -27,7 +30,29 @@ struct SweepArgs {
   std::uint64_t seed = 1;
   int threads = 0;
   std::string json, markdown;
+  double risk = 0.0;      ///< --risk: every scene's flight-level budget
+  std::string track_dir;  ///< --track-certificates: a directory of *.track.json
 };
+
+// Every track certificate of the directory, in file-name order.
+std::vector<planning::TrackCertificate> trackCertificates(const std::string& dir) {
+  std::vector<std::filesystem::path> files;
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))
+    throw InvalidInput("--track-certificates: " + dir + ": not a directory");
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > 11 && name.substr(name.size() - 11) == ".track.json")
+      files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty())
+    throw InvalidInput("--track-certificates: " + dir + ": no *.track.json file");
+  std::vector<planning::TrackCertificate> out;
+  for (const auto& f : files)
+    out.push_back(planning::loadTrackCertificate(f));
+  return out;
+}
 
 std::pair<std::uint64_t, std::uint64_t> sceneRange(const std::string& text) {
   const std::size_t dash = text.find('-');
@@ -129,6 +154,11 @@ int runSweep(const SweepArgs& a, const Context& context) {
   opt.seed = a.seed;
   opt.threads = a.threads;
   opt.progress = [](const std::string& line) { progressLine(line); };
+  if ((a.risk > 0.0) != !a.track_dir.empty())
+    throw InvalidInput("sweep: --risk and --track-certificates go together");
+  const std::vector<planning::TrackCertificate> tracks =
+      a.track_dir.empty() ? std::vector<planning::TrackCertificate>{}
+                          : trackCertificates(a.track_dir);
   std::vector<std::uint64_t> numbers;
   std::vector<std::vector<planning::MethodResult>> rows;
   std::vector<Identity> identities;
@@ -142,6 +172,15 @@ int runSweep(const SweepArgs& a, const Context& context) {
     for (std::size_t i = 0; i < scene.obstacles.size(); ++i)
       scene.obstacles[i].built = traffic.instances.at(i);  // built once, by the generator
     planning::buildSceneObstacles(scene);
+    if (a.risk > 0.0) {
+      scene.risk = a.risk;
+      for (const planning::TrackCertificate& c : tracks) {
+        const bool has = std::any_of(scene.obstacles.begin(), scene.obstacles.end(),
+                                     [&](const auto& o) { return o.family == c.family; });
+        if (has && std::count(opt.methods.begin(), opt.methods.end(), c.method()) > 0)
+          planning::applyTrackCertificate(scene, c);
+      }
+    }
     for (const std::string& method : opt.methods)
       for (const planning::SceneObstacle& o : scene.obstacles)
         identities.push_back(planning::sceneGenerator(method, o)->identity());
@@ -156,7 +195,12 @@ int runSweep(const SweepArgs& a, const Context& context) {
            {"arrival_time_mean", orNull(r.solved > 0, r.arrival_time_mean)},
            {"flights", r.flights},
            {"losses", r.losses},
-           {"not_flyable", r.not_flyable}});
+           {"not_flyable", r.not_flyable},
+           {"allocation",
+            r.allocation.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.allocation)},
+           {"levels", r.levels},
+           {"risk_spent", r.risk_spent},
+           {"allocation_arrivals", r.allocation_arrivals}});
     }
     scenes.push_back({{"number", k}, {"name", scene.name}, {"rows", js}});
     for (planning::MethodResult& r : report.rows)
@@ -165,37 +209,48 @@ int runSweep(const SweepArgs& a, const Context& context) {
     rows.push_back(std::move(report.rows));
   }
   const std::vector<planning::SweepMethod> summary = planning::summariseSweep(rows, numbers);
-  nlohmann::json sj = nlohmann::json::array();
-  for (const auto& m : summary) {
-    const bool have = m.ratio_scenes > 0;
-    sj.push_back({{"method", m.method},
-                  {"runs", m.runs},
-                  {"solved_runs", m.solved},
-                  {"worst_solve_deficit_vs_bb", m.worst_solve_deficit},
-                  {"worst_solve_deficit_scene",
-                   orNull(m.worst_solve_deficit > 0, double(m.worst_solve_scene))},
-                  {"ratio_scenes", m.ratio_scenes},
-                  {"arrival_ratio_mean", orNull(have, m.ratio_mean)},
-                  {"arrival_ratio_ci95",
-                   have ? nlohmann::json{m.ratio_lo, m.ratio_hi} : nlohmann::json(nullptr)},
-                  {"arrival_ratio_worst", orNull(have, m.ratio_worst)},
-                  {"arrival_ratio_worst_scene", orNull(have, double(m.worst_ratio_scene))},
-                  {"flights", m.flights},
-                  {"losses", m.losses},
-                  {"los_upper95", orNull(m.flights > 0, m.los_upper95)},
-                  {"not_flyable", m.not_flyable}});
-  }
+  auto summaryJson = [&](const std::vector<planning::SweepMethod>& summary) {
+    nlohmann::json sj = nlohmann::json::array();
+    for (const auto& m : summary) {
+      const bool have = m.ratio_scenes > 0;
+      sj.push_back({{"method", m.method},
+                    {"runs", m.runs},
+                    {"solved_runs", m.solved},
+                    {"worst_solve_deficit_vs_bb", m.worst_solve_deficit},
+                    {"worst_solve_deficit_scene",
+                     orNull(m.worst_solve_deficit > 0, double(m.worst_solve_scene))},
+                    {"ratio_scenes", m.ratio_scenes},
+                    {"arrival_ratio_mean", orNull(have, m.ratio_mean)},
+                    {"arrival_ratio_ci95",
+                     have ? nlohmann::json{m.ratio_lo, m.ratio_hi} : nlohmann::json(nullptr)},
+                    {"arrival_ratio_worst", orNull(have, m.ratio_worst)},
+                    {"arrival_ratio_worst_scene", orNull(have, double(m.worst_ratio_scene))},
+                    {"flights", m.flights},
+                    {"losses", m.losses},
+                    {"los_upper95", orNull(m.flights > 0, m.los_upper95)},
+                    {"not_flyable", m.not_flyable}});
+    }
+    return sj;
+  };
+  const nlohmann::json sj = summaryJson(summary);
+  // Risk sweeps also compare every row with uniform nn (allocated nn's first target).
+  const bool vs_nn = a.risk > 0.0 && std::count(opt.methods.begin(), opt.methods.end(), "nn") > 0;
+  const nlohmann::json sj_nn =
+      vs_nn ? summaryJson(planning::summariseSweep(rows, numbers, "nn")) : nlohmann::json(nullptr);
   if (!writesOutputs())
     return 0;
   const nlohmann::json prov = provenance(context, {{"seed", a.seed}}, identities);
-  const nlohmann::json json = {{"generator", {{"traffic", trafficJson(a.traffic)}}},
-                               {"scenes_range", {first, last}},
-                               {"methods", opt.methods},
-                               {"reference", "bb"},
-                               {"seed", a.seed},
-                               {"scenes", scenes},
-                               {"summary", sj},
-                               {"provenance", prov}};
+  const nlohmann::json json = {
+      {"generator", {{"traffic", trafficJson(a.traffic)}}},
+      {"scenes_range", {first, last}},
+      {"methods", opt.methods},
+      {"reference", "bb"},
+      {"seed", a.seed},
+      {"scenes", scenes},
+      {"risk", a.risk > 0.0 ? nlohmann::json(a.risk) : nlohmann::json(nullptr)},
+      {"summary", sj},
+      {"summary_vs_nn", sj_nn},
+      {"provenance", prov}};
   if (!a.json.empty())
     writeJson(a.json, json);
   const std::string md = sweepMarkdown(numbers, rows, summary, a.traffic, prov);
@@ -222,6 +277,13 @@ Subcommand addSweep(CLI::App& parent, const Context& context) {
   addThreadsOption(*sub, a->threads, "flight threads");
   sub->add_option("--json", a->json, "write the sweep as JSON to FILE ('-': stdout)");
   sub->add_option("--markdown", a->markdown, "write the tables as Markdown to FILE ('-': stdout)");
+  sub->add_option("--risk", a->risk,
+                  "flight-level risk budget D of every scene (with --track-certificates): rows "
+                  "METHOD (uniform levels) and METHOD+alloc (allocated)")
+      ->check(CLI::Range(1e-9, 0.999999));
+  sub->add_option("--track-certificates", a->track_dir,
+                  "directory of track certificates (obspace certify-track), applied to every "
+                  "obstacle of their family and method");
   addTrafficOptions(*sub, a->traffic);
   return {sub, [a, context] { return runSweep(*a, context); }};
 }

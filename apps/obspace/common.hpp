@@ -118,6 +118,7 @@ Subcommand addExample(CLI::App& parent, const Context& context);
 Subcommand addSample(CLI::App& parent, const Context& context);
 Subcommand addEvaluate(CLI::App& parent, const Context& context);
 Subcommand addCertify(CLI::App& parent, const Context& context);
+Subcommand addCertifyTrack(CLI::App& parent, const Context& context);
 Subcommand addDataset(CLI::App& parent, const Context& context);
 Subcommand addTrain(CLI::App& parent, const Context& context);
 Subcommand addCalibrate(CLI::App& parent, const Context& context);
@@ -132,9 +133,10 @@ void addTrafficOptions(CLI::App& app, planning::TrafficConfig& c);
 
 /// Every subcommand's registration function, in the order --help lists them.
 using AddFn = Subcommand (*)(CLI::App&, const Context&);
-inline constexpr AddFn kSubcommands[] = {
-    addGenerate, addCompare, addExample,   addSample, addEvaluate, addCertify, addDataset,
-    addTrain,    addQualify, addCalibrate, addPlan,   addScene,    addSweep,   addModels};
+inline constexpr AddFn kSubcommands[] = {addGenerate, addCompare, addExample,      addSample,
+                                         addEvaluate, addCertify, addCertifyTrack, addDataset,
+                                         addTrain,    addQualify, addCalibrate,    addPlan,
+                                         addScene,    addSweep,   addModels};
 
 /// Process-wide settings of the app (never made by the libraries): OMPL's console messages to
 /// stderr (warnings and errors) and the learned generator registered. Subcommands that run

@@ -6,13 +6,15 @@ obspace_add_library(experiments SOURCES
   src/planners.cpp
   src/problem.cpp
   src/qualify.cpp
+  src/risk.cpp
   src/runner.cpp
   src/scene.cpp
+  src/track_certificate.cpp
   src/traffic.cpp
 )
 target_link_libraries(obspace_experiments
   PUBLIC obspace::collision obspace::scenarios obspace::learned
-  PRIVATE box2d::box2d yaml-cpp)
+  PRIVATE box2d::box2d yaml-cpp nlohmann_json::nlohmann_json)
 
 # obspace::planning: the name this library had before the split (0.1), kept for existing users.
 add_library(obspace_planning INTERFACE)

@@ -1,5 +1,6 @@
 #include <obspace/experiments/planners.hpp>
 #include <obspace/experiments/problem.hpp>
+#include <obspace/experiments/risk.hpp>
 #include <obspace/experiments/runner.hpp>
 #include <obspace/obstacle_space/cluster.hpp>
 #include <obspace/obstacle_space/error.hpp>
@@ -113,7 +114,7 @@ RunRecord runRecordFrom(const std::string& bytes) {
 }
 
 // Adds one run to its method's row and totals.
-void foldRun(MethodResult& row, RunTotals& t, const RunRecord& run) {
+void foldRun(MethodResult& row, RunTotals& t, const RunRecord& run, bool unflyable_fails) {
   ++row.runs;
   t.ms += 1000.0 * run.seconds;
   t.checks_per_s += run.seconds > 0.0 ? run.state_checks / run.seconds : 0.0;
@@ -137,6 +138,10 @@ void foldRun(MethodResult& row, RunTotals& t, const RunRecord& run) {
     row.max_tracking_error = std::max(row.max_tracking_error, run.flight.max_tracking_error);
   } else {
     ++row.not_flyable;
+    if (unflyable_fails) {  // a risk budget counts every flight of such a plan as a loss
+      row.flights += run.flight.flights;
+      row.losses += run.flight.flights;
+    }
     row.unflyable_tracking_error =
         std::max(row.unflyable_tracking_error, run.flight.max_tracking_error);
   }
@@ -266,37 +271,59 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
   report.moving = scene.moving();
   report.times = report.moving ? scene.sliceTimes() : std::vector<double>{0.0};
   report.visible = drawVisible(obstacles, report.times, opt.seed);
+  const bool risky = scene.risk > 0.0;
   std::vector<std::vector<MovingObstacle>> spaces;
   for (std::size_t m = 0; m < opt.methods.size(); ++m) {
-    report.rows.push_back(
-        buildSpaces(opt.methods[m], generators, m, report.visible, report.times, scene.alpha));
-    spaces.push_back(report.rows.back().spaces);
-    std::size_t built = 0;
-    for (const MovingObstacle& mo : spaces.back())
-      built += mo.spaces.size();
-    if (opt.progress)
-      opt.progress("plan: " + opt.methods[m] + " obstacle spaces built (" + std::to_string(built) +
-                   ")");
+    std::vector<MethodResult> rows;
+    if (risky) {
+      rows = riskRows(scene, opt.methods[m], generators, m, obstacles, report.visible, report.times,
+                      opt.seed);
+    } else {
+      rows.push_back(
+          buildSpaces(opt.methods[m], generators, m, report.visible, report.times, scene.alpha));
+    }
+    for (MethodResult& row : rows) {
+      row.generator = opt.methods[m];
+      spaces.push_back(row.spaces);
+      std::size_t built = 0;
+      for (const MovingObstacle& mo : spaces.back())
+        built += mo.spaces.size();
+      if (opt.progress)
+        opt.progress("plan: " + row.method + " obstacle spaces built (" + std::to_string(built) +
+                     ")");
+      report.rows.push_back(std::move(row));
+    }
   }
+  std::vector<std::string> labels;
+  for (const MethodResult& row : report.rows)
+    labels.push_back(row.method);
   const auto tracks = realiseTruths(scene, obstacles, episodes, opt.seed);
   report.example_tracks.assign(tracks.begin(),
                                tracks.begin() + std::min<std::ptrdiff_t>(std::ssize(tracks), 20));
 
-  const std::unique_ptr<PlanningProblem> problem = makePlanningProblem(scene, spaces);
+  const std::unique_ptr<PlanningProblem> problem =
+      makePlanningProblem(risky ? planningScene(scene) : scene, spaces);
   // A method whose space holds the start (or the goal at every slice) leaves no run a chance.
   std::vector<std::string> reasons;
-  for (std::size_t m = 0; m < opt.methods.size(); ++m) {
+  for (std::size_t m = 0; m < labels.size(); ++m) {
     problem->useField(m);
     reasons.push_back(problem->blockedEndpoint());
     report.rows[m].reason = reasons.back();
     if (opt.progress && !reasons.back().empty())
-      opt.progress("plan: " + opt.methods[m] + ": " + reasons.back());
+      opt.progress("plan: " + labels[m] + ": " + reasons.back());
   }
   problem->useField(0);
   const FlightConfig flight = flightConfig(scene);
   auto fly = [&](RunRecord& run, const std::vector<Waypoint>& planned) {
     run.plan = flyable(planned, scene, *problem);
-    run.flight = flyPlan(run.plan, tracks, flight, resolveThreads(opt.threads));
+    // A risk budget is validated on fresh true tracks for every flight of every plan.
+    run.flight =
+        flyPlan(run.plan,
+                risky ? realiseTruths(scene, obstacles, episodes,
+                                      scenarios::streamSeed("plan/risk-truth", opt.seed, run.method,
+                                                            static_cast<std::uint64_t>(run.rep)))
+                      : tracks,
+                flight, resolveThreads(opt.threads));
     const bool flown = run.flight.flights > 0;
     run.solved = true;
     run.length = flown ? run.flight.length : planarLength(run.plan);
@@ -317,7 +344,7 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
       [&] {
         RecordWriter w;
         const std::vector<RunRecord> runs =
-            planOwned(*problem, bench, logged, opt.methods, reasons, owned, opt, fly);
+            planOwned(*problem, bench, logged, labels, reasons, owned, opt, fly);
         w.u64(runs.size());
         for (const RunRecord& run : runs)
           w.str(runRecordBytes(run));
@@ -327,7 +354,7 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
   if (!cluster.root())
     return report;  // process 0 alone reports
 
-  std::vector<RunRecord> runs(opt.methods.size() * static_cast<std::size_t>(reps));
+  std::vector<RunRecord> runs(labels.size() * static_cast<std::size_t>(reps));
   for (const std::string& part : parts) {
     RecordReader r(part);
     for (std::uint64_t n = r.u64(); n > 0; --n) {
@@ -345,7 +372,7 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
     }
     for (int r = 0; r < reps; ++r) {
       const RunRecord& run = runs[m * static_cast<std::size_t>(reps) + static_cast<std::size_t>(r)];
-      foldRun(report.rows[m], totals[m], run);
+      foldRun(report.rows[m], totals[m], run, risky);
       if (m < planners.size()) {
         planners[m].runs.push_back(run.properties);
         planners[m].runsProgressData.push_back(run.progress);
@@ -516,6 +543,123 @@ MethodResult buildSpaces(const std::string& method, const GeneratorSet& generato
   return row;
 }
 
+Scene planningScene(const Scene& scene) {
+  Scene out = scene;
+  out.separation = scene.separation * (1.0 + kTrackingLimit);
+  return out;
+}
+
+std::optional<std::vector<Waypoint>> planOnce(const Scene& scene,
+                                              const std::vector<MovingObstacle>& spaces,
+                                              std::uint64_t seed) {
+  const std::unique_ptr<PlanningProblem> problem = makePlanningProblem(scene, {spaces});
+  problem->useField(0);
+  if (!problem->blockedEndpoint().empty())
+    return std::nullopt;
+  og::SimpleSetup& ss = problem->setup();
+  const std::optional<SpaceTimeContext> context = problem->spaceTimeContext();
+  ob::PlannerPtr planner = makePlanner(scene.planner, ss.getSpaceInformation(), context);
+  dynamic_cast<IterationBudgeted&>(*planner).setIterationLimit(scene.plan_iterations);
+  const std::uint32_t planner_seed = problem->beginRun(seed);
+  if (auto* r = dynamic_cast<Reseedable*>(planner.get()))
+    r->reseed(planner_seed);
+  ss.setPlanner(planner);
+  ss.solve(scene.plan_iterations > 0 ? kIterationTimeLimit : scene.plan_time);
+  if (!ss.getProblemDefinition()->hasExactSolution())
+    return std::nullopt;
+  og::PathGeometric path(*ss.getProblemDefinition()->getSolutionPath()->as<og::PathGeometric>());
+  shortcutPath(path, context ? &*context : nullptr);
+  return flyable(problem->waypoints(path), scene, *problem);
+}
+
+namespace {
+// Each obstacle's base spaces (the generator at its track certificate's base alpha), per slice.
+std::vector<MovingObstacle> baseSpaces(const GeneratorSet& generators, std::size_t m,
+                                       const std::vector<const TrackCertificate*>& certs,
+                                       const std::vector<std::vector<PointMatrix>>& visible,
+                                       const std::vector<double>& times) {
+  std::vector<MovingObstacle> out;
+  for (std::size_t i = 0; i < visible.size(); ++i) {
+    MovingObstacle mo;
+    for (std::size_t k = 0; k < visible[i].size(); ++k) {
+      mo.spaces.push_back(
+          generators.at(m, i).generateSpace(Samples(visible[i][k]), certs[i]->base_alpha));
+      mo.times.push_back(times[k]);
+    }
+    out.push_back(std::move(mo));
+  }
+  return out;
+}
+
+MethodResult levelRow(const std::string& label, const std::vector<MovingObstacle>& base,
+                      const std::vector<const TrackCertificate*>& certs,
+                      const std::vector<double>& levels, const std::string& allocation) {
+  MethodResult row;
+  row.method = label;
+  row.min_distance = std::numeric_limits<double>::infinity();
+  row.allocation = allocation;
+  row.levels = levels;
+  double area = 0.0;
+  int count = 0;
+  for (std::size_t i = 0; i < base.size(); ++i) {
+    row.spaces.push_back(atLevel(base[i], *certs[i], levels[i]));
+    row.risk_spent += 1.0 - levels[i];
+    for (const ObstacleSpace& s : row.spaces.back().spaces) {
+      area += s.area();
+      ++count;
+    }
+  }
+  row.space_area_mean = area / std::max(count, 1);
+  return row;
+}
+}  // namespace
+
+std::vector<MethodResult> riskRows(const Scene& scene, const std::string& method,
+                                   const GeneratorSet& generators, std::size_t m,
+                                   const std::vector<PlacedObstacle>& obstacles,
+                                   const std::vector<std::vector<PointMatrix>>& visible,
+                                   const std::vector<double>& times, std::uint64_t seed) {
+  std::vector<const TrackCertificate*> certs;
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    const SceneObstacle& o = obstacles[i].spec;
+    if (!o.certificates.empty())
+      throw InvalidInput(generators.obstacleName(i) +
+                         ": a risk budget scales spaces by track certificates; coverage "
+                         "certificates (certificates:) do not apply");
+    const auto it = o.track_certificates.find(method);
+    if (it == o.track_certificates.end())
+      throw InvalidInput(generators.obstacleName(i) + ", method " + method +
+                         ": a risk budget needs a track certificate (obspace certify --track; "
+                         "scene key risk.certificates or plan --track-certificate)");
+    certs.push_back(&it->second);
+  }
+  const std::vector<double> uniform = uniformLevels(obstacles.size(), scene.risk);
+  for (std::size_t i = 0; i < certs.size(); ++i)
+    certs[i]->scaleAt(uniform[i]);  // throws naming the K the level needs
+  const std::vector<MovingObstacle> base = baseSpaces(generators, m, certs, visible, times);
+  std::vector<MethodResult> rows;
+  rows.push_back(levelRow(method, base, certs, uniform, allocationName(Allocation::uniform)));
+
+  // The allocation plans on its own draw of the visible samples, so its levels are fixed before
+  // the samples the rows plan with are seen.
+  const std::uint64_t draw = scenarios::streamSeed("plan/risk-draw", seed);
+  const std::vector<MovingObstacle> base_a =
+      baseSpaces(generators, m, certs, drawVisible(obstacles, times, draw), times);
+  const Scene planning = planningScene(scene);
+  const RiskAllocation a =
+      allocateRisk(planning, base_a, certs, scene.risk,
+                   scene.risk_ladder.empty() ? defaultRiskLadder() : scene.risk_ladder,
+                   scene.risk_rounds, scenarios::streamSeed("plan/risk", seed, m),
+                   [&](const std::vector<MovingObstacle>& s, std::uint64_t run_seed) {
+                     return planOnce(planning, s, run_seed);
+                   });
+  rows.push_back(
+      levelRow(method + "+alloc", base, certs, a.levels, allocationName(Allocation::allocated)));
+  rows.back().allocation_rounds = a.rounds;
+  rows.back().allocation_arrivals = a.arrivals;
+  return rows;
+}
+
 FlightConfig flightConfig(const Scene& scene) {
   FlightConfig flight;
   flight.fixed_wing = scene.fixedWing();
@@ -535,7 +679,7 @@ FlightConfig flightConfig(const Scene& scene) {
 std::vector<std::vector<ObstacleTrack>> realiseTruths(const Scene& scene,
                                                       const std::vector<PlacedObstacle>& obstacles,
                                                       int episodes, std::uint64_t seed) {
-  const double track_dt = std::min(0.5, scene.slice / 2.0);
+  const double track_dt = trackStep(scene.slice);
   const double track_end = scene.horizon + flightConfig(scene).settle + 1.0;
   // Each episode's track of each obstacle, and the realised positions on the way (2x).
   double points = 0.0;

@@ -1,5 +1,6 @@
 #include <obspace/experiments/flight.hpp>
 #include <obspace/experiments/planners.hpp>
+#include <obspace/experiments/risk.hpp>
 #include <obspace/experiments/scene.hpp>
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/scenarios/certify.hpp>
@@ -254,6 +255,8 @@ std::size_t applyCertificate(Scene& scene, const std::string& path, const std::s
 
 namespace {
 Scene parseSceneYaml(const std::string& text, const std::string& path);
+class Map;
+void parseRisk(Map& top, Scene& s);
 }  // namespace
 
 Scene parseScene(const std::string& text, const std::string& path) {
@@ -279,7 +282,7 @@ Scene parseSceneYaml(const std::string& text, const std::string& path) {
   Scene s;
   s.path = path;
   Map top(root, "", path,
-          {"name", "alpha", "world", "ego", "time", "planner", "episodes", "obstacles"});
+          {"name", "alpha", "world", "ego", "time", "planner", "episodes", "obstacles", "risk"});
   s.name = top.scalar<std::string>("name");
   s.alpha = top.number("alpha", 0.0, 1.0, true);
   if (s.alpha >= 1.0)
@@ -429,9 +432,58 @@ Scene parseSceneYaml(const std::string& text, const std::string& path) {
              "time_offset + time.horizon must be <= 150 s (the behavior predictor's span)");
     s.obstacles.push_back(std::move(o));
   }
+  if (top.has("risk"))
+    parseRisk(top, s);
   if (const std::string error = plannerMismatch(s); !error.empty())
     planner.fail("planner.name", error);
   return s;
+}
+
+// risk: D, or risk: {budget: D, ladder: [levels], rounds: N, certificates: [track certificates]}.
+void parseRisk(Map& top, Scene& s) {
+  const YAML::Node node = top.get("risk");
+  if (node.IsScalar()) {
+    s.risk = top.number("risk", 0.0, 1.0, true);
+  } else {
+    Map risk(node, "risk", s.path, {"budget", "ladder", "rounds", "certificates"});
+    s.risk = risk.number("budget", 0.0, 1.0, true);
+    s.risk_rounds = risk.has("rounds") ? risk.integer("rounds", 1, 100) : s.risk_rounds;
+    if (risk.has("ladder")) {
+      const YAML::Node l = risk.get("ladder");
+      if (!l.IsSequence() || l.size() == 0)
+        risk.fail("risk.ladder", "must be a non-empty list of levels");
+      for (std::size_t k = 0; k < l.size(); ++k) {
+        double a = 0.0;
+        try {
+          a = l[k].as<double>();
+        } catch (const YAML::Exception&) {
+          risk.fail("risk.ladder", "must be numbers");
+        }
+        if (!(a > 0.0 && a < 1.0) || (k > 0 && !(a > s.risk_ladder.back())))
+          risk.fail("risk.ladder", "levels must be in (0, 1) and increasing");
+        s.risk_ladder.push_back(a);
+      }
+    }
+    if (risk.has("certificates")) {
+      const YAML::Node c = risk.get("certificates");
+      if (!c.IsSequence())
+        risk.fail("risk.certificates", "must be a list of track certificate files");
+      for (const YAML::Node& f : c) {
+        if (!f.IsScalar())
+          risk.fail("risk.certificates", "must be a list of track certificate files");
+        std::filesystem::path p(f.as<std::string>());
+        if (p.is_relative())
+          p = std::filesystem::path(s.path).parent_path() / p;
+        try {
+          applyTrackCertificate(s, loadTrackCertificate(p));
+        } catch (const InvalidInput& e) {
+          risk.fail("risk.certificates", e.what());
+        }
+      }
+    }
+  }
+  if (s.risk >= 1.0)
+    top.fail("risk", "the budget must be < 1");
 }
 }  // namespace
 

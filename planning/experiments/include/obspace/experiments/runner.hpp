@@ -86,6 +86,17 @@ struct MethodResult {
   /// With PlanOptions::flown_tracks: the ego's flown track of each plan of paths (in their
   /// order) in the first episode, every simulation step; otherwise empty.
   std::vector<std::vector<Waypoint>> flown;
+  /// The method whose generator made the spaces (method itself, or "nn" for a risk scene's
+  /// "nn+alloc" row).
+  std::string generator;
+  /// Risk scenes (Scene::risk > 0): "uniform" or "allocated" ("" otherwise); each obstacle's
+  /// level; the budget spent, sum of (1 - level); the allocation's planning attempts and its best
+  /// arrival after each (allocated rows). Flights of plans that are not flyable count as losses.
+  std::string allocation;
+  std::vector<double> levels;
+  double risk_spent = 0.0;
+  int allocation_rounds = 0;
+  std::vector<double> allocation_arrivals;
 };
 
 struct PlanReport {
@@ -97,6 +108,10 @@ struct PlanReport {
   std::vector<MethodResult> rows;
   std::string ompl_log;  ///< ompl::tools::Benchmark's log of every run
 };
+
+/// Risk scenes plan with the separation radius grown by the tracking limit (kTrackingLimit), so
+/// that a flyable plan whose tubes hold the true tracks keeps its true separation.
+Scene planningScene(const Scene& scene);
 
 /// Runs the scene: the stages below in order. Throws InvalidInput for an unknown method or a model
 /// that cannot serve, and rethrows the first error of a planning run or flight (with its message).
@@ -148,6 +163,24 @@ class GeneratorSet {
   std::vector<double> time_offsets_;  // per obstacle [s]
   std::vector<std::string> names_;    // per obstacle, for messages
 };
+
+/// A risk scene's rows for method m (docs/planning.md, "Risk budgets"): the uniform row and the
+/// allocated row ("<method>+alloc"). Base spaces come from each obstacle's track certificate's
+/// base alpha; the allocation (allocateRisk) plans on an independent allocation draw of the
+/// visible samples (streams "plan/visible" under seed streamSeed("plan/risk-draw", seed)), and
+/// its levels are then applied to `visible`'s spaces. Throws InvalidInput naming the obstacle
+/// when one has no track certificate for the method.
+std::vector<MethodResult> riskRows(const Scene& scene, const std::string& method,
+                                   const GeneratorSet& generators, std::size_t m,
+                                   const std::vector<PlacedObstacle>& obstacles,
+                                   const std::vector<std::vector<PointMatrix>>& visible,
+                                   const std::vector<double>& times, std::uint64_t seed);
+
+/// One planning run of the scene's planner and budget on the given spaces (per obstacle),
+/// shortcut and made flyable, or nothing when it found no solution.
+std::optional<std::vector<Waypoint>> planOnce(const Scene& scene,
+                                              const std::vector<MovingObstacle>& spaces,
+                                              std::uint64_t seed);
 
 /// Method m's obstacle spaces: row.spaces (per obstacle, per slice) and row.space_area_mean.
 MethodResult buildSpaces(const std::string& method, const GeneratorSet& generators, std::size_t m,

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <obspace/experiments/track_certificate.hpp>
 #include <obspace/obstacle_space/generator.hpp>
 #include <obspace/obstacle_space/polygon.hpp>
 #include <obspace/scenarios/certify.hpp>
@@ -30,6 +31,9 @@ struct SceneObstacle {
   /// method's spaces of this obstacle are scaled by its scale at the scene's alpha and each
   /// slice's lead time (attachCertificate checks everything when it is attached).
   std::map<std::string, scenarios::Certificate> certificates;
+  /// method -> track certificate (scene key risk.certificates, plan --track-certificate): with a
+  /// risk budget, that method's spaces of this obstacle are its base spaces scaled to a level.
+  std::map<std::string, TrackCertificate> track_certificates;
   /// The family's instance, built once by loadScene (a behavior instance fits its GMM, about a
   /// second); runScene builds it when empty.
   scenarios::InstancePtr built;
@@ -72,6 +76,12 @@ struct Scene {
   int repetitions = 10;    ///< planning runs per method
   int episodes = 100;      ///< flights per solved plan
   std::vector<SceneObstacle> obstacles;
+  /// Flight-level risk budget D in (0, 1) (scene key risk, plan --risk; 0: none, every space
+  /// holds alpha): each method plans with every obstacle's track-certified tube at a level a_i,
+  /// sum of (1 - a_i) <= D, uniform and allocated (risk.hpp, docs/planning.md "Risk budgets").
+  double risk = 0.0;
+  std::vector<double> risk_ladder;  ///< levels allocation climbs (empty: defaultRiskLadder())
+  int risk_rounds = 4;              ///< planning attempts of the allocation at most
 
   /// True if some obstacle moves (then planning is in (x, y, t)); false: planar.
   bool moving() const;
