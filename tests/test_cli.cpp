@@ -53,11 +53,11 @@ void expectCleanError(const std::string& args, const std::string& needle) {
 // Every subcommand answers --help with its own options (and the top level lists them all).
 TEST(Cli, HelpOnEverySubcommand) {
   const std::vector<std::pair<std::string, std::string>> subs = {
-      {"generate", "--method"}, {"compare", "--methods"},  {"example", "--n"},
-      {"sample", "--family"},   {"evaluate", "--tasks"},   {"dataset", "--label-frames"},
-      {"train", "--steps"},     {"calibrate", "--margin"}, {"plan", "--scene"},
-      {"models", "--json"},     {"certify", "--delta"},    {"scene", "--traffic"},
-      {"sweep", "--scenes"}};
+      {"generate", "--method"}, {"compare", "--methods"},      {"example", "--n"},
+      {"sample", "--family"},   {"evaluate", "--tasks"},       {"dataset", "--label-frames"},
+      {"train", "--steps"},     {"calibrate", "--margin"},     {"plan", "--scene"},
+      {"models", "--json"},     {"certify", "--delta"},        {"scene", "--traffic"},
+      {"sweep", "--scenes"},    {"certify-track", "--offsets"}};
   const Result top = run("--help");
   EXPECT_EQ(top.code, 0);
   for (const auto& [sub, option] : subs) {
@@ -476,4 +476,70 @@ TEST(Cli, HugeRequestsAreRefusedBeforeAllocating) {
       "--out " +
           file("huge.cert.json", ""),
       "certify (truth, samples, grid, threads) needs about");
+}
+
+// Risk budgets end to end: track certificates from certify-track, a moving scene planned with
+// --risk in both allocations, the levels and the budget spent in the JSON, and clean refusals.
+TEST(Cli, RiskBudgetPlansWithTrackCertificates) {
+  const std::string dir = file("tracks", "");
+  std::filesystem::remove(dir);
+  const Result c =
+      run("certify-track --family motion --methods bb,gauss --samples 50 "
+          "--calibration-instances 39 --slice 5 --horizon 70 --offsets 3:3 "
+          "--out-dir " +
+          dir);
+  ASSERT_EQ(c.code, 0) << c.err;
+  const std::string bb = dir + "/bb_motion.track.json", gauss = dir + "/gauss_motion.track.json";
+  const nlohmann::json cert = nlohmann::json::parse(slurp(bb));
+  EXPECT_EQ(cert.at("kind"), "obspace track certificate");
+  EXPECT_EQ(cert.at("scores").size(), 39u);
+  EXPECT_DOUBLE_EQ(cert.at("max_level").get<double>(), 0.975);
+  const std::string scene = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_moving.yaml";
+  const std::string out = file("risk.json", "");
+  const std::string plan = "plan --scene " + scene + " --methods bb,gauss --iterations 20000 " +
+                           "--repetitions 1 --episodes 5 --risk 0.05 --track-certificate " + bb +
+                           " --track-certificate " + gauss;
+  const Result r = run(plan + " --json " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(slurp(out));
+  EXPECT_DOUBLE_EQ(j.at("risk").get<double>(), 0.05);
+  ASSERT_EQ(j.at("rows").size(), 4u);
+  const std::vector<std::string> names = {"bb", "bb+alloc", "gauss", "gauss+alloc"};
+  for (std::size_t k = 0; k < 4; ++k) {
+    const nlohmann::json& row = j.at("rows")[k];
+    EXPECT_EQ(row.at("method"), names[k]);
+    EXPECT_EQ(row.at("allocation"), k % 2 ? "allocated" : "uniform");
+    ASSERT_EQ(row.at("levels").size(), 1u);
+    EXPECT_LE(row.at("risk_spent").get<double>(), 0.05 + 1e-12);
+    EXPECT_GE(row.at("levels")[0].get<double>(), 0.5);
+  }
+  EXPECT_DOUBLE_EQ(j.at("rows")[0].at("levels")[0].get<double>(), 0.95);  // uniform: 1 - D / 1
+  EXPECT_GE(j.at("rows")[1].at("allocation_rounds").get<int>(), 1);
+  // The same seed gives the same rows.
+  const std::string again = file("risk2.json", "");
+  ASSERT_EQ(run(plan + " --json " + again).code, 0);
+  const nlohmann::json k = nlohmann::json::parse(slurp(again));
+  for (std::size_t m = 0; m < 4; ++m) {
+    EXPECT_EQ(k.at("rows")[m].at("levels"), j.at("rows")[m].at("levels"));
+    EXPECT_EQ(k.at("rows")[m].at("arrival_time_mean"), j.at("rows")[m].at("arrival_time_mean"));
+  }
+  // Refusals: no track certificate, one for another schedule, a level above the certificate's
+  // top, a corrupt file.
+  expectCleanError("plan --scene " + scene + " --methods bb --risk 0.05 --repetitions 1",
+                   "a risk budget needs a track certificate");
+  const Result other =
+      run("certify-track --family motion --methods bb --samples 50 "
+          "--calibration-instances 19 --slice 5 --horizon 60 --offsets 3:3 "
+          "--out-dir " +
+          dir + "/other");
+  ASSERT_EQ(other.code, 0) << other.err;
+  expectCleanError("plan --scene " + scene + " --methods bb --risk 0.05 --track-certificate " +
+                       dir + "/other/bb_motion.track.json",
+                   "the track certificate covers slices every 5 s to 60 s");
+  expectCleanError("plan --scene " + scene + " --methods bb --risk 0.001 --track-certificate " + bb,
+                   "needs at least 999 calibration instances");
+  expectCleanError("plan --scene " + scene + " --methods bb --risk 0.05 --track-certificate " +
+                       file("bad.track.json", "{\"kind\": \"obspace track certificate\"}"),
+                   "bad.track.json");
+  std::filesystem::remove_all(dir);
 }

@@ -201,7 +201,7 @@ TEST(Risk, TrackCertificatesRoundTripAndRefuseCorruptFiles) {
   EXPECT_NE(r.scheduleMismatch(3.0, 2.5, 30.0), "");
   EXPECT_NE(r.scheduleMismatch(7.0, 5.0, 30.0), "");
   const auto bad = dir / "bad.track.json";
-  for (const std::string text :
+  for (const std::string& text :
        {std::string("{"), std::string("{\"kind\": \"obspace certificate\"}"),
         trackCertificateJson(t).replace(trackCertificateJson(t).find("\"scores\""), 8,
                                         "\"scorez\"")}) {
@@ -255,8 +255,82 @@ TEST(Risk, AllocationLiftsFarObstaclesAndFeedsTheOnesThatBind) {
                                              return std::optional<std::vector<Waypoint>>();
                                            });
   EXPECT_EQ(none.levels, uniformLevels(2, 0.02));
-  EXPECT_EQ(none.rounds, 1);
+  EXPECT_EQ(none.rounds, 2);  // uniform, then the lowest level
   EXPECT_TRUE(none.arrivals.empty());
+}
+
+}  // namespace
+}  // namespace obspace::planning
+
+namespace obspace::planning {
+namespace {
+
+std::string riskScene(const std::string& risk) {
+  return "name: r\nalpha: 0.9\nworld: {x: [-1000, 1000], y: [-1000, 1000]}\n"
+         "ego: {start: [-900, 0], goal: [900, 0], speed: 40, separation: 40, acceleration: 10, "
+         "goal_tolerance: 25}\ntime: {horizon: 70, slice: 5}\n"
+         "planner: {name: RRT, iterations: 1000, repetitions: 1}\nepisodes: 1\n"
+         "obstacles:\n  - {family: sensor, instance: 6, position: [0, 500], visible: 50}\n" +
+         risk;
+}
+
+TEST(Risk, SceneKeysAreParsedAndChecked) {
+  EXPECT_DOUBLE_EQ(parseScene(riskScene(""), "s").risk, 0.0);
+  EXPECT_DOUBLE_EQ(parseScene(riskScene("risk: 0.02\n"), "s").risk, 0.02);
+  const Scene m =
+      parseScene(riskScene("risk: {budget: 0.05, ladder: [0.9, 0.99], rounds: 2}\n"), "s");
+  EXPECT_DOUBLE_EQ(m.risk, 0.05);
+  EXPECT_EQ(m.risk_ladder, (std::vector<double>{0.9, 0.99}));
+  EXPECT_EQ(m.risk_rounds, 2);
+  for (const char* bad :
+       {"risk: 1.5\n", "risk: 0\n", "risk: {budget: 0.05, ladder: [0.99, 0.9]}\n",
+        "risk: {budget: 0.05, ladder: [1.2]}\n", "risk: {budget: 0.05, nope: 1}\n",
+        "risk: {budget: 0.05, certificates: [missing.track.json]}\n", "risk: {ladder: [0.9]}\n"}) {
+    EXPECT_THROW(parseScene(riskScene(bad), "s"), InvalidInput) << bad;
+  }
+}
+
+}  // namespace
+}  // namespace obspace::planning
+
+namespace obspace::planning {
+namespace {
+
+// Uniform levels block the stand-in planner; at the ladder's lowest level it finds a path that
+// clears the far obstacle at the top and the near one at 0.98: within a budget of 0.05, not 0.01.
+TEST(Risk, AllocationFallsBackToTheLevelsARelaxedPlanClears) {
+  Scene scene;
+  scene.separation = 10.0;
+  scene.speed = 10.0;
+  const std::vector<MovingObstacle> base = {{{0.0}, {box(0.0, 1000.0, 20.0, 20.0)}},
+                                            {{0.0}, {box(0.0, 20.0, 20.0, 20.0)}}};
+  TrackCertificate cert = ranks(999);
+  for (double& s : cert.scores)
+    s = 1.0 + s / 999.0;
+  const std::vector<const TrackCertificate*> certs = {&cert, &cert};
+  // Solves only when the near obstacle's scale is below 1.95 (level < 0.95), along y = 0: the
+  // near space's bottom at scale s is 30 - 10 s, clear of the line by 10 m up to s < 2.
+  const PlanFn plan = [&](const std::vector<MovingObstacle>& spaces, std::uint64_t) {
+    double bottom = 1e300;
+    for (const Point2& v : spaces[1].spaces.front().parts().front().vertices())
+      bottom = std::min(bottom, v.y());
+    if (bottom < 30.0 - 10.0 * 1.95)
+      return std::optional<std::vector<Waypoint>>();
+    return std::optional<std::vector<Waypoint>>(
+        std::vector<Waypoint>{{Point2(-100.0, 0.0), 0.0}, {Point2(100.0, 0.0), 20.0}});
+  };
+  const RiskAllocation a = allocateRisk(scene, base, certs, 0.05, defaultRiskLadder(), 2, 1, plan);
+  EXPECT_EQ(a.levels, (std::vector<double>{0.999, 0.998}));  // the line clears both up to s < 2
+  EXPECT_EQ(a.rounds, 2);
+  ASSERT_EQ(a.arrivals.size(), 1u);
+  EXPECT_LE(a.spent, 0.05);
+  TrackCertificate steep = cert;  // scales grow fast: the near obstacle clears 0.95 at most
+  for (std::size_t k = 0; k < steep.scores.size(); ++k)
+    steep.scores[k] = 1.0 + 1.2 * std::pow(static_cast<double>(k) / 999.0, 8.0);
+  const std::vector<const TrackCertificate*> tight = {&cert, &steep};
+  const RiskAllocation b = allocateRisk(scene, base, tight, 0.01, defaultRiskLadder(), 2, 1, plan);
+  EXPECT_EQ(b.levels, uniformLevels(2, 0.01));  // 0.95 and 0.999 spend 0.051 > 0.01: no plan
+  EXPECT_TRUE(b.arrivals.empty());
 }
 
 }  // namespace

@@ -63,6 +63,22 @@ double spent(const std::vector<double>& levels) {
   return r;
 }
 
+// The highest of `from` and the ladder's levels above it (within the certificate's top) at
+// which the path clears the obstacle; nested tubes: the first level it does not clear ends it.
+double highestCleared(const Scene& scene, const MovingObstacle& base, const TrackCertificate& cert,
+                      const std::vector<double>& ladder, double from,
+                      const std::vector<Waypoint>& path) {
+  double level = from;
+  for (double l : ladder) {
+    if (!(l > level) || l > cert.maxLevel())
+      continue;
+    if (!pathClears(scene, atLevel(base, cert, l), path))
+      break;
+    level = l;
+  }
+  return level;
+}
+
 }  // namespace
 
 std::vector<TrackCertificate> certifyTracks(
@@ -238,6 +254,24 @@ RiskAllocation allocateRisk(const Scene& scene, const std::vector<MovingObstacle
              scenarios::streamSeed("plan/risk-round", seed, static_cast<std::uint64_t>(r)));
     if (p && (!best || p->back().t < best->back().t))
       best = std::move(p);
+    if (!best && r == 0 && rounds > 1) {
+      // Uniform levels leave no plan: plan at the ladder's lowest level and keep that plan if the
+      // levels it clears (the highest for each obstacle) fit the budget.
+      ++out.rounds;
+      ++r;
+      std::optional<std::vector<Waypoint>> relaxed =
+          plan(spacesAt(std::vector<double>(base.size(), ladder.front())),
+               scenarios::streamSeed("plan/risk-round", seed, static_cast<std::uint64_t>(r)));
+      if (relaxed) {
+        std::vector<double> cleared(base.size(), ladder.front());
+        for (std::size_t i = 0; i < base.size(); ++i)
+          cleared[i] = highestCleared(scene, base[i], *certs[i], ladder, 0.0, *relaxed);
+        if (spent(cleared) <= budget + 1e-12) {
+          out.levels = cleared;
+          best = std::move(relaxed);
+        }
+      }
+    }
     if (!best)
       break;
     out.arrivals.push_back(best->back().t);
@@ -248,16 +282,10 @@ RiskAllocation allocateRisk(const Scene& scene, const std::vector<MovingObstacle
     std::vector<std::size_t> binding;
     for (std::size_t i = 0; i < base.size(); ++i) {
       const double was = out.levels[i];
-      bool above = false;
-      for (double l : ladder) {
-        if (!(l > out.levels[i]) || l > certs[i]->maxLevel())
-          continue;
-        above = true;
-        if (!pathClears(scene, atLevel(base[i], *certs[i], l), *best))
-          break;
-        out.levels[i] = l;
-      }
-      if (above && out.levels[i] == was)
+      out.levels[i] = highestCleared(scene, base[i], *certs[i], ladder, was, *best);
+      const bool top = std::none_of(ladder.begin(), ladder.end(),
+                                    [&](double l) { return l > was && l <= certs[i]->maxLevel(); });
+      if (!top && out.levels[i] == was)
         binding.push_back(i);
     }
     const double freed = budget - spent(out.levels);

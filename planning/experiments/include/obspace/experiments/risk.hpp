@@ -82,8 +82,11 @@ struct RiskAllocation {
 /// seed, round))); keep the best plan so far (it stays clear: levels only move where it allows);
 /// raise every obstacle to the highest ladder level the best plan clears; share the budget freed
 /// equally among the obstacles it cannot clear one level higher (those that bind), down to level
-/// `floor`; replan. Stops after `rounds` attempts, when a round improves the best arrival by
-/// less than 1%, when nothing binds or when no plan was found in the first round. Deterministic.
+/// `floor`; replan. When uniform levels give no plan, the second attempt plans with every
+/// obstacle at the ladder's lowest level and keeps that plan, at the highest levels it clears, if
+/// they fit the budget. Stops after `rounds` attempts, when a round improves the best arrival by
+/// less than 1%, when nothing binds or when neither first attempt found a plan that fits.
+/// Deterministic.
 RiskAllocation allocateRisk(const Scene& scene, const std::vector<MovingObstacle>& base,
                             const std::vector<const TrackCertificate*>& certificates, double budget,
                             const std::vector<double>& ladder, int rounds, std::uint64_t seed,
