@@ -80,9 +80,9 @@ struct RiskAllocation {
 
 /// Iterative allocation from uniform levels: plan (plan(spaces, streamSeed("plan/risk-round",
 /// seed, round))); keep the best plan so far (it stays clear: levels only move where it allows);
-/// raise every obstacle to the highest ladder level the best plan clears; share the budget freed
-/// equally among the obstacles it cannot clear one level higher (those that bind), down to level
-/// `floor`; replan. When uniform levels give no plan, the second attempt plans with every
+/// raise every obstacle to the highest ladder level the best plan clears; share the budget left
+/// equally among the obstacles it cannot clear one ladder level higher (those that bind), down to
+/// level `floor`; replan. When uniform levels give no plan, the second attempt plans with every
 /// obstacle at the ladder's lowest level and keeps that plan, at the highest levels it clears, if
 /// they fit the budget. Stops after `rounds` attempts, when a round improves the best arrival by
 /// less than 1%, when nothing binds or when neither first attempt found a plan that fits.
