@@ -4,13 +4,16 @@
 # benchmarks, the models' recorded quality and the tables and numbers in README.md and docs/.
 #
 # Usage: scripts/regenerate_results.sh [PART ...]   (default: every part, in this order)
-#   certificates  scenarios/certificates/ (scripts/make_certificates.sh)
+#   certificates  scenarios/certificates/ (scripts/make_certificates.sh) and the track
+#                 certificates scenarios/certificates/track/ (scripts/track_certificates.sh)
 #   evaluation    docs/results/*.json, *.md, docs/img/eval_*.png, docs/results.md, the README's
 #                 compare table (docs/results/compare_motion_arc.json), and each
 #                 shipped model's recorded quality (its manifest's `evaluation`)
 #   figures       docs/img/family_*.png, docs/img/nn_family_behavior.png
 #   planning      docs/planning/ (every bundled scene; multi-part and certified variants; the
-#                 holonomic and fixed-wing traffic sweeps)
+#                 holonomic and fixed-wing traffic sweeps; the risk-budget sweeps and scenes,
+#                 scripts/risk_sweep.sh and risk_scenes.sh, and the track certificates'
+#                 coverage on fresh instances, scripts/track_coverage.py)
 #   ablation      docs/results/ablation/ (variants trained into datasets/ablation/, their
 #                 identities recorded in docs/results/ablation/variants.json)
 #   performance   docs/performance/*.json (Google Benchmark; run alone on the machine)
@@ -54,6 +57,7 @@ evaluate() {  # evaluate NAME ARGS...: docs/results/NAME.json (and .md)
 
 part_certificates() {
   scripts/make_certificates.sh
+  scripts/track_certificates.sh
 }
 
 part_evaluation() {  # the short runs first: the models' recorded quality and the certified tables
@@ -108,6 +112,13 @@ part_planning() {
   scripts/planning_parts.sh
   scripts/traffic_sweep.sh
   scripts/traffic_sweep.sh --fixed-wing
+  scripts/risk_sweep.sh
+  scripts/risk_scenes.sh
+  local fresh
+  fresh=$(mktemp -d)
+  scripts/track_certificates.sh --fresh "$fresh" 400
+  python3 scripts/track_coverage.py "$fresh"
+  rm -rf "$fresh"
 }
 
 part_ablation() {

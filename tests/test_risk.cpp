@@ -324,6 +324,14 @@ TEST(Risk, AllocationFallsBackToTheLevelsARelaxedPlanClears) {
   EXPECT_EQ(a.rounds, 2);
   ASSERT_EQ(a.arrivals.size(), 1u);
   EXPECT_LE(a.spent, 0.05);
+  // With rounds to spare, the budget left goes to the near obstacle, which stopped below the
+  // top: its level falls, the whole budget is spent and the best plan is kept.
+  const RiskAllocation more =
+      allocateRisk(scene, base, certs, 0.05, defaultRiskLadder(), 4, 1, plan);
+  EXPECT_DOUBLE_EQ(more.levels[0], 0.999);
+  EXPECT_NEAR(more.levels[1], 0.998 - 0.047, 1e-12);
+  EXPECT_NEAR(more.spent, 0.05, 1e-12);
+  EXPECT_EQ(more.arrivals.front(), more.arrivals.back());
   TrackCertificate steep = cert;  // scales grow fast: the near obstacle clears 0.95 at most
   for (std::size_t k = 0; k < steep.scores.size(); ++k)
     steep.scores[k] = 1.0 + 1.2 * std::pow(static_cast<double>(k) / 999.0, 8.0);

@@ -278,14 +278,13 @@ RiskAllocation allocateRisk(const Scene& scene, const std::vector<MovingObstacle
     if ((r > 0 && best->back().t > (1.0 - kMinImprovement) * before) || r + 1 == rounds)
       break;
     // Raise each obstacle to the highest ladder level the best plan clears (nested: the first
-    // level it does not clear ends the climb); those that cannot climb bind.
+    // level it does not clear ends the climb); those that stop below the ladder's top bind.
     std::vector<std::size_t> binding;
     for (std::size_t i = 0; i < base.size(); ++i) {
-      const double was = out.levels[i];
-      out.levels[i] = highestCleared(scene, base[i], *certs[i], ladder, was, *best);
-      const bool top = std::none_of(ladder.begin(), ladder.end(),
-                                    [&](double l) { return l > was && l <= certs[i]->maxLevel(); });
-      if (!top && out.levels[i] == was)
+      out.levels[i] = highestCleared(scene, base[i], *certs[i], ladder, out.levels[i], *best);
+      const double level = out.levels[i];
+      if (std::any_of(ladder.begin(), ladder.end(),
+                      [&](double l) { return l > level && l <= certs[i]->maxLevel(); }))
         binding.push_back(i);
     }
     const double freed = budget - spent(out.levels);
