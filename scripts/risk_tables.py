@@ -50,7 +50,10 @@ def records():
 
 def summarise(scenes):
     methods = [r["method"] for r in scenes[0]]
-    common = [s for s in scenes if all(r["solved_runs"] > 0 for r in s)]
+    # The scenes where every row that solves somewhere in the record solved (rows that never
+    # solve have no arrival to compare).
+    live = [k for k in range(len(methods)) if any(s[k]["solved_runs"] > 0 for s in scenes)]
+    common = [s for s in scenes if all(s[k]["solved_runs"] > 0 for k in live)]
     rows = []
     for k, m in enumerate(methods):
         solved = sum(s[k]["solved_runs"] for s in scenes)
@@ -58,7 +61,8 @@ def summarise(scenes):
         flights = sum(s[k]["flights"] for s in scenes)
         losses = sum(s[k]["losses"] for s in scenes)
         unfly = sum(s[k]["not_flyable"] for s in scenes)
-        arrival = (sum(s[k]["arrival_time_mean"] for s in common) / len(common)) if common else None
+        arrival = ((sum(s[k]["arrival_time_mean"] for s in common) / len(common))
+                   if common and k in live else None)
         spent = [s[k]["risk_spent"] for s in scenes]
         rows.append({"method": m, "solved": solved, "runs": runs, "flights": flights,
                      "losses": losses, "not_flyable": unfly, "arrival_common": arrival,
@@ -84,7 +88,7 @@ def fmt(v, f="%.3f"):
 
 def main():
     recs = records()
-    lines = ["| record | D | row | solved | mean arrival [s] (scenes all rows solved) | vs uniform bb "
+    lines = ["| record | D | row | solved | mean arrival [s] (scenes where every row that ever solves solved) | vs uniform bb "
              "| vs uniform nn | flights | losses (not-flyable counted) | pooled 95% upper | <= D | "
              "largest budget spent |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     targets = []
@@ -127,6 +131,29 @@ def main():
                 f"| {name} | {D:g} | nn+alloc solve rate >= uniform bb's | "
                 f"{a['solved']}/{a['runs']} vs {by['bb']['solved']}/{by['bb']['runs']} | "
                 f"{'met' if a['solved'] >= by['bb']['solved'] else 'missed by %d runs' % (by['bb']['solved'] - a['solved'])} |")
+    # Pooled over every record at one D: the flights of one row are independent across records.
+    pooled = {}
+    for name, D, scenes in recs:
+        for r in summarise(scenes):
+            p = pooled.setdefault((D, r["method"]), [0, 0, 0])
+            p[0] += r["flights"]
+            p[1] += r["losses"]
+            p[2] += 1
+    lines += ["", "| D | row | records | flights (pooled) | losses | 95% upper | <= D |",
+              "|---|---|---|---|---|---|---|"]
+    for (D, m), (n, k, c) in sorted(pooled.items(), key=lambda x: (-x[0][0], x[0][1])):
+        up = wilson_upper(k, n)
+        lines.append(f"| {D:g} | {m} | {c} | {n} | {k} | {up:.4f} | "
+                     f"{'yes' if n and up <= D else ('no' if n else 'no flights')} |")
+    worst = {}
+    for (D, m), (n, k, c) in pooled.items():
+        up = wilson_upper(k, n) if n else None
+        if up is not None:
+            worst[D] = max(worst.get(D, 0.0), up)
+    for D in sorted(worst, reverse=True):
+        targets.append(f"| every record | {D:g} | pooled loss upper bound <= D, every row | "
+                       f"{worst[D]:.4f} (worst row) | "
+                       f"{'met' if worst[D] <= D else 'missed by %.4f' % (worst[D] - D)} |")
     with open(os.path.join(PLAN, "risk_summary.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     with open(os.path.join(PLAN, "risk_targets.md"), "w") as f:
@@ -136,48 +163,60 @@ def main():
 
 
 def svg(series):
-    W, H, L, B = 720, 420, 70, 50
-    pts = [p for s in series.values() for p in s]
-    if not pts:
-        ys = [0, 1]
-    else:
-        ys = [p[1] for p in pts]
-    y0, y1 = math.floor(min(ys) * 0.95), math.ceil(max(ys) * 1.05)
-    if y1 <= y0:
-        y1 = y0 + 1
-    xs = [0.01, 0.02, 0.05, 0.1]
-    lx = lambda d: L + (math.log10(d) - math.log10(xs[0])) / (math.log10(xs[-1]) - math.log10(xs[0])) * (W - L - 180)
-    ly = lambda v: H - B - (v - y0) / (y1 - y0) * (H - B - 30)
+    """Small multiples: one panel per record, mean arrival against D, a line per row."""
+    records = sorted({name for name, _ in series})
+    PW, PH, L, T, B = 300, 260, 60, 62, 40
+    W, H = max(1, len(records)) * PW + 20, T + PH + B + 60
     colours = {"nn": "#1f77b4", "bb": "#d62728", "gauss": "#2ca02c"}
-    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="12">',
+    xs = [0.01, 0.02, 0.05, 0.1]
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" '
+           f'font-family="sans-serif" font-size="12">',
            f'<rect width="{W}" height="{H}" fill="white"/>',
-           f'<text x="{L}" y="18" font-size="14">Mean arrival against the flight-level budget D (docs/planning.md, "Risk budgets")</text>',
-           f'<line x1="{L}" y1="{H-B}" x2="{W-180}" y2="{H-B}" stroke="black"/>',
-           f'<line x1="{L}" y1="30" x2="{L}" y2="{H-B}" stroke="black"/>',
-           f'<text x="{(L+W-180)/2}" y="{H-12}" text-anchor="middle">risk budget D (log scale)</text>',
-           f'<text x="16" y="{(H-B+30)/2}" transform="rotate(-90 16 {(H-B+30)/2})" text-anchor="middle">mean arrival [s]</text>']
-    for d in xs:
-        out.append(f'<line x1="{lx(d):.1f}" y1="{H-B}" x2="{lx(d):.1f}" y2="{H-B+5}" stroke="black"/>'
-                   f'<text x="{lx(d):.1f}" y="{H-B+18}" text-anchor="middle">{d:g}</text>')
-    for k in range(5):
-        v = y0 + (y1 - y0) * k / 4
-        out.append(f'<line x1="{L-5}" y1="{ly(v):.1f}" x2="{L}" y2="{ly(v):.1f}" stroke="black"/>'
-                   f'<text x="{L-8}" y="{ly(v)+4:.1f}" text-anchor="end">{v:.0f}</text>')
-    legend = 40
-    for (name, method), s in sorted(series.items()):
-        base = method.split("+")[0]
-        dash = ' stroke-dasharray="6 4"' if "+alloc" in method else ""
-        c = colours.get(base, "#555")
-        s = sorted(s)
-        path = " ".join(f"{lx(d):.1f},{ly(v):.1f}" for d, v in s)
-        out.append(f'<polyline points="{path}" fill="none" stroke="{c}" stroke-width="2"{dash}/>')
-        for d, v in s:
-            out.append(f'<circle cx="{lx(d):.1f}" cy="{ly(v):.1f}" r="3.5" fill="{c}"/>')
-        out.append(f'<line x1="{W-170}" y1="{legend}" x2="{W-140}" y2="{legend}" stroke="{c}" stroke-width="2"{dash}/>'
-                   f'<text x="{W-135}" y="{legend+4}">{name}: {method}</text>')
-        legend += 18
-    if not series:
-        out.append(f'<text x="{(L+W-180)/2}" y="{H/2}" text-anchor="middle">no record where every row solved</text>')
+           f'<text x="10" y="18" font-size="14">Mean arrival against the flight-level risk budget D</text>',
+           f'<text x="10" y="33" font-size="11">over the scenes where every row that ever solves '
+           f'solved; dashed, open: allocated levels (docs/planning.md, "Risk budgets")</text>']
+    for p, name in enumerate(records):
+        x0 = 10 + p * PW
+        rows = {m: sorted(v) for (n, m), v in series.items() if n == name}
+        ys = [v for pts in rows.values() for _, v in pts]
+        y0, y1 = math.floor(min(ys) - 2), math.ceil(max(ys) + 2)
+        lx = lambda d: x0 + L + (math.log10(d) - math.log10(xs[0])) / (
+            math.log10(xs[-1]) - math.log10(xs[0])) * (PW - L - 20)
+        ly = lambda v: T + PH - (v - y0) / (y1 - y0) * PH
+        out += [f'<text x="{x0 + L}" y="{T - 12}" font-size="13">{name}</text>',
+                f'<line x1="{x0 + L}" y1="{T + PH}" x2="{x0 + PW - 20}" y2="{T + PH}" stroke="black"/>',
+                f'<line x1="{x0 + L}" y1="{T}" x2="{x0 + L}" y2="{T + PH}" stroke="black"/>',
+                f'<text x="{x0 + (L + PW) / 2}" y="{T + PH + 32}" text-anchor="middle">D (log scale)</text>',
+                f'<text x="{x0 + 14}" y="{T + PH / 2}" transform="rotate(-90 {x0 + 14} {T + PH / 2})" '
+                f'text-anchor="middle">mean arrival [s]</text>']
+        for d in xs:
+            out.append(f'<line x1="{lx(d):.1f}" y1="{T + PH}" x2="{lx(d):.1f}" y2="{T + PH + 5}" '
+                       f'stroke="black"/><text x="{lx(d):.1f}" y="{T + PH + 17}" '
+                       f'text-anchor="middle">{d:g}</text>')
+        for k in range(5):
+            v = y0 + (y1 - y0) * k / 4
+            out.append(f'<line x1="{x0 + L - 5}" y1="{ly(v):.1f}" x2="{x0 + L}" y2="{ly(v):.1f}" '
+                       f'stroke="black"/><text x="{x0 + L - 8}" y="{ly(v) + 4:.1f}" '
+                       f'text-anchor="end">{v:.0f}</text>')
+        for m, pts in sorted(rows.items()):
+            c = colours.get(m.split("+")[0], "#555")
+            dash = ' stroke-dasharray="6 4"' if "+alloc" in m else ""
+            path = " ".join(f"{lx(d):.1f},{ly(v):.1f}" for d, v in pts)
+            out.append(f'<polyline points="{path}" fill="none" stroke="{c}" stroke-width="2"{dash}/>')
+            for d, v in pts:
+                shape = (f'<rect x="{lx(d) - 3.5:.1f}" y="{ly(v) - 3.5:.1f}" width="7" height="7" '
+                         f'fill="white" stroke="{c}" stroke-width="1.5"/>' if "+alloc" in m else
+                         f'<circle cx="{lx(d):.1f}" cy="{ly(v):.1f}" r="3.5" fill="{c}"/>')
+                out.append(shape)
+    lx0, ly0 = 10 + L, T + PH + 55
+    for k, m in enumerate(["nn", "nn+alloc", "bb", "bb+alloc", "gauss", "gauss+alloc"]):
+        c = colours[m.split("+")[0]]
+        dash = ' stroke-dasharray="6 4"' if "+alloc" in m else ""
+        x = lx0 + k * 140
+        out.append(f'<line x1="{x}" y1="{ly0}" x2="{x + 30}" y2="{ly0}" stroke="{c}" '
+                   f'stroke-width="2"{dash}/><text x="{x + 36}" y="{ly0 + 4}">{m}</text>')
+    if not records:
+        out.append(f'<text x="20" y="{H / 2}">no record where a row solved</text>')
     out.append("</svg>")
     with open(os.path.join(ROOT, "docs", "img", "risk_arrival.svg"), "w") as f:
         f.write("\n".join(out) + "\n")

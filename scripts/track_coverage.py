@@ -8,8 +8,9 @@ certificate's scale at level a is its coverage there, with a Wilson 95% interval
 guarantee that share is Beta-binomial about a (mean >= a); the table marks a level "below" when
 even the interval's upper end is under a.
 
-Writes docs/planning/track_coverage.{json,md}.
-Usage: track_coverage.py FRESH_DIR
+Writes docs/planning/NAME.{json,md} (NAME: track_coverage by default). Certificates without a
+fresh counterpart in FRESH_DIR are left out.
+Usage: track_coverage.py FRESH_DIR [NAME]
 """
 import glob
 import json
@@ -37,6 +38,7 @@ def scale_at(scores, level):
 
 def main():
     fresh_dir = sys.argv[1]
+    name_out = sys.argv[2] if len(sys.argv) > 2 else "track_coverage"
     rows, table = [], []
     for sub in ["", "motion_crossing"]:
         for path in sorted(glob.glob(os.path.join(SHIPPED, sub, "*.track.json"))):
@@ -56,16 +58,16 @@ def main():
                 rows.append({"certificate": name, "method": cert["method"],
                              "family": cert["family"], "level": a, "scale": s, "fresh": n,
                              "held": held, "share": held / n, "wilson95": [lo, hi]})
-                table.append(f"| {name} | {a:g} | {s:.3f} | {held}/{n} = {held / n:.3f} | "
+                table.append(f"| {name} | {a:g} | {s:.3f} | {held}/{n} = {held / n:.4f} | "
                              f"[{lo:.3f}, {hi:.3f}] | {'below' if hi < a else 'holds'} |")
     prov = dict(fresh["provenance"])
-    prov["derived_by"] = "scripts/track_coverage.py " + fresh_dir
+    prov["derived_by"] = "scripts/track_coverage.py " + " ".join(sys.argv[1:])
     out = {"kind": "track certificate coverage on fresh instances", "rows": rows,
            "provenance": prov}
-    with open(os.path.join(ROOT, "docs", "planning", "track_coverage.json"), "w") as f:
+    with open(os.path.join(ROOT, "docs", "planning", name_out + ".json"), "w") as f:
         json.dump(out, f, indent=1)
         f.write("\n")
-    with open(os.path.join(ROOT, "docs", "planning", "track_coverage.md"), "w") as f:
+    with open(os.path.join(ROOT, "docs", "planning", name_out + ".md"), "w") as f:
         f.write("| certificate | level a | scale | fresh tracks held | Wilson 95% | vs a |\n"
                 "|---|---|---|---|---|---|\n" + "\n".join(table) + "\n")
 

@@ -212,27 +212,43 @@ TEST(Risk, TrackCertificatesRoundTripAndRefuseCorruptFiles) {
   std::filesystem::remove_all(dir);
 }
 
-// Two static obstacles: the stand-in planner's path passes 1 km from the first and skims the
+// Two static obstacles 1 km and 20 m above the x axis (separation 10 m), and a certificate
+// whose scale runs from 1 to 2 over the levels.
+struct TwoObstacles {
+  Scene scene;
+  std::vector<MovingObstacle> base = {{{0.0}, {box(0.0, 1000.0, 20.0, 20.0)}},
+                                      {{0.0}, {box(0.0, 20.0, 20.0, 20.0)}}};
+  TrackCertificate cert = ranks(999);
+  TwoObstacles() {
+    scene.separation = 10.0;
+    scene.speed = 10.0;
+    for (double& s : cert.scores)
+      s = 1.0 + s / 999.0;
+  }
+};
+
+// The lowest y of the second obstacle's (only) part.
+double bottomOf(const std::vector<MovingObstacle>& spaces) {
+  double bottom = 1e300;
+  for (const Point2& v : spaces[1].spaces.front().parts().front().vertices())
+    bottom = std::min(bottom, v.y());
+  return bottom;
+}
+
+// The stand-in planner's path passes 1 km from the first obstacle and skims the
 // second, so allocation lifts the first to the top of the ladder and gives the second its risk.
 TEST(Risk, AllocationLiftsFarObstaclesAndFeedsTheOnesThatBind) {
-  Scene scene;
-  scene.separation = 10.0;
-  scene.speed = 10.0;
-  const std::vector<MovingObstacle> base = {{{0.0}, {box(0.0, 1000.0, 20.0, 20.0)}},
-                                            {{0.0}, {box(0.0, 20.0, 20.0, 20.0)}}};
-  TrackCertificate cert = ranks(999);
-  for (double& s : cert.scores)
-    s = 1.0 + s / 999.0;  // scale 1..2 over the levels
+  const TwoObstacles t;
+  const Scene& scene = t.scene;
+  const std::vector<MovingObstacle>& base = t.base;
+  const TrackCertificate& cert = t.cert;
   const std::vector<const TrackCertificate*> certs = {&cert, &cert};
   int calls = 0;
   const PlanFn plan = [&](const std::vector<MovingObstacle>& spaces, std::uint64_t) {
     ++calls;
     // A straight path that passes just under the second obstacle's space (clear by 1 um): the
     // smaller the space, the nearer its line and the earlier its arrival.
-    double bottom = 1e300;
-    for (const Point2& v : spaces[1].spaces.front().parts().front().vertices())
-      bottom = std::min(bottom, v.y());
-    const double y = bottom - scene.separation - 1e-6;
+    const double y = bottomOf(spaces) - scene.separation - 1e-6;
     return std::optional<std::vector<Waypoint>>(
         std::vector<Waypoint>{{Point2(-100.0, y), 0.0}, {Point2(100.0, y), 100.0 - y}});
   };
@@ -299,22 +315,15 @@ namespace {
 // Uniform levels block the stand-in planner; at the ladder's lowest level it finds a path that
 // clears the far obstacle at the top and the near one at 0.98: within a budget of 0.05, not 0.01.
 TEST(Risk, AllocationFallsBackToTheLevelsARelaxedPlanClears) {
-  Scene scene;
-  scene.separation = 10.0;
-  scene.speed = 10.0;
-  const std::vector<MovingObstacle> base = {{{0.0}, {box(0.0, 1000.0, 20.0, 20.0)}},
-                                            {{0.0}, {box(0.0, 20.0, 20.0, 20.0)}}};
-  TrackCertificate cert = ranks(999);
-  for (double& s : cert.scores)
-    s = 1.0 + s / 999.0;
+  const TwoObstacles t;
+  const Scene& scene = t.scene;
+  const std::vector<MovingObstacle>& base = t.base;
+  const TrackCertificate& cert = t.cert;
   const std::vector<const TrackCertificate*> certs = {&cert, &cert};
   // Solves only when the near obstacle's scale is below 1.95 (level < 0.95), along y = 0: the
   // near space's bottom at scale s is 30 - 10 s, clear of the line by 10 m up to s < 2.
   const PlanFn plan = [&](const std::vector<MovingObstacle>& spaces, std::uint64_t) {
-    double bottom = 1e300;
-    for (const Point2& v : spaces[1].spaces.front().parts().front().vertices())
-      bottom = std::min(bottom, v.y());
-    if (bottom < 30.0 - 10.0 * 1.95)
+    if (bottomOf(spaces) < 30.0 - 10.0 * 1.95)
       return std::optional<std::vector<Waypoint>>();
     return std::optional<std::vector<Waypoint>>(
         std::vector<Waypoint>{{Point2(-100.0, 0.0), 0.0}, {Point2(100.0, 0.0), 20.0}});

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iostream>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <memory>
 
@@ -30,14 +30,8 @@ std::vector<double> parseLeadTimes(const std::string& text) {
   std::vector<double> out;
   const std::vector<std::string> parts = splitList(text, "--lead-times");
   auto number = [&](const std::string& item) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(v))
+    const double v = parseNumber(item, "--lead-times:");
+    if (!std::isfinite(v))
       throw InvalidInput("--lead-times: '" + item + "' is not a number");
     return v;
   };

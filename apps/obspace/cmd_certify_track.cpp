@@ -19,17 +19,12 @@ struct CertifyTrackArgs {
   std::string methods = "nn", offsets = "0:0", out_dir;
 };
 
+// "LO:HI" or one number (LO = HI) [s].
 std::pair<double, double> parseOffsets(const std::string& text) {
   const std::size_t colon = text.find(':');
   auto number = [&](const std::string& item) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(v))
+    const double v = parseNumber(item, "--offsets: LO:HI seconds, got");
+    if (!std::isfinite(v))
       throw InvalidInput("--offsets: '" + text + "' is not LO:HI seconds");
     return v;
   };

@@ -275,20 +275,25 @@ void writeJson(const std::string& path, const nlohmann::json& json) {
   writeFileAtomically(path, json.dump(2) + "\n");
 }
 
+double parseNumber(const std::string& item, const std::string& what) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(item, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != item.size())
+    throw InvalidInput(what + " '" + item + "' is not a number");
+  return v;
+}
+
 std::vector<double> parseAlphas(const std::string& list) {
   std::vector<double> out;
   std::stringstream ss(list);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    double a = 0.0;
-    try {
-      a = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size())
-      throw InvalidInput("alpha '" + item + "' is not a number");
+    const double a = parseNumber(item, "alpha");
     requireAlpha(a);
     out.push_back(a);
   }

@@ -56,6 +56,8 @@ nlohmann::json polygonJson(const std::string& method, double alpha, const Obstac
 /// Writes JSON to a file, or to stdout for "-"; throws InvalidInput if the file cannot be written.
 void writeJson(const std::string& path, const nlohmann::json& json);
 
+/// The whole of item as a number (std::stod), else InvalidInput "WHAT 'ITEM' is not a number".
+double parseNumber(const std::string& item, const std::string& what);
 /// Parses "0.8,0.9" into alphas, each checked to lie in (0, 1).
 std::vector<double> parseAlphas(const std::string& list);
 

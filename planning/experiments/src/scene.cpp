@@ -192,11 +192,7 @@ bool Scene::moving() const {
 }
 
 std::vector<double> Scene::sliceTimes() const {
-  std::vector<double> t;
-  const int n = static_cast<int>(std::ceil(horizon / slice - 1e-9));
-  for (int k = 0; k <= n; ++k)
-    t.push_back(std::min(k * slice, horizon));
-  return t;
+  return planning::sliceTimes(slice, horizon);
 }
 
 GeneratorPtr sceneGenerator(const std::string& method, const SceneObstacle& o,

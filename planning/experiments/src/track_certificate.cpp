@@ -47,12 +47,16 @@ double trackStep(double slice) {
   return slice > 0.0 ? std::min(0.5, slice / 2.0) : 0.5;
 }
 
-std::vector<double> TrackSchedule::sliceTimes() const {
+std::vector<double> sliceTimes(double slice, double horizon) {
   std::vector<double> t;
   const int n = static_cast<int>(std::ceil(horizon / slice - 1e-9));
   for (int k = 0; k <= n; ++k)
     t.push_back(std::min(k * slice, horizon));
   return t;
+}
+
+std::vector<double> TrackSchedule::sliceTimes() const {
+  return planning::sliceTimes(slice, horizon);
 }
 
 double TrackCertificate::maxLevel() const {

@@ -23,6 +23,10 @@ namespace obspace::planning {
 /// certificates: min(0.5, slice / 2) (0.5 for a static scene's slice of 0).
 double trackStep(double slice);
 
+/// Slice times 0, slice, 2 slice, ... up to and including the horizon (the last one the horizon
+/// itself), slice > 0.
+std::vector<double> sliceTimes(double slice, double horizon);
+
 /// The tubes a moving family's track certificate covers: slices at scene times 0, slice, ...,
 /// horizon (Scene::sliceTimes), for an obstacle whose time offset lies in [offset_lo, offset_hi]
 /// (each calibration instance draws its offset uniformly there).
