@@ -14,6 +14,8 @@
 #include <obspace/experiments/track_certificate.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
+#include "test_util.hpp"
+
 namespace obspace::planning {
 namespace {
 
@@ -158,11 +160,15 @@ void expectCoverage(const std::string& family, int K, int fresh, double level,
 }
 
 TEST(Risk, TrackCertificatesHoldOnFreshMotionAndSensorObstacles) {
-  expectCoverage("motion", 199, 300, 0.9, {5.0, 60.0, 3.0, 3.0});
-  expectCoverage("sensor", 199, 300, 0.9, {});
+  // Under the sanitizers on fewer instances (a motion instance flies Box2D flights at -O1).
+  const int K = test::kSanitized ? 99 : 199, fresh = test::kSanitized ? 100 : 300;
+  expectCoverage("motion", K, fresh, 0.9, {5.0, 60.0, 3.0, 3.0});
+  expectCoverage("sensor", K, fresh, 0.9, {});
 }
 
 TEST(Risk, TrackCertificatesHoldOnFreshBehaviorObstacles) {
+  if (test::kSanitized)  // 99 behavior instances, each fitting its GMM: 45-65 s each at -O1
+    GTEST_SKIP() << "behavior track coverage runs in the release build";
   expectCoverage("behavior", 39, 60, 0.8, {5.0, 60.0, 0.0, 10.0});
 }
 
