@@ -304,6 +304,22 @@ TEST(Risk, SceneKeysAreParsedAndChecked) {
   EXPECT_DOUBLE_EQ(m.risk, 0.05);
   EXPECT_EQ(m.risk_ladder, (std::vector<double>{0.9, 0.99}));
   EXPECT_EQ(m.risk_rounds, 2);
+  // Track certificates by scene key, relative to nothing here (absolute paths): the shipped bb
+  // one for sensor obstacles at 100 samples attaches; one of another family is refused.
+  const std::string dir = std::string(OBSPACE_SOURCE_DIR) + "/scenarios/certificates/track/";
+  std::string hundred =
+      riskScene("risk: {budget: 0.05, certificates: [" + dir + "bb_sensor.track.json]}\n");
+  hundred.replace(hundred.find("visible: 50"), 11, "visible: 100");
+  const Scene attached = parseScene(hundred, "s");
+  EXPECT_EQ(attached.obstacles.front().track_certificates.count("bb"), 1u);
+  std::string other =
+      riskScene("risk: {budget: 0.05, certificates: [" + dir + "bb_motion.track.json]}\n");
+  other.replace(other.find("visible: 50"), 11, "visible: 100");
+  EXPECT_THROW(parseScene(other, "s"), InvalidInput);
+  EXPECT_THROW(parseScene(riskScene("risk: {budget: 0.05, certificates: [" + dir +
+                                    "bb_sensor.track.json]}\n"),
+                          "s"),
+               InvalidInput);  // 50 visible samples, certified for 100
   for (const char* bad :
        {"risk: 1.5\n", "risk: 0\n", "risk: {budget: 0.05, ladder: [0.99, 0.9]}\n",
         "risk: {budget: 0.05, ladder: [1.2]}\n", "risk: {budget: 0.05, nope: 1}\n",
