@@ -22,29 +22,29 @@ constexpr double kMinImprovement = 0.01;  // a round must cut the best arrival b
 
 void validate(const TrackCertifyConfig& c, bool moves) {
   if (c.methods.empty())
-    throw InvalidInput("certify --track: no method given");
+    throw InvalidInput("certify-track: no method given");
   requireAlpha(c.base_alpha);
   if (c.calibration_instances < 19)
-    throw InvalidInput("certify --track: at least 19 calibration instances (level 0.95)");
+    throw InvalidInput("certify-track: at least 19 calibration instances (level 0.95)");
   if (c.samples < Samples::kMinCount)
-    throw InvalidInput("certify --track: at least " + std::to_string(Samples::kMinCount) +
+    throw InvalidInput("certify-track: at least " + std::to_string(Samples::kMinCount) +
                        " samples");
   if (c.threads < 0)
-    throw InvalidInput("certify --track: threads must be >= 0 (0: all cores)");
+    throw InvalidInput("certify-track: threads must be >= 0 (0: all cores)");
   const TrackSchedule& s = c.schedule;
   if (!moves) {
     if (s.slice != 0.0 || s.horizon != 0.0 || s.offset_lo != 0.0 || s.offset_hi != 0.0)
-      throw InvalidInput("certify --track: " + c.family +
+      throw InvalidInput("certify-track: " + c.family +
                          " obstacles do not move: a track certificate needs no schedule");
     return;
   }
   if (!(s.slice > 0.0) || !(s.horizon >= s.slice) || !std::isfinite(s.horizon) ||
       s.horizon / s.slice > 2000.0)
     throw InvalidInput(
-        "certify --track: a moving family needs slice > 0 s and horizon >= slice "
+        "certify-track: a moving family needs slice > 0 s and horizon >= slice "
         "(at most 2000 slices)");
   if (!(s.offset_lo >= 0.0) || !(s.offset_hi >= s.offset_lo) || !std::isfinite(s.offset_hi))
-    throw InvalidInput("certify --track: offsets need 0 <= lo <= hi, finite");
+    throw InvalidInput("certify-track: offsets need 0 <= lo <= hi, finite");
 }
 
 // The track's sample times from 0 to the horizon, every trackStep(slice) [s] (scene time).
@@ -81,24 +81,71 @@ double highestCleared(const Scene& scene, const MovingObstacle& base, const Trac
 
 }  // namespace
 
+namespace {
+
+// The generators a scene builds for the family at the sample count (each must accept it).
+std::vector<GeneratorPtr> trackGenerators(const TrackCertifyConfig& c) {
+  SceneObstacle proto;
+  proto.family = c.family;
+  proto.visible = c.samples;
+  std::vector<GeneratorPtr> out;
+  for (const std::string& m : c.methods) {
+    const auto given = c.options.find(m);
+    out.push_back(
+        sceneGenerator(m, proto, given == c.options.end() ? MethodOptions{} : given->second));
+    const Generator& g = *out.back();
+    if (c.samples < g.minSamples() || (g.maxSamples() > 0 && c.samples > g.maxSamples()))
+      throw InvalidInput("certify-track: method " + m + " does not accept " +
+                         std::to_string(c.samples) + " samples (" + g.identity().text() + ")");
+  }
+  return out;
+}
+
+// Calibration instance k: its offset, visible samples at every slice, one true track sampled on
+// the grid, and each generator's score of that track against its tubes.
+std::vector<double> instanceScores(const scenarios::Family& family, const TrackCertifyConfig& c,
+                                   const std::vector<GeneratorPtr>& generators,
+                                   const std::vector<double>& slices,
+                                   const std::vector<double>& grid, int k) {
+  using scenarios::streamSeed;
+  const std::uint64_t s =
+      streamSeed("certify/track-instance", c.seed, static_cast<std::uint64_t>(k));
+  const scenarios::InstancePtr instance = family.instance(s);
+  scenarios::Rng offset_rng(streamSeed("certify/track-offset", s, c.seed));
+  const double offset =
+      c.schedule.offset_lo + (c.schedule.offset_hi - c.schedule.offset_lo) *
+                                 std::uniform_real_distribution<double>(0.0, 1.0)(offset_rng);
+  std::vector<PointMatrix> visible;
+  for (std::size_t l = 0; l < slices.size(); ++l) {
+    scenarios::Rng rng(streamSeed("certify/track-visible", s, c.seed, l));
+    visible.push_back(instance->sampleAt(offset + slices[l], c.samples, rng));
+  }
+  scenarios::Rng truth_rng(streamSeed("certify/track-truth", s, c.seed));
+  std::vector<double> lead;
+  for (double t : grid)
+    lead.push_back(offset + t);
+  std::vector<Point2> track;
+  for (const PointMatrix& m : instance->realise(lead, 1, truth_rng))
+    track.emplace_back(m.row(0).transpose());
+  std::vector<double> scores;
+  for (const GeneratorPtr& g : generators) {
+    MovingObstacle mo;
+    mo.times = slices;
+    for (const PointMatrix& v : visible)
+      mo.spaces.push_back(g->generateSpace(Samples(v), c.base_alpha));
+    scores.push_back(trackScore(mo, grid, track));
+  }
+  return scores;
+}
+
+}  // namespace
+
 std::vector<TrackCertificate> certifyTracks(
     const TrackCertifyConfig& c, const std::function<void(const std::string&)>& progress) {
   const scenarios::FamilyPtr family = scenarios::makeFamily(c.family);
   const bool moves = family->moving();
   validate(c, moves);
-  SceneObstacle proto;
-  proto.family = c.family;
-  proto.visible = c.samples;
-  std::vector<GeneratorPtr> generators;
-  for (const std::string& m : c.methods) {
-    const auto given = c.options.find(m);
-    generators.push_back(
-        sceneGenerator(m, proto, given == c.options.end() ? MethodOptions{} : given->second));
-    const Generator& g = *generators.back();
-    if (c.samples < g.minSamples() || (g.maxSamples() > 0 && c.samples > g.maxSamples()))
-      throw InvalidInput("certify --track: method " + m + " does not accept " +
-                         std::to_string(c.samples) + " samples (" + g.identity().text() + ")");
-  }
+  const std::vector<GeneratorPtr> generators = trackGenerators(c);
   const std::vector<double> slices = moves ? c.schedule.sliceTimes() : std::vector<double>{0.0};
   const std::vector<double> grid = moves ? trackGrid(c.schedule) : std::vector<double>{0.0};
   const int K = c.calibration_instances;
@@ -107,38 +154,11 @@ std::vector<TrackCertificate> certifyTracks(
   const std::vector<std::string> records = runSharded(
       K, resolveThreads(c.threads),
       [&](int k) {
-        using scenarios::streamSeed;
-        const std::uint64_t s =
-            streamSeed("certify/track-instance", c.seed, static_cast<std::uint64_t>(k));
-        const scenarios::InstancePtr instance = family->instance(s);
-        scenarios::Rng offset_rng(streamSeed("certify/track-offset", s, c.seed));
-        const double offset =
-            c.schedule.offset_lo + (c.schedule.offset_hi - c.schedule.offset_lo) *
-                                       std::uniform_real_distribution<double>(0.0, 1.0)(offset_rng);
-        std::vector<PointMatrix> visible;
-        for (std::size_t l = 0; l < slices.size(); ++l) {
-          scenarios::Rng rng(streamSeed("certify/track-visible", s, c.seed, l));
-          visible.push_back(instance->sampleAt(offset + slices[l], c.samples, rng));
-        }
-        scenarios::Rng truth_rng(streamSeed("certify/track-truth", s, c.seed));
-        std::vector<double> lead;
-        for (double t : grid)
-          lead.push_back(offset + t);
-        std::vector<Point2> track;
-        for (const PointMatrix& m : instance->realise(lead, 1, truth_rng))
-          track.emplace_back(m.row(0).transpose());
-        std::vector<double> scores;
-        for (std::size_t m = 0; m < generators.size(); ++m) {
-          MovingObstacle mo;
-          mo.times = slices;
-          for (const PointMatrix& v : visible)
-            mo.spaces.push_back(generators[m]->generateSpace(Samples(v), c.base_alpha));
-          scores.push_back(trackScore(mo, grid, track));
-        }
+        const std::vector<double> scores = instanceScores(*family, c, generators, slices, grid, k);
         const int n = ++done;
         if (progress && (n % 100 == 0 || n == K)) {
           std::lock_guard lock(report);
-          progress("certify --track " + c.family + ": " + std::to_string(n) + "/" +
+          progress("certify-track " + c.family + ": " + std::to_string(n) + "/" +
                    std::to_string(K) + " calibration instances");
         }
         return RecordWriter().f64s(scores).take();
@@ -161,7 +181,7 @@ std::vector<TrackCertificate> certifyTracks(
       t.scores.push_back(RecordReader(r).f64s().at(m));
     std::sort(t.scores.begin(), t.scores.end());
     if (!std::isfinite(t.scores.back()))
-      throw InvalidInput("certify --track: method " + c.methods[m] +
+      throw InvalidInput("certify-track: method " + c.methods[m] +
                          " gave a degenerate space (an infinite score)");
   }
   return out;

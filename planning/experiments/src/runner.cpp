@@ -629,7 +629,7 @@ std::vector<MethodResult> riskRows(const Scene& scene, const std::string& method
     const auto it = o.track_certificates.find(method);
     if (it == o.track_certificates.end())
       throw InvalidInput(generators.obstacleName(i) + ", method " + method +
-                         ": a risk budget needs a track certificate (obspace certify --track; "
+                         ": a risk budget needs a track certificate (obspace certify-track; "
                          "scene key risk.certificates or plan --track-certificate)");
     certs.push_back(&it->second);
   }
