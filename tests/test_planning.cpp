@@ -209,3 +209,91 @@ TEST(Planning, CheckersProjectSe2DubinsAndCompoundStates) {
 
 }  // namespace
 }  // namespace obspace::planning
+
+namespace obspace::planning {
+namespace {
+
+double segmentPointDistance(const Point2& a, const Point2& b, const Point2& p) {
+  const Point2 d = b - a;
+  const double len2 = d.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * d - p).norm();
+}
+
+bool segmentsCross(const Point2& a, const Point2& b, const Point2& u, const Point2& v) {
+  auto cross = [](const Point2& o, const Point2& p, const Point2& q) {
+    return (p - o).x() * (q - o).y() - (p - o).y() * (q - o).x();
+  };
+  return cross(a, b, u) * cross(a, b, v) < 0.0 && cross(u, v, a) * cross(u, v, b) < 0.0;
+}
+
+// The distance from segment ab to a convex polygon, computed without the field: 0 when an end
+// lies inside or the segment crosses an edge, else the nearest of ends to edges and vertices to
+// the segment.
+double segmentPolygonDistance(const Point2& a, const Point2& b, const ConvexPolygon& poly) {
+  if (poly.contains(a) || poly.contains(b))
+    return 0.0;
+  const std::vector<Point2>& v = poly.vertices();
+  double best = std::min(poly.distance(a), poly.distance(b));
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const Point2 &u = v[k], &w = v[(k + 1) % v.size()];
+    if (segmentsCross(a, b, u, w))
+      return 0.0;
+    best = std::min(best, segmentPointDistance(a, b, u));
+  }
+  return best;
+}
+
+// Random fields of n parts (triangles to hexagons, 5-50 m across) in a square world sized to keep
+// the density of 20 parts per km^2, queried by short and long segments and points: the grid's
+// answers are those of a scan over every part, clear of the tolerance band at the radius.
+TEST(ObstacleField, GridAnswersAsAScanOverEveryPart) {
+  std::mt19937_64 rng(11);
+  for (int n : {1, 20, 2000, 20000}) {
+    const double side = 1000.0 * std::sqrt(n / 20.0);
+    std::uniform_real_distribution<double> pos(0.0, side), size(5.0, 50.0), ang(0.0, 6.283);
+    std::vector<ConvexPolygon> parts;
+    for (int k = 0; k < n; ++k) {
+      const Point2 c(pos(rng), pos(rng));
+      const int sides = 3 + k % 4;
+      const double r = size(rng) / 2.0, a0 = ang(rng);
+      std::vector<Point2> v;
+      for (int s = 0; s < sides; ++s) {
+        const double a = a0 + 2.0 * std::numbers::pi * s / sides;
+        v.emplace_back(c + r * Point2(std::cos(a), std::sin(a)));
+      }
+      parts.emplace_back(v);
+    }
+    const double radius = 15.0;
+    const ObstacleField field(parts, radius);
+    // Issue 24's memory target: at most 2 KiB a planar part, polygons included.
+    EXPECT_LE(field.memoryBytes(), 2048u * static_cast<std::size_t>(n)) << n;
+    EXPECT_GE(field.memoryBytes(), 64u * static_cast<std::size_t>(n)) << n;  // it holds them
+    const int queries = n >= 20000 ? 300 : 1000;
+    int blocked = 0, checked = 0;
+    for (int q = 0; q < queries; ++q) {
+      const Point2 a(pos(rng), pos(rng));
+      const double reach = q % 10 == 0 ? side : (q % 3 == 0 ? 0.0 : 300.0);
+      const Point2 b = a + reach * Point2(std::cos(ang(rng)), std::sin(ang(rng)));
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const ConvexPolygon& p : parts)
+        nearest = std::min(nearest, segmentPolygonDistance(a, b, p));
+      if (std::abs(nearest - radius) < 1e-6)
+        continue;  // within rounding of the radius: either answer is right
+      ++checked;
+      const bool free = nearest > radius;
+      blocked += !free;
+      ASSERT_EQ(field.isSegmentFree(a, b), free) << n << " parts, query " << q;
+      if (reach == 0.0) {
+        ASSERT_EQ(field.isFree(a), free) << n << " parts, query " << q;
+      }
+    }
+    if (n >= 20) {  // both answers occur, so the comparison can fail
+      EXPECT_GT(blocked, 0) << n;
+    }
+    EXPECT_LT(blocked, checked) << n;
+  }
+}
+
+}  // namespace
+}  // namespace obspace::planning

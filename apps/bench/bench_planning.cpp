@@ -36,6 +36,25 @@ std::vector<ConvexPolygon> rectangles(std::mt19937_64& rng, double dx = 0.0) {
   return out;
 }
 
+// n rotated rectangles, 5 to 15 m a side, at the density of rectangles(): 20 per 200 m x 200 m,
+// in a square world of half-side 100 sqrt(n / 20) m.
+std::vector<ConvexPolygon> rectangles(std::mt19937_64& rng, int n, double half) {
+  std::uniform_real_distribution<double> u(-0.9 * half, 0.9 * half), side(5.0, 15.0),
+      angle(0.0, std::numbers::pi);
+  std::vector<ConvexPolygon> out;
+  for (int k = 0; k < n; ++k) {
+    const double a = angle(rng), w = side(rng), h = side(rng);
+    const Point2 c(u(rng), u(rng)), e1(w * std::cos(a), w * std::sin(a)),
+        e2(-h * std::sin(a), h * std::cos(a));
+    out.push_back(ConvexPolygon::parallelogram(c - 0.5 * (e1 + e2), e1, e2));
+  }
+  return out;
+}
+
+double halfSide(int n) {
+  return 100.0 * std::sqrt(n / 20.0);
+}
+
 using Segments = std::vector<std::pair<ompl::base::ScopedState<>, ompl::base::ScopedState<>>>;
 
 // Times the validator's checkMotion over the segments in turn; reports checks per second.
@@ -85,6 +104,55 @@ void planarMotion(benchmark::State& state) {
     segments.emplace_back(a, b);
   }
   timeMotions(state, motion, segments);
+}
+
+// The planar checks at n obstacles (state.range(0)) at a fixed density (issue 24's growth).
+void planarValidityAt(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const double half = halfSide(n);
+  std::mt19937_64 rng(1);
+  const ObstacleField field(rectangles(rng, n, half), 2.0);
+  std::uniform_real_distribution<double> u(-half, half);
+  std::vector<Point2> points;
+  for (int k = 0; k < 4096; ++k)
+    points.emplace_back(u(rng), u(rng));
+  std::size_t k = 0, valid = 0;
+  for (auto _ : state)
+    valid += field.isFree(points[k++ % points.size()]);
+  state.counters["checks/s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["valid share"] = static_cast<double>(valid) / state.iterations();
+}
+
+void planarMotionAt(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const double half = halfSide(n);
+  std::mt19937_64 rng(2);
+  const ObstacleField field(rectangles(rng, n, half), 2.0);
+  std::uniform_real_distribution<double> u(-0.95 * half, 0.95 * half), d(-7.0, 7.0);
+  std::vector<std::pair<Point2, Point2>> segments;
+  for (int k = 0; k < 2048; ++k) {
+    const Point2 a(u(rng), u(rng));
+    segments.emplace_back(a, a + Point2(d(rng), d(rng)));
+  }
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto& [a, b] = segments[k++ % segments.size()];
+    benchmark::DoNotOptimize(field.isSegmentFree(a, b));
+  }
+  state.counters["checks/s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+}
+
+// Building the planar field (boxes and grid) of n obstacles; "bytes/part": what the field holds
+// (ObstacleField::memoryBytes: its copies of the polygons, boxes and grid) over its parts.
+void planarBuildAt(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  std::mt19937_64 rng(3);
+  const std::vector<ConvexPolygon> parts = rectangles(rng, n, halfSide(n));
+  state.counters["bytes/part"] =
+      static_cast<double>(ObstacleField(parts, 2.0).memoryBytes()) / static_cast<double>(n);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(ObstacleField(parts, 2.0).partCount());
+  state.counters["parts"] = n;
 }
 
 // 20 obstacles moving 30 m east over 60 s, a slice every 5 s (240 tubes).
@@ -245,5 +313,13 @@ BENCHMARK(dubinsMotion)->Name("check/dubins_motion_20");
 BENCHMARK(dubinsSpaceTimeMotion)->Name("check/dubins_spacetime_motion_20x12");
 BENCHMARK(planarValidity)->Name("check/planar_validity_20");
 BENCHMARK(planarMotion)->Name("check/planar_motion_20");
+BENCHMARK(planarValidityAt)
+    ->Name("growth/planar_validity")
+    ->Arg(20)
+    ->Arg(200)
+    ->Arg(2000)
+    ->Arg(20000);
+BENCHMARK(planarMotionAt)->Name("growth/planar_motion")->Arg(20)->Arg(200)->Arg(2000)->Arg(20000);
+BENCHMARK(planarBuildAt)->Name("growth/planar_build")->Arg(20)->Arg(200)->Arg(2000)->Arg(20000);
 BENCHMARK(spaceTimeValidity)->Name("check/spacetime_validity_20x12");
 BENCHMARK(spaceTimeMotion)->Name("check/spacetime_motion_20x12");

@@ -48,7 +48,10 @@ if(TARGET obspace_experiments)
 elseif(TARGET obspace_collision AND TARGET obspace_scenarios)
   find_package(yaml-cpp QUIET CONFIG)
   obspace_require(yaml-cpp_FOUND libyaml-cpp-dev)
+  # scene.cpp reads a scene's risk key: track certificates (risk.cpp, track_certificate.cpp).
   obspace_fuzz_target(scene SOURCES ${EXPERIMENTS_SRC}/scene.cpp ${EXPERIMENTS_SRC}/planners.cpp
-                      LIBS obspace::collision obspace::scenarios yaml-cpp)
+                      ${EXPERIMENTS_SRC}/risk.cpp ${EXPERIMENTS_SRC}/track_certificate.cpp
+                      LIBS obspace::collision obspace::scenarios yaml-cpp
+                           nlohmann_json::nlohmann_json)
   target_include_directories(fuzz_scene PRIVATE ${PROJECT_SOURCE_DIR}/planning/experiments/include)
 endif()

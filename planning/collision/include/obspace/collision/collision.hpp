@@ -54,6 +54,13 @@ class BroadPhase {
 /// with an FCL hull per call (docs/performance.md); the 3-D space-time layer (spacetime.hpp) uses
 /// FCL shapes.
 ///
+/// Broad phase: the parts' boxes are binned once into a uniform grid (about one part per cell,
+/// cells no smaller than the median part), so a query visits only the cells its inflated box
+/// covers and tests each part there once (in the cell holding the lower-left corner of the two
+/// boxes' overlap). A query whose box covers more cells than there are parts scans every box
+/// instead. Either way the parts tested are exactly those whose boxes meet the query's, so the
+/// answers are those of a scan over all parts.
+///
 /// const methods are thread-safe (no mutable state).
 class ObstacleField {
  public:
@@ -71,14 +78,28 @@ class ObstacleField {
   double clearance(const Point2& p) const;
   double radius() const { return radius_; }
   std::size_t partCount() const { return polygons_.size(); }
+  /// Bytes the field holds: its copies of the polygons (vertices and edge half-planes), their
+  /// boxes and the grid (allocator overhead aside).
+  std::size_t memoryBytes() const;
 
  private:
   struct Box {
     double x0, y0, x1, y1;
   };
+  void buildGrid();
+  /// The grid cell column / row of x / y, clamped to the grid.
+  int column(double x) const;
+  int row(double y) const;
+  bool partTouches(std::size_t k, const Box& query, const Point2& a, const Point2& b,
+                   double r) const;
   double radius_;
   std::vector<ConvexPolygon> polygons_;
   std::vector<Box> boxes_;  // per polygon, not inflated
+  // Uniform grid over the boxes' extent: cell (i, j) lists the parts whose boxes meet it, in
+  // cell_parts_[cell_start_[c] .. cell_start_[c + 1]), c = j * columns_ + i.
+  double grid_x0_ = 0.0, grid_y0_ = 0.0, cell_ = 1.0;
+  int columns_ = 0, rows_ = 0;
+  std::vector<std::uint32_t> cell_start_, cell_parts_;
 };
 
 /// What the OMPL checkers and validators of a field share: the field they query, swappable
