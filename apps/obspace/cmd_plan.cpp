@@ -48,7 +48,7 @@ nlohmann::json valueOrNull(bool have, double value) {
 
 nlohmann::json rowJson(const planning::MethodResult& m, const Identity& identity) {
   const bool solved = m.solved > 0, flown = m.flights > 0;
-  return {
+  nlohmann::json j = {
       {"method", m.method},
       {"identity", identityObject(identity)},
       {"runs", m.runs},
@@ -75,12 +75,15 @@ nlohmann::json rowJson(const planning::MethodResult& m, const Identity& identity
       {"los_upper95", valueOrNull(flown, m.los_upper95)},
       {"min_distance_m", valueOrNull(flown, m.min_distance)},
       {"max_tracking_error_m", valueOrNull(flown, m.max_tracking_error)},
-      {"space_area_mean_m2", m.space_area_mean},
-      {"allocation", m.allocation.empty() ? nlohmann::json(nullptr) : nlohmann::json(m.allocation)},
-      {"levels", m.levels},
-      {"risk_spent", m.allocation.empty() ? nlohmann::json(nullptr) : nlohmann::json(m.risk_spent)},
-      {"allocation_rounds", m.allocation_rounds},
-      {"allocation_arrivals", m.allocation_arrivals}};
+      {"space_area_mean_m2", m.space_area_mean}};
+  if (!m.allocation.empty()) {  // a risk scene's row (other scenes' JSON is as before)
+    j["allocation"] = m.allocation;
+    j["levels"] = m.levels;
+    j["risk_spent"] = m.risk_spent;
+    j["allocation_rounds"] = m.allocation_rounds;
+    j["allocation_arrivals"] = m.allocation_arrivals;
+  }
+  return j;
 }
 
 // The identity of each method's generator on the scene's first obstacle (others may differ by
@@ -110,19 +113,22 @@ nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args,
     const auto at = std::find(methods.begin(), methods.end(), row.generator);
     rows.push_back(rowJson(row, identities.at(static_cast<std::size_t>(at - methods.begin()))));
   }
-  return {{"scene", r.scene.name},
-          {"scene_file", r.scene.path},
-          {"certificates", args.certificates},
-          {"alpha", r.scene.alpha},
-          {"risk", r.scene.risk > 0.0 ? nlohmann::json(r.scene.risk) : nlohmann::json(nullptr)},
-          {"track_certificates", args.track_certificates},
-          {"space_time", r.moving},
-          {"ego_model", r.scene.fixedWing() ? "fixed_wing" : "holonomic"},
-          {"planner", r.scene.planner},
-          {"budget", budgetJson(r.scene)},
-          {"seed", args.options.seed},
-          {"rows", rows},
-          {"provenance", prov}};
+  nlohmann::json j = {{"scene", r.scene.name},
+                      {"scene_file", r.scene.path},
+                      {"certificates", args.certificates},
+                      {"alpha", r.scene.alpha},
+                      {"space_time", r.moving},
+                      {"ego_model", r.scene.fixedWing() ? "fixed_wing" : "holonomic"},
+                      {"planner", r.scene.planner},
+                      {"budget", budgetJson(r.scene)},
+                      {"seed", args.options.seed},
+                      {"rows", rows},
+                      {"provenance", prov}};
+  if (r.scene.risk > 0.0) {  // a risk scene (other scenes' JSON is as before)
+    j["risk"] = r.scene.risk;
+    j["track_certificates"] = args.track_certificates;
+  }
+  return j;
 }
 
 std::string reportMarkdown(const planning::PlanReport& r, const nlohmann::json& prov) {

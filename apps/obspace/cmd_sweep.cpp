@@ -187,20 +187,22 @@ int runSweep(const SweepArgs& a, const Context& context) {
     planning::PlanReport report = planning::runScene(scene, opt);
     nlohmann::json js = nlohmann::json::array();
     for (const planning::MethodResult& r : report.rows) {
-      js.push_back(
-          {{"method", r.method},
-           {"runs", r.runs},
-           {"solved_runs", r.solved},
-           {"reason", r.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.reason)},
-           {"arrival_time_mean", orNull(r.solved > 0, r.arrival_time_mean)},
-           {"flights", r.flights},
-           {"losses", r.losses},
-           {"not_flyable", r.not_flyable},
-           {"allocation",
-            r.allocation.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.allocation)},
-           {"levels", r.levels},
-           {"risk_spent", r.risk_spent},
-           {"allocation_arrivals", r.allocation_arrivals}});
+      nlohmann::json row = {
+          {"method", r.method},
+          {"runs", r.runs},
+          {"solved_runs", r.solved},
+          {"reason", r.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.reason)},
+          {"arrival_time_mean", orNull(r.solved > 0, r.arrival_time_mean)},
+          {"flights", r.flights},
+          {"losses", r.losses},
+          {"not_flyable", r.not_flyable}};
+      if (!r.allocation.empty()) {  // risk sweeps only
+        row["allocation"] = r.allocation;
+        row["levels"] = r.levels;
+        row["risk_spent"] = r.risk_spent;
+        row["allocation_arrivals"] = r.allocation_arrivals;
+      }
+      js.push_back(row);
     }
     scenes.push_back({{"number", k}, {"name", scene.name}, {"rows", js}});
     for (planning::MethodResult& r : report.rows)
@@ -240,17 +242,18 @@ int runSweep(const SweepArgs& a, const Context& context) {
   if (!writesOutputs())
     return 0;
   const nlohmann::json prov = provenance(context, {{"seed", a.seed}}, identities);
-  const nlohmann::json json = {
-      {"generator", {{"traffic", trafficJson(a.traffic)}}},
-      {"scenes_range", {first, last}},
-      {"methods", opt.methods},
-      {"reference", "bb"},
-      {"seed", a.seed},
-      {"scenes", scenes},
-      {"risk", a.risk > 0.0 ? nlohmann::json(a.risk) : nlohmann::json(nullptr)},
-      {"summary", sj},
-      {"summary_vs_nn", sj_nn},
-      {"provenance", prov}};
+  nlohmann::json json = {{"generator", {{"traffic", trafficJson(a.traffic)}}},
+                         {"scenes_range", {first, last}},
+                         {"methods", opt.methods},
+                         {"reference", "bb"},
+                         {"seed", a.seed},
+                         {"scenes", scenes},
+                         {"summary", sj},
+                         {"provenance", prov}};
+  if (a.risk > 0.0) {  // risk sweeps only (others' JSON is as before)
+    json["risk"] = a.risk;
+    json["summary_vs_nn"] = sj_nn;
+  }
   if (!a.json.empty())
     writeJson(a.json, json);
   const std::string md = sweepMarkdown(numbers, rows, summary, a.traffic, prov);
