@@ -22,23 +22,11 @@ namespace {
 using namespace obspace;
 using namespace obspace::planning;
 
-// 20 rotated rectangles, 5 to 15 m a side, in a 200 m x 200 m world.
-std::vector<ConvexPolygon> rectangles(std::mt19937_64& rng, double dx = 0.0) {
-  std::uniform_real_distribution<double> u(-90.0, 90.0), side(5.0, 15.0),
-      angle(0.0, std::numbers::pi);
-  std::vector<ConvexPolygon> out;
-  for (int k = 0; k < 20; ++k) {
-    const double a = angle(rng), w = side(rng), h = side(rng);
-    const Point2 c(u(rng), u(rng)), e1(w * std::cos(a), w * std::sin(a)),
-        e2(-h * std::sin(a), h * std::cos(a));
-    out.push_back(ConvexPolygon::parallelogram(c - 0.5 * (e1 + e2) + Point2(dx, 0.0), e1, e2));
-  }
-  return out;
-}
-
-// n rotated rectangles, 5 to 15 m a side, at the density of rectangles(): 20 per 200 m x 200 m,
-// in a square world of half-side 100 sqrt(n / 20) m.
-std::vector<ConvexPolygon> rectangles(std::mt19937_64& rng, int n, double half) {
+// n rotated rectangles, 5 to 15 m a side, centres uniform in [-0.9 half, 0.9 half]^2, shifted
+// dx east: 20 with half 100 is the 200 m x 200 m world of the 20-obstacle checks, and the growth
+// cases keep that density in a world of half-side halfSide(n).
+std::vector<ConvexPolygon> rectangles(std::mt19937_64& rng, int n = 20, double half = 100.0,
+                                      double dx = 0.0) {
   std::uniform_real_distribution<double> u(-0.9 * half, 0.9 * half), side(5.0, 15.0),
       angle(0.0, std::numbers::pi);
   std::vector<ConvexPolygon> out;
@@ -46,7 +34,7 @@ std::vector<ConvexPolygon> rectangles(std::mt19937_64& rng, int n, double half) 
     const double a = angle(rng), w = side(rng), h = side(rng);
     const Point2 c(u(rng), u(rng)), e1(w * std::cos(a), w * std::sin(a)),
         e2(-h * std::sin(a), h * std::cos(a));
-    out.push_back(ConvexPolygon::parallelogram(c - 0.5 * (e1 + e2), e1, e2));
+    out.push_back(ConvexPolygon::parallelogram(c - 0.5 * (e1 + e2) + Point2(dx, 0.0), e1, e2));
   }
   return out;
 }
