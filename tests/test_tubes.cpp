@@ -249,6 +249,61 @@ TEST(Tubes, TheIndexedSetAnswersAsAScanOfEveryTube) {
   }
 }
 
+// The same at airspace scale (issue 24): 1 to 20,000 obstacles in a world scaled to keep their
+// density, each a static part or moving over four slices (three tubes), with the grids' cells
+// (one obstacle each) far smaller than the world; queries short, long, and longer than the world.
+TEST(Tubes, TheGridsAnswerAsAScanOfEveryTubeAtScale) {
+  std::mt19937_64 rng(15);
+  for (int n : {1, 20, 2000, 20000}) {
+    const double side = 200.0 * std::sqrt(n / 20.0), horizon = 30.0;
+    std::uniform_real_distribution<double> pos(0.0, side), u(-1.0, 1.0);
+    std::vector<TubeSpec> tubes;
+    for (int k = 0; k < n; ++k) {
+      const Point2 c(pos(rng), pos(rng));
+      if (k % 3 == 0) {
+        tubes.push_back(TubeSpec::fixed(randomPolygon(rng, c, 4.0)));
+        continue;
+      }
+      const Point2 v(3.0 * u(rng), 3.0 * u(rng));  // m/s
+      ConvexPolygon at = randomPolygon(rng, c, 4.0);
+      for (int s = 0; s < 3; ++s) {
+        const ConvexPolygon next = randomPolygon(rng, c + 10.0 * (s + 1) * v, 4.0 + s);
+        tubes.push_back({at, next, 10.0 * s, 10.0 * (s + 1)});
+        at = next;
+      }
+    }
+    const TubeSet set(tubes, horizon, 6);
+    EXPECT_LE(set.memoryBytes(), 2048u * tubes.size()) << n;
+    const int queries = n >= 20000 ? 150 : 600;
+    int blocked = 0;
+    for (int q = 0; q < queries; ++q) {
+      const Point2 a(pos(rng), pos(rng));
+      const double reach = q % 10 == 0 ? side : (q % 3 == 0 ? 0.0 : 60.0);
+      const Point2 b = a + reach * Point2(u(rng), u(rng));
+      const double ta = horizon * (0.5 + 0.6 * u(rng)), tb = ta + (q % 4 == 0 ? 0.0 : 8.0);
+      const double r = 3.0;
+      bool scan = false;
+      for (const TubeSpec& t : tubes)
+        scan = scan || segmentTouchesTube(t, a, ta, b, tb, r);
+      blocked += scan;
+      ASSERT_EQ(set.hits(a, ta, b, tb, r), scan) << n << " obstacles, query " << q;
+      if (q % 5 == 0) {
+        const Point2 mid = 0.5 * (a + b) + Point2(5.0 * u(rng), 5.0 * u(rng));
+        const std::vector<Point2> points{a, mid, b};
+        const std::vector<double> times{ta, ta + 0.5 * (tb - ta) + 1e-3, tb + 2e-3};
+        const std::vector<double> margins{0.0, 1.0};
+        const bool pieces = set.hits(a, times[0], mid, times[1], r) ||
+                            set.hits(mid, times[1], b, times[2], r + 1.0);
+        ASSERT_EQ(set.hitsChain(points, times, margins, r), pieces) << n << " query " << q;
+      }
+    }
+    if (n >= 20) {  // both answers occur, so the comparison can fail
+      EXPECT_GT(blocked, 0) << n;
+      EXPECT_LT(blocked, queries) << n;
+    }
+  }
+}
+
 TEST(Tubes, BadTubesAndQueriesAreRefused) {
   const ConvexPolygon p = ConvexPolygon::parallelogram(Point2(0, 0), Point2(1, 0), Point2(0, 1));
   EXPECT_THROW(TubeSet({{p, p, 2.0, 1.0}}, 10.0, 4), InvalidInput);

@@ -143,10 +143,12 @@ void planarBuildAt(benchmark::State& state) {
   state.counters["parts"] = n;
 }
 
-// 20 obstacles moving 30 m east over 60 s, a slice every 5 s (240 tubes).
-std::shared_ptr<const SpaceTimeField> movingField() {
+// n obstacles (the rectangles of a world of half-side halfSide(n)) moving 30 m east over 60 s and
+// growing 2% a slice, a slice every 5 s (12 tubes an obstacle); 20: the 240 tubes of the
+// check/spacetime_* cases.
+std::vector<MovingObstacle> movingObstacles(int n) {
   std::mt19937_64 rng(3);
-  const std::vector<ConvexPolygon> start = rectangles(rng);
+  const std::vector<ConvexPolygon> start = rectangles(rng, n, halfSide(n));
   std::vector<MovingObstacle> obstacles(start.size());
   for (int k = 0; k <= 12; ++k) {
     for (std::size_t i = 0; i < start.size(); ++i) {
@@ -155,16 +157,23 @@ std::shared_ptr<const SpaceTimeField> movingField() {
           Eigen::Matrix2d::Identity() * (1.0 + 0.02 * k), Point2(2.5 * k, 0.0)));
     }
   }
-  return std::make_shared<SpaceTimeField>(obstacles, 2.0, 5.0, 60.0);
+  return obstacles;
 }
 
-void spaceTimeValidity(benchmark::State& state) {
-  auto field = movingField();
-  auto space = std::make_shared<SpaceTimeStateSpace>(-100, 100, -100, 100, 60.0, 5.0);
+std::shared_ptr<const SpaceTimeField> movingField(int n = 20) {
+  return std::make_shared<SpaceTimeField>(movingObstacles(n), 2.0, 5.0, 60.0);
+}
+
+// Space-time validity at n moving obstacles (the world of halfSide(n), 60 s), the states drawn
+// in the central square of half-side window (0: the whole world).
+void spaceTimeValidityCase(benchmark::State& state, int n, double window = 0.0) {
+  auto field = movingField(n);
+  const double half = halfSide(n), reach = window > 0.0 ? window : half;
+  auto space = std::make_shared<SpaceTimeStateSpace>(-half, half, -half, half, 60.0, 5.0);
   auto si = std::make_shared<ompl::base::SpaceInformation>(space);
   SpaceTimeValidityChecker checker(si, field);
   std::mt19937_64 rng(4);
-  std::uniform_real_distribution<double> u(-100.0, 100.0), t(0.0, 60.0);
+  std::uniform_real_distribution<double> u(-reach, reach), t(0.0, 60.0);
   std::vector<ompl::base::ScopedState<>> states;
   for (int k = 0; k < 4096; ++k) {
     states.emplace_back(space);
@@ -176,14 +185,17 @@ void spaceTimeValidity(benchmark::State& state) {
   state.counters["checks/s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
 
-void spaceTimeMotion(benchmark::State& state) {
-  auto field = movingField();
-  auto space = std::make_shared<SpaceTimeStateSpace>(-100, 100, -100, 100, 60.0, 5.0);
+// Straight space-time motions 2 s long, up to 7 m each way, at n moving obstacles (starts in the
+// central square of half-side 0.95 window; 0: the whole world).
+void spaceTimeMotionCase(benchmark::State& state, int n, double window = 0.0) {
+  auto field = movingField(n);
+  const double half = halfSide(n), reach = window > 0.0 ? window : half;
+  auto space = std::make_shared<SpaceTimeStateSpace>(-half, half, -half, half, 60.0, 5.0);
   auto si = std::make_shared<ompl::base::SpaceInformation>(space);
   si->setStateValidityChecker(std::make_shared<SpaceTimeValidityChecker>(si, field));
   SpaceTimeMotionValidator motion(si, field, 5.0);
   std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> u(-95.0, 95.0), d(-7.0, 7.0), t(0.0, 55.0);
+  std::uniform_real_distribution<double> u(-0.95 * reach, 0.95 * reach), d(-7.0, 7.0), t(0.0, 55.0);
   Segments segments;
   for (int k = 0; k < 2048; ++k) {
     ompl::base::ScopedState<> a(space), b(space);
@@ -192,6 +204,40 @@ void spaceTimeMotion(benchmark::State& state) {
     segments.emplace_back(a, b);
   }
   timeMotions(state, motion, segments);
+}
+
+void spaceTimeValidity(benchmark::State& state) {
+  spaceTimeValidityCase(state, 20);
+}
+void spaceTimeMotion(benchmark::State& state) {
+  spaceTimeMotionCase(state, 20);
+}
+void spaceTimeValidityAt(benchmark::State& state) {
+  spaceTimeValidityCase(state, static_cast<int>(state.range(0)));
+}
+void spaceTimeMotionAt(benchmark::State& state) {
+  spaceTimeMotionCase(state, static_cast<int>(state.range(0)));
+}
+// The same with every query in the 20-obstacle world's 200 m x 200 m about the centre: what the
+// index costs when the data a query reads stays in the caches (a planner's tree grows locally),
+// against the whole world's random queries, which read memory at random.
+void spaceTimeValidityLocalAt(benchmark::State& state) {
+  spaceTimeValidityCase(state, static_cast<int>(state.range(0)), 100.0);
+}
+void spaceTimeMotionLocalAt(benchmark::State& state) {
+  spaceTimeMotionCase(state, static_cast<int>(state.range(0)), 100.0);
+}
+
+// Building the space-time field of n moving obstacles (part matches, tubes, their boxes and
+// grids); "bytes/obstacle": SpaceTimeField::memoryBytes (13 slices' spaces, 12 tubes) over n.
+void spaceTimeBuildAt(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const std::vector<MovingObstacle> obstacles = movingObstacles(n);
+  state.counters["bytes/obstacle"] =
+      static_cast<double>(SpaceTimeField(obstacles, 2.0, 5.0, 60.0).memoryBytes()) / n;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(SpaceTimeField(obstacles, 2.0, 5.0, 60.0).shapeCount());
+  state.counters["obstacles"] = n;
 }
 
 // Dubins motions (turning radius 5 m) between random states 3 to 10 m apart, checked along their
@@ -222,17 +268,18 @@ void dubinsMotion(benchmark::State& state) {
   timeMotions(state, motion, segments);
 }
 
-// The same Dubins motions in (x, y, heading, t) among the moving field, flown in 2 s at speeds
+// The same Dubins motions in (x, y, heading, t) among n moving obstacles, flown in 2 s at speeds
 // within the bounds [1, 20] m/s.
-void dubinsSpaceTimeMotion(benchmark::State& state) {
-  auto field = movingField();
-  auto space = std::make_shared<DubinsSpaceTime>(-100, 100, -100, 100, 60.0, 5.0, 20.0);
+void dubinsSpaceTimeMotionCase(benchmark::State& state, int n) {
+  auto field = movingField(n);
+  const double half = halfSide(n);
+  auto space = std::make_shared<DubinsSpaceTime>(-half, half, -half, half, 60.0, 5.0, 20.0);
   auto si = std::make_shared<ompl::base::SpaceInformation>(space);
   si->setStateValidityChecker(std::make_shared<SpaceTimeValidityChecker>(si, field));
   const SpaceTimeView view(*space);
   SpaceTimeMotionValidator motion(si, field, SpeedBounds{1.0, 20.0}, view);
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(-95.0, 95.0), d(3.0, 10.0), t(0.0, 55.0),
+  std::uniform_real_distribution<double> u(-0.95 * half, 0.95 * half), d(3.0, 10.0), t(0.0, 55.0),
       h(-std::numbers::pi, std::numbers::pi);
   Segments segments;
   for (int k = 0; k < 2048; ++k) {
@@ -244,6 +291,13 @@ void dubinsSpaceTimeMotion(benchmark::State& state) {
     segments.emplace_back(a, c);
   }
   timeMotions(state, motion, segments);
+}
+
+void dubinsSpaceTimeMotion(benchmark::State& state) {
+  dubinsSpaceTimeMotionCase(state, 20);
+}
+void dubinsSpaceTimeMotionAt(benchmark::State& state) {
+  dubinsSpaceTimeMotionCase(state, static_cast<int>(state.range(0)));
 }
 
 // STRRTstar's neighbour queries in (x, y, heading, t): the 8 nearest by Dubins space-time
@@ -310,4 +364,40 @@ BENCHMARK(planarValidityAt)
 BENCHMARK(planarMotionAt)->Name("growth/planar_motion")->Arg(20)->Arg(200)->Arg(2000)->Arg(20000);
 BENCHMARK(planarBuildAt)->Name("growth/planar_build")->Arg(20)->Arg(200)->Arg(2000)->Arg(20000);
 BENCHMARK(spaceTimeValidity)->Name("check/spacetime_validity_20x12");
+BENCHMARK(spaceTimeValidityAt)
+    ->Name("growth/spacetime_validity")
+    ->Arg(20)
+    ->Arg(200)
+    ->Arg(2000)
+    ->Arg(20000);
+BENCHMARK(spaceTimeMotionAt)
+    ->Name("growth/spacetime_motion")
+    ->Arg(20)
+    ->Arg(200)
+    ->Arg(2000)
+    ->Arg(20000);
+BENCHMARK(spaceTimeValidityLocalAt)
+    ->Name("growth/spacetime_validity_local")
+    ->Arg(20)
+    ->Arg(200)
+    ->Arg(2000)
+    ->Arg(20000);
+BENCHMARK(spaceTimeMotionLocalAt)
+    ->Name("growth/spacetime_motion_local")
+    ->Arg(20)
+    ->Arg(200)
+    ->Arg(2000)
+    ->Arg(20000);
+BENCHMARK(dubinsSpaceTimeMotionAt)
+    ->Name("growth/dubins_spacetime_motion")
+    ->Arg(20)
+    ->Arg(200)
+    ->Arg(2000)
+    ->Arg(20000);
+BENCHMARK(spaceTimeBuildAt)
+    ->Name("growth/spacetime_build")
+    ->Arg(20)
+    ->Arg(200)
+    ->Arg(2000)
+    ->Arg(20000);
 BENCHMARK(spaceTimeMotion)->Name("check/spacetime_motion_20x12");

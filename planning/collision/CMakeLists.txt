@@ -3,6 +3,7 @@
 # STRRTstar planner. FCL, OMPL, Eigen and
 # obspace::obstacle_space; no Box2D, yaml-cpp, scenarios or LibTorch.
 obspace_add_library(collision SOURCES
+  src/box_grid.cpp
   src/collision.cpp
   src/dubins.cpp
   src/shapes.cpp

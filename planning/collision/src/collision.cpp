@@ -178,75 +178,29 @@ bool segmentTouches(const Point2& a, const Point2& b, const std::vector<Point2>&
 
 ObstacleField::ObstacleField(const std::vector<ConvexPolygon>& obstacles, double radius)
     : radius_(checkedRadius(radius)), polygons_(obstacles) {
+  std::vector<detail::BoxGrid::Item> items;
   for (const ConvexPolygon& p : polygons_) {
-    Box b{p.vertices()[0].x(), p.vertices()[0].y(), p.vertices()[0].x(), p.vertices()[0].y()};
+    detail::Box b{p.vertices()[0].x(), p.vertices()[0].y(), p.vertices()[0].x(),
+                  p.vertices()[0].y()};
     for (const Point2& v : p.vertices()) {
       b.x0 = std::min(b.x0, v.x()), b.y0 = std::min(b.y0, v.y());
       b.x1 = std::max(b.x1, v.x()), b.y1 = std::max(b.y1, v.y());
     }
-    boxes_.push_back(b);
+    items.push_back({b});
+    items.back().id = static_cast<std::uint32_t>(items.size() - 1);
   }
-  buildGrid();
-}
-
-void ObstacleField::buildGrid() {
-  if (boxes_.empty())
-    return;
-  Box all = boxes_.front();
-  std::vector<double> sizes;
-  for (const Box& b : boxes_) {
-    all.x0 = std::min(all.x0, b.x0), all.y0 = std::min(all.y0, b.y0);
-    all.x1 = std::max(all.x1, b.x1), all.y1 = std::max(all.y1, b.y1);
-    sizes.push_back(std::max(b.x1 - b.x0, b.y1 - b.y0));
-  }
-  std::nth_element(sizes.begin(), sizes.begin() + sizes.size() / 2, sizes.end());
-  const double w = all.x1 - all.x0, h = all.y1 - all.y0;
-  const double n = static_cast<double>(boxes_.size());
-  // About one part per cell, no smaller than the median part, at most 4n cells.
-  cell_ = std::max({sizes[sizes.size() / 2], std::sqrt(w * h / n), std::max(w, h) / (4.0 * n),
-                    1e-9 * std::max({1.0, w, h})});
-  grid_x0_ = all.x0, grid_y0_ = all.y0;
-  columns_ = static_cast<int>(std::min(4.0 * n, std::floor(w / cell_) + 1.0));
-  rows_ = static_cast<int>(std::min(4.0 * n, std::floor(h / cell_) + 1.0));
-  std::vector<std::uint32_t> count(static_cast<std::size_t>(columns_) * rows_ + 1, 0);
-  auto each = [&](const Box& b, auto&& f) {
-    for (int j = row(b.y0); j <= row(b.y1); ++j)
-      for (int i = column(b.x0); i <= column(b.x1); ++i)
-        f(static_cast<std::size_t>(j) * columns_ + i);
-  };
-  for (const Box& b : boxes_)
-    each(b, [&](std::size_t c) { ++count[c + 1]; });
-  for (std::size_t c = 1; c < count.size(); ++c)
-    count[c] += count[c - 1];
-  cell_start_ = count;
-  cell_parts_.resize(count.back());
-  for (std::size_t k = 0; k < boxes_.size(); ++k)
-    each(boxes_[k],
-         [&](std::size_t c) { cell_parts_[count[c]++] = static_cast<std::uint32_t>(k); });
+  grid_ = detail::BoxGrid(items);
 }
 
 std::size_t ObstacleField::memoryBytes() const {
-  std::size_t bytes = sizeof(*this) + boxes_.capacity() * sizeof(Box) +
-                      (cell_start_.capacity() + cell_parts_.capacity()) * sizeof(std::uint32_t) +
-                      polygons_.capacity() * sizeof(ConvexPolygon);
+  std::size_t bytes =
+      sizeof(*this) + grid_.memoryBytes() + polygons_.capacity() * sizeof(ConvexPolygon);
   for (const ConvexPolygon& p : polygons_)  // vertices, and one half-plane (3 doubles) an edge
     bytes += p.size() * (sizeof(Point2) + 3 * sizeof(double));
   return bytes;
 }
 
-int ObstacleField::column(double x) const {
-  return std::clamp(static_cast<int>(std::floor((x - grid_x0_) / cell_)), 0, columns_ - 1);
-}
-
-int ObstacleField::row(double y) const {
-  return std::clamp(static_cast<int>(std::floor((y - grid_y0_) / cell_)), 0, rows_ - 1);
-}
-
-bool ObstacleField::partTouches(std::size_t k, const Box& query, const Point2& a, const Point2& b,
-                                double r) const {
-  const Box& q = boxes_[k];
-  if (q.x0 > query.x1 || q.x1 < query.x0 || q.y0 > query.y1 || q.y1 < query.y0)
-    return false;
+bool ObstacleField::partTouches(std::size_t k, const Point2& a, const Point2& b, double r) const {
   return segmentTouches(a, b, polygons_[k].vertices(), r);
 }
 
@@ -263,34 +217,9 @@ bool ObstacleField::isSegmentFree(const Point2& a, const Point2& b, double margi
   if (!(margin >= 0.0) || !a.allFinite() || !b.allFinite())
     throw InvalidInput("segment check needs finite end points and a margin >= 0");
   const double r = radius_ + margin;
-  const Box query{std::min(a.x(), b.x()) - r, std::min(a.y(), b.y()) - r,
-                  std::max(a.x(), b.x()) + r, std::max(a.y(), b.y()) + r};
-  if (boxes_.empty())
-    return true;
-  const int i0 = column(query.x0), i1 = column(query.x1), j0 = row(query.y0), j1 = row(query.y1);
-  const double cells = (i1 - i0 + 1.0) * (j1 - j0 + 1.0);
-  if (cells > static_cast<double>(boxes_.size())) {  // a long query: scan every box
-    for (std::size_t k = 0; k < boxes_.size(); ++k) {
-      if (partTouches(k, query, a, b, r))
-        return false;
-    }
-    return true;
-  }
-  for (int j = j0; j <= j1; ++j) {
-    for (int i = i0; i <= i1; ++i) {
-      const std::size_t c = static_cast<std::size_t>(j) * columns_ + i;
-      for (std::uint32_t n = cell_start_[c]; n < cell_start_[c + 1]; ++n) {
-        const std::uint32_t k = cell_parts_[n];
-        const Box& q = boxes_[k];
-        // Tested once: in the cell of the lower-left corner of the two boxes' overlap.
-        if (std::max(column(q.x0), i0) != i || std::max(row(q.y0), j0) != j)
-          continue;
-        if (partTouches(k, query, a, b, r))
-          return false;
-      }
-    }
-  }
-  return true;
+  const detail::Box query{std::min(a.x(), b.x()) - r, std::min(a.y(), b.y()) - r,
+                          std::max(a.x(), b.x()) + r, std::max(a.y(), b.y()) + r};
+  return !grid_.any(query, [&](std::uint32_t k) { return partTouches(k, a, b, r); });
 }
 
 double ObstacleField::clearance(const Point2& p) const {

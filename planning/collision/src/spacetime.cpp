@@ -267,6 +267,24 @@ SpaceTimeField::SpaceTimeField(const std::vector<MovingObstacle>& obstacles, dou
 
 SpaceTimeField::~SpaceTimeField() = default;
 
+std::size_t SpaceTimeField::memoryBytes() const {
+  std::size_t bytes = sizeof(*this) + tubes_.memoryBytes() +
+                      obstacles_.capacity() * sizeof(MovingObstacle) +
+                      matches_.capacity() * sizeof(matches_[0]);
+  for (std::size_t n = 0; n < obstacles_.size(); ++n) {
+    const MovingObstacle& o = obstacles_[n];
+    bytes += o.times.capacity() * sizeof(double) + o.spaces.capacity() * sizeof(ObstacleSpace);
+    for (const ObstacleSpace& space : o.spaces) {
+      bytes += space.size() * sizeof(ConvexPolygon);
+      for (const ConvexPolygon& p : space.parts())  // vertices, one half-plane an edge
+        bytes += p.size() * (sizeof(Point2) + 3 * sizeof(double));
+    }
+    for (const auto& m : matches_[n])
+      bytes += sizeof(m) + m.capacity() * sizeof(m[0]);
+  }
+  return bytes;
+}
+
 bool SpaceTimeField::isFree(const Point2& p, double t) const {
   return !tubes_.hits(p, t, p, t, radius_);
 }

@@ -146,11 +146,6 @@ std::optional<Window> commonTime(double t0, double t1, const Point2& pa, double 
   return Window{s0, s1, centre(s0), centre(s1)};
 }
 
-// True if the boxes [lo, hi] and [tlo, thi] meet (touching counts).
-bool boxesMeet(const Point2& lo, const Point2& hi, const Point2& tlo, const Point2& thi) {
-  return lo.x() <= thi.x() && lo.y() <= thi.y() && hi.x() >= tlo.x() && hi.y() >= tlo.y();
-}
-
 // The exact check of one tube (vertex arrays a, b over [t0, t1]) against the disc of radius r
 // during their common time w.
 bool contact(const Point2* a, std::size_t na, const Point2* b, std::size_t nb, double t0, double t1,
@@ -196,6 +191,8 @@ TubeSet::TubeSet(const std::vector<TubeSpec>& tubes, double horizon, std::size_t
       width_(horizon / static_cast<double>(std::max<std::size_t>(buckets, 1))) {
   if (!(horizon > 0.0) || !std::isfinite(horizon))
     throw InvalidInput("tube set: horizon must be > 0");
+  std::vector<detail::BoxGrid::Item> fixed;
+  std::vector<std::vector<detail::BoxGrid::Item>> in_bucket(buckets_.size());
   for (const TubeSpec& t : tubes) {
     requireTube(t);
     Tube tube{};
@@ -203,26 +200,40 @@ TubeSet::TubeSet(const std::vector<TubeSpec>& tubes, double horizon, std::size_t
     tube.a = static_cast<std::uint32_t>(vertices_.size());
     tube.na = static_cast<std::uint32_t>(t.a.size());
     vertices_.insert(vertices_.end(), t.a.vertices().begin(), t.a.vertices().end());
-    const bool fixed = !std::isfinite(t.t0) || !std::isfinite(t.t1);
-    tube.b = fixed ? tube.a : static_cast<std::uint32_t>(vertices_.size());
-    tube.nb = fixed ? tube.na : static_cast<std::uint32_t>(t.b.size());
-    if (!fixed)
+    const bool is_fixed = !std::isfinite(t.t0) || !std::isfinite(t.t1);
+    tube.b = is_fixed ? tube.a : static_cast<std::uint32_t>(vertices_.size());
+    tube.nb = is_fixed ? tube.na : static_cast<std::uint32_t>(t.b.size());
+    if (!is_fixed)
       vertices_.insert(vertices_.end(), t.b.vertices().begin(), t.b.vertices().end());
-    tube.lo = tube.hi = t.a.vertices().front();
+    Point2 lo = t.a.vertices().front(), hi = lo;
     for (std::uint32_t k = tube.a; k < tube.b + tube.nb; ++k) {
-      tube.lo = tube.lo.cwiseMin(vertices_[k]);
-      tube.hi = tube.hi.cwiseMax(vertices_[k]);
+      lo = lo.cwiseMin(vertices_[k]);
+      hi = hi.cwiseMax(vertices_[k]);
     }
     const auto id = static_cast<std::uint32_t>(tubes_.size());
-    tube.bucket0 = fixed ? 0 : static_cast<std::uint32_t>(bucketOf(t.t0));
+    tube.bucket0 = is_fixed ? 0 : static_cast<std::uint32_t>(bucketOf(t.t0));
+    tube.box = {lo.x(), lo.y(), hi.x(), hi.y()};
     tubes_.push_back(tube);
-    if (fixed) {
-      fixed_.push_back(id);
+    const detail::BoxGrid::Item item{tube.box, t.t0, t.t1, id};
+    if (is_fixed) {
+      fixed.push_back(item);
       continue;
     }
-    for (std::size_t k = tube.bucket0; k <= bucketOf(t.t1); ++k)
-      buckets_[k].push_back(id);
+    for (std::size_t k = tube.bucket0; k <= bucketBelow(t.t1); ++k)
+      in_bucket[k].push_back(item);
   }
+  fixed_ = detail::BoxGrid(fixed);
+  for (std::size_t k = 0; k < buckets_.size(); ++k)
+    buckets_[k] = detail::BoxGrid(in_bucket[k]);
+}
+
+std::size_t TubeSet::memoryBytes() const {
+  std::size_t bytes = sizeof(*this) + vertices_.capacity() * sizeof(Point2) +
+                      tubes_.capacity() * sizeof(Tube) + fixed_.memoryBytes() +
+                      buckets_.capacity() * sizeof(detail::BoxGrid);
+  for (const detail::BoxGrid& g : buckets_)
+    bytes += g.memoryBytes();
+  return bytes;
 }
 
 std::size_t TubeSet::bucketOf(double t) const {
@@ -232,14 +243,22 @@ std::size_t TubeSet::bucketOf(double t) const {
   return std::min(buckets_.size() - 1, static_cast<std::size_t>(std::min(k, 1e18)));
 }
 
-bool TubeSet::touches(const Tube& t, const Point2& pa, double ta, const Point2& pb, double tb,
+std::size_t TubeSet::bucketBelow(double t) const {
+  const double k = std::ceil(t / width_) - 1.0;
+  if (!(k > 0.0))
+    return 0;  // also NaN
+  return std::min(buckets_.size() - 1, static_cast<std::size_t>(std::min(k, 1e18)));
+}
+
+bool TubeSet::touches(std::uint32_t id, const Point2& pa, double ta, const Point2& pb, double tb,
                       double r) const {
+  const Tube& t = tubes_[id];
   const std::optional<Window> w = commonTime(t.t0, t.t1, pa, ta, pb, tb);
   if (!w)
     return false;
   // The centre's box over the common time, grown by r, against the tube's box.
   const Point2 lo = w->c0.cwiseMin(w->c1).array() - r, hi = w->c0.cwiseMax(w->c1).array() + r;
-  if (!boxesMeet(lo, hi, t.lo, t.hi))
+  if (!t.box.meets({lo.x(), lo.y(), hi.x(), hi.y()}))
     return false;
   const Point2* v = vertices_.data();
   return contact(v + t.a, t.na, v + t.b, t.nb, t.t0, t.t1, *w, r);
@@ -248,29 +267,25 @@ bool TubeSet::touches(const Tube& t, const Point2& pa, double ta, const Point2& 
 template <class Visit>
 bool TubeSet::anyNear(const Point2& lo, const Point2& hi, double ta, double tb,
                       Visit&& visit) const {
-  auto near = [&](std::uint32_t id) {
-    const Tube& t = tubes_[id];
-    return boxesMeet(lo, hi, t.lo, t.hi) && ta <= t.t1 && tb >= t.t0;
-  };
-  for (const std::uint32_t id : fixed_) {
-    if (near(id) && visit(id))
-      return true;
-  }
-  const std::size_t first = bucketOf(ta), last = bucketOf(tb);
+  const detail::Box query{lo.x(), lo.y(), hi.x(), hi.y()};
+  if (fixed_.any(query, visit))
+    return true;
+  const std::size_t first = bucketBelow(ta), last = bucketOf(tb);
   for (std::size_t k = first; k <= last; ++k) {
-    for (const std::uint32_t id : buckets_[k]) {
+    const bool found = buckets_[k].any(query, ta, tb, [&](std::uint32_t id) {
+      const Tube& t = tubes_[id];
       // Each tube once: in the bucket where the common time starts.
-      if (k == std::max<std::size_t>(first, tubes_[id].bucket0) && near(id) && visit(id))
-        return true;
-    }
+      return k == std::max<std::size_t>(first, t.bucket0) && ta <= t.t1 && tb >= t.t0 && visit(id);
+    });
+    if (found)
+      return true;
   }
   return false;
 }
 
 bool TubeSet::hits(const Point2& pa, double ta, const Point2& pb, double tb, double r) const {
   const Point2 lo = pa.cwiseMin(pb).array() - r, hi = pa.cwiseMax(pb).array() + r;
-  return anyNear(lo, hi, ta, tb,
-                 [&](std::uint32_t id) { return touches(tubes_[id], pa, ta, pb, tb, r); });
+  return anyNear(lo, hi, ta, tb, [&](std::uint32_t id) { return touches(id, pa, ta, pb, tb, r); });
 }
 
 bool TubeSet::hitsChain(const std::vector<Point2>& points, const std::vector<double>& times,
@@ -297,7 +312,7 @@ bool TubeSet::hitsChain(const std::vector<Point2>& points, const std::vector<dou
   });
   for (std::size_t k = 0; k < n; ++k) {
     for (const std::uint32_t id : near) {
-      if (touches(tubes_[id], points[k], times[k], points[k + 1], times[k + 1], r + margins[k]))
+      if (touches(id, points[k], times[k], points[k + 1], times[k + 1], r + margins[k]))
         return true;
     }
   }

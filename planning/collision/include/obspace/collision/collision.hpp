@@ -17,6 +17,7 @@
 #include <ompl/base/StateSpace.h>
 #include <ompl/base/StateValidityChecker.h>
 
+#include <obspace/collision/detail/box_grid.hpp>
 #include <obspace/obstacle_space/space.hpp>
 
 namespace obspace::planning {
@@ -51,14 +52,14 @@ class BroadPhase {
 /// segment touches it when the segment's distance to the part is at most the radius (a true
 /// disc, not a polygon; the distance is 0 where they cross). Each part keeps its axis-aligned box
 /// for a quick reject. This is exact, and a segment among 20 obstacles takes 146 ns against 9.5 us
-/// with an FCL hull per call (docs/performance.md); the 3-D space-time layer (spacetime.hpp) uses
-/// FCL shapes.
+/// with an FCL hull per call (docs/performance.md); the space-time layer (tubes.hpp) has exact
+/// geometry of its own.
 ///
-/// Broad phase: the parts' boxes are binned once into a uniform grid (about one part per cell,
-/// cells no smaller than the median part), so a query visits only the cells its inflated box
-/// covers and tests each part there once (in the cell holding the lower-left corner of the two
-/// boxes' overlap). A query whose box covers more cells than there are parts scans every box
-/// instead. Either way the parts tested are exactly those whose boxes meet the query's, so the
+/// Broad phase (detail/box_grid.hpp): the parts' boxes are binned once into a uniform grid (about
+/// one part per cell, cells no smaller than the median part), so a query visits only the cells its
+/// inflated box covers and tests each part there once (in the cell holding the lower-left corner of
+/// the two boxes' overlap). A query whose box covers more cells than there are parts scans every
+/// box instead. Either way the parts tested are exactly those whose boxes meet the query's, so the
 /// answers are those of a scan over all parts.
 ///
 /// const methods are thread-safe (no mutable state).
@@ -83,23 +84,10 @@ class ObstacleField {
   std::size_t memoryBytes() const;
 
  private:
-  struct Box {
-    double x0, y0, x1, y1;
-  };
-  void buildGrid();
-  /// The grid cell column / row of x / y, clamped to the grid.
-  int column(double x) const;
-  int row(double y) const;
-  bool partTouches(std::size_t k, const Box& query, const Point2& a, const Point2& b,
-                   double r) const;
+  bool partTouches(std::size_t k, const Point2& a, const Point2& b, double r) const;
   double radius_;
   std::vector<ConvexPolygon> polygons_;
-  std::vector<Box> boxes_;  // per polygon, not inflated
-  // Uniform grid over the boxes' extent: cell (i, j) lists the parts whose boxes meet it, in
-  // cell_parts_[cell_start_[c] .. cell_start_[c + 1]), c = j * columns_ + i.
-  double grid_x0_ = 0.0, grid_y0_ = 0.0, cell_ = 1.0;
-  int columns_ = 0, rows_ = 0;
-  std::vector<std::uint32_t> cell_start_, cell_parts_;
+  detail::BoxGrid grid_;  // over the polygons' boxes
 };
 
 /// What the OMPL checkers and validators of a field share: the field they query, swappable

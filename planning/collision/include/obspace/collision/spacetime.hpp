@@ -84,6 +84,9 @@ class SpaceTimeField {
   /// Number of tubes (tubes.hpp): one per matched part pair and slice interval, one per static
   /// part.
   std::size_t shapeCount() const { return tubes_.size(); }
+  /// Bytes the field holds: its copies of the obstacles' spaces, the part matches and the tube
+  /// index (TubeSet::memoryBytes), allocator overhead aside.
+  std::size_t memoryBytes() const;
 
  private:
   double radius_, time_scale_, horizon_;

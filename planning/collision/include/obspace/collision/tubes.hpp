@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <vector>
 
+#include <obspace/collision/detail/box_grid.hpp>
 #include <obspace/obstacle_space/polygon.hpp>
 
 namespace obspace::planning {
@@ -42,10 +43,13 @@ bool segmentTouchesTube(const TubeSpec& tube, const Point2& pa, double ta, const
                         double tb, double r);
 
 /// Tubes indexed for space-time queries: each moving tube's planar box and time span, in uniform
-/// time buckets over [0, horizon] (times outside fall in the end buckets); static tubes in a list
-/// of their own. A query visits the buckets its time span covers, tests each tube once (in the
-/// bucket where the common time starts) by box, then exactly (segmentTouchesTube's geometry).
-/// Built once; const methods are thread-safe (no mutable state).
+/// time buckets over [0, horizon] (times outside fall in the end buckets), and within
+/// each bucket a uniform planar grid over the boxes (detail/box_grid.hpp); static tubes in a grid
+/// of their own. A query visits the buckets its time span covers and the cells its planar box
+/// covers, tests each tube once (in the bucket where the common time starts, the cell where the
+/// boxes' overlap starts) by box and time, then exactly (segmentTouchesTube's geometry). The tubes
+/// tested are exactly those whose box and time span meet the query's, so the answers are those of
+/// a scan over every tube. Built once; const methods are thread-safe (no mutable state).
 class TubeSet {
  public:
   /// horizon [s] > 0; buckets >= 1. Throws InvalidInput for a tube with t1 <= t0 or empty
@@ -60,27 +64,34 @@ class TubeSet {
   bool hitsChain(const std::vector<Point2>& points, const std::vector<double>& times,
                  const std::vector<double>& margins, double r) const;
   std::size_t size() const { return tubes_.size(); }
+  /// Bytes the set holds: vertices, tubes, boxes and grids (allocator overhead aside).
+  std::size_t memoryBytes() const;
 
  private:
   struct Tube {
     std::uint32_t a, na, b, nb;  // vertex ranges in vertices_
     std::uint32_t bucket0;       // the bucket of t0 (moving tubes)
     double t0, t1;
-    Point2 lo, hi;  // planar box of a and b
+    detail::Box box;  // the planar box of a and b
   };
-  bool touches(const Tube& tube, const Point2& pa, double ta, const Point2& pb, double tb,
+  bool touches(std::uint32_t id, const Point2& pa, double ta, const Point2& pb, double tb,
                double r) const;
   /// Calls visit(id) for each tube whose box meets [lo, hi] and whose time span meets [ta, tb],
   /// each once, until it returns true (then true).
   template <class Visit>
   bool anyNear(const Point2& lo, const Point2& hi, double ta, double tb, Visit&& visit) const;
+  /// The bucket whose half-open time span [k w, (k + 1) w) holds t, clamped to the buckets.
   std::size_t bucketOf(double t) const;
+  /// The bucket whose span (k w, (k + 1) w] holds t, clamped. A tube is in buckets bucketOf(t0)
+  /// to bucketBelow(t1) (a slice time on a boundary adds no bucket) and a query visits
+  /// bucketBelow(ta) to bucketOf(tb): every common time lies in a bucket both visit.
+  std::size_t bucketBelow(double t) const;
 
   std::vector<Point2> vertices_;
   std::vector<Tube> tubes_;
-  std::vector<std::uint32_t> fixed_;                 // static tubes
-  std::vector<std::vector<std::uint32_t>> buckets_;  // moving tubes by time bucket
-  double width_;                                     // of a bucket [s]
+  detail::BoxGrid fixed_;                 // static tubes
+  std::vector<detail::BoxGrid> buckets_;  // moving tubes by time bucket
+  double width_;                          // of a bucket [s]
 };
 
 }  // namespace obspace::planning
