@@ -36,7 +36,7 @@ def medians():
 
 
 def panel(out, x0, title, ylabel, series, lo, hi, target=None):
-    PW, PH, L, T = 420, 300, 62, 60
+    PW, PH, L, T = 420, 300, 62, 80
     xs = [20, 200, 2000, 20000]
     lx = lambda n: x0 + L + (math.log10(n) - math.log10(xs[0])) / 3.0 * (PW - L - 20)
     ly = lambda v: T + PH - (math.log10(v) - math.log10(lo)) / (math.log10(hi) - math.log10(lo)) * PH
@@ -84,7 +84,7 @@ def render():
     if not absolute:
         sys.exit(f"growth_plot: no growth/* medians in {SOURCE}")
     values = [v for _, _, _, p in absolute.values() for _, v in p]
-    W, H = 2 * 420 + 30, 60 + 300 + 50 + 20 * ((len(absolute) + 1) // 2) + 30
+    W, H = 2 * 420 + 30, 80 + 300 + 50 + 20 * ((len(absolute) + 1) // 2) + 30
     out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" '
            f'font-family="sans-serif" font-size="12">',
            f'<rect width="{W}" height="{H}" fill="white"/>',
@@ -97,7 +97,7 @@ def render():
     rel = [v for _, _, _, p in relative.values() for _, v in p]
     panel(out, 440, "time per check over its time at 20 obstacles", "slowdown (log scale)",
           relative, 0.5, max(10.0, 10 ** math.ceil(math.log10(max(rel)))), target=3.0)
-    y = 60 + 300 + 60
+    y = 80 + 300 + 60
     for k, (label, colour, dashed, _) in enumerate(absolute.values()):
         x, yy = 72 + (k % 2) * 420, y + (k // 2) * 20
         dash = ' stroke-dasharray="6 4"' if dashed else ""
