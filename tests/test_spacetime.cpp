@@ -206,6 +206,63 @@ TEST(Flight, LossOfSeparationMatchesGeometry) {
   EXPECT_TRUE(hit.loss);
 }
 
+// Bodies only near the ego (FlightConfig::activation) fly the flight of every body present all
+// along, bit for bit: random standing, crossing and fast obstacles (faster than Box2D's largest
+// translation a step, so their bodies lag their tracks and a body created at the track's position
+// instead of where Box2D would have put it would touch, or miss, elsewhere).
+TEST(Flight, BodiesOnlyNearTheEgoFlyTheSameFlight) {
+  std::mt19937_64 rng(24);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const std::vector<Waypoint> plan =
+      timeAtSpeed({Point2(0, 0), Point2(100, 20), Point2(200, 0)}, 10.0);
+  FlightConfig lazy;
+  lazy.separation = 2.0;
+  lazy.acceleration = 20.0;
+  FlightConfig all = lazy;
+  all.activation = 0.0;
+  int losses = 0, fast_losses = 0;
+  for (int episode = 0; episode < 60; ++episode) {
+    std::vector<ObstacleTrack> tracks;
+    for (int k = 0; k < 40; ++k) {
+      ObstacleTrack tr;
+      const double x = 220.0 * u(rng), y = x < 100 ? 0.2 * x : 40.0 - 0.2 * x;  // the path's
+      const int kind = k % 3;
+      if (kind == 0) {  // standing near the path
+        tr.positions = {Point2(x, y + 60.0 * (u(rng) - 0.5))};
+      } else {  // crossing: slowly, or jumping 60-250 m a second (3-12 m a step)
+        tr.dt = 1.0;
+        const double speed = kind == 1 ? 2.0 + 6.0 * u(rng) : 60.0 + 190.0 * u(rng);
+        const double a = 2.0 * std::numbers::pi * u(rng);
+        Point2 at(x, y + 60.0 * (u(rng) - 0.5));
+        for (int s = 0; s <= 30; ++s) {
+          tr.positions.push_back(at);
+          at += speed * Point2(std::cos(a + 0.3 * s), std::sin(a + 0.3 * s));
+        }
+      }
+      tracks.push_back(tr);
+    }
+    const FlightResult a = flyEpisode(plan, tracks, lazy);
+    const FlightResult b = flyEpisode(plan, tracks, all);
+    ASSERT_EQ(a.loss, b.loss) << episode;
+    ASSERT_EQ(a.min_distance, b.min_distance) << episode;
+    ASSERT_EQ(a.max_tracking_error, b.max_tracking_error) << episode;
+    ASSERT_EQ(a.reached, b.reached) << episode;
+    ASSERT_EQ(a.duration, b.duration) << episode;
+    ASSERT_EQ(a.length, b.length) << episode;
+    losses += a.loss;
+    // A loss that only a fast obstacle caused: the same flight without the standing and slow ones.
+    std::vector<ObstacleTrack> fast;
+    for (std::size_t k = 2; k < tracks.size(); k += 3)
+      fast.push_back(tracks[k]);
+    const FlightResult fa = flyEpisode(plan, fast, lazy), fb = flyEpisode(plan, fast, all);
+    ASSERT_EQ(fa.loss, fb.loss) << episode;
+    fast_losses += fa.loss;
+  }
+  EXPECT_GT(losses, 0);  // both answers occur
+  EXPECT_LT(losses, 60);
+  EXPECT_GT(fast_losses, 0);
+}
+
 }  // namespace
 }  // namespace obspace::planning
 

@@ -34,6 +34,107 @@ class Touches final : public b2ContactListener {
   int count = 0;
 };
 
+// The obstacles of one flight in the Box2D world, each a kinematic body steered onto its true
+// track every step. A body exists only while it is within `activation` units of the ego (kept
+// until twice as far): elsewhere its centre is integrated by the float operations of Box2D's
+// island solver for a lone kinematic body (b2Island::Solve: translation clamped to
+// b2_maxTranslation, c += h v), so a body created later sits exactly where it would have been
+// and every contact, touch and position is the one of a world holding every body all along.
+// Why safe: each body moves at most b2_maxTranslation (2 units) a step, so an obstacle at more
+// than `activation` units needs more than (activation - 1) / 4 steps to touch the ego's 1-unit
+// disc; a body created before that has its broad-phase pair in time (a pair is found the step
+// its fixture is created and whenever boxes come to overlap).
+class FlightObstacles {
+ public:
+  FlightObstacles(b2World& world, const std::vector<ObstacleTrack>& tracks, const Point2& origin,
+                  double unit, double activation)
+      : world_(world), tracks_(tracks), origin_(origin), unit_(unit), activation_(activation) {
+    for (const ObstacleTrack& track : tracks) {
+      if (track.positions.empty())
+        throw InvalidInput("flight: obstacle track without positions");
+      if (!(track.dt > 0.0) || !std::isfinite(track.dt))
+        throw InvalidInput("flight: obstacle track with a time step that is not positive");
+      centres_.push_back(toB2(track.at(0.0)));
+    }
+    bodies_.assign(tracks.size(), nullptr);
+    velocities_.assign(tracks.size(), b2Vec2(0.0f, 0.0f));
+    if (activation_ <= 0.0) {
+      for (std::size_t k = 0; k < tracks.size(); ++k)
+        create(k);
+    }
+  }
+
+  /// Creates the bodies within activation range of the ego's centre (Box2D units) and removes
+  /// those beyond twice that.
+  void activate(const b2Vec2& ego) {
+    if (activation_ <= 0.0)
+      return;
+    const double near = activation_ * activation_, far = 4.0 * near;
+    for (std::size_t k = 0; k < bodies_.size(); ++k) {
+      const b2Vec2 d = centres_[k] - ego;
+      const double d2 = static_cast<double>(d.x) * d.x + static_cast<double>(d.y) * d.y;
+      if (bodies_[k] == nullptr && d2 < near) {
+        create(k);
+      } else if (bodies_[k] != nullptr && d2 > far) {
+        world_.DestroyBody(bodies_[k]);
+        bodies_[k] = nullptr;
+      }
+    }
+  }
+
+  /// Sets each body's velocity to reach its track's position at time `next` in one step.
+  void steer(double next, double step) {
+    for (std::size_t k = 0; k < bodies_.size(); ++k) {
+      const Point2 now = Point2(centres_[k].x, centres_[k].y) * unit_ + origin_;
+      const Point2 v = (tracks_[k].at(next) - now) / step;
+      velocities_[k] = b2Vec2(static_cast<float>(v.x() / unit_), static_cast<float>(v.y() / unit_));
+      if (bodies_[k] != nullptr)
+        bodies_[k]->SetLinearVelocity(velocities_[k]);
+    }
+  }
+
+  /// After world.Step(h): the centres, read from the bodies or integrated as Box2D would.
+  void advance(float h) {
+    for (std::size_t k = 0; k < bodies_.size(); ++k) {
+      if (bodies_[k] != nullptr) {
+        centres_[k] = bodies_[k]->GetPosition();
+        continue;
+      }
+      b2Vec2 v = velocities_[k];
+      const b2Vec2 translation = h * v;
+      if (b2Dot(translation, translation) > b2_maxTranslationSquared)
+        v *= b2_maxTranslation / translation.Length();
+      centres_[k] += h * v;
+    }
+  }
+
+ private:
+  /// A world position in Box2D's frame (relative to the origin, in units).
+  b2Vec2 toB2(const Point2& p) const {
+    return b2Vec2(static_cast<float>((p.x() - origin_.x()) / unit_),
+                  static_cast<float>((p.y() - origin_.y()) / unit_));
+  }
+  void create(std::size_t k) {
+    b2BodyDef def;
+    def.type = b2_kinematicBody;
+    def.allowSleep = false;
+    def.position = centres_[k];
+    def.linearVelocity = velocities_[k];
+    b2Body* body = world_.CreateBody(&def);
+    b2CircleShape point;
+    point.m_radius = 1e-3f;  // the obstacle's true position, as a tiny disc
+    body->CreateFixture(&point, 0.0f);
+    bodies_[k] = body;
+  }
+
+  b2World& world_;
+  const std::vector<ObstacleTrack>& tracks_;
+  Point2 origin_;
+  double unit_, activation_;
+  std::vector<b2Vec2> centres_, velocities_;
+  std::vector<b2Body*> bodies_;
+};
+
 }  // namespace
 
 Point2 planPosition(const std::vector<Waypoint>& plan, double t) {
@@ -189,22 +290,7 @@ FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<Obs
   ego_fixture.density = 1.0f;
   ego->CreateFixture(&ego_fixture);
 
-  std::vector<b2Body*> bodies;
-  for (const ObstacleTrack& track : tracks) {
-    if (track.positions.empty())
-      throw InvalidInput("flight: obstacle track without positions");
-    if (!(track.dt > 0.0) || !std::isfinite(track.dt))
-      throw InvalidInput("flight: obstacle track with a time step that is not positive");
-    b2BodyDef def;
-    def.type = b2_kinematicBody;
-    def.allowSleep = false;
-    def.position = toB2(track.at(0.0) - origin);
-    b2Body* body = world.CreateBody(&def);
-    b2CircleShape point;
-    point.m_radius = 1e-3f;  // the obstacle's true position, as a tiny disc
-    body->CreateFixture(&point, 0.0f);
-    bodies.push_back(body);
-  }
+  FlightObstacles obstacles(world, tracks, origin, unit, c.activation);
 
   const double end = plan.back().t + c.settle;
   FlightResult r;
@@ -231,6 +317,7 @@ FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<Obs
       r.max_tracking_error = std::max(r.max_tracking_error, (ref - p).norm());
     for (const ObstacleTrack& track : tracks)
       r.min_distance = std::min(r.min_distance, (track.at(t) - p).norm());
+    obstacles.activate(ego->GetPosition());
     if (touches.count > 0)
       r.loss = true;
     if ((t >= plan.back().t && (p - plan.back().p).norm() <= c.goal_tolerance) || t >= end) {
@@ -269,13 +356,9 @@ FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<Obs
         a *= c.acceleration / a.norm();
       ego->ApplyForceToCenter(toB2(mass * a), true);
     }
-    for (std::size_t k = 0; k < tracks.size(); ++k) {
-      const Point2 next = tracks[k].at(t + c.step);
-      const Point2 now =
-          Point2(bodies[k]->GetPosition().x, bodies[k]->GetPosition().y) * unit + origin;
-      bodies[k]->SetLinearVelocity(toB2((next - now) / c.step));
-    }
+    obstacles.steer(t + c.step, c.step);
     world.Step(static_cast<float>(c.step), 8, 3);
+    obstacles.advance(static_cast<float>(c.step));
     t += c.step;
   }
   r.duration = t;

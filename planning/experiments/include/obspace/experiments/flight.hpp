@@ -91,6 +91,13 @@ struct FlightConfig {
   double step = 0.05;         ///< [s] simulation step
   double goal_tolerance = 1.0;
   double settle = 30.0;  ///< [s] flown after the plan ends at most, to reach the goal
+  /// [separations] An obstacle has a Box2D body only while its true position is within this
+  /// distance of the ego (and keeps it until twice as far); elsewhere its body's motion is
+  /// integrated with Box2D's own float operations, so the flight is bit for bit the one with every
+  /// body present all along (docs/scale.md). The default leaves three steps at Box2D's largest
+  /// translation (2 separations a step for each body) before any contact. <= 0: every obstacle
+  /// has a body all flight.
+  double activation = 16.0;
 };
 
 /// One obstacle's true motion in one episode: positions at times 0, dt, 2 dt, ... [m]; a single
