@@ -1,5 +1,5 @@
 // Traffic scenes (traffic.hpp): reproducible, valid, and conflict-rich by construction; the
-// sweep's summary over scenes.
+// sweep's summary over scenes. Airspace scenes (airspace.hpp): reproducible and valid.
 
 #include <gtest/gtest.h>
 
@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include <obspace/experiments/airspace.hpp>
 #include <obspace/experiments/scene.hpp>
 #include <obspace/experiments/traffic.hpp>
 #include <obspace/obstacle_space/error.hpp>
@@ -43,6 +44,38 @@ TEST(Traffic, ScenesAreReproducibleAndValid) {
   const Scene f = parseScene(makeTrafficScene(fw, 3).yaml, "traffic fw 3");
   EXPECT_TRUE(f.fixedWing());
   EXPECT_EQ(f.obstacles.front().instance, s.obstacles.front().instance);  // same traffic
+}
+
+// The airspace generator: the same text for the same number, a valid scene of standing sensor
+// obstacles spread over the area and clear of the start and goal, its config checked.
+TEST(Airspace, ScenesAreReproducibleValidAndSpread) {
+  AirspaceConfig c;
+  c.obstacles = 400;
+  const std::string a = makeAirspaceScene(c, 2);
+  EXPECT_EQ(a, makeAirspaceScene(c, 2));
+  EXPECT_NE(a, makeAirspaceScene(c, 3));
+  Scene s = parseScene(a, "airspace 2");
+  EXPECT_NO_THROW(buildSceneObstacles(s));
+  EXPECT_EQ(s.name, "airspace_400_2");
+  ASSERT_EQ(s.obstacles.size(), 400u);
+  EXPECT_TRUE(s.fixedWing());
+  EXPECT_FALSE(s.moving());
+  EXPECT_EQ(s.planner, "RRTConnect");
+  EXPECT_EQ(s.plan_iterations, c.iterations);
+  int quadrant[4] = {0, 0, 0, 0};
+  for (const SceneObstacle& o : s.obstacles) {
+    EXPECT_EQ(o.family, "sensor");
+    EXPECT_GE((o.position - s.start).norm(), 500.0);
+    EXPECT_GE((o.position - s.goal).norm(), 500.0);
+    EXPECT_LE(o.position.cwiseAbs().maxCoeff(), 4900.0);
+    ++quadrant[(o.position.x() > 0) + 2 * (o.position.y() > 0)];
+  }
+  for (int q : quadrant)  // uniform: about 100 a quadrant
+    EXPECT_GT(q, 60);
+  c.obstacles = 0;
+  EXPECT_THROW(makeAirspaceScene(c, 1), InvalidInput);
+  c.obstacles = 10;
+  EXPECT_THROW(makeAirspaceScene(c, 0), InvalidInput);
 }
 
 // Every obstacle's predicted mean (fresh draws, world frame) passes the crossing point at the

@@ -1,8 +1,10 @@
-// obspace scene: writes a generated scene file (today: traffic scenes, planning/traffic.hpp).
+// obspace scene: writes a generated scene file: traffic scenes (planning/traffic.hpp) and airspace
+// scenes (planning/airspace.hpp).
 
 #include <iostream>
 #include <memory>
 
+#include <obspace/experiments/airspace.hpp>
 #include <obspace/experiments/traffic.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
@@ -35,17 +37,34 @@ void addTrafficOptions(CLI::App& app, planning::TrafficConfig& c) {
 
 namespace {
 
+void addAirspaceOptions(CLI::App& app, planning::AirspaceConfig& c) {
+  app.add_option("--obstacles", c.obstacles, "airspace: sensor-family obstacles (1-100000)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--airspace-iterations", c.iterations, "airspace: RRTConnect iterations per run")
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1000000000}));
+  app.add_option("--airspace-repetitions", c.repetitions, "airspace: planning runs per method")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--airspace-episodes", c.episodes, "airspace: flights per solved plan")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10000000));
+}
+
 struct SceneArgs {
   planning::TrafficConfig traffic;
-  bool is_traffic = false;
+  planning::AirspaceConfig airspace;
+  bool is_traffic = false, is_airspace = false;
   std::uint64_t number = 1;
   std::string out = "-";
 };
 
 int runScene(const SceneArgs& a) {
-  if (!a.is_traffic)
-    throw InvalidInput("scene: say which generator (--traffic)");
-  writeText(a.out, planning::makeTrafficScene(a.traffic, a.number).yaml);
+  if (a.is_traffic == a.is_airspace)
+    throw InvalidInput("scene: say which generator (--traffic or --airspace)");
+  writeText(a.out, a.is_traffic ? planning::makeTrafficScene(a.traffic, a.number).yaml
+                                : planning::makeAirspaceScene(a.airspace, a.number));
   return 0;
 }
 
@@ -54,15 +73,21 @@ int runScene(const SceneArgs& a) {
 Subcommand addScene(CLI::App& parent, const Context&) {
   auto a = std::make_shared<SceneArgs>();
   CLI::App* sub = parent.add_subcommand(
-      "scene", "write a generated scene file: --traffic, conflict-rich moving traffic");
+      "scene",
+      "write a generated scene file: --traffic, conflict-rich moving traffic; --airspace, "
+      "thousands of small obstacles");
   sub->add_flag("--traffic", a->is_traffic,
                 "traffic scene: aircraft and departures crossing the ego's corridor near its time "
                 "there (docs/planning.md, \"Traffic scenes\")");
+  sub->add_flag("--airspace", a->is_airspace,
+                "airspace scene: thousands of small standing obstacles in 10 km x 10 km "
+                "(docs/scale.md, \"Airspace scenes\")");
   sub->add_option("--number", a->number, "the generator's scene number (>= 1; its seed)")
       ->capture_default_str()
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1000000000}));
   sub->add_option("--out", a->out, "scene file to write ('-': stdout)")->capture_default_str();
   addTrafficOptions(*sub, a->traffic);
+  addAirspaceOptions(*sub, a->airspace);
   return {sub, [a] { return runScene(*a); }};
 }
 

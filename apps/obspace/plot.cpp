@@ -323,13 +323,47 @@ void titlePage(cairo_t* cr, const char* title) {
   cairo_show_text(cr, title);
 }
 
+// Scenes with more obstacles than this draw, in full, only the spaces and true tracks near a
+// row's planned paths; the rest are faded to a light density layer (docs/scale.md).
+constexpr std::size_t kDenseObstacles = 300;
+
+// Per obstacle of the row: whether any of its spaces comes within `reach` [m] of one of the row's
+// planned paths (by its bounding box's distance to the path's segments).
+std::vector<bool> nearPaths(const planning::MethodResult& row, double reach) {
+  std::vector<bool> near(row.spaces.size(), false);
+  for (std::size_t i = 0; i < row.spaces.size(); ++i) {
+    for (const ObstacleSpace& space : row.spaces[i].spaces) {
+      for (const ConvexPolygon& part : space.parts()) {
+        Point2 lo = part.vertices()[0], hi = lo;
+        for (const Point2& q : part.vertices())
+          lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+        const Point2 c = 0.5 * (lo + hi);
+        const double grow = reach + 0.5 * (hi - lo).norm();
+        for (const auto& path : row.paths) {
+          for (std::size_t k = 0; k + 1 < path.size() && !near[i]; ++k) {
+            const Point2 a = path[k].p, e = path[k + 1].p - a;
+            const double t = e.squaredNorm() > 0.0
+                                 ? std::clamp((c - a).dot(e) / e.squaredNorm(), 0.0, 1.0)
+                                 : 0.0;
+            near[i] = (a + t * e - c).norm() <= grow;
+          }
+        }
+      }
+    }
+  }
+  return near;
+}
+
 void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
   const planning::Scene& s = r.scene;
+  const bool dense = s.obstacles.size() > kDenseObstacles;
+  const double reach = 0.05 * std::max(s.x1 - s.x0, s.y1 - s.y0);  // "near" in a dense scene
   char head[512];
   std::snprintf(head, sizeof head,
-                "%s: alpha %.2f, %s, %s %s; grey: true obstacle tracks of %zu flights",
+                "%s: alpha %.2f, %s, %s %s; grey: true obstacle tracks of %zu flights%s",
                 s.name.c_str(), s.alpha, r.moving ? "space-time" : "planar", s.planner.c_str(),
-                planning::budgetText(s).c_str(), r.example_tracks.size());
+                planning::budgetText(s).c_str(), r.example_tracks.size(),
+                dense ? " near the paths; faded: spaces farther than 5% of the world" : "");
   titlePage(cr, head);
   const double w = s.x1 - s.x0, h = s.y1 - s.y0;
   const double scale =
@@ -344,11 +378,16 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
     v.y0 -= 0.5 * ((kPanelH - 2.0 * kPanelMargin) / scale - h);
     cairo_save(cr);
     worldBox(cr, v, s);
+    const std::vector<bool> near =
+        dense ? nearPaths(row, reach) : std::vector<bool>(row.spaces.size(), true);
     // True tracks of a few episodes.
     cairo_set_source_rgba(cr, 0.2, 0.2, 0.2, 0.35);
     cairo_set_line_width(cr, 0.8);
     for (const auto& episode : r.example_tracks) {
-      for (const planning::ObstacleTrack& tr : episode) {
+      for (std::size_t i = 0; i < episode.size(); ++i) {
+        const planning::ObstacleTrack& tr = episode[i];
+        if (i < near.size() && !near[i])
+          continue;
         if (tr.positions.size() == 1) {
           cairo_arc(cr, v.px(tr.positions[0].x()), v.py(tr.positions[0].y()), 1.5, 0,
                     2 * std::numbers::pi);
@@ -361,14 +400,24 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
         cairo_stroke(cr);
       }
     }
-    // Obstacle spaces: every slice, later slices darker.
-    for (const planning::MovingObstacle& o : row.spaces) {
+    // Obstacle spaces: every slice, later slices darker; in a dense scene those far from the
+    // paths only as a light fill.
+    for (std::size_t i = 0; i < row.spaces.size(); ++i) {
+      const planning::MovingObstacle& o = row.spaces[i];
       const std::size_t n = o.spaces.size();
       const std::size_t stride = std::max<std::size_t>(1, (n + 7) / 8);  // at most 8 slices drawn
       for (std::size_t k = 0; k < n; k += stride) {
         const double shade = n == 1 ? 1.0 : 0.25 + 0.75 * static_cast<double>(k) / (n - 1);
         for (const ConvexPolygon& part : o.spaces[k].parts()) {
           polygonPath(cr, v, part);
+          if (!near[i]) {  // a light fill, at least a dot of a pixel
+            cairo_set_source_rgba(cr, 0.55, 0.55, 0.55, 0.35);
+            cairo_fill(cr);
+            const Point2 at = part.centroid();
+            cairo_arc(cr, v.px(at.x()), v.py(at.y()), 0.7, 0, 2 * std::numbers::pi);
+            cairo_fill(cr);
+            continue;
+          }
           cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.03 + 0.07 * shade);
           cairo_fill_preserve(cr);
           cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.25 + 0.6 * shade);

@@ -1,6 +1,7 @@
 # obspace::experiments: planning scenes (yaml-cpp), Box2D flights, the scene runner, and training
 # sets built from the families with the expert. Everything above it; what the apps use.
 obspace_add_library(experiments SOURCES
+  src/airspace.cpp
   src/dataset.cpp
   src/flight.cpp
   src/planners.cpp

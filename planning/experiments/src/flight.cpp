@@ -34,6 +34,94 @@ class Touches final : public b2ContactListener {
   int count = 0;
 };
 
+// Standing obstacles' true positions in a uniform grid: the exact nearest distance from a point
+// and the candidates within a reach, without a scan over every obstacle.
+class PointGrid {
+ public:
+  PointGrid() = default;
+  PointGrid(std::vector<Point2> points, std::vector<std::size_t> ids, double cell)
+      : points_(std::move(points)), ids_(std::move(ids)), cell_(cell) {
+    if (points_.empty())
+      return;
+    lo_ = hi_ = points_.front();
+    for (const Point2& q : points_)
+      lo_ = lo_.cwiseMin(q), hi_ = hi_.cwiseMax(q);
+    columns_ = static_cast<long>(std::floor((hi_.x() - lo_.x()) / cell_)) + 1;
+    rows_ = static_cast<long>(std::floor((hi_.y() - lo_.y()) / cell_)) + 1;
+    std::vector<std::uint32_t> count(static_cast<std::size_t>(columns_ * rows_) + 1, 0);
+    for (const Point2& q : points_)
+      ++count[cellOf(q) + 1];
+    for (std::size_t c = 1; c < count.size(); ++c)
+      count[c] += count[c - 1];
+    start_ = count;
+    order_.resize(points_.size());
+    for (std::size_t k = 0; k < points_.size(); ++k)
+      order_[count[cellOf(points_[k])]++] = static_cast<std::uint32_t>(k);
+  }
+
+  /// min over the points of |q - p| (infinity without points): rings of cells about p's cell
+  /// until the next ring lies farther than the best found.
+  double nearest(const Point2& p) const {
+    double best = std::numeric_limits<double>::infinity();
+    if (points_.empty())
+      return best;
+    const long ci = static_cast<long>(std::floor((p.x() - lo_.x()) / cell_));
+    const long cj = static_cast<long>(std::floor((p.y() - lo_.y()) / cell_));
+    const long last = std::max({std::abs(ci), std::abs(ci - columns_), std::abs(cj),
+                                std::abs(cj - rows_)});  // a ring beyond every cell
+    for (long ring = 0; ring <= last; ++ring) {
+      if (static_cast<double>(ring - 1) * cell_ >= best)
+        break;  // every point of this ring and beyond is at least (ring - 1) cells away
+      for (long j = cj - ring; j <= cj + ring; ++j) {
+        for (long i = ci - ring; i <= ci + ring; ++i) {
+          if (std::max(std::abs(i - ci), std::abs(j - cj)) != ring)
+            continue;  // inside: an earlier ring
+          visitCell(i, j, [&](std::size_t k) { best = std::min(best, (points_[k] - p).norm()); });
+        }
+      }
+    }
+    return best;
+  }
+
+  /// Calls visit(id) for every point within reach of p (and some a cell farther).
+  template <class Visit>
+  void within(const Point2& p, double reach, Visit&& visit) const {
+    if (points_.empty())
+      return;
+    const long i0 = static_cast<long>(std::floor((p.x() - reach - lo_.x()) / cell_));
+    const long i1 = static_cast<long>(std::floor((p.x() + reach - lo_.x()) / cell_));
+    const long j0 = static_cast<long>(std::floor((p.y() - reach - lo_.y()) / cell_));
+    const long j1 = static_cast<long>(std::floor((p.y() + reach - lo_.y()) / cell_));
+    for (long j = std::max(j0, 0L); j <= std::min(j1, rows_ - 1); ++j)
+      for (long i = std::max(i0, 0L); i <= std::min(i1, columns_ - 1); ++i)
+        visitCell(i, j, [&](std::size_t k) { visit(ids_[k]); });
+  }
+
+ private:
+  std::size_t cellOf(const Point2& q) const {
+    const long i =
+        std::clamp(static_cast<long>(std::floor((q.x() - lo_.x()) / cell_)), 0L, columns_ - 1);
+    const long j =
+        std::clamp(static_cast<long>(std::floor((q.y() - lo_.y()) / cell_)), 0L, rows_ - 1);
+    return static_cast<std::size_t>(j * columns_ + i);
+  }
+  template <class Visit>
+  void visitCell(long i, long j, Visit&& visit) const {
+    if (i < 0 || j < 0 || i >= columns_ || j >= rows_)
+      return;
+    const auto c = static_cast<std::size_t>(j * columns_ + i);
+    for (std::uint32_t n = start_[c]; n < start_[c + 1]; ++n)
+      visit(order_[n]);
+  }
+
+  std::vector<Point2> points_;
+  std::vector<std::size_t> ids_;  // the tracks the points are
+  double cell_ = 1.0;
+  Point2 lo_{0.0, 0.0}, hi_{0.0, 0.0};
+  long columns_ = 0, rows_ = 0;
+  std::vector<std::uint32_t> start_, order_;
+};
+
 // The obstacles of one flight in the Box2D world, each a kinematic body steered onto its true
 // track every step. A body exists only while it is within `activation` units of the ego (kept
 // until twice as far): elsewhere its centre is integrated by the float operations of Box2D's
@@ -44,24 +132,50 @@ class Touches final : public b2ContactListener {
 // than `activation` units needs more than (activation - 1) / 4 steps to touch the ego's 1-unit
 // disc; a body created before that has its broad-phase pair in time (a pair is found the step
 // its fixture is created and whenever boxes come to overlap).
+//
+// A standing obstacle's centre reaches a fixed point within a step or two (the steering velocity
+// only undoes the float rounding of its position); from then on it is frozen: neither steered nor
+// integrated (its body, if any, keeps the velocity that leaves it in place), and found near the
+// ego through a grid of the standing positions. The nearest distance to the standing obstacles
+// comes from the same grid. So a step costs the moving obstacles and those near the ego.
 class FlightObstacles {
  public:
   FlightObstacles(b2World& world, const std::vector<ObstacleTrack>& tracks, const Point2& origin,
                   double unit, double activation)
       : world_(world), tracks_(tracks), origin_(origin), unit_(unit), activation_(activation) {
-    for (const ObstacleTrack& track : tracks) {
+    std::vector<Point2> standing;
+    std::vector<std::size_t> ids;
+    for (std::size_t k = 0; k < tracks.size(); ++k) {
+      const ObstacleTrack& track = tracks[k];
       if (track.positions.empty())
         throw InvalidInput("flight: obstacle track without positions");
       if (!(track.dt > 0.0) || !std::isfinite(track.dt))
         throw InvalidInput("flight: obstacle track with a time step that is not positive");
       centres_.push_back(toB2(track.at(0.0)));
+      loose_.push_back(k);
+      if (track.positions.size() == 1) {
+        standing.push_back(track.positions.front());
+        ids.push_back(k);
+      } else {
+        moving_.push_back(k);
+      }
     }
+    standing_ = PointGrid(std::move(standing), std::move(ids), unit * std::max(activation_, 1.0));
     bodies_.assign(tracks.size(), nullptr);
     velocities_.assign(tracks.size(), b2Vec2(0.0f, 0.0f));
+    frozen_.assign(tracks.size(), false);
     if (activation_ <= 0.0) {
       for (std::size_t k = 0; k < tracks.size(); ++k)
         create(k);
     }
+  }
+
+  /// [m] The least distance from p to an obstacle's true position at time t.
+  double nearest(double t, const Point2& p) const {
+    double best = standing_.nearest(p);
+    for (const std::size_t k : moving_)
+      best = std::min(best, (tracks_[k].at(t) - p).norm());
+    return best;
   }
 
   /// Creates the bodies within activation range of the ego's centre (Box2D units) and removes
@@ -70,21 +184,41 @@ class FlightObstacles {
     if (activation_ <= 0.0)
       return;
     const double near = activation_ * activation_, far = 4.0 * near;
-    for (std::size_t k = 0; k < bodies_.size(); ++k) {
+    auto d2 = [&](std::size_t k) {
       const b2Vec2 d = centres_[k] - ego;
-      const double d2 = static_cast<double>(d.x) * d.x + static_cast<double>(d.y) * d.y;
-      if (bodies_[k] == nullptr && d2 < near) {
-        create(k);
-      } else if (bodies_[k] != nullptr && d2 > far) {
+      return static_cast<double>(d.x) * d.x + static_cast<double>(d.y) * d.y;
+    };
+    std::vector<std::size_t> fresh;
+    for (const std::size_t k : loose_) {
+      if (bodies_[k] == nullptr && d2(k) < near)
+        fresh.push_back(k);
+    }
+    // Frozen standing obstacles near the ego: their true positions lie within a thousandth of a
+    // unit of their centres, so a reach of one unit more finds every centre within range.
+    const Point2 at = Point2(ego.x, ego.y) * unit_ + origin_;
+    standing_.within(at, (activation_ + 1.0) * unit_, [&](std::size_t k) {
+      if (frozen_[k] && bodies_[k] == nullptr && d2(k) < near)
+        fresh.push_back(k);
+    });
+    for (std::size_t n = 0; n < active_.size();) {
+      const std::size_t k = active_[n];
+      if (d2(k) > far) {
         world_.DestroyBody(bodies_[k]);
         bodies_[k] = nullptr;
+        active_[n] = active_.back();
+        active_.pop_back();
+      } else {
+        ++n;
       }
     }
+    std::sort(fresh.begin(), fresh.end());  // created in obstacle order, as a full scan would
+    for (const std::size_t k : fresh)
+      create(k);
   }
 
-  /// Sets each body's velocity to reach its track's position at time `next` in one step.
+  /// Sets each unfrozen body's velocity to reach its track's position at time `next` in one step.
   void steer(double next, double step) {
-    for (std::size_t k = 0; k < bodies_.size(); ++k) {
+    for (const std::size_t k : loose_) {
       const Point2 now = Point2(centres_[k].x, centres_[k].y) * unit_ + origin_;
       const Point2 v = (tracks_[k].at(next) - now) / step;
       velocities_[k] = b2Vec2(static_cast<float>(v.x() / unit_), static_cast<float>(v.y() / unit_));
@@ -93,18 +227,29 @@ class FlightObstacles {
     }
   }
 
-  /// After world.Step(h): the centres, read from the bodies or integrated as Box2D would.
+  /// After world.Step(h): the unfrozen centres, read from the bodies or integrated as Box2D
+  /// would; a standing obstacle whose centre did not move is frozen.
   void advance(float h) {
-    for (std::size_t k = 0; k < bodies_.size(); ++k) {
+    for (std::size_t n = 0; n < loose_.size();) {
+      const std::size_t k = loose_[n];
+      const b2Vec2 before = centres_[k];
       if (bodies_[k] != nullptr) {
         centres_[k] = bodies_[k]->GetPosition();
-        continue;
+      } else {
+        b2Vec2 v = velocities_[k];
+        const b2Vec2 translation = h * v;
+        if (b2Dot(translation, translation) > b2_maxTranslationSquared)
+          v *= b2_maxTranslation / translation.Length();
+        centres_[k] += h * v;
       }
-      b2Vec2 v = velocities_[k];
-      const b2Vec2 translation = h * v;
-      if (b2Dot(translation, translation) > b2_maxTranslationSquared)
-        v *= b2_maxTranslation / translation.Length();
-      centres_[k] += h * v;
+      if (tracks_[k].positions.size() == 1 && centres_[k].x == before.x &&
+          centres_[k].y == before.y) {
+        frozen_[k] = true;  // the same velocity again leaves it here: a fixed point
+        loose_[n] = loose_.back();
+        loose_.pop_back();
+      } else {
+        ++n;
+      }
     }
   }
 
@@ -125,6 +270,7 @@ class FlightObstacles {
     point.m_radius = 1e-3f;  // the obstacle's true position, as a tiny disc
     body->CreateFixture(&point, 0.0f);
     bodies_[k] = body;
+    active_.push_back(k);
   }
 
   b2World& world_;
@@ -133,6 +279,11 @@ class FlightObstacles {
   double unit_, activation_;
   std::vector<b2Vec2> centres_, velocities_;
   std::vector<b2Body*> bodies_;
+  std::vector<bool> frozen_;
+  std::vector<std::size_t> loose_;   // not frozen: steered and integrated every step
+  std::vector<std::size_t> moving_;  // tracks of more than one position
+  std::vector<std::size_t> active_;  // with a body
+  PointGrid standing_;               // tracks of one position
 };
 
 }  // namespace
@@ -315,8 +466,7 @@ FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<Obs
     const auto [ref, ref_v] = reference(plan, t);
     if (t <= plan.back().t)
       r.max_tracking_error = std::max(r.max_tracking_error, (ref - p).norm());
-    for (const ObstacleTrack& track : tracks)
-      r.min_distance = std::min(r.min_distance, (track.at(t) - p).norm());
+    r.min_distance = std::min(r.min_distance, obstacles.nearest(t, p));
     obstacles.activate(ego->GetPosition());
     if (touches.count > 0)
       r.loss = true;

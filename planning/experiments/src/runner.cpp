@@ -255,6 +255,20 @@ std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& ben
   return records;
 }
 
+double spacesBytes(const std::vector<PlacedObstacle>& obstacles, std::size_t slices,
+                   std::size_t methods, bool risky) {
+  // Per obstacle and slice: its visible samples (two doubles a point), and per method row (a risk
+  // scene has two) a space of up to 2 KiB in three copies: the row's, the runner's and the
+  // collision field's (its tubes and grids; docs/scale.md measures what they take).
+  double samples = 0.0, spaces = 0.0;
+  for (const PlacedObstacle& o : obstacles) {
+    const double n = o.instance->moving() ? static_cast<double>(slices) : 1.0;
+    samples += 16.0 * o.spec.visible * n;
+    spaces += n;
+  }
+  return samples + static_cast<double>(methods) * (risky ? 2.0 : 1.0) * spaces * 3.0 * 2048.0;
+}
+
 }  // namespace
 
 PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
@@ -270,6 +284,8 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
   report.scene = scene;
   report.moving = scene.moving();
   report.times = report.moving ? scene.sliceTimes() : std::vector<double>{0.0};
+  requireMemory(spacesBytes(obstacles, report.times.size(), opt.methods.size(), scene.risk > 0.0),
+                scene.path + ": visible samples, obstacle spaces and collision fields");
   report.visible = drawVisible(obstacles, report.times, opt.seed);
   const bool risky = scene.risk > 0.0;
   std::vector<std::vector<MovingObstacle>> spaces;
@@ -279,8 +295,8 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
       rows = riskRows(scene, opt.methods[m], generators, m, obstacles, report.visible, report.times,
                       opt.seed);
     } else {
-      rows.push_back(
-          buildSpaces(opt.methods[m], generators, m, report.visible, report.times, scene.alpha));
+      rows.push_back(buildSpaces(opt.methods[m], generators, m, report.visible, report.times,
+                                 scene.alpha, opt.threads));
     }
     for (MethodResult& row : rows) {
       row.generator = opt.methods[m];
@@ -513,14 +529,14 @@ const Generator& GeneratorSet::at(std::size_t m, std::size_t i) const {
 
 MethodResult buildSpaces(const std::string& method, const GeneratorSet& generators, std::size_t m,
                          const std::vector<std::vector<PointMatrix>>& visible,
-                         const std::vector<double>& times, double alpha) {
+                         const std::vector<double>& times, double alpha, int threads) {
   MethodResult row;
   row.method = method;
   row.min_distance = std::numeric_limits<double>::infinity();
-  double area = 0.0;
-  int count = 0;
-  for (std::size_t i = 0; i < visible.size(); ++i) {
-    MovingObstacle mo;
+  row.spaces.resize(visible.size());
+  parallelFor(static_cast<int>(visible.size()), resolveThreads(threads), [&](int job) {
+    const auto i = static_cast<std::size_t>(job);
+    MovingObstacle& mo = row.spaces[i];
     for (std::size_t k = 0; k < visible[i].size(); ++k) {
       try {
         mo.spaces.push_back(generators.at(m, i).generateSpace(Samples(visible[i][k]), alpha));
@@ -534,10 +550,15 @@ MethodResult buildSpaces(const std::string& method, const GeneratorSet& generato
       if (scale != 1.0)
         mo.spaces.back() = mo.spaces.back().scaled(scale);
       mo.times.push_back(times[k]);
-      area += mo.spaces.back().area();
+    }
+  });
+  double area = 0.0;  // in obstacle and slice order, whatever the threads
+  int count = 0;
+  for (const MovingObstacle& mo : row.spaces) {
+    for (const ObstacleSpace& space : mo.spaces) {
+      area += space.area();
       ++count;
     }
-    row.spaces.push_back(std::move(mo));
   }
   row.space_area_mean = area / std::max(count, 1);
   return row;

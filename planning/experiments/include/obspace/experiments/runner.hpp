@@ -182,10 +182,11 @@ std::optional<std::vector<Waypoint>> planOnce(const Scene& scene,
                                               const std::vector<MovingObstacle>& spaces,
                                               std::uint64_t seed);
 
-/// Method m's obstacle spaces: row.spaces (per obstacle, per slice) and row.space_area_mean.
+/// Method m's obstacle spaces: row.spaces (per obstacle, per slice) and row.space_area_mean, the
+/// obstacles spread over `threads` worker threads (0: all cores; any count gives the same row).
 MethodResult buildSpaces(const std::string& method, const GeneratorSet& generators, std::size_t m,
                          const std::vector<std::vector<PointMatrix>>& visible,
-                         const std::vector<double>& times, double alpha);
+                         const std::vector<double>& times, double alpha, int threads = 1);
 
 /// True motions of every obstacle for each flight episode (the same for every method and plan),
 /// from the streams "plan/truth" (seed, obstacle): [episode][obstacle].
