@@ -34,8 +34,9 @@ install(TARGETS obspace RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(OBSPACE_BUILD_BENCHMARKS)
   find_package(benchmark QUIET CONFIG)
   obspace_require(benchmark_FOUND libbenchmark-dev)
-  add_executable(obspace_bench bench/bench_main.cpp bench/bench_planning.cpp)
+  add_executable(obspace_bench bench/bench_main.cpp bench/bench_planning.cpp
+                               bench/bench_flight.cpp)
   target_link_libraries(obspace_bench PRIVATE obspace::learned obspace::collision
-                                              obspace_test_support benchmark::benchmark
-                                              obspace_warnings)
+                                              obspace::experiments obspace_test_support
+                                              benchmark::benchmark obspace_warnings)
 endif()

@@ -39,13 +39,18 @@ class Touches final : public b2ContactListener {
 class PointGrid {
  public:
   PointGrid() = default;
-  PointGrid(std::vector<Point2> points, std::vector<std::size_t> ids, double cell)
-      : points_(std::move(points)), ids_(std::move(ids)), cell_(cell) {
+  /// Cells of at least min_cell [m], and about one point each.
+  PointGrid(std::vector<Point2> points, std::vector<std::size_t> ids, double min_cell)
+      : points_(std::move(points)), ids_(std::move(ids)) {
     if (points_.empty())
       return;
     lo_ = hi_ = points_.front();
     for (const Point2& q : points_)
       lo_ = lo_.cwiseMin(q), hi_ = hi_.cwiseMax(q);
+    const Point2 span = hi_ - lo_;
+    cell_ =
+        std::max({min_cell, std::sqrt(span.x() * span.y() / static_cast<double>(points_.size())),
+                  std::max(span.x(), span.y()) / 4096.0, 1e-9});
     columns_ = static_cast<long>(std::floor((hi_.x() - lo_.x()) / cell_)) + 1;
     rows_ = static_cast<long>(std::floor((hi_.y() - lo_.y()) / cell_)) + 1;
     std::vector<std::uint32_t> count(static_cast<std::size_t>(columns_ * rows_) + 1, 0);
