@@ -67,7 +67,7 @@ TEST(Airspace, ScenesAreReproducibleValidAndSpread) {
     EXPECT_EQ(o.family, "sensor");
     EXPECT_GE((o.position - s.start).norm(), 500.0);
     EXPECT_GE((o.position - s.goal).norm(), 500.0);
-    EXPECT_LE(o.position.cwiseAbs().maxCoeff(), 4900.0);
+    EXPECT_LE(o.position.cwiseAbs().maxCoeff(), 5000.0);
     ++quadrant[(o.position.x() > 0) + 2 * (o.position.y() > 0)];
   }
   for (int q : quadrant)  // uniform: about 100 a quadrant

@@ -363,7 +363,7 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
                 "%s: alpha %.2f, %s, %s %s; grey: true obstacle tracks of %zu flights%s",
                 s.name.c_str(), s.alpha, r.moving ? "space-time" : "planar", s.planner.c_str(),
                 planning::budgetText(s).c_str(), r.example_tracks.size(),
-                dense ? " near a path; faded: farther than 5% of the world" : "");
+                dense ? " near a path; faded: far from every path" : "");
   titlePage(cr, head);
   const double w = s.x1 - s.x0, h = s.y1 - s.y0;
   const double scale =

@@ -13,7 +13,7 @@ namespace {
 
 // The airspace (docs/scale.md, "Airspace scenes").
 constexpr double kWorld = 5000.0;                     // m: x and y in [-kWorld, kWorld]
-constexpr double kMargin = 100.0;                     // m: obstacles at least this inside
+constexpr double kMargin = 0.0;  // m: obstacles up to the edge (no free border to fly along)
 constexpr double kStartX = -4500.0, kGoalX = 4500.0;  // m, at y = 0
 constexpr double kClear = 500.0;                      // m: no obstacle this near start or goal
 
@@ -33,7 +33,7 @@ std::string header(const AirspaceConfig& c, std::uint64_t scene) {
     << "  model: fixed_wing\n"
     << "  speed: 30            # m/s: top speed\n"
     << "  min_speed: 20        # m/s\n"
-    << "  turn_radius: 100     # m: at top speed\n"
+    << "  turn_radius: 50      # m: at top speed\n"
     << "  separation: 10       # m\n"
     << "  acceleration: 6      # m/s^2\n"
     << "  goal_tolerance: 40   # m\n"
