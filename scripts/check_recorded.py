@@ -10,7 +10,8 @@ recorded_results; docs/architecture.md, "Provenance").
 - Every certificate names the identity of the generator it was made for.
 - A file listed in scripts/pending_results.json (not yet regenerated, with the reason) is
   reported, not checked; a listed file that carries a provenance is a problem (drop its entry).
-- The tables and numbers of README.md and docs/ equal their JSON (scripts/doc_tables.py --check).
+- The tables and numbers of README.md and docs/ equal their JSON (scripts/doc_tables.py --check),
+  and docs/img/growth.svg is the picture of bench_growth.json (scripts/growth_plot.py --check).
 
 Usage: check_recorded.py   (exit 1 with one line per problem)
 """
@@ -107,6 +108,11 @@ def main():
         problems += [line for line in r.stderr.splitlines() if "differs" in line or "Error" in line]
         if not any("differs" in line for line in r.stderr.splitlines()):
             problems.append("doc_tables.py --check failed: " + r.stderr.strip()[-500:])
+    # Pictures drawn from recorded JSON: the growth plot is that of bench_growth.json.
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "growth_plot.py"), "--check"],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        problems.append(r.stderr.strip()[-300:] or "growth_plot.py --check failed")
     for line in problems:
         print("check_recorded: " + line, file=sys.stderr)
     for entry in pending:
