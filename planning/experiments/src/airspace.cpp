@@ -12,8 +12,8 @@ namespace obspace::planning {
 namespace {
 
 // The airspace (docs/scale.md, "Airspace scenes").
-constexpr double kWorld = 5000.0;                     // m: x and y in [-kWorld, kWorld]
-constexpr double kMargin = 0.0;  // m: obstacles up to the edge (no free border to fly along)
+constexpr double kWorld = 5000.0;  // m: x and y in [-kWorld, kWorld]
+constexpr double kMargin = 0.0;    // m: obstacles up to the edge (no free border to fly along)
 constexpr double kStartX = -4500.0, kGoalX = 4500.0;  // m, at y = 0
 constexpr double kClear = 500.0;                      // m: no obstacle this near start or goal
 
