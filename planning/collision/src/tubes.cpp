@@ -237,14 +237,14 @@ std::size_t TubeSet::memoryBytes() const {
 }
 
 std::size_t TubeSet::bucketOf(double t) const {
-  const double k = std::floor(t / width_);
-  if (!(k > 0.0))
-    return 0;  // also NaN
-  return std::min(buckets_.size() - 1, static_cast<std::size_t>(std::min(k, 1e18)));
+  return clampBucket(std::floor(t / width_));
 }
 
 std::size_t TubeSet::bucketBelow(double t) const {
-  const double k = std::ceil(t / width_) - 1.0;
+  return clampBucket(std::ceil(t / width_) - 1.0);
+}
+
+std::size_t TubeSet::clampBucket(double k) const {
   if (!(k > 0.0))
     return 0;  // also NaN
   return std::min(buckets_.size() - 1, static_cast<std::size_t>(std::min(k, 1e18)));

@@ -1,3 +1,4 @@
+#include <obspace/collision/detail/box_grid.hpp>
 #include <obspace/experiments/flight.hpp>
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/scenarios/certify.hpp>
@@ -34,99 +35,6 @@ class Touches final : public b2ContactListener {
   int count = 0;
 };
 
-// Standing obstacles' true positions in a uniform grid: the exact nearest distance from a point
-// and the candidates within a reach, without a scan over every obstacle.
-class PointGrid {
- public:
-  PointGrid() = default;
-  /// Cells of at least min_cell [m], and about one point each.
-  PointGrid(std::vector<Point2> points, std::vector<std::size_t> ids, double min_cell)
-      : points_(std::move(points)), ids_(std::move(ids)) {
-    if (points_.empty())
-      return;
-    lo_ = hi_ = points_.front();
-    for (const Point2& q : points_)
-      lo_ = lo_.cwiseMin(q), hi_ = hi_.cwiseMax(q);
-    const Point2 span = hi_ - lo_;
-    cell_ =
-        std::max({min_cell, std::sqrt(span.x() * span.y() / static_cast<double>(points_.size())),
-                  std::max(span.x(), span.y()) / 4096.0, 1e-9});
-    columns_ = static_cast<long>(std::floor((hi_.x() - lo_.x()) / cell_)) + 1;
-    rows_ = static_cast<long>(std::floor((hi_.y() - lo_.y()) / cell_)) + 1;
-    std::vector<std::uint32_t> count(static_cast<std::size_t>(columns_ * rows_) + 1, 0);
-    for (const Point2& q : points_)
-      ++count[cellOf(q) + 1];
-    for (std::size_t c = 1; c < count.size(); ++c)
-      count[c] += count[c - 1];
-    start_ = count;
-    order_.resize(points_.size());
-    for (std::size_t k = 0; k < points_.size(); ++k)
-      order_[count[cellOf(points_[k])]++] = static_cast<std::uint32_t>(k);
-  }
-
-  /// min over the points of |q - p| (infinity without points): rings of cells about p's cell
-  /// until the next ring lies farther than the best found.
-  double nearest(const Point2& p) const {
-    double best = std::numeric_limits<double>::infinity();
-    if (points_.empty())
-      return best;
-    const long ci = static_cast<long>(std::floor((p.x() - lo_.x()) / cell_));
-    const long cj = static_cast<long>(std::floor((p.y() - lo_.y()) / cell_));
-    const long last = std::max({std::abs(ci), std::abs(ci - columns_), std::abs(cj),
-                                std::abs(cj - rows_)});  // a ring beyond every cell
-    for (long ring = 0; ring <= last; ++ring) {
-      if (static_cast<double>(ring - 1) * cell_ >= best)
-        break;  // every point of this ring and beyond is at least (ring - 1) cells away
-      for (long j = cj - ring; j <= cj + ring; ++j) {
-        for (long i = ci - ring; i <= ci + ring; ++i) {
-          if (std::max(std::abs(i - ci), std::abs(j - cj)) != ring)
-            continue;  // inside: an earlier ring
-          visitCell(i, j, [&](std::size_t k) { best = std::min(best, (points_[k] - p).norm()); });
-        }
-      }
-    }
-    return best;
-  }
-
-  /// Calls visit(id) for every point within reach of p (and some a cell farther).
-  template <class Visit>
-  void within(const Point2& p, double reach, Visit&& visit) const {
-    if (points_.empty())
-      return;
-    const long i0 = static_cast<long>(std::floor((p.x() - reach - lo_.x()) / cell_));
-    const long i1 = static_cast<long>(std::floor((p.x() + reach - lo_.x()) / cell_));
-    const long j0 = static_cast<long>(std::floor((p.y() - reach - lo_.y()) / cell_));
-    const long j1 = static_cast<long>(std::floor((p.y() + reach - lo_.y()) / cell_));
-    for (long j = std::max(j0, 0L); j <= std::min(j1, rows_ - 1); ++j)
-      for (long i = std::max(i0, 0L); i <= std::min(i1, columns_ - 1); ++i)
-        visitCell(i, j, [&](std::size_t k) { visit(ids_[k]); });
-  }
-
- private:
-  std::size_t cellOf(const Point2& q) const {
-    const long i =
-        std::clamp(static_cast<long>(std::floor((q.x() - lo_.x()) / cell_)), 0L, columns_ - 1);
-    const long j =
-        std::clamp(static_cast<long>(std::floor((q.y() - lo_.y()) / cell_)), 0L, rows_ - 1);
-    return static_cast<std::size_t>(j * columns_ + i);
-  }
-  template <class Visit>
-  void visitCell(long i, long j, Visit&& visit) const {
-    if (i < 0 || j < 0 || i >= columns_ || j >= rows_)
-      return;
-    const auto c = static_cast<std::size_t>(j * columns_ + i);
-    for (std::uint32_t n = start_[c]; n < start_[c + 1]; ++n)
-      visit(order_[n]);
-  }
-
-  std::vector<Point2> points_;
-  std::vector<std::size_t> ids_;  // the tracks the points are
-  double cell_ = 1.0;
-  Point2 lo_{0.0, 0.0}, hi_{0.0, 0.0};
-  long columns_ = 0, rows_ = 0;
-  std::vector<std::uint32_t> start_, order_;
-};
-
 // The obstacles of one flight in the Box2D world, each a kinematic body steered onto its true
 // track every step. A body exists only while it is within `activation` units of the ego (kept
 // until twice as far): elsewhere its centre is integrated by the float operations of Box2D's
@@ -148,8 +56,7 @@ class FlightObstacles {
   FlightObstacles(b2World& world, const std::vector<ObstacleTrack>& tracks, const Point2& origin,
                   double unit, double activation)
       : world_(world), tracks_(tracks), origin_(origin), unit_(unit), activation_(activation) {
-    std::vector<Point2> standing;
-    std::vector<std::size_t> ids;
+    std::vector<detail::BoxGrid::Item> standing;  // points: zero-size boxes over all time
     for (std::size_t k = 0; k < tracks.size(); ++k) {
       const ObstacleTrack& track = tracks[k];
       if (track.positions.empty())
@@ -159,13 +66,14 @@ class FlightObstacles {
       centres_.push_back(toB2(track.at(0.0)));
       loose_.push_back(k);
       if (track.positions.size() == 1) {
-        standing.push_back(track.positions.front());
-        ids.push_back(k);
+        const Point2& q = track.positions.front();
+        standing.push_back({{q.x(), q.y(), q.x(), q.y()}});
+        standing.back().id = static_cast<std::uint32_t>(k);
       } else {
         moving_.push_back(k);
       }
     }
-    standing_ = PointGrid(std::move(standing), std::move(ids), unit * std::max(activation_, 1.0));
+    standing_ = detail::BoxGrid(standing);
     bodies_.assign(tracks.size(), nullptr);
     velocities_.assign(tracks.size(), b2Vec2(0.0f, 0.0f));
     frozen_.assign(tracks.size(), false);
@@ -177,7 +85,8 @@ class FlightObstacles {
 
   /// [m] The least distance from p to an obstacle's true position at time t.
   double nearest(double t, const Point2& p) const {
-    double best = standing_.nearest(p);
+    double best = standing_.nearest(
+        p.x(), p.y(), [&](std::uint32_t k) { return (tracks_[k].positions.front() - p).norm(); });
     for (const std::size_t k : moving_)
       best = std::min(best, (tracks_[k].at(t) - p).norm());
     return best;
@@ -201,10 +110,13 @@ class FlightObstacles {
     // Frozen standing obstacles near the ego: their true positions lie within a thousandth of a
     // unit of their centres, so a reach of one unit more finds every centre within range.
     const Point2 at = Point2(ego.x, ego.y) * unit_ + origin_;
-    standing_.within(at, (activation_ + 1.0) * unit_, [&](std::size_t k) {
-      if (frozen_[k] && bodies_[k] == nullptr && d2(k) < near)
-        fresh.push_back(k);
-    });
+    const double reach = (activation_ + 1.0) * unit_;
+    standing_.any({at.x() - reach, at.y() - reach, at.x() + reach, at.y() + reach},
+                  [&](std::uint32_t k) {
+                    if (frozen_[k] && bodies_[k] == nullptr && d2(k) < near)
+                      fresh.push_back(k);
+                    return false;
+                  });
     for (std::size_t n = 0; n < active_.size();) {
       const std::size_t k = active_[n];
       if (d2(k) > far) {
@@ -288,7 +200,7 @@ class FlightObstacles {
   std::vector<std::size_t> loose_;   // not frozen: steered and integrated every step
   std::vector<std::size_t> moving_;  // tracks of more than one position
   std::vector<std::size_t> active_;  // with a body
-  PointGrid standing_;               // tracks of one position
+  detail::BoxGrid standing_;         // tracks of one position
 };
 
 }  // namespace

@@ -86,6 +86,8 @@ class TubeSet {
   /// to bucketBelow(t1) (a slice time on a boundary adds no bucket) and a query visits
   /// bucketBelow(ta) to bucketOf(tb): every common time lies in a bucket both visit.
   std::size_t bucketBelow(double t) const;
+  /// Bucket index k clamped to the buckets (NaN: 0).
+  std::size_t clampBucket(double k) const;
 
   std::vector<Point2> vertices_;
   std::vector<Tube> tubes_;

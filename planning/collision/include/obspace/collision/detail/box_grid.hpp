@@ -1,10 +1,11 @@
 #pragma once
 /// \file
-/// Internal (included by collision.hpp and tubes.hpp for their members; not an API to build on).
+/// Internal (included by collision.hpp and tubes.hpp for their members, and by the flights of
+/// obstacle_space's experiments; not an API to build on).
 ///
 /// A static uniform grid over axis-aligned planar boxes, each with a time span: the broad phase of
 /// ObstacleField (its parts, over all time) and of TubeSet (its static tubes, and the moving tubes
-/// of each time bucket).
+/// of each time bucket), and a flight's index of its standing obstacles (points: zero-size boxes).
 ///
 /// Built once over a set of items. Cells are about one item each and no smaller than the median
 /// item, at most 4n a side. Each cell's list holds a copy of its items' boxes and time spans in
@@ -71,6 +72,40 @@ class BoxGrid {
   template <class Visit>
   bool any(const Box& query, Visit&& visit) const {
     return any(query, 0.0, 0.0, visit);
+  }
+
+  /// The least distance(id) over the items (infinity without items), where distance(id) is at
+  /// least the distance from (x, y) to the item's box: rings of cells about the point's cell,
+  /// until the next ring lies farther than the best found (an item first met in ring r lies at
+  /// least r - 1 cells away; an item met in several cells is measured again, which changes no
+  /// minimum).
+  template <class Distance>
+  double nearest(double x, double y, Distance&& distance) const {
+    double best = std::numeric_limits<double>::infinity();
+    if (size_ == 0)
+      return best;
+    auto unclamped = [this](double v, double origin) {  // the cell of the lattice, unclamped
+      return static_cast<long>(std::clamp(std::floor((v - origin) / cell_), -1e9, 1e9));
+    };
+    const long ci = unclamped(x, x0_), cj = unclamped(y, y0_);
+    // The rings that meet the grid: from the nearest cell's to the farthest cell's.
+    const long first = std::max({0L, -ci, ci - (columns_ - 1), -cj, cj - (rows_ - 1)});
+    const long last = std::max(
+        {std::abs(ci), std::abs(ci - (columns_ - 1)), std::abs(cj), std::abs(cj - (rows_ - 1))});
+    for (long ring = first; ring <= last; ++ring) {
+      if (static_cast<double>(ring - 1) * cell_ >= best)
+        break;
+      for (long j = std::max(cj - ring, 0L); j <= std::min(cj + ring, rows_ - 1L); ++j) {
+        for (long i = std::max(ci - ring, 0L); i <= std::min(ci + ring, columns_ - 1L); ++i) {
+          if (std::max(std::abs(i - ci), std::abs(j - cj)) != ring)
+            continue;  // an earlier ring
+          const std::size_t c = static_cast<std::size_t>(j) * columns_ + i;
+          for (std::uint32_t n = cell_start_[c]; n < cell_start_[c + 1]; ++n)
+            best = std::min(best, static_cast<double>(distance(entries_[n].id)));
+        }
+      }
+    }
+    return best;
   }
 
   std::size_t size() const { return size_; }
