@@ -284,10 +284,10 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
   report.scene = scene;
   report.moving = scene.moving();
   report.times = report.moving ? scene.sliceTimes() : std::vector<double>{0.0};
-  requireMemory(spacesBytes(obstacles, report.times.size(), opt.methods.size(), scene.risk > 0.0),
+  const bool risky = scene.risk > 0.0;
+  requireMemory(spacesBytes(obstacles, report.times.size(), opt.methods.size(), risky),
                 scene.path + ": visible samples, obstacle spaces and collision fields");
   report.visible = drawVisible(obstacles, report.times, opt.seed);
-  const bool risky = scene.risk > 0.0;
   std::vector<std::vector<MovingObstacle>> spaces;
   for (std::size_t m = 0; m < opt.methods.size(); ++m) {
     std::vector<MethodResult> rows;
