@@ -32,6 +32,7 @@ struct PlanArgs {
   std::string planner;                          ///< --planner: overrides the scene's
   std::uint64_t iterations = 0;                 ///< --iterations: overrides the scene's budget
   double seconds = 0.0;                         ///< --time: overrides the scene's budget
+  bool closed_loop = false;  ///< --closed-loop: the default sensor when the scene has none
 };
 
 // The planner budget as the JSON says it: {"iterations": N} or {"seconds": S}.
@@ -76,6 +77,24 @@ nlohmann::json rowJson(const planning::MethodResult& m, const Identity& identity
       {"min_distance_m", valueOrNull(flown, m.min_distance)},
       {"max_tracking_error_m", valueOrNull(flown, m.max_tracking_error)},
       {"space_area_mean_m2", m.space_area_mean}};
+  if (m.closed_loop) {  // a closed-loop scene's row (other scenes' JSON is as before)
+    j["flown_arrival_mean"] =
+        valueOrNull(flown || m.flown_arrival_mean > 0.0, m.flown_arrival_mean);
+    if (m.method.ends_with("+cl")) {
+      j["replans_mean"] = m.replans_mean;
+      j["adopted_mean"] = m.adopted_mean;
+      j["triggered_replans"] = m.triggered;
+      j["stuck_ticks"] = m.stuck;
+      j["refused_predictions"] = m.refused;
+      j["untracked_flights"] = m.untracked;
+      j["replan_ms_p50"] = m.replan_ms_p50;
+      j["replan_ms_p99"] = m.replan_ms_p99;
+      j["replan_ms_max"] = m.replan_ms_max;
+      j["replan_ms"] = m.replan_ms;
+      j["coverage"] = valueOrNull(m.coverage_checked > 0, m.coverage);
+      j["coverage_slices"] = m.coverage_checked;
+    }
+  }
   if (!m.allocation.empty()) {  // a risk scene's row (other scenes' JSON is as before)
     j["allocation"] = m.allocation;
     j["levels"] = m.levels;
@@ -124,11 +143,61 @@ nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args,
                       {"seed", args.options.seed},
                       {"rows", rows},
                       {"provenance", prov}};
+  if (r.scene.closedLoop()) {  // a closed-loop scene (other scenes' JSON is as before)
+    const planning::SensorConfig& c = *r.scene.sensor;
+    const planning::ReplanConfig& p = r.scene.replan;
+    j["closed_loop"] = {
+        {"sensor", {{"range_m", c.range}, {"rate_hz", c.rate}, {"noise_m", c.noise}}},
+        {"replan",
+         {{"period_s", p.period},
+          {"iterations", p.iterations},
+          {"particles", p.particles},
+          {"window_s", p.window}}}};
+  }
   if (r.scene.risk > 0.0) {  // a risk scene (other scenes' JSON is as before)
     j["risk"] = r.scene.risk;
     j["track_certificates"] = args.track_certificates;
   }
   return j;
+}
+
+// Open loop against closed loop, per method: flown arrival, losses, replans and their latency.
+std::string closedLoopMarkdown(const planning::PlanReport& r) {
+  std::ostringstream s;
+  char buf[512];
+  s << "\nClosed loop: flown arrival (until within the goal tolerance) and losses per flight; "
+       "replan latency is wall clock on this machine.\n\n"
+    << "| method | flown arrival [s] | vs open loop | losses/flights | LOS 95% upper | "
+       "replans/flight | adopted/flight | triggered | stuck | replan ms p50 / p99 / max | "
+       "coverage |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const planning::MethodResult& m : r.rows) {
+    const bool closed = m.method.ends_with("+cl");
+    const planning::MethodResult* open = nullptr;
+    for (const planning::MethodResult& o : r.rows) {
+      if (closed && o.method + "+cl" == m.method)
+        open = &o;
+    }
+    const double ratio = open && open->flown_arrival_mean > 0.0
+                             ? m.flown_arrival_mean / open->flown_arrival_mean
+                             : 0.0;
+    std::snprintf(
+        buf, sizeof buf, "| %s | %.1f | %s | %llu/%llu | %.4f | %s | %s | %s | %s | %s | %s |\n",
+        m.method.c_str(), m.flown_arrival_mean,
+        ratio > 0.0 ? (std::to_string(ratio).substr(0, 5) + "x").c_str() : "-",
+        static_cast<unsigned long long>(m.losses), static_cast<unsigned long long>(m.flights),
+        m.los_upper95, closed ? std::to_string(m.replans_mean).substr(0, 5).c_str() : "-",
+        closed ? std::to_string(m.adopted_mean).substr(0, 5).c_str() : "-",
+        closed ? std::to_string(m.triggered).c_str() : "-",
+        closed ? std::to_string(m.stuck).c_str() : "-",
+        closed ? (std::to_string(std::lround(m.replan_ms_p50)) + " / " +
+                  std::to_string(std::lround(m.replan_ms_p99)) + " / " +
+                  std::to_string(std::lround(m.replan_ms_max)))
+                     .c_str()
+               : "-",
+        closed && m.coverage_checked > 0 ? std::to_string(m.coverage).substr(0, 5).c_str() : "-");
+    s << buf;
+  }
+  return s.str();
 }
 
 std::string reportMarkdown(const planning::PlanReport& r, const nlohmann::json& prov) {
@@ -200,6 +269,8 @@ std::string reportMarkdown(const planning::PlanReport& r, const nlohmann::json& 
       reasons += buf;
     }
   }
+  if (r.scene.closedLoop())
+    s << closedLoopMarkdown(r);
   if (!reasons.empty())
     s << "\n" << reasons;
   s << "\n_" << provenanceFooter(prov) << "_\n";
@@ -214,6 +285,11 @@ int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
     planning::applyTrackCertificate(scene, planning::loadTrackCertificate(cert));
   if (args.risk > 0.0)
     scene.risk = args.risk;
+  if (args.closed_loop && !scene.closedLoop()) {
+    scene.sensor = planning::SensorConfig{};
+    if (const std::string error = planning::closedLoopMismatch(scene); !error.empty())
+      throw InvalidInput("--closed-loop: " + error);
+  }
   if (!args.planner.empty()) {
     if (const std::string error = planning::unknownPlannerMessage(args.planner); !error.empty())
       throw InvalidInput("--planner: " + error);
@@ -294,6 +370,10 @@ Subcommand addPlan(CLI::App& parent, const Context& context) {
                   "with levels a_i, sum of (1 - a_i) <= D, uniform and allocated (rows METHOD and "
                   "METHOD+alloc)")
       ->check(CLI::Range(1e-9, 0.999999));
+  sub->add_flag("--closed-loop", a->closed_loop,
+                "also fly every plan closed loop (rows METHOD+cl): observe, predict and replan "
+                "in flight; the scene's sensor and replan keys, or their defaults "
+                "(docs/planning.md, \"Closed loop\")");
   sub->add_option("--repetitions", o.repetitions, "planning runs per method (0: the scene's)")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -129,6 +130,76 @@ nlohmann::json positionsAt(const std::vector<std::vector<planning::Waypoint>>& p
   return frames;
 }
 
+// A closed-loop row's recorded flight at each frame: the spaces of the latest tick (regenerated
+// then), the rest of the plan in force, and the latest tick's observations.
+void closedLoopFrames(const planning::PlanReport& r, const planning::MethodResult& row,
+                      const std::vector<double>& times, const PixelMap& map, nlohmann::json& out) {
+  const planning::Scene& s = r.scene;
+  const std::string open_method = row.method.substr(0, row.method.size() - 3);
+  std::vector<planning::Waypoint> plan;  // the open-loop plan the flight started from
+  for (const planning::MethodResult& o : r.rows) {
+    if (o.method == open_method && !o.paths.empty())
+      plan = o.paths.front();
+  }
+  std::vector<std::unique_ptr<planning::SpaceTimeField>> fields(row.closed_record.size());
+  nlohmann::json spaces = nlohmann::json::array(), plans = nlohmann::json::array(),
+                 observed = nlohmann::json::array(), future = nlohmann::json::array();
+  std::size_t k = 0, with_spaces = 0;
+  for (const double t : times) {
+    for (; k < row.closed_record.size() && row.closed_record[k].t <= t + 1e-9; ++k) {
+      const planning::ClosedLoopTick& tick = row.closed_record[k];
+      if (!tick.spaces.empty()) {
+        fields[k] = std::make_unique<planning::SpaceTimeField>(tick.spaces, s.separation, s.speed,
+                                                               std::max(s.horizon - tick.t, 1e-3));
+        with_spaces = k + 1;
+      }
+      if (!tick.adopted.empty())
+        plan = tick.adopted;
+    }
+    const planning::ClosedLoopTick* last = k > 0 ? &row.closed_record[k - 1] : nullptr;
+    if (with_spaces > 0) {
+      const planning::ClosedLoopTick& tick = row.closed_record[with_spaces - 1];
+      const double local = std::clamp(t - tick.t, 0.0, fields[with_spaces - 1]->horizon());
+      spaces.push_back(spacePath(fields[with_spaces - 1]->crossSections(local), map));
+      std::vector<ObstacleSpace> ahead;  // the predicted slices still to come
+      for (const planning::MovingObstacle& o : tick.spaces) {
+        for (std::size_t j = 0; j < o.times.size(); ++j) {
+          if (o.times[j] > local && o.spaces.size() > 1)
+            ahead.push_back(o.spaces[j]);
+        }
+      }
+      future.push_back(spacePath(ahead, map));
+    } else {
+      spaces.push_back("");
+      future.push_back("");
+    }
+    std::string points;
+    if (!plan.empty() && t < plan.back().t) {
+      const std::size_t stride = std::max<std::size_t>(1, plan.size() / 200);
+      points += px1(map.px(planning::planPosition(plan, t).x())) + "," +
+                px1(map.py(planning::planPosition(plan, t).y())) + " ";
+      for (std::size_t w = 0; w < plan.size(); w += stride) {
+        if (plan[w].t > t)
+          points += px1(map.px(plan[w].p.x())) + "," + px1(map.py(plan[w].p.y())) + " ";
+      }
+      points += px1(map.px(plan.back().p.x())) + "," + px1(map.py(plan.back().p.y()));
+    }
+    plans.push_back(points);
+    nlohmann::json xy = nlohmann::json::array();
+    if (last) {
+      for (const auto& [i, z] : last->observations) {
+        xy.push_back(map.px(z.x()));
+        xy.push_back(map.py(z.y()));
+      }
+    }
+    observed.push_back(std::move(xy));
+  }
+  out["spaces"] = std::move(spaces);
+  out["plan"] = std::move(plans);
+  out["observed"] = std::move(observed);
+  out["ahead"] = std::move(future);
+}
+
 // The viewer's data: frame times, true obstacle positions and each method's spaces and egos.
 nlohmann::json viewerData(const planning::PlanReport& r, const std::vector<double>& times,
                           const PixelMap& map) {
@@ -148,15 +219,18 @@ nlohmann::json viewerData(const planning::PlanReport& r, const std::vector<doubl
   nlohmann::json methods = nlohmann::json::array();
   for (const planning::MethodResult& row : r.rows) {
     nlohmann::json spaces = nullptr;  // static scenes: drawn once in the SVG
-    if (r.moving) {
+    if (r.moving && row.closed_record.empty() && !row.spaces.empty()) {
       const planning::SpaceTimeField field(row.spaces, s.separation, s.speed, s.horizon);
       spaces = nlohmann::json::array();
       for (double t : times)
         spaces.push_back(spacePath(field.crossSections(std::min(t, s.horizon)), map));
     }
-    methods.push_back({{"spaces", spaces},
-                       {"ego", positionsAt(row.paths, times, map)},
-                       {"flown", positionsAt(row.flown, times, map)}});
+    nlohmann::json m = {{"spaces", spaces},
+                        {"ego", positionsAt(row.paths, times, map)},
+                        {"flown", positionsAt(row.flown, times, map)}};
+    if (!row.closed_record.empty())
+      closedLoopFrames(r, row, times, map, m);
+    methods.push_back(std::move(m));
   }
   return {{"times", times},
           {"radius", std::max(4.0, std::round(10.0 * s.separation * map.scale) / 10.0)},
@@ -223,6 +297,8 @@ void panelSvg(std::ostringstream& o, const planning::PlanReport& r, std::size_t 
       all.insert(all.end(), mo.spaces.begin(), mo.spaces.end());
     return spacePath(all, map);
   }();
+  o << "<path class=\"ahead\" d=\"\" fill=\"" << c << "\" fill-opacity=\"0.06\" stroke=\"" << c
+    << "\" stroke-opacity=\"0.3\" stroke-width=\"0.5\"/>";
   o << "<path class=\"spaces\" d=\"" << spaces << "\" fill=\"" << c
     << "\" fill-opacity=\"0.25\" stroke=\"" << c << "\" stroke-width=\"1\"/>";
   o << "<g class=\"paths\" stroke-width=\"2\" stroke-linecap=\"round\">";
@@ -234,7 +310,10 @@ void panelSvg(std::ostringstream& o, const planning::PlanReport& r, std::size_t 
     polylineSvg(o, track, map);
   o << "</g><g class=\"truth\" fill=\"#1a1a1a\" fill-opacity=\"0.6\"></g>"
        "<g class=\"ego\" fill=\"#ff00ff\" stroke=\"#000\" stroke-width=\"1.2\"></g>"
-       "<g class=\"flown-ego\" fill=\"none\" stroke=\"#000\" stroke-width=\"2\"></g></g>";
+       "<g class=\"flown-ego\" fill=\"none\" stroke=\"#000\" stroke-width=\"2\"></g>"
+       "<polyline class=\"plan-now\" fill=\"none\" stroke=\"#ff00ff\" stroke-width=\"1.5\" "
+       "stroke-dasharray=\"6 3\" points=\"\"/><g class=\"observed\" fill=\"#ff8c00\" "
+       "stroke=\"#000\" stroke-width=\"0.6\"></g></g>";
   for (const auto& [p, colour] : {std::pair{s.start, "#1a991a"}, std::pair{s.goal, "#cc1a1a"}})
     o << "<circle cx=\"" << map.px(p.x()) << "\" cy=\"" << map.py(p.y()) << "\" r=\"5\" fill=\""
       << colour << "\"/>";
@@ -284,6 +363,9 @@ constexpr const char* kScript = R"JS(
       place(svg.querySelector('.truth'), D.truth[frame], 1.8);
       place(svg.querySelector('.ego'), m.ego[frame], D.radius);
       place(svg.querySelector('.flown-ego'), m.flown[frame], Math.max(3, D.radius * 0.6));
+      if (m.plan) svg.querySelector('.plan-now').setAttribute('points', m.plan[frame]);
+      if (m.ahead) svg.querySelector('.ahead').setAttribute('d', m.ahead[frame]);
+      if (m.observed) place(svg.querySelector('.observed'), m.observed[frame], 3.5);
     });
   }
   function stop() {
@@ -349,6 +431,9 @@ void writePlanHtml(const std::string& path, const planning::PlanReport& report,
   o << "<p class=\"legend\"><span>lines: planned paths coloured by time</span><span>dashed: "
        "flown in episode 1</span><span style=\"color:#c0c\">&#9679; planned ego (separation "
        "radius)</span><span>&#9675; flown ego</span><span>&#8226; true obstacle positions</span>"
+       "<span style=\"color:#ff8c00\">&#9679; observed (closed loop)</span><span "
+       "style=\"color:#c0c\">- - plan in force (closed loop)</span><span>faint: the spaces "
+       "of the latest prediction still to come (closed loop)</span>"
        "<span>filled: the method's obstacle spaces"
     << (report.moving ? " at this time" : "")
     << "</span><span style=\"color:#1a991a\">&#9679; "

@@ -2,6 +2,7 @@
 # sets built from the families with the expert. Everything above it; what the apps use.
 obspace_add_library(experiments SOURCES
   src/airspace.cpp
+  src/closed_loop.cpp
   src/dataset.cpp
   src/flight.cpp
   src/planners.cpp

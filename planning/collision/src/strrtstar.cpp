@@ -216,8 +216,14 @@ void STRRTstar::countBatchIteration() {
 }
 
 bool STRRTstar::cornerAllowed(const ob::State* a, const ob::State* b, const ob::State* c) const {
-  if (!config_.corners || a == nullptr || c == nullptr)
+  if (!config_.corners || c == nullptr)
     return true;
+  if (a == nullptr) {  // b is a root: the start's corner holds only with an approach
+    if (!config_.approach || all_.empty() || b != all_.front()->state)
+      return true;
+    return config_.corners->allows(config_.approach->first, config_.approach->second, view_.xy(b),
+                                   view_.time(b), view_.xy(c), view_.time(c));
+  }
   return config_.corners->allows(view_.xy(a), view_.time(a), view_.xy(b), view_.time(b),
                                  view_.xy(c), view_.time(c));
 }

@@ -92,6 +92,15 @@ class FlightObstacles {
     return best;
   }
 
+  /// Every obstacle's true position in the Box2D world (world frame [m]).
+  std::vector<Point2> positions() const {
+    std::vector<Point2> out;
+    out.reserve(centres_.size());
+    for (const b2Vec2& c : centres_)
+      out.emplace_back(Point2(c.x, c.y) * unit_ + origin_);
+    return out;
+  }
+
   /// Creates the bodies within activation range of the ego's centre (Box2D units) and removes
   /// those beyond twice that.
   void activate(const b2Vec2& ego) {
@@ -327,10 +336,17 @@ std::vector<Waypoint> withoutSteadyWaypoints(const std::vector<Waypoint>& plan) 
   return out;
 }
 
-FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<ObstacleTrack>& tracks,
-                        const FlightConfig& c, std::vector<Waypoint>* track) {
-  if (plan.empty())
+FlightResult flyEpisode(const std::vector<Waypoint>& first,
+                        const std::vector<ObstacleTrack>& tracks, const FlightConfig& c,
+                        std::vector<Waypoint>* track, const FlightHook* hook) {
+  if (first.empty())
     throw InvalidInput("flight: empty plan");
+  if (hook && !(hook->period > 0.0))
+    throw InvalidInput("flight: a hook's period must be > 0 s");
+  // The plan in force: the first one until a hook replaces it.
+  std::vector<Waypoint> replaced;
+  const std::vector<Waypoint>* in_force = &first;
+  double next_tick = 0.0;
   // Box2D works best with bodies of about one unit: one unit is one separation radius, and the
   // step keeps every body's motion per step well under Box2D's 2-unit translation cap.
   const double unit = c.separation;
@@ -339,7 +355,7 @@ FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<Obs
   };
   // Box2D stores float positions: work relative to the start so large world coordinates keep
   // their precision.
-  const Point2 origin = plan.front().p;
+  const Point2 origin = first.front().p;
   b2World world(b2Vec2(0.0f, 0.0f));
   Touches touches;
   world.SetContactListener(&touches);
@@ -348,7 +364,7 @@ FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<Obs
   ego_def.type = b2_dynamicBody;
   ego_def.allowSleep = false;
   ego_def.position = toB2(Point2::Zero());
-  ego_def.linearVelocity = toB2(reference(plan, 0.5 * c.step).second);  // flying at the start
+  ego_def.linearVelocity = toB2(reference(first, 0.5 * c.step).second);  // flying at the start
   b2Body* ego = world.CreateBody(&ego_def);
   b2CircleShape ego_shape;
   ego_shape.m_radius = 1.0f;  // the separation radius
@@ -360,21 +376,31 @@ FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<Obs
 
   FlightObstacles obstacles(world, tracks, origin, unit, c.activation);
 
-  const double end = plan.back().t + c.settle;
   FlightResult r;
   r.min_distance = std::numeric_limits<double>::infinity();
   const float mass = ego->GetMass();
   // Fixed-wing state: heading and forward speed, starting along the plan's first motion.
   double heading = 0.0, speed = 0.0;
   if (c.fixed_wing) {
-    const auto [p0, v0] = reference(plan, 0.5 * c.step);
+    const auto [p0, v0] = reference(first, 0.5 * c.step);
     heading = std::atan2(v0.y(), v0.x());
     speed = std::clamp(v0.norm(), c.min_speed, c.max_speed);
   }
   double t = 0.0;
-  Point2 last = plan.front().p;
+  Point2 last = first.front().p;
   for (;;) {
     const Point2 p = Point2(ego->GetPosition().x, ego->GetPosition().y) * unit + origin;
+    if (hook && t >= next_tick - 1e-9) {
+      if (std::optional<std::vector<Waypoint>> next = hook->tick(t, p, obstacles.positions())) {
+        if (next->empty())
+          throw InvalidInput("flight: a hook returned an empty plan");
+        replaced = std::move(*next);
+        in_force = &replaced;
+      }
+      next_tick += hook->period;
+    }
+    const std::vector<Waypoint>& plan = *in_force;
+    const double end = plan.back().t + c.settle;
     const Point2 v = Point2(ego->GetLinearVelocity().x, ego->GetLinearVelocity().y) * unit;
     r.length += (p - last).norm();
     last = p;

@@ -60,6 +60,7 @@ ob::PlannerPtr makeST(const ob::SpaceInformationPtr& si,
         "RRTConnect or RRTstar)");
   STRRTstarConfig config;
   config.corners = st->corners;
+  config.approach = st->approach;
   return std::make_shared<Budgeted<STRRTstar>>(si, st->view, st->speeds, config);
 }
 

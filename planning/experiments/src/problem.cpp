@@ -306,7 +306,9 @@ class SpaceTimeProblem final
           });
     }
     ob::ScopedState<> s0(space);
-    view_->place(s0.get(), scene.start, scene.start_heading, 0.0);
+    view_->place(s0.get(), scene.start, scene.start_heading, scene.start_time);
+    if (scene.approach)
+      approach_.emplace(*scene.approach, 0.0);
     setup_->addStartState(s0);
     goal_ = std::make_shared<SpaceTimeGoal>(setup_->getSpaceInformation(), extent, scene.start,
                                             scene.goal, scene.goal_tolerance, seeds_);
@@ -315,6 +317,7 @@ class SpaceTimeProblem final
         std::make_shared<ArrivalTimeObjective>(setup_->getSpaceInformation(), *view_));
     setup_->setup();
     start_ = scene.start;
+    start_time_ = scene.start_time;
     goal_point_ = scene.goal;
     times_ = scene.sliceTimes();
   }
@@ -335,12 +338,12 @@ class SpaceTimeProblem final
     return true;
   }
   std::optional<SpaceTimeContext> spaceTimeContext() const override {
-    return SpaceTimeContext{*view_, speeds_, corners_};
+    return SpaceTimeContext{*view_, speeds_, corners_, approach_};
   }
 
  protected:
   void restartGoal() override { goal_->reseed(); }
-  bool startFree() const override { return checker_->field().isFree(start_, 0.0); }
+  bool startFree() const override { return checker_->field().isFree(start_, start_time_); }
   bool goalFree() const override {
     for (double t : times_) {
       if (checker_->field().isFree(goal_point_, t))
@@ -351,10 +354,12 @@ class SpaceTimeProblem final
 
  private:
   Point2 start_{0.0, 0.0}, goal_point_{0.0, 0.0};
+  double start_time_ = 0.0;
   std::vector<double> times_;
   SpeedBounds speeds_;
   double spacing_;
   std::optional<CornerRule> corners_;
+  std::optional<std::pair<Point2, double>> approach_;
   std::unique_ptr<SpaceTimeView> view_;
   std::shared_ptr<SpaceTimeGoal> goal_;
 };

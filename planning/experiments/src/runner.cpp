@@ -1,3 +1,4 @@
+#include <obspace/experiments/closed_loop.hpp>
 #include <obspace/experiments/planners.hpp>
 #include <obspace/experiments/problem.hpp>
 #include <obspace/experiments/risk.hpp>
@@ -46,7 +47,37 @@ struct RunRecord {
   double length = 0.0, arrival = 0.0;
   bool flyable = false;
   FlightSummary flight;
+  ClosedLoopSummary closed;  // closed-loop scenes
 };
+
+void writeClosed(RecordWriter& w, const ClosedLoopSummary& c) {
+  w.u64(c.flights).u64(c.losses).u64(c.reached).f64(c.min_distance).f64(c.max_tracking_error);
+  w.u64(c.untracked).f64(c.arrival_sum).f64(c.arrival_sq).f64(c.length_sum);
+  w.u64(c.replans).u64(c.adopted).u64(c.triggered).u64(c.stuck).u64(c.refused);
+  w.u64(c.checked).u64(c.covered).f64s(c.latency_ms);
+}
+
+ClosedLoopSummary readClosed(RecordReader& r) {
+  ClosedLoopSummary c;
+  c.flights = r.u64();
+  c.losses = r.u64();
+  c.reached = r.u64();
+  c.min_distance = r.f64();
+  c.max_tracking_error = r.f64();
+  c.untracked = r.u64();
+  c.arrival_sum = r.f64();
+  c.arrival_sq = r.f64();
+  c.length_sum = r.f64();
+  c.replans = r.u64();
+  c.adopted = r.u64();
+  c.triggered = r.u64();
+  c.stuck = r.u64();
+  c.refused = r.u64();
+  c.checked = r.u64();
+  c.covered = r.u64();
+  c.latency_ms = r.f64s();
+  return c;
+}
 
 void writeMap(RecordWriter& w, const std::map<std::string, std::string>& m) {
   w.u64(m.size());
@@ -79,6 +110,7 @@ std::string runRecordBytes(const RunRecord& run) {
   const FlightSummary& f = run.flight;
   w.u64(f.flights).u64(f.losses).f64(f.min_distance).f64(f.max_tracking_error).f64(f.length);
   w.f64(f.duration);
+  writeClosed(w, run.closed);
   return w.take();
 }
 
@@ -110,6 +142,7 @@ RunRecord runRecordFrom(const std::string& bytes) {
   f.max_tracking_error = r.f64();
   f.length = r.f64();
   f.duration = r.f64();
+  run.closed = readClosed(r);
   return run;
 }
 
@@ -255,6 +288,84 @@ std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& ben
   return records;
 }
 
+// The nearest-rank quantile q of sorted values (0 when empty).
+double quantileOf(const std::vector<double>& sorted, double q) {
+  if (sorted.empty())
+    return 0.0;
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
+  return sorted[std::clamp<std::size_t>(rank, 1, sorted.size()) - 1];
+}
+
+// A closed-loop scene's "<method>+cl" row from the closed-loop flights of method m's runs, and
+// the open-loop row's flown arrival.
+MethodResult closedLoopRow(MethodResult& open, const std::vector<RunRecord>& runs) {
+  MethodResult cl;
+  cl.method = open.method + "+cl";
+  cl.generator = open.generator;
+  cl.closed_loop = open.closed_loop = true;
+  cl.reason = open.reason;
+  cl.space_area_mean = open.space_area_mean;
+  cl.runs = open.runs;
+  cl.solved = open.solved;
+  ClosedLoopSummary all;
+  all.min_distance = std::numeric_limits<double>::infinity();
+  double open_arrival = 0.0;
+  for (const RunRecord& run : runs) {
+    if (!run.solved)
+      continue;
+    open_arrival += run.flight.duration;
+    const ClosedLoopSummary& c = run.closed;
+    all.flights += c.flights;
+    all.losses += c.losses;
+    all.reached += c.reached;
+    all.min_distance = std::min(all.min_distance, c.min_distance);
+    all.max_tracking_error = std::max(all.max_tracking_error, c.max_tracking_error);
+    all.untracked += c.untracked;
+    all.arrival_sum += c.arrival_sum;
+    all.arrival_sq += c.arrival_sq;
+    all.length_sum += c.length_sum;
+    all.replans += c.replans;
+    all.adopted += c.adopted;
+    all.triggered += c.triggered;
+    all.stuck += c.stuck;
+    all.refused += c.refused;
+    all.checked += c.checked;
+    all.covered += c.covered;
+    all.latency_ms.insert(all.latency_ms.end(), c.latency_ms.begin(), c.latency_ms.end());
+  }
+  open.flown_arrival_mean = open.solved > 0 ? open_arrival / open.solved : 0.0;
+  const double n = static_cast<double>(all.flights);
+  cl.flights = all.flights;
+  cl.losses = all.losses;
+  cl.los_rate = all.flights > 0 ? all.losses / n : 0.0;
+  cl.los_upper95 = wilsonUpper95(all.losses, all.flights);
+  cl.min_distance = all.min_distance;
+  cl.max_tracking_error = all.max_tracking_error;
+  cl.untracked = all.untracked;
+  if (all.flights > 0) {
+    cl.arrival_time_mean = cl.flown_arrival_mean = all.arrival_sum / n;
+    cl.arrival_time_std =
+        n > 1 ? std::sqrt(std::max(
+                    0.0,
+                    (all.arrival_sq - n * cl.arrival_time_mean * cl.arrival_time_mean) / (n - 1.0)))
+              : 0.0;
+    cl.path_length_mean = all.length_sum / n;
+    cl.replans_mean = static_cast<double>(all.replans) / n;
+    cl.adopted_mean = static_cast<double>(all.adopted) / n;
+  }
+  cl.triggered = all.triggered;
+  cl.stuck = all.stuck;
+  cl.refused = all.refused;
+  std::sort(all.latency_ms.begin(), all.latency_ms.end());
+  cl.replan_ms_p50 = quantileOf(all.latency_ms, 0.5);
+  cl.replan_ms_p99 = quantileOf(all.latency_ms, 0.99);
+  cl.replan_ms_max = all.latency_ms.empty() ? 0.0 : all.latency_ms.back();
+  cl.replan_ms = all.latency_ms;
+  cl.coverage_checked = all.checked;
+  cl.coverage = all.checked > 0 ? static_cast<double>(all.covered) / all.checked : 0.0;
+  return cl;
+}
+
 double spacesBytes(const std::vector<PlacedObstacle>& obstacles, std::size_t slices,
                    std::size_t methods, bool risky) {
   // Per obstacle and slice: its visible samples (two doubles a point), and per method row (a risk
@@ -316,6 +427,9 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
   const auto tracks = realiseTruths(scene, obstacles, episodes, opt.seed);
   report.example_tracks.assign(tracks.begin(),
                                tracks.begin() + std::min<std::ptrdiff_t>(std::ssize(tracks), 20));
+  // Closed loop: the predictor's pools, the same for every method.
+  const std::vector<TrackPool> pools =
+      scene.closedLoop() ? makeTrackPools(scene, obstacles, opt.seed) : std::vector<TrackPool>{};
 
   const std::unique_ptr<PlanningProblem> problem =
       makePlanningProblem(risky ? planningScene(scene) : scene, spaces);
@@ -345,6 +459,18 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
     run.length = flown ? run.flight.length : planarLength(run.plan);
     run.arrival = report.moving || !flown ? run.plan.back().t : run.flight.duration;
     run.flyable = run.flight.max_tracking_error <= kTrackingLimit * scene.separation;
+    if (scene.closedLoop()) {  // the same observation noise and planner seeds for every method
+      const ClosedLoopContext context{&scene, &generators, run.method, &spaces[run.method], &pools};
+      run.closed = flyClosedLoops(
+          context, run.plan, tracks,
+          scenarios::streamSeed("closed/plan", opt.seed, static_cast<std::uint64_t>(run.rep)),
+          resolveThreads(opt.threads));
+      if (opt.progress)
+        opt.progress("plan: " + labels[run.method] + " run " + std::to_string(run.rep + 1) +
+                     ": closed loop: " + std::to_string(run.closed.losses) + "/" +
+                     std::to_string(run.closed.flights) + " flights lost separation, " +
+                     std::to_string(run.closed.replans) + " replans");
+    }
   };
 
   // Repetition r runs on process r % processes; process 0 gathers every run and logs them all.
@@ -401,8 +527,35 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
                     [](const auto& p) { return p.empty(); }))
       planners[m].runsProgressData.clear();
   }
+  if (scene.closedLoop()) {
+    const std::size_t methods = report.rows.size();
+    for (std::size_t m = 0; m < methods; ++m) {
+      const auto first =
+          runs.begin() + static_cast<std::ptrdiff_t>(m * static_cast<std::size_t>(reps));
+      const std::vector<RunRecord> own(first, first + reps);
+      MethodResult cl = closedLoopRow(report.rows[m], own);
+      const auto solved =
+          std::find_if(own.begin(), own.end(), [](const RunRecord& r) { return r.solved; });
+      if (opt.flown_tracks && !tracks.empty() && solved != own.end()) {
+        // The viewer's flight: the first flight of the first plan again, recorded tick by tick.
+        const ClosedLoopContext context{&scene, &generators, m, &spaces[m], &pools};
+        const std::uint64_t seed = scenarios::streamSeed(
+            "closed/flight",
+            scenarios::streamSeed("closed/plan", opt.seed, static_cast<std::uint64_t>(solved->rep)),
+            0);
+        std::vector<Waypoint> track, final_plan;
+        flyClosedLoop(context, solved->plan, tracks.front(), seed, &cl.closed_record, &track,
+                      &final_plan);
+        cl.paths.push_back(std::move(final_plan));
+        cl.flown.push_back(std::move(track));
+      }
+      report.rows.push_back(std::move(cl));
+    }
+  }
   if (opt.flown_tracks && !tracks.empty()) {
     for (MethodResult& row : report.rows) {
+      if (!row.flown.empty())
+        continue;  // a closed-loop row's recorded flight
       for (const std::vector<Waypoint>& plan : row.paths) {
         std::vector<Waypoint> track;
         flyEpisode(plan, tracks.front(), flight, &track);
@@ -418,6 +571,17 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
 
 std::vector<Waypoint> flyable(const std::vector<Waypoint>& plan, const Scene& scene,
                               const PlanningProblem& problem) {
+  if (scene.approach && problem.spaceTime() && !scene.fixedWing()) {
+    // A replan: flown from the approach, its corners blended, or not at all.
+    std::vector<Waypoint> from{{*scene.approach, 0.0}};
+    from.insert(from.end(), plan.begin(), plan.end());
+    const double accel = kProfileAccelShare * scene.acceleration;
+    const std::optional<std::vector<Waypoint>> blended =
+        blendCorners(withoutSteadyWaypoints(from), accel, scene.control_step);
+    return blended && problem.pathFree(*blended, chordStray(accel, scene.control_step))
+               ? *blended
+               : std::vector<Waypoint>{};
+  }
   if (!problem.spaceTime() || scene.fixedWing() || plan.size() < 3)
     return plan;  // Dubins curves and rest-to-rest timing are flyable as they come
   const double accel = kProfileAccelShare * scene.acceleration;
@@ -575,13 +739,18 @@ std::optional<std::vector<Waypoint>> planOnce(const Scene& scene,
                                               std::uint64_t seed) {
   const std::unique_ptr<PlanningProblem> problem = makePlanningProblem(scene, {spaces});
   problem->useField(0);
-  if (!problem->blockedEndpoint().empty())
+  return planOn(*problem, scene, seed);
+}
+
+std::optional<std::vector<Waypoint>> planOn(PlanningProblem& problem, const Scene& scene,
+                                            std::uint64_t seed) {
+  if (!problem.blockedEndpoint().empty())
     return std::nullopt;
-  og::SimpleSetup& ss = problem->setup();
-  const std::optional<SpaceTimeContext> context = problem->spaceTimeContext();
+  og::SimpleSetup& ss = problem.setup();
+  const std::optional<SpaceTimeContext> context = problem.spaceTimeContext();
   ob::PlannerPtr planner = makePlanner(scene.planner, ss.getSpaceInformation(), context);
   dynamic_cast<IterationBudgeted&>(*planner).setIterationLimit(scene.plan_iterations);
-  const std::uint32_t planner_seed = problem->beginRun(seed);
+  const std::uint32_t planner_seed = problem.beginRun(seed);
   if (auto* r = dynamic_cast<Reseedable*>(planner.get()))
     r->reseed(planner_seed);
   ss.setPlanner(planner);
@@ -590,7 +759,10 @@ std::optional<std::vector<Waypoint>> planOnce(const Scene& scene,
     return std::nullopt;
   og::PathGeometric path(*ss.getProblemDefinition()->getSolutionPath()->as<og::PathGeometric>());
   shortcutPath(path, context ? &*context : nullptr);
-  return flyable(problem->waypoints(path), scene, *problem);
+  std::vector<Waypoint> plan = flyable(problem.waypoints(path), scene, problem);
+  if (plan.empty())
+    return std::nullopt;  // a replan that cannot be flown from its approach
+  return plan;
 }
 
 namespace {
@@ -791,6 +963,12 @@ void shortcutPath(og::PathGeometric& path, const SpaceTimeContext* context) {
   // A shortcut from s[i] (out's last state) to s[j] makes corners at both its ends and shortens
   // the motions next to them, so the corners at their other ends are checked again.
   auto cornersFlyable = [&](std::size_t i, std::size_t j) {
+    if (out.size() == 1 && context->approach) {  // the start's corner, from the approach
+      const auto& [p, t] = *context->approach;
+      const SpaceTimeView& v = context->view;
+      if (!rule->allows(p, t, v.xy(s[i]), v.time(s[i]), v.xy(s[j]), v.time(s[j])))
+        return false;
+    }
     if (out.size() >= 2) {
       const std::size_t b = legStart(out, out.size() - 2, s[i]);
       if (!corner(out[b], s[i], s[j]))

@@ -185,6 +185,16 @@ std::string plannerMismatch(const Scene& s) {
   return "";
 }
 
+std::string closedLoopMismatch(const Scene& s) {
+  if (!s.closedLoop())
+    return "";
+  if (!s.moving())
+    return "closed loop replans in space-time: the scene has no moving obstacle";
+  if (s.risk > 0.0)
+    return "closed loop and a risk budget do not combine (closed-loop spaces are uncertified)";
+  return "";
+}
+
 bool Scene::moving() const {
   return std::any_of(obstacles.begin(), obstacles.end(), [](const SceneObstacle& o) {
     return scenarios::makeFamily(o.family)->moving();
@@ -253,6 +263,7 @@ namespace {
 Scene parseSceneYaml(const std::string& text, const std::string& path);
 class Map;
 void parseRisk(Map& top, Scene& s);
+void parseClosedLoop(Map& top, Scene& s);
 }  // namespace
 
 Scene parseScene(const std::string& text, const std::string& path) {
@@ -278,7 +289,8 @@ Scene parseSceneYaml(const std::string& text, const std::string& path) {
   Scene s;
   s.path = path;
   Map top(root, "", path,
-          {"name", "alpha", "world", "ego", "time", "planner", "episodes", "obstacles", "risk"});
+          {"name", "alpha", "world", "ego", "time", "planner", "episodes", "obstacles", "risk",
+           "sensor", "replan"});
   s.name = top.scalar<std::string>("name");
   s.alpha = top.number("alpha", 0.0, 1.0, true);
   if (s.alpha >= 1.0)
@@ -430,9 +442,37 @@ Scene parseSceneYaml(const std::string& text, const std::string& path) {
   }
   if (top.has("risk"))
     parseRisk(top, s);
+  parseClosedLoop(top, s);
   if (const std::string error = plannerMismatch(s); !error.empty())
     planner.fail("planner.name", error);
   return s;
+}
+
+// sensor: {range, rate, noise} and replan: {period, iterations, particles, window}.
+void parseClosedLoop(Map& top, Scene& s) {
+  if (top.has("replan") && !top.has("sensor"))
+    top.fail("replan", "applies to a closed-loop scene: give sensor as well");
+  if (!top.has("sensor"))
+    return;
+  Map sensor(top.get("sensor"), "sensor", s.path, {"range", "rate", "noise"});
+  SensorConfig c;
+  c.range = sensor.number("range", 0.0, 1e6, true, c.range);
+  c.rate = sensor.number("rate", 0.0, 100.0, true, c.rate);
+  c.noise = sensor.number("noise", 0.0, 1e4, true, c.noise);
+  s.sensor = c;
+  if (top.has("replan")) {
+    Map replan(top.get("replan"), "replan", s.path,
+               {"period", "iterations", "particles", "window"});
+    ReplanConfig& r = s.replan;
+    r.period = replan.number("period", 0.0, 1e5, true, r.period);
+    if (replan.has("iterations"))
+      r.iterations = static_cast<std::uint64_t>(replan.integer("iterations", 1, 1e9));
+    if (replan.has("particles"))
+      r.particles = replan.integer("particles", 10, 1e6);
+    r.window = replan.number("window", 0.0, 1e5, true, r.window);
+  }
+  if (const std::string why = closedLoopMismatch(s); !why.empty())
+    top.fail("sensor", why);
 }
 
 // risk: D, or risk: {budget: D, ladder: [levels], rounds: N, certificates: [track certificates]}.

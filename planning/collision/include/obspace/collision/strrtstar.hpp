@@ -103,6 +103,10 @@ struct STRRTstarConfig {
   /// plan can be flown as planned with blended corners (none: corners are not checked; a view
   /// whose motions are not straight, e.g. Dubins, must leave it empty).
   std::optional<CornerRule> corners;
+  /// With a corner rule: where and when the ego comes from, straight into the start state (a
+  /// replan from a moving ego), so that the start's corner obeys the rule too (none: the start
+  /// has no corner).
+  std::optional<std::pair<Point2, double>> approach;
 };
 
 class STRRTstar : public ompl::base::Planner {

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -118,10 +119,24 @@ struct FlightResult {
   double length = 0.0;              ///< [m] length of the flown curve
 };
 
+/// A closed loop's part of a flight (closed_loop.hpp): called at simulated times 0, period,
+/// 2 period, ... while the ego flies, with the ego's position and every obstacle's true position
+/// in the Box2D world (in track order, world frame [m]); what it returns, if anything, is the plan
+/// flown from then on. A new plan should go on from the current one's position at that time (the
+/// guidance follows it at once).
+struct FlightHook {
+  double period = 1.0;  ///< [s] > 0
+  std::function<std::optional<std::vector<Waypoint>>(double t, const Point2& ego,
+                                                     const std::vector<Point2>& truth)>
+      tick;
+};
+
 /// Flies the plan once against the given obstacle tracks (world frame). track, when given,
-/// receives the ego's flown position at every simulation step (from time 0).
+/// receives the ego's flown position at every simulation step (from time 0). hook, when given,
+/// may replace the plan in flight; then the tracking error is measured against the plan in force.
 FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<ObstacleTrack>& tracks,
-                        const FlightConfig& config, std::vector<Waypoint>* track = nullptr);
+                        const FlightConfig& config, std::vector<Waypoint>* track = nullptr,
+                        const FlightHook* hook = nullptr);
 
 /// Wilson score interval upper bound (95%, z = 1.96) of a rate of k events in n trials.
 double wilsonUpper95(std::uint64_t k, std::uint64_t n);

@@ -55,6 +55,9 @@ struct SpaceTimeContext {
   SpaceTimeView view;
   SpeedBounds speeds;
   std::optional<CornerRule> corners;
+  /// A holonomic replan's approach (Scene::approach at time 0): the start's corner obeys
+  /// `corners` as well.
+  std::optional<std::pair<Point2, double>> approach;
 };
 
 /// A new planner of that name (also a Reseedable and an IterationBudgeted); throws InvalidInput for

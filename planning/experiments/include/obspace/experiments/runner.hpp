@@ -48,6 +48,17 @@ struct PlanOptions {
   bool flown_tracks = false;
 };
 
+/// One tick of a recorded closed-loop flight (what the HTML viewer plays): its time, the
+/// observations made then (obstacle index, observed position [m]), the spaces planned with from
+/// then on (local time: 0 is the tick; empty once the plan is flown out) and, when the tick
+/// adopted a new plan, the plan flown from then on (whole, from time 0).
+struct ClosedLoopTick {
+  double t = 0.0;
+  std::vector<std::pair<std::size_t, Point2>> observations;
+  std::vector<MovingObstacle> spaces;
+  std::vector<Waypoint> adopted;
+};
+
 /// One method's results over all repetitions.
 struct MethodResult {
   std::string method;
@@ -97,6 +108,23 @@ struct MethodResult {
   double risk_spent = 0.0;
   int allocation_rounds = 0;
   std::vector<double> allocation_arrivals;
+  /// Closed-loop scenes (Scene::closedLoop()): every row's mean flown arrival [s] (until within
+  /// the goal tolerance), and the "<method>+cl" rows' closed-loop flights of the method's plans:
+  /// replans, plans adopted, replans brought forward by an invalid plan, ticks with an invalid
+  /// plan and none found (stuck), predictions the model refused, replan latency [ms] (median,
+  /// 99th percentile, largest: machine-dependent), the share of predicted slices holding the
+  /// true position, and flights whose tracking error passed kTrackingLimit (counted in flights).
+  bool closed_loop = false;
+  double flown_arrival_mean = 0.0;
+  double replans_mean = 0.0, adopted_mean = 0.0;
+  std::uint64_t triggered = 0, stuck = 0, refused = 0, untracked = 0;
+  double replan_ms_p50 = 0.0, replan_ms_p99 = 0.0, replan_ms_max = 0.0;
+  std::vector<double> replan_ms;  ///< every replan's latency [ms], sorted
+  /// With PlanOptions::flown_tracks, a "+cl" row's first flight of its first plan, tick by tick
+  /// (paths and flown then hold that flight's final plan and flown track).
+  std::vector<ClosedLoopTick> closed_record;
+  double coverage = 0.0;
+  std::uint64_t coverage_checked = 0;
 };
 
 struct PlanReport {
@@ -181,6 +209,12 @@ std::vector<MethodResult> riskRows(const Scene& scene, const std::string& method
 std::optional<std::vector<Waypoint>> planOnce(const Scene& scene,
                                               const std::vector<MovingObstacle>& spaces,
                                               std::uint64_t seed);
+
+class PlanningProblem;
+/// The same on a problem already built for the scene, on its current field (its start and goal
+/// are the scene's).
+std::optional<std::vector<Waypoint>> planOn(PlanningProblem& problem, const Scene& scene,
+                                            std::uint64_t seed);
 
 /// Method m's obstacle spaces: row.spaces (per obstacle, per slice) and row.space_area_mean, the
 /// obstacles spread over `threads` worker threads (0: all cores; any count gives the same row).

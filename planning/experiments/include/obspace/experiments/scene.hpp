@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,23 @@ enum class EgoModel { holonomic, fixed_wing };
 /// (docs/planning.md).
 inline constexpr double kPlanTurnMargin = 1.25;
 
+/// What the ego observes in flight (scene key `sensor`; docs/planning.md, "Closed loop"): every
+/// obstacle whose true position lies within `range` of the ego, `rate` times a second of
+/// simulated time, as its true position plus Gaussian noise of `noise` metres per axis.
+struct SensorConfig {
+  double range = 1500.0;  ///< [m]
+  double rate = 1.0;      ///< [Hz]
+  double noise = 5.0;     ///< [m] standard deviation per axis
+};
+
+/// How a closed-loop flight replans (scene key `replan`; docs/planning.md, "Closed loop").
+struct ReplanConfig {
+  double period = 5.0;              ///< [s] of simulated time between replans
+  std::uint64_t iterations = 5000;  ///< planner iterations per replan
+  int particles = 1000;             ///< simulated flights per obstacle in the predictor's pool
+  double window = 10.0;             ///< [s] the latest observations the predictor weighs
+};
+
 struct Scene {
   std::string name;
   std::string path;  ///< the file it was read from
@@ -82,6 +100,17 @@ struct Scene {
   double risk = 0.0;
   std::vector<double> risk_ladder;  ///< levels allocation climbs (empty: defaultRiskLadder())
   int risk_rounds = 4;              ///< planning attempts of the allocation at most
+  /// Closed loop (scene key sensor, plan --closed-loop): every solved plan is also flown with
+  /// observation and receding-horizon replanning (closed_loop.hpp). Space-time scenes only.
+  std::optional<SensorConfig> sensor;
+  ReplanConfig replan;  ///< closed loop: scene key replan
+  /// A closed-loop replan's problem (closed_loop.cpp; a scene file has neither): the ego leaves
+  /// the start at start_time [s], and a holonomic ego flies into it straight from `approach` at
+  /// time 0, so the plan's first corner is held to the corner rule like the others.
+  double start_time = 0.0;
+  std::optional<Point2> approach;
+
+  bool closedLoop() const { return sensor.has_value(); }
 
   /// True if some obstacle moves (then planning is in (x, y, t)); false: planar.
   bool moving() const;
@@ -124,6 +153,10 @@ std::string budgetText(const Scene& scene);
 /// fixed-wing ego's Dubins curves), STRRTstar a moving obstacle. Checked by loadScene and by
 /// `plan --planner`.
 std::string plannerMismatch(const Scene& scene);
+
+/// "" if the scene can be flown closed loop (or is not), else why not: it needs a moving obstacle
+/// and no risk budget. Checked by parseScene and by `plan --closed-loop`.
+std::string closedLoopMismatch(const Scene& scene);
 
 /// Parses and validates a scene's YAML text (`path` names it in messages and anchors relative
 /// model and certificate paths); the obstacles' family instances are not built yet. Throws
