@@ -47,37 +47,7 @@ struct RunRecord {
   double length = 0.0, arrival = 0.0;
   bool flyable = false;
   FlightSummary flight;
-  ClosedLoopSummary closed;  // closed-loop scenes
 };
-
-void writeClosed(RecordWriter& w, const ClosedLoopSummary& c) {
-  w.u64(c.flights).u64(c.losses).u64(c.reached).f64(c.min_distance).f64(c.max_tracking_error);
-  w.u64(c.untracked).f64(c.arrival_sum).f64(c.arrival_sq).f64(c.length_sum);
-  w.u64(c.replans).u64(c.adopted).u64(c.triggered).u64(c.stuck).u64(c.refused);
-  w.u64(c.checked).u64(c.covered).f64s(c.latency_ms);
-}
-
-ClosedLoopSummary readClosed(RecordReader& r) {
-  ClosedLoopSummary c;
-  c.flights = r.u64();
-  c.losses = r.u64();
-  c.reached = r.u64();
-  c.min_distance = r.f64();
-  c.max_tracking_error = r.f64();
-  c.untracked = r.u64();
-  c.arrival_sum = r.f64();
-  c.arrival_sq = r.f64();
-  c.length_sum = r.f64();
-  c.replans = r.u64();
-  c.adopted = r.u64();
-  c.triggered = r.u64();
-  c.stuck = r.u64();
-  c.refused = r.u64();
-  c.checked = r.u64();
-  c.covered = r.u64();
-  c.latency_ms = r.f64s();
-  return c;
-}
 
 void writeMap(RecordWriter& w, const std::map<std::string, std::string>& m) {
   w.u64(m.size());
@@ -110,7 +80,6 @@ std::string runRecordBytes(const RunRecord& run) {
   const FlightSummary& f = run.flight;
   w.u64(f.flights).u64(f.losses).f64(f.min_distance).f64(f.max_tracking_error).f64(f.length);
   w.f64(f.duration);
-  writeClosed(w, run.closed);
   return w.take();
 }
 
@@ -142,7 +111,6 @@ RunRecord runRecordFrom(const std::string& bytes) {
   f.max_tracking_error = r.f64();
   f.length = r.f64();
   f.duration = r.f64();
-  run.closed = readClosed(r);
   return run;
 }
 
@@ -296,9 +264,10 @@ double quantileOf(const std::vector<double>& sorted, double q) {
   return sorted[std::clamp<std::size_t>(rank, 1, sorted.size()) - 1];
 }
 
-// A closed-loop scene's "<method>+cl" row from the closed-loop flights of method m's runs, and
-// the open-loop row's flown arrival.
-MethodResult closedLoopRow(MethodResult& open, const std::vector<RunRecord>& runs) {
+// A closed-loop scene's "<method>+cl" row from the closed-loop flights of the method's first
+// solved plan, and the open-loop row's mean flown arrival over its runs.
+MethodResult closedLoopRow(MethodResult& open, const std::vector<RunRecord>& runs,
+                           const ClosedLoopSummary& all) {
   MethodResult cl;
   cl.method = open.method + "+cl";
   cl.generator = open.generator;
@@ -307,32 +276,9 @@ MethodResult closedLoopRow(MethodResult& open, const std::vector<RunRecord>& run
   cl.space_area_mean = open.space_area_mean;
   cl.runs = open.runs;
   cl.solved = open.solved;
-  ClosedLoopSummary all;
-  all.min_distance = std::numeric_limits<double>::infinity();
   double open_arrival = 0.0;
-  for (const RunRecord& run : runs) {
-    if (!run.solved)
-      continue;
-    open_arrival += run.flight.duration;
-    const ClosedLoopSummary& c = run.closed;
-    all.flights += c.flights;
-    all.losses += c.losses;
-    all.reached += c.reached;
-    all.min_distance = std::min(all.min_distance, c.min_distance);
-    all.max_tracking_error = std::max(all.max_tracking_error, c.max_tracking_error);
-    all.untracked += c.untracked;
-    all.arrival_sum += c.arrival_sum;
-    all.arrival_sq += c.arrival_sq;
-    all.length_sum += c.length_sum;
-    all.replans += c.replans;
-    all.adopted += c.adopted;
-    all.triggered += c.triggered;
-    all.stuck += c.stuck;
-    all.refused += c.refused;
-    all.checked += c.checked;
-    all.covered += c.covered;
-    all.latency_ms.insert(all.latency_ms.end(), c.latency_ms.begin(), c.latency_ms.end());
-  }
+  for (const RunRecord& run : runs)
+    open_arrival += run.solved ? run.flight.duration : 0.0;
   open.flown_arrival_mean = open.solved > 0 ? open_arrival / open.solved : 0.0;
   const double n = static_cast<double>(all.flights);
   cl.flights = all.flights;
@@ -356,11 +302,11 @@ MethodResult closedLoopRow(MethodResult& open, const std::vector<RunRecord>& run
   cl.triggered = all.triggered;
   cl.stuck = all.stuck;
   cl.refused = all.refused;
-  std::sort(all.latency_ms.begin(), all.latency_ms.end());
-  cl.replan_ms_p50 = quantileOf(all.latency_ms, 0.5);
-  cl.replan_ms_p99 = quantileOf(all.latency_ms, 0.99);
-  cl.replan_ms_max = all.latency_ms.empty() ? 0.0 : all.latency_ms.back();
   cl.replan_ms = all.latency_ms;
+  std::sort(cl.replan_ms.begin(), cl.replan_ms.end());
+  cl.replan_ms_p50 = quantileOf(cl.replan_ms, 0.5);
+  cl.replan_ms_p99 = quantileOf(cl.replan_ms, 0.99);
+  cl.replan_ms_max = cl.replan_ms.empty() ? 0.0 : cl.replan_ms.back();
   cl.coverage_checked = all.checked;
   cl.coverage = all.checked > 0 ? static_cast<double>(all.covered) / all.checked : 0.0;
   return cl;
@@ -459,18 +405,6 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
     run.length = flown ? run.flight.length : planarLength(run.plan);
     run.arrival = report.moving || !flown ? run.plan.back().t : run.flight.duration;
     run.flyable = run.flight.max_tracking_error <= kTrackingLimit * scene.separation;
-    if (scene.closedLoop()) {  // the same observation noise and planner seeds for every method
-      const ClosedLoopContext context{&scene, &generators, run.method, &spaces[run.method], &pools};
-      run.closed = flyClosedLoops(
-          context, run.plan, tracks,
-          scenarios::streamSeed("closed/plan", opt.seed, static_cast<std::uint64_t>(run.rep)),
-          resolveThreads(opt.threads));
-      if (opt.progress)
-        opt.progress("plan: " + labels[run.method] + " run " + std::to_string(run.rep + 1) +
-                     ": closed loop: " + std::to_string(run.closed.losses) + "/" +
-                     std::to_string(run.closed.flights) + " flights lost separation, " +
-                     std::to_string(run.closed.replans) + " replans");
-    }
   };
 
   // Repetition r runs on process r % processes; process 0 gathers every run and logs them all.
@@ -533,18 +467,27 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
       const auto first =
           runs.begin() + static_cast<std::ptrdiff_t>(m * static_cast<std::size_t>(reps));
       const std::vector<RunRecord> own(first, first + reps);
-      MethodResult cl = closedLoopRow(report.rows[m], own);
+      // Closed-loop flights from the method's first solved plan, with the same observation
+      // noise and planner seeds for every method.
       const auto solved =
           std::find_if(own.begin(), own.end(), [](const RunRecord& r) { return r.solved; });
+      const ClosedLoopContext context{&scene, &generators, m, &spaces[m], &pools};
+      ClosedLoopSummary flown;
+      const std::uint64_t seed = scenarios::streamSeed("closed/plan", opt.seed);
+      if (solved != own.end()) {
+        flown = flyClosedLoops(context, solved->plan, tracks, seed, resolveThreads(opt.threads));
+        if (opt.progress)
+          opt.progress("plan: " + labels[m] + ": closed loop from run " +
+                       std::to_string(solved->rep + 1) + ": " + std::to_string(flown.losses) + "/" +
+                       std::to_string(flown.flights) + " flights lost separation, " +
+                       std::to_string(flown.replans) + " replans");
+      }
+      MethodResult cl = closedLoopRow(report.rows[m], own, flown);
       if (opt.flown_tracks && !tracks.empty() && solved != own.end()) {
-        // The viewer's flight: the first flight of the first plan again, recorded tick by tick.
-        const ClosedLoopContext context{&scene, &generators, m, &spaces[m], &pools};
-        const std::uint64_t seed = scenarios::streamSeed(
-            "closed/flight",
-            scenarios::streamSeed("closed/plan", opt.seed, static_cast<std::uint64_t>(solved->rep)),
-            0);
+        // The viewer's flight: the first flight again, recorded tick by tick.
         std::vector<Waypoint> track, final_plan;
-        flyClosedLoop(context, solved->plan, tracks.front(), seed, &cl.closed_record, &track,
+        flyClosedLoop(context, solved->plan, tracks.front(),
+                      scenarios::streamSeed("closed/flight", seed, 0), &cl.closed_record, &track,
                       &final_plan);
         cl.paths.push_back(std::move(final_plan));
         cl.flown.push_back(std::move(track));
