@@ -13,6 +13,7 @@ import glob
 import json
 import math
 import os
+import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -20,7 +21,22 @@ import track_coverage  # noqa: E402  (its Wilson interval)
 
 
 def wilson(k, n):
-    return track_coverage.wilson(k, n) if n > 0 else None
+    if n == 0:
+        return None
+    lo, hi = track_coverage.wilson(k, n)
+    return max(0.0, lo), min(1.0, hi)
+
+
+def direct_arrival(scene_file):
+    """The earliest arrival any plan can have [s]: straight to the goal tolerance at top speed."""
+    text = open(scene_file).read()
+
+    def field(key):
+        return re.search(r"^\s+" + key + r":\s*(\[[^\]]*\]|[-\d.]+)", text, re.M).group(1)
+
+    start, goal = (json.loads(field(k)) for k in ("start", "goal"))
+    distance = math.hypot(goal[0] - start[0], goal[1] - start[1])
+    return (distance - float(field("goal_tolerance"))) / float(field("speed"))
 
 
 def quantile(sorted_values, q):
@@ -38,7 +54,16 @@ def main():
     a = ap.parse_args()
     files = sorted(f for f in glob.glob(os.path.join(a.dir, "*.json"))
                    if not f.endswith("summary.json"))
+    if not files:
+        sys.exit(f"closed_loop_summary.py: no scene JSON in {a.dir}")
     scenes, pooled = [], {}
+    direct_cache = {}
+
+    def direct(scene_file):
+        if scene_file not in direct_cache:
+            direct_cache[scene_file] = direct_arrival(scene_file)
+        return direct_cache[scene_file]
+
     for f in files:
         j = json.load(open(f))
         rows = {r["method"]: r for r in j["rows"]}
@@ -58,17 +83,26 @@ def main():
                  "coverage": c.get("coverage")}
             s["ratio"] = (s["closed_arrival_s"] / s["open_arrival_s"]
                           if s["solved"] and s["open_arrival_s"] and s["closed_arrival_s"] else None)
+            # How much of the open loop's delay over the straight line the closed loop removed.
+            s["direct_arrival_s"] = direct(j["scene_file"])
+            slack = (s["open_arrival_s"] or 0.0) - s["direct_arrival_s"]
+            s["delay_removed"] = ((s["open_arrival_s"] - s["closed_arrival_s"]) / slack
+                                  if s["ratio"] is not None and slack > 1e-9 else None)
             scenes.append(s)
             p = pooled.setdefault(m, {"method": m, "scenes": 0, "ratios": [], "open_losses": 0,
                                       "open_flights": 0, "closed_losses": 0, "closed_flights": 0,
                                       "replans": 0.0, "latency": [], "covered": 0.0,
                                       "checked": 0, "untracked": 0, "stuck": 0,
-                                      "closed_arrivals": {}})
+                                      "closed_arrivals": {}, "direct_ratios": [],
+                                      "delay_removed": []})
             if not s["solved"]:
                 continue
             p["scenes"] += 1
             if s["ratio"] is not None:
                 p["ratios"].append(s["ratio"])
+                p["direct_ratios"].append(s["direct_arrival_s"] / s["open_arrival_s"])
+            if s["delay_removed"] is not None:
+                p["delay_removed"].append(s["delay_removed"])
             p["open_losses"] += o["losses"]
             p["open_flights"] += o["flights"]
             p["closed_losses"] += c["losses"]
@@ -88,6 +122,11 @@ def main():
             "method": m, "scenes_solved": p["scenes"],
             "arrival_ratio_mean": sum(r) / len(r) if r else None,
             "arrival_ratio_worst": max(r) if r else None,
+            # the best any plan could do: the straight line's arrival over the open loop's
+            "direct_over_open_mean": (sum(p["direct_ratios"]) / len(p["direct_ratios"])
+                                      if p["direct_ratios"] else None),
+            "delay_removed_mean": (sum(p["delay_removed"]) / len(p["delay_removed"])
+                                   if p["delay_removed"] else None),
             "open_losses": p["open_losses"], "open_flights": p["open_flights"],
             "open_los_interval95": wilson(p["open_losses"], p["open_flights"]),
             "closed_losses": p["closed_losses"], "closed_flights": p["closed_flights"],
@@ -119,19 +158,35 @@ def main():
     def f(v, fmt="{:.3f}"):
         return "n/a" if v is None else fmt.format(v)
 
-    lines = ["| method | scenes solved | closed/open arrival (mean, worst) | open losses | "
-             "closed losses (95% interval) | replans/flight | replan ms p50 / p99 / max | coverage |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| method | scenes solved | closed/open arrival (mean, worst) | straight line/open | "
+             "delay removed | open losses | closed losses (95% interval) | replans/flight | "
+             "replan ms p50 / p99 / max | coverage |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for m in methods:
         ci = m["closed_los_interval95"]
         lines.append(
             f"| {m['method']} | {m['scenes_solved']} | {f(m['arrival_ratio_mean'])}, "
-            f"{f(m['arrival_ratio_worst'])} | {m['open_losses']}/{m['open_flights']} | "
+            f"{f(m['arrival_ratio_worst'])} | {f(m['direct_over_open_mean'])} | "
+            f"{f(m['delay_removed_mean'])} | {m['open_losses']}/{m['open_flights']} | "
             f"{m['closed_losses']}/{m['closed_flights']} ({f(ci[0] if ci else None)}-"
             f"{f(ci[1] if ci else None)}) | {f(m['replans_per_flight'], '{:.1f}')} | "
             f"{f(m['replan_ms_p50'], '{:.0f}')} / {f(m['replan_ms_p99'], '{:.0f}')} / "
             f"{f(m['replan_ms_max'], '{:.0f}')} | {f(m['coverage'])} |")
     open(os.path.join(a.dir, "summary.md"), "w").write("\n".join(lines) + "\n")
+    per = ["| scene | method | open arrival [s] | closed arrival [s] | closed/open | straight line [s] | "
+           "losses open / closed | replans/flight | replan ms p99 | coverage |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    for s in scenes:
+        if not s["solved"]:
+            per.append(f"| {s['scene']} | {s['method']} | not solved | | | {s['direct_arrival_s']:.1f} | | | | |")
+            continue
+        per.append(
+            f"| {s['scene']} | {s['method']} | {f(s['open_arrival_s'], '{:.1f}')} | "
+            f"{f(s['closed_arrival_s'], '{:.1f}')} | {f(s['ratio'])} | {s['direct_arrival_s']:.1f} | "
+            f"{s['open_losses']}/{s['open_flights']} / {s['closed_losses']}/{s['closed_flights']} | "
+            f"{f(s['replans_per_flight'], '{:.1f}')} | {f(s['replan_ms_p99'], '{:.0f}')} | "
+            f"{f(s['coverage'])} |")
+    open(os.path.join(a.dir, "scenes.md"), "w").write("\n".join(per) + "\n")
     print("\n".join(lines))
 
 

@@ -343,6 +343,40 @@ TEST(Cli, PlanMovingScene) {
   }
 }
 
+TEST(Cli, PlanClosedLoopAddsARowPerMethodAndAViewerFlight) {
+  const std::string scene = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_moving.yaml";
+  const std::string html = file("closed.html", "");
+  const Result r =
+      run("plan --scene " + scene +
+          " --methods gauss --closed-loop --repetitions 1 --episodes 2 --json - --html " + html);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["closed_loop"]["sensor"]["range_m"].get<double>(), 1500.0);
+  EXPECT_EQ(j["closed_loop"]["replan"]["period_s"].get<double>(), 5.0);
+  ASSERT_EQ(j["rows"].size(), 2u);
+  const auto& open = j["rows"][0];
+  const auto& closed = j["rows"][1];
+  EXPECT_EQ(closed["method"], "gauss+cl");
+  EXPECT_GT(open["flown_arrival_mean"].get<double>(), 0.0);
+  EXPECT_GT(closed["flown_arrival_mean"].get<double>(), 0.0);
+  EXPECT_EQ(closed["flights"].get<int>(), 2);
+  EXPECT_GT(closed["replans_mean"].get<double>(), 0.0);
+  EXPECT_EQ(closed["replan_ms"].size(),
+            static_cast<std::size_t>(std::lround(closed["replans_mean"].get<double>() * 2)));
+  EXPECT_LE(closed["replan_ms_p50"].get<double>(), closed["replan_ms_max"].get<double>());
+  EXPECT_GT(closed["coverage_slices"].get<int>(), 0);
+  EXPECT_NE(r.err.find("gauss: closed loop from run 1"), std::string::npos) << r.err;
+  const std::string page = slurp(html);
+  EXPECT_NE(page.find("plan in force (closed loop)"), std::string::npos);
+  EXPECT_NE(page.find("\"observed\""), std::string::npos);  // the recorded flight's data
+  // A scene without a moving obstacle cannot be flown closed loop.
+  const Result still = run("plan --scene " + std::string(OBSPACE_SOURCE_DIR) +
+                           "/tests/data/scene_small.yaml --methods gauss --closed-loop");
+  EXPECT_NE(still.code, 0);
+  EXPECT_NE(still.err.find("--closed-loop: closed loop replans in space-time"), std::string::npos)
+      << still.err;
+}
+
 TEST(Cli, PlanBadInputFailsCleanly) {
   const std::string scene = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_small.yaml";
   expectCleanError("plan --scene /nonexistent.yaml", "scene file not found");

@@ -52,10 +52,11 @@ Subcommand addModels(CLI::App& parent, const Context& context) {
                           << (path.is_null() ? "not found" : path.get<std::string>()) << '\n';
             }
             if (!json->empty())
-              writeJson(*json, {{"search_path", search},
-                                {"shipped", shipped},
-                                {"identities", identities},
-                                {"provenance", provenance(context, nlohmann::json::object(), found)}});
+              writeJson(*json,
+                        {{"search_path", search},
+                         {"shipped", shipped},
+                         {"identities", identities},
+                         {"provenance", provenance(context, nlohmann::json::object(), found)}});
             return missing == 0 ? 0 : 1;
           }};
 }

@@ -121,7 +121,8 @@ Subcommand addTrain(CLI::App& parent, const Context& context) {
       ->capture_default_str()
       ->check(CLI::Range(0, 10000000));
   sub->add_option("--seed", c.seed, "seed")->capture_default_str();
-  sub->add_option("--validate-every", c.validate_every, "steps between validation reports (0: never)")
+  sub->add_option("--validate-every", c.validate_every,
+                  "steps between validation reports (0: never)")
       ->check(CLI::Range(0, 100000000))
       ->capture_default_str();
   addCalibrationOptions(*sub, c);

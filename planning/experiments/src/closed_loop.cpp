@@ -288,8 +288,9 @@ class ClosedLoop {
   /// The plan in force now.
   const std::vector<Waypoint>& inForce() const { return in_force_; }
 
-  std::optional<std::vector<Waypoint>> tick(double t, const Point2& ego,
+  std::optional<std::vector<Waypoint>> tick(double t, const Point2& ego, const Point2& velocity,
                                             const std::vector<Point2>& truth) {
+    ego_ = ego, ego_velocity_ = velocity;
     if (record_)
       record_->push_back({t, {}, {}, {}});
     observe(t, ego, truth);
@@ -318,7 +319,7 @@ class ClosedLoop {
     out_.latency_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - began)
             .count());
-    if (next && speedStepFlyable(*next, rest) &&
+    if (next && speedStepFlyable(*next, t) &&
         (!valid || next->back().t < rest.back().t - kTimeEps)) {
       in_force_ = splice(in_force_, *next, t);
       ++out_.adopted;
@@ -385,21 +386,21 @@ class ClosedLoop {
   }
 
   std::vector<ClosedLoopTick>* record_;
+  Point2 ego_{0.0, 0.0}, ego_velocity_{0.0, 0.0};  // at the tick
   const ClosedLoopContext& c_;
   const Scene& scene_;
   // A fixed-wing ego changes speed at its acceleration limit: a new plan whose first motion's
-  // speed differs from the plan in force's by dv puts it about dv^2 / (2 acceleration) behind or
-  // ahead of its reference. Kept within half the tracking limit. (A holonomic replan's corner
-  // blends already hold its velocity changes to the limit.)
-  bool speedStepFlyable(const std::vector<Waypoint>& next,
-                        const std::vector<Waypoint>& rest) const {
-    if (!scene_.fixedWing() || next.size() < 2 || rest.size() < 2)
+  // speed differs from the ego's by dv puts it about dv^2 / (2 acceleration) behind or ahead of
+  // its reference, on top of the distance it has from it now. Kept within half the tracking
+  // limit. (A holonomic replan's corner blends already hold its velocity changes to the limit.)
+  bool speedStepFlyable(const std::vector<Waypoint>& next, double t) const {
+    if (!scene_.fixedWing() || next.size() < 2)
       return true;
-    auto speed = [](const std::vector<Waypoint>& w) {
-      return (w[1].p - w[0].p).norm() / std::max(w[1].t - w[0].t, kTimeEps);
-    };
-    const double dv = speed(next) - speed(rest);
-    return dv * dv / (2.0 * scene_.acceleration) <= 0.5 * kTrackingLimit * scene_.separation;
+    const double planned =
+        (next[1].p - next[0].p).norm() / std::max(next[1].t - next[0].t, kTimeEps);
+    const double dv = planned - ego_velocity_.norm();
+    const double off = (ego_ - planPosition(in_force_, t)).norm();
+    return off + dv * dv / (2.0 * scene_.acceleration) <= 0.5 * kTrackingLimit * scene_.separation;
   }
 
   const std::vector<ObstacleTrack>& truth_;
@@ -429,8 +430,9 @@ ClosedLoopFlight flyClosedLoop(const ClosedLoopContext& c, const std::vector<Way
   ClosedLoop loop(c, plan, truth, seed, out, record);
   FlightHook hook;
   hook.period = 1.0 / c.scene->sensor->rate;
-  hook.tick = [&loop](double t, const Point2& ego, const std::vector<Point2>& positions) {
-    return loop.tick(t, ego, positions);
+  hook.tick = [&loop](double t, const Point2& ego, const Point2& velocity,
+                      const std::vector<Point2>& positions) {
+    return loop.tick(t, ego, velocity, positions);
   };
   out.flight = flyEpisode(plan, truth, flightConfig(*c.scene), track, &hook);
   if (final_plan)

@@ -391,7 +391,9 @@ FlightResult flyEpisode(const std::vector<Waypoint>& first,
   for (;;) {
     const Point2 p = Point2(ego->GetPosition().x, ego->GetPosition().y) * unit + origin;
     if (hook && t >= next_tick - 1e-9) {
-      if (std::optional<std::vector<Waypoint>> next = hook->tick(t, p, obstacles.positions())) {
+      const Point2 velocity = Point2(ego->GetLinearVelocity().x, ego->GetLinearVelocity().y) * unit;
+      if (std::optional<std::vector<Waypoint>> next =
+              hook->tick(t, p, velocity, obstacles.positions())) {
         if (next->empty())
           throw InvalidInput("flight: a hook returned an empty plan");
         replaced = std::move(*next);

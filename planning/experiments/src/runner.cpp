@@ -467,10 +467,10 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
       const auto first =
           runs.begin() + static_cast<std::ptrdiff_t>(m * static_cast<std::size_t>(reps));
       const std::vector<RunRecord> own(first, first + reps);
-      // Closed-loop flights from the method's first solved plan, with the same observation
-      // noise and planner seeds for every method.
-      const auto solved =
-          std::find_if(own.begin(), own.end(), [](const RunRecord& r) { return r.solved; });
+      // Closed-loop flights from the method's first solved plan that it could fly, with the
+      // same observation noise and planner seeds for every method.
+      const auto solved = std::find_if(own.begin(), own.end(),
+                                       [](const RunRecord& r) { return r.solved && r.flyable; });
       const ClosedLoopContext context{&scene, &generators, m, &spaces[m], &pools};
       ClosedLoopSummary flown;
       const std::uint64_t seed = scenarios::streamSeed("closed/plan", opt.seed);

@@ -120,14 +120,14 @@ struct FlightResult {
 };
 
 /// A closed loop's part of a flight (closed_loop.hpp): called at simulated times 0, period,
-/// 2 period, ... while the ego flies, with the ego's position and every obstacle's true position
-/// in the Box2D world (in track order, world frame [m]); what it returns, if anything, is the plan
-/// flown from then on. A new plan should go on from the current one's position at that time (the
-/// guidance follows it at once).
+/// 2 period, ... while the ego flies, with the ego's position [m] and velocity [m/s] and every
+/// obstacle's true position in the Box2D world (in track order, world frame [m]); what it
+/// returns, if anything, is the plan flown from then on. A new plan should go on from the current
+/// one's position at that time (the guidance follows it at once).
 struct FlightHook {
   double period = 1.0;  ///< [s] > 0
-  std::function<std::optional<std::vector<Waypoint>>(double t, const Point2& ego,
-                                                     const std::vector<Point2>& truth)>
+  std::function<std::optional<std::vector<Waypoint>>(
+      double t, const Point2& ego, const Point2& velocity, const std::vector<Point2>& truth)>
       tick;
 };
 

@@ -110,7 +110,7 @@ struct MethodResult {
   std::vector<double> allocation_arrivals;
   /// Closed-loop scenes (Scene::closedLoop()): every row's mean flown arrival [s] (until within
   /// the goal tolerance), and the "<method>+cl" rows' closed-loop flights (the scene's episodes)
-  /// of the method's first solved plan (runs and solved are the open-loop row's):
+  /// of the method's first solved plan it can fly (runs and solved are the open-loop row's):
   /// replans, plans adopted, replans brought forward by an invalid plan, ticks with an invalid
   /// plan and none found (stuck), predictions the model refused, replan latency [ms] (median,
   /// 99th percentile, largest: machine-dependent), the share of predicted slices holding the
