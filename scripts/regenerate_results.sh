@@ -12,8 +12,10 @@
 #   figures       docs/img/family_*.png, docs/img/nn_family_behavior.png
 #   planning      docs/planning/ (every bundled scene; multi-part and certified variants; the
 #                 holonomic and fixed-wing traffic sweeps; the risk-budget sweeps and scenes,
-#                 scripts/risk_sweep.sh and risk_scenes.sh, and the track certificates'
-#                 coverage on fresh instances, scripts/track_coverage.py)
+#                 scripts/risk_sweep.sh and risk_scenes.sh, the airspace scenes,
+#                 scripts/airspace_scenes.sh, closed loop against open loop,
+#                 scripts/closed_loop.sh, and the track certificates' coverage on fresh
+#                 instances, scripts/track_coverage.py)
 #   ablation      docs/results/ablation/ (variants trained into datasets/ablation/, their
 #                 identities recorded in docs/results/ablation/variants.json)
 #   performance   docs/performance/*.json (Google Benchmark; run alone on the machine)
@@ -114,6 +116,8 @@ part_planning() {
   scripts/traffic_sweep.sh --fixed-wing
   scripts/risk_sweep.sh
   scripts/risk_scenes.sh
+  scripts/airspace_scenes.sh
+  scripts/closed_loop.sh
   local fresh
   fresh=$(mktemp -d)
   scripts/track_certificates.sh --fresh "$fresh" 400
