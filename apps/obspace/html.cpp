@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <memory>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -141,26 +140,25 @@ void closedLoopFrames(const planning::PlanReport& r, const planning::MethodResul
     if (o.method == open_method && !o.paths.empty())
       plan = o.paths.front();
   }
-  std::vector<std::unique_ptr<planning::SpaceTimeField>> fields(row.closed_record.size());
   nlohmann::json spaces = nlohmann::json::array(), plans = nlohmann::json::array(),
                  observed = nlohmann::json::array(), future = nlohmann::json::array();
   std::size_t k = 0, with_spaces = 0;
   for (const double t : times) {
     for (; k < row.closed_record.size() && row.closed_record[k].t <= t + 1e-9; ++k) {
       const planning::ClosedLoopTick& tick = row.closed_record[k];
-      if (!tick.spaces.empty()) {
-        fields[k] = std::make_unique<planning::SpaceTimeField>(tick.spaces, s.separation, s.speed,
-                                                               std::max(s.horizon - tick.t, 1e-3));
+      if (!tick.spaces.empty())
         with_spaces = k + 1;
-      }
       if (!tick.adopted.empty())
         plan = tick.adopted;
     }
     const planning::ClosedLoopTick* last = k > 0 ? &row.closed_record[k - 1] : nullptr;
     if (with_spaces > 0) {
       const planning::ClosedLoopTick& tick = row.closed_record[with_spaces - 1];
-      const double local = std::clamp(t - tick.t, 0.0, fields[with_spaces - 1]->horizon());
-      spaces.push_back(spacePath(fields[with_spaces - 1]->crossSections(local), map));
+      const double local = std::clamp(t - tick.t, 0.0, s.horizon - tick.t);
+      std::vector<ObstacleSpace> now;
+      for (const planning::MovingObstacle& o : tick.spaces)
+        now.push_back(planning::crossSectionAt(o, local));
+      spaces.push_back(spacePath(now, map));
       std::vector<ObstacleSpace> ahead;  // the predicted slices still to come
       for (const planning::MovingObstacle& o : tick.spaces) {
         for (std::size_t j = 0; j < o.times.size(); ++j) {
@@ -176,8 +174,8 @@ void closedLoopFrames(const planning::PlanReport& r, const planning::MethodResul
     std::string points;
     if (!plan.empty() && t < plan.back().t) {
       const std::size_t stride = std::max<std::size_t>(1, plan.size() / 200);
-      points += px1(map.px(planning::planPosition(plan, t).x())) + "," +
-                px1(map.py(planning::planPosition(plan, t).y())) + " ";
+      const Point2 here = planning::planPosition(plan, t);
+      points += px1(map.px(here.x())) + "," + px1(map.py(here.y())) + " ";
       for (std::size_t w = 0; w < plan.size(); w += stride) {
         if (plan[w].t > t)
           points += px1(map.px(plan[w].p.x())) + "," + px1(map.py(plan[w].p.y())) + " ";

@@ -310,23 +310,26 @@ bool SpaceTimeField::isChainFree(const std::vector<Point2>& points,
   return !tubes_.hitsChain(points, times, margins, radius_);
 }
 
+ObstacleSpace crossSectionAt(
+    const MovingObstacle& o, double t,
+    const std::vector<std::vector<std::pair<std::size_t, std::size_t>>>* matches) {
+  if (o.spaces.size() == 1)
+    return o.spaces[0];
+  const auto it = std::upper_bound(o.times.begin(), o.times.end(), t);
+  const std::size_t k = std::clamp<std::size_t>(static_cast<std::size_t>(it - o.times.begin()), 1,
+                                                o.times.size() - 1);
+  const double f = (t - o.times[k - 1]) / (o.times[k] - o.times[k - 1]);
+  const ObstacleSpace &a = o.spaces[k - 1], &b = o.spaces[k];
+  std::vector<ConvexPolygon> parts;
+  for (const auto& [i, j] : matches ? (*matches)[k - 1] : matchParts(a, b))
+    parts.push_back(sliceCrossSection(a.parts()[i], b.parts()[j], f));
+  return ObstacleSpace(std::move(parts));
+}
+
 std::vector<ObstacleSpace> SpaceTimeField::crossSections(double t) const {
   std::vector<ObstacleSpace> out;
-  for (std::size_t n = 0; n < obstacles_.size(); ++n) {
-    const MovingObstacle& o = obstacles_[n];
-    if (o.spaces.size() == 1) {
-      out.push_back(o.spaces[0]);
-      continue;
-    }
-    const auto it = std::upper_bound(o.times.begin(), o.times.end(), t);
-    const std::size_t k = std::clamp<std::size_t>(static_cast<std::size_t>(it - o.times.begin()), 1,
-                                                  o.times.size() - 1);
-    const double f = (t - o.times[k - 1]) / (o.times[k] - o.times[k - 1]);
-    std::vector<ConvexPolygon> parts;
-    for (const auto& [i, j] : matches_[n][k - 1])
-      parts.push_back(sliceCrossSection(o.spaces[k - 1].parts()[i], o.spaces[k].parts()[j], f));
-    out.emplace_back(std::move(parts));
-  }
+  for (std::size_t n = 0; n < obstacles_.size(); ++n)
+    out.push_back(crossSectionAt(obstacles_[n], t, &matches_[n]));
   return out;
 }
 

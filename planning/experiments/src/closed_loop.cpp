@@ -1,6 +1,6 @@
+#include <obspace/collision/spacetime.hpp>
 #include <obspace/experiments/closed_loop.hpp>
 #include <obspace/experiments/problem.hpp>
-#include <obspace/experiments/track_certificate.hpp>
 #include <obspace/learned/nn.hpp>
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/limits.hpp>
@@ -77,38 +77,11 @@ Scene localScene(const Scene& scene, const std::vector<Waypoint>& plan, double t
 }  // namespace
 
 TrackPool::TrackPool(const PlacedObstacle& o, int particles, double dt, double end,
-                     std::uint64_t seed)
-    : particles_(static_cast<std::size_t>(particles)), dt_(dt) {
+                     std::uint64_t seed) {
   if (particles < 1 || !(dt > 0.0) || !(end >= 0.0))
     throw InvalidInput("track pool: particles >= 1, dt > 0 and end >= 0 needed");
-  std::vector<double> times;
-  if (o.instance->moving()) {
-    for (double t = 0.0; t <= end + kTimeEps; t += dt)
-      times.push_back(o.spec.time_offset + t);
-  } else {
-    times.push_back(0.0);
-  }
-  steps_ = times.size();
   scenarios::Rng rng(seed);
-  const std::vector<PointMatrix> flights = o.instance->realise(times, particles, rng);
-  points_.resize(particles_ * steps_);
-  for (std::size_t s = 0; s < steps_; ++s) {
-    const PointMatrix world = o.toWorld(flights[s]);
-    for (std::size_t k = 0; k < particles_; ++k)
-      points_[k * steps_ + s] = world.row(static_cast<Eigen::Index>(k)).transpose();
-  }
-}
-
-Point2 TrackPool::at(std::size_t k, double t) const {
-  const Point2* flight = points_.data() + k * steps_;
-  if (steps_ == 1 || t <= 0.0)
-    return flight[0];
-  const double u = t / dt_;
-  const std::size_t s = static_cast<std::size_t>(u);
-  if (s + 1 >= steps_)
-    return flight[steps_ - 1];
-  const double f = u - static_cast<double>(s);
-  return (1.0 - f) * flight[s] + f * flight[s + 1];
+  flights_ = realiseTracks(o, particles, dt, end, rng);
 }
 
 double TrackPool::bytes(int particles, double dt, double end, bool moving) {
@@ -227,33 +200,25 @@ MovingObstacle cutAt(const MovingObstacle& o, double t) {
   if (o.spaces.size() <= 1)
     return o;
   MovingObstacle out;
-  const auto it = std::upper_bound(o.times.begin(), o.times.end(), t);
-  const std::size_t k = std::clamp<std::size_t>(static_cast<std::size_t>(it - o.times.begin()), 1,
-                                                o.times.size() - 1);
-  const double f = std::clamp((t - o.times[k - 1]) / (o.times[k] - o.times[k - 1]), 0.0, 1.0);
-  std::vector<ConvexPolygon> parts;
-  for (const auto& [i, j] : matchParts(o.spaces[k - 1], o.spaces[k]))
-    parts.push_back(sliceCrossSection(o.spaces[k - 1].parts()[i], o.spaces[k].parts()[j], f));
+  out.spaces.push_back(crossSectionAt(o, std::clamp(t, o.times.front(), o.times.back())));
   out.times.push_back(0.0);
-  out.spaces.emplace_back(std::move(parts));
   for (std::size_t j = 0; j < o.times.size(); ++j) {
     if (o.times[j] > t + kTimeEps) {
       out.times.push_back(o.times[j] - t);
       out.spaces.push_back(o.spaces[j]);
     }
   }
-  if (out.times.size() == 1)  // past the last slice: it holds from now on
+  if (out.times.size() == 1) {  // past the last slice: it holds from now on
     out.times.push_back(1.0);
-  if (out.spaces.size() == 1)
     out.spaces.push_back(out.spaces.front());
+  }
   return out;
 }
 
 std::vector<TrackPool> makeTrackPools(const Scene& scene,
                                       const std::vector<PlacedObstacle>& obstacles,
                                       std::uint64_t seed) {
-  const double dt = trackStep(scene.slice);
-  const double end = scene.horizon + flightConfig(scene).settle + 1.0;
+  const auto [dt, end] = trackSpan(scene);
   double bytes = 0.0;
   for (const PlacedObstacle& o : obstacles)
     bytes += 2.0 * TrackPool::bytes(scene.replan.particles, dt, end, o.instance->moving());
@@ -450,7 +415,6 @@ ClosedLoopSummary flyClosedLoops(const ClosedLoopContext& c, const std::vector<W
         flyClosedLoop(c, plan, episodes[k], scenarios::streamSeed("closed/flight", seed, k));
   });
   ClosedLoopSummary s;
-  s.min_distance = std::numeric_limits<double>::infinity();
   for (const ClosedLoopFlight& f : flights) {
     ++s.flights;
     s.losses += f.flight.loss ? 1 : 0;

@@ -256,6 +256,12 @@ std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& ben
   return records;
 }
 
+// The sample standard deviation of n values from their sum and sum of squares (0 for n <= 1).
+double sampleSd(double sum, double sum_sq, double n) {
+  const double mean = sum / n;
+  return n > 1 ? std::sqrt(std::max(0.0, (sum_sq - n * mean * mean) / (n - 1.0))) : 0.0;
+}
+
 // The nearest-rank quantile q of sorted values (0 when empty).
 double quantileOf(const std::vector<double>& sorted, double q) {
   if (sorted.empty())
@@ -290,11 +296,7 @@ MethodResult closedLoopRow(MethodResult& open, const std::vector<RunRecord>& run
   cl.untracked = all.untracked;
   if (all.flights > 0) {
     cl.arrival_time_mean = cl.flown_arrival_mean = all.arrival_sum / n;
-    cl.arrival_time_std =
-        n > 1 ? std::sqrt(std::max(
-                    0.0,
-                    (all.arrival_sq - n * cl.arrival_time_mean * cl.arrival_time_mean) / (n - 1.0)))
-              : 0.0;
+    cl.arrival_time_std = sampleSd(all.arrival_sum, all.arrival_sq, n);
     cl.path_length_mean = all.length_sum / n;
     cl.replans_mean = static_cast<double>(all.replans) / n;
     cl.adopted_mean = static_cast<double>(all.adopted) / n;
@@ -514,24 +516,21 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
 
 std::vector<Waypoint> flyable(const std::vector<Waypoint>& plan, const Scene& scene,
                               const PlanningProblem& problem) {
-  if (scene.approach && problem.spaceTime() && !scene.fixedWing()) {
-    // A replan: flown from the approach, its corners blended, or not at all.
-    std::vector<Waypoint> from{{*scene.approach, 0.0}};
-    from.insert(from.end(), plan.begin(), plan.end());
-    const double accel = kProfileAccelShare * scene.acceleration;
-    const std::optional<std::vector<Waypoint>> blended =
-        blendCorners(withoutSteadyWaypoints(from), accel, scene.control_step);
-    return blended && problem.pathFree(*blended, chordStray(accel, scene.control_step))
-               ? *blended
-               : std::vector<Waypoint>{};
-  }
-  if (!problem.spaceTime() || scene.fixedWing() || plan.size() < 3)
+  if (!problem.spaceTime() || scene.fixedWing())
     return plan;  // Dubins curves and rest-to-rest timing are flyable as they come
+  // A replan is flown from its approach, its corners blended, or not at all.
+  std::vector<Waypoint> from;
+  if (scene.approach)
+    from.push_back({*scene.approach, 0.0});
+  from.insert(from.end(), plan.begin(), plan.end());
+  if (!scene.approach && plan.size() < 3)
+    return plan;
   const double accel = kProfileAccelShare * scene.acceleration;
   const std::optional<std::vector<Waypoint>> blended =
-      blendCorners(withoutSteadyWaypoints(plan), accel, scene.control_step);
-  return blended && problem.pathFree(*blended, chordStray(accel, scene.control_step)) ? *blended
-                                                                                      : plan;
+      blendCorners(withoutSteadyWaypoints(from), accel, scene.control_step);
+  if (blended && problem.pathFree(*blended, chordStray(accel, scene.control_step)))
+    return *blended;
+  return scene.approach ? std::vector<Waypoint>{} : plan;
 }
 
 PointMatrix PlacedObstacle::toWorld(const PointMatrix& local) const {
@@ -812,11 +811,36 @@ FlightConfig flightConfig(const Scene& scene) {
   return flight;
 }
 
+std::pair<double, double> trackSpan(const Scene& scene) {
+  return {trackStep(scene.slice), scene.horizon + flightConfig(scene).settle + 1.0};
+}
+
+std::vector<ObstacleTrack> realiseTracks(const PlacedObstacle& o, int n, double dt, double end,
+                                         scenarios::Rng& rng) {
+  std::vector<double> times;
+  if (o.instance->moving()) {
+    for (double t = 0.0; t <= end; t += dt)
+      times.push_back(o.spec.time_offset + t);
+  } else {
+    times.push_back(0.0);
+  }
+  std::vector<PointMatrix> world;
+  for (const PointMatrix& m : o.instance->realise(times, n, rng))
+    world.push_back(o.toWorld(m));
+  std::vector<ObstacleTrack> out(static_cast<std::size_t>(n));
+  for (int e = 0; e < n; ++e) {
+    ObstacleTrack& tr = out[static_cast<std::size_t>(e)];
+    tr.dt = dt;
+    for (const PointMatrix& m : world)
+      tr.positions.emplace_back(m.row(e).transpose());
+  }
+  return out;
+}
+
 std::vector<std::vector<ObstacleTrack>> realiseTruths(const Scene& scene,
                                                       const std::vector<PlacedObstacle>& obstacles,
                                                       int episodes, std::uint64_t seed) {
-  const double track_dt = trackStep(scene.slice);
-  const double track_end = scene.horizon + flightConfig(scene).settle + 1.0;
+  const auto [track_dt, track_end] = trackSpan(scene);
   // Each episode's track of each obstacle, and the realised positions on the way (2x).
   double points = 0.0;
   for (const PlacedObstacle& o : obstacles)
@@ -824,25 +848,12 @@ std::vector<std::vector<ObstacleTrack>> realiseTruths(const Scene& scene,
   requireMemory(2.0 * 16.0 * points * episodes, scene.path + ": episodes x obstacle tracks");
   std::vector<std::vector<ObstacleTrack>> tracks(static_cast<std::size_t>(episodes));
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
-    const PlacedObstacle& o = obstacles[i];
-    std::vector<double> times;
-    if (o.instance->moving()) {
-      for (double t = 0.0; t <= track_end; t += track_dt)
-        times.push_back(o.spec.time_offset + t);
-    } else {
-      times.push_back(0.0);
-    }
     scenarios::Rng rng(scenarios::streamSeed("plan/truth", seed, i));
-    std::vector<PointMatrix> world;
-    for (const PointMatrix& m : o.instance->realise(times, episodes, rng))
-      world.push_back(o.toWorld(m));
-    for (int e = 0; e < episodes; ++e) {
-      ObstacleTrack tr;
-      tr.dt = track_dt;
-      for (const PointMatrix& m : world)
-        tr.positions.emplace_back(m.row(e).transpose());
-      tracks[static_cast<std::size_t>(e)].push_back(std::move(tr));
-    }
+    std::vector<ObstacleTrack> realised =
+        realiseTracks(obstacles[i], episodes, track_dt, track_end, rng);
+    for (int e = 0; e < episodes; ++e)
+      tracks[static_cast<std::size_t>(e)].push_back(
+          std::move(realised[static_cast<std::size_t>(e)]));
   }
   return tracks;
 }
@@ -957,15 +968,11 @@ double planarLength(const std::vector<Waypoint>& w) {
 
 void summarise(MethodResult& row, const RunTotals& t) {
   const double n = row.solved;
-  auto spread = [n](double sum, double sum_sq) {
-    const double mean = sum / n;
-    return n > 1 ? std::sqrt(std::max(0.0, (sum_sq - n * mean * mean) / (n - 1.0))) : 0.0;
-  };
   if (row.solved > 0) {
     row.path_length_mean = t.length / n;
-    row.path_length_std = spread(t.length, t.length_sq);
+    row.path_length_std = sampleSd(t.length, t.length_sq, n);
     row.arrival_time_mean = t.arrival / n;
-    row.arrival_time_std = spread(t.arrival, t.arrival_sq);
+    row.arrival_time_std = sampleSd(t.arrival, t.arrival_sq, n);
   }
   if (row.runs > 0) {
     row.plan_ms_mean = t.ms / row.runs;

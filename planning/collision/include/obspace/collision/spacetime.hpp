@@ -50,6 +50,15 @@ std::shared_ptr<fcl::Convexd> makeSliceHull(const ConvexPolygon& a, double za,
 /// Minkowski combination (1 - f) a + f b.
 ConvexPolygon sliceCrossSection(const ConvexPolygon& a, const ConvexPolygon& b, double f);
 
+/// Obstacle o's cross-section at time t: a static obstacle's one space; else, between the two
+/// slices about t (the first two before the first slice, the last two past the last), each tube
+/// of the interval (matchParts) cut at t's fraction of it (sliceCrossSection), the fraction
+/// running outside [0, 1] before the first slice and past the last. matches, when given, holds
+/// matchParts of every pair of consecutive slices; otherwise the interval's is computed.
+ObstacleSpace crossSectionAt(
+    const MovingObstacle& o, double t,
+    const std::vector<std::vector<std::pair<std::size_t, std::size_t>>>* matches = nullptr);
+
 /// Moving (and static) obstacle spaces as tubes indexed by time (TubeSet) over the time span
 /// [0, horizon], with the ego's separation radius.
 ///

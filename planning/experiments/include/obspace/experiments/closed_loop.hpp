@@ -8,6 +8,7 @@
 /// measured instead.
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <obspace/collision/moving_obstacle.hpp>
@@ -26,17 +27,15 @@ class TrackPool {
  public:
   TrackPool(const PlacedObstacle& obstacle, int particles, double dt, double end,
             std::uint64_t seed);
-  std::size_t size() const { return particles_; }
-  bool moving() const { return steps_ > 1; }
+  std::size_t size() const { return flights_.size(); }
+  bool moving() const { return flights_.front().positions.size() > 1; }
   /// Particle k's position at scene time t [m] (linear between samples, held past the end).
-  Point2 at(std::size_t k, double t) const;
+  Point2 at(std::size_t k, double t) const { return flights_[k].at(t); }
   /// Bytes a pool of these sizes holds (for the memory check before any is built).
   static double bytes(int particles, double dt, double end, bool moving);
 
  private:
-  std::size_t particles_ = 0, steps_ = 0;
-  double dt_ = 1.0;
-  std::vector<Point2> points_;  // [k * steps_ + step]
+  std::vector<ObstacleTrack> flights_;  // realiseTracks
 };
 
 /// One observation of an obstacle: scene time [s] and observed position [m].
@@ -115,9 +114,9 @@ ClosedLoopFlight flyClosedLoop(const ClosedLoopContext& context, const std::vect
 /// The closed-loop flights of one plan, pooled.
 struct ClosedLoopSummary {
   std::uint64_t flights = 0, losses = 0, reached = 0;
-  double min_distance = 0.0;        ///< [m] (infinity without flights)
-  double max_tracking_error = 0.0;  ///< [m] against the plan in force
-  std::uint64_t untracked = 0;      ///< flights whose tracking error passed kTrackingLimit
+  double min_distance = std::numeric_limits<double>::infinity();  ///< [m] (infinity: no flights)
+  double max_tracking_error = 0.0;                                ///< [m] against the plan in force
+  std::uint64_t untracked = 0;  ///< flights whose tracking error passed kTrackingLimit
   double arrival_sum = 0.0, arrival_sq = 0.0;  ///< [s] flown until within the goal tolerance
   double length_sum = 0.0;                     ///< [m] flown
   std::uint64_t replans = 0, adopted = 0, triggered = 0, stuck = 0, refused = 0;

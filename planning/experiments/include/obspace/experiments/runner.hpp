@@ -223,6 +223,16 @@ MethodResult buildSpaces(const std::string& method, const GeneratorSet& generato
                          const std::vector<std::vector<PointMatrix>>& visible,
                          const std::vector<double>& times, double alpha, int threads = 1);
 
+/// n true realisations of a placed obstacle (Instance::realise, world frame) as tracks sampled
+/// every dt seconds of scene time from 0 to end (one position for a static obstacle), drawn from
+/// rng in one call.
+std::vector<ObstacleTrack> realiseTracks(const PlacedObstacle& o, int n, double dt, double end,
+                                         scenarios::Rng& rng);
+
+/// The step and the end [s] of a scene's true tracks: trackStep(slice), and the horizon plus the
+/// flights' settling time and a second.
+std::pair<double, double> trackSpan(const Scene& scene);
+
 /// True motions of every obstacle for each flight episode (the same for every method and plan),
 /// from the streams "plan/truth" (seed, obstacle): [episode][obstacle].
 std::vector<std::vector<ObstacleTrack>> realiseTruths(const Scene& scene,
