@@ -58,7 +58,8 @@ obspace_add_gtest(obspace_tests)
 add_executable(obspace_planning_tests test_planning.cpp test_spacetime.cpp test_scene.cpp
                                       test_runner.cpp test_fixed_wing.cpp test_tubes.cpp
                                       test_concurrency.cpp test_workers.cpp test_traffic.cpp
-                                      test_neighbours.cpp test_risk.cpp test_closed_loop.cpp)
+                                      test_neighbours.cpp test_risk.cpp test_closed_loop.cpp
+                                      test_reach.cpp)
 target_link_libraries(obspace_planning_tests PRIVATE obspace::experiments obspace_test_support
                                                      GTest::gtest_main obspace_warnings)
 target_compile_definitions(obspace_planning_tests PRIVATE OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

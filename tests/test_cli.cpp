@@ -377,6 +377,35 @@ TEST(Cli, PlanClosedLoopAddsARowPerMethodAndAViewerFlight) {
       << still.err;
 }
 
+TEST(Cli, PlanCullingScenesReportTheirCulledSlicesAndRefuseAClosedLoop) {
+  const std::string moving =
+      slurp(std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_moving.yaml");
+  const std::string scene = file("cull.yaml", moving + "spaces: {cull: reachable}\n");
+  const std::string md = file("cull.md", "");
+  const Result r = run("plan --scene " + scene +
+                       " --methods gauss --repetitions 1 --episodes 2 --json - --markdown " + md);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["spaces"]["cull"], "reachable");
+  const auto& row = j["rows"][0];
+  EXPECT_GT(row["culled_slices"].get<int>(), 0);
+  EXPECT_LT(row["culled_slices"].get<int>(), row["slices"].get<int>());
+  EXPECT_GE(row["spaces_s"].get<double>(), 0.0);
+  EXPECT_NE(r.err.find("culled)"), std::string::npos) << r.err;
+  EXPECT_NE(slurp(md).find("culled by the reachable region"), std::string::npos);
+  // A scene without the key writes none of it.
+  const Result plain = run("plan --scene " + file("plain.yaml", moving) +
+                           " --methods gauss --repetitions 1 --episodes 0 --json -");
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  const auto p = nlohmann::json::parse(plain.out);
+  EXPECT_FALSE(p.contains("spaces"));
+  EXPECT_FALSE(p["rows"][0].contains("culled_slices"));
+  expectCleanError("plan --scene " + scene + " --methods gauss --closed-loop",
+                   "culling by the reachable region do not combine");
+  expectCleanError("plan --scene " + scene + " --methods gauss --risk 0.1",
+                   "culling and a risk budget do not combine");
+}
+
 TEST(Cli, PlanBadInputFailsCleanly) {
   const std::string scene = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_small.yaml";
   expectCleanError("plan --scene /nonexistent.yaml", "scene file not found");

@@ -13,26 +13,14 @@
 #include <obspace/experiments/scene.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
+#include "test_util.hpp"
+
 namespace obspace::planning {
 namespace {
 
-// motion_crossing (holonomic, two aircraft across the corridor) with a small budget.
+// motion_crossing (holonomic or fixed-wing) with a small budget: one run, 3 flights.
 std::string crossing(const std::string& model, const std::string& extra) {
-  std::string ego =
-      "  start: [-900, 0]\n  goal: [900, 0]\n  speed: 40\n  separation: 40\n"
-      "  acceleration: 10\n  goal_tolerance: 25\n";
-  if (model == "fixed_wing")
-    ego += "  model: fixed_wing\n  min_speed: 25\n  turn_radius: 150\n";
-  return "name: cl\nalpha: 0.9\nworld: {x: [-1000, 1000], y: [-1000, 1000]}\nego:\n" + ego +
-         "time: {horizon: 70, slice: 2.5}\n"
-         "planner: {name: STRRTstar, iterations: 20000, repetitions: 1}\n"
-         "episodes: 3\n" +
-         extra +
-         "obstacles:\n"
-         "  - {family: motion, instance: 6, position: [-250, -1300], rotation: 90, "
-         "time_offset: 3, visible: 100}\n"
-         "  - {family: motion, instance: 4, position: [350, 1500], rotation: -90, "
-         "time_offset: 3, visible: 100}\n";
+  return test::crossingScene(model, extra);
 }
 
 Scene loaded(const std::string& text) {

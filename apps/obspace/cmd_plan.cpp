@@ -154,6 +154,14 @@ nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args,
           {"particles", p.particles},
           {"window_s", p.window}}}};
   }
+  if (r.scene.cull_given) {  // a scene naming spaces.cull (other scenes' JSON is as before)
+    j["spaces"] = {{"cull", r.scene.cull == planning::Cull::reachable ? "reachable" : "none"}};
+    for (std::size_t k = 0; k < r.rows.size(); ++k) {
+      j["rows"][k]["slices"] = r.rows[k].slices;
+      j["rows"][k]["culled_slices"] = r.rows[k].culled;
+      j["rows"][k]["spaces_s"] = r.rows[k].spaces_s;
+    }
+  }
   if (r.scene.risk > 0.0) {  // a risk scene (other scenes' JSON is as before)
     j["risk"] = r.scene.risk;
     j["track_certificates"] = args.track_certificates;
@@ -271,6 +279,13 @@ std::string reportMarkdown(const planning::PlanReport& r, const nlohmann::json& 
   }
   if (r.scene.closedLoop())
     s << closedLoopMarkdown(r);
+  if (r.scene.cull == planning::Cull::reachable) {
+    for (const planning::MethodResult& m : r.rows)
+      reasons += "- " + m.method + ": " + std::to_string(m.culled) + " of " +
+                 std::to_string(m.slices) +
+                 " obstacle slices culled by the reachable region (not generated; the mean "
+                 "space is over the others)\n";
+  }
   if (!reasons.empty())
     s << "\n" << reasons;
   s << "\n_" << provenanceFooter(prov) << "_\n";

@@ -8,6 +8,7 @@ obspace_add_library(experiments SOURCES
   src/planners.cpp
   src/problem.cpp
   src/qualify.cpp
+  src/reach.cpp
   src/risk.cpp
   src/runner.cpp
   src/scene.cpp

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include <obspace/obstacle_space/obstacle_space.hpp>
 
@@ -17,6 +18,26 @@ inline constexpr bool kSanitized = true;
 #else
 inline constexpr bool kSanitized = false;
 #endif
+
+/// motion_crossing as YAML text (two aircraft across a 2 km corridor, STRRTstar at 20,000
+/// iterations a run), holonomic or fixed_wing, with extra top-level keys.
+inline std::string crossingScene(const std::string& model, const std::string& extra,
+                                 int repetitions = 1, int episodes = 3) {
+  std::string ego =
+      "  start: [-900, 0]\n  goal: [900, 0]\n  speed: 40\n  separation: 40\n"
+      "  acceleration: 10\n  goal_tolerance: 25\n";
+  if (model == "fixed_wing")
+    ego += "  model: fixed_wing\n  min_speed: 25\n  turn_radius: 150\n";
+  return "name: cl\nalpha: 0.9\nworld: {x: [-1000, 1000], y: [-1000, 1000]}\nego:\n" + ego +
+         "time: {horizon: 70, slice: 2.5}\n"
+         "planner: {name: STRRTstar, iterations: 20000, repetitions: " +
+         std::to_string(repetitions) + "}\nepisodes: " + std::to_string(episodes) + "\n" + extra +
+         "obstacles:\n"
+         "  - {family: motion, instance: 6, position: [-250, -1300], rotation: 90, "
+         "time_offset: 3, visible: 100}\n"
+         "  - {family: motion, instance: 4, position: [350, 1500], rotation: -90, "
+         "time_offset: 3, visible: 100}\n";
+}
 
 /// The axis-aligned square with lower-left corner (x0, y0).
 inline ConvexPolygon square(double x0, double y0, double side) {

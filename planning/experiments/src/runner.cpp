@@ -1,6 +1,7 @@
 #include <obspace/experiments/closed_loop.hpp>
 #include <obspace/experiments/planners.hpp>
 #include <obspace/experiments/problem.hpp>
+#include <obspace/experiments/reach.hpp>
 #include <obspace/experiments/risk.hpp>
 #include <obspace/experiments/runner.hpp>
 #include <obspace/obstacle_space/cluster.hpp>
@@ -11,6 +12,7 @@
 #include <obspace/scenarios/family.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -328,6 +330,24 @@ double spacesBytes(const std::vector<PlacedObstacle>& obstacles, std::size_t sli
   return samples + static_cast<double>(methods) * (risky ? 2.0 : 1.0) * spaces * 3.0 * 2048.0;
 }
 
+// Method m's space of obstacle i at one slice, scaled by its certificate; a generator's refusal
+// is rethrown naming the obstacle, method and time.
+ObstacleSpace sliceSpace(const std::string& method, const GeneratorSet& generators, std::size_t m,
+                         std::size_t i, const PointMatrix& visible, double t, double alpha) {
+  ObstacleSpace space = [&] {
+    try {
+      return generators.at(m, i).generateSpace(Samples(visible), alpha);
+    } catch (const InvalidInput& e) {  // a model that does not fit, a count it refuses
+      std::ostringstream where;
+      where << generators.obstacleName(i) << ", method " << method << ", scene time " << t
+            << " s: " << e.what();
+      throw InvalidInput(where.str());
+    }
+  }();
+  const double scale = generators.scale(m, i, alpha, t);
+  return scale != 1.0 ? space.scaled(scale) : space;
+}
+
 }  // namespace
 
 PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
@@ -336,6 +356,8 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
   const int reps = opt.repetitions > 0 ? opt.repetitions : scene.repetitions;
   const int episodes = opt.episodes >= 0 ? opt.episodes : scene.episodes;
   requireKnownMethods(opt.methods);  // before any work
+  if (const std::string why = cullMismatch(scene); !why.empty())
+    throw InvalidInput(scene.path + ": spaces.cull: " + why);
   const std::vector<PlacedObstacle> obstacles = placeObstacles(scene);
   const GeneratorSet generators(opt.methods, obstacles, scene.path, opt.options);  // fail early
 
@@ -347,25 +369,32 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
   requireMemory(spacesBytes(obstacles, report.times.size(), opt.methods.size(), risky),
                 scene.path + ": visible samples, obstacle spaces and collision fields");
   report.visible = drawVisible(obstacles, report.times, opt.seed);
+  const std::optional<ReachableRegion> reach =
+      scene.cull == Cull::reachable ? std::optional<ReachableRegion>(scene) : std::nullopt;
   std::vector<std::vector<MovingObstacle>> spaces;
   for (std::size_t m = 0; m < opt.methods.size(); ++m) {
     std::vector<MethodResult> rows;
+    const auto began = std::chrono::steady_clock::now();
     if (risky) {
       rows = riskRows(scene, opt.methods[m], generators, m, obstacles, report.visible, report.times,
                       opt.seed);
     } else {
       rows.push_back(buildSpaces(opt.methods[m], generators, m, report.visible, report.times,
-                                 scene.alpha, opt.threads));
+                                 scene.alpha, opt.threads, reach ? &*reach : nullptr));
     }
+    const double spaces_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
     for (MethodResult& row : rows) {
       row.generator = opt.methods[m];
+      row.spaces_s = spaces_s;
       spaces.push_back(row.spaces);
       std::size_t built = 0;
       for (const MovingObstacle& mo : spaces.back())
         built += mo.spaces.size();
       if (opt.progress)
-        opt.progress("plan: " + row.method + " obstacle spaces built (" + std::to_string(built) +
-                     ")");
+        opt.progress("plan: " + row.method + " obstacle spaces built (" +
+                     std::to_string(built - row.culled) +
+                     (reach ? ", " + std::to_string(row.culled) + " culled" : std::string()) + ")");
       report.rows.push_back(std::move(row));
     }
   }
@@ -635,38 +664,53 @@ const Generator& GeneratorSet::at(std::size_t m, std::size_t i) const {
 
 MethodResult buildSpaces(const std::string& method, const GeneratorSet& generators, std::size_t m,
                          const std::vector<std::vector<PointMatrix>>& visible,
-                         const std::vector<double>& times, double alpha, int threads) {
+                         const std::vector<double>& times, double alpha, int threads,
+                         const ReachableRegion* reach) {
   MethodResult row;
   row.method = method;
   row.min_distance = std::numeric_limits<double>::infinity();
   row.spaces.resize(visible.size());
+  std::vector<std::vector<bool>> generated(visible.size());
   parallelFor(static_cast<int>(visible.size()), resolveThreads(threads), [&](int job) {
     const auto i = static_cast<std::size_t>(job);
+    std::vector<Box> bounds;
+    if (reach != nullptr) {
+      for (std::size_t k = 0; k < visible[i].size(); ++k)
+        bounds.push_back(spaceBound(visible[i][k], generators.scale(m, i, alpha, times[k])));
+      generated[i] =
+          slicesToGenerate(bounds, {times.begin(), times.begin() + std::ssize(bounds)}, *reach);
+    } else {
+      generated[i].assign(visible[i].size(), true);
+    }
     MovingObstacle& mo = row.spaces[i];
     for (std::size_t k = 0; k < visible[i].size(); ++k) {
-      try {
-        mo.spaces.push_back(generators.at(m, i).generateSpace(Samples(visible[i][k]), alpha));
-      } catch (const InvalidInput& e) {  // a model that does not fit, a count it refuses
-        std::ostringstream where;
-        where << generators.obstacleName(i) << ", method " << method << ", scene time " << times[k]
-              << " s: " << e.what();
-        throw InvalidInput(where.str());
-      }
-      const double scale = generators.scale(m, i, alpha, times[k]);
-      if (scale != 1.0)
-        mo.spaces.back() = mo.spaces.back().scaled(scale);
       mo.times.push_back(times[k]);
+      if (!generated[i][k]) {
+        mo.spaces.push_back(placeholderSpace(bounds[k]));
+        continue;
+      }
+      mo.spaces.push_back(sliceSpace(method, generators, m, i, visible[i][k], times[k], alpha));
+      if (reach != nullptr && !bounds[k].contains(boundingBox(mo.spaces.back().hull())))
+        throw InvalidInput(generators.obstacleName(i) + ", method " + method + ", scene time " +
+                           std::to_string(times[k]) +
+                           " s: the space lies outside the bound reachable culling assumes "
+                           "(docs/scale.md); plan this scene without spaces.cull");
     }
   });
   double area = 0.0;  // in obstacle and slice order, whatever the threads
-  int count = 0;
-  for (const MovingObstacle& mo : row.spaces) {
-    for (const ObstacleSpace& space : mo.spaces) {
-      area += space.area();
+  std::uint64_t count = 0;
+  for (std::size_t i = 0; i < row.spaces.size(); ++i) {
+    for (std::size_t k = 0; k < row.spaces[i].spaces.size(); ++k) {
+      ++row.slices;
+      if (!generated[i][k]) {
+        ++row.culled;
+        continue;
+      }
+      area += row.spaces[i].spaces[k].area();
       ++count;
     }
   }
-  row.space_area_mean = area / std::max(count, 1);
+  row.space_area_mean = area / static_cast<double>(std::max<std::uint64_t>(count, 1));
   return row;
 }
 

@@ -192,6 +192,22 @@ std::string closedLoopMismatch(const Scene& s) {
     return "closed loop replans in space-time: the scene has no moving obstacle";
   if (s.risk > 0.0)
     return "closed loop and a risk budget do not combine (closed-loop spaces are uncertified)";
+  if (s.cull != Cull::none)
+    return "closed loop and culling by the reachable region do not combine (a replan cuts "
+           "spaces at later times)";
+  return "";
+}
+
+std::string cullMismatch(const Scene& s) {
+  if (s.cull == Cull::none)
+    return "";
+  if (!s.moving())
+    return "culling by the reachable region applies to a space-time scene: it has no moving "
+           "obstacle";
+  if (s.closedLoop())
+    return "culling and a closed loop do not combine (a replan cuts spaces at later times)";
+  if (s.risk > 0.0)
+    return "culling and a risk budget do not combine (its levels scale every space)";
   return "";
 }
 
@@ -290,7 +306,7 @@ Scene parseSceneYaml(const std::string& text, const std::string& path) {
   s.path = path;
   Map top(root, "", path,
           {"name", "alpha", "world", "ego", "time", "planner", "episodes", "obstacles", "risk",
-           "sensor", "replan"});
+           "sensor", "replan", "spaces"});
   s.name = top.scalar<std::string>("name");
   s.alpha = top.number("alpha", 0.0, 1.0, true);
   if (s.alpha >= 1.0)
@@ -443,6 +459,16 @@ Scene parseSceneYaml(const std::string& text, const std::string& path) {
   if (top.has("risk"))
     parseRisk(top, s);
   parseClosedLoop(top, s);
+  if (top.has("spaces")) {
+    Map spaces(top.get("spaces"), "spaces", path, {"cull"});
+    const auto cull = spaces.scalar<std::string>("cull");
+    if (cull != "none" && cull != "reachable")
+      spaces.fail("spaces.cull", "must be none or reachable (got '" + cull + "')");
+    s.cull = cull == "reachable" ? Cull::reachable : Cull::none;
+    s.cull_given = true;
+    if (const std::string why = cullMismatch(s); !why.empty())
+      spaces.fail("spaces.cull", why);
+  }
   if (const std::string error = plannerMismatch(s); !error.empty())
     planner.fail("planner.name", error);
   return s;

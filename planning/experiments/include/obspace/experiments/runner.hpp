@@ -91,7 +91,11 @@ struct MethodResult {
   double unflyable_tracking_error = 0.0;
   /// Why no run could start ("" when they could): the start or goal lies in this method's space.
   std::string reason;
-  double space_area_mean = 0.0;              ///< [m^2] mean area of this method's obstacle spaces
+  double space_area_mean = 0.0;  ///< [m^2] mean area of this method's obstacle spaces
+  /// Scenes that cull by the reachable region (Scene::cull): slices not generated (placeholders
+  /// in spaces) and slices in all.
+  std::uint64_t culled = 0, slices = 0;
+  double spaces_s = 0.0;  ///< wall time [s] building this row's spaces (machine-dependent)
   std::vector<MovingObstacle> spaces;        ///< per obstacle
   std::vector<std::vector<Waypoint>> paths;  ///< solved plans (timed, world frame)
   /// With PlanOptions::flown_tracks: the ego's flown track of each plan of paths (in their
@@ -217,11 +221,16 @@ class PlanningProblem;
 std::optional<std::vector<Waypoint>> planOn(PlanningProblem& problem, const Scene& scene,
                                             std::uint64_t seed);
 
+class ReachableRegion;
 /// Method m's obstacle spaces: row.spaces (per obstacle, per slice) and row.space_area_mean, the
 /// obstacles spread over `threads` worker threads (0: all cores; any count gives the same row).
+/// With a reachable region (reach.hpp), only the slices that can matter to a plan are generated,
+/// the others hold placeholders (row.culled counts them; the mean area is over the generated
+/// ones), and a generated space outside its assumed bound is refused (InvalidInput).
 MethodResult buildSpaces(const std::string& method, const GeneratorSet& generators, std::size_t m,
                          const std::vector<std::vector<PointMatrix>>& visible,
-                         const std::vector<double>& times, double alpha, int threads = 1);
+                         const std::vector<double>& times, double alpha, int threads = 1,
+                         const ReachableRegion* reach = nullptr);
 
 /// n true realisations of a placed obstacle (Instance::realise, world frame) as tracks sampled
 /// every dt seconds of scene time from 0 to end (one position for a static obstacle), drawn from

@@ -66,6 +66,11 @@ struct ReplanConfig {
   double window = 10.0;             ///< [s] the latest observations the predictor weighs
 };
 
+/// Which obstacle slices a space-time scene generates (scene key `spaces: {cull: ...}`; reach.hpp,
+/// docs/scale.md "Culling by the reachable region"): every one (none, the default), or only those
+/// the ego's reachable region can meet (reachable).
+enum class Cull { none, reachable };
+
 struct Scene {
   std::string name;
   std::string path;  ///< the file it was read from
@@ -109,6 +114,10 @@ struct Scene {
   /// time 0, so the plan's first corner is held to the corner rule like the others.
   double start_time = 0.0;
   std::optional<Point2> approach;
+  Cull cull = Cull::none;  ///< spaces.cull: space-time scenes without closed loop or risk budget
+  /// The scene file gives spaces.cull (none or reachable): reports then carry each row's slices,
+  /// culled slices and build time, so a scene can be compared with and without culling.
+  bool cull_given = false;
 
   bool closedLoop() const { return sensor.has_value(); }
 
@@ -155,8 +164,13 @@ std::string budgetText(const Scene& scene);
 std::string plannerMismatch(const Scene& scene);
 
 /// "" if the scene can be flown closed loop (or is not), else why not: it needs a moving obstacle
-/// and no risk budget. Checked by parseScene and by `plan --closed-loop`.
+/// and neither a risk budget nor culling. Checked by parseScene and by `plan --closed-loop`.
 std::string closedLoopMismatch(const Scene& scene);
+
+/// "" if the scene's culling (Scene::cull) applies to it, else why not: it needs a moving obstacle,
+/// and neither a closed loop (its replans cut spaces at later times) nor a risk budget (its levels
+/// scale every space). Checked by parseScene.
+std::string cullMismatch(const Scene& scene);
 
 /// Parses and validates a scene's YAML text (`path` names it in messages and anchors relative
 /// model and certificate paths); the obstacles' family instances are not built yet. Throws
