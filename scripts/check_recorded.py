@@ -3,7 +3,7 @@
 recorded_results; docs/architecture.md, "Provenance").
 
 - Every shipped model's sidecar manifest names the checksum of the model file beside it.
-- Every recorded JSON (docs/results/**, docs/planning/{,closed_loop/,cull/}*.json,
+- Every recorded JSON (docs/results/**, docs/planning/{,closed_loop/,cull/,batch/}*.json,
   scenarios/certificates/{,track/}*.json,
   docs/performance/*.json) carries a provenance object with the keys every output has; every
   model it names (provenance.models, and any identity's *model_fnv1a64) is a shipped model, or,
@@ -72,6 +72,7 @@ def main():
         glob.glob(os.path.join(ROOT, "docs", "planning", "*.json")) +
         glob.glob(os.path.join(ROOT, "docs", "planning", "closed_loop", "*.json")) +
         glob.glob(os.path.join(ROOT, "docs", "planning", "cull", "*.json")) +
+        glob.glob(os.path.join(ROOT, "docs", "planning", "batch", "*.json")) +
         glob.glob(os.path.join(ROOT, "docs", "performance", "*.json")) +
         glob.glob(os.path.join(ROOT, "scenarios", "certificates", "*.json")) +
         glob.glob(os.path.join(ROOT, "scenarios", "certificates", "track", "*.json")))

@@ -15,7 +15,8 @@
 #                 scripts/risk_sweep.sh and risk_scenes.sh, the airspace scenes,
 #                 scripts/airspace_scenes.sh, closed loop against open loop,
 #                 scripts/closed_loop.sh, culling by the reachable region against none,
-#                 scripts/cull_scenes.sh, and the track certificates' coverage on fresh
+#                 scripts/cull_scenes.sh, batched nn spaces, scripts/batch_spaces.sh, and
+#                 the track certificates' coverage on fresh
 #                 instances, scripts/track_coverage.py)
 #   ablation      docs/results/ablation/ (variants trained into datasets/ablation/, their
 #                 identities recorded in docs/results/ablation/variants.json)
@@ -120,6 +121,7 @@ part_planning() {
   scripts/airspace_scenes.sh
   scripts/closed_loop.sh
   scripts/cull_scenes.sh
+  scripts/batch_spaces.sh
   local fresh
   fresh=$(mktemp -d)
   scripts/track_certificates.sh --fresh "$fresh" 400

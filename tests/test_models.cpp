@@ -155,6 +155,54 @@ TEST(ShippedModel, FamilyModelsHandleOtherCountsOffsetsAndSpreads) {
   }
 }
 
+// Batched spaces (NnGenerator::generateSpaces, what `spaces: {batch: true}` uses) equal one set at
+// a time up to LibTorch's rounding, and a set the fit check refuses alone is refused in a batch.
+TEST(ShippedModel, BatchedSpacesMatchOneAtATimeAndRefuseAsItDoes) {
+  registerLearnedGenerators();
+  configureTorchRuntime(1);
+  const Eigen::Matrix2d cov = (Eigen::Matrix2d() << 9.0, 2.0, 2.0, 4.0).finished();
+  for (const char* family : {"motion", "behavior", "sensor"}) {
+    MethodOptions config;
+    config.set("family", family);
+    const GeneratorPtr nn = makeGenerator("nn", config);
+    ASSERT_TRUE(nn->batches());
+    std::vector<Samples> sets;
+    for (int k = 0; k < 20; ++k)
+      sets.emplace_back(test::gaussian(100, Point2(10.0 * k, -3.0 * k), (1.0 + 0.2 * k) * cov,
+                                       static_cast<std::uint64_t>(100 + k)));
+    std::vector<const Samples*> pointers;
+    for (const Samples& s : sets)
+      pointers.push_back(&s);
+    const std::vector<ObstacleSpace> batched = nn->generateSpaces(pointers, 0.9);
+    ASSERT_EQ(batched.size(), sets.size());
+    for (std::size_t k = 0; k < sets.size(); ++k) {
+      const ConvexPolygon one = nn->generate(sets[k], 0.9);
+      const ConvexPolygon& many = batched[k].parts().front();
+      ASSERT_EQ(many.size(), one.size()) << family << " " << k;
+      for (std::size_t v = 0; v < one.size(); ++v)
+        EXPECT_LT((many.vertices()[v] - one.vertices()[v]).norm(), 1e-6 * std::sqrt(one.area()))
+            << family << " " << k;
+    }
+    for (const double spread : {1e-3, 1e4}) {
+      const Samples odd(test::gaussian(100, Point2(0.0, 0.0), spread * cov, 5));
+      bool alone = false, in_batch = false;
+      try {
+        nn->generate(odd, 0.9);
+      } catch (const ModelMismatch&) {
+        alone = true;
+      }
+      std::vector<const Samples*> with = pointers;
+      with.insert(with.begin() + 3, &odd);
+      try {
+        nn->generateSpaces(with, 0.9);
+      } catch (const ModelMismatch&) {
+        in_batch = true;
+      }
+      EXPECT_EQ(alone, in_batch) << family << " spread " << spread;
+    }
+  }
+}
+
 // Issue 12: each shipped family model, certified (split conformal, delta 0.05) on the fewest
 // calibration instances the rule allows (19), keeps its correctness on fresh instances: 200
 // test tasks on 20 instances the calibration never saw. With K = 19 the covered share of new

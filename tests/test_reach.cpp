@@ -1,6 +1,7 @@
-// Culling by the reachable region (reach.hpp): the region holds every state of a plan, a culled
-// field answers as the full one wherever a plan can be, the scene key, and a culled scene's plans
-// are free in the field of every slice.
+// Spaces at scale (scene key spaces): culling by the reachable region (reach.hpp) — the region
+// holds every state of a plan, a culled field answers as the full one wherever a plan can be, a
+// culled scene's plans are free in the field of every slice — and batched nn spaces, which equal
+// one-at-a-time ones up to rounding.
 
 #include <gtest/gtest.h>
 
@@ -13,6 +14,7 @@
 #include <obspace/experiments/reach.hpp>
 #include <obspace/experiments/runner.hpp>
 #include <obspace/experiments/scene.hpp>
+#include <obspace/learned/nn.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
 #include "test_util.hpp"
@@ -107,10 +109,11 @@ TEST(Reach, BoundsGrowBySideAndScaleAndSlicesFollowTheirTubes) {
 }
 
 TEST(Reach, SceneKeyParsesAndIsRefusedWhereItDoesNotApply) {
-  EXPECT_EQ(parseScene(crossing("holonomic", "spaces: {cull: reachable}\n"), "a.yaml").cull,
+  EXPECT_EQ(parseScene(crossing("holonomic", "spaces: {cull: reachable}\n"), "a.yaml").spaces.cull,
             Cull::reachable);
-  EXPECT_EQ(parseScene(crossing("holonomic", "spaces: {cull: none}\n"), "a.yaml").cull, Cull::none);
-  EXPECT_EQ(parseScene(crossing("holonomic", ""), "a.yaml").cull, Cull::none);
+  EXPECT_EQ(parseScene(crossing("holonomic", "spaces: {cull: none}\n"), "a.yaml").spaces.cull,
+            Cull::none);
+  EXPECT_EQ(parseScene(crossing("holonomic", ""), "a.yaml").spaces.cull, Cull::none);
   auto refused = [](const std::string& text, const std::string& words) {
     try {
       parseScene(text, "a.yaml");
@@ -121,6 +124,12 @@ TEST(Reach, SceneKeyParsesAndIsRefusedWhereItDoesNotApply) {
     ADD_FAILURE() << "accepted: " << words;
   };
   refused(crossing("holonomic", "spaces: {cull: nearby}\n"), "must be none or reachable");
+  refused(crossing("holonomic", "spaces: {batch: maybe}\n"), "boolean");
+  const Scene batched = parseScene(crossing("holonomic", "spaces: {batch: true}\n"), "a.yaml");
+  EXPECT_TRUE(batched.spaces.batch);
+  EXPECT_TRUE(batched.spaces.given);
+  EXPECT_EQ(batched.spaces.cull, Cull::none);
+  EXPECT_FALSE(parseScene(crossing("holonomic", ""), "a.yaml").spaces.given);
   refused(crossing("holonomic", "spaces: {cull: reachable, lazy: true}\n"), "unknown key");
   refused(crossing("holonomic", "spaces: {cull: reachable}\nsensor: {}\n"), "closed loop");
   refused(crossing("holonomic", "spaces: {cull: reachable}\nrisk: 0.1\n"), "risk budget");
@@ -221,7 +230,7 @@ TEST(Reach, ACulledScenesPlansAreFreeInTheFullField) {
     const MethodResult all = buildSpaces("gauss", generators, 0, r.visible, r.times, s.alpha);
     EXPECT_EQ(all.culled, 0U);
     Scene plain = s;
-    plain.cull = Cull::none;
+    plain.spaces.cull = Cull::none;
     const auto problem = makePlanningProblem(plain, {all.spaces});
     problem->useField(0);
     for (const std::vector<Waypoint>& plan : row.paths)
@@ -232,6 +241,34 @@ TEST(Reach, ACulledScenesPlansAreFreeInTheFullField) {
         const double area = row.spaces[i].spaces[k].area();
         if (area > 1e-3) {
           EXPECT_DOUBLE_EQ(area, all.spaces[i].spaces[k].area());
+        }
+      }
+    }
+  }
+}
+
+// Batched spaces: nn's equal its one-at-a-time spaces up to rounding, in every slice, on any
+// thread count; a generator that does not batch (gauss) gives the same spaces exactly.
+TEST(Reach, BatchedSpacesEqualOneAtATimeSpaces) {
+  registerLearnedGenerators();
+  const Scene s = loaded(crossing("holonomic", ""));
+  const std::vector<PlacedObstacle> obstacles = placeObstacles(s);
+  const GeneratorSet generators({"nn", "gauss"}, obstacles, s.path);
+  const std::vector<double> times = s.sliceTimes();
+  const auto visible = drawVisible(obstacles, times, 1);
+  for (std::size_t m = 0; m < 2; ++m) {
+    const MethodResult one = buildSpaces("x", generators, m, visible, times, s.alpha, 1);
+    const MethodResult many =
+        buildSpaces("x", generators, m, visible, times, s.alpha, 2, nullptr, true);
+    ASSERT_EQ(one.spaces.size(), many.spaces.size());
+    for (std::size_t i = 0; i < one.spaces.size(); ++i) {
+      ASSERT_EQ(one.spaces[i].spaces.size(), many.spaces[i].spaces.size());
+      for (std::size_t k = 0; k < one.spaces[i].spaces.size(); ++k) {
+        const double a = one.spaces[i].spaces[k].area(), b = many.spaces[i].spaces[k].area();
+        if (m == 0) {
+          EXPECT_NEAR(b, a, 1e-6 * a) << i << " " << k;
+        } else {
+          EXPECT_EQ(b, a) << i << " " << k;
         }
       }
     }

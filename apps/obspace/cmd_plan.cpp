@@ -154,8 +154,10 @@ nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args,
           {"particles", p.particles},
           {"window_s", p.window}}}};
   }
-  if (r.scene.cull_given) {  // a scene naming spaces.cull (other scenes' JSON is as before)
-    j["spaces"] = {{"cull", r.scene.cull == planning::Cull::reachable ? "reachable" : "none"}};
+  if (r.scene.spaces.given) {  // a scene naming spaces (other scenes' JSON is as before)
+    const planning::SpacesConfig& c = r.scene.spaces;
+    j["spaces"] = {{"cull", c.cull == planning::Cull::reachable ? "reachable" : "none"},
+                   {"batch", c.batch}};
     for (std::size_t k = 0; k < r.rows.size(); ++k) {
       j["rows"][k]["slices"] = r.rows[k].slices;
       j["rows"][k]["culled_slices"] = r.rows[k].culled;
@@ -279,7 +281,7 @@ std::string reportMarkdown(const planning::PlanReport& r, const nlohmann::json& 
   }
   if (r.scene.closedLoop())
     s << closedLoopMarkdown(r);
-  if (r.scene.cull == planning::Cull::reachable) {
+  if (r.scene.spaces.cull == planning::Cull::reachable) {
     for (const planning::MethodResult& m : r.rows)
       reasons += "- " + m.method + ": " + std::to_string(m.culled) + " of " +
                  std::to_string(m.slices) +

@@ -563,9 +563,12 @@ void renderPlanInTime(cairo_t* cr, const planning::PlanReport& r) {
   char head[512];
   std::snprintf(head, sizeof head,
                 "%s: alpha %.2f, space-time, %s %s; spaces, planned ego (disc) and true obstacle "
-                "positions (%zu flights, dots) at each time",
+                "positions (%zu flights, dots) at each time%s",
                 s.name.c_str(), s.alpha, s.planner.c_str(), planning::budgetText(s).c_str(),
-                r.example_tracks.size());
+                r.example_tracks.size(),
+                s.spaces.cull == planning::Cull::reachable
+                    ? " (culled: no space where no plan can come near)"
+                    : "");
   titlePage(cr, head);
   const double span = lastArrival(r);
   timeLegend(cr, kLabelW + kSmall * (kSnapshots - 2), 34, span);

@@ -484,7 +484,22 @@ Eigen::Index NnGenerator::minSamples() const {
 }
 
 ConvexPolygon NnGenerator::generate(const Samples& samples, double alpha) const {
-  ConvexPolygon space = model_->generate({&samples}, {alpha}).front();
+  return checked(model_->generate({&samples}, {alpha}).front(), samples, alpha);
+}
+
+std::vector<ObstacleSpace> NnGenerator::generateSpaces(const std::vector<const Samples*>& sets,
+                                                       double alpha) const {
+  std::vector<ConvexPolygon> spaces =
+      model_->generate(sets, std::vector<double>(sets.size(), alpha));
+  std::vector<ObstacleSpace> out;
+  out.reserve(spaces.size());
+  for (std::size_t k = 0; k < spaces.size(); ++k)
+    out.emplace_back(checked(std::move(spaces[k]), *sets[k], alpha));
+  return out;
+}
+
+ConvexPolygon NnGenerator::checked(ConvexPolygon space, const Samples& samples,
+                                   double alpha) const {
   if (!fit_check_)
     return space;
   const double threshold = model_->fitThreshold(alpha);

@@ -370,7 +370,7 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
                 scene.path + ": visible samples, obstacle spaces and collision fields");
   report.visible = drawVisible(obstacles, report.times, opt.seed);
   const std::optional<ReachableRegion> reach =
-      scene.cull == Cull::reachable ? std::optional<ReachableRegion>(scene) : std::nullopt;
+      scene.spaces.cull == Cull::reachable ? std::optional<ReachableRegion>(scene) : std::nullopt;
   std::vector<std::vector<MovingObstacle>> spaces;
   for (std::size_t m = 0; m < opt.methods.size(); ++m) {
     std::vector<MethodResult> rows;
@@ -380,7 +380,8 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
                       opt.seed);
     } else {
       rows.push_back(buildSpaces(opt.methods[m], generators, m, report.visible, report.times,
-                                 scene.alpha, opt.threads, reach ? &*reach : nullptr));
+                                 scene.alpha, opt.threads, reach ? &*reach : nullptr,
+                                 scene.spaces.batch));
     }
     const double spaces_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
@@ -662,41 +663,113 @@ const Generator& GeneratorSet::at(std::size_t m, std::size_t i) const {
   return *cache_.at(index_.at(m).at(i));
 }
 
+namespace {
+
+// Sets a batching generator gets in one call (nn's batched forward pass; docs/performance.md).
+constexpr std::size_t kSpaceBatch = 256;
+
+// Every generated slice of the obstacles whose generator batches, per generator in obstacle and
+// slice order, kSpaceBatch sets a call, scaled by their certificates into spaces.
+void batchSpaces(const std::string& method, const GeneratorSet& generators, std::size_t m,
+                 const std::vector<std::vector<PointMatrix>>& visible,
+                 const std::vector<double>& times, double alpha,
+                 const std::vector<std::vector<bool>>& generated,
+                 std::vector<MovingObstacle>& spaces) {
+  using Slot = std::pair<std::size_t, std::size_t>;  // obstacle, slice
+  std::vector<std::pair<const Generator*, std::vector<Slot>>> groups;
+  for (std::size_t i = 0; i < visible.size(); ++i) {
+    const Generator* g = &generators.at(m, i);
+    if (!g->batches())
+      continue;
+    auto it =
+        std::find_if(groups.begin(), groups.end(), [g](const auto& e) { return e.first == g; });
+    if (it == groups.end())
+      it = groups.insert(groups.end(), {g, {}});
+    for (std::size_t k = 0; k < visible[i].size(); ++k)
+      if (generated[i][k])
+        it->second.emplace_back(i, k);
+  }
+  for (const auto& [g, slots] : groups) {
+    for (std::size_t begin = 0; begin < slots.size(); begin += kSpaceBatch) {
+      const std::size_t end = std::min(slots.size(), begin + kSpaceBatch);
+      std::vector<ObstacleSpace> out;
+      try {
+        std::vector<Samples> sets;
+        sets.reserve(end - begin);
+        std::vector<const Samples*> pointers;
+        for (std::size_t j = begin; j < end; ++j)
+          pointers.push_back(&sets.emplace_back(visible[slots[j].first][slots[j].second]));
+        out = g->generateSpaces(pointers, alpha);
+      } catch (const InvalidInput&) {  // one set at a time names the obstacle and slice refused
+        for (std::size_t j = begin; j < end; ++j) {
+          const auto [i, k] = slots[j];
+          sliceSpace(method, generators, m, i, visible[i][k], times[k], alpha);
+        }
+        throw;
+      }
+      for (std::size_t j = begin; j < end; ++j) {
+        const auto [i, k] = slots[j];
+        const double scale = generators.scale(m, i, alpha, times[k]);
+        ObstacleSpace& space = out[j - begin];
+        spaces[i].spaces[k] = scale != 1.0 ? space.scaled(scale) : std::move(space);
+      }
+    }
+  }
+}
+
+// Refuses a generated space outside the bound reachable culling assumed for it (reach.hpp).
+void requireWithinBounds(const std::string& method, const GeneratorSet& generators,
+                         const std::vector<std::vector<Box>>& bounds,
+                         const std::vector<std::vector<bool>>& generated,
+                         const std::vector<MovingObstacle>& spaces) {
+  for (std::size_t i = 0; i < spaces.size(); ++i) {
+    for (std::size_t k = 0; k < spaces[i].spaces.size(); ++k) {
+      if (generated[i][k] && !bounds[i][k].contains(boundingBox(spaces[i].spaces[k].hull())))
+        throw InvalidInput(generators.obstacleName(i) + ", method " + method + ", scene time " +
+                           std::to_string(spaces[i].times[k]) +
+                           " s: the space lies outside the bound reachable culling assumes "
+                           "(docs/scale.md); plan this scene without spaces.cull");
+    }
+  }
+}
+
+}  // namespace
+
 MethodResult buildSpaces(const std::string& method, const GeneratorSet& generators, std::size_t m,
                          const std::vector<std::vector<PointMatrix>>& visible,
                          const std::vector<double>& times, double alpha, int threads,
-                         const ReachableRegion* reach) {
+                         const ReachableRegion* reach, bool batch) {
   MethodResult row;
   row.method = method;
   row.min_distance = std::numeric_limits<double>::infinity();
   row.spaces.resize(visible.size());
+  std::vector<std::vector<Box>> bounds(visible.size());
   std::vector<std::vector<bool>> generated(visible.size());
   parallelFor(static_cast<int>(visible.size()), resolveThreads(threads), [&](int job) {
     const auto i = static_cast<std::size_t>(job);
-    std::vector<Box> bounds;
+    const std::size_t n = visible[i].size();
     if (reach != nullptr) {
-      for (std::size_t k = 0; k < visible[i].size(); ++k)
-        bounds.push_back(spaceBound(visible[i][k], generators.scale(m, i, alpha, times[k])));
-      generated[i] =
-          slicesToGenerate(bounds, {times.begin(), times.begin() + std::ssize(bounds)}, *reach);
+      for (std::size_t k = 0; k < n; ++k)
+        bounds[i].push_back(spaceBound(visible[i][k], generators.scale(m, i, alpha, times[k])));
+      generated[i] = slicesToGenerate(
+          bounds[i], {times.begin(), times.begin() + std::ssize(bounds[i])}, *reach);
     } else {
-      generated[i].assign(visible[i].size(), true);
+      generated[i].assign(n, true);
     }
+    const bool later = batch && generators.at(m, i).batches();  // batchSpaces fills them in
     MovingObstacle& mo = row.spaces[i];
-    for (std::size_t k = 0; k < visible[i].size(); ++k) {
+    for (std::size_t k = 0; k < n; ++k) {
       mo.times.push_back(times[k]);
-      if (!generated[i][k]) {
-        mo.spaces.push_back(placeholderSpace(bounds[k]));
-        continue;
-      }
-      mo.spaces.push_back(sliceSpace(method, generators, m, i, visible[i][k], times[k], alpha));
-      if (reach != nullptr && !bounds[k].contains(boundingBox(mo.spaces.back().hull())))
-        throw InvalidInput(generators.obstacleName(i) + ", method " + method + ", scene time " +
-                           std::to_string(times[k]) +
-                           " s: the space lies outside the bound reachable culling assumes "
-                           "(docs/scale.md); plan this scene without spaces.cull");
+      if (!generated[i][k] || later)
+        mo.spaces.push_back(placeholderSpace(reach != nullptr ? bounds[i][k] : Box{}));
+      else
+        mo.spaces.push_back(sliceSpace(method, generators, m, i, visible[i][k], times[k], alpha));
     }
   });
+  if (batch)
+    batchSpaces(method, generators, m, visible, times, alpha, generated, row.spaces);
+  if (reach != nullptr)
+    requireWithinBounds(method, generators, bounds, generated, row.spaces);
   double area = 0.0;  // in obstacle and slice order, whatever the threads
   std::uint64_t count = 0;
   for (std::size_t i = 0; i < row.spaces.size(); ++i) {

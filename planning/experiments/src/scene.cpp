@@ -129,6 +129,8 @@ class Map {
       return "number";
     else if constexpr (std::is_same_v<T, std::string>)
       return "string";
+    else if constexpr (std::is_same_v<T, bool>)
+      return "boolean (true or false)";
     else
       return "integer";
   }
@@ -192,14 +194,14 @@ std::string closedLoopMismatch(const Scene& s) {
     return "closed loop replans in space-time: the scene has no moving obstacle";
   if (s.risk > 0.0)
     return "closed loop and a risk budget do not combine (closed-loop spaces are uncertified)";
-  if (s.cull != Cull::none)
+  if (s.spaces.cull != Cull::none)
     return "closed loop and culling by the reachable region do not combine (a replan cuts "
            "spaces at later times)";
   return "";
 }
 
 std::string cullMismatch(const Scene& s) {
-  if (s.cull == Cull::none)
+  if (s.spaces.cull == Cull::none)
     return "";
   if (!s.moving())
     return "culling by the reachable region applies to a space-time scene: it has no moving "
@@ -460,12 +462,13 @@ Scene parseSceneYaml(const std::string& text, const std::string& path) {
     parseRisk(top, s);
   parseClosedLoop(top, s);
   if (top.has("spaces")) {
-    Map spaces(top.get("spaces"), "spaces", path, {"cull"});
-    const auto cull = spaces.scalar<std::string>("cull");
+    Map spaces(top.get("spaces"), "spaces", path, {"cull", "batch"});
+    const auto cull = spaces.scalar<std::string>("cull", "none");
     if (cull != "none" && cull != "reachable")
       spaces.fail("spaces.cull", "must be none or reachable (got '" + cull + "')");
-    s.cull = cull == "reachable" ? Cull::reachable : Cull::none;
-    s.cull_given = true;
+    s.spaces.cull = cull == "reachable" ? Cull::reachable : Cull::none;
+    s.spaces.batch = spaces.scalar<bool>("batch", false);
+    s.spaces.given = true;
     if (const std::string why = cullMismatch(s); !why.empty())
       spaces.fail("spaces.cull", why);
   }

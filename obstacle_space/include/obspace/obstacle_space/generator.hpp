@@ -33,6 +33,19 @@ class Generator {
   virtual ObstacleSpace generateSpace(const Samples& samples, double alpha) const {
     return ObstacleSpace(generate(samples, alpha));
   }
+  /// The spaces of many sample sets at one alpha, in order: generateSpace of each, unless
+  /// batches() (a learned generator runs them as one batched forward pass per set size, whose
+  /// last bits may differ from one set at a time). Throws as generateSpace would on any set.
+  virtual std::vector<ObstacleSpace> generateSpaces(const std::vector<const Samples*>& sets,
+                                                    double alpha) const {
+    std::vector<ObstacleSpace> out;
+    out.reserve(sets.size());
+    for (const Samples* s : sets)
+      out.push_back(generateSpace(*s, alpha));
+    return out;
+  }
+  /// True if generateSpaces is faster than one set at a time (nn's batched forward pass).
+  virtual bool batches() const { return false; }
   /// Registry name ("bb", "ilp", ...).
   virtual std::string_view name() const = 0;
   /// What makes this generator's spaces: name() and every option that changes them (for nn the

@@ -238,6 +238,11 @@ class NnGenerator final : public Generator {
   /// The calibrated space; throws ModelMismatch when fit_check is on and the space holds less of
   /// the samples than model().fitThreshold(alpha).
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
+  /// The calibrated spaces of every set in one forward pass per set size, each fit-checked as
+  /// generate() checks it.
+  std::vector<ObstacleSpace> generateSpaces(const std::vector<const Samples*>& sets,
+                                            double alpha) const override;
+  bool batches() const override { return true; }
   std::string_view name() const override { return "nn"; }
   /// method nn, the model's checksum, family and protocol (its file name noted, not compared).
   Identity identity() const override;
@@ -246,6 +251,9 @@ class NnGenerator final : public Generator {
   const NnModel& model() const { return *model_; }
 
  private:
+  // The space, or ModelMismatch when fit_check is on and it holds too little of its samples.
+  ConvexPolygon checked(ConvexPolygon space, const Samples& samples, double alpha) const;
+
   NnModelPtr model_;
   bool fit_check_ = true;
 };

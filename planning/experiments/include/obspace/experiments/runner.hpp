@@ -226,11 +226,13 @@ class ReachableRegion;
 /// obstacles spread over `threads` worker threads (0: all cores; any count gives the same row).
 /// With a reachable region (reach.hpp), only the slices that can matter to a plan are generated,
 /// the others hold placeholders (row.culled counts them; the mean area is over the generated
-/// ones), and a generated space outside its assumed bound is refused (InvalidInput).
+/// ones), and a generated space outside its assumed bound is refused (InvalidInput). With batch,
+/// a generator that batches (nn) gets every generated slice of every obstacle in batched calls
+/// (Generator::generateSpaces; SpacesConfig::batch).
 MethodResult buildSpaces(const std::string& method, const GeneratorSet& generators, std::size_t m,
                          const std::vector<std::vector<PointMatrix>>& visible,
                          const std::vector<double>& times, double alpha, int threads = 1,
-                         const ReachableRegion* reach = nullptr);
+                         const ReachableRegion* reach = nullptr, bool batch = false);
 
 /// n true realisations of a placed obstacle (Instance::realise, world frame) as tracks sampled
 /// every dt seconds of scene time from 0 to end (one position for a static obstacle), drawn from

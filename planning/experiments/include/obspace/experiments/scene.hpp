@@ -71,6 +71,19 @@ struct ReplanConfig {
 /// the ego's reachable region can meet (reachable).
 enum class Cull { none, reachable };
 
+/// How a scene's obstacle spaces are built (scene key `spaces: {cull, batch}`; docs/scale.md,
+/// "Spaces at scale").
+struct SpacesConfig {
+  Cull cull = Cull::none;  ///< space-time scenes without closed loop or risk budget only
+  /// A generator that batches (nn) gets every obstacle's and slice's samples in batched forward
+  /// passes (Generator::generateSpaces) instead of one set at a time: faster, and the spaces'
+  /// last bits may differ from one-at-a-time ones.
+  bool batch = false;
+  /// The scene file has the key: reports then carry each row's slices, culled slices and build
+  /// time, so a scene can be compared with and without culling or batching.
+  bool given = false;
+};
+
 struct Scene {
   std::string name;
   std::string path;  ///< the file it was read from
@@ -114,10 +127,7 @@ struct Scene {
   /// time 0, so the plan's first corner is held to the corner rule like the others.
   double start_time = 0.0;
   std::optional<Point2> approach;
-  Cull cull = Cull::none;  ///< spaces.cull: space-time scenes without closed loop or risk budget
-  /// The scene file gives spaces.cull (none or reachable): reports then carry each row's slices,
-  /// culled slices and build time, so a scene can be compared with and without culling.
-  bool cull_given = false;
+  SpacesConfig spaces;  ///< scene key spaces
 
   bool closedLoop() const { return sensor.has_value(); }
 
@@ -167,9 +177,9 @@ std::string plannerMismatch(const Scene& scene);
 /// and neither a risk budget nor culling. Checked by parseScene and by `plan --closed-loop`.
 std::string closedLoopMismatch(const Scene& scene);
 
-/// "" if the scene's culling (Scene::cull) applies to it, else why not: it needs a moving obstacle,
-/// and neither a closed loop (its replans cut spaces at later times) nor a risk budget (its levels
-/// scale every space). Checked by parseScene.
+/// "" if the scene's culling (SpacesConfig::cull) applies to it, else why not: it needs a moving
+/// obstacle, and neither a closed loop (its replans cut spaces at later times) nor a risk budget
+/// (its levels scale every space). Checked by parseScene.
 std::string cullMismatch(const Scene& scene);
 
 /// Parses and validates a scene's YAML text (`path` names it in messages and anchors relative
