@@ -401,7 +401,7 @@ TEST(Cli, PlanCullingScenesReportTheirCulledSlicesAndRefuseAClosedLoop) {
   EXPECT_FALSE(p.contains("spaces"));
   EXPECT_FALSE(p["rows"][0].contains("culled_slices"));
   expectCleanError("plan --scene " + scene + " --methods gauss --closed-loop",
-                   "culling by the reachable region do not combine");
+                   "culling and a closed loop do not combine");
   expectCleanError("plan --scene " + scene + " --methods gauss --risk 0.1",
                    "culling and a risk budget do not combine");
 }

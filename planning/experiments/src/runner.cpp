@@ -330,22 +330,26 @@ double spacesBytes(const std::vector<PlacedObstacle>& obstacles, std::size_t sli
   return samples + static_cast<double>(methods) * (risky ? 2.0 : 1.0) * spaces * 3.0 * 2048.0;
 }
 
+// Method m's space of obstacle i at scene time t as generated, scaled by its certificate.
+ObstacleSpace certified(ObstacleSpace space, const GeneratorSet& generators, std::size_t m,
+                        std::size_t i, double alpha, double t) {
+  const double scale = generators.scale(m, i, alpha, t);
+  return scale != 1.0 ? space.scaled(scale) : space;
+}
+
 // Method m's space of obstacle i at one slice, scaled by its certificate; a generator's refusal
 // is rethrown naming the obstacle, method and time.
 ObstacleSpace sliceSpace(const std::string& method, const GeneratorSet& generators, std::size_t m,
                          std::size_t i, const PointMatrix& visible, double t, double alpha) {
-  ObstacleSpace space = [&] {
-    try {
-      return generators.at(m, i).generateSpace(Samples(visible), alpha);
-    } catch (const InvalidInput& e) {  // a model that does not fit, a count it refuses
-      std::ostringstream where;
-      where << generators.obstacleName(i) << ", method " << method << ", scene time " << t
-            << " s: " << e.what();
-      throw InvalidInput(where.str());
-    }
-  }();
-  const double scale = generators.scale(m, i, alpha, t);
-  return scale != 1.0 ? space.scaled(scale) : space;
+  try {
+    return certified(generators.at(m, i).generateSpace(Samples(visible), alpha), generators, m, i,
+                     alpha, t);
+  } catch (const InvalidInput& e) {  // a model that does not fit, a count it refuses
+    std::ostringstream where;
+    where << generators.obstacleName(i) << ", method " << method << ", scene time " << t
+          << " s: " << e.what();
+    throw InvalidInput(where.str());
+  }
 }
 
 }  // namespace
@@ -709,9 +713,8 @@ void batchSpaces(const std::string& method, const GeneratorSet& generators, std:
       }
       for (std::size_t j = begin; j < end; ++j) {
         const auto [i, k] = slots[j];
-        const double scale = generators.scale(m, i, alpha, times[k]);
-        ObstacleSpace& space = out[j - begin];
-        spaces[i].spaces[k] = scale != 1.0 ? space.scaled(scale) : std::move(space);
+        spaces[i].spaces[k] =
+            certified(std::move(out[j - begin]), generators, m, i, alpha, times[k]);
       }
     }
   }
@@ -724,7 +727,11 @@ void requireWithinBounds(const std::string& method, const GeneratorSet& generato
                          const std::vector<MovingObstacle>& spaces) {
   for (std::size_t i = 0; i < spaces.size(); ++i) {
     for (std::size_t k = 0; k < spaces[i].spaces.size(); ++k) {
-      if (generated[i][k] && !bounds[i][k].contains(boundingBox(spaces[i].spaces[k].hull())))
+      const std::vector<ConvexPolygon>& parts = spaces[i].spaces[k].parts();
+      const auto inside = [&](const ConvexPolygon& p) {
+        return bounds[i][k].contains(boundingBox(p));
+      };
+      if (generated[i][k] && !std::all_of(parts.begin(), parts.end(), inside))
         throw InvalidInput(generators.obstacleName(i) + ", method " + method + ", scene time " +
                            std::to_string(spaces[i].times[k]) +
                            " s: the space lies outside the bound reachable culling assumes "

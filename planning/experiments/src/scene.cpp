@@ -194,9 +194,6 @@ std::string closedLoopMismatch(const Scene& s) {
     return "closed loop replans in space-time: the scene has no moving obstacle";
   if (s.risk > 0.0)
     return "closed loop and a risk budget do not combine (closed-loop spaces are uncertified)";
-  if (s.spaces.cull != Cull::none)
-    return "closed loop and culling by the reachable region do not combine (a replan cuts "
-           "spaces at later times)";
   return "";
 }
 

@@ -52,8 +52,6 @@ class ReachableRegion {
   /// False only if no state of a plan at a time in [t0, t1] comes within the margin of the box.
   bool meets(const Box& box, double t0, double t1) const;
 
-  double margin() const { return margin_; }
-
  private:
   Point2 start_, goal_;
   double speed_, horizon_, tolerance_, margin_;

@@ -92,8 +92,8 @@ struct MethodResult {
   /// Why no run could start ("" when they could): the start or goal lies in this method's space.
   std::string reason;
   double space_area_mean = 0.0;  ///< [m^2] mean area of this method's obstacle spaces
-  /// Scenes that cull by the reachable region (Scene::cull): slices not generated (placeholders
-  /// in spaces) and slices in all.
+  /// Slices in all, and those not generated (placeholders in spaces) when the scene culls by the
+  /// reachable region (SpacesConfig::cull).
   std::uint64_t culled = 0, slices = 0;
   double spaces_s = 0.0;  ///< wall time [s] building this row's spaces (machine-dependent)
   std::vector<MovingObstacle> spaces;        ///< per obstacle

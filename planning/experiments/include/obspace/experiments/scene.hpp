@@ -174,12 +174,14 @@ std::string budgetText(const Scene& scene);
 std::string plannerMismatch(const Scene& scene);
 
 /// "" if the scene can be flown closed loop (or is not), else why not: it needs a moving obstacle
-/// and neither a risk budget nor culling. Checked by parseScene and by `plan --closed-loop`.
+/// and no risk budget. Checked by parseScene and by `plan --closed-loop` (with culling,
+/// cullMismatch refuses it).
 std::string closedLoopMismatch(const Scene& scene);
 
 /// "" if the scene's culling (SpacesConfig::cull) applies to it, else why not: it needs a moving
 /// obstacle, and neither a closed loop (its replans cut spaces at later times) nor a risk budget
-/// (its levels scale every space). Checked by parseScene.
+/// (its levels scale every space). Checked by parseScene and by runScene (which sees `plan
+/// --closed-loop` and `--risk`).
 std::string cullMismatch(const Scene& scene);
 
 /// Parses and validates a scene's YAML text (`path` names it in messages and anchors relative
