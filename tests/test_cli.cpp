@@ -352,7 +352,7 @@ TEST(Cli, PlanClosedLoopAddsARowPerMethodAndAViewerFlight) {
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["closed_loop"]["sensor"]["range_m"].get<double>(), 1500.0);
-  EXPECT_EQ(j["closed_loop"]["replan"]["period_s"].get<double>(), 5.0);
+  EXPECT_EQ(j["closed_loop"]["replan"]["period_s"].get<double>(), 2.0);
   ASSERT_EQ(j["rows"].size(), 2u);
   const auto& open = j["rows"][0];
   const auto& closed = j["rows"][1];

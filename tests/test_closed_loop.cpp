@@ -154,8 +154,8 @@ void expectClosedLoopFlights(const Scene& scene) {
   EXPECT_EQ(cl.method, "gauss+cl");
   EXPECT_EQ(cl.flights, 3u);
   EXPECT_TRUE(cl.closed_loop && open.closed_loop);
-  EXPECT_GT(cl.replans_mean, 5.0);  // a replan every 5 s of a flight of about 50 s
-  EXPECT_GT(cl.adopted_mean, 0.0);  // and some were flown
+  EXPECT_GT(cl.replans_mean, 12.0);  // a replan every 2 s of a flight of about 50 s
+  EXPECT_GT(cl.adopted_mean, 0.0);   // and some were flown
   EXPECT_GT(cl.coverage_checked, 0u);
   EXPECT_GT(cl.coverage, 0.5);
   // Every new plan goes on from the old one: the ego follows the plans in force as it follows

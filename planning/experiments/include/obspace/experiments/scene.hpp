@@ -60,7 +60,7 @@ struct SensorConfig {
 
 /// How a closed-loop flight replans (scene key `replan`; docs/planning.md, "Closed loop").
 struct ReplanConfig {
-  double period = 5.0;              ///< [s] of simulated time between replans
+  double period = 2.0;              ///< [s] of simulated time between replans
   std::uint64_t iterations = 5000;  ///< planner iterations per replan
   int particles = 1000;             ///< simulated flights per obstacle in the predictor's pool
   double window = 10.0;             ///< [s] the latest observations the predictor weighs
