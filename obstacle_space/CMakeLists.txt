@@ -11,6 +11,7 @@ obspace_add_library(obstacle_space SOURCES
   src/limits.cpp
   src/multi.cpp
   src/options.cpp
+  src/oracle.cpp
   src/parallel.cpp
   src/polygon.cpp
   src/registry.cpp

@@ -46,6 +46,7 @@ add_executable(obspace_tests
   test_space.cpp
   test_extremes.cpp
   test_corrupt.cpp
+  test_oracle.cpp
 )
 target_link_libraries(obspace_tests PRIVATE obspace::experiments obspace_test_support
                                             GTest::gtest_main nlohmann_json::nlohmann_json

@@ -1,6 +1,7 @@
 // obspace evaluate: the paper's evaluation protocol on one family, as JSON, Markdown and a picture.
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -36,17 +37,23 @@ std::string markdown(const scenarios::EvaluationConfig& c, const scenarios::Eval
                : std::to_string(r.instances) + " instances")
      << "; wall time " << static_cast<int>(r.wall_s + 0.5) << " s (sampling "
      << static_cast<int>(r.sampling_s + 0.5) << " s).\n\n";
+  // One column per method, then the oracle references (rows: methods outer, alphas inner).
+  const std::size_t columns = r.rows.size() / c.alphas.size();
   auto table = [&](const std::string& title, auto cell) {
     md << title << "\n\n| CL |";
-    for (const auto& m : c.methods)
-      md << ' ' << m.method << '(' << m.samples << ") |";
+    for (std::size_t m = 0; m < columns; ++m) {
+      const scenarios::EvaluationRow& row = r.rows[m * c.alphas.size()];
+      md << ' ' << row.method
+         << (row.reference ? std::string(" (reference)") : '(' + std::to_string(row.samples) + ')')
+         << " |";
+    }
     md << "\n|---|";
-    for (std::size_t k = 0; k < c.methods.size(); ++k)
+    for (std::size_t k = 0; k < columns; ++k)
       md << "---|";
     md << '\n';
     for (std::size_t a = 0; a < c.alphas.size(); ++a) {
       md << "| " << static_cast<int>(100 * c.alphas[a] + 0.5) << "% |";
-      for (std::size_t m = 0; m < c.methods.size(); ++m) {
+      for (std::size_t m = 0; m < columns; ++m) {
         md << ' ' << cell(r.rows[m * c.alphas.size() + a]) << " |";
       }
       md << '\n';
@@ -71,6 +78,18 @@ std::string markdown(const scenarios::EvaluationConfig& c, const scenarios::Eval
           std::snprintf(buf, sizeof buf, "%.2f / %.3g", row.rmse_pp, row.mean_ms);
           return std::string(buf);
         });
+  if (c.oracle) {
+    table(
+        "Area over the oracle's, per task: mean / median (single part; multi-oracle: over the "
+        "multi-part oracle's)",
+        [&](const scenarios::EvaluationRow& row) {
+          const bool multi = row.method.rfind("multi", 0) == 0;
+          std::snprintf(buf, sizeof buf, "%.3f / %.3f",
+                        multi ? row.multi_oracle_ratio_mean : row.oracle_ratio_mean,
+                        multi ? row.multi_oracle_ratio_median : row.oracle_ratio_median);
+          return std::string(buf);
+        });
+  }
   const bool any_certified =
       std::any_of(r.rows.begin(), r.rows.end(), [](const auto& row) { return row.certified; });
   if (any_certified) {
@@ -134,6 +153,16 @@ nlohmann::json rowJson(const scenarios::EvaluationRow& row) {
                    {"tasks", row.tasks},
                    {"scale", row.scale},
                    {"identity", identityObject(row.identity)}};
+  if (row.reference) {
+    j["reference"] = true;
+    j["kde_inflation"] = row.kde_inflation;
+  }
+  if (!std::isnan(row.oracle_ratio_mean)) {
+    j["oracle_ratio_mean"] = row.oracle_ratio_mean;
+    j["oracle_ratio_median"] = row.oracle_ratio_median;
+    j["multi_oracle_ratio_mean"] = row.multi_oracle_ratio_mean;
+    j["multi_oracle_ratio_median"] = row.multi_oracle_ratio_median;
+  }
   if (row.certified) {
     j["certified"] = true;
     j["delta"] = row.delta;
@@ -149,7 +178,12 @@ int runEvaluate(const EvaluateArgs& args, const CLI::App& app, const Context& co
   c.sharding = shardingOf(app, c.sharding);
   requireFamily(c.family, "--family");
   c.protocol = scenarios::parseProtocol(args.protocol);
-  c.methods = scenarios::parseMethodList(args.methods);
+  // "oracle" in the list asks for the oracle references (fitted to the truth: no sample count).
+  std::vector<std::string> entries = splitList(args.methods, "--methods");
+  const auto oracle = std::remove(entries.begin(), entries.end(), std::string("oracle"));
+  c.oracle = oracle != entries.end();
+  entries.erase(oracle, entries.end());
+  c.methods = scenarios::parseMethodList(joinList(entries));
   std::vector<std::string> names;
   for (const scenarios::MethodSpec& m : c.methods)
     names.push_back(m.method);
@@ -199,6 +233,16 @@ int runEvaluate(const EvaluateArgs& args, const CLI::App& app, const Context& co
   }
   if (!c.certificates.empty())
     out["certificates"] = c.certificates;
+  if (c.oracle) {
+    nlohmann::json refs = nlohmann::json::array();
+    for (const scenarios::GaussianReference& g : r.gaussian_references)
+      refs.push_back({{"samples", g.samples},
+                      {"alpha", g.alpha},
+                      {"certified_over_ellipse", g.certified},
+                      {"uncertified_over_ellipse", g.uncertified},
+                      {"repeats", g.repeats}});
+    out["gaussian_references"] = refs;
+  }
   out["provenance"] = prov;
   const std::string md = markdown(c, r, prov);
   if (!args.json.empty())
@@ -279,7 +323,9 @@ Subcommand addEvaluate(CLI::App& parent, const Context& context) {
   sub->add_option("--family", c.family, "motion, behavior or sensor")->required();
   sub->add_option("--protocol", a->protocol, "paper (one instance) or family (many)")
       ->capture_default_str();
-  sub->add_option("--methods", a->methods, "METHOD:SAMPLES list")->capture_default_str();
+  sub->add_option("--methods", a->methods,
+                  "METHOD:SAMPLES list; the entry oracle adds the oracle references")
+      ->capture_default_str();
   sub->add_option("--alphas", a->alphas, "comma-separated confidence levels")
       ->capture_default_str();
   sub->add_option("--tasks", c.tasks, "tasks per alpha")

@@ -2,21 +2,26 @@
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/generators.hpp>
 #include <obspace/obstacle_space/limits.hpp>
+#include <obspace/obstacle_space/oracle.hpp>
 #include <obspace/obstacle_space/parallel.hpp>
 #include <obspace/scenarios/certify.hpp>
 #include <obspace/scenarios/evaluation.hpp>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <numeric>
+#include <random>
 #include <set>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 namespace obspace::scenarios {
 namespace {
@@ -128,6 +133,119 @@ std::vector<GeneratorPtr> makeGenerators(const EvaluationConfig& c) {
   std::vector<GeneratorPtr> out;
   for (const MethodSpec& m : c.methods)
     out.push_back(makeMethod(m, c.family, protocolName(c.protocol)));
+  return out;
+}
+
+// The oracles of one run (EvaluationConfig::oracle), fitted once per (instance, alpha) by the
+// first job that needs them: area and truth coverage of the single- and the multi-part oracle,
+// the fitting time [ms] and the KDE's alpha region's hull area over the single-part oracle's.
+class OracleCache {
+ public:
+  using Values = std::array<double, 6>;
+  OracleCache(int instances, std::size_t alphas)
+      : alphas_(alphas),
+        once_(std::make_unique<std::once_flag[]>(static_cast<std::size_t>(instances) * alphas)),
+        values_(static_cast<std::size_t>(instances) * alphas) {}
+  const Values& get(const InstanceData& d, int instance, std::size_t a, double alpha) {
+    const std::size_t i = static_cast<std::size_t>(instance) * alphas_ + a;
+    std::call_once(once_[i], [&] {
+      const auto t0 = std::chrono::steady_clock::now();
+      const OracleRegions o = oracleRegions(Samples(d.truth), alpha);
+      values_[i] = {o.single.space.area(), o.single.space.coverage(d.truth),
+                    o.multi.space.area(),  o.multi.space.coverage(d.truth),
+                    1e3 * seconds(t0),     o.single.hdr_hull_area / o.single.space.area()};
+    });
+    return values_[i];
+  }
+
+ private:
+  std::size_t alphas_;
+  std::unique_ptr<std::once_flag[]> once_;
+  std::vector<Values> values_;
+};
+
+// Mean and median of v (NaN when empty).
+std::pair<double, double> meanMedian(std::vector<double> v) {
+  if (v.empty())
+    return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  const double mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+  std::sort(v.begin(), v.end());
+  const std::size_t h = v.size() / 2;
+  return {mean, v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h])};
+}
+
+// The oracle part of a result: every row's area ratios to the oracles (oracle[a * nt + t]: task
+// t's instance's values at alpha a), then the rows "oracle" and "multi-oracle".
+void addOracleRows(EvaluationResult& result, const EvaluationConfig& c,
+                   const std::vector<OracleCache::Values>& oracle,
+                   const std::function<double(std::size_t, std::size_t, int)>& area) {
+  const std::size_t na = c.alphas.size();
+  const int nt = c.tasks;
+  for (std::size_t k = 0; k < result.rows.size(); ++k) {
+    EvaluationRow& row = result.rows[k];
+    std::vector<double> one, multi;
+    for (int t = 0; t < nt; ++t) {
+      const OracleCache::Values& o = oracle[(k % na) * static_cast<std::size_t>(nt) + t];
+      one.push_back(area(k / na, k % na, t) / o[0]);
+      multi.push_back(area(k / na, k % na, t) / o[2]);
+    }
+    std::tie(row.oracle_ratio_mean, row.oracle_ratio_median) = meanMedian(one);
+    std::tie(row.multi_oracle_ratio_mean, row.multi_oracle_ratio_median) = meanMedian(multi);
+  }
+  for (const bool multi_part : {false, true}) {
+    for (std::size_t a = 0; a < na; ++a) {
+      EvaluationRow row;
+      row.identity = oracleIdentity(multi_part);
+      row.method = row.identity.method();
+      row.samples = c.truth;
+      row.alpha = c.alphas[a];
+      row.tasks = nt;
+      row.reference = true;
+      row.min_coverage = 1.0;
+      double abs_sum = 0.0, sq_sum = 0.0, area_sum = 0.0, ms = 0.0, inflation = 0.0;
+      int correct = 0;
+      std::vector<double> one, multi;
+      for (int t = 0; t < nt; ++t) {
+        const OracleCache::Values& o = oracle[a * static_cast<std::size_t>(nt) + t];
+        const double cov = o[multi_part ? 3 : 1], err = cov - row.alpha;
+        const double area = o[multi_part ? 2 : 0];
+        abs_sum += std::abs(err), sq_sum += err * err;
+        row.min_coverage = std::min(row.min_coverage, cov);
+        row.max_coverage = std::max(row.max_coverage, cov);
+        correct += cov > row.alpha;
+        area_sum += area;
+        ms += o[4];
+        inflation += o[5];
+        one.push_back(area / o[0]);
+        multi.push_back(area / o[2]);
+      }
+      row.mae_pp = 100.0 * abs_sum / nt;
+      row.mse = sq_sum / nt;
+      row.rmse_pp = 100.0 * std::sqrt(row.mse);
+      row.correctness = static_cast<double>(correct) / nt;
+      row.mean_area = area_sum / nt;
+      row.mean_ms = ms / nt;  // both oracles of the task's instance and alpha, fitted once
+      row.kde_inflation = inflation / nt;
+      std::tie(row.oracle_ratio_mean, row.oracle_ratio_median) = meanMedian(one);
+      std::tie(row.multi_oracle_ratio_mean, row.multi_oracle_ratio_median) = meanMedian(multi);
+      result.rows.push_back(row);
+    }
+  }
+}
+
+// The Gaussian references of a certified run with oracles, per sample count and alpha, at the
+// run's certification settings (seeds "evaluate/gaussian-reference" (seed, count, alpha index)).
+std::vector<GaussianReference> gaussianReferences(const EvaluationConfig& c,
+                                                  const std::set<Eigen::Index>& counts) {
+  const int k = c.protocol == Protocol::kFamily ? calibrationInstances(c) : c.calibration_tasks;
+  std::vector<GaussianReference> out;
+  for (const Eigen::Index n : counts) {
+    for (std::size_t a = 0; a < c.alphas.size(); ++a) {
+      out.push_back(gaussianReference(
+          n, c.alphas[a], c.certify, c.certify_rule, c.certify_confidence, k, c.truth, 20,
+          streamSeed("evaluate/gaussian-reference", c.seed, static_cast<std::uint64_t>(n), a)));
+    }
+  }
   return out;
 }
 
@@ -446,6 +564,7 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
     }
   }
 
+  OracleCache oracles(config.oracle ? ninst : 0, na);
   const int jobs = nt * na_jobs;
   const std::function<int(int)> group = ownerGroup(ninst, nt, na_jobs, cluster);
   int owned = 0;
@@ -462,6 +581,10 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
         const InstanceData& d = data[static_cast<std::size_t>(t % ninst)];
         thread_local std::vector<Eigen::Index> index;
         std::vector<double> out(3 * nm);  // coverage, area, ms of each method
+        if (config.oracle) {
+          const OracleCache::Values& o = oracles.get(d, t % ninst, a, config.alphas[a]);
+          out.insert(out.end(), o.begin(), o.end());
+        }
         for (Eigen::Index count : counts) {
           Rng rng = visibleRng(config, t, a, count);
           const Samples visible(drawVisible(d.pool, count, rng, index));
@@ -496,6 +619,7 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
     result.wall_s = seconds(start);
     return result;
   }
+  std::vector<OracleCache::Values> oracle(config.oracle ? na * static_cast<std::size_t>(nt) : 0);
   for (int job = 0; job < jobs; ++job) {
     RecordReader r(records[static_cast<std::size_t>(job)]);
     const std::vector<double> v = r.f64s();
@@ -503,6 +627,9 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
     const auto a = static_cast<std::size_t>(job % na_jobs);
     for (std::size_t m = 0; m < nm; ++m)
       at(m, a, t) = Cell{v.at(3 * m), v.at(3 * m + 1), v.at(3 * m + 2)};
+    if (config.oracle)
+      std::copy_n(v.begin() + static_cast<long>(3 * nm), std::tuple_size_v<OracleCache::Values>,
+                  oracle[a * static_cast<std::size_t>(nt) + static_cast<std::size_t>(t)].begin());
   }
   for (std::size_t m = 0; m < nm; ++m) {
     for (std::size_t a = 0; a < na; ++a) {
@@ -551,8 +678,68 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
       result.rows.push_back(row);
     }
   }
+  if (config.oracle) {
+    addOracleRows(result, config, oracle,
+                  [&](std::size_t m, std::size_t a, int t) { return at(m, a, t).area; });
+    if (certifying)
+      result.gaussian_references = gaussianReferences(config, counts);
+  }
   result.wall_s = seconds(start);
   return result;
+}
+
+GaussianReference gaussianReference(Eigen::Index samples, double alpha, double delta,
+                                    CertificateRule rule, double confidence, int calibration,
+                                    Eigen::Index truth, int repeats, std::uint64_t seed) {
+  requireAlpha(alpha);
+  if (samples < Samples::kMinCount || calibration < 1 || truth < 1000 || repeats < 1)
+    throw InvalidInput("gaussian reference: samples >= " + std::to_string(Samples::kMinCount) +
+                       ", calibration >= 1, truth >= 1000 and repeats >= 1 needed");
+  certificateRank(static_cast<std::size_t>(calibration), rule, delta, confidence);  // valid
+  constexpr int kTests = 200;  // test draws per calibration draw
+  const double r2 = -2.0 * std::log1p(-alpha);
+  Rng rng(seed);
+  std::normal_distribution<double> z;
+  auto draw = [&](Eigen::Index n) {
+    PointMatrix p(n, 2);
+    for (Eigen::Index i = 0; i < n; ++i)
+      p(i, 0) = z(rng), p(i, 1) = z(rng);
+    return p;
+  };
+  // The sample mean and (unbiased) covariance of a draw.
+  auto fit = [](const PointMatrix& p) {
+    const Point2 mean = p.colwise().mean().transpose();
+    const PointMatrix d = p.rowwise() - mean.transpose();
+    const Eigen::Matrix2d cov = d.transpose() * d / static_cast<double>(p.rows() - 1);
+    return std::pair{mean, cov};
+  };
+  const PointMatrix standard = draw(truth);  // the truth: a standard normal, shared
+  const auto k = static_cast<std::size_t>(std::floor(alpha * static_cast<double>(truth)));
+  double certified = 0.0, uncertified = 0.0;
+  std::vector<double> gauges(static_cast<std::size_t>(truth));
+  for (int r = 0; r < repeats; ++r) {
+    // Each calibration draw's needed scale: the one whose ellipse holds just over alpha.
+    std::vector<double> need(static_cast<std::size_t>(calibration));
+    for (double& s : need) {
+      const auto [mean, cov] = fit(draw(samples));
+      const Eigen::Matrix2d inv = cov.inverse();
+      for (Eigen::Index i = 0; i < truth; ++i) {
+        const Point2 x = standard.row(i).transpose() - mean;
+        gauges[static_cast<std::size_t>(i)] = std::sqrt(x.dot(inv * x) / r2);
+      }
+      std::nth_element(gauges.begin(), gauges.begin() + static_cast<long>(k), gauges.end());
+      s = gauges[k];
+    }
+    const double scale = certifiedQuantile(need, rule, delta, confidence);
+    // A test draw's ellipse over the true one (determinant 1): sqrt(det S).
+    for (int t = 0; t < kTests; ++t) {
+      const double ratio = std::sqrt(fit(draw(samples)).second.determinant());
+      uncertified += ratio;
+      certified += ratio * scale * scale;
+    }
+  }
+  const double n = static_cast<double>(repeats) * kTests;
+  return {samples, alpha, certified / n, uncertified / n, repeats};
 }
 
 TaskExample exampleTask(const EvaluationConfig& config, double alpha) {

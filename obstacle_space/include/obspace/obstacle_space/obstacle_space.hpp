@@ -8,6 +8,7 @@
 #include <obspace/obstacle_space/generator.hpp>
 #include <obspace/obstacle_space/generators.hpp>
 #include <obspace/obstacle_space/kde.hpp>
+#include <obspace/obstacle_space/oracle.hpp>
 #include <obspace/obstacle_space/polygon.hpp>
 #include <obspace/obstacle_space/samples.hpp>
 #include <obspace/obstacle_space/space.hpp>

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -87,6 +88,12 @@ struct EvaluationConfig {
   /// sample count, every alpha, and the family's sampling time; that method's rows use its
   /// scales and are reported certified with its delta. Family protocol only.
   std::vector<std::string> certificates;
+  /// Adds the oracle references (obstacle_space/oracle.hpp; docs/results.md, "The oracle"):
+  /// rows "oracle" and "multi-oracle", fitted to each instance's truth at each alpha, marked
+  /// reference and never scaled or certified; every row gets its per-task area over each
+  /// oracle's (mean and median); and, for each sample count, the Gaussian reference
+  /// (gaussianReference) at the run's certification settings.
+  bool oracle = false;
 };
 
 /// Throws InvalidInput unless the configuration is usable (family known, methods valid,
@@ -128,7 +135,33 @@ struct EvaluationRow {
   /// of the correctness, instance-clustered when there are several instances, reaches
   /// 1 - delta). About 2.5% of rows whose guarantee holds are flagged inconsistent by chance.
   bool consistent = true;
-  Identity identity;  ///< of the method's generator
+  Identity identity;       ///< of the method's generator
+  bool reference = false;  ///< an oracle row: fitted to the truth, not a method
+  /// With EvaluationConfig::oracle: the mean and median over tasks of the row's area over the
+  /// oracle's (single-part) and the multi-part oracle's for the task's instance and alpha (NaN
+  /// without).
+  double oracle_ratio_mean = std::numeric_limits<double>::quiet_NaN();
+  double oracle_ratio_median = std::numeric_limits<double>::quiet_NaN();
+  double multi_oracle_ratio_mean = std::numeric_limits<double>::quiet_NaN();
+  double multi_oracle_ratio_median = std::numeric_limits<double>::quiet_NaN();
+  /// Oracle rows: the mean over tasks of the KDE's alpha highest-density region's hull (before
+  /// scaling) over the oracle's area: how much the KDE's smoothing widens the truth.
+  double kde_inflation = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// What estimation noise alone costs a certified Gaussian region (docs/results.md, "The gap"):
+/// for an exactly Gaussian obstacle, the chi-square ellipse of the mean and covariance of
+/// `samples` samples, certified like the run's methods (K calibration draws, rule, delta,
+/// confidence), has mean area `certified` times the true alpha ellipse's (the smallest convex
+/// region holding alpha), and `uncertified` without the certificate's scale. The same for every
+/// Gaussian shape (the ellipse is affine-equivariant). Monte Carlo: `repeats` calibration draws,
+/// each with its own test draws.
+struct GaussianReference {
+  Eigen::Index samples = 0;
+  double alpha = 0.0;
+  double certified = 0.0;
+  double uncertified = 0.0;
+  int repeats = 0;
 };
 
 struct EvaluationResult {
@@ -137,7 +170,16 @@ struct EvaluationResult {
   double wall_s = 0.0;              ///< whole run
   double sampling_s = 0.0;          ///< drawing truth and pools
   int instances = 0;
+  /// With oracle and certify: per sample count (outer) and alpha (inner).
+  std::vector<GaussianReference> gaussian_references;
 };
+
+/// The Gaussian reference for `samples` samples at alpha, certified at delta with `rule`,
+/// `confidence` and K = `calibration` draws, each draw's needed scale measured on `truth`
+/// standard-normal points; `repeats` calibration draws of 200 test draws each, from seed.
+GaussianReference gaussianReference(Eigen::Index samples, double alpha, double delta,
+                                    CertificateRule rule, double confidence, int calibration,
+                                    Eigen::Index truth, int repeats, std::uint64_t seed);
 
 /// Progress messages for stderr (the library itself writes nowhere).
 using ProgressFn = std::function<void(const std::string&)>;
