@@ -7,7 +7,8 @@
 #   certificates  scenarios/certificates/ (scripts/make_certificates.sh) and the track
 #                 certificates scenarios/certificates/track/ (scripts/track_certificates.sh)
 #   evaluation    docs/results/*.json, *.md, docs/img/eval_*.png, docs/results.md, the README's
-#                 compare table (docs/results/compare_motion_arc.json), and each
+#                 compare table (docs/results/compare_motion_arc.json), the oracle gap
+#                 (docs/results/oracle/, scripts/oracle_gap.sh), and each
 #                 shipped model's recorded quality (its manifest's `evaluation`)
 #   figures       docs/img/family_*.png, docs/img/nn_family_behavior.png
 #   planning      docs/planning/ (every bundled scene; multi-part and certified variants; the
@@ -99,6 +100,7 @@ part_evaluation() {  # the short runs first: the models' recorded quality and th
         --figure "docs/img/eval_${family}_${protocol}.png" --figure-alpha 0.9
     done
   done
+  scripts/oracle_gap.sh  # the oracle and the gap, on evaluation seeds 2 and 3
   python3 scripts/results_tables.py
 }
 
