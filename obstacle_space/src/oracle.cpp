@@ -150,7 +150,7 @@ OracleRegions oracleRegions(const Samples& truth, double alpha, const OracleOpti
       const std::vector<int> cells = regionCells(grid, order, level);
       const ConvexPolygon hull = cellsHull(grid, cells);
       if (k == 0 && bandwidth == 1.0) {
-        out.single.hdr_area = grid.hdrArea(alpha);
+        out.single.hdr_area = static_cast<double>(cells.size()) * grid.cellArea();  // hdrArea
         out.single.hdr_hull_area = hull.area();
       }
       const ObstacleSpace one = scaledToShare(hull, pts, alpha);

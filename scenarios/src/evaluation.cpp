@@ -136,6 +136,30 @@ std::vector<GeneratorPtr> makeGenerators(const EvaluationConfig& c) {
   return out;
 }
 
+// A row's coverage statistics over its nt tasks (coverage(t): task t's coverage, a fraction;
+// row.alpha set): range, mean absolute and squared error, RMSE and correctness. Returns the
+// number of tasks whose coverage exceeds alpha.
+template <typename Coverage>
+int coverageStats(EvaluationRow& row, int nt, Coverage coverage) {
+  row.min_coverage = 1.0;
+  row.max_coverage = 0.0;
+  double abs_sum = 0.0, sq_sum = 0.0;
+  int correct = 0;
+  for (int t = 0; t < nt; ++t) {
+    const double c = coverage(t), err = c - row.alpha;
+    abs_sum += std::abs(err);
+    sq_sum += err * err;
+    row.min_coverage = std::min(row.min_coverage, c);
+    row.max_coverage = std::max(row.max_coverage, c);
+    correct += c > row.alpha;
+  }
+  row.mae_pp = 100.0 * abs_sum / nt;
+  row.mse = sq_sum / nt;
+  row.rmse_pp = 100.0 * std::sqrt(row.mse);
+  row.correctness = static_cast<double>(correct) / nt;
+  return correct;
+}
+
 // The oracles of one run (EvaluationConfig::oracle), fitted once per (instance, alpha) by the
 // first job that needs them: area and truth coverage of the single- and the multi-part oracle,
 // the fitting time [ms] and the KDE's alpha region's hull area over the single-part oracle's.
@@ -201,28 +225,21 @@ void addOracleRows(EvaluationResult& result, const EvaluationConfig& c,
       row.alpha = c.alphas[a];
       row.tasks = nt;
       row.reference = true;
-      row.min_coverage = 1.0;
-      double abs_sum = 0.0, sq_sum = 0.0, area_sum = 0.0, ms = 0.0, inflation = 0.0;
-      int correct = 0;
+      const auto task = [&](int t) -> const OracleCache::Values& {
+        return oracle[a * static_cast<std::size_t>(nt) + static_cast<std::size_t>(t)];
+      };
+      coverageStats(row, nt, [&](int t) { return task(t)[multi_part ? 3 : 1]; });
+      double area_sum = 0.0, ms = 0.0, inflation = 0.0;
       std::vector<double> one, multi;
       for (int t = 0; t < nt; ++t) {
-        const OracleCache::Values& o = oracle[a * static_cast<std::size_t>(nt) + t];
-        const double cov = o[multi_part ? 3 : 1], err = cov - row.alpha;
+        const OracleCache::Values& o = task(t);
         const double area = o[multi_part ? 2 : 0];
-        abs_sum += std::abs(err), sq_sum += err * err;
-        row.min_coverage = std::min(row.min_coverage, cov);
-        row.max_coverage = std::max(row.max_coverage, cov);
-        correct += cov > row.alpha;
         area_sum += area;
         ms += o[4];
         inflation += o[5];
         one.push_back(area / o[0]);
         multi.push_back(area / o[2]);
       }
-      row.mae_pp = 100.0 * abs_sum / nt;
-      row.mse = sq_sum / nt;
-      row.rmse_pp = 100.0 * std::sqrt(row.mse);
-      row.correctness = static_cast<double>(correct) / nt;
       row.mean_area = area_sum / nt;
       row.mean_ms = ms / nt;  // both oracles of the task's instance and alpha, fitted once
       row.kde_inflation = inflation / nt;
@@ -639,25 +656,12 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
       row.alpha = config.alphas[a];
       row.tasks = nt;
       row.scale = scale[m * na + a];
-      row.min_coverage = 1.0;
-      row.max_coverage = 0.0;
-      double abs_sum = 0.0, sq_sum = 0.0, area = 0.0, ms = 0.0;
-      int correct = 0;
+      const int correct = coverageStats(row, nt, [&](int t) { return at(m, a, t).coverage; });
+      double area = 0.0, ms = 0.0;
       for (int t = 0; t < nt; ++t) {
-        const Cell& c = at(m, a, t);
-        const double err = c.coverage - row.alpha;
-        abs_sum += std::abs(err);
-        sq_sum += err * err;
-        row.min_coverage = std::min(row.min_coverage, c.coverage);
-        row.max_coverage = std::max(row.max_coverage, c.coverage);
-        correct += c.coverage > row.alpha;
-        area += c.area;
-        ms += c.ms;
+        area += at(m, a, t).area;
+        ms += at(m, a, t).ms;
       }
-      row.mae_pp = 100.0 * abs_sum / nt;
-      row.mse = sq_sum / nt;
-      row.rmse_pp = 100.0 * std::sqrt(row.mse);
-      row.correctness = static_cast<double>(correct) / nt;
       const Interval ci =
           wilson95(static_cast<std::uint64_t>(correct), static_cast<std::uint64_t>(nt));
       row.correctness_lo = ci.lo;
@@ -706,13 +710,6 @@ GaussianReference gaussianReference(Eigen::Index samples, double alpha, double d
       p(i, 0) = z(rng), p(i, 1) = z(rng);
     return p;
   };
-  // The sample mean and (unbiased) covariance of a draw.
-  auto fit = [](const PointMatrix& p) {
-    const Point2 mean = p.colwise().mean().transpose();
-    const PointMatrix d = p.rowwise() - mean.transpose();
-    const Eigen::Matrix2d cov = d.transpose() * d / static_cast<double>(p.rows() - 1);
-    return std::pair{mean, cov};
-  };
   const PointMatrix standard = draw(truth);  // the truth: a standard normal, shared
   const auto k = static_cast<std::size_t>(std::floor(alpha * static_cast<double>(truth)));
   double certified = 0.0, uncertified = 0.0;
@@ -721,8 +718,9 @@ GaussianReference gaussianReference(Eigen::Index samples, double alpha, double d
     // Each calibration draw's needed scale: the one whose ellipse holds just over alpha.
     std::vector<double> need(static_cast<std::size_t>(calibration));
     for (double& s : need) {
-      const auto [mean, cov] = fit(draw(samples));
-      const Eigen::Matrix2d inv = cov.inverse();
+      const Samples fit(draw(samples));
+      const Point2 mean = fit.mean();
+      const Eigen::Matrix2d inv = fit.covariance().inverse();
       for (Eigen::Index i = 0; i < truth; ++i) {
         const Point2 x = standard.row(i).transpose() - mean;
         gauges[static_cast<std::size_t>(i)] = std::sqrt(x.dot(inv * x) / r2);
@@ -733,7 +731,7 @@ GaussianReference gaussianReference(Eigen::Index samples, double alpha, double d
     const double scale = certifiedQuantile(need, rule, delta, confidence);
     // A test draw's ellipse over the true one (determinant 1): sqrt(det S).
     for (int t = 0; t < kTests; ++t) {
-      const double ratio = std::sqrt(fit(draw(samples)).second.determinant());
+      const double ratio = std::sqrt(Samples(draw(samples)).covariance().determinant());
       uncertified += ratio;
       certified += ratio * scale * scale;
     }
