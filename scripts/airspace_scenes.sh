@@ -16,19 +16,8 @@ for n in 5000 20000; do
   out=docs/planning/airspace_$n
   /usr/bin/time -v "$bin" plan --scene "$scene" --seed 1 --methods nn,bb --json "$out.json" \
     --markdown "$out.md" --png "$out.png" >/dev/null 2>build/airspace/airspace_$n.time
-  python3 - "$n" build/airspace/airspace_$n.time "$out.resources.json" "$out.json" <<'PY'
-import json, re, sys
-n, timing, out = int(sys.argv[1]), open(sys.argv[2]).read(), sys.argv[3]
-provenance = json.load(open(sys.argv[4]))["provenance"]  # the plan's own: what made the numbers
-rss = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", timing).group(1))
-wall = re.search(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): ([\d:.]+)", timing).group(1)
-parts = [float(p) for p in wall.split(":")]
-seconds = sum(p * 60 ** k for k, p in enumerate(reversed(parts)))
-json.dump({"obstacles": n, "command": f"obspace plan --scene airspace_{n}.yaml --seed 1 --methods nn,bb",
-           "wall_s": seconds, "peak_rss_mib": rss / 1024.0, "provenance": provenance},
-          open(out, "w"), indent=2)
-open(out, "a").write("\n")
-PY
+  python3 scripts/plan_resources.py build/airspace/airspace_$n.time "$out.json" "$out.resources.json" \
+    "obspace plan --scene airspace_$n.yaml --seed 1 --methods nn,bb" "obstacles=$n"
   echo "airspace $n: $(grep -o '"wall_s": [0-9.]*' "$out.resources.json"), $(grep -o '"peak_rss_mib": [0-9.]*' "$out.resources.json")" >&2
 done
 export OMPI_ALLOW_RUN_AS_ROOT=${OMPI_ALLOW_RUN_AS_ROOT:-1} OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=${OMPI_ALLOW_RUN_AS_ROOT_CONFIRM:-1}

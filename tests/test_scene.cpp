@@ -199,6 +199,7 @@ TEST(Scene, MotionObstacleNeedsPositiveTimeOffset) {
 }  // namespace
 }  // namespace obspace::planning
 
+#include <obspace/collision/spacetime.hpp>
 #include <obspace/experiments/runner.hpp>
 #include <obspace/scenarios/certify.hpp>
 
@@ -256,6 +257,86 @@ TEST(Scene, CertificatesScaleTheirMethodsSpaces) {
   EXPECT_THROW(loadScene(write(replaced(kValid, "visible: 60}",
                                         "visible: 60, certificates: {ilp: " + good + "}}"))),
                InvalidInput);  // made for gauss
+}
+
+}  // namespace
+}  // namespace obspace::planning
+
+namespace obspace::planning {
+namespace {
+
+const std::string kLeaving = R"(name: leaving
+alpha: 0.9
+world: {x: [-3000, 3000], y: [-3000, 3000]}
+ego: {start: [-2500, 0], goal: [2500, 0], speed: 100, separation: 20, acceleration: 10, goal_tolerance: 50}
+time: {horizon: 100, slice: 5}
+planner: {name: STRRTstar, iterations: 2000, repetitions: 1}
+episodes: 2
+obstacles:
+  - {family: motion, instance: 6, position: [0, 1500], time_offset: 3, leaves: 12, visible: 60}
+  - {family: sensor, instance: 3, position: [0, -1500], visible: 60}
+)";
+
+// An obstacle's `leaves` key: its spaces end at the first slice at or after it, its true tracks
+// at the first track step at or after it, each marked with the time it is gone after.
+TEST(Scene, AnObstacleThatLeavesHasSpacesAndTracksUpToItsLeaving) {
+  const Scene s = loadScene(write(kLeaving));
+  ASSERT_EQ(s.obstacles.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.obstacles[0].leaves, 12.0);
+  EXPECT_TRUE(s.leaving());
+  EXPECT_FALSE(s.obstacles[1].leavesEarly());
+  EXPECT_EQ(slicesUntil({0, 5, 10, 15, 20}, 12.0), 4u);
+  EXPECT_EQ(slicesUntil({0, 5, 10, 15, 20}, 10.0), 3u);
+  EXPECT_EQ(slicesUntil({0, 5, 10}, std::numeric_limits<double>::infinity()), 3u);
+  const std::vector<PlacedObstacle> placed = placeObstacles(s);
+  const std::vector<double> times = s.sliceTimes();
+  const auto visible = drawVisible(placed, times, 1);
+  ASSERT_EQ(visible[0].size(), 4u);  // 0, 5, 10 and 15 s
+  EXPECT_EQ(visible[1].size(), 1u);
+  const GeneratorSet generators({"gauss"}, placed);
+  const MethodResult row = buildSpaces("gauss", generators, 0, visible, times, s.alpha);
+  EXPECT_EQ(row.spaces[0].times.back(), 15.0);
+  EXPECT_EQ(row.spaces[0].until, 15.0);
+  EXPECT_FALSE(std::isfinite(row.spaces[1].until));
+  // The field holds it until 15 s, then not.
+  const SpaceTimeField field(row.spaces, s.separation, s.speed, s.horizon);
+  EXPECT_EQ(field.crossSections(10.0).size(), 2u);
+  EXPECT_EQ(field.crossSections(20.0).size(), 1u);
+  const auto tracks = realiseTruths(s, placed, 2, 1);
+  const ObstacleTrack& tr = tracks[0][0];
+  EXPECT_EQ(tr.until, 12.0);
+  EXPECT_GE(tr.dt * static_cast<double>(tr.positions.size() - 1), 12.0);
+  EXPECT_LT(tr.dt * static_cast<double>(tr.positions.size() - 2), 12.0);
+  EXPECT_FALSE(tracks[0][1].leaves());
+  // The whole plan runs: every flight's obstacle leaves as planned.
+  PlanOptions opt;
+  opt.methods = {"gauss"};
+  const PlanReport report = runScene(s, opt);
+  EXPECT_EQ(report.rows[0].runs, 1);
+}
+
+TEST(Scene, LeavesIsRefusedWhereItCannotHold) {
+  const auto error = [](const std::string& from, const std::string& to) {
+    return errorOf(replaced(kLeaving, from, to));
+  };
+  EXPECT_NE(error("position: [0, -1500], visible", "position: [0, -1500], leaves: 5, visible")
+                .find("obstacles[1].leaves: applies to a moving family"),
+            std::string::npos);
+  EXPECT_NE(error("leaves: 12", "leaves: 100").find("obstacles[0].leaves: must be before"),
+            std::string::npos);
+  EXPECT_NE(error("leaves: 12", "leaves: 0").find("obstacles[0].leaves"), std::string::npos);
+  EXPECT_NE(error("episodes: 2", "episodes: 2\nsensor: {range: 1000}")
+                .find("closed loop does not model obstacles that leave"),
+            std::string::npos);
+  EXPECT_NE(error("episodes: 2", "episodes: 2\nrisk: 0.1")
+                .find("a risk budget does not model obstacles that leave"),
+            std::string::npos);
+  // plan --risk on a scene that has none is refused by runScene.
+  Scene s = loadScene(write(kLeaving));
+  s.risk = 0.1;
+  PlanOptions opt;
+  opt.methods = {"gauss"};
+  EXPECT_THROW(runScene(s, opt), InvalidInput);
 }
 
 }  // namespace

@@ -104,6 +104,35 @@ TEST(SpaceTime, FieldRefusesBadSlices) {
   EXPECT_THROW(SpaceTimeField({}, -1.0, 1.0, 1.0), InvalidInput);
 }
 
+// An obstacle that leaves (MovingObstacle::until): the square standing at the origin until 4 s.
+TEST(SpaceTime, AnObstacleThatLeavesIsAbsentAfterItsLastSlice) {
+  MovingObstacle o;
+  o.times = {0.0, 2.0, 4.0};
+  o.spaces = {square(0, 0, 2), square(0, 0, 2), square(0, 0, 2)};
+  o.until = 4.0;
+  const SpaceTimeField f({o}, 0.5, 1.0, 10.0);
+  EXPECT_FALSE(f.isFree(Point2(1, 1), 0.0));
+  EXPECT_FALSE(f.isFree(Point2(1, 1), 4.0));
+  EXPECT_TRUE(f.isFree(Point2(1, 1), 4.5));
+  EXPECT_TRUE(f.isFree(Point2(1, 1), 10.0));
+  // Through the square's place: blocked while it is there, free once it has left.
+  EXPECT_FALSE(f.isSegmentFree(Point2(-3, 1), 3.0, Point2(5, 1), 5.0));
+  EXPECT_TRUE(f.isSegmentFree(Point2(-3, 1), 4.1, Point2(5, 1), 6.0));
+  EXPECT_EQ(f.crossSections(3.0).size(), 1u);
+  EXPECT_TRUE(f.crossSections(5.0).empty());
+  EXPECT_EQ(f.clearance(Point2(1, 1), 5.0), std::numeric_limits<double>::infinity());
+  EXPECT_THROW(crossSectionAt(o, 5.0), InvalidInput);
+  // Its last slice must be at its leaving, and a static obstacle cannot leave.
+  MovingObstacle bad = o;
+  bad.until = 3.0;
+  EXPECT_THROW(SpaceTimeField({bad}, 0.5, 1.0, 10.0), InvalidInput);
+  MovingObstacle standing;
+  standing.times = {0.0};
+  standing.spaces = {square(0, 0, 2)};
+  standing.until = 4.0;
+  EXPECT_THROW(SpaceTimeField({standing}, 0.5, 1.0, 10.0), InvalidInput);
+}
+
 struct Problem {
   std::shared_ptr<SpaceTimeStateSpace> space;
   std::shared_ptr<ompl::geometric::SimpleSetup> ss;
@@ -204,6 +233,20 @@ TEST(Flight, LossOfSeparationMatchesGeometry) {
     cross.positions.emplace_back(50.0, -10.0 + 2.0 * k);  // at (50, 0) at t = 5 s, with the ego
   const FlightResult hit = flyEpisode(plan, {cross}, c);
   EXPECT_TRUE(hit.loss);
+  // The same obstacle leaving at 4 s, before it reaches the path: no loss, and its nearest
+  // distance is taken while it was there only (it ends 2 m short of the path, the ego 10 m away).
+  ObstacleTrack gone = cross;
+  gone.until = 4.0;
+  const FlightResult missed = flyEpisode(plan, {gone}, c);
+  EXPECT_FALSE(missed.loss);
+  EXPECT_GT(missed.min_distance, 5.0);
+  // Leaving at 6 s, after it crossed the path with the ego: the loss stands.
+  gone.until = 6.0;
+  EXPECT_TRUE(flyEpisode(plan, {gone}, c).loss);
+  ObstacleTrack standing;
+  standing.positions = {Point2(50, 0)};
+  standing.until = 1.0;
+  EXPECT_THROW(flyEpisode(plan, {standing}, c), InvalidInput);
 }
 
 // Bodies only near the ego (FlightConfig::activation) fly the flight of every body present all

@@ -61,7 +61,7 @@ TEST(Airspace, ScenesAreReproducibleValidAndSpread) {
   EXPECT_TRUE(s.fixedWing());
   EXPECT_FALSE(s.moving());
   EXPECT_EQ(s.planner, "RRTConnect");
-  EXPECT_EQ(s.plan_iterations, c.iterations);
+  EXPECT_EQ(s.plan_iterations, 3000000u);  // the planar default
   int quadrant[4] = {0, 0, 0, 0};
   for (const SceneObstacle& o : s.obstacles) {
     EXPECT_EQ(o.family, "sensor");
@@ -76,6 +76,47 @@ TEST(Airspace, ScenesAreReproducibleValidAndSpread) {
   EXPECT_THROW(makeAirspaceScene(c, 1), InvalidInput);
   c.obstacles = 10;
   EXPECT_THROW(makeAirspaceScene(c, 0), InvalidInput);
+}
+
+// With aircraft: the same standing obstacles, then motion-family aircraft clear of the start,
+// each leaving within the window; the scene plans in space-time with STRRTstar.
+TEST(Airspace, AircraftLeaveWithinTheirWindowAndKeepTheStandingObstacles) {
+  AirspaceConfig c;
+  c.obstacles = 300;
+  const Scene standing = parseScene(makeAirspaceScene(c, 2), "airspace 2");
+  c.aircraft = 60;
+  c.leaves_min = 10.0;
+  c.leaves_max = 30.0;
+  Scene s = parseScene(makeAirspaceScene(c, 2), "airspace 2 with aircraft");
+  EXPECT_NO_THROW(buildSceneObstacles(s));
+  EXPECT_EQ(s.name, "airspace_300_60ac_2");
+  ASSERT_EQ(s.obstacles.size(), 360u);
+  EXPECT_TRUE(s.moving());
+  EXPECT_TRUE(s.leaving());
+  EXPECT_EQ(s.planner, "STRRTstar");
+  EXPECT_EQ(s.plan_iterations, 300000u);
+  EXPECT_DOUBLE_EQ(s.slice, 10.0);
+  double lo = 1e9, hi = 0.0;
+  for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
+    const SceneObstacle& o = s.obstacles[i];
+    if (i < 300) {
+      EXPECT_EQ(o.instance, standing.obstacles[i].instance);
+      EXPECT_EQ(o.position, standing.obstacles[i].position);
+      EXPECT_FALSE(o.leavesEarly());
+      continue;
+    }
+    EXPECT_EQ(o.family, "motion");
+    EXPECT_GE((o.position - s.start).norm(), kAircraftClear);
+    lo = std::min(lo, o.leaves), hi = std::max(hi, o.leaves);
+  }
+  EXPECT_GE(lo, 10.0);
+  EXPECT_LE(hi, 30.0);
+  EXPECT_GT(hi - lo, 15.0);  // spread over the window
+  c.aircraft = 2001;
+  EXPECT_THROW(makeAirspaceScene(c, 1), InvalidInput);
+  c.aircraft = 5;
+  c.leaves_max = 5.0;
+  EXPECT_THROW(makeAirspaceScene(c, 1), InvalidInput);
 }
 
 // Every obstacle's predicted mean (fresh draws, world frame) passes the crossing point at the

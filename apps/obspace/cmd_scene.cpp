@@ -41,15 +41,30 @@ void addAirspaceOptions(CLI::App& app, planning::AirspaceConfig& c) {
   app.add_option("--obstacles", c.obstacles, "airspace: sensor-family obstacles (1-100000)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
-  app.add_option("--airspace-iterations", c.iterations, "airspace: RRTConnect iterations per run")
+  app.add_option("--airspace-iterations", c.iterations,
+                 "airspace: planner iterations per run (0: 3,000,000 RRTConnect iterations, or "
+                 "300,000 STRRTstar iterations with aircraft)")
       ->capture_default_str()
-      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1000000000}));
+      ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{1000000000}));
   app.add_option("--airspace-repetitions", c.repetitions, "airspace: planning runs per method")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
   app.add_option("--airspace-episodes", c.episodes, "airspace: flights per solved plan")
       ->capture_default_str()
       ->check(CLI::Range(0, 10000000));
+  app.add_option("--airspace-aircraft", c.aircraft,
+                 "airspace: moving aircraft (motion family) that leave within the leaving "
+                 "window; the scene then plans in space-time (0-2000)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 2000));
+  app.add_option("--airspace-leaves", c.leaves_min,
+                 "airspace: [s] the earliest time an aircraft leaves the ego's altitude band")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 599.0));
+  app.add_option("--airspace-leaves-max", c.leaves_max,
+                 "airspace: [s] the latest time an aircraft leaves (>= --airspace-leaves)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 599.0));
 }
 
 struct SceneArgs {

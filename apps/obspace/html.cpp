@@ -207,6 +207,8 @@ nlohmann::json viewerData(const planning::PlanReport& r, const std::vector<doubl
     nlohmann::json xy = nlohmann::json::array();
     for (const auto& episode : r.example_tracks) {
       for (const planning::ObstacleTrack& tr : episode) {
+        if (t > tr.until)
+          continue;  // it left
         const Point2 p = tr.at(t);
         xy.push_back(map.px(p.x()));
         xy.push_back(map.py(p.y()));

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <numbers>
 
@@ -489,16 +490,42 @@ double lastArrival(const planning::PlanReport& r) {
   return t > 0.0 ? t : r.scene.horizon;
 }
 
+// The snapshot times: kSnapshots evenly over (0, span); with obstacles that leave, the first half
+// of them evenly over (0, the last leaving], so the pictures show them.
+std::vector<double> snapshotTimes(const planning::Scene& s, double span) {
+  double last = 0.0;
+  for (const planning::SceneObstacle& o : s.obstacles)
+    last = o.leavesEarly() ? std::max(last, o.leaves) : last;
+  std::vector<double> out;
+  const int early = last > 0.0 && last < span ? kSnapshots / 2 : 0;
+  for (int k = 0; k < early; ++k)
+    out.push_back(last * (k + 1) / early);
+  for (int k = early; k < kSnapshots; ++k)
+    out.push_back(last + (span - last) * (k - early + 1) / (kSnapshots - early + 1));
+  return out;
+}
+
 // One snapshot: the method's obstacle spaces at time t (the tubes' cross-sections), the true
 // obstacle positions of the example flights at t, every plan's trace up to t coloured by time and
 // the ego's disc at t.
+// In a dense scene (near: nearPaths), the spaces and true positions of obstacles far from every
+// path are a light fill only.
 void drawSnapshot(cairo_t* cr, const SmallView& v, const planning::PlanReport& r,
-                  const planning::MethodResult& row, const planning::SpaceTimeField& field,
-                  const Colour& c, double t, double span) {
+                  const planning::MethodResult& row, const std::vector<bool>& near, const Colour& c,
+                  double t, double span) {
   const planning::Scene& s = r.scene;
-  for (const ObstacleSpace& space : field.crossSections(t)) {
-    for (const ConvexPolygon& part : space.parts()) {
+  for (std::size_t i = 0; i < row.spaces.size(); ++i) {
+    const planning::MovingObstacle& o = row.spaces[i];
+    if (!o.presentAt(t))
+      continue;  // it left
+    const ObstacleSpace now = planning::crossSectionAt(o, t);
+    for (const ConvexPolygon& part : now.parts()) {
       polygonPath(cr, v, part);
+      if (!near[i]) {
+        cairo_set_source_rgba(cr, 0.55, 0.55, 0.55, 0.35);
+        cairo_fill(cr);
+        continue;
+      }
       cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.25);
       cairo_fill_preserve(cr);
       cairo_set_source_rgb(cr, c.r, c.g, c.b);
@@ -508,7 +535,10 @@ void drawSnapshot(cairo_t* cr, const SmallView& v, const planning::PlanReport& r
   }
   cairo_set_source_rgba(cr, 0.1, 0.1, 0.1, 0.6);
   for (const auto& episode : r.example_tracks) {
-    for (const planning::ObstacleTrack& tr : episode) {
+    for (std::size_t i = 0; i < episode.size(); ++i) {
+      const planning::ObstacleTrack& tr = episode[i];
+      if (t > tr.until || (i < near.size() && !near[i]))
+        continue;  // it left, or far from every path in a dense scene
       const Point2 p = tr.at(t);
       cairo_arc(cr, v.px(p.x()), v.py(p.y()), 1.6, 0, 2 * std::numbers::pi);
       cairo_fill(cr);
@@ -569,16 +599,23 @@ void renderPlanInTime(cairo_t* cr, const planning::PlanReport& r) {
                 s.spaces.cull == planning::Cull::reachable
                     ? " (culled: no space where no plan can come near)"
                     : "");
+  if (s.obstacles.size() > kDenseObstacles)
+    std::snprintf(head + std::strlen(head), sizeof head - std::strlen(head),
+                  "; grey: far from every path");
   titlePage(cr, head);
   const double span = lastArrival(r);
   timeLegend(cr, kLabelW + kSmall * (kSnapshots - 2), 34, span);
+  const std::vector<double> when = snapshotTimes(s, span);
+  const bool dense = s.obstacles.size() > kDenseObstacles;
+  const double reach = 0.05 * std::max(s.x1 - s.x0, s.y1 - s.y0);  // "near" in a dense scene
   const double w = s.x1 - s.x0, h = s.y1 - s.y0;
   const double scale =
       std::min((kSmall - 2.0 * kSmallMargin) / w, (kSmall - 2.0 * kSmallMargin) / h);
   for (std::size_t m = 0; m < r.rows.size(); ++m) {
     const planning::MethodResult& row = r.rows[m];
     const Colour c = methodColour(m);
-    const planning::SpaceTimeField field(row.spaces, s.separation, s.speed, s.horizon);
+    const std::vector<bool> near =
+        dense ? nearPaths(row, reach) : std::vector<bool>(row.spaces.size(), true);
     const double oy = kHeader + 24 + m * kSmall;
     char label[160];
     std::snprintf(label, sizeof label, "%s: %d/%d solved", row.method.c_str(), row.solved,
@@ -588,13 +625,13 @@ void renderPlanInTime(cairo_t* cr, const planning::PlanReport& r) {
     cairo_move_to(cr, 12, oy + kSmall / 2.0);
     cairo_show_text(cr, label);
     for (int k = 0; k < kSnapshots; ++k) {
-      const double t = span * (k + 1) / (kSnapshots + 1);
+      const double t = when[static_cast<std::size_t>(k)];
       SmallView v{kLabelW + static_cast<double>(k * kSmall), oy, s.x0, s.y0, scale};
       v.x0 -= 0.5 * ((kSmall - 2.0 * kSmallMargin) / scale - w);
       v.y0 -= 0.5 * ((kSmall - 2.0 * kSmallMargin) / scale - h);
       cairo_save(cr);
       worldBox(cr, v, s);
-      drawSnapshot(cr, v, r, row, field, c, t, span);
+      drawSnapshot(cr, v, r, row, near, c, t, span);
       cairo_restore(cr);
       if (m == 0) {
         char when[32];

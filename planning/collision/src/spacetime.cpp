@@ -203,6 +203,8 @@ std::vector<TubeSpec> tubes(const std::vector<MovingObstacle>& obstacles,
     if (o.spaces.empty() || o.spaces.size() != std::max<std::size_t>(o.times.size(), 1))
       throw InvalidInput("moving obstacle: one space per time needed");
     if (o.spaces.size() == 1) {
+      if (std::isfinite(o.until))
+        throw InvalidInput("moving obstacle: a static obstacle (one space) cannot leave");
       for (const ConvexPolygon& part : o.spaces[0].parts())
         out.push_back(TubeSpec::fixed(part));
       continue;
@@ -211,8 +213,12 @@ std::vector<TubeSpec> tubes(const std::vector<MovingObstacle>& obstacles,
       if (!(o.times[k + 1] > o.times[k]))
         throw InvalidInput("moving obstacle: times must increase");
     }
-    if (o.times.front() > 0.0 || o.times.back() < horizon)
-      throw InvalidInput("moving obstacle: its times must cover [0, horizon]");
+    if (std::isfinite(o.until) && o.times.back() != o.until)
+      throw InvalidInput(
+          "moving obstacle: one that leaves has its last slice at its time of leaving");
+    if (o.times.front() > 0.0 || o.times.back() < std::min(o.until, horizon))
+      throw InvalidInput(
+          "moving obstacle: its times must cover [0, horizon] (or [0, until] if it leaves)");
     for (std::size_t k = 0; k + 1 < o.times.size(); ++k) {
       for (const auto& [i, j] : matches[n][k])
         out.push_back(
@@ -315,6 +321,8 @@ ObstacleSpace crossSectionAt(
     const std::vector<std::vector<std::pair<std::size_t, std::size_t>>>* matches) {
   if (o.spaces.size() == 1)
     return o.spaces[0];
+  if (!o.presentAt(t))
+    throw InvalidInput("moving obstacle: no cross-section after it left");
   const auto it = std::upper_bound(o.times.begin(), o.times.end(), t);
   const std::size_t k = std::clamp<std::size_t>(static_cast<std::size_t>(it - o.times.begin()), 1,
                                                 o.times.size() - 1);
@@ -328,8 +336,10 @@ ObstacleSpace crossSectionAt(
 
 std::vector<ObstacleSpace> SpaceTimeField::crossSections(double t) const {
   std::vector<ObstacleSpace> out;
-  for (std::size_t n = 0; n < obstacles_.size(); ++n)
-    out.push_back(crossSectionAt(obstacles_[n], t, &matches_[n]));
+  for (std::size_t n = 0; n < obstacles_.size(); ++n) {
+    if (obstacles_[n].presentAt(t))
+      out.push_back(crossSectionAt(obstacles_[n], t, &matches_[n]));
+  }
   return out;
 }
 

@@ -51,6 +51,9 @@ class Touches final : public b2ContactListener {
 // integrated (its body, if any, keeps the velocity that leaves it in place), and found near the
 // ego through a grid of the standing positions. The nearest distance to the standing obstacles
 // comes from the same grid. So a step costs the moving obstacles and those near the ego.
+//
+// An obstacle that leaves (ObstacleTrack::until) is retired once the flight's time passes it:
+// its body, if any, is destroyed and it is neither steered nor measured again.
 class FlightObstacles {
  public:
   FlightObstacles(b2World& world, const std::vector<ObstacleTrack>& tracks, const Point2& origin,
@@ -63,6 +66,8 @@ class FlightObstacles {
         throw InvalidInput("flight: obstacle track without positions");
       if (!(track.dt > 0.0) || !std::isfinite(track.dt))
         throw InvalidInput("flight: obstacle track with a time step that is not positive");
+      if (!(track.until >= 0.0) || (track.leaves() && track.positions.size() < 2))
+        throw InvalidInput("flight: an obstacle track that leaves must move and leave at >= 0 s");
       centres_.push_back(toB2(track.at(0.0)));
       loose_.push_back(k);
       if (track.positions.size() == 1) {
@@ -90,6 +95,22 @@ class FlightObstacles {
     for (const std::size_t k : moving_)
       best = std::min(best, (tracks_[k].at(t) - p).norm());
     return best;
+  }
+
+  /// Retires the moving obstacles that left before time t (ObstacleTrack::until < t).
+  void retire(double t) {
+    const auto gone = [&](std::size_t k) { return tracks_[k].until < t; };
+    if (std::none_of(moving_.begin(), moving_.end(), gone))
+      return;
+    for (const std::size_t k : moving_) {
+      if (gone(k) && bodies_[k] != nullptr) {
+        world_.DestroyBody(bodies_[k]);
+        bodies_[k] = nullptr;
+      }
+    }
+    std::erase_if(active_, [&](std::size_t k) { return bodies_[k] == nullptr; });
+    std::erase_if(loose_, gone);
+    std::erase_if(moving_, gone);
   }
 
   /// Every obstacle's true position in the Box2D world (world frame [m]).
@@ -411,6 +432,7 @@ FlightResult flyEpisode(const std::vector<Waypoint>& first,
     const auto [ref, ref_v] = reference(plan, t);
     if (t <= plan.back().t)
       r.max_tracking_error = std::max(r.max_tracking_error, (ref - p).norm());
+    obstacles.retire(t);
     r.min_distance = std::min(r.min_distance, obstacles.nearest(t, p));
     obstacles.activate(ego->GetPosition());
     if (touches.count > 0)

@@ -362,6 +362,10 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
   requireKnownMethods(opt.methods);  // before any work
   if (const std::string why = cullMismatch(scene); !why.empty())
     throw InvalidInput(scene.path + ": spaces.cull: " + why);
+  if ((scene.risk > 0.0 || scene.closedLoop()) && scene.leaving())
+    throw InvalidInput(scene.path +
+                       ": a risk budget or a closed loop does not model obstacles "
+                       "that leave (an obstacle has the key leaves)");
   const std::vector<PlacedObstacle> obstacles = placeObstacles(scene);
   const GeneratorSet generators(opt.methods, obstacles, scene.path, opt.options);  // fail early
 
@@ -588,7 +592,7 @@ std::vector<std::vector<PointMatrix>> drawVisible(const std::vector<PlacedObstac
   std::vector<std::vector<PointMatrix>> out;
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     const PlacedObstacle& o = obstacles[i];
-    const std::size_t slices = o.instance->moving() ? times.size() : 1;
+    const std::size_t slices = o.instance->moving() ? slicesUntil(times, o.spec.leaves) : 1;
     std::vector<PointMatrix> sets;
     for (std::size_t k = 0; k < slices; ++k) {
       scenarios::Rng rng(scenarios::streamSeed("plan/visible", seed, i, k));
@@ -765,6 +769,8 @@ MethodResult buildSpaces(const std::string& method, const GeneratorSet& generato
     }
     const bool later = batch && generators.at(m, i).batches();  // batchSpaces fills them in
     MovingObstacle& mo = row.spaces[i];
+    if (n > 1 && n < times.size())  // it leaves (drawVisible): absent after its last slice
+      mo.until = times[n - 1];
     for (std::size_t k = 0; k < n; ++k) {
       mo.times.push_back(times[k]);
       if (!generated[i][k] || later)
@@ -943,8 +949,11 @@ std::vector<ObstacleTrack> realiseTracks(const PlacedObstacle& o, int n, double 
                                          scenarios::Rng& rng) {
   std::vector<double> times;
   if (o.instance->moving()) {
-    for (double t = 0.0; t <= end; t += dt)
+    for (double t = 0.0; t <= end; t += dt) {
       times.push_back(o.spec.time_offset + t);
+      if (t >= o.spec.leaves)
+        break;  // it left: the track ends at the first step at or after its leaving
+    }
   } else {
     times.push_back(0.0);
   }
@@ -955,6 +964,7 @@ std::vector<ObstacleTrack> realiseTracks(const PlacedObstacle& o, int n, double 
   for (int e = 0; e < n; ++e) {
     ObstacleTrack& tr = out[static_cast<std::size_t>(e)];
     tr.dt = dt;
+    tr.until = o.spec.leaves;
     for (const PointMatrix& m : world)
       tr.positions.emplace_back(m.row(e).transpose());
   }

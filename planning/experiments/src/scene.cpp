@@ -12,6 +12,7 @@
 #include <fstream>
 #include <numbers>
 #include <set>
+#include <span>
 #include <sstream>
 #include <tuple>
 
@@ -194,6 +195,8 @@ std::string closedLoopMismatch(const Scene& s) {
     return "closed loop replans in space-time: the scene has no moving obstacle";
   if (s.risk > 0.0)
     return "closed loop and a risk budget do not combine (closed-loop spaces are uncertified)";
+  if (s.leaving())
+    return "closed loop does not model obstacles that leave (an obstacle has the key leaves)";
   return "";
 }
 
@@ -220,6 +223,16 @@ std::vector<double> Scene::sliceTimes() const {
   return planning::sliceTimes(slice, horizon);
 }
 
+bool Scene::leaving() const {
+  return std::any_of(obstacles.begin(), obstacles.end(),
+                     [](const SceneObstacle& o) { return o.leavesEarly(); });
+}
+
+std::size_t slicesUntil(const std::vector<double>& times, double leaves) {
+  const auto last = std::lower_bound(times.begin(), times.end(), leaves);
+  return last == times.end() ? times.size() : static_cast<std::size_t>(last - times.begin()) + 1;
+}
+
 GeneratorPtr sceneGenerator(const std::string& method, const SceneObstacle& o,
                             const MethodOptions& given) {
   MethodOptions options = given;
@@ -242,7 +255,8 @@ void attachCertificate(SceneObstacle& o, std::size_t i, const std::string& metho
     if (!scenarios::makeFamily(o.family)->moving()) {
       cert.scaleAt(scene.alpha, 0.0);
     } else {
-      for (double t : scene.sliceTimes()) {
+      const std::vector<double> all = scene.sliceTimes();
+      for (double t : std::span(all).first(slicesUntil(all, o.leaves))) {
         if (!cert.coversLeadTime(leadTime(o, t))) {
           std::ostringstream m;
           m << "at scene time " << t << " s (lead time " << leadTime(o, t)
@@ -396,7 +410,7 @@ Scene parseSceneYaml(const std::string& text, const std::string& path) {
     const std::string where = "obstacles[" + std::to_string(i) + "]";
     Map m(list[i], where, path,
           {"family", "instance", "position", "rotation", "time_offset", "visible", "model",
-           "certificates"});
+           "certificates", "leaves"});
     SceneObstacle o;
     o.family = m.scalar<std::string>("family");
     scenarios::FamilyPtr family;
@@ -413,6 +427,14 @@ Scene parseSceneYaml(const std::string& text, const std::string& path) {
     o.rotation = m.number("rotation", -360.0, 360.0, false, 0.0) * std::numbers::pi / 180.0;
     o.visible = m.integer("visible", 10, 100000);
     o.time_offset = m.number("time_offset", 0.0, 1e5, false, 0.0);
+    if (m.has("leaves")) {
+      if (!family->moving())
+        m.fail(where + ".leaves", "applies to a moving family (motion, behavior) only");
+      o.leaves = m.number("leaves", 0.0, 1e5, true);
+      if (o.leaves >= s.horizon)
+        m.fail(where + ".leaves",
+               "must be before time.horizon (an obstacle there all the horizon leaves it out)");
+    }
     if (m.has("model")) {
       o.model = m.scalar<std::string>("model");
       std::filesystem::path p(o.model);
@@ -546,6 +568,10 @@ void parseRisk(Map& top, Scene& s) {
   }
   if (s.risk >= 1.0)
     top.fail("risk", "the budget must be < 1");
+  if (s.risk > 0.0 && s.leaving())
+    top.fail("risk",
+             "a risk budget does not model obstacles that leave (an obstacle has the key "
+             "leaves)");
 }
 }  // namespace
 
@@ -594,6 +620,8 @@ void buildSceneObstacles(Scene& s) {
     // start at t = 0 or of the goal at the horizon.
     for (const auto& [what, p, t] : {std::tuple{"start at t = 0", s.start, 0.0},
                                      std::tuple{"goal at the horizon", s.goal, s.horizon}}) {
+      if (t > o.leaves)
+        continue;  // it has left by the horizon
       const double d = distanceToCentralRegion(*o.built, o, p, t, s.alpha);
       if (d <= s.separation) {
         std::ostringstream msg;

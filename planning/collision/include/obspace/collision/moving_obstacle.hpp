@@ -2,6 +2,7 @@
 /// \file
 /// An obstacle space over time (plain data, light to include).
 
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -15,6 +16,13 @@ namespace obspace::planning {
 struct MovingObstacle {
   std::vector<double> times;          ///< [s]
   std::vector<ObstacleSpace> spaces;  ///< world frame [m]
+  /// [s] A moving obstacle that leaves (an aircraft out of the ego's airspace) is absent after
+  /// this time: its last slice is at `until`, and no tube, check or cross-section holds it later.
+  /// Infinite (the default): present over the whole horizon. Static obstacles never leave.
+  double until = std::numeric_limits<double>::infinity();
+
+  /// True if the obstacle is there at time t (t <= until).
+  bool presentAt(double t) const { return t <= until; }
 };
 
 /// The tubes between two consecutive slices of a multi-part obstacle, as pairs (part of a, part

@@ -54,7 +54,8 @@ ConvexPolygon sliceCrossSection(const ConvexPolygon& a, const ConvexPolygon& b, 
 /// slices about t (the first two before the first slice, the last two past the last), each tube
 /// of the interval (matchParts) cut at t's fraction of it (sliceCrossSection), the fraction
 /// running outside [0, 1] before the first slice and past the last. matches, when given, holds
-/// matchParts of every pair of consecutive slices; otherwise the interval's is computed.
+/// matchParts of every pair of consecutive slices; otherwise the interval's is computed. Throws
+/// InvalidInput for a time after the obstacle left (MovingObstacle::presentAt).
 ObstacleSpace crossSectionAt(
     const MovingObstacle& o, double t,
     const std::vector<std::vector<std::pair<std::size_t, std::size_t>>>* matches = nullptr);
@@ -67,7 +68,8 @@ class SpaceTimeField {
  public:
   /// radius: separation [m] > 0; time_scale: metres per second of a time axis for users who draw
   /// or check tubes in 3-D (> 0; the checks do not use it); horizon: last planned time [s] > 0.
-  /// Every moving obstacle's times must cover [0, horizon].
+  /// Every moving obstacle's times must cover [0, horizon], or [0, until] for one that leaves
+  /// (MovingObstacle::until: absent from every check after it).
   SpaceTimeField(const std::vector<MovingObstacle>& obstacles, double radius, double time_scale,
                  double horizon);
   ~SpaceTimeField();
@@ -85,7 +87,8 @@ class SpaceTimeField {
   /// Planar distance [m] at time t from p to the nearest obstacle space's cross-section, minus
   /// the radius (negative: inside).
   double clearance(const Point2& p, double t) const;
-  /// The obstacle spaces' cross-sections at time t (one space per obstacle, one part per tube).
+  /// The obstacle spaces' cross-sections at time t (one space per obstacle present at t, in
+  /// obstacle order, one part per tube).
   std::vector<ObstacleSpace> crossSections(double t) const;
   double radius() const { return radius_; }
   double timeScale() const { return time_scale_; }

@@ -10,8 +10,10 @@
 /// ego's sensor fixture (a circle of the separation radius) touches an obstacle's true position.
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -106,6 +108,10 @@ struct FlightConfig {
 struct ObstacleTrack {
   double dt = 1.0;
   std::vector<Point2> positions;
+  /// [s] A moving obstacle that leaves (SceneObstacle::leaves) is out of the flight after this
+  /// time: no body, no loss of separation, not in the nearest distance. Infinite: never leaves.
+  double until = std::numeric_limits<double>::infinity();
+  bool leaves() const { return std::isfinite(until); }
   /// Position at time t (linear between samples, held after the last).
   Point2 at(double t) const;
 };

@@ -163,7 +163,8 @@ struct PlacedObstacle {
 std::vector<PlacedObstacle> placeObstacles(const Scene& scene);
 
 /// Visible samples in the world frame, per obstacle, per slice time (one set for a static
-/// obstacle), from the streams "plan/visible" (seed, obstacle, slice).
+/// obstacle; for one that leaves, the times up to its leaving, slicesUntil), from the streams
+/// "plan/visible" (seed, obstacle, slice).
 std::vector<std::vector<PointMatrix>> drawVisible(const std::vector<PlacedObstacle>& obstacles,
                                                   const std::vector<double>& times,
                                                   std::uint64_t seed);
@@ -228,15 +229,17 @@ class ReachableRegion;
 /// the others hold placeholders (row.culled counts them; the mean area is over the generated
 /// ones), and a generated space outside its assumed bound is refused (InvalidInput). With batch,
 /// a generator that batches (nn) gets every generated slice of every obstacle in batched calls
-/// (Generator::generateSpaces; SpacesConfig::batch).
+/// (Generator::generateSpaces; SpacesConfig::batch). An obstacle with more than one visible set
+/// but fewer than the times (drawVisible: it leaves) gets MovingObstacle::until at its last one.
 MethodResult buildSpaces(const std::string& method, const GeneratorSet& generators, std::size_t m,
                          const std::vector<std::vector<PointMatrix>>& visible,
                          const std::vector<double>& times, double alpha, int threads = 1,
                          const ReachableRegion* reach = nullptr, bool batch = false);
 
 /// n true realisations of a placed obstacle (Instance::realise, world frame) as tracks sampled
-/// every dt seconds of scene time from 0 to end (one position for a static obstacle), drawn from
-/// rng in one call.
+/// every dt seconds of scene time from 0 to end (one position for a static obstacle; for one that
+/// leaves, up to the first step at or after it, with ObstacleTrack::until set), drawn from rng in
+/// one call.
 std::vector<ObstacleTrack> realiseTracks(const PlacedObstacle& o, int n, double dt, double end,
                                          scenarios::Rng& rng);
 

@@ -5,7 +5,9 @@
 /// plans and flights to run. Read from YAML (docs/planning.md lists every key); every key is
 /// checked and a bad one is refused with an InvalidInput that names it.
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -28,6 +30,13 @@ struct SceneObstacle {
   double time_offset = 0.0;    ///< [s] the instance's own time at scene time 0
   int visible = 100;           ///< visible samples per obstacle space
   std::string model;           ///< nn: a model file for this obstacle (empty: the shipped one)
+  /// [s] Scene time at which a moving obstacle leaves the ego's airspace (scene key `leaves`; an
+  /// aircraft leaving the area or the ego's altitude band): its spaces end at the first slice at
+  /// or after it and its true track at it; absent from every check and flight afterwards.
+  /// Infinite (the default): present over the whole horizon. Not with a closed loop or a risk
+  /// budget (docs/planning.md, "Obstacles that leave").
+  double leaves = std::numeric_limits<double>::infinity();
+  bool leavesEarly() const { return std::isfinite(leaves); }
   /// method -> certificate (obspace certify), read once by loadScene or applyCertificate: that
   /// method's spaces of this obstacle are scaled by its scale at the scene's alpha and each
   /// slice's lead time (attachCertificate checks everything when it is attached).
@@ -138,7 +147,13 @@ struct Scene {
   double planTurnRadius() const { return turn_radius * kPlanTurnMargin; }
   /// Slice times 0, slice, 2 slice, ... up to and including the horizon (moving scenes).
   std::vector<double> sliceTimes() const;
+  /// True if some obstacle leaves before the horizon (SceneObstacle::leaves).
+  bool leaving() const;
 };
+
+/// How many of the slice times (increasing, from 0) an obstacle that leaves at `leaves` [s] has:
+/// those up to and including the first at or after it (all of them for an infinite `leaves`).
+std::size_t slicesUntil(const std::vector<double>& times, double leaves);
 
 /// The generator a scene uses for method on obstacle o: the method's options (none by default)
 /// with the obstacle's family and model offered as context (nn reads them; others ignore them).
@@ -173,9 +188,9 @@ std::string budgetText(const Scene& scene);
 /// `plan --planner`.
 std::string plannerMismatch(const Scene& scene);
 
-/// "" if the scene can be flown closed loop (or is not), else why not: it needs a moving obstacle
-/// and no risk budget. Checked by parseScene and by `plan --closed-loop` (with culling,
-/// cullMismatch refuses it).
+/// "" if the scene can be flown closed loop (or is not), else why not: it needs a moving obstacle,
+/// no risk budget and no obstacle that leaves. Checked by parseScene and by `plan --closed-loop`
+/// (with culling, cullMismatch refuses it).
 std::string closedLoopMismatch(const Scene& scene);
 
 /// "" if the scene's culling (SpacesConfig::cull) applies to it, else why not: it needs a moving
