@@ -521,8 +521,11 @@ void drawSnapshot(cairo_t* cr, const SmallView& v, const planning::PlanReport& r
     const ObstacleSpace now = planning::crossSectionAt(o, t);
     for (const ConvexPolygon& part : now.parts()) {
       polygonPath(cr, v, part);
-      if (!near[i]) {
+      if (!near[i]) {  // a light fill, at least a dot of a pixel
         cairo_set_source_rgba(cr, 0.55, 0.55, 0.55, 0.35);
+        cairo_fill(cr);
+        const Point2 at = part.centroid();
+        cairo_arc(cr, v.px(at.x()), v.py(at.y()), 0.7, 0, 2 * std::numbers::pi);
         cairo_fill(cr);
         continue;
       }
@@ -593,16 +596,21 @@ void renderPlanInTime(cairo_t* cr, const planning::PlanReport& r) {
   char head[512];
   std::snprintf(head, sizeof head,
                 "%s: alpha %.2f, space-time, %s %s; spaces, planned ego (disc) and true obstacle "
-                "positions (%zu flights, dots) at each time%s",
+                "positions (%zu flights, dots) at each time",
                 s.name.c_str(), s.alpha, s.planner.c_str(), planning::budgetText(s).c_str(),
-                r.example_tracks.size(),
-                s.spaces.cull == planning::Cull::reachable
-                    ? " (culled: no space where no plan can come near)"
-                    : "");
-  if (s.obstacles.size() > kDenseObstacles)
-    std::snprintf(head + std::strlen(head), sizeof head - std::strlen(head),
-                  "; grey: far from every path");
+                r.example_tracks.size());
   titlePage(cr, head);
+  std::string notes;  // a second line: what the panels leave out
+  if (s.spaces.cull == planning::Cull::reachable)
+    notes += "culled: no space where no plan can come near";
+  if (s.obstacles.size() > kDenseObstacles)
+    notes += std::string(notes.empty() ? "" : "; ") +
+             "grey: spaces far from every path (their true positions left out)";
+  if (!notes.empty()) {
+    cairo_set_font_size(cr, 12.0);
+    cairo_move_to(cr, 20, 46);
+    cairo_show_text(cr, notes.c_str());
+  }
   const double span = lastArrival(r);
   timeLegend(cr, kLabelW + kSmall * (kSnapshots - 2), 34, span);
   const std::vector<double> when = snapshotTimes(s, span);
