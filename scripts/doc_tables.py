@@ -10,7 +10,8 @@ Three kinds of generated text, each regenerated from what it names:
     `[N]` an index), optionally divided by further terms, `A / B / ...` (a term is a path, a
     number, or `@OTHER.json:PATH` into another file), and
     FORMAT one of pct0 pct1 pct2 (a share as a percentage), f0..f4 (fixed decimals), c0 (an
-    integer with thousands separators), g3 (3 significant digits);
+    integer with thousands separators), g3 (3 significant digits); a JSON null anywhere in EXPR
+    gives `n/a`;
   - whole files: docs/results.md (scripts/results_tables.py --stdout).
 
 Usage: doc_tables.py --check [DOC ...]   exit 1, listing every difference (CTest: recorded_results)
@@ -84,6 +85,8 @@ def evaluate(spec, where):
             values.append(walk(load(other), path, where))
         else:
             values.append(walk(load(file), t, where))
+    if any(x is None for x in values):
+        return "n/a"  # JSON null: nothing to measure (e.g. the path length of an unsolved row)
     v = values[0]
     for d in values[1:]:
         v /= d

@@ -14,7 +14,8 @@
 #   planning      docs/planning/ (every bundled scene; multi-part and certified variants; the
 #                 holonomic and fixed-wing traffic sweeps; the risk-budget sweeps and scenes,
 #                 scripts/risk_sweep.sh and risk_scenes.sh, the airspace scenes,
-#                 scripts/airspace_scenes.sh, closed loop against open loop,
+#                 scripts/airspace_scenes.sh and, with aircraft, airspace_aircraft.sh,
+#                 closed loop against open loop,
 #                 scripts/closed_loop.sh, culling by the reachable region against none,
 #                 scripts/cull_scenes.sh, batched nn spaces, scripts/batch_spaces.sh, and
 #                 the track certificates' coverage on fresh
@@ -121,6 +122,7 @@ part_planning() {
   scripts/risk_sweep.sh
   scripts/risk_scenes.sh
   scripts/airspace_scenes.sh
+  scripts/airspace_aircraft.sh
   scripts/closed_loop.sh
   scripts/cull_scenes.sh
   scripts/batch_spaces.sh
