@@ -48,6 +48,18 @@ void polygonPath(cairo_t* cr, const ViewT& v, const ConvexPolygon& p) {
   cairo_close_path(cr);
 }
 
+// A part of an obstacle far from every path in a dense scene: a light fill, and at least a dot of
+// a pixel at its centroid.
+template <class ViewT>
+void fadedPart(cairo_t* cr, const ViewT& v, const ConvexPolygon& p) {
+  polygonPath(cr, v, p);
+  cairo_set_source_rgba(cr, 0.55, 0.55, 0.55, 0.35);
+  cairo_fill(cr);
+  const Point2 at = p.centroid();
+  cairo_arc(cr, v.px(at.x()), v.py(at.y()), 0.7, 0, 2 * std::numbers::pi);
+  cairo_fill(cr);
+}
+
 View fit(const Picture& pic) {
   double lo_x = 1e300, lo_y = 1e300, hi_x = -1e300, hi_y = -1e300;
   auto add = [&](const Point2& p) {
@@ -355,16 +367,26 @@ std::vector<bool> nearPaths(const planning::MethodResult& row, double reach) {
   return near;
 }
 
+bool dense(const planning::Scene& s) {
+  return s.obstacles.size() > kDenseObstacles;
+}
+
+// Per obstacle of the row: whether its spaces and true tracks are drawn in full (a dense scene:
+// those within 5% of the world's side of a planned path, nearPaths; else every one).
+std::vector<bool> drawnInFull(const planning::Scene& s, const planning::MethodResult& row) {
+  if (!dense(s))
+    return std::vector<bool>(row.spaces.size(), true);
+  return nearPaths(row, 0.05 * std::max(s.x1 - s.x0, s.y1 - s.y0));
+}
+
 void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
   const planning::Scene& s = r.scene;
-  const bool dense = s.obstacles.size() > kDenseObstacles;
-  const double reach = 0.05 * std::max(s.x1 - s.x0, s.y1 - s.y0);  // "near" in a dense scene
   char head[512];
   std::snprintf(head, sizeof head,
                 "%s: alpha %.2f, %s, %s %s; grey: true obstacle tracks of %zu flights%s",
                 s.name.c_str(), s.alpha, r.moving ? "space-time" : "planar", s.planner.c_str(),
                 planning::budgetText(s).c_str(), r.example_tracks.size(),
-                dense ? " near a path; faded: far from every path" : "");
+                dense(s) ? " near a path; faded: far from every path" : "");
   titlePage(cr, head);
   const double w = s.x1 - s.x0, h = s.y1 - s.y0;
   const double scale =
@@ -379,8 +401,7 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
     v.y0 -= 0.5 * ((kPanelH - 2.0 * kPanelMargin) / scale - h);
     cairo_save(cr);
     worldBox(cr, v, s);
-    const std::vector<bool> near =
-        dense ? nearPaths(row, reach) : std::vector<bool>(row.spaces.size(), true);
+    const std::vector<bool> near = drawnInFull(s, row);
     // True tracks of a few episodes.
     cairo_set_source_rgba(cr, 0.2, 0.2, 0.2, 0.35);
     cairo_set_line_width(cr, 0.8);
@@ -410,15 +431,11 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
       for (std::size_t k = 0; k < n; k += stride) {
         const double shade = n == 1 ? 1.0 : 0.25 + 0.75 * static_cast<double>(k) / (n - 1);
         for (const ConvexPolygon& part : o.spaces[k].parts()) {
-          polygonPath(cr, v, part);
-          if (!near[i]) {  // a light fill, at least a dot of a pixel
-            cairo_set_source_rgba(cr, 0.55, 0.55, 0.55, 0.35);
-            cairo_fill(cr);
-            const Point2 at = part.centroid();
-            cairo_arc(cr, v.px(at.x()), v.py(at.y()), 0.7, 0, 2 * std::numbers::pi);
-            cairo_fill(cr);
+          if (!near[i]) {
+            fadedPart(cr, v, part);
             continue;
           }
+          polygonPath(cr, v, part);
           cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.03 + 0.07 * shade);
           cairo_fill_preserve(cr);
           cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.25 + 0.6 * shade);
@@ -508,7 +525,7 @@ std::vector<double> snapshotTimes(const planning::Scene& s, double span) {
 // One snapshot: the method's obstacle spaces at time t (the tubes' cross-sections), the true
 // obstacle positions of the example flights at t, every plan's trace up to t coloured by time and
 // the ego's disc at t.
-// In a dense scene (near: nearPaths), the spaces and true positions of obstacles far from every
+// In a dense scene (near: drawnInFull), the spaces and true positions of obstacles far from every
 // path are a light fill only.
 void drawSnapshot(cairo_t* cr, const SmallView& v, const planning::PlanReport& r,
                   const planning::MethodResult& row, const std::vector<bool>& near, const Colour& c,
@@ -520,15 +537,11 @@ void drawSnapshot(cairo_t* cr, const SmallView& v, const planning::PlanReport& r
       continue;  // it left
     const ObstacleSpace now = planning::crossSectionAt(o, t);
     for (const ConvexPolygon& part : now.parts()) {
-      polygonPath(cr, v, part);
-      if (!near[i]) {  // a light fill, at least a dot of a pixel
-        cairo_set_source_rgba(cr, 0.55, 0.55, 0.55, 0.35);
-        cairo_fill(cr);
-        const Point2 at = part.centroid();
-        cairo_arc(cr, v.px(at.x()), v.py(at.y()), 0.7, 0, 2 * std::numbers::pi);
-        cairo_fill(cr);
+      if (!near[i]) {
+        fadedPart(cr, v, part);
         continue;
       }
+      polygonPath(cr, v, part);
       cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.25);
       cairo_fill_preserve(cr);
       cairo_set_source_rgb(cr, c.r, c.g, c.b);
@@ -603,7 +616,7 @@ void renderPlanInTime(cairo_t* cr, const planning::PlanReport& r) {
   std::string notes;  // a second line: what the panels leave out
   if (s.spaces.cull == planning::Cull::reachable)
     notes += "culled: no space where no plan can come near";
-  if (s.obstacles.size() > kDenseObstacles)
+  if (dense(s))
     notes += std::string(notes.empty() ? "" : "; ") +
              "grey: spaces far from every path (their true positions left out)";
   if (!notes.empty()) {
@@ -614,16 +627,13 @@ void renderPlanInTime(cairo_t* cr, const planning::PlanReport& r) {
   const double span = lastArrival(r);
   timeLegend(cr, kLabelW + kSmall * (kSnapshots - 2), 34, span);
   const std::vector<double> when = snapshotTimes(s, span);
-  const bool dense = s.obstacles.size() > kDenseObstacles;
-  const double reach = 0.05 * std::max(s.x1 - s.x0, s.y1 - s.y0);  // "near" in a dense scene
   const double w = s.x1 - s.x0, h = s.y1 - s.y0;
   const double scale =
       std::min((kSmall - 2.0 * kSmallMargin) / w, (kSmall - 2.0 * kSmallMargin) / h);
   for (std::size_t m = 0; m < r.rows.size(); ++m) {
     const planning::MethodResult& row = r.rows[m];
     const Colour c = methodColour(m);
-    const std::vector<bool> near =
-        dense ? nearPaths(row, reach) : std::vector<bool>(row.spaces.size(), true);
+    const std::vector<bool> near = drawnInFull(s, row);
     const double oy = kHeader + 24 + m * kSmall;
     char label[160];
     std::snprintf(label, sizeof label, "%s: %d/%d solved", row.method.c_str(), row.solved,

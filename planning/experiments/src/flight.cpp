@@ -79,6 +79,7 @@ class FlightObstacles {
       }
     }
     standing_ = detail::BoxGrid(standing);
+    next_leaving_ = nextLeaving();
     bodies_.assign(tracks.size(), nullptr);
     velocities_.assign(tracks.size(), b2Vec2(0.0f, 0.0f));
     frozen_.assign(tracks.size(), false);
@@ -97,11 +98,12 @@ class FlightObstacles {
     return best;
   }
 
-  /// Retires the moving obstacles that left before time t (ObstacleTrack::until < t).
+  /// Retires the moving obstacles that left before time t (ObstacleTrack::until < t); a step
+  /// before the next leaving costs one comparison.
   void retire(double t) {
-    const auto gone = [&](std::size_t k) { return tracks_[k].until < t; };
-    if (std::none_of(moving_.begin(), moving_.end(), gone))
+    if (!(next_leaving_ < t))
       return;
+    const auto gone = [&](std::size_t k) { return tracks_[k].until < t; };
     for (const std::size_t k : moving_) {
       if (gone(k) && bodies_[k] != nullptr) {
         world_.DestroyBody(bodies_[k]);
@@ -111,6 +113,7 @@ class FlightObstacles {
     std::erase_if(active_, [&](std::size_t k) { return bodies_[k] == nullptr; });
     std::erase_if(loose_, gone);
     std::erase_if(moving_, gone);
+    next_leaving_ = nextLeaving();
   }
 
   /// Every obstacle's true position in the Box2D world (world frame [m]).
@@ -206,6 +209,13 @@ class FlightObstacles {
     return b2Vec2(static_cast<float>((p.x() - origin_.x()) / unit_),
                   static_cast<float>((p.y() - origin_.y()) / unit_));
   }
+  /// The earliest time a moving obstacle still in the flight leaves (infinite: none leaves).
+  double nextLeaving() const {
+    double t = std::numeric_limits<double>::infinity();
+    for (const std::size_t k : moving_)
+      t = std::min(t, tracks_[k].until);
+    return t;
+  }
   void create(std::size_t k) {
     b2BodyDef def;
     def.type = b2_kinematicBody;
@@ -231,6 +241,7 @@ class FlightObstacles {
   std::vector<std::size_t> moving_;  // tracks of more than one position
   std::vector<std::size_t> active_;  // with a body
   detail::BoxGrid standing_;         // tracks of one position
+  double next_leaving_ = 0.0;        // nextLeaving(), kept up to date by retire
 };
 
 }  // namespace

@@ -362,10 +362,8 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
   requireKnownMethods(opt.methods);  // before any work
   if (const std::string why = cullMismatch(scene); !why.empty())
     throw InvalidInput(scene.path + ": spaces.cull: " + why);
-  if ((scene.risk > 0.0 || scene.closedLoop()) && scene.leaving())
-    throw InvalidInput(scene.path +
-                       ": a risk budget or a closed loop does not model obstacles "
-                       "that leave (an obstacle has the key leaves)");
+  if (const std::string why = leavingMismatch(scene); !why.empty())
+    throw InvalidInput(scene.path + ": " + why);  // plan --risk and --closed-loop come here
   const std::vector<PlacedObstacle> obstacles = placeObstacles(scene);
   const GeneratorSet generators(opt.methods, obstacles, scene.path, opt.options);  // fail early
 

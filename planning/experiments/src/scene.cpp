@@ -195,8 +195,16 @@ std::string closedLoopMismatch(const Scene& s) {
     return "closed loop replans in space-time: the scene has no moving obstacle";
   if (s.risk > 0.0)
     return "closed loop and a risk budget do not combine (closed-loop spaces are uncertified)";
-  if (s.leaving())
+  return leavingMismatch(s);
+}
+
+std::string leavingMismatch(const Scene& s) {
+  if (!s.leaving())
+    return "";
+  if (s.closedLoop())
     return "closed loop does not model obstacles that leave (an obstacle has the key leaves)";
+  if (s.risk > 0.0)
+    return "a risk budget does not model obstacles that leave (an obstacle has the key leaves)";
   return "";
 }
 
@@ -568,10 +576,8 @@ void parseRisk(Map& top, Scene& s) {
   }
   if (s.risk >= 1.0)
     top.fail("risk", "the budget must be < 1");
-  if (s.risk > 0.0 && s.leaving())
-    top.fail("risk",
-             "a risk budget does not model obstacles that leave (an obstacle has the key "
-             "leaves)");
+  if (const std::string why = leavingMismatch(s); !why.empty())
+    top.fail("risk", why);
 }
 }  // namespace
 

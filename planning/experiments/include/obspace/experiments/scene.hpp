@@ -193,6 +193,12 @@ std::string plannerMismatch(const Scene& scene);
 /// (with culling, cullMismatch refuses it).
 std::string closedLoopMismatch(const Scene& scene);
 
+/// "" unless the scene has an obstacle that leaves (SceneObstacle::leaves) and a closed loop or a
+/// risk budget, which do not model it; else why not. Checked by parseScene (through
+/// closedLoopMismatch for the closed loop) and by runScene (which sees `plan --closed-loop` and
+/// `--risk`).
+std::string leavingMismatch(const Scene& scene);
+
 /// "" if the scene's culling (SpacesConfig::cull) applies to it, else why not: it needs a moving
 /// obstacle, and neither a closed loop (its replans cut spaces at later times) nor a risk budget
 /// (its levels scale every space). Checked by parseScene and by runScene (which sees `plan
