@@ -30,6 +30,21 @@ option(OBSPACE_BUILD_APPS "Build the obspace command-line apps" ${PROJECT_IS_TOP
 option(OBSPACE_BUILD_TESTS "Build the obspace tests" ${PROJECT_IS_TOP_LEVEL})
 option(OBSPACE_BUILD_BENCHMARKS "Build the obspace benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(OBSPACE_WITH_MPI "Let the app run sharded under mpirun or srun when MPI is installed" ON)
+# The Python package (python/, docs/python.md): on by default when pybind11-dev and Python's
+# headers are present and every library is built.
+# Debian's python3 (the one python3-numpy, -pytest and -matplotlib belong to) unless told otherwise,
+# not the first python3 on PATH (a pyenv or venv one has no NumPy of Debian's).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 QUIET COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.10 QUIET CONFIG)
+if(Python3_FOUND AND pybind11_FOUND AND OBSPACE_BUILD_EXPERIMENTS AND PROJECT_IS_TOP_LEVEL)
+  set(obspace_python_default ON)
+else()
+  set(obspace_python_default OFF)
+endif()
+option(OBSPACE_BUILD_PYTHON "Build the Python package obspace (pybind11)" ${obspace_python_default})
 option(OBSPACE_BUILD_FUZZERS "Build the fuzz targets (tests/fuzz; docs/reliability.md)"
        ${PROJECT_IS_TOP_LEVEL})
 
@@ -97,6 +112,14 @@ if(OBSPACE_BUILD_TESTS)
   obspace_require(nlohmann_json_FOUND nlohmann-json3-dev)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(OBSPACE_BUILD_PYTHON)
+  obspace_require(pybind11_FOUND pybind11-dev)
+  obspace_require(Python3_FOUND python3-dev)
+  if(NOT OBSPACE_BUILD_EXPERIMENTS)
+    message(FATAL_ERROR "obspace: OBSPACE_BUILD_PYTHON needs every library (OBSPACE_BUILD_EXPERIMENTS)")
+  endif()
+  add_subdirectory(python)
 endif()
 if(OBSPACE_BUILD_FUZZERS)
   find_package(nlohmann_json 3 QUIET CONFIG)

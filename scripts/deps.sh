@@ -14,6 +14,7 @@ PACKAGES=(
   libcairo2-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   ompl-demos python3-matplotlib
+  pybind11-dev python3-dev python3-numpy python3-pytest
   clang-14 libclang-rt-14-dev libfuzzer-14-dev time
   libopenmpi-dev openmpi-bin
   chromium chromium-driver python3-selenium python3-pil

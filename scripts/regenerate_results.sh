@@ -10,7 +10,7 @@
 #                 compare table (docs/results/compare_motion_arc.json), the oracle gap
 #                 (docs/results/oracle/, scripts/oracle_gap.sh), and each
 #                 shipped model's recorded quality (its manifest's `evaluation`)
-#   figures       docs/img/family_*.png, docs/img/nn_family_behavior.png
+#   figures       docs/img/family_*.png, docs/img/nn_family_behavior.png, docs/img/python_example.png
 #   planning      docs/planning/ (every bundled scene; multi-part and certified variants; the
 #                 holonomic and fixed-wing traffic sweeps; the risk-budget sweeps and scenes,
 #                 scripts/risk_sweep.sh and risk_scenes.sh, the airspace scenes,
@@ -22,7 +22,8 @@
 #                 instances, scripts/track_coverage.py)
 #   ablation      docs/results/ablation/ (variants trained into datasets/ablation/, their
 #                 identities recorded in docs/results/ablation/variants.json)
-#   performance   docs/performance/*.json (Google Benchmark; run alone on the machine)
+#   performance   docs/performance/*.json (Google Benchmark; run alone on the machine) and
+#                 docs/results/python_bench.json (python/bench/bench_python.py)
 #   docs          the generated tables and values of README.md and docs/*.md (scripts/doc_tables.py)
 # Each part's wall time goes to docs/results/regeneration.json. Build first (scripts/build.sh);
 # run on an otherwise idle machine: planning budgets and benchmarks are timed. A result knowingly
@@ -112,6 +113,8 @@ part_figures() {
   "$bin" evaluate --family behavior --protocol family --methods nn:100,ilp:100,gauss:100 \
     --alphas 0.9 --tasks 1 --instances 1 --truth 20000 --seed 1 \
     --figure docs/img/nn_family_behavior.png > /dev/null
+  PYTHONPATH=build/python /usr/bin/python3 python/examples/example.py \
+    docs/img/python_example.png > /dev/null
 }
 
 part_planning() {
@@ -139,6 +142,9 @@ part_ablation() {
 
 part_performance() {
   scripts/benchmarks.sh
+  # The Python binding's overhead against the C++ calls (docs/python.md)
+  PYTHONPATH=build/python /usr/bin/python3 python/bench/bench_python.py \
+    --json docs/results/python_bench.json
 }
 
 part_docs() {

@@ -48,6 +48,23 @@ PY
   "$prefix/bin/obspace" example --n 150 --seed 4 --out samples.csv
   "$prefix/bin/obspace" generate --method nn --family motion --alpha 0.9 --input samples.csv --json nn.json > /dev/null
   grep -q '"method": "nn"' nn.json || fail "generate --method nn wrote no polygon"
+  # The Python package, when it was built: importable from the relocated prefix alone, nn from
+  # the installed models.
+  if [[ -d "$prefix/lib/python3/dist-packages/obspace" ]]; then
+    PYTHONPATH="$prefix/lib/python3/dist-packages" OBSPACE_MODEL_DIR= /usr/bin/python3 - "$prefix" <<'PY' \
+      || fail "the installed Python package does not work"
+import os, sys
+import obspace
+prefix = os.path.realpath(sys.argv[1])
+assert os.path.realpath(obspace.__file__).startswith(prefix + "/"), obspace.__file__
+s = obspace.families.sample("motion", instance_seed=1, n=100, seed=1)
+assert obspace.generate(s, 0.9, "ilp").area > 0
+nn = obspace.generate(s, 0.9, "nn", family="motion")
+shipped = obspace.models()["shipped"]["motion_family.obsnn"]
+assert os.path.realpath(shipped).startswith(prefix + "/share/obspace/models/"), shipped
+print("python: import obspace from the relocated prefix, nn area %.1f m^2" % nn.area)
+PY
+  fi
   cmake -S "$src/tests/cmake_export/full" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_PREFIX_PATH="$prefix" > "$work/configure.log" || { cat "$work/configure.log"; exit 1; }
   cmake --build "$work/build" > "$work/build.log" || { cat "$work/build.log"; exit 1; }

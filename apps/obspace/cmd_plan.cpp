@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include <obspace/experiments/planners.hpp>
+#include <obspace/experiments/report.hpp>
 #include <obspace/experiments/risk.hpp>
 #include <obspace/experiments/runner.hpp>
 #include <obspace/obstacle_space/error.hpp>
@@ -34,142 +35,6 @@ struct PlanArgs {
   double seconds = 0.0;                         ///< --time: overrides the scene's budget
   bool closed_loop = false;  ///< --closed-loop: the default sensor when the scene has none
 };
-
-// The planner budget as the JSON says it: {"iterations": N} or {"seconds": S}.
-nlohmann::json budgetJson(const planning::Scene& s) {
-  if (s.plan_iterations > 0)
-    return {{"iterations", s.plan_iterations}};
-  return {{"seconds", s.plan_time}};
-}
-
-// A number, or null when the row has nothing to measure it on (never 0 in its place).
-nlohmann::json valueOrNull(bool have, double value) {
-  return have && std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
-}
-
-nlohmann::json rowJson(const planning::MethodResult& m, const Identity& identity) {
-  const bool solved = m.solved > 0, flown = m.flights > 0;
-  nlohmann::json j = {
-      {"method", m.method},
-      {"identity", identityObject(identity)},
-      {"runs", m.runs},
-      {"solved", m.runs > 0 ? static_cast<double>(m.solved) / m.runs : 0.0},
-      {"solved_runs", m.solved},
-      {"reason", m.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(m.reason)},
-      {"path_length_mean", valueOrNull(solved, m.path_length_mean)},
-      {"path_length_std", valueOrNull(solved, m.path_length_std)},
-      {"arrival_time_mean", valueOrNull(solved, m.arrival_time_mean)},
-      {"arrival_time_std", valueOrNull(solved, m.arrival_time_std)},
-      {"not_flyable", m.not_flyable},
-      {"not_flyable_max_tracking_error_m",
-       valueOrNull(m.not_flyable > 0, m.unflyable_tracking_error)},
-      {"iterations_mean", m.iterations_mean},
-      {"validity_checks_mean", m.state_checks_mean},
-      {"motion_checks_mean", m.motion_checks_mean},
-      {"time_limited_runs", m.time_limited},
-      {"plan_ms_mean", m.plan_ms_mean},
-      {"validity_checks_per_s", m.checks_per_second},
-      {"motion_checks_per_s", m.motion_checks_per_second},
-      {"flights", m.flights},
-      {"losses", m.losses},
-      {"los_rate", valueOrNull(flown, m.los_rate)},
-      {"los_upper95", valueOrNull(flown, m.los_upper95)},
-      {"min_distance_m", valueOrNull(flown, m.min_distance)},
-      {"max_tracking_error_m", valueOrNull(flown, m.max_tracking_error)},
-      {"space_area_mean_m2", m.space_area_mean}};
-  if (m.closed_loop) {  // a closed-loop scene's row (other scenes' JSON is as before)
-    j["flown_arrival_mean"] =
-        valueOrNull(flown || m.flown_arrival_mean > 0.0, m.flown_arrival_mean);
-    if (m.method.ends_with("+cl")) {
-      j["replans_mean"] = m.replans_mean;
-      j["adopted_mean"] = m.adopted_mean;
-      j["triggered_replans"] = m.triggered;
-      j["stuck_ticks"] = m.stuck;
-      j["refused_predictions"] = m.refused;
-      j["untracked_flights"] = m.untracked;
-      j["replan_ms_p50"] = m.replan_ms_p50;
-      j["replan_ms_p99"] = m.replan_ms_p99;
-      j["replan_ms_max"] = m.replan_ms_max;
-      j["replan_ms"] = m.replan_ms;
-      j["coverage"] = valueOrNull(m.coverage_checked > 0, m.coverage);
-      j["coverage_slices"] = m.coverage_checked;
-    }
-  }
-  if (!m.allocation.empty()) {  // a risk scene's row (other scenes' JSON is as before)
-    j["allocation"] = m.allocation;
-    j["levels"] = m.levels;
-    j["risk_spent"] = m.risk_spent;
-    j["allocation_rounds"] = m.allocation_rounds;
-    j["allocation_arrivals"] = m.allocation_arrivals;
-  }
-  return j;
-}
-
-// The identity of each method's generator on the scene's first obstacle (others may differ by
-// model: the provenance lists every one).
-std::vector<Identity> methodIdentities(const planning::Scene& scene,
-                                       const planning::PlanOptions& opt,
-                                       std::vector<Identity>* all) {
-  std::vector<Identity> first;
-  for (const std::string& method : opt.methods) {
-    const auto given = opt.options.find(method);
-    const MethodOptions o = given == opt.options.end() ? MethodOptions{} : given->second;
-    for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
-      const Identity id = planning::sceneGenerator(method, scene.obstacles[i], o)->identity();
-      if (i == 0)
-        first.push_back(id);
-      all->push_back(id);
-    }
-  }
-  return first;
-}
-
-nlohmann::json reportJson(const planning::PlanReport& r, const PlanArgs& args,
-                          const std::vector<Identity>& identities, const nlohmann::json& prov) {
-  nlohmann::json rows = nlohmann::json::array();
-  const std::vector<std::string> methods = splitList(args.methods, "--methods");
-  for (const planning::MethodResult& row : r.rows) {
-    const auto at = std::find(methods.begin(), methods.end(), row.generator);
-    rows.push_back(rowJson(row, identities.at(static_cast<std::size_t>(at - methods.begin()))));
-  }
-  nlohmann::json j = {{"scene", r.scene.name},
-                      {"scene_file", r.scene.path},
-                      {"certificates", args.certificates},
-                      {"alpha", r.scene.alpha},
-                      {"space_time", r.moving},
-                      {"ego_model", r.scene.fixedWing() ? "fixed_wing" : "holonomic"},
-                      {"planner", r.scene.planner},
-                      {"budget", budgetJson(r.scene)},
-                      {"seed", args.options.seed},
-                      {"rows", rows},
-                      {"provenance", prov}};
-  if (r.scene.closedLoop()) {  // a closed-loop scene (other scenes' JSON is as before)
-    const planning::SensorConfig& c = *r.scene.sensor;
-    const planning::ReplanConfig& p = r.scene.replan;
-    j["closed_loop"] = {
-        {"sensor", {{"range_m", c.range}, {"rate_hz", c.rate}, {"noise_m", c.noise}}},
-        {"replan",
-         {{"period_s", p.period},
-          {"iterations", p.iterations},
-          {"particles", p.particles},
-          {"window_s", p.window}}}};
-  }
-  if (r.scene.spaces.given) {  // a scene naming spaces (other scenes' JSON is as before)
-    const planning::SpacesConfig& c = r.scene.spaces;
-    j["spaces"] = {{"cull", c.cull == planning::Cull::reachable ? "reachable" : "none"},
-                   {"batch", c.batch}};
-    for (std::size_t k = 0; k < r.rows.size(); ++k) {
-      j["rows"][k]["slices"] = r.rows[k].slices;
-      j["rows"][k]["culled_slices"] = r.rows[k].culled;
-      j["rows"][k]["spaces_s"] = r.rows[k].spaces_s;
-    }
-  }
-  if (r.scene.risk > 0.0) {  // a risk scene (other scenes' JSON is as before)
-    j["risk"] = r.scene.risk;
-    j["track_certificates"] = args.track_certificates;
-  }
-  return j;
-}
 
 // Open loop against closed loop, per method: flown arrival, losses, replans and their latency.
 std::string closedLoopMarkdown(const planning::PlanReport& r) {
@@ -337,9 +202,12 @@ int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
   if (!writesOutputs())
     return 0;  // rank 0 has every run and writes
   std::vector<Identity> every;
-  const std::vector<Identity> identities = methodIdentities(scene, opt, &every);
+  const std::vector<Identity> identities = planning::methodIdentities(scene, opt, &every);
   const nlohmann::json prov = provenance(context, {{"seed", opt.seed}}, every);
-  const nlohmann::json json = reportJson(report, args, identities, prov);
+  const planning::ReportInputs inputs{opt.methods, args.certificates, args.track_certificates,
+                                      opt.seed};
+  const nlohmann::json json =
+      nlohmann::json::parse(planning::planReportJson(report, inputs, identities, prov.dump()));
   if (!args.json.empty())
     writeJson(args.json, json);
   const std::string md = reportMarkdown(report, prov);

@@ -200,33 +200,8 @@ nlohmann::json identityObject(const Identity& identity) {
 
 nlohmann::json provenance(const Context& context, const nlohmann::json& seeds,
                           const std::vector<Identity>& generators) {
-  nlohmann::json gens = nlohmann::json::array(), models = nlohmann::json::array();
-  std::set<std::string> seen_generators, seen_models;
-  for (const Identity& id : generators) {
-    if (seen_generators.insert(id.text()).second)
-      gens.push_back(identityObject(id));
-    // Every model an identity names (its own, or its base's): keys *model_fnv1a64.
-    for (const Identity::Entry& e : id.entries()) {
-      const std::string suffix = "model_fnv1a64";
-      if (e.key.size() < suffix.size() ||
-          e.key.compare(e.key.size() - suffix.size(), suffix.size(), suffix) != 0)
-        continue;
-      const std::string prefix = e.key.substr(0, e.key.size() - suffix.size());
-      if (!seen_models.insert(e.value).second)
-        continue;
-      models.push_back({{"name", id.value(prefix + "model")},
-                        {"fnv1a64", e.value},
-                        {"family", id.value(prefix + "family")},
-                        {"protocol", id.value(prefix + "protocol")}});
-    }
-  }
-  return {{"obspace_version", kVersion},
-          {"revision", buildRevision()},
-          {"dirty", buildRevisionDirty()},
-          {"command", context.command},
-          {"seeds", seeds.is_null() ? nlohmann::json::object() : seeds},
-          {"generators", gens},
-          {"models", models}};
+  return nlohmann::json::parse(scenarios::provenanceJson(
+      context.command, seeds.is_null() ? std::string() : seeds.dump(), generators));
 }
 
 std::string provenanceFooter(const nlohmann::json& p) {

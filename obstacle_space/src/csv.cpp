@@ -44,7 +44,7 @@ PointMatrix readPointsCsv(const std::filesystem::path& path) {
   const std::string where = path.string();
   std::error_code ec;
   if (!std::filesystem::exists(path, ec))
-    throw InvalidInput(where + ": no such file");
+    throw MissingFile(where + ": no such file");
   if (std::filesystem::is_directory(path, ec))
     throw InvalidInput(where + ": is a directory");
   std::ifstream in(path);

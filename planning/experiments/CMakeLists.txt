@@ -9,6 +9,7 @@ obspace_add_library(experiments SOURCES
   src/problem.cpp
   src/qualify.cpp
   src/reach.cpp
+  src/report.cpp
   src/risk.cpp
   src/runner.cpp
   src/scene.cpp

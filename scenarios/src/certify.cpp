@@ -418,7 +418,7 @@ Certificate loadCertificate(const std::filesystem::path& path) {
   const std::string where = path.string();
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
-    throw InvalidInput(where + ": cannot open the certificate (not a file)");
+    throw MissingFile(where + ": cannot open the certificate (not a file)");
   std::ifstream in(path);
   if (!in)
     throw InvalidInput(where + ": cannot open the certificate");

@@ -1,5 +1,8 @@
 #include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/version.hpp>
 #include <obspace/scenarios/records.hpp>
+
+#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -41,6 +44,36 @@ Identity identityFromJson(const std::string& text, const std::string& where) {
   } catch (const nlohmann::json::exception& e) {
     throw InvalidInput(where + ": corrupt identity (" + e.what() + ")");
   }
+}
+
+std::string provenanceJson(const std::string& command, const std::string& seeds,
+                           const std::vector<Identity>& generators) {
+  nlohmann::json gens = nlohmann::json::array(), models = nlohmann::json::array();
+  std::set<std::string> seen_generators, seen_models;
+  for (const Identity& id : generators) {
+    if (seen_generators.insert(id.text()).second)
+      gens.push_back(nlohmann::json::parse(identityJson(id)));
+    // Every model an identity names (its own, or its base's): keys *model_fnv1a64.
+    const std::string suffix = "model_fnv1a64";
+    for (const Identity::Entry& e : id.entries()) {
+      if (!e.key.ends_with(suffix) || !seen_models.insert(e.value).second)
+        continue;
+      const std::string prefix = e.key.substr(0, e.key.size() - suffix.size());
+      models.push_back({{"name", id.value(prefix + "model")},
+                        {"fnv1a64", e.value},
+                        {"family", id.value(prefix + "family")},
+                        {"protocol", id.value(prefix + "protocol")}});
+    }
+  }
+  return nlohmann::json{
+      {"obspace_version", kVersion},
+      {"revision", buildRevision()},
+      {"dirty", buildRevisionDirty()},
+      {"command", command},
+      {"seeds", seeds.empty() ? nlohmann::json::object() : nlohmann::json::parse(seeds)},
+      {"generators", gens},
+      {"models", models}}
+      .dump();
 }
 
 }  // namespace obspace::scenarios

@@ -66,7 +66,7 @@ std::filesystem::path findModel(const std::string& name) {
   std::error_code ec;
   if (explicit_path || std::filesystem::is_regular_file(given, ec)) {
     if (!std::filesystem::is_regular_file(given, ec))
-      throw InvalidInput(name + ": model file not found");
+      throw MissingFile(name + ": model file not found");
     return given;
   }
   std::string looked;
@@ -76,7 +76,7 @@ std::filesystem::path findModel(const std::string& name) {
       return candidate;
     looked += (looked.empty() ? "" : ", ") + dir.string();
   }
-  throw InvalidInput("model '" + name + "' not found; looked in: " + looked +
+  throw MissingFile("model '" + name + "' not found; looked in: " + looked +
                      " (set OBSPACE_MODEL_DIR or pass the file's path)");
 }
 

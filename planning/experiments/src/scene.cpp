@@ -643,7 +643,7 @@ void buildSceneObstacles(Scene& s) {
 Scene loadScene(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   if (!std::filesystem::is_regular_file(path) || !f)
-    throw InvalidInput(path + ": scene file not found");
+    throw MissingFile(path + ": scene file not found");
   std::ostringstream text;
   text << f.rdbuf();
   Scene s = parseScene(text.str(), path);

@@ -14,6 +14,14 @@ class InvalidInput : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+/// Thrown when a file the input names is not there (a model, certificate, scene or samples file):
+/// an InvalidInput, so callers that catch that see it, and one the Python binding raises as
+/// FileNotFoundError.
+class MissingFile : public InvalidInput {
+ public:
+  using InvalidInput::InvalidInput;
+};
+
 /// Throws InvalidInput unless alpha is a finite number strictly inside (0, 1).
 void requireAlpha(double alpha);
 

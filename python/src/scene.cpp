@@ -1,0 +1,95 @@
+// obspace._scene: planning scenes end to end (spaces, plans, Box2D flights), returning the report
+// `obspace plan --json` writes, as JSON text that obspace.Scene turns into a dict. Links the
+// experiments library (and so LibTorch): imported on the first Scene use.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <obspace/experiments/report.hpp>
+#include <obspace/experiments/runner.hpp>
+#include <obspace/experiments/scene.hpp>
+#include <obspace/learned/nn.hpp>
+#include <obspace/scenarios/records.hpp>
+
+#include "arrays.hpp"
+
+namespace {
+
+using namespace obspace;
+namespace py = pybind11;
+using Options = std::map<std::string, std::map<std::string, std::string>>;
+
+struct PlanArgs {
+  std::vector<std::string> methods;
+  Options options;
+  int repetitions = 0, episodes = -1, threads = 2;
+  std::uint64_t seed = 1, iterations = 0;
+  std::vector<std::string> certificates;
+  std::string command;
+};
+
+// What `obspace plan --scene S --json -` does with the same arguments, without the pictures.
+std::string plan(planning::Scene scene, const PlanArgs& a) {
+  for (const std::string& cert : a.certificates)
+    planning::applyCertificate(scene, cert);
+  if (a.iterations > 0)
+    scene.plan_iterations = a.iterations;
+  planning::requireKnownMethods(a.methods);
+  planning::PlanOptions opt;
+  opt.methods = a.methods;
+  for (const auto& [method, given] : a.options) {
+    if (std::find(a.methods.begin(), a.methods.end(), method) == a.methods.end())
+      throw InvalidInput("options: '" + method + "' is not one of the methods planned with");
+    for (const auto& [key, value] : given)
+      opt.options[method].set(key, value);
+  }
+  opt.repetitions = a.repetitions;
+  opt.episodes = a.episodes;
+  opt.seed = a.seed;
+  opt.threads = a.threads;
+  std::string report_json;
+  {
+    py::gil_scoped_release release;
+    const planning::PlanReport report = planning::runScene(scene, opt);
+    std::vector<Identity> every;
+    const std::vector<Identity> identities = planning::methodIdentities(scene, opt, &every);
+    const std::string seeds = "{\"seed\": " + std::to_string(opt.seed) + "}";
+    report_json =
+        planning::planReportJson(report, {opt.methods, a.certificates, {}, opt.seed}, identities,
+                                 scenarios::provenanceJson(a.command, seeds, every));
+  }
+  return report_json;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_scene, m) {
+  m.doc() = "obspace's scene runner (links LibTorch); use obspace.Scene.";
+  python::registerExceptions();
+  registerLearnedGenerators();
+  py::class_<planning::Scene>(m, "SceneData")
+      .def_static("load", &planning::loadScene, py::arg("path"))
+      .def_readonly("name", &planning::Scene::name)
+      .def_readonly("path", &planning::Scene::path)
+      .def_readonly("alpha", &planning::Scene::alpha)
+      .def_readonly("planner", &planning::Scene::planner)
+      .def_property_readonly("obstacles",
+                             [](const planning::Scene& s) { return s.obstacles.size(); })
+      .def_property_readonly("fixed_wing", &planning::Scene::fixedWing);
+  py::class_<PlanArgs>(m, "PlanArgs")
+      .def(py::init<>())
+      .def_readwrite("methods", &PlanArgs::methods)
+      .def_readwrite("options", &PlanArgs::options)
+      .def_readwrite("repetitions", &PlanArgs::repetitions)
+      .def_readwrite("episodes", &PlanArgs::episodes)
+      .def_readwrite("threads", &PlanArgs::threads)
+      .def_readwrite("seed", &PlanArgs::seed)
+      .def_readwrite("iterations", &PlanArgs::iterations)
+      .def_readwrite("certificates", &PlanArgs::certificates)
+      .def_readwrite("command", &PlanArgs::command);
+  m.def("plan", &plan, py::arg("scene"), py::arg("args"));
+}
