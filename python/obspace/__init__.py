@@ -135,8 +135,7 @@ def configure_torch(threads=1):
 
     Both are process-wide settings, so obspace never makes them on its own: call this once, as
     the obspace command line does (threads=1, which makes nn's spaces equal the CLI's bit for
-    bit; with LibTorch's default thread count they differ in the last bits, about 1e-8
-    relative). Loads LibTorch.
+    bit; with LibTorch's default settings they may differ in the last bits). Loads LibTorch.
     """
     _load_nn().configure_torch(int(threads))
 
