@@ -297,3 +297,108 @@ TEST(ObstacleField, GridAnswersAsAScanOverEveryPart) {
 
 }  // namespace
 }  // namespace obspace::planning
+
+#include <stdexcept>
+
+#include <obspace/experiments/planners.hpp>
+
+namespace obspace::planning {
+namespace {
+
+// A 2-D problem whose goal sits inside a box the ego cannot enter, so no run ever succeeds and a
+// planner runs until its condition ends it; the checker's projection throws `fault` on its
+// `at`-th call (never when at is 0).
+struct FaultyProblem {
+  explicit FaultyProblem(std::function<void()> fault, std::uint64_t at) {
+    auto space = std::make_shared<ompl::base::RealVectorStateSpace>(2);
+    ompl::base::RealVectorBounds bounds(2);
+    bounds.setLow(-10);
+    bounds.setHigh(10);
+    space->setBounds(bounds);
+    si = std::make_shared<ompl::base::SpaceInformation>(space);
+    const auto field = std::make_shared<ObstacleField>(
+        std::vector<ConvexPolygon>{square(5, -1, 2), square(7, 1, 2), square(5, 3, 2),
+                                   square(3, 1, 2)},
+        0.3);
+    checker = std::make_shared<FieldValidityChecker>(
+        si, field, [this, fault, at](const ompl::base::State* s) {
+          if (++calls == at)
+            fault();
+          const auto* v = s->as<ompl::base::RealVectorStateSpace::StateType>();
+          return Point2(v->values[0], v->values[1]);
+        });
+    si->setStateValidityChecker(checker);
+    si->setMotionValidator(std::make_shared<SweptMotionValidator>(si, field));
+    si->setup();
+    pdef = std::make_shared<ompl::base::ProblemDefinition>(si);
+    ompl::base::ScopedState<> start(space), goal(space);
+    start[0] = -8;
+    start[1] = 0;
+    goal[0] = 6;  // inside the ring of boxes: unreachable
+    goal[1] = 2;
+    pdef->setStartAndGoalStates(start, goal);
+  }
+  ompl::base::SpaceInformationPtr si;
+  std::shared_ptr<FieldValidityChecker> checker;
+  ompl::base::ProblemDefinitionPtr pdef;
+  std::uint64_t calls = 0;
+};
+
+// An exception other than InvalidInput inside a callback (here std::runtime_error, as a bug or an
+// exhausted allocator would raise) is recorded, ends the planner through faultCondition() long
+// before its budget, and comes back out of rethrowQueryFault(); the record is then cleared.
+TEST(QueryFault, AnExceptionInACheckStopsThePlannerAndIsRethrownAfterSolve) {
+  FaultyProblem p([] { throw std::runtime_error("injected fault"); }, 300);
+  ompl::geometric::RRTConnect planner(p.si);
+  planner.setProblemDefinition(p.pdef);
+  std::uint64_t evaluations = 0;
+  const ompl::base::PlannerTerminationCondition budget([&] { return ++evaluations > 200000; });
+  planner.solve(ompl::base::plannerOrTerminationCondition(budget, faultCondition(p.si)));
+  EXPECT_LT(evaluations, 2000u) << "the fault did not end the run";
+  EXPECT_TRUE(p.checker->fault().raised());
+  try {
+    rethrowQueryFault(*p.si);
+    FAIL() << "no fault rethrown";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "injected fault");
+  }
+  EXPECT_FALSE(p.checker->fault().raised());
+  EXPECT_NO_THROW(rethrowQueryFault(*p.si));
+}
+
+// InvalidInput is the field's refusal of a state it cannot answer for: "not valid", no fault.
+TEST(QueryFault, InvalidInputInACheckIsNotValidAndNoFault) {
+  FaultyProblem p([] { throw InvalidInput("a state the field cannot answer for"); }, 5);
+  ompl::base::ScopedState<> s(p.si->getStateSpace());
+  s[0] = -8;
+  s[1] = 0;
+  for (int k = 0; k < 4; ++k)
+    EXPECT_TRUE(p.checker->isValid(s.get()));
+  EXPECT_FALSE(p.checker->isValid(s.get()));  // the 5th call throws InvalidInput
+  EXPECT_TRUE(p.checker->isValid(s.get()));
+  EXPECT_FALSE(p.checker->fault().raised());
+  EXPECT_EQ(takeQueryFault(*p.si), nullptr);
+}
+
+// The scene runner's planners (makePlanner) or the fault condition in themselves: a bad_alloc in
+// a check ends the run under an iteration budget it would otherwise use up, and is rethrown.
+TEST(QueryFault, TheRunnersPlannersStopOnAFault) {
+  FaultyProblem p([] { throw std::bad_alloc(); }, 400);
+  const ompl::base::PlannerPtr planner = makePlanner("RRTConnect", p.si, std::nullopt);
+  dynamic_cast<IterationBudgeted&>(*planner).setIterationLimit(100000);
+  planner->setProblemDefinition(p.pdef);
+  planner->solve(ompl::base::PlannerTerminationCondition([] { return false; }));
+  EXPECT_LT(dynamic_cast<IterationBudgeted&>(*planner).iterations(), 5000u);
+  EXPECT_THROW(rethrowQueryFault(*p.si), std::bad_alloc);
+  // without a fault the same planner uses its whole budget
+  FaultyProblem clean([] {}, 0);
+  const ompl::base::PlannerPtr again = makePlanner("RRTConnect", clean.si, std::nullopt);
+  dynamic_cast<IterationBudgeted&>(*again).setIterationLimit(3000);
+  again->setProblemDefinition(clean.pdef);
+  again->solve(ompl::base::PlannerTerminationCondition([] { return false; }));
+  EXPECT_EQ(dynamic_cast<IterationBudgeted&>(*again).iterations(), 3000u);
+  EXPECT_EQ(takeQueryFault(*clean.si), nullptr);
+}
+
+}  // namespace
+}  // namespace obspace::planning

@@ -41,9 +41,19 @@ void expectThrowsWith(const std::function<void()>& run, const std::string& needl
   }
 }
 
+// Registers test-flaky for one test and removes it after, so the registry is as before (a repeated
+// run, --gtest_repeat, registers it again).
+struct FlakyRegistered {
+  FlakyRegistered() {
+    GeneratorRegistry::instance().add(
+        "test-flaky", "refuses every third set", {},
+        [](const MethodOptions&) { return std::make_shared<Flaky>(); });
+  }
+  ~FlakyRegistered() { GeneratorRegistry::instance().remove("test-flaky"); }
+};
+
 TEST(Workers, AnEvaluationWorkerThatThrowsFailsTheRun) {
-  GeneratorRegistry::instance().add("test-flaky", "refuses every third set", {},
-                                    [](const MethodOptions&) { return std::make_shared<Flaky>(); });
+  const FlakyRegistered registered;
   for (int threads : {1, 2, 4}) {
     scenarios::EvaluationConfig c;
     c.family = "sensor";
@@ -57,6 +67,19 @@ TEST(Workers, AnEvaluationWorkerThatThrowsFailsTheRun) {
     c.threads = threads;
     expectThrowsWith([&] { scenarios::evaluate(c); }, "flaky: refused task");
   }
+}
+
+TEST(Workers, ATestGeneratorLeavesTheRegistryAsItFoundIt) {
+  GeneratorRegistry& registry = GeneratorRegistry::instance();
+  EXPECT_FALSE(registry.contains("test-flaky"));
+  {
+    const FlakyRegistered registered;
+    EXPECT_TRUE(registry.contains("test-flaky"));
+  }
+  EXPECT_FALSE(registry.contains("test-flaky"));
+  EXPECT_FALSE(registry.remove("test-flaky"));
+  const FlakyRegistered again;  // the name is free again
+  EXPECT_NO_THROW(registry.make("test-flaky"));
 }
 
 TEST(Workers, ADatasetWorkerThatThrowsFailsTheBuild) {

@@ -173,6 +173,14 @@ void addCheckpointOption(CLI::App& app, Sharding& sharding) {
 
 Sharding shardingOf(const CLI::App& app, Sharding sharding) {
   sharding.cluster = processes();
+  // The fault drill (docs/scale.md): the app reads the environment, the library its config.
+  if (const char* fail = std::getenv("OBSPACE_FAIL_JOB"); fail != nullptr && *fail != '\0') {
+    char* end = nullptr;
+    const long j = std::strtol(fail, &end, 10);
+    if (*end != '\0' || j < 0 || j > 1000000000)
+      throw InvalidInput(std::string("OBSPACE_FAIL_JOB: a job number, not '") + fail + "'");
+    sharding.fail_job = static_cast<int>(j);
+  }
   if (sharding.checkpoint.empty())
     return sharding;
   // Options that do not change results stay out of the key.

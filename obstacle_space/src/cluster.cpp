@@ -170,8 +170,7 @@ std::vector<std::string> runSharded(int jobs, int threads,
                                     const std::function<int(int)>& group) {
   const Cluster& cluster = orLocal(sharding.cluster);
   const int size = cluster.size();
-  const char* fail = std::getenv("OBSPACE_FAIL_JOB");  // a drill: docs/scale.md
-  const int fault = fail ? std::atoi(fail) : -1;
+  const int fault = sharding.fail_job;  // a drill: docs/scale.md
   auto work = [&]() {
     std::vector<int> mine;
     for (int j = 0; j < jobs; ++j) {
@@ -195,7 +194,7 @@ std::vector<std::string> runSharded(int jobs, int threads,
         return;
       }
       if (j == fault)
-        throw std::runtime_error("job " + std::to_string(j) + " failed (OBSPACE_FAIL_JOB)");
+        throw std::runtime_error("job " + std::to_string(j) + " failed (fault drill, fail_job)");
       std::string record = fn(j);
       if (checkpoint)
         checkpoint->append(j, record);

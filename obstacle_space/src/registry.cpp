@@ -137,6 +137,16 @@ void GeneratorRegistry::add(std::string name, std::string description,
       {std::move(name), std::move(description), std::move(options), std::move(factory)});
 }
 
+bool GeneratorRegistry::remove(std::string_view name) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = std::find_if(entries_.begin(), entries_.end(),
+                               [&](const Entry& e) { return e.name == name; });
+  if (it == entries_.end())
+    return false;
+  entries_.erase(it);
+  return true;
+}
+
 bool GeneratorRegistry::contains(std::string_view name) const {
   if (name.starts_with(kMultiPrefix) && name.size() > kMultiPrefix.size())
     return contains(name.substr(kMultiPrefix.size()));

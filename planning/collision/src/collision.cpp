@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/DubinsStateSpace.h>
@@ -402,19 +403,11 @@ FieldValidityChecker::FieldValidityChecker(const ompl::base::SpaceInformationPtr
 
 bool FieldValidityChecker::isValid(const ompl::base::State* state) const {
   countCall();
-  try {
-    return si_->satisfiesBounds(state) && field_->isFree(xy_(state));
-  } catch (...) {
-    return false;
-  }
+  return guarded(false, [&] { return si_->satisfiesBounds(state) && field_->isFree(xy_(state)); });
 }
 
 double FieldValidityChecker::clearance(const ompl::base::State* state) const {
-  try {
-    return field_->clearance(xy_(state));
-  } catch (...) {
-    return 0.0;
-  }
+  return guarded(0.0, [&] { return field_->clearance(xy_(state)); });
 }
 
 SweptMotionValidator::SweptMotionValidator(const ompl::base::SpaceInformationPtr& si,
@@ -450,7 +443,10 @@ bool SweptMotionValidator::curveFree(const ompl::base::State* s1, const ompl::ba
     // for straight spaces; for Dubins and Reeds-Shepp the optimal curve to a point on an optimal
     // curve is its prefix.
     free = curveFree(s1, end, 1.0);
+  } catch (const InvalidInput&) {  // a prefix the field cannot answer for: not free
   } catch (...) {
+    si_->freeState(end);
+    throw;  // to checkMotion's guard, which records it
   }
   si_->freeState(end);
   return free;
@@ -459,12 +455,7 @@ bool SweptMotionValidator::curveFree(const ompl::base::State* s1, const ompl::ba
 bool SweptMotionValidator::checkMotion(const ompl::base::State* s1,
                                        const ompl::base::State* s2) const {
   countCall();
-  bool ok = false;
-  try {
-    ok = si_->isValid(s2) && curveFree(s1, s2, 1.0);
-  } catch (...) {
-    ok = false;
-  }
+  const bool ok = guarded(false, [&] { return si_->isValid(s2) && curveFree(s1, s2, 1.0); });
   countMotion(ok, valid_, invalid_);
   return ok;
 }
@@ -473,11 +464,56 @@ bool SweptMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::
                                        std::pair<ompl::base::State*, double>& last_valid) const {
   if (checkMotion(s1, s2))
     return true;
-  const double lo = detail::lastFreeFraction([&](double f) { return curveFree(s1, s2, f); });
+  const double lo = guarded(0.0, [&] {
+    return detail::lastFreeFraction([&](double f) { return curveFree(s1, s2, f); });
+  });
   if (last_valid.first)
     si_->getStateSpace()->interpolate(s1, s2, lo, last_valid.first);
   last_valid.second = lo;
   return false;
+}
+
+void QueryFault::record(std::exception_ptr e) noexcept {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (!first_) {
+    first_ = std::move(e);
+    raised_.store(true, std::memory_order_release);
+  }
+}
+
+std::exception_ptr QueryFault::take() noexcept {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  raised_.store(false, std::memory_order_release);
+  return std::exchange(first_, nullptr);
+}
+
+namespace {
+// The faults of si's checker and validator that are obspace's (others have none).
+using FaultPair = std::pair<std::shared_ptr<QueryFault>, std::shared_ptr<QueryFault>>;
+FaultPair faultsOf(const ompl::base::SpaceInformation& si) {
+  const auto* checker = dynamic_cast<const FaultReporting*>(si.getStateValidityChecker().get());
+  const auto* validator = dynamic_cast<const FaultReporting*>(si.getMotionValidator().get());
+  return {checker ? checker->sharedFault() : nullptr,
+          validator ? validator->sharedFault() : nullptr};
+}
+}  // namespace
+
+ompl::base::PlannerTerminationCondition faultCondition(const ompl::base::SpaceInformationPtr& si) {
+  const FaultPair f = faultsOf(*si);
+  return ompl::base::PlannerTerminationCondition(
+      [f] { return (f.first && f.first->raised()) || (f.second && f.second->raised()); });
+}
+
+std::exception_ptr takeQueryFault(const ompl::base::SpaceInformation& si) {
+  const auto [checker, validator] = faultsOf(si);
+  std::exception_ptr a = checker ? checker->take() : nullptr;
+  std::exception_ptr b = validator ? validator->take() : nullptr;
+  return a ? a : b;
+}
+
+void rethrowQueryFault(const ompl::base::SpaceInformation& si) {
+  if (std::exception_ptr e = takeQueryFault(si))
+    std::rethrow_exception(e);
 }
 
 }  // namespace obspace::planning

@@ -1,5 +1,7 @@
 #include "shapes.hpp"
 
+#include <obspace/obstacle_space/error.hpp>
+
 #include <cmath>
 #include <numbers>
 
@@ -27,7 +29,7 @@ double lastFreeFraction(const std::function<bool(double)>& free_up_to) {
     bool free = false;
     try {
       free = free_up_to(mid);
-    } catch (...) {
+    } catch (const InvalidInput&) {  // a prefix the field cannot answer for: not free
     }
     (free ? lo : hi) = mid;
   }

@@ -24,7 +24,8 @@ std::shared_ptr<std::vector<int>> prismFaces(int n);
 
 /// The largest fraction f in [0, 1] with free_up_to(f) true, by bisection (30 halvings, so within
 /// 1e-9 of the boundary), given free_up_to(0) true and free_up_to(1) false; free_up_to must be
-/// monotone (a prefix of a free motion is free). An exception from free_up_to counts as false.
+/// monotone (a prefix of a free motion is free). An InvalidInput from free_up_to (a prefix the
+/// field cannot answer for) counts as false; any other exception propagates.
 double lastFreeFraction(const std::function<bool(double)>& free_up_to);
 
 /// The ego disc of radius r swept straight from a at height za to b at height zb > za: an oblique

@@ -615,19 +615,13 @@ SpaceTimeValidityChecker::SpaceTimeValidityChecker(const ompl::base::SpaceInform
 
 bool SpaceTimeValidityChecker::isValid(const ompl::base::State* state) const {
   countCall();
-  try {
+  return guarded(false, [&] {
     return si_->satisfiesBounds(state) && field_->isFree(view_.xy(state), view_.time(state));
-  } catch (...) {
-    return false;
-  }
+  });
 }
 
 double SpaceTimeValidityChecker::clearance(const ompl::base::State* state) const {
-  try {
-    return field_->clearance(view_.xy(state), view_.time(state));
-  } catch (...) {
-    return 0.0;
-  }
+  return guarded(0.0, [&] { return field_->clearance(view_.xy(state), view_.time(state)); });
 }
 
 SpaceTimeMotionValidator::SpaceTimeMotionValidator(const ompl::base::SpaceInformationPtr& si,
@@ -675,8 +669,11 @@ bool SpaceTimeMotionValidator::sweptFree(const ompl::base::State* s1, const ompl
     for (double& t : c.fractions)  // fractions of the motion to times
       t = ta + t * (te - ta);
     free = free && field_->isChainFree(c.points, c.fractions, c.deviations);
-  } catch (...) {
+  } catch (const InvalidInput&) {  // a curve the field cannot answer for: not free
     free = false;
+  } catch (...) {
+    si_->freeState(end);
+    throw;  // to checkMotion's guard, which records it
   }
   si_->freeState(end);
   return free;
@@ -685,12 +682,8 @@ bool SpaceTimeMotionValidator::sweptFree(const ompl::base::State* s1, const ompl
 bool SpaceTimeMotionValidator::checkMotion(const ompl::base::State* s1,
                                            const ompl::base::State* s2) const {
   countCall();
-  bool ok = false;
-  try {
-    ok = feasible(s1, s2) && si_->isValid(s2) && sweptFree(s1, s2, 1.0);
-  } catch (...) {
-    ok = false;
-  }
+  const bool ok = guarded(
+      false, [&] { return feasible(s1, s2) && si_->isValid(s2) && sweptFree(s1, s2, 1.0); });
   countMotion(ok, valid_, invalid_);
   return ok;
 }
@@ -703,7 +696,9 @@ bool SpaceTimeMotionValidator::checkMotion(
   // Infeasible in time or speed: no part of the motion is usable.
   double lo = 0.0;
   if (feasible(s1, s2))
-    lo = detail::lastFreeFraction([&](double f) { return sweptFree(s1, s2, f); });
+    lo = guarded(0.0, [&] {
+      return detail::lastFreeFraction([&](double f) { return sweptFree(s1, s2, f); });
+    });
   if (last_valid.first)
     si_->getStateSpace()->interpolate(s1, s2, lo, last_valid.first);
   last_valid.second = lo;

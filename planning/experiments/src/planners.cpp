@@ -17,7 +17,9 @@ namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
 // A planner with a reseedable generator and an iteration count: solve() runs the planner under
-// the given condition or-ed with one that counts its evaluations and ends the run after the limit.
+// the given condition or-ed with one that counts its evaluations and ends the run after the limit,
+// and with faultCondition(): a checker's or validator's fault (an exception other than
+// InvalidInput in a callback) ends the run at once; the caller rethrows it (rethrowQueryFault).
 template <typename Planner>
 class Budgeted final : public Planner, public Reseedable, public IterationBudgeted {
  public:
@@ -39,7 +41,8 @@ class Budgeted final : public Planner, public Reseedable, public IterationBudget
       ++used_;
       return false;
     });
-    return Planner::solve(ob::plannerOrTerminationCondition(ptc, counted));
+    return Planner::solve(ob::plannerOrTerminationCondition(
+        ob::plannerOrTerminationCondition(ptc, counted), faultCondition(this->si_)));
   }
 
  private:

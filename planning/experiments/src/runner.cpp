@@ -208,6 +208,8 @@ std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& ben
     run["motion checks INTEGER"] = std::to_string(static_cast<std::uint64_t>(rec.motion_checks));
     const std::string label = "plan: " + methods[current] + " run " + std::to_string(rec.rep + 1) +
                               "/" + std::to_string(scene.repetitions);
+    if (std::exception_ptr fault = takeQueryFault(*ss.getSpaceInformation()); fault && !error)
+      error = fault;  // an exception in a check: the planner stopped; rethrown after the bench
     if (!ss.getProblemDefinition()->hasExactSolution()) {
       if (opt.progress)
         opt.progress(label + ": not solved" +
@@ -217,6 +219,8 @@ std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& ben
     }
     og::PathGeometric path(*ss.getProblemDefinition()->getSolutionPath()->as<og::PathGeometric>());
     shortcutPath(path, context ? &*context : nullptr);
+    if (std::exception_ptr fault = takeQueryFault(*ss.getSpaceInformation()); fault && !error)
+      error = fault;
     try {
       if (!error)
         solved(rec, problem.waypoints(path));
@@ -245,6 +249,8 @@ std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& ben
                                             0.05, false, false, false);
     bench.benchmark(request);
   }
+  if (!error)
+    error = takeQueryFault(*ss.getSpaceInformation());  // from the last run's flights' checks
   if (error)
     std::rethrow_exception(error);
   // Runs OMPL logged, with their progress data, in the records' order (planner, then run).
@@ -825,11 +831,13 @@ std::optional<std::vector<Waypoint>> planOn(PlanningProblem& problem, const Scen
     r->reseed(planner_seed);
   ss.setPlanner(planner);
   ss.solve(scene.plan_iterations > 0 ? kIterationTimeLimit : scene.plan_time);
+  rethrowQueryFault(*ss.getSpaceInformation());  // an exception in a check, after the planner
   if (!ss.getProblemDefinition()->hasExactSolution())
     return std::nullopt;
   og::PathGeometric path(*ss.getProblemDefinition()->getSolutionPath()->as<og::PathGeometric>());
   shortcutPath(path, context ? &*context : nullptr);
   std::vector<Waypoint> plan = flyable(problem.waypoints(path), scene, problem);
+  rethrowQueryFault(*ss.getSpaceInformation());
   if (plan.empty())
     return std::nullopt;  // a replan that cannot be flown from its approach
   return plan;

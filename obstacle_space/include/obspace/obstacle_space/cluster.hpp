@@ -59,6 +59,9 @@ struct Sharding {
   /// What identifies the run's results (the app passes every option that changes them and the
   /// input files' sizes and times); required with a checkpoint.
   std::string key;
+  /// A fault drill (docs/scale.md): job fail_job throws instead of running, unless a checkpoint
+  /// holds it; -1: none. The app sets it from OBSPACE_FAIL_JOB; the library reads no environment.
+  int fail_job = -1;
 };
 
 /// Collective: runs `work` on every process, then gathers what each returned (to process 0, or
@@ -74,8 +77,8 @@ std::vector<std::string> gatherWork(const Cluster& cluster,
 /// of every job in job order: on every process with `everyone`, else on process 0 only (the
 /// others get an empty vector). A failing job fails the call on every process as gatherWork
 /// says. With sharding.checkpoint set, finished jobs are recorded under `key` (which names the
-/// run and its configuration) and a rerun skips them. For fault drills, the environment variable
-/// OBSPACE_FAIL_JOB=j makes job j throw instead of running (when it is not in a checkpoint).
+/// run and its configuration) and a rerun skips them. sharding.fail_job makes that job throw (a
+/// fault drill).
 std::vector<std::string> runSharded(int jobs, int threads,
                                     const std::function<std::string(int)>& fn,
                                     const Sharding& sharding, const std::string& key,

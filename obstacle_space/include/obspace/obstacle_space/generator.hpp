@@ -76,6 +76,9 @@ class GeneratorRegistry {
   /// Registers a factory and the options it reads; throws InvalidInput if the name is taken.
   void add(std::string name, std::string description, std::vector<OptionSpec> options,
            Factory factory);
+  /// Unregisters a name add() registered (a test's or a plugin's generator); false if it is not
+  /// registered. Generators made from it before stay usable.
+  bool remove(std::string_view name);
   /// A generator by name from its options; throws InvalidInput naming the known ones if the name
   /// is unknown, and the factory's InvalidInput for a bad or unread option. "multi-<base>" (for
   /// example multi-nn) is multi with the option base = <base>.

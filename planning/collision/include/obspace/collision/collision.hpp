@@ -7,17 +7,21 @@
 
 #include <atomic>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 #include <fcl/fcl.h>
 #include <ompl/base/MotionValidator.h>
+#include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/StateSpace.h>
 #include <ompl/base/StateValidityChecker.h>
 
 #include <obspace/collision/detail/box_grid.hpp>
+#include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/space.hpp>
 
 namespace obspace::planning {
@@ -90,10 +94,67 @@ class ObstacleField {
   detail::BoxGrid grid_;  // over the polygons' boxes
 };
 
+/// The first exception an OMPL callback of a checker or validator met that is not an answer
+/// (anything but InvalidInput: std::bad_alloc, a logic error, a bug). OMPL's callbacks return
+/// bool and its planners are not written for exceptions, so the callback records it and answers
+/// "not valid"; faultCondition() ends the planner's solve() and takeQueryFault() /
+/// rethrowQueryFault() hand the exception to the caller after it. Thread-safe.
+class QueryFault {
+ public:
+  /// Keeps e if it is the first since the last take().
+  void record(std::exception_ptr e) noexcept;
+  bool raised() const noexcept { return raised_.load(std::memory_order_acquire); }
+  /// The recorded exception (null if none), cleared.
+  std::exception_ptr take() noexcept;
+
+ private:
+  std::atomic<bool> raised_{false};
+  std::mutex mutex_;
+  std::exception_ptr first_;
+};
+
+/// What every obspace checker and validator has, whatever its field: its QueryFault.
+class FaultReporting {
+ public:
+  QueryFault& fault() const { return *fault_; }
+  /// The same, shared (what faultCondition() keeps).
+  const std::shared_ptr<QueryFault>& sharedFault() const { return fault_; }
+
+ protected:
+  /// Runs a callback's query: its answer; `unanswered` when it throws. An InvalidInput is the
+  /// field's own refusal of a state or motion it cannot answer for (a non-finite position, a
+  /// motion of non-finite length): not valid, as the planner should take it. Any other exception
+  /// is recorded as the fault.
+  template <typename R, typename F>
+  R guarded(R unanswered, F&& query) const noexcept {
+    try {
+      return query();
+    } catch (const InvalidInput&) {
+      return unanswered;
+    } catch (...) {  // recorded here, rethrown by the planner's caller (rethrowQueryFault)
+      fault_->record(std::current_exception());
+      return unanswered;
+    }
+  }
+
+ private:
+  std::shared_ptr<QueryFault> fault_ = std::make_shared<QueryFault>();
+};
+
+/// True once the validity checker or the motion validator of si (obspace's; others never) has
+/// recorded a fault: or it into a planner's termination condition so that solve() ends then.
+ompl::base::PlannerTerminationCondition faultCondition(const ompl::base::SpaceInformationPtr& si);
+/// The first fault the validity checker or the motion validator of si recorded (null if none);
+/// both are cleared.
+std::exception_ptr takeQueryFault(const ompl::base::SpaceInformation& si);
+/// Rethrows takeQueryFault(si) when there is one: call it after solve() and after anything else
+/// that checks states or motions (path simplification).
+void rethrowQueryFault(const ompl::base::SpaceInformation& si);
+
 /// What the OMPL checkers and validators of a field share: the field they query, swappable
-/// between planning runs (never during one), and a thread-safe count of their calls.
+/// between planning runs (never during one), a thread-safe count of their calls, and their fault.
 template <typename Field>
-class FieldQueries {
+class FieldQueries : public FaultReporting {
  public:
   /// Swap the field (between planning runs, never during one).
   void setField(std::shared_ptr<const Field> field) { field_ = std::move(field); }
