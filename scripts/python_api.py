@@ -45,7 +45,7 @@ def render():
              "shows); docs/python.md has the guide and the example.", "",
              "## Module `obspace`", "", "```text", doc(obspace), "```", ""]
     for name in ("generate", "generate_batch", "certify", "methods", "method_options", "models",
-                 "configure_torch"):
+                 "configure_torch", "configure_ompl_output"):
         lines += section("obspace." + name, getattr(obspace, name))
     lines += ["## Module `obspace.families`", ""]
     for name in ("sample", "describe", "names"):

@@ -22,7 +22,7 @@ from ._core import Certificate, Field, Space
 
 __version__ = _core.__version__
 __all__ = ["Space", "Certificate", "Field", "Scene", "generate", "generate_batch", "certify",
-           "methods", "method_options", "models", "configure_torch", "families", "__version__"]
+           "methods", "method_options", "models", "configure_torch", "configure_ompl_output", "families", "__version__"]
 
 
 def _text(value):
@@ -140,6 +140,16 @@ def configure_torch(threads=1):
     _load_nn().configure_torch(int(threads))
 
 
+def configure_ompl_output(level="warn"):
+    """configure_ompl_output(level="warn"): OMPL's messages (Scene.plan's planners) on stderr at
+    this level and above ("debug", "info", "warn", "error", "none"), as the command line sends
+    them. OMPL's own default prints its INFO lines on stdout; its handler and level are
+    process-wide, so obspace changes them only when asked. Loads the scene module (LibTorch).
+    """
+    from . import _scene
+    _scene.configure_ompl_output(str(level))
+
+
 def models():
     """Where nn models are looked for and which file each shipped model is in:
     {"search_path": [...], "shipped": {name: path or None}, "identities": {name: {...}}}
@@ -154,7 +164,8 @@ class Scene:
     report = scene.plan(["nn", "bb"], repetitions=2, episodes=20)
     report["rows"][0]["path_length_mean"]
 
-    Loads LibTorch on first use (scenes plan with nn).
+    Loads LibTorch on first use (scenes plan with nn). OMPL prints its INFO lines on stdout
+    unless configure_ompl_output() sends them to stderr.
     """
 
     def __init__(self, data):

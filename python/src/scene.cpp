@@ -6,6 +6,9 @@
 #include <string>
 #include <vector>
 
+#include <iostream>
+
+#include <ompl/util/Console.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -65,6 +68,33 @@ std::string plan(planning::Scene scene, const PlanArgs& a) {
   return report_json;
 }
 
+// OMPL's messages on stderr, as the CLI sends them (OMPL's own handler prints INFO on stdout).
+class StderrOutput final : public ompl::msg::OutputHandler {
+ public:
+  void log(const std::string& text, ompl::msg::LogLevel level, const char*, int) override {
+    static const char* const kNames[] = {"Debug", "Info", "Warning", "Error"};
+    const int k = static_cast<int>(level);
+    std::cerr << "OMPL " << (k >= 0 && k < 4 ? kNames[k] : "") << ": " << text << '\n';
+  }
+};
+
+void configureOmplOutput(const std::string& level) {
+  static StderrOutput output;
+  const std::pair<const char*, ompl::msg::LogLevel> levels[] = {{"debug", ompl::msg::LOG_DEBUG},
+                                                                {"info", ompl::msg::LOG_INFO},
+                                                                {"warn", ompl::msg::LOG_WARN},
+                                                                {"error", ompl::msg::LOG_ERROR},
+                                                                {"none", ompl::msg::LOG_NONE}};
+  for (const auto& [name, value] : levels) {
+    if (level == name) {
+      ompl::msg::useOutputHandler(&output);
+      ompl::msg::setLogLevel(value);
+      return;
+    }
+  }
+  throw InvalidInput("level: one of debug, info, warn, error, none, not '" + level + "'");
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_scene, m) {
@@ -92,4 +122,5 @@ PYBIND11_MODULE(_scene, m) {
       .def_readwrite("certificates", &PlanArgs::certificates)
       .def_readwrite("command", &PlanArgs::command);
   m.def("plan", &plan, py::arg("scene"), py::arg("args"));
+  m.def("configure_ompl_output", &configureOmplOutput, py::arg("level"));
 }

@@ -3,6 +3,7 @@
 import gc
 import json
 import subprocess
+import sys
 import threading
 import time
 import tracemalloc
@@ -36,6 +37,20 @@ def test_scene_plan_equals_the_clis_report(cli, source, tmp_path):
     assert mine["provenance"]["generators"] == theirs["provenance"]["generators"]
     assert mine["provenance"]["command"].startswith("python: obspace.Scene.load(")
     assert mine["rows"][0]["runs"] == 1
+
+
+def test_ompl_output_goes_to_stderr_when_asked(source):
+    code = """
+import obspace
+obspace.configure_ompl_output("info")
+obspace.Scene.load(%r).plan(["bb"], repetitions=1, episodes=1)
+""" % str(source / "tests" / "data" / "scene_small.yaml")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout == "", r.stdout[:300]
+    assert "OMPL Info: " in r.stderr
+    with pytest.raises(ValueError, match="level"):
+        obspace.configure_ompl_output("loud")
 
 
 def test_scene_errors(tmp_path, source):
