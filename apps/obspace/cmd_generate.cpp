@@ -21,28 +21,6 @@ struct GenerateArgs {
   double lead_time = std::nan("");
 };
 
-// The certificate's scale for this generator and its samples: refused unless it is for exactly
-// this generator (identity), sample count, the family the user names and the lead time.
-double certifiedScale(const GenerateArgs& a, const scenarios::Certificate& cert,
-                      const Generator& generator, Eigen::Index n) {
-  cert.requireFor(generator.identity(), n);
-  if (!a.family.empty())
-    cert.requireFamily(a.family);
-  if (!cert.family_moves) {
-    if (!std::isnan(a.lead_time))
-      throw InvalidInput("--lead-time: the certificate's family (" + cert.family +
-                         ") does not move: its certificate covers every time");
-    return cert.scaleAt(a.alpha);
-  }
-  if (std::isnan(a.lead_time)) {
-    if (!cert.lead_times.empty())
-      throw InvalidInput(cert.where() + "the certificate covers " + cert.leadTimesText() +
-                         ": say which one the samples describe with --lead-time T");
-    return cert.scaleAt(a.alpha);
-  }
-  return cert.scaleAt(a.alpha, a.lead_time);
-}
-
 int runGenerate(const GenerateArgs& a, const Context& context) {
   requireAlpha(a.alpha);
   if (!a.family.empty())
@@ -61,7 +39,10 @@ int runGenerate(const GenerateArgs& a, const Context& context) {
   ObstacleSpace space = generator->generateSpace(samples, a.alpha);
   double scale = 1.0;
   if (!a.certificate.empty()) {
-    scale = certifiedScale(a, *cert, *generator, samples.size());
+    // refused unless it is for exactly this generator, sample count, family and lead time
+    scale = cert->scaleFor(generator->identity(), samples.size(), a.alpha,
+                           std::isnan(a.lead_time) ? std::nullopt : std::optional(a.lead_time),
+                           a.family, "--lead-time");
     space = space.scaled(scale);
   }
   if (a.json != "-") {

@@ -13,6 +13,8 @@
 
 #include <ompl/util/Console.h>
 
+#include <obspace/collision/collision.hpp>
+
 #include <obspace/obstacle_space/files.hpp>
 #include <obspace/obstacle_space/version.hpp>
 #include <obspace/scenarios/family.hpp>
@@ -372,22 +374,8 @@ void saveModelWithManifest(NnModel& model, const std::string& path, nlohmann::js
   writeJson(path + ".json", manifest);
 }
 
-namespace {
-
-// OMPL's console messages to stderr (stdout carries results), warnings and errors only.
-class StderrOutput final : public ompl::msg::OutputHandler {
- public:
-  void log(const std::string& text, ompl::msg::LogLevel level, const char*, int) override {
-    if (level >= ompl::msg::LOG_WARN)
-      std::cerr << "ompl: " << text << '\n';
-  }
-};
-
-}  // namespace
-
 void configureProcess() {
-  static StderrOutput ompl_output;
-  ompl::msg::useOutputHandler(&ompl_output);
+  planning::sendOmplMessagesToStderr(ompl::msg::LOG_WARN);  // warnings and errors only
   registerLearnedGenerators();
 }
 

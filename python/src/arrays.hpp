@@ -90,6 +90,15 @@ py::object perRow(const PointMatrix& p, bool single, F&& f) {
   return out;
 }
 
+// f(point) for each query point of an (m, 2) array (an array back), or of one (2,) point (a
+// scalar back).
+template <typename T, typename F>
+py::object eachPoint(const Array& points, F&& f) {
+  bool single = false;
+  const PointMatrix p = toQueryPoints(points, "points", &single);
+  return perRow<T>(p, single, [&](Eigen::Index i) { return f(Point2(p.row(i).transpose())); });
+}
+
 // InvalidInput as ValueError with its one-line message (the CLI prints the same after
 // "obspace: error: "), MissingFile as FileNotFoundError. Each module registers it once.
 inline void registerExceptions() {

@@ -98,30 +98,6 @@ std::vector<Space> generateBatch(const std::vector<Array>& sets, const std::vect
   return result;
 }
 
-// The certificate's scale for a space: refused unless it certifies the space's generator
-// (identity), sample count and family, at the space's alpha and the lead time the samples describe.
-double certifiedScale(const scenarios::Certificate& c, const Space& s,
-                      const std::optional<double>& lead_time, const std::string& family) {
-  if (s.scale != 1.0)
-    throw InvalidInput("the space is already scaled by a certificate");
-  c.requireFor(s.identity, s.samples);
-  if (!family.empty())
-    c.requireFamily(family);
-  if (!c.family_moves) {
-    if (lead_time)
-      throw InvalidInput("lead_time: the certificate's family (" + c.family +
-                         ") does not move: its certificate covers every time");
-    return c.scaleAt(s.alpha);
-  }
-  if (!lead_time) {
-    if (!c.lead_times.empty())
-      throw InvalidInput(c.where() + "the certificate covers " + c.leadTimesText() +
-                         ": say which one the samples describe with lead_time");
-    return c.scaleAt(s.alpha);
-  }
-  return c.scaleAt(s.alpha, *lead_time);
-}
-
 scenarios::Certificate certify(const std::string& method, const std::string& family,
                                const std::vector<double>& alphas, double delta, int samples,
                                const std::string& rule, double confidence_delta, int calibration,
@@ -219,10 +195,7 @@ void bindSpace(py::module_& m) {
       .def(
           "contains",
           [](const Space& s, const Array& points) {
-            bool single = false;
-            const PointMatrix p = toQueryPoints(points, "points", &single);
-            return perRow<bool>(
-                p, single, [&](Eigen::Index i) { return s.space.contains(p.row(i).transpose()); });
+            return eachPoint<bool>(points, [&](const Point2& p) { return s.space.contains(p); });
           },
           py::arg("points"),
           "contains(points) -> bool array: True where a point (a row of an (m, 2) array) lies\n"
@@ -230,10 +203,7 @@ void bindSpace(py::module_& m) {
       .def(
           "distance",
           [](const Space& s, const Array& points) {
-            bool single = false;
-            const PointMatrix p = toQueryPoints(points, "points", &single);
-            return perRow<double>(
-                p, single, [&](Eigen::Index i) { return s.space.distance(p.row(i).transpose()); });
+            return eachPoint<double>(points, [&](const Point2& p) { return s.space.distance(p); });
           },
           py::arg("points"),
           "distance(points) -> float array: Euclidean distance [m] from each point to the\n"
@@ -288,8 +258,10 @@ void bindCertificate(py::module_& m) {
           "apply",
           [](const Certificate& c, const Space& s, std::optional<double> lead_time,
              const std::string& family) {
+            if (s.scale != 1.0)
+              throw InvalidInput("the space is already scaled by a certificate");
             Space out = s;
-            out.scale = certifiedScale(c, s, lead_time, family);
+            out.scale = c.scaleFor(s.identity, s.samples, s.alpha, lead_time, family, "lead_time");
             out.space = s.space.scaled(out.scale);
             return out;
           },
@@ -343,10 +315,7 @@ void bindField(py::module_& m) {
       .def(
           "is_free",
           [](const ObstacleField& f, const Array& points) {
-            bool single = false;
-            const PointMatrix p = toQueryPoints(points, "points", &single);
-            return perRow<bool>(p, single,
-                                [&](Eigen::Index i) { return f.isFree(p.row(i).transpose()); });
+            return eachPoint<bool>(points, [&](const Point2& p) { return f.isFree(p); });
           },
           py::arg("points"),
           "is_free(points) -> bool array: True where a disc of the radius at the point is clear\n"
@@ -371,10 +340,7 @@ void bindField(py::module_& m) {
       .def(
           "clearance",
           [](const ObstacleField& f, const Array& points) {
-            bool single = false;
-            const PointMatrix p = toQueryPoints(points, "points", &single);
-            return perRow<double>(
-                p, single, [&](Eigen::Index i) { return f.clearance(p.row(i).transpose()); });
+            return eachPoint<double>(points, [&](const Point2& p) { return f.clearance(p); });
           },
           py::arg("points"),
           "clearance(points) -> float array: distance [m] to the nearest space minus the radius\n"
@@ -396,9 +362,11 @@ void bindFamilies(py::module_& m) {
         const scenarios::InstancePtr instance =
             scenarios::makeFamily(family)->instance(instance_seed);
         scenarios::Rng rng(scenarios::streamSeed("sample", seed));  // as obspace sample draws
-        py::gil_scoped_release release;
-        const PointMatrix p = t ? instance->sampleAt(*t, n, rng) : instance->sample(n, rng);
-        py::gil_scoped_acquire acquire;
+        PointMatrix p;
+        {
+          py::gil_scoped_release release;
+          p = t ? instance->sampleAt(*t, n, rng) : instance->sample(n, rng);
+        }
         return fromPoints(p);
       },
       py::arg("family"), py::arg("instance_seed"), py::arg("n"), py::arg("seed"),

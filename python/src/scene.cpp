@@ -6,12 +6,11 @@
 #include <string>
 #include <vector>
 
-#include <iostream>
-
 #include <ompl/util/Console.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <obspace/collision/collision.hpp>
 #include <obspace/experiments/report.hpp>
 #include <obspace/experiments/runner.hpp>
 #include <obspace/experiments/scene.hpp>
@@ -68,18 +67,8 @@ std::string plan(planning::Scene scene, const PlanArgs& a) {
   return report_json;
 }
 
-// OMPL's messages on stderr, as the CLI sends them (OMPL's own handler prints INFO on stdout).
-class StderrOutput final : public ompl::msg::OutputHandler {
- public:
-  void log(const std::string& text, ompl::msg::LogLevel level, const char*, int) override {
-    static const char* const kNames[] = {"Debug", "Info", "Warning", "Error"};
-    const int k = static_cast<int>(level);
-    std::cerr << "OMPL " << (k >= 0 && k < 4 ? kNames[k] : "") << ": " << text << '\n';
-  }
-};
-
+// OMPL's messages on stderr from this level up, as the CLI sends them (from "warn").
 void configureOmplOutput(const std::string& level) {
-  static StderrOutput output;
   const std::pair<const char*, ompl::msg::LogLevel> levels[] = {{"debug", ompl::msg::LOG_DEBUG},
                                                                 {"info", ompl::msg::LOG_INFO},
                                                                 {"warn", ompl::msg::LOG_WARN},
@@ -87,8 +76,7 @@ void configureOmplOutput(const std::string& level) {
                                                                 {"none", ompl::msg::LOG_NONE}};
   for (const auto& [name, value] : levels) {
     if (level == name) {
-      ompl::msg::useOutputHandler(&output);
-      ompl::msg::setLogLevel(value);
+      planning::sendOmplMessagesToStderr(value);
       return;
     }
   }

@@ -12,9 +12,14 @@ import obspace
 CLASSICAL = ["bb", "ilp", "expert", "optimal", "gauss", "tolerance", "hotelling", "multi"]
 
 
+def write_csv(path, points):
+    """The samples as the CLI reads them: an x,y header, then round-trip rows."""
+    np.savetxt(path, points, delimiter=",", header="x,y", comments="", fmt="%.17g")
+    return path
+
+
 def cli_space(cli, tmp_path, samples, alpha, method, *flags):
-    csv = tmp_path / "samples.csv"
-    np.savetxt(csv, samples, delimiter=",", header="x,y", comments="", fmt="%.17g")
+    csv = write_csv(tmp_path / "samples.csv", samples)
     out = tmp_path / "space.json"
     subprocess.run([cli, "generate", "--method", method, "--alpha", str(alpha), "--input", str(csv),
                     "--json", str(out), *flags], check=True, capture_output=True)
@@ -123,8 +128,7 @@ def test_alpha_outside_the_open_interval_is_a_value_error(alpha, sensor_samples)
 
 def test_unknown_method_and_option_are_value_errors_with_the_clis_message(cli, tmp_path,
                                                                           sensor_samples):
-    csv = tmp_path / "s.csv"
-    np.savetxt(csv, sensor_samples, delimiter=",", header="x,y", comments="", fmt="%.17g")
+    csv = write_csv(tmp_path / "s.csv", sensor_samples)
     with pytest.raises(ValueError) as e:
         obspace.generate(sensor_samples, 0.9, "nope")
     assert str(e.value) == cli_error(cli, "generate", "--method", "nope", "--alpha", "0.9",
@@ -139,8 +143,7 @@ def test_unknown_method_and_option_are_value_errors_with_the_clis_message(cli, t
 
 def test_collinear_samples_give_the_clis_message(cli, tmp_path, sensor_samples):
     line = np.column_stack([sensor_samples[:, 0], 3 * sensor_samples[:, 0]])
-    csv = tmp_path / "line.csv"
-    np.savetxt(csv, line, delimiter=",", header="x,y", comments="", fmt="%.17g")
+    csv = write_csv(tmp_path / "line.csv", line)
     with pytest.raises(ValueError) as e:
         obspace.generate(line, 0.9, "bb")
     assert str(e.value) == cli_error(cli, "generate", "--method", "bb", "--alpha", "0.9",

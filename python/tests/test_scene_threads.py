@@ -48,7 +48,7 @@ obspace.Scene.load(%r).plan(["bb"], repetitions=1, episodes=1)
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert r.stdout == "", r.stdout[:300]
-    assert "OMPL Info: " in r.stderr
+    assert "ompl: Beginning benchmark" in r.stderr  # an INFO line, as the CLI words them
     with pytest.raises(ValueError, match="level"):
         obspace.configure_ompl_output("loud")
 

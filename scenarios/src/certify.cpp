@@ -233,6 +233,27 @@ double Certificate::scaleAt(double alpha) const {
   return scales.at(0).at(alphaIndex(*this, alpha));
 }
 
+double Certificate::scaleFor(const Identity& generator, Eigen::Index samples, double alpha,
+                             std::optional<double> lead_time, const std::string& family,
+                             const std::string& lead_time_option) const {
+  requireFor(generator, samples);
+  if (!family.empty())
+    requireFamily(family);
+  if (!family_moves) {
+    if (lead_time)
+      throw InvalidInput(lead_time_option + ": the certificate's family (" + this->family +
+                         ") does not move: its certificate covers every time");
+    return scaleAt(alpha);
+  }
+  if (!lead_time) {
+    if (!lead_times.empty())
+      throw InvalidInput(where() + "the certificate covers " + leadTimesText() +
+                         ": say which one the samples describe with " + lead_time_option);
+    return scaleAt(alpha);
+  }
+  return scaleAt(alpha, *lead_time);
+}
+
 double Certificate::scaleAt(double alpha, double lead_time) const {
   const std::size_t a = alphaIndex(*this, alpha);
   if (!family_moves)

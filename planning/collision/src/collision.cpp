@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <utility>
 
@@ -514,6 +515,22 @@ std::exception_ptr takeQueryFault(const ompl::base::SpaceInformation& si) {
 void rethrowQueryFault(const ompl::base::SpaceInformation& si) {
   if (std::exception_ptr e = takeQueryFault(si))
     std::rethrow_exception(e);
+}
+
+namespace {
+// OMPL's messages on stderr (stdout carries results); OMPL filters them by its log level.
+class StderrOutput final : public ompl::msg::OutputHandler {
+ public:
+  void log(const std::string& text, ompl::msg::LogLevel, const char*, int) override {
+    std::cerr << "ompl: " << text << '\n';
+  }
+};
+}  // namespace
+
+void sendOmplMessagesToStderr(ompl::msg::LogLevel min_level) {
+  static StderrOutput output;
+  ompl::msg::useOutputHandler(&output);
+  ompl::msg::setLogLevel(min_level);
 }
 
 }  // namespace obspace::planning

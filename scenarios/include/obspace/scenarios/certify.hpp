@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -112,6 +113,15 @@ struct Certificate {
   bool coversLeadTime(double lead_time) const;
   /// "the family's sampling time", "every time (static family)" or "3, 5.5, ... s".
   std::string leadTimesText() const;
+  /// The scale for a space that `generator` made from `samples` samples at alpha, of an obstacle
+  /// of `family` ("": not named) whose samples describe `lead_time` (none: not given): refused
+  /// (InvalidInput, one line) unless the certificate is for exactly that generator identity,
+  /// sample count, family, alpha and lead time (a static family's certificate takes no lead time;
+  /// a moving family's with lead times needs one). `lead_time_option` is how the caller's user
+  /// gives the lead time ("--lead-time", "lead_time"), for the messages.
+  double scaleFor(const Identity& generator, Eigen::Index samples, double alpha,
+                  std::optional<double> lead_time, const std::string& family,
+                  const std::string& lead_time_option) const;
   /// Throws InvalidInput, one line naming the file and the first key that differs, unless the
   /// certificate is for this generator identity and sample count.
   void requireFor(const Identity& generator, Eigen::Index samples) const;

@@ -19,6 +19,7 @@
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/StateSpace.h>
 #include <ompl/base/StateValidityChecker.h>
+#include <ompl/util/Console.h>
 
 #include <obspace/collision/detail/box_grid.hpp>
 #include <obspace/obstacle_space/error.hpp>
@@ -150,6 +151,11 @@ std::exception_ptr takeQueryFault(const ompl::base::SpaceInformation& si);
 /// Rethrows takeQueryFault(si) when there is one: call it after solve() and after anything else
 /// that checks states or motions (path simplification).
 void rethrowQueryFault(const ompl::base::SpaceInformation& si);
+
+/// Opt-in process setting for applications (the library never calls it): OMPL's messages at
+/// min_level and above go to stderr as "ompl: <text>", the rest nowhere (OMPL's own handler prints
+/// its INFO lines on stdout, where results go). Sets OMPL's process-wide handler and log level.
+void sendOmplMessagesToStderr(ompl::msg::LogLevel min_level = ompl::msg::LOG_WARN);
 
 /// What the OMPL checkers and validators of a field share: the field they query, swappable
 /// between planning runs (never during one), a thread-safe count of their calls, and their fault.
