@@ -19,6 +19,7 @@ add_executable(obspace
   obspace/html.cpp
   obspace/plot.cpp
   obspace/processes.cpp
+  obspace/runtime.cpp
 )
 if(MPI_CXX_FOUND)
   # Only the app links MPI: the libraries take a Cluster (cluster.hpp) and never start MPI.

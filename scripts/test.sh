@@ -11,7 +11,7 @@ stages=${OBSPACE_TEST_STAGES:-release sanitize fuzz}
 for stage in $stages; do
   start=$SECONDS
   case $stage in
-    release) scripts/build.sh && ctest --preset release "$@" ;;
+    release) scripts/build.sh && python3 scripts/long_functions.py --top 15 && ctest --preset release "$@" ;;
     sanitize) scripts/sanitize.sh ;;
     fuzz) scripts/fuzz.sh "${OBSPACE_FUZZ_SECONDS:-10}" ;;
     *) echo "test.sh: unknown stage '$stage' (release, sanitize, fuzz)" >&2; exit 2 ;;

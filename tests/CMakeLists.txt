@@ -136,4 +136,8 @@ find_program(OBSPACE_PYTHON3 python3)
 if(OBSPACE_PYTHON3)
   add_test(NAME recorded_results
            COMMAND ${OBSPACE_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_recorded.py)
+  # The libraries read no environment variable and set no process-wide state outside
+  # obstacle_space/learned/src/torch_process.cpp (docs/architecture.md, "What the app owns").
+  add_test(NAME library_process_state
+           COMMAND ${OBSPACE_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_process_state.py)
 endif()

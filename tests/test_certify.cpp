@@ -18,6 +18,7 @@
 #include <obspace/obstacle_space/generators.hpp>
 #include <obspace/scenarios/certify.hpp>
 
+#include "learned_runtime.hpp"
 #include "test_util.hpp"
 
 namespace obspace::scenarios {
@@ -155,7 +156,8 @@ TEST(Certify, CertificateHoldsOnFreshInstances) {
   EvaluationConfig e;
   e.family = "sensor";
   e.protocol = Protocol::kFamily;
-  e.methods = parseMethodList("gauss:100");
+  e.methods = parseMethodList("gauss:100", test::generators());
+  e.runtime = test::learnedRuntime();
   e.alphas = {0.9};
   e.tasks = 200;
   e.instances = 20;
@@ -248,7 +250,8 @@ TEST(Certify, CertificatesMatchTheirGeneratorsIdentity) {
   EvaluationConfig e;
   e.family = "sensor";
   e.protocol = Protocol::kFamily;
-  e.methods = parseMethodList("ilp:100");
+  e.methods = parseMethodList("ilp:100", test::generators());
+  e.runtime = test::learnedRuntime();
   e.methods[0].options = coarse;
   e.alphas = {0.9};
   e.tasks = 10;

@@ -13,6 +13,7 @@
 #include <obspace/experiments/scene.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
+#include "scene_runtime.hpp"
 #include "test_util.hpp"
 
 namespace obspace::planning {
@@ -24,7 +25,7 @@ std::string crossing(const std::string& model, const std::string& extra) {
 }
 
 Scene loaded(const std::string& text) {
-  Scene s = parseScene(text, "cl.yaml");
+  Scene s = test::parseScene(text, "cl.yaml");
   buildSceneObstacles(s);
   return s;
 }
@@ -103,10 +104,11 @@ TEST(ClosedLoop, CutAtIsTheFieldsCrossSectionThenItsSlices) {
 }
 
 TEST(ClosedLoop, SceneKeysAreCheckedAtLoad) {
-  const Scene s = parseScene(crossing("holonomic",
-                                      "sensor: {range: 800, rate: 2, noise: 3}\n"
-                                      "replan: {period: 4, iterations: 1000, particles: 200}\n"),
-                             "cl.yaml");
+  const Scene s =
+      test::parseScene(crossing("holonomic",
+                                "sensor: {range: 800, rate: 2, noise: 3}\n"
+                                "replan: {period: 4, iterations: 1000, particles: 200}\n"),
+                       "cl.yaml");
   ASSERT_TRUE(s.closedLoop());
   EXPECT_EQ(s.sensor->range, 800.0);
   EXPECT_EQ(s.sensor->rate, 2.0);
@@ -114,10 +116,10 @@ TEST(ClosedLoop, SceneKeysAreCheckedAtLoad) {
   EXPECT_EQ(s.replan.period, 4.0);
   EXPECT_EQ(s.replan.iterations, 1000u);
   EXPECT_EQ(s.replan.particles, 200);
-  EXPECT_FALSE(parseScene(crossing("holonomic", ""), "cl.yaml").closedLoop());
+  EXPECT_FALSE(test::parseScene(crossing("holonomic", ""), "cl.yaml").closedLoop());
   auto refused = [](const std::string& text, const std::string& what) {
     try {
-      parseScene(text, "cl.yaml");
+      test::parseScene(text, "cl.yaml");
       ADD_FAILURE() << "accepted; expected: " << what;
     } catch (const InvalidInput& e) {
       EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();

@@ -13,6 +13,7 @@
 
 #include <obspace/learned/nn.hpp>
 
+#include "learned_runtime.hpp"
 #include "test_util.hpp"
 
 namespace obspace {
@@ -21,8 +22,7 @@ namespace {
 // Every registered generator (nn with the shipped sensor family model, which serves 30-200
 // samples: the sets here have 150).
 std::vector<std::string> allMethods() {
-  registerLearnedGenerators();
-  return GeneratorRegistry::instance().names();
+  return test::generators().names();
 }
 
 MethodOptions config() {
@@ -78,7 +78,7 @@ TEST(Extremes, OffsetsOf1e6MetresMoveTheSpaceWithTheSamples) {
   const Point2 offset(1e6, -1e6);
   const PointMatrix q = p.rowwise() + offset.transpose();
   for (const std::string& m : allMethods()) {
-    const GeneratorPtr g = makeGenerator(m, config());
+    const GeneratorPtr g = test::generators().make(m, config());
     const auto a = attempt(*g, p, 0.9, m), b = attempt(*g, q, 0.9, m + " at 1e6 m");
     ASSERT_TRUE(a && b) << m << ": refused a plain Gaussian set";
     EXPECT_NEAR(b->area() / a->area(), 1.0, 0.01) << m;
@@ -94,7 +94,8 @@ TEST(Extremes, SpreadsOf1e6And1e4MetresScaleTheSpace) {
     MethodOptions unchecked = config();  // nn without its fit check: the raw contract below
     if (learned)
       unchecked.set(m == "nn" ? "fit_check" : "base.fit_check", "off");
-    const GeneratorPtr g = makeGenerator(m, config()), raw = makeGenerator(m, unchecked);
+    const GeneratorPtr g = test::generators().make(m, config()),
+                       raw = test::generators().make(m, unchecked);
     const auto a = attempt(*g, p, 0.9, m);
     ASSERT_TRUE(a) << m;
     for (const double k : {1e-6, 1e4}) {
@@ -137,7 +138,7 @@ TEST(Extremes, AnisotropyOf1e4ToOneGivesAThinValidSpace) {
   r << std::cos(t), -std::sin(t), std::sin(t), std::cos(t);
   const PointMatrix q = p * r.transpose();
   for (const std::string& m : allMethods()) {
-    const GeneratorPtr g = makeGenerator(m, config());
+    const GeneratorPtr g = test::generators().make(m, config());
     if (const auto s = attempt(*g, q, 0.9, m + " anisotropic"))
       expectCoverage(*s, q, 0.9, m + " anisotropic");
   }
@@ -148,7 +149,7 @@ TEST(Extremes, ManyExactDuplicatesAmongDistinctPoints) {
   for (Eigen::Index i = 1; i < p.rows(); i += 2)
     p.row(i) = p.row(0);  // half the set is one repeated point
   for (const std::string& m : allMethods()) {
-    const GeneratorPtr g = makeGenerator(m, config());
+    const GeneratorPtr g = test::generators().make(m, config());
     if (const auto s = attempt(*g, p, 0.9, m + " duplicates"))
       expectCoverage(*s, p, 0.9, m + " duplicates");
   }
@@ -157,7 +158,7 @@ TEST(Extremes, ManyExactDuplicatesAmongDistinctPoints) {
 TEST(Extremes, AlphaOfOneHalfAndOf0999) {
   const PointMatrix p = base();
   for (const std::string& m : allMethods()) {
-    const GeneratorPtr g = makeGenerator(m, config());
+    const GeneratorPtr g = test::generators().make(m, config());
     std::optional<ObstacleSpace> lo, hi;
     for (const double alpha : {0.5, 0.999}) {
       const std::string what = m + " alpha " + std::to_string(alpha);

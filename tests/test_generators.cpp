@@ -5,6 +5,7 @@
 
 #include <obspace/learned/nn.hpp>
 
+#include "learned_runtime.hpp"
 #include "test_util.hpp"
 
 #ifndef OBSPACE_SOURCE_DIR
@@ -40,9 +41,8 @@ TEST(Generators, RefuseBadAlphaAndUnknownNames) {
       EXPECT_THROW(g->generate(s, alpha), InvalidInput) << name << " " << alpha;
     }
   }
-  registerLearnedGenerators();  // this binary links obspace::learned: nn joins the list
   try {
-    makeGenerator("nope");
+    test::generators().make("nope");  // a registry with nn
     FAIL();
   } catch (const InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find(
@@ -50,7 +50,8 @@ TEST(Generators, RefuseBadAlphaAndUnknownNames) {
               std::string::npos)
         << e.what();
   }
-  EXPECT_THROW(GeneratorRegistry::instance().add("bb", "dup", {}, nullptr), InvalidInput);
+  GeneratorRegistry own;
+  EXPECT_THROW(own.add("bb", "dup", {}, nullptr), InvalidInput);
 }
 
 // bb: axis-aligned, and holds at least alpha of the KDE mass, so it overshoots sample coverage.

@@ -2,6 +2,8 @@
 
 #include <cstdio>
 #include <numbers>
+#include <thread>
+#include <vector>
 
 #include "test_util.hpp"
 
@@ -76,6 +78,30 @@ TEST(Kde, RejectsBadOptions) {
   EXPECT_THROW(KdeGrid(s, Frame::axisAligned(), o), InvalidInput);
   EXPECT_THROW(Frame(0.0, 0.0), InvalidInput);
   EXPECT_THROW(Frame(0.0, std::numbers::pi), InvalidInput);
+}
+
+// A plan cache (kde.hpp) keeps one set of FFT plans per transform size, and a KDE made with
+// cached plans is the KDE made with plans of its own, bit for bit, on any thread; generators made
+// directly and by a registry give the same spaces.
+TEST(Kde, CachedPlansGiveTheSameEstimate) {
+  const Samples a(test::mixture(500, 4)), b(test::mixture(300, 9));
+  const FftPlanCache cache;
+  EXPECT_EQ(cache.size(), 0u);
+  const KdeGrid own(a, Frame::principalAxes(a));
+  const KdeGrid cached(a, Frame::principalAxes(a), {}, &cache);
+  EXPECT_EQ(own.weights(), cached.weights());
+  EXPECT_EQ(cache.size(), 1u);
+  const KdeGrid again(a, Frame::axisAligned(), {}, &cache);  // same grid, same transform size
+  KdeOptions fine;
+  fine.grid_size = 200;
+  std::vector<double> threaded;
+  std::thread t([&] { threaded = KdeGrid(b, Frame::principalAxes(b), fine, &cache).weights(); });
+  t.join();
+  EXPECT_EQ(threaded, KdeGrid(b, Frame::principalAxes(b), fine).weights());
+  EXPECT_GE(cache.size(), 2u);
+  const ConvexPolygon direct = IlpGenerator().generate(a, 0.9);
+  const ConvexPolygon made = builtinGenerators().make("ilp")->generate(a, 0.9);
+  EXPECT_EQ(direct.vertices(), made.vertices());
 }
 
 TEST(Frame, FamilyStartsAtPrincipalAxesAndSpreads) {

@@ -20,6 +20,7 @@
 #include <obspace/learned/nn.hpp>
 #include <obspace/scenarios/evaluation.hpp>
 
+#include "learned_runtime.hpp"
 #include "test_util.hpp"
 
 namespace obspace {
@@ -42,8 +43,7 @@ TEST_P(ShippedModel, ReproducesItsRecordedQuality) {
   if (test::kSanitized && std::string_view(family) == "behavior" &&
       std::string_view(protocol) == "family")
     GTEST_SKIP() << "behavior_family runs in the release build (over 300 s under the sanitizers)";
-  registerLearnedGenerators();
-  configureTorchRuntime(1);
+  test::learnedRuntime();
   const std::filesystem::path model = shippedModelPath(family, protocol);
   std::ifstream in(model.string() + ".json");
   ASSERT_TRUE(in) << model << ".json";
@@ -56,7 +56,8 @@ TEST_P(ShippedModel, ReproducesItsRecordedQuality) {
   scenarios::EvaluationConfig c;
   c.family = family;
   c.protocol = scenarios::parseProtocol(protocol);
-  c.methods = scenarios::parseMethodList("nn:100");
+  c.methods = scenarios::parseMethodList("nn:100", test::generators());
+  c.runtime = test::learnedRuntime();
   c.alphas = recorded.at("alphas").get<std::vector<double>>();
   c.tasks = 100;
   c.truth = 20000;
@@ -92,13 +93,12 @@ INSTANTIATE_TEST_SUITE_P(
 // the square. Sample counts inside the trained range give spaces of comparable size; others are
 // refused with the range in the message.
 TEST(ShippedModel, FamilyModelsHandleOtherCountsOffsetsAndSpreads) {
-  registerLearnedGenerators();
-  configureTorchRuntime(1);
+  test::learnedRuntime();
   const Eigen::Matrix2d cov = (Eigen::Matrix2d() << 9.0, 2.0, 2.0, 4.0).finished();
   for (const char* family : {"motion", "behavior", "sensor"}) {
     MethodOptions config;
     config.set("family", family);
-    const GeneratorPtr nn = makeGenerator("nn", config);
+    const GeneratorPtr nn = test::generators().make("nn", config);
     const auto& model = dynamic_cast<const NnGenerator&>(*nn).model();
     const auto [lo, hi] = model.acceptedCounts();
     ASSERT_GT(hi, 100) << family;
@@ -134,7 +134,7 @@ TEST(ShippedModel, FamilyModelsHandleOtherCountsOffsetsAndSpreads) {
     // holds far less of its samples than on the family); without it the space stays valid.
     MethodOptions unchecked = config;
     unchecked.set("fit_check", "off");
-    const GeneratorPtr raw = makeGenerator("nn", unchecked);
+    const GeneratorPtr raw = test::generators().make("nn", unchecked);
     for (const double spread : {1e-3, 1e4}) {
       const PointMatrix pts = base * spread;
       try {
@@ -158,13 +158,12 @@ TEST(ShippedModel, FamilyModelsHandleOtherCountsOffsetsAndSpreads) {
 // Batched spaces (NnGenerator::generateSpaces, what `spaces: {batch: true}` uses) equal one set at
 // a time up to LibTorch's rounding, and a set the fit check refuses alone is refused in a batch.
 TEST(ShippedModel, BatchedSpacesMatchOneAtATimeAndRefuseAsItDoes) {
-  registerLearnedGenerators();
-  configureTorchRuntime(1);
+  test::learnedRuntime();
   const Eigen::Matrix2d cov = (Eigen::Matrix2d() << 9.0, 2.0, 2.0, 4.0).finished();
   for (const char* family : {"motion", "behavior", "sensor"}) {
     MethodOptions config;
     config.set("family", family);
-    const GeneratorPtr nn = makeGenerator("nn", config);
+    const GeneratorPtr nn = test::generators().make("nn", config);
     ASSERT_TRUE(nn->batches());
     std::vector<Samples> sets;
     for (int k = 0; k < 20; ++k)
@@ -210,8 +209,7 @@ TEST(ShippedModel, BatchedSpacesMatchOneAtATimeAndRefuseAsItDoes) {
 // bound a sound certificate meets; an uncalibratable model (needed scales beyond 50x) or one
 // whose spaces do not vary with the obstacle fails it.
 TEST(ShippedModel, FamilyModelsCertifiedOnFewInstancesKeepCorrectnessOnFreshOnes) {
-  registerLearnedGenerators();
-  configureTorchRuntime(1);
+  test::learnedRuntime();
   // Under the sanitizers the behavior family (39 GMM fits) is left out: over 5 minutes at -O1.
   const std::vector<const char*> families =
       test::kSanitized ? std::vector<const char*>{"motion", "sensor"}
@@ -220,7 +218,8 @@ TEST(ShippedModel, FamilyModelsCertifiedOnFewInstancesKeepCorrectnessOnFreshOnes
     scenarios::EvaluationConfig c;
     c.family = family;
     c.protocol = scenarios::Protocol::kFamily;
-    c.methods = scenarios::parseMethodList("nn:100");
+    c.methods = scenarios::parseMethodList("nn:100", test::generators());
+    c.runtime = test::learnedRuntime();
     c.alphas = {0.8, 0.95};
     c.tasks = 100;
     c.truth = 5000;

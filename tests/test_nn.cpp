@@ -10,6 +10,7 @@
 #include <obspace/learned/nn.hpp>
 #include <obspace/obstacle_space/generators.hpp>
 
+#include "learned_runtime.hpp"
 #include "test_util.hpp"
 
 namespace obspace {
@@ -66,8 +67,13 @@ const Dataset& smallDataset() {
   return d;
 }
 
+// The program's LibTorch settings (one thread): trainModel seeds LibTorch through them.
+const TorchProcess& torch() {
+  static const TorchProcess process(1);
+  return process;
+}
+
 TrainConfig tinyTraining(std::uint64_t seed) {
-  configureTorchRuntime(1);  // the library leaves LibTorch's threads to the program
   TrainConfig c;
   c.net.d_model = 16;
   c.net.heads = 2;
@@ -86,7 +92,7 @@ TrainConfig tinyTraining(std::uint64_t seed) {
 
 std::vector<double> lossTrace(const TrainConfig& c) {
   std::vector<double> trace;
-  trainModel(smallDataset(), c, [&](const TrainProgress& p) {
+  trainModel(smallDataset(), c, torch(), [&](const TrainProgress& p) {
     trace.push_back(p.loss);
     trace.push_back(p.validation_mae_pp);
   });
@@ -153,7 +159,7 @@ TEST(Nn, TrainingIsDeterministic) {
 }
 
 TEST(Nn, ModelFileRoundTripsAndGeneratesConvexSpaces) {
-  const NnModelPtr model = trainModel(smallDataset(), tinyTraining(2));
+  const NnModelPtr model = trainModel(smallDataset(), tinyTraining(2), torch());
   ASSERT_EQ(model->scales().size(), 5u);
   for (double s : model->scales())
     EXPECT_GT(s, 0.0);
@@ -185,7 +191,7 @@ TEST(Nn, ModelFileRoundTripsAndGeneratesConvexSpaces) {
 }
 
 TEST(Nn, RefusesMissingCorruptAndForeignModels) {
-  const NnModelPtr model = trainModel(smallDataset(), tinyTraining(3));
+  const NnModelPtr model = trainModel(smallDataset(), tinyTraining(3), torch());
   const auto path = temp("m.obsnn");
   model->save(path);
   EXPECT_NE(errorOf([&] {
@@ -204,27 +210,46 @@ TEST(Nn, RefusesMissingCorruptAndForeignModels) {
   flipped[bytes.size() - 50] ^= 0x11;
   spit(path, flipped);
   EXPECT_NE(errorOf([&] { NnModel::load(path); }).find("checksum"), std::string::npos);
-  registerLearnedGenerators();
-  registerLearnedGenerators();  // idempotent
-  MethodOptions c;              // no model file, no family: nothing to load
-  EXPECT_NE(errorOf([&] { makeGenerator("nn", c); }).find("model file"), std::string::npos);
+  MethodOptions c;  // no model file, no family: nothing to load
+  EXPECT_NE(errorOf([&] { test::generators().make("nn", c); }).find("model file"),
+            std::string::npos);
   c.set("model", "no_such_model.obsnn");  // not a path: looked for in the search path
-  const std::string missing = errorOf([&] { makeGenerator("nn", c); });
+  const std::string missing = errorOf([&] { test::generators().make("nn", c); });
   EXPECT_NE(missing.find("looked in: "), std::string::npos) << missing;
   for (const auto& dir : modelSearchPath())
     EXPECT_NE(missing.find(dir.string()), std::string::npos) << dir;
+}
+
+// The model folders are the program's (registerLearnedGenerators' model_dirs, searched first);
+// the library reads no environment variable, and a registry holds nn only once it is added.
+TEST(Nn, ModelFoldersComeFromTheProgram) {
+  const std::filesystem::path dir = temp("program_models");
+  std::filesystem::create_directories(dir);
+  trainModel(smallDataset(), tinyTraining(2), torch())->save(dir / "mine.obsnn");
+  EXPECT_EQ(modelSearchPath({dir}).front(), dir);
+  EXPECT_EQ(findModel("mine.obsnn", {dir}), dir / "mine.obsnn");
+  EXPECT_THROW(findModel("mine.obsnn"), MissingFile);
+  GeneratorRegistry registry;
+  EXPECT_FALSE(registry.contains("nn"));
+  registerLearnedGenerators(registry, {dir});
+  EXPECT_THROW(registerLearnedGenerators(registry), InvalidInput);  // nn is there already
+  MethodOptions o;
+  o.set("model", "mine.obsnn");
+  o.set("fit_check", "off");
+  EXPECT_EQ(registry.make("nn", o)->identity().method(), "nn");
+  EXPECT_THROW(test::generators().make("nn", o), MissingFile);  // another program's folders
 }
 
 // Training interrupted after its checkpoint at step 4 and resumed from it ends with the same
 // model as training straight through: same weights (outputs) and same calibration.
 TEST(Nn, ResumedTrainingEqualsUninterruptedTraining) {
   const TrainConfig straight = tinyTraining(4);  // 12 steps, reports every 4
-  const std::shared_ptr<NnModel> whole = trainModel(smallDataset(), straight);
+  const std::shared_ptr<NnModel> whole = trainModel(smallDataset(), straight, torch());
 
   TrainConfig first = straight;
   first.checkpoint = temp("ckpt");
   struct Interrupted {};
-  EXPECT_THROW(trainModel(smallDataset(), first,
+  EXPECT_THROW(trainModel(smallDataset(), first, torch(),
                           [](const TrainProgress& p) {
                             if (p.step == 8)
                               throw Interrupted{};  // before the checkpoint of step 8
@@ -233,8 +258,8 @@ TEST(Nn, ResumedTrainingEqualsUninterruptedTraining) {
   TrainConfig resumed = straight;
   resumed.resume = first.checkpoint;
   std::vector<int> steps;
-  const std::shared_ptr<NnModel> rest =
-      trainModel(smallDataset(), resumed, [&](const TrainProgress& p) { steps.push_back(p.step); });
+  const std::shared_ptr<NnModel> rest = trainModel(
+      smallDataset(), resumed, torch(), [&](const TrainProgress& p) { steps.push_back(p.step); });
   EXPECT_EQ(steps, (std::vector<int>{8, 12}));  // continued at step 5
   EXPECT_EQ(rest->scales(), whole->scales());
   const Samples s(smallDataset().validation[0].pool.topRows(100));
@@ -273,9 +298,9 @@ TEST(Nn, WhitenedSupportModelIsEquivariantAndRefusesUntrainedCounts) {
   Dataset unlabelled = smallDataset();
   for (DatasetInstance& inst : unlabelled.train)
     inst.labels.clear();
-  EXPECT_NE(errorOf([&] { trainModel(unlabelled, tinyTraining(1)); }).find("needs them"),
+  EXPECT_NE(errorOf([&] { trainModel(unlabelled, tinyTraining(1), torch()); }).find("needs them"),
             std::string::npos);
-  const NnModelPtr model = trainModel(unlabelled, tinyCoverageTraining(3));
+  const NnModelPtr model = trainModel(unlabelled, tinyCoverageTraining(3), torch());
   EXPECT_EQ(model->acceptedCounts(), std::make_pair(40, 150));
   const auto path = temp("support.obsnn");
   model->save(path);
@@ -312,7 +337,7 @@ TEST(Nn, WhitenedSupportModelIsEquivariantAndRefusesUntrainedCounts) {
   // The loss must match the output.
   TrainConfig wrong = tinyCoverageTraining(3);
   wrong.loss = "mse";
-  EXPECT_NE(errorOf([&] { trainModel(smallDataset(), wrong); }).find("quad output"),
+  EXPECT_NE(errorOf([&] { trainModel(smallDataset(), wrong, torch()); }).find("quad output"),
             std::string::npos);
 }
 

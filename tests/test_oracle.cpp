@@ -6,6 +6,7 @@
 #include <obspace/obstacle_space/oracle.hpp>
 #include <obspace/scenarios/evaluation.hpp>
 
+#include "learned_runtime.hpp"
 #include "test_util.hpp"
 
 namespace obspace {
@@ -91,7 +92,8 @@ TEST(Oracle, EvaluationRowsAndRatios) {
   c.family = "sensor";
   c.protocol = scenarios::Protocol::kFamily;
   c.instances = 2;
-  c.methods = scenarios::parseMethodList("gauss:100,ilp:100");
+  c.methods = scenarios::parseMethodList("gauss:100,ilp:100", test::generators());
+  c.runtime = test::learnedRuntime();
   c.alphas = {0.8, 0.9};
   c.tasks = 4;
   c.truth = 5000;

@@ -17,6 +17,8 @@
 #include <obspace/learned/nn.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
+#include "learned_runtime.hpp"
+#include "scene_runtime.hpp"
 #include "test_util.hpp"
 
 namespace obspace::planning {
@@ -28,7 +30,7 @@ std::string crossing(const std::string& model, const std::string& extra) {
 }
 
 Scene loaded(const std::string& text) {
-  Scene s = parseScene(text, "reach.yaml");
+  Scene s = test::parseScene(text, "reach.yaml");
   buildSceneObstacles(s);
   return s;
 }
@@ -109,14 +111,15 @@ TEST(Reach, BoundsGrowBySideAndScaleAndSlicesFollowTheirTubes) {
 }
 
 TEST(Reach, SceneKeyParsesAndIsRefusedWhereItDoesNotApply) {
-  EXPECT_EQ(parseScene(crossing("holonomic", "spaces: {cull: reachable}\n"), "a.yaml").spaces.cull,
-            Cull::reachable);
-  EXPECT_EQ(parseScene(crossing("holonomic", "spaces: {cull: none}\n"), "a.yaml").spaces.cull,
+  EXPECT_EQ(
+      test::parseScene(crossing("holonomic", "spaces: {cull: reachable}\n"), "a.yaml").spaces.cull,
+      Cull::reachable);
+  EXPECT_EQ(test::parseScene(crossing("holonomic", "spaces: {cull: none}\n"), "a.yaml").spaces.cull,
             Cull::none);
-  EXPECT_EQ(parseScene(crossing("holonomic", ""), "a.yaml").spaces.cull, Cull::none);
+  EXPECT_EQ(test::parseScene(crossing("holonomic", ""), "a.yaml").spaces.cull, Cull::none);
   auto refused = [](const std::string& text, const std::string& words) {
     try {
-      parseScene(text, "a.yaml");
+      test::parseScene(text, "a.yaml");
     } catch (const InvalidInput& e) {
       EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
       return;
@@ -125,11 +128,12 @@ TEST(Reach, SceneKeyParsesAndIsRefusedWhereItDoesNotApply) {
   };
   refused(crossing("holonomic", "spaces: {cull: nearby}\n"), "must be none or reachable");
   refused(crossing("holonomic", "spaces: {batch: maybe}\n"), "boolean");
-  const Scene batched = parseScene(crossing("holonomic", "spaces: {batch: true}\n"), "a.yaml");
+  const Scene batched =
+      test::parseScene(crossing("holonomic", "spaces: {batch: true}\n"), "a.yaml");
   EXPECT_TRUE(batched.spaces.batch);
   EXPECT_TRUE(batched.spaces.given);
   EXPECT_EQ(batched.spaces.cull, Cull::none);
-  EXPECT_FALSE(parseScene(crossing("holonomic", ""), "a.yaml").spaces.given);
+  EXPECT_FALSE(test::parseScene(crossing("holonomic", ""), "a.yaml").spaces.given);
   refused(crossing("holonomic", "spaces: {cull: reachable, lazy: true}\n"), "unknown key");
   refused(crossing("holonomic", "spaces: {cull: reachable}\nsensor: {}\n"), "closed loop");
   refused(crossing("holonomic", "spaces: {cull: reachable}\nrisk: 0.1\n"), "risk budget");
@@ -226,7 +230,7 @@ TEST(Reach, ACulledScenesPlansAreFreeInTheFullField) {
     ASSERT_GT(row.solved, 0) << model;
 
     const std::vector<PlacedObstacle> obstacles = placeObstacles(s);
-    const GeneratorSet generators({"gauss"}, obstacles, s.path);
+    const GeneratorSet generators(builtinGenerators(), {"gauss"}, obstacles, s.path);
     const MethodResult all = buildSpaces("gauss", generators, 0, r.visible, r.times, s.alpha);
     EXPECT_EQ(all.culled, 0U);
     Scene plain = s;
@@ -250,10 +254,9 @@ TEST(Reach, ACulledScenesPlansAreFreeInTheFullField) {
 // Batched spaces: nn's equal its one-at-a-time spaces up to rounding, in every slice, on any
 // thread count; a generator that does not batch (gauss) gives the same spaces exactly.
 TEST(Reach, BatchedSpacesEqualOneAtATimeSpaces) {
-  registerLearnedGenerators();
   const Scene s = loaded(crossing("holonomic", ""));
   const std::vector<PlacedObstacle> obstacles = placeObstacles(s);
-  const GeneratorSet generators({"nn", "gauss"}, obstacles, s.path);
+  const GeneratorSet generators(test::generators(), {"nn", "gauss"}, obstacles, s.path);
   const std::vector<double> times = s.sliceTimes();
   const auto visible = drawVisible(obstacles, times, 1);
   for (std::size_t m = 0; m < 2; ++m) {

@@ -14,6 +14,7 @@
 #include <obspace/experiments/track_certificate.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
+#include "scene_runtime.hpp"
 #include "test_util.hpp"
 
 namespace obspace::planning {
@@ -297,10 +298,10 @@ std::string riskScene(const std::string& risk) {
 }
 
 TEST(Risk, SceneKeysAreParsedAndChecked) {
-  EXPECT_DOUBLE_EQ(parseScene(riskScene(""), "s").risk, 0.0);
-  EXPECT_DOUBLE_EQ(parseScene(riskScene("risk: 0.02\n"), "s").risk, 0.02);
+  EXPECT_DOUBLE_EQ(test::parseScene(riskScene(""), "s").risk, 0.0);
+  EXPECT_DOUBLE_EQ(test::parseScene(riskScene("risk: 0.02\n"), "s").risk, 0.02);
   const Scene m =
-      parseScene(riskScene("risk: {budget: 0.05, ladder: [0.9, 0.99], rounds: 2}\n"), "s");
+      test::parseScene(riskScene("risk: {budget: 0.05, ladder: [0.9, 0.99], rounds: 2}\n"), "s");
   EXPECT_DOUBLE_EQ(m.risk, 0.05);
   EXPECT_EQ(m.risk_ladder, (std::vector<double>{0.9, 0.99}));
   EXPECT_EQ(m.risk_rounds, 2);
@@ -310,21 +311,21 @@ TEST(Risk, SceneKeysAreParsedAndChecked) {
   std::string hundred =
       riskScene("risk: {budget: 0.05, certificates: [" + dir + "bb_sensor.track.json]}\n");
   hundred.replace(hundred.find("visible: 50"), 11, "visible: 100");
-  const Scene attached = parseScene(hundred, "s");
+  const Scene attached = test::parseScene(hundred, "s");
   EXPECT_EQ(attached.obstacles.front().track_certificates.count("bb"), 1u);
   std::string other =
       riskScene("risk: {budget: 0.05, certificates: [" + dir + "bb_motion.track.json]}\n");
   other.replace(other.find("visible: 50"), 11, "visible: 100");
-  EXPECT_THROW(parseScene(other, "s"), InvalidInput);
-  EXPECT_THROW(parseScene(riskScene("risk: {budget: 0.05, certificates: [" + dir +
-                                    "bb_sensor.track.json]}\n"),
-                          "s"),
+  EXPECT_THROW(test::parseScene(other, "s"), InvalidInput);
+  EXPECT_THROW(test::parseScene(riskScene("risk: {budget: 0.05, certificates: [" + dir +
+                                          "bb_sensor.track.json]}\n"),
+                                "s"),
                InvalidInput);  // 50 visible samples, certified for 100
   for (const char* bad :
        {"risk: 1.5\n", "risk: 0\n", "risk: {budget: 0.05, ladder: [0.99, 0.9]}\n",
         "risk: {budget: 0.05, ladder: [1.2]}\n", "risk: {budget: 0.05, nope: 1}\n",
         "risk: {budget: 0.05, certificates: [missing.track.json]}\n", "risk: {ladder: [0.9]}\n"}) {
-    EXPECT_THROW(parseScene(riskScene(bad), "s"), InvalidInput) << bad;
+    EXPECT_THROW(test::parseScene(riskScene(bad), "s"), InvalidInput) << bad;
   }
 }
 

@@ -15,6 +15,7 @@
 #include <obspace/experiments/runner.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
+#include "scene_runtime.hpp"
 #include "test_util.hpp"
 
 namespace obspace::planning {
@@ -24,7 +25,7 @@ const std::string kSmall = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_
 const std::string kMoving = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_moving.yaml";
 
 TEST(Runner, PlacingMapsTheAnchorToThePositionAndRotates) {
-  Scene scene = loadScene(kSmall);
+  Scene scene = test::loadScene(kSmall);
   scene.obstacles[0].rotation = std::numbers::pi / 2;
   const std::vector<PlacedObstacle> placed = placeObstacles(scene);
   ASSERT_EQ(placed.size(), 2u);
@@ -40,7 +41,7 @@ TEST(Runner, PlacingMapsTheAnchorToThePositionAndRotates) {
 }
 
 TEST(Runner, VisibleSamplesAreSeededPerObstacleAndSlice) {
-  const Scene scene = loadScene(kMoving);
+  const Scene scene = test::loadScene(kMoving);
   const auto placed = placeObstacles(scene);
   const std::vector<double> times = scene.sliceTimes();
   const auto a = drawVisible(placed, times, 3), b = drawVisible(placed, times, 3);
@@ -54,14 +55,14 @@ TEST(Runner, VisibleSamplesAreSeededPerObstacleAndSlice) {
   const Point2 m0 = a[0].front().colwise().mean().transpose();
   const Point2 m1 = a[0].back().colwise().mean().transpose();
   EXPECT_GT((m1 - m0).norm(), 100.0);
-  const Scene still = loadScene(kSmall);
+  const Scene still = test::loadScene(kSmall);
   EXPECT_EQ(drawVisible(placeObstacles(still), {0.0, 5.0}, 3)[1].size(), 1u);  // static: one set
 }
 
 TEST(Runner, GeneratorsAreBuiltOncePerMethodAndSpacesMatchThem) {
-  const Scene scene = loadScene(kSmall);  // two sensor obstacles
+  const Scene scene = test::loadScene(kSmall);  // two sensor obstacles
   const auto placed = placeObstacles(scene);
-  const GeneratorSet generators({"bb", "gauss"}, placed);
+  const GeneratorSet generators(builtinGenerators(), {"bb", "gauss"}, placed);
   EXPECT_EQ(generators.built(), 2u);  // not one per obstacle
   const auto visible = drawVisible(placed, {0.0}, 1);
   const MethodResult row = buildSpaces("gauss", generators, 1, visible, {0.0}, scene.alpha);
@@ -71,7 +72,7 @@ TEST(Runner, GeneratorsAreBuiltOncePerMethodAndSpacesMatchThem) {
   EXPECT_NEAR(row.space_area_mean,
               0.5 * (row.spaces[0].spaces[0].area() + row.spaces[1].spaces[0].area()), 1e-9);
   try {
-    GeneratorSet({"bb", "nope"}, placed);
+    GeneratorSet(builtinGenerators(), {"bb", "nope"}, placed);
     FAIL();
   } catch (const InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("unknown method 'nope'"), std::string::npos);
@@ -79,7 +80,7 @@ TEST(Runner, GeneratorsAreBuiltOncePerMethodAndSpacesMatchThem) {
 }
 
 TEST(Runner, TruthsAndFlightsAreDeterministicWhateverTheThreads) {
-  const Scene scene = loadScene(kSmall);
+  const Scene scene = test::loadScene(kSmall);
   const auto placed = placeObstacles(scene);
   const auto tracks = realiseTruths(scene, placed, 6, 9);
   ASSERT_EQ(tracks.size(), 6u);
@@ -107,7 +108,7 @@ TEST(Runner, TruthsAndFlightsAreDeterministicWhateverTheThreads) {
 }
 
 TEST(Runner, ProblemSwitchesFieldsAndRestartsItsDraws) {
-  Scene scene = loadScene(kSmall);
+  Scene scene = test::loadScene(kSmall);
   MovingObstacle blocking{{0.0}, {test::square(-1, -1, 2)}},
       elsewhere{{0.0}, {test::square(7, 4, 1)}};
   const auto problem = makePlanningProblem(scene, {{blocking}, {elsewhere}});
@@ -139,13 +140,13 @@ TEST(Runner, ProblemSwitchesFieldsAndRestartsItsDraws) {
   EXPECT_NEAR(planarLength(w), 5.0, 1e-9);
   for (std::size_t k = 1; k < w.size(); ++k)
     EXPECT_LE((w[k].p - w[k - 1].p).norm() / (w[k].t - w[k - 1].t), scene.speed + 1e-9);
-  EXPECT_TRUE(
-      makePlanningProblem(loadScene(kMoving), {{MovingObstacle{{0.0}, {test::square(0, 0, 1)}}}})
-          ->spaceTime());
+  EXPECT_TRUE(makePlanningProblem(test::loadScene(kMoving),
+                                  {{MovingObstacle{{0.0}, {test::square(0, 0, 1)}}}})
+                  ->spaceTime());
 }
 
 TEST(Runner, ShortcutStraightensAFreeDetour) {
-  const Scene scene = loadScene(kSmall);
+  const Scene scene = test::loadScene(kSmall);
   const auto problem =
       makePlanningProblem(scene, {{MovingObstacle{{0.0}, {test::square(8, 4, 1)}}}});
   const auto si = problem->setup().getSpaceInformation();
@@ -208,7 +209,7 @@ TEST(Runner, CornerRuleAllowsWhatABlendCanFly) {
 
 // The holonomic moving test scene planned by STRRTstar on 20,000 iterations, repetitions runs.
 Scene movingSpaceTimeScene(int repetitions) {
-  Scene scene = loadScene(kMoving);
+  Scene scene = test::loadScene(kMoving);
   scene.planner = "STRRTstar";
   scene.plan_iterations = 20000;
   scene.repetitions = repetitions;
@@ -280,7 +281,7 @@ TEST(Runner, FlownTracksAreRecordedWithoutChangingResults) {
 // is flown within 10% of the separation, and its arrival time is the planned one.
 TEST(Runner, FixedWingSceneFliesItsPlans) {
   const Scene scene =
-      loadScene(std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_moving_fw.yaml");
+      test::loadScene(std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_moving_fw.yaml");
   PlanOptions opt;
   opt.methods = {"gauss"};
   const PlanReport r = runScene(scene, opt);

@@ -9,6 +9,7 @@
 #include <obspace/scenarios/family.hpp>
 #include <obspace/scenarios/gmm.hpp>
 
+#include "learned_runtime.hpp"
 #include "test_util.hpp"
 
 namespace obspace::scenarios {
@@ -202,7 +203,8 @@ TEST(Gmm, MixtureSamplesHaveTheMixtureMoments) {
 EvaluationConfig smallConfig() {
   EvaluationConfig c;
   c.family = "sensor";
-  c.methods = parseMethodList("bb:100,ilp:100,gauss:50");
+  c.methods = parseMethodList("bb:100,ilp:100,gauss:50", test::generators());
+  c.runtime = test::learnedRuntime();
   c.alphas = {0.8, 0.95};
   c.tasks = 6;
   c.truth = 5000;
@@ -222,7 +224,8 @@ TEST(Evaluation, DeterministicAcrossThreadsAndMethodLists) {
     EXPECT_EQ(one.rows[k].mean_area, two.rows[k].mean_area);
   }
   // ilp:100 alone sees the same draws as in the longer list.
-  c.methods = parseMethodList("ilp:100");
+  c.methods = parseMethodList("ilp:100", test::generators());
+  c.runtime = test::learnedRuntime();
   const EvaluationResult alone = evaluate(c);
   EXPECT_EQ(alone.rows[0].mean_area, one.rows[2].mean_area);
   EXPECT_EQ(alone.rows[1].max_coverage, one.rows[3].max_coverage);
@@ -266,12 +269,12 @@ TEST(Evaluation, ExampleTaskMatchesTheEvaluation) {
 }
 
 TEST(Evaluation, RefusesBadConfigurations) {
-  EXPECT_THROW(parseMethodList("bb100"), InvalidInput);
-  EXPECT_THROW(parseMethodList("bb:"), InvalidInput);
-  EXPECT_THROW(parseMethodList("bb:abc"), InvalidInput);
-  EXPECT_THROW(parseMethodList("bb:5"), InvalidInput);
-  EXPECT_THROW(parseMethodList("magic:100"), InvalidInput);
-  EXPECT_THROW(parseMethodList(""), InvalidInput);
+  EXPECT_THROW(parseMethodList("bb100", test::generators()), InvalidInput);
+  EXPECT_THROW(parseMethodList("bb:", test::generators()), InvalidInput);
+  EXPECT_THROW(parseMethodList("bb:abc", test::generators()), InvalidInput);
+  EXPECT_THROW(parseMethodList("bb:5", test::generators()), InvalidInput);
+  EXPECT_THROW(parseMethodList("magic:100", test::generators()), InvalidInput);
+  EXPECT_THROW(parseMethodList("", test::generators()), InvalidInput);
   EXPECT_THROW(parseProtocol("both"), InvalidInput);
   EvaluationConfig c = smallConfig();
   c.family = "weather";
@@ -283,7 +286,7 @@ TEST(Evaluation, RefusesBadConfigurations) {
   c.alphas = {0.9, 1.0};
   EXPECT_THROW(validate(c), InvalidInput);
   c = smallConfig();
-  c.methods = parseMethodList("bb:5000");  // more than the pool of 4000
+  c.methods = parseMethodList("bb:5000", test::generators());  // more than the pool of 4000
   EXPECT_THROW(validate(c), InvalidInput);
 }
 
@@ -306,7 +309,8 @@ TEST(Evaluation, CalibrationToEqualCorrectness) {
   EvaluationConfig c;
   c.family = "sensor";
   c.protocol = Protocol::kFamily;
-  c.methods = parseMethodList("bb:100");
+  c.methods = parseMethodList("bb:100", test::generators());
+  c.runtime = test::learnedRuntime();
   c.alphas = {0.8};
   c.tasks = 30;
   c.truth = 5000;

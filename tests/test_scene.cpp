@@ -13,6 +13,8 @@
 #include <obspace/experiments/scene.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
+#include "scene_runtime.hpp"
+
 namespace obspace::planning {
 namespace {
 
@@ -44,7 +46,7 @@ std::string replaced(std::string text, const std::string& from, const std::strin
 // The message of the InvalidInput that loading throws ("" if none).
 std::string errorOf(const std::string& text) {
   try {
-    loadScene(write(text));
+    test::loadScene(write(text));
   } catch (const InvalidInput& e) {
     return e.what();
   }
@@ -52,14 +54,14 @@ std::string errorOf(const std::string& text) {
 }
 
 TEST(Scene, ValidSceneLoads) {
-  const Scene s = loadScene(write(kValid));
+  const Scene s = test::loadScene(write(kValid));
   EXPECT_EQ(s.name, "t");
   EXPECT_DOUBLE_EQ(s.alpha, 0.9);
   EXPECT_DOUBLE_EQ(s.start.x(), -9.0);
   EXPECT_EQ(s.repetitions, 2);
   EXPECT_EQ(s.plan_iterations, 20000u);
   EXPECT_EQ(budgetText(s), "20000 iterations");
-  const Scene timed = loadScene(write(replaced(kValid, "iterations: 20000", "time: 1.5")));
+  const Scene timed = test::loadScene(write(replaced(kValid, "iterations: 20000", "time: 1.5")));
   EXPECT_EQ(timed.plan_iterations, 0u);
   EXPECT_DOUBLE_EQ(timed.plan_time, 1.5);
   EXPECT_EQ(budgetText(timed), "1.5 s");
@@ -74,7 +76,7 @@ TEST(Scene, BundledScenesLoad) {
        {"sensor_field", "motion_crossing", "behavior_departures", "sensor_field_fw",
         "motion_crossing_fw", "behavior_departures_fw"}) {
     const Scene s =
-        loadScene(std::string(OBSPACE_SOURCE_DIR) + "/scenarios/scenes/" + name + ".yaml");
+        test::loadScene(std::string(OBSPACE_SOURCE_DIR) + "/scenarios/scenes/" + name + ".yaml");
     EXPECT_EQ(s.name, name);
     EXPECT_EQ(s.moving(), name.find("sensor_field") == std::string::npos) << name;
     EXPECT_EQ(s.fixedWing(), name.ends_with("_fw")) << name;
@@ -158,7 +160,7 @@ TEST(Scene, BadScenesNameTheKey) {
   }
   EXPECT_NE(errorOf("x").find("must be a mapping"), std::string::npos);
   try {
-    loadScene("/nonexistent/scene.yaml");
+    test::loadScene("/nonexistent/scene.yaml");
     FAIL();
   } catch (const InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("not found"), std::string::npos);
@@ -166,22 +168,22 @@ TEST(Scene, BadScenesNameTheKey) {
 }
 
 TEST(Scene, FixedWingEgoKeys) {
-  const Scene s = loadScene(write(replaced(
+  const Scene s = test::loadScene(write(replaced(
       kValid, "speed: 2,", "speed: 2, model: fixed_wing, turn_radius: 9, min_speed: 1.5,")));
   EXPECT_TRUE(s.fixedWing());
   EXPECT_DOUBLE_EQ(s.turn_radius, 9.0);
   EXPECT_DOUBLE_EQ(s.planTurnRadius(), 9.0 * kPlanTurnMargin);
   EXPECT_DOUBLE_EQ(s.min_speed, 1.5);
   EXPECT_NEAR(s.start_heading, 0.0, 1e-12);  // default: toward the goal, here +x
-  const Scene h = loadScene(
+  const Scene h = test::loadScene(
       write(replaced(kValid, "speed: 2,",
                      "speed: 2, model: fixed_wing, turn_radius: 9, min_speed: 1.5, heading: 90,")));
   EXPECT_NEAR(h.start_heading, std::numbers::pi / 2, 1e-12);
-  EXPECT_FALSE(loadScene(write(kValid)).fixedWing());  // holonomic by default
-  EXPECT_DOUBLE_EQ(loadScene(write(kValid)).control_step, 0.05);
+  EXPECT_FALSE(test::loadScene(write(kValid)).fixedWing());  // holonomic by default
+  EXPECT_DOUBLE_EQ(test::loadScene(write(kValid)).control_step, 0.05);
   // A scene that omits time.control_step never fails because of its default: with a turn radius
   // too tight for 0.05 s, the default is the largest step the guidance resolves.
-  const Scene tight = loadScene(write(replaced(
+  const Scene tight = test::loadScene(write(replaced(
       kValid, "speed: 2,", "speed: 2, model: fixed_wing, turn_radius: 0.1, min_speed: 1,")));
   const double most = kLookaheadShare * tight.planTurnRadius() / tight.speed / kLookaheadSteps;
   EXPECT_LT(most, 0.05);
@@ -229,10 +231,10 @@ TEST(Scene, CertificatesScaleTheirMethodsSpaces) {
   scenarios::saveCertificate(good, sceneCertificate("sensor"));
   const std::string text =
       replaced(kValid, "visible: 60}", "visible: 60, certificates: {gauss: " + good + "}}");
-  const Scene s = loadScene(write(text));
+  const Scene s = test::loadScene(write(text));
   ASSERT_EQ(s.obstacles[0].certificates.count("gauss"), 1u);
   const std::vector<PlacedObstacle> placed = placeObstacles(s);
-  const GeneratorSet set({"gauss", "ilp"}, placed);
+  const GeneratorSet set(builtinGenerators(), {"gauss", "ilp"}, placed);
   EXPECT_EQ(set.scale(0, 0, 0.9, 0.0), 1.25);
   EXPECT_EQ(set.scale(1, 0, 0.9, 0.0), 1.0);  // ilp has no certificate
   const std::vector<std::vector<PointMatrix>> visible = drawVisible(placed, {0.0}, 1);
@@ -245,7 +247,7 @@ TEST(Scene, CertificatesScaleTheirMethodsSpaces) {
   for (const auto& [cert, needle] : std::vector<std::pair<std::string, std::string>>{
            {other, "family motion"}, {"/nonexistent.json", "cannot open"}}) {
     try {
-      loadScene(write(
+      test::loadScene(write(
           replaced(kValid, "visible: 60}", "visible: 60, certificates: {gauss: " + cert + "}}")));
       FAIL() << cert;
     } catch (const InvalidInput& e) {
@@ -254,8 +256,8 @@ TEST(Scene, CertificatesScaleTheirMethodsSpaces) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
   }
-  EXPECT_THROW(loadScene(write(replaced(kValid, "visible: 60}",
-                                        "visible: 60, certificates: {ilp: " + good + "}}"))),
+  EXPECT_THROW(test::loadScene(write(replaced(kValid, "visible: 60}",
+                                              "visible: 60, certificates: {ilp: " + good + "}}"))),
                InvalidInput);  // made for gauss
 }
 
@@ -280,7 +282,7 @@ obstacles:
 // An obstacle's `leaves` key: its spaces end at the first slice at or after it, its true tracks
 // at the first track step at or after it, each marked with the time it is gone after.
 TEST(Scene, AnObstacleThatLeavesHasSpacesAndTracksUpToItsLeaving) {
-  const Scene s = loadScene(write(kLeaving));
+  const Scene s = test::loadScene(write(kLeaving));
   ASSERT_EQ(s.obstacles.size(), 2u);
   EXPECT_DOUBLE_EQ(s.obstacles[0].leaves, 12.0);
   EXPECT_TRUE(s.leaving());
@@ -293,7 +295,7 @@ TEST(Scene, AnObstacleThatLeavesHasSpacesAndTracksUpToItsLeaving) {
   const auto visible = drawVisible(placed, times, 1);
   ASSERT_EQ(visible[0].size(), 4u);  // 0, 5, 10 and 15 s
   EXPECT_EQ(visible[1].size(), 1u);
-  const GeneratorSet generators({"gauss"}, placed);
+  const GeneratorSet generators(builtinGenerators(), {"gauss"}, placed);
   const MethodResult row = buildSpaces("gauss", generators, 0, visible, times, s.alpha);
   EXPECT_EQ(row.spaces[0].times.back(), 15.0);
   EXPECT_EQ(row.spaces[0].until, 15.0);
@@ -332,7 +334,7 @@ TEST(Scene, LeavesIsRefusedWhereItCannotHold) {
                 .find("a risk budget does not model obstacles that leave"),
             std::string::npos);
   // plan --risk on a scene that has none is refused by runScene.
-  Scene s = loadScene(write(kLeaving));
+  Scene s = test::loadScene(write(kLeaving));
   s.risk = 0.1;
   PlanOptions opt;
   opt.methods = {"gauss"};

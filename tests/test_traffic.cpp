@@ -14,6 +14,8 @@
 #include <obspace/experiments/traffic.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
+#include "scene_runtime.hpp"
+
 namespace obspace::planning {
 namespace {
 
@@ -29,7 +31,7 @@ TEST(Traffic, ScenesAreReproducibleAndValid) {
   const TrafficScene a = makeTrafficScene(c, 3), b = makeTrafficScene(c, 3);
   EXPECT_EQ(a.yaml, b.yaml);
   EXPECT_NE(a.yaml, makeTrafficScene(c, 4).yaml);
-  Scene s = parseScene(a.yaml, "traffic 3");
+  Scene s = test::parseScene(a.yaml, "traffic 3");
   EXPECT_NO_THROW(buildSceneObstacles(s));
   EXPECT_EQ(s.name, "traffic_3");
   ASSERT_EQ(s.obstacles.size(), 2u);
@@ -41,7 +43,7 @@ TEST(Traffic, ScenesAreReproducibleAndValid) {
   TrafficConfig fw = c;
   fw.fixed_wing = true;
   fw.aircraft = 1;
-  const Scene f = parseScene(makeTrafficScene(fw, 3).yaml, "traffic fw 3");
+  const Scene f = test::parseScene(makeTrafficScene(fw, 3).yaml, "traffic fw 3");
   EXPECT_TRUE(f.fixedWing());
   EXPECT_EQ(f.obstacles.front().instance, s.obstacles.front().instance);  // same traffic
 }
@@ -54,7 +56,7 @@ TEST(Airspace, ScenesAreReproducibleValidAndSpread) {
   const std::string a = makeAirspaceScene(c, 2);
   EXPECT_EQ(a, makeAirspaceScene(c, 2));
   EXPECT_NE(a, makeAirspaceScene(c, 3));
-  Scene s = parseScene(a, "airspace 2");
+  Scene s = test::parseScene(a, "airspace 2");
   EXPECT_NO_THROW(buildSceneObstacles(s));
   EXPECT_EQ(s.name, "airspace_400_2");
   ASSERT_EQ(s.obstacles.size(), 400u);
@@ -83,11 +85,11 @@ TEST(Airspace, ScenesAreReproducibleValidAndSpread) {
 TEST(Airspace, AircraftLeaveWithinTheirWindowAndKeepTheStandingObstacles) {
   AirspaceConfig c;
   c.obstacles = 300;
-  const Scene standing = parseScene(makeAirspaceScene(c, 2), "airspace 2");
+  const Scene standing = test::parseScene(makeAirspaceScene(c, 2), "airspace 2");
   c.aircraft = 60;
   c.leaves_min = 10.0;
   c.leaves_max = 30.0;
-  Scene s = parseScene(makeAirspaceScene(c, 2), "airspace 2 with aircraft");
+  Scene s = test::parseScene(makeAirspaceScene(c, 2), "airspace 2 with aircraft");
   EXPECT_NO_THROW(buildSceneObstacles(s));
   EXPECT_EQ(s.name, "airspace_300_60ac_2");
   ASSERT_EQ(s.obstacles.size(), 360u);
@@ -126,7 +128,7 @@ TEST(Traffic, PredictedMeansCrossTheCorridorNearTheEgosTime) {
   c.aircraft = 2;
   c.departures = 1;
   const TrafficScene t = makeTrafficScene(c, 7);
-  Scene s = parseScene(t.yaml, "traffic 7");
+  Scene s = test::parseScene(t.yaml, "traffic 7");
   buildSceneObstacles(s);
   ASSERT_EQ(t.crossings.size(), 3u);
   EXPECT_EQ(t.crossings[2].family, "behavior");

@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <mutex>
+#include <set>
 #include <string>
+#include <thread>
 
 #include <obspace/experiments/dataset.hpp>
 #include <obspace/experiments/runner.hpp>
@@ -41,21 +44,19 @@ void expectThrowsWith(const std::function<void()>& run, const std::string& needl
   }
 }
 
-// Registers test-flaky for one test and removes it after, so the registry is as before (a repeated
-// run, --gtest_repeat, registers it again).
-struct FlakyRegistered {
-  FlakyRegistered() {
-    GeneratorRegistry::instance().add(
-        "test-flaky", "refuses every third set", {},
-        [](const MethodOptions&) { return std::make_shared<Flaky>(); });
-  }
-  ~FlakyRegistered() { GeneratorRegistry::instance().remove("test-flaky"); }
-};
+// A registry of the test's own with test-flaky: no other test sees it.
+std::shared_ptr<GeneratorRegistry> withFlaky() {
+  auto registry = std::make_shared<GeneratorRegistry>();
+  registry->add("test-flaky", "refuses every third set", {},
+                [](const MethodOptions&) { return std::make_shared<Flaky>(); });
+  return registry;
+}
 
 TEST(Workers, AnEvaluationWorkerThatThrowsFailsTheRun) {
-  const FlakyRegistered registered;
+  const std::shared_ptr<GeneratorRegistry> registry = withFlaky();
   for (int threads : {1, 2, 4}) {
     scenarios::EvaluationConfig c;
+    c.runtime.generators = registry;
     c.family = "sensor";
     c.protocol = scenarios::Protocol::kFamily;
     c.methods = {{"test-flaky", 50, {}}};
@@ -69,17 +70,51 @@ TEST(Workers, AnEvaluationWorkerThatThrowsFailsTheRun) {
   }
 }
 
-TEST(Workers, ATestGeneratorLeavesTheRegistryAsItFoundIt) {
-  GeneratorRegistry& registry = GeneratorRegistry::instance();
-  EXPECT_FALSE(registry.contains("test-flaky"));
-  {
-    const FlakyRegistered registered;
-    EXPECT_TRUE(registry.contains("test-flaky"));
+TEST(Workers, AGeneratorAddedToOneRegistryIsInNoOther) {
+  const std::shared_ptr<GeneratorRegistry> registry = withFlaky();
+  EXPECT_TRUE(registry->contains("test-flaky"));
+  EXPECT_NO_THROW(registry->make("test-flaky"));
+  EXPECT_FALSE(builtinGenerators().contains("test-flaky"));
+  EXPECT_FALSE(GeneratorRegistry().contains("test-flaky"));
+  EXPECT_TRUE(registry->remove("test-flaky"));
+  EXPECT_FALSE(registry->remove("test-flaky"));
+  // An evaluation without the registry does not know it.
+  scenarios::EvaluationConfig c;
+  c.family = "sensor";
+  c.methods = {{"test-flaky", 50, {}}};
+  c.tasks = 1;
+  c.truth = 2000;
+  c.pool = 2000;
+  expectThrowsWith([&] { scenarios::evaluate(c); }, "unknown method 'test-flaky'");
+}
+
+// The runtime's worker start runs on every thread parallelFor starts, before its first job, and
+// not on the calling thread; a start that throws fails the call.
+TEST(Workers, TheWorkerStartRunsOnEveryStartedThread) {
+  const std::thread::id caller = std::this_thread::get_id();
+  for (int threads : {1, 2, 4}) {
+    std::mutex mutex;
+    std::set<std::thread::id> started, ran;
+    thread_local bool ready = false;
+    ready = false;
+    const Workers workers(threads, [&] {
+      ready = true;
+      const std::lock_guard<std::mutex> lock(mutex);
+      started.insert(std::this_thread::get_id());
+    });
+    bool unready_worker = false;
+    parallelFor(64, workers, [&](int) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      ran.insert(std::this_thread::get_id());
+      if (std::this_thread::get_id() != caller && !ready)
+        unready_worker = true;
+    });
+    EXPECT_FALSE(unready_worker) << threads;
+    EXPECT_EQ(started.count(caller), 0u) << threads;
+    EXPECT_EQ(started.size(), static_cast<std::size_t>(threads - 1)) << threads;
   }
-  EXPECT_FALSE(registry.contains("test-flaky"));
-  EXPECT_FALSE(registry.remove("test-flaky"));
-  const FlakyRegistered again;  // the name is free again
-  EXPECT_NO_THROW(registry.make("test-flaky"));
+  const Workers failing(2, [] { throw std::runtime_error("no thread settings"); });
+  expectThrowsWith([&] { parallelFor(10, failing, [](int) {}); }, "no thread settings");
 }
 
 TEST(Workers, ADatasetWorkerThatThrowsFailsTheBuild) {

@@ -67,7 +67,7 @@ void nn(benchmark::State& state, const char* protocol) {
     state.SkipWithError("no shipped model");
     return;
   }
-  configureTorchRuntime(static_cast<int>(state.range(1)));
+  const TorchProcess torch(static_cast<int>(state.range(1)));
   const NnModelPtr model = NnModel::load(path);
   const int batch = static_cast<int>(state.range(0));
   std::vector<Samples> sets;

@@ -21,7 +21,7 @@ int runCalibrate(const CalibrateArgs& a, const Context& context) {
   const Dataset d = loadDataset(a.data);
   const std::shared_ptr<NnModel> model = NnModel::load(a.model);
   const std::vector<double> before = model->scales();
-  configureTorchRuntime(1);  // as evaluate: results independent of the machine's core count
+  configureTorch(1);  // as evaluate: results independent of the machine's core count
   const std::vector<double> scales = calibrateModel(*model, d, a.config);
   auto manifest = nlohmann::json::parse(model->manifest());
   manifest["scales"] = scales;

@@ -55,8 +55,10 @@ std::vector<double> parseLeadTimes(const std::string& text) {
 int runCertify(const CertifyArgs& a, const CLI::App& app, const Context& context) {
   scenarios::CertifyConfig config = a.config;
   config.sharding = shardingOf(app, config.sharding);
+  config.runtime = appRuntime();
   requireFamily(config.family, "--family");
-  const std::vector<scenarios::MethodSpec> m = scenarios::parseMethodList(a.method);
+  const std::vector<scenarios::MethodSpec> m =
+      scenarios::parseMethodList(a.method, appRuntime().registry());
   if (m.size() != 1)
     throw InvalidInput("--method: one METHOD:SAMPLES");
   config.method = m.front();
@@ -74,7 +76,7 @@ int runCertify(const CertifyArgs& a, const CLI::App& app, const Context& context
     if (!in)
       throw InvalidInput("--lead-times-from: " + path + ": scene file not found");
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const planning::Scene scene = planning::parseScene(text, path);
+    const planning::Scene scene = planning::parseScene(text, path, appRuntime().generators);
     for (const planning::SceneObstacle& o : scene.obstacles) {
       if (o.family != config.family)
         continue;
@@ -86,7 +88,7 @@ int runCertify(const CertifyArgs& a, const CLI::App& app, const Context& context
   config.lead_times.erase(std::unique(config.lead_times.begin(), config.lead_times.end(),
                                       [](double x, double y) { return std::abs(x - y) <= 1e-6; }),
                           config.lead_times.end());
-  configureTorchRuntime(1);
+  configureTorch(1);
   scenarios::Certificate cert =
       scenarios::certify(config, [](const std::string& line) { progressLine(line); });
   if (!writesOutputs())

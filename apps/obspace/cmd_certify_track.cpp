@@ -35,11 +35,12 @@ std::pair<double, double> parseOffsets(const std::string& text) {
 
 int runCertifyTrack(const CertifyTrackArgs& a, const CLI::App& app, const Context& context) {
   planning::TrackCertifyConfig config = a.config;
+  config.runtime = appRuntime();
   requireFamily(config.family, "--family");
   config.methods = splitList(a.methods, "--methods");
   if (app.count("--offsets") > 0 || config.schedule.slice > 0.0)
     std::tie(config.schedule.offset_lo, config.schedule.offset_hi) = parseOffsets(a.offsets);
-  configureTorchRuntime(1);
+  configureTorch(1);
   std::vector<planning::TrackCertificate> certs =
       planning::certifyTracks(config, [](const std::string& line) { progressLine(line); });
   std::filesystem::create_directories(a.out_dir);

@@ -20,7 +20,7 @@ int runCompare(const CompareArgs& a, const Context& context) {
   const std::vector<std::string> names = splitList(a.methods, "--methods");
   if (!a.family.empty())
     requireFamily(a.family, "--family");
-  configureTorchRuntime(1);
+  configureTorch(1);
   const std::vector<MethodOptions> options = routeOptions(a.flags, names);
   std::vector<GeneratorPtr> generators;
   std::vector<Identity> identities;
@@ -28,7 +28,7 @@ int runCompare(const CompareArgs& a, const Context& context) {
     MethodOptions o = options[k];
     if (!a.family.empty())
       o.context["family"] = a.family;
-    generators.push_back(makeGenerator(names[k], o));
+    generators.push_back(appRuntime().registry().make(names[k], o));
     identities.push_back(generators.back()->identity());
   }
   const Samples samples(readPointsCsv(a.input));

@@ -176,6 +176,7 @@ nlohmann::json rowJson(const scenarios::EvaluationRow& row) {
 int runEvaluate(const EvaluateArgs& args, const CLI::App& app, const Context& context) {
   scenarios::EvaluationConfig c = args.config;
   c.sharding = shardingOf(app, c.sharding);
+  c.runtime = appRuntime();
   requireFamily(c.family, "--family");
   c.protocol = scenarios::parseProtocol(args.protocol);
   // "oracle" in the list asks for the oracle references (fitted to the truth: no sample count).
@@ -183,7 +184,7 @@ int runEvaluate(const EvaluateArgs& args, const CLI::App& app, const Context& co
   const auto oracle = std::remove(entries.begin(), entries.end(), std::string("oracle"));
   c.oracle = oracle != entries.end();
   entries.erase(oracle, entries.end());
-  c.methods = scenarios::parseMethodList(joinList(entries));
+  c.methods = scenarios::parseMethodList(joinList(entries), appRuntime().registry());
   std::vector<std::string> names;
   for (const scenarios::MethodSpec& m : c.methods)
     names.push_back(m.method);
@@ -194,7 +195,7 @@ int runEvaluate(const EvaluateArgs& args, const CLI::App& app, const Context& co
   c.certify_rule = scenarios::parseRule(args.rule);
   if (app.count("--certify-rule") + app.count("--certify-confidence") > 0 && c.certify == 0.0)
     throw InvalidInput("--certify-rule and --certify-confidence apply with --certify D only");
-  configureTorchRuntime(1);  // one polygon at a time per worker: one LibTorch thread is fastest
+  configureTorch(1);  // one polygon at a time per worker: one LibTorch thread is fastest
   scenarios::validate(c);
   if (!args.figure.empty() && args.figure_alpha != 0.0)
     requireAlpha(args.figure_alpha);

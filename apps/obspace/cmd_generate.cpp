@@ -28,13 +28,14 @@ int runGenerate(const GenerateArgs& a, const Context& context) {
   std::optional<scenarios::Certificate> cert;
   if (!a.certificate.empty())
     cert = scenarios::loadCertificate(a.certificate);
-  configureTorchRuntime(1);
+  configureTorch(1);
   MethodOptions options = routeOptions(a.flags, {a.method}).front();
   // The samples' family: as given, else the certificate's (applying it asserts that family).
   const std::string family = !a.family.empty() ? a.family : cert ? cert->family : "";
   if (!family.empty())
     options.context["family"] = family;
-  const GeneratorPtr generator = makeGenerator(a.method, options);  // bad options fail before I/O
+  // bad options fail before I/O
+  const GeneratorPtr generator = appRuntime().registry().make(a.method, options);
   const Samples samples(readPointsCsv(a.input));
   ObstacleSpace space = generator->generateSpace(samples, a.alpha);
   double scale = 1.0;
@@ -77,8 +78,7 @@ Subcommand addGenerate(CLI::App& parent, const Context& context) {
   auto a = std::make_shared<GenerateArgs>();
   CLI::App* sub =
       parent.add_subcommand("generate", "build one obstacle space from a CSV of x,y rows");
-  sub->add_option("--method", a->method,
-                  "generator: " + joinList(GeneratorRegistry::instance().names()))
+  sub->add_option("--method", a->method, "generator: " + joinList(appRuntime().registry().names()))
       ->required();
   sub->add_option("--family", a->family,
                   "the family the samples are from: nn's shipped model (without --model) or the "

@@ -19,7 +19,7 @@ Subcommand addModels(CLI::App& parent, const Context& context) {
   sub->add_option("--json", *json, "write the same as JSON to FILE ('-': stdout)");
   return {sub, [json, context] {
             nlohmann::json search = nlohmann::json::array();
-            for (const auto& dir : modelSearchPath())
+            for (const auto& dir : modelSearchPath(modelDirs()))
               search.push_back(dir.string());
             nlohmann::json shipped = nlohmann::json::object();
             nlohmann::json identities = nlohmann::json::object();
@@ -31,7 +31,7 @@ Subcommand addModels(CLI::App& parent, const Context& context) {
                 const std::string protocol = scenarios::protocolName(p);
                 const std::string name = shippedModelName(family, protocol);
                 try {
-                  const auto path = shippedModelPath(family, protocol);
+                  const auto path = shippedModelPath(family, protocol, modelDirs());
                   shipped[name] = path.string();
                   NnOptions o;
                   o.model = path.string();

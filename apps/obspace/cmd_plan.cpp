@@ -160,7 +160,7 @@ std::string reportMarkdown(const planning::PlanReport& r, const nlohmann::json& 
 }
 
 int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
-  planning::Scene scene = planning::loadScene(args.scene);
+  planning::Scene scene = planning::loadScene(args.scene, appRuntime().generators);
   for (const std::string& cert : args.certificates)
     planning::applyCertificate(scene, cert);
   for (const std::string& cert : args.track_certificates)
@@ -189,7 +189,7 @@ int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
   }
   // Spaces are built one at a time: one LibTorch thread, and nn's spaces do not depend on the
   // machine's core count or on how mpirun binds the ranks.
-  configureTorchRuntime(1);
+  configureTorch(1);
   planning::PlanOptions opt = args.options;
   opt.methods = splitList(args.methods, "--methods");
   const std::vector<MethodOptions> options = routeOptions(args.flags, opt.methods);
@@ -197,6 +197,7 @@ int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
     opt.options[opt.methods[k]] = options[k];
   opt.progress = [](const std::string& line) { progressLine(line); };
   opt.sharding = shardingOf(app, opt.sharding);
+  opt.worker_start = appRuntime().worker_start;
   opt.flown_tracks = !args.html.empty();
   const planning::PlanReport report = planning::runScene(scene, opt);
   if (!writesOutputs())

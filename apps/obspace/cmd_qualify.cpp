@@ -19,8 +19,8 @@ struct QualifyArgs {
 };
 
 int runQualify(const QualifyArgs& a, const Context& context) {
-  const std::shared_ptr<NnModel> model = NnModel::load(findModel(a.model));
-  configureTorchRuntime(1);  // the record does not depend on the core count
+  const std::shared_ptr<NnModel> model = NnModel::load(findModel(a.model, modelDirs()));
+  configureTorch(1);  // the record does not depend on the core count
   FitRecord fit =
       scenarios::measureFit(*model, a.spec, [](const std::string& m) { progressLine(m); });
   fit.measured_by = context.command;
@@ -30,7 +30,7 @@ int runQualify(const QualifyArgs& a, const Context& context) {
   manifest["fit_command"] = context.command;
   // What wrote the file as it is now (the weights are the training's: train_command).
   manifest["provenance"] = provenance(context, {{"seed", a.spec.seed}}, {});
-  const std::string out = a.out.empty() ? findModel(a.model).string() : a.out;
+  const std::string out = a.out.empty() ? findModel(a.model, modelDirs()).string() : a.out;
   saveModelWithManifest(*model, out, manifest);
   std::fprintf(stderr, "qualify: 0.1%% quantiles of in-sample coverage");
   for (std::size_t k = 0; k < model->fit().alphas.size(); ++k)

@@ -148,11 +148,12 @@ int runSweep(const SweepArgs& a, const Context& context) {
   if (!a.is_traffic)
     throw InvalidInput("sweep: say which scene generator (--traffic)");
   const auto [first, last] = sceneRange(a.scenes);
-  configureTorchRuntime(1);
+  configureTorch(1);
   planning::PlanOptions opt;
   opt.methods = splitList(a.methods, "--methods");
   opt.seed = a.seed;
   opt.threads = a.threads;
+  opt.worker_start = appRuntime().worker_start;
   opt.progress = [](const std::string& line) { progressLine(line); };
   if ((a.risk > 0.0) != !a.track_dir.empty())
     throw InvalidInput("sweep: --risk and --track-certificates go together");
@@ -167,8 +168,8 @@ int runSweep(const SweepArgs& a, const Context& context) {
     progressLine("sweep: traffic scene " + std::to_string(k) + " (" +
                  std::to_string(k - first + 1) + "/" + std::to_string(last - first + 1) + ")");
     const planning::TrafficScene traffic = planning::makeTrafficScene(a.traffic, k);
-    planning::Scene scene =
-        planning::parseScene(traffic.yaml, "traffic scene " + std::to_string(k));
+    planning::Scene scene = planning::parseScene(traffic.yaml, "traffic scene " + std::to_string(k),
+                                                 appRuntime().generators);
     for (std::size_t i = 0; i < scene.obstacles.size(); ++i)
       scene.obstacles[i].built = traffic.instances.at(i);  // built once, by the generator
     planning::buildSceneObstacles(scene);
@@ -183,7 +184,7 @@ int runSweep(const SweepArgs& a, const Context& context) {
     }
     for (const std::string& method : opt.methods)
       for (const planning::SceneObstacle& o : scene.obstacles)
-        identities.push_back(planning::sceneGenerator(method, o)->identity());
+        identities.push_back(planning::sceneGenerator(scene.registry(), method, o)->identity());
     planning::PlanReport report = planning::runScene(scene, opt);
     nlohmann::json js = nlohmann::json::array();
     for (const planning::MethodResult& r : report.rows) {

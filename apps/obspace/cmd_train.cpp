@@ -24,9 +24,9 @@ int runTrain(const TrainArgs& a, const Context& context) {
   TrainConfig cfg = a.config;
   cfg.cluster = processes();
   cfg.threads = resolveThreads(cfg.threads);
-  configureTorchRuntime(cfg.threads);
+  const TorchProcess torch(cfg.threads);
   const double t0 = nowMs();
-  const std::shared_ptr<NnModel> model = trainModel(d, cfg, [](const TrainProgress& p) {
+  const std::shared_ptr<NnModel> model = trainModel(d, cfg, torch, [](const TrainProgress& p) {
     std::fprintf(stderr,
                  "%strain: step %d loss %.5f held-out coverage error %.2f pp correctness %.1f%% "
                  "(uncalibrated) %.0f s\n",
@@ -55,7 +55,7 @@ int runTrain(const TrainArgs& a, const Context& context) {
   manifest["wall_s"] = (nowMs() - t0) / 1e3;
   manifest["provenance"] = provenance(context, {{"seed", cfg.seed}, {"dataset_seed", d.seed}}, {});
   if (a.fit.tasks > 0) {
-    configureTorchRuntime(1);  // the fit record does not depend on the core count
+    configureTorch(1);  // the fit record does not depend on the core count
     scenarios::FitSpec fit = a.fit;
     if (d.instance_seed != 0)
       fit.instance_seed = d.instance_seed;

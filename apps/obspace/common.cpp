@@ -376,7 +376,6 @@ void saveModelWithManifest(NnModel& model, const std::string& path, nlohmann::js
 
 void configureProcess() {
   planning::sendOmplMessagesToStderr(ompl::msg::LOG_WARN);  // warnings and errors only
-  registerLearnedGenerators();
 }
 
 bool unknownSubcommand(const CLI::App& app, int argc, char** argv) {

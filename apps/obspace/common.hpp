@@ -2,6 +2,7 @@
 // Shared pieces of the obspace CLI: option groups, output helpers, the example distribution.
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <string>
@@ -141,9 +142,21 @@ inline constexpr AddFn kSubcommands[] = {addGenerate, addCompare, addExample,   
                                          addScene,    addSweep,   addModels};
 
 /// Process-wide settings of the app (never made by the libraries): OMPL's console messages to
-/// stderr (warnings and errors) and the learned generator registered. Subcommands that run
-/// LibTorch also call configureTorchRuntime (threads, allocator).
+/// stderr (warnings and errors). Subcommands that run LibTorch also call configureTorch.
 void configureProcess();
+
+/// The folders the app looks for model names in first: OBSPACE_MODEL_DIR's, if set (the one
+/// environment variable of the model lookup, read by the app, never by the libraries).
+std::vector<std::filesystem::path> modelDirs();
+
+/// What the app passes down in every config (runtime.hpp), built at the first call: a registry
+/// of the classical generators and nn (model folders: modelDirs()), and worker threads that
+/// each run LibTorch on one thread (TorchProcess::workerStart).
+const Runtime& appRuntime();
+
+/// LibTorch on `threads` threads on the calling thread, and glibc's allocator tuned for it
+/// (TorchProcess): what a subcommand that runs nn calls first.
+void configureTorch(int threads);
 
 /// If the first argument is a word that names no subcommand, says so on stderr and returns true.
 bool unknownSubcommand(const CLI::App& app, int argc, char** argv);

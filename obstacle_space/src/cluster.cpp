@@ -164,7 +164,7 @@ std::vector<std::string> gatherWork(const Cluster& cluster,
   return everyone ? cluster.allgather(mine) : cluster.gather(mine);
 }
 
-std::vector<std::string> runSharded(int jobs, int threads,
+std::vector<std::string> runSharded(int jobs, const Workers& workers,
                                     const std::function<std::string(int)>& fn,
                                     const Sharding& sharding, const std::string& key, bool everyone,
                                     const std::function<int(int)>& group) {
@@ -186,7 +186,7 @@ std::vector<std::string> runSharded(int jobs, int threads,
       done = checkpoint->load();
     }
     std::vector<std::pair<int, std::string>> records(mine.size());
-    parallelFor(static_cast<int>(mine.size()), threads, [&](int k) {
+    parallelFor(static_cast<int>(mine.size()), workers, [&](int k) {
       const int j = mine[static_cast<std::size_t>(k)];
       records[static_cast<std::size_t>(k)].first = j;
       if (const auto it = done.find(j); it != done.end()) {

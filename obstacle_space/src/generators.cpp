@@ -47,7 +47,9 @@ void addKdeIdentity(Identity& id, const KdeOptions& kde) {
 
 // ---- bb -----------------------------------------------------------------------------------------
 
-BoundingBoxGenerator::BoundingBoxGenerator(BbOptions options) : options_(options) {
+BoundingBoxGenerator::BoundingBoxGenerator(BbOptions options,
+                                           std::shared_ptr<const FftPlanCache> plans)
+    : options_(options), plans_(plans ? std::move(plans) : std::make_shared<const FftPlanCache>()) {
   validate(options_.kde);
 }
 
@@ -59,7 +61,7 @@ Identity BoundingBoxGenerator::identity() const {
 
 ConvexPolygon BoundingBoxGenerator::generate(const Samples& samples, double alpha) const {
   requireAlpha(alpha);
-  const KdeGrid grid(samples, Frame::axisAligned(), options_.kde);
+  const KdeGrid grid(samples, Frame::axisAligned(), options_.kde, plans_.get());
   const int n = grid.size();
   int i0 = n, j0 = n, i1 = -1, j1 = -1;
   double mass = 0.0;
@@ -77,7 +79,8 @@ ConvexPolygon BoundingBoxGenerator::generate(const Samples& samples, double alph
 
 // ---- ilp ----------------------------------------------------------------------------------------
 
-IlpGenerator::IlpGenerator(IlpOptions options) : options_(options) {
+IlpGenerator::IlpGenerator(IlpOptions options, std::shared_ptr<const FftPlanCache> plans)
+    : options_(options), plans_(plans ? std::move(plans) : std::make_shared<const FftPlanCache>()) {
   validate(options_.kde);
   requireFrames(options_.frames, "ilp");
 }
@@ -92,7 +95,7 @@ Identity IlpGenerator::identity() const {
 ConvexPolygon IlpGenerator::generate(const Samples& samples, double alpha) const {
   requireAlpha(alpha);
   return smallestOverFrames(samples, options_.frames, [&](const Frame& frame) {
-    const KdeGrid grid(samples, frame, options_.kde);
+    const KdeGrid grid(samples, frame, options_.kde, plans_.get());
     const BoxApproxResult box = boxApprox(grid, alpha);
     return grid.boxPolygon(box.i0, box.j0, box.i1, box.j1);
   });
@@ -100,7 +103,8 @@ ConvexPolygon IlpGenerator::generate(const Samples& samples, double alpha) const
 
 // ---- expert -------------------------------------------------------------------------------------
 
-ExpertGenerator::ExpertGenerator(ExpertOptions options) : options_(options) {
+ExpertGenerator::ExpertGenerator(ExpertOptions options, std::shared_ptr<const FftPlanCache> plans)
+    : options_(options), plans_(plans ? std::move(plans) : std::make_shared<const FftPlanCache>()) {
   validate(options_.kde);
   requireFrames(options_.frames, "expert");
   if (!std::isfinite(options_.tolerance) || options_.tolerance <= 0.0 ||
@@ -118,7 +122,7 @@ Identity ExpertGenerator::identity() const {
 
 ExpertSpace ExpertGenerator::tune(const Samples& samples, double alpha, const Frame& frame) const {
   requireAlpha(alpha);
-  const KdeGrid grid(samples, frame, options_.kde);
+  const KdeGrid grid(samples, frame, options_.kde, plans_.get());
   const std::vector<detail::BoxStep> steps = detail::boxSequence(grid);
   const PointMatrix q = frame.toFrame(samples.points());
   const double* q0 = q.col(0).data();
@@ -205,7 +209,9 @@ std::vector<ExpertSpace> ExpertGenerator::generateMany(const Samples& samples, d
 
 // ---- optimal ------------------------------------------------------------------------------------
 
-OptimalGenerator::OptimalGenerator(OptimalOptions options) : options_(options) {
+OptimalGenerator::OptimalGenerator(OptimalOptions options,
+                                   std::shared_ptr<const FftPlanCache> plans)
+    : options_(options), plans_(plans ? std::move(plans) : std::make_shared<const FftPlanCache>()) {
   validate(options_.kde);
   requireFrames(options_.frames, "optimal");
   if (options_.refine_starts < 0 || options_.refine_starts > options_.frames) {
@@ -226,7 +232,7 @@ Identity OptimalGenerator::identity() const {
 ConvexPolygon OptimalGenerator::generate(const Samples& samples, double alpha) const {
   requireAlpha(alpha);
   auto boxIn = [&](const Frame& frame, const KdeOptions& kde) {
-    const KdeGrid grid(samples, frame, kde);
+    const KdeGrid grid(samples, frame, kde, plans_.get());
     const BoxApproxResult box = minimumAreaBox(grid, alpha);
     return grid.boxPolygon(box.i0, box.j0, box.i1, box.j1);
   };
@@ -286,7 +292,7 @@ ConvexPolygon OptimalGenerator::generate(const Samples& samples, double alpha) c
 }
 
 double OptimalGenerator::hdrArea(const Samples& samples, double alpha) const {
-  return KdeGrid(samples, Frame::axisAligned(), options_.kde).hdrArea(alpha);
+  return KdeGrid(samples, Frame::axisAligned(), options_.kde, plans_.get()).hdrArea(alpha);
 }
 
 // ---- gauss --------------------------------------------------------------------------------------

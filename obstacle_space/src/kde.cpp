@@ -15,19 +15,15 @@
 namespace obspace {
 namespace {
 
-// FFTW plans for one padded size, made once and reused with fftw_execute_dft_* on fresh
-// fftw_malloc'd (so equally aligned) arrays; executing a plan that way is thread-safe, making one
-// is not, hence the mutex around the cache.
-struct FftPlans {
-  fftw_plan forward = nullptr;
-  fftw_plan backward = nullptr;
-  ~FftPlans() {
-    if (forward)
-      fftw_destroy_plan(forward);
-    if (backward)
-      fftw_destroy_plan(backward);
-  }
-};
+// FFTW's planner is process-wide state and not thread-safe: every plan is made and destroyed
+// under this one lock (the caches that own plans are not process-wide; this lock is their only
+// shared part).
+std::mutex& plannerMutex() {
+  // Never destroyed: caches that outlive static destruction order (a static registry's) still
+  // lock it when their plans are destroyed at exit.
+  static std::mutex* const mutex = new std::mutex;
+  return *mutex;
+}
 
 struct FftwDeleter {
   void operator()(void* p) const { fftw_free(p); }
@@ -43,25 +39,64 @@ FftwBuffer<T> fftwAlloc(std::size_t count) {
   return FftwBuffer<T>(static_cast<T*>(p));
 }
 
-const FftPlans& plansFor(int n0, int n1) {
-  static std::mutex mutex;
-  static std::map<std::pair<int, int>, std::unique_ptr<FftPlans>> cache;
-  const std::lock_guard<std::mutex> lock(mutex);
-  auto& slot = cache[{n0, n1}];
-  if (!slot) {
-    auto plans = std::make_unique<FftPlans>();
+}  // namespace
+
+// FFTW plans for one padded size, reused with fftw_execute_dft_* on fresh fftw_malloc'd (so
+// equally aligned) arrays.
+struct FftPlans {
+  fftw_plan forward = nullptr;
+  fftw_plan backward = nullptr;
+  FftPlans(int n0, int n1) {
     const std::size_t nreal = static_cast<std::size_t>(n0) * n1;
     const std::size_t ncomplex = static_cast<std::size_t>(n0) * (n1 / 2 + 1);
     auto real = fftwAlloc<double>(nreal);
     auto spec = fftwAlloc<fftw_complex>(ncomplex);
-    plans->forward = fftw_plan_dft_r2c_2d(n0, n1, real.get(), spec.get(), FFTW_ESTIMATE);
-    plans->backward = fftw_plan_dft_c2r_2d(n0, n1, spec.get(), real.get(), FFTW_ESTIMATE);
-    if (!plans->forward || !plans->backward)
+    const std::lock_guard<std::mutex> lock(plannerMutex());
+    forward = fftw_plan_dft_r2c_2d(n0, n1, real.get(), spec.get(), FFTW_ESTIMATE);
+    backward = fftw_plan_dft_c2r_2d(n0, n1, spec.get(), real.get(), FFTW_ESTIMATE);
+    if (!forward || !backward) {
+      destroy();
       throw std::runtime_error("FFTW could not plan");
-    slot = std::move(plans);
+    }
   }
-  return *slot;
+  ~FftPlans() {
+    const std::lock_guard<std::mutex> lock(plannerMutex());
+    destroy();
+  }
+  FftPlans(const FftPlans&) = delete;
+  FftPlans& operator=(const FftPlans&) = delete;
+
+ private:
+  void destroy() {
+    if (forward)
+      fftw_destroy_plan(forward);
+    if (backward)
+      fftw_destroy_plan(backward);
+    forward = backward = nullptr;
+  }
+};
+
+struct FftPlanCache::Impl {
+  mutable std::mutex mutex;
+  std::map<std::pair<int, int>, std::unique_ptr<FftPlans>> plans;
+  const FftPlans& get(int n0, int n1) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    auto& slot = plans[{n0, n1}];
+    if (!slot)
+      slot = std::make_unique<FftPlans>(n0, n1);
+    return *slot;
+  }
+};
+
+FftPlanCache::FftPlanCache() : impl_(std::make_unique<Impl>()) {}
+FftPlanCache::~FftPlanCache() = default;
+
+std::size_t FftPlanCache::size() const {
+  const std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->plans.size();
 }
+
+namespace {
 
 // Smallest size >= n whose prime factors are 2, 3 and 5 (fast for FFTW).
 int fftSize(int n) {
@@ -118,7 +153,8 @@ Eigen::Matrix2d bandwidthMatrix(const Samples& samples, const KdeOptions& option
   return h * h * samples.covariance();
 }
 
-KdeGrid::KdeGrid(const Samples& samples, const Frame& frame, const KdeOptions& options)
+KdeGrid::KdeGrid(const Samples& samples, const Frame& frame, const KdeOptions& options,
+                 const FftPlanCache* cache)
     : frame_(frame), n_(options.grid_size) {
   validate(options);
   const PointMatrix q = frame.toFrame(samples.points());
@@ -179,7 +215,9 @@ KdeGrid::KdeGrid(const Samples& samples, const Frame& frame, const KdeOptions& o
       kern[static_cast<std::size_t>((a + l0) % l0) * l1 + (b + l1) % l1] = v;
     }
   }
-  const FftPlans& plans = plansFor(l0, l1);
+  std::unique_ptr<FftPlans> own;  // without a cache: plans for this estimate alone
+  const FftPlans& plans =
+      cache != nullptr ? cache->impl_->get(l0, l1) : *(own = std::make_unique<FftPlans>(l0, l1));
   fftw_execute_dft_r2c(plans.forward, data, data_hat);
   fftw_execute_dft_r2c(plans.forward, kern, kern_hat);
   for (std::size_t k = 0; k < ncomplex; ++k) {

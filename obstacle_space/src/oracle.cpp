@@ -139,10 +139,11 @@ OracleRegions oracleRegions(const Samples& truth, double alpha, const OracleOpti
       scaledToShare(OptimalGenerator(options.optimal).generate(truth, alpha), pts, alpha);
   OracleRegions out{{parallelogram, "parallelogram"}, {parallelogram, "parallelogram"}};
   out.single.parallelogram_area = parallelogram.area();
+  const FftPlanCache plans;  // one transform size per bandwidth
   for (const double bandwidth : options.bandwidth_scales) {
     KdeOptions kde = options.kde;
     kde.bandwidth_scale *= bandwidth;
-    const KdeGrid grid(truth, frame, kde);
+    const KdeGrid grid(truth, frame, kde, &plans);
     const std::vector<int> order = grid.cellsByWeight();
     for (int k = 0; k < options.levels; ++k) {
       const double level =

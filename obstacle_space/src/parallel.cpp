@@ -15,7 +15,7 @@ int resolveThreads(int requested) {
   return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
-void parallelFor(int jobs, int threads, const std::function<void(int)>& fn) {
+void parallelFor(int jobs, const Workers& workers, const std::function<void(int)>& fn) {
   if (jobs <= 0)
     return;
   std::atomic<int> next{0};
@@ -36,12 +36,29 @@ void parallelFor(int jobs, int threads, const std::function<void(int)>& fn) {
       }
     }
   };
-  const int n = std::clamp(threads, 1, jobs);
+  // A worker thread runs the program's start function first; if it throws, the thread takes no job
+  // and its exception is reported as job -1's (before any job's).
+  auto started = [&]() {
+    try {
+      if (workers.start)
+        workers.start();
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (failed_job >= 0) {
+        failed_job = -1;
+        error = std::current_exception();
+      }
+      next = jobs;
+      return;
+    }
+    worker();
+  };
+  const int n = std::clamp(workers.threads, 1, jobs);
   std::vector<std::thread> pool;
   pool.reserve(static_cast<std::size_t>(n - 1));
   try {
     for (int t = 1; t < n; ++t)
-      pool.emplace_back(worker);
+      pool.emplace_back(started);
   } catch (...) {
     // No more threads to be had: run with those started (the calling thread at least).
   }

@@ -1,5 +1,6 @@
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/generators.hpp>
+#include <obspace/obstacle_space/runtime.hpp>
 
 #include <algorithm>
 
@@ -41,19 +42,19 @@ GeneratorRegistry::Factory withReader(std::string method, Make make) {
 
 GeneratorRegistry::GeneratorRegistry() {
   entries_.push_back({"bb", "bounding box of the KDE's alpha highest-density region (baseline)",
-                      kdeSpecs({}), withReader("bb", [](OptionReader& r) {
-                        return std::make_shared<BoundingBoxGenerator>(BbOptions{readKde(r)});
+                      kdeSpecs({}), withReader("bb", [plans = plans_](OptionReader& r) {
+                        return std::make_shared<BoundingBoxGenerator>(BbOptions{readKde(r)}, plans);
                       })});
   entries_.push_back(
       {"expert", "ILP heuristic with its mass target tuned until sample coverage is alpha",
        kdeSpecs({{"frames", "16", "frames tried, the smallest kept"},
                  {"tolerance", "0.005", "coverage may exceed alpha by at most this"}}),
-       withReader("expert", [](OptionReader& r) {
+       withReader("expert", [plans = plans_](OptionReader& r) {
          ExpertOptions o;
          o.kde = readKde(r);
          o.frames = r.integer("frames", o.frames, 1, 100000);
          o.tolerance = r.number("tolerance", o.tolerance, 1e-6, 0.499999);
-         return std::make_shared<ExpertGenerator>(o);
+         return std::make_shared<ExpertGenerator>(o, plans);
        })});
   entries_.push_back(
       {"gauss",
@@ -89,11 +90,11 @@ GeneratorRegistry::GeneratorRegistry() {
        })});
   entries_.push_back({"ilp", "paper Algorithm 1 (ILP heuristic) on the KDE grid, parallelogram",
                       kdeSpecs({{"frames", "1", "frames searched (1: the principal axes)"}}),
-                      withReader("ilp", [](OptionReader& r) {
+                      withReader("ilp", [plans = plans_](OptionReader& r) {
                         IlpOptions o;
                         o.kde = readKde(r);
                         o.frames = r.integer("frames", o.frames, 1, 100000);
-                        return std::make_shared<IlpGenerator>(o);
+                        return std::make_shared<IlpGenerator>(o, plans);
                       })});
   entries_.push_back(
       {"tolerance",
@@ -111,19 +112,23 @@ GeneratorRegistry::GeneratorRegistry() {
        kdeSpecs({{"frames", "48", "frames of the coarse pass"},
                  {"refine", "2", "best coarse frames refined on the full grid (0: exhaustive)"},
                  {"refine_evaluations", "10", "boxes each refinement evaluates"}}),
-       withReader("optimal", [](OptionReader& r) {
+       withReader("optimal", [plans = plans_](OptionReader& r) {
          OptimalOptions o;
          o.kde = readKde(r);
          o.frames = r.integer("frames", o.frames, 1, 100000);
          o.refine_starts = r.integer("refine", o.refine_starts, 0, 100000);
          o.refine_evaluations = r.integer("refine_evaluations", o.refine_evaluations, 1, 100000);
-         return std::make_shared<OptimalGenerator>(o);
+         return std::make_shared<OptimalGenerator>(o, plans);
        })});
 }
 
-GeneratorRegistry& GeneratorRegistry::instance() {
-  static GeneratorRegistry registry;
+const GeneratorRegistry& builtinGenerators() {
+  static const GeneratorRegistry registry;
   return registry;
+}
+
+const GeneratorRegistry& Runtime::registry() const {
+  return generators ? *generators : builtinGenerators();
 }
 
 void GeneratorRegistry::add(std::string name, std::string description,
@@ -170,8 +175,8 @@ GeneratorRegistry::Entry GeneratorRegistry::find(std::string_view name) const {
   if (name == "nn") {
     throw InvalidInput(
         "method 'nn' (the learned generator) is not registered: it is provided by the library "
-        "obspace::learned; link it and call obspace::registerLearnedGenerators() (registered "
-        "now: " +
+        "obspace::learned; link it, call obspace::registerLearnedGenerators(registry) and pass "
+        "that registry (Runtime::generators) (registered now: " +
         known + ")");
   }
   throw InvalidInput("unknown method '" + std::string(name) + "' (known: " + known + ")");
@@ -208,7 +213,7 @@ std::string GeneratorRegistry::description(std::string_view name) const {
 }
 
 GeneratorPtr makeGenerator(std::string_view name, const MethodOptions& options) {
-  return GeneratorRegistry::instance().make(name, options);
+  return builtinGenerators().make(name, options);
 }
 
 }  // namespace obspace

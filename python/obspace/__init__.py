@@ -130,12 +130,14 @@ def method_options(method):
 
 
 def configure_torch(threads=1):
-    """configure_torch(threads=1): LibTorch's intra-op thread count for nn, on every thread that
-    runs nn, and glibc's malloc tuned for LibTorch's large buffers (6x faster batched inference).
+    """configure_torch(threads=1): LibTorch's intra-op thread count for nn, on the calling thread
+    and on every worker thread obspace starts (Scene.plan, certify), and glibc's malloc tuned for
+    LibTorch's large buffers (6x faster batched inference).
 
-    Both are process-wide settings, so obspace never makes them on its own: call this once, as
+    These are process-wide settings, so obspace never makes them on its own: call this once, as
     the obspace command line does (threads=1, which makes nn's spaces equal the CLI's bit for
-    bit; with LibTorch's default settings they may differ in the last bits). Loads LibTorch.
+    bit; with LibTorch's default settings they may differ in the last bits), and again from any
+    other Python thread that runs nn (LibTorch's count belongs to each thread). Loads LibTorch.
     """
     _load_nn().configure_torch(int(threads))
 

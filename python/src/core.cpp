@@ -1,6 +1,6 @@
 // obspace._core: spaces, certificates, the planar field and the obstacle families for Python.
-// Links no LibTorch: nn enters the generator registry when obspace._nn is imported
-// (python/obspace/__init__.py does that on the first nn request).
+// Links no LibTorch: nn enters the package's generator registry (runtime.hpp, owned here) when
+// obspace._nn is imported (python/obspace/__init__.py does that on the first nn request).
 
 #include <algorithm>
 #include <chrono>
@@ -22,9 +22,20 @@
 #include <obspace/scenarios/records.hpp>
 
 #include "arrays.hpp"
+#include "runtime.hpp"
 
 namespace obspace::python {
 namespace {
+
+// The package's runtime, owned by this module (the others reach it through _runtime).
+PackageRuntime& ownRuntime() {
+  static PackageRuntime runtime;
+  return runtime;
+}
+
+const GeneratorRegistry& registry() {
+  return *ownRuntime().registry;
+}
 
 // A generated space with what made it: the generator's identity, alpha and the sample count (what
 // a certificate is checked against before it is applied).
@@ -53,7 +64,7 @@ py::dict identityDict(const Identity& id) {
 Space generate(const Array& samples, double alpha, const std::string& method,
                const Options& options) {
   requireAlpha(alpha);
-  const GeneratorPtr g = makeGenerator(method, methodOptions(options));
+  const GeneratorPtr g = registry().make(method, methodOptions(options));
   Samples s(toPoints(samples, "samples"));
   py::gil_scoped_release release;
   ObstacleSpace space = g->generateSpace(s, alpha);
@@ -67,7 +78,7 @@ std::vector<Space> generateBatch(const std::vector<Array>& sets, const std::vect
                        std::to_string(sets.size()) + " sample sets (one each, or one for all)");
   for (double a : alphas)
     requireAlpha(a);
-  const GeneratorPtr g = makeGenerator(method, methodOptions(options));
+  const GeneratorPtr g = registry().make(method, methodOptions(options));
   std::vector<Samples> samples;
   samples.reserve(sets.size());
   for (std::size_t k = 0; k < sets.size(); ++k)
@@ -119,6 +130,7 @@ scenarios::Certificate certify(const std::string& method, const std::string& fam
   c.lead_times = lead_times;
   c.seed = seed;
   c.threads = threads;
+  c.runtime = ownRuntime().runtime();
   if (samples < Samples::kMinCount)
     throw InvalidInput("samples: " + std::to_string(samples) + " per task, at least " +
                        std::to_string(Samples::kMinCount) + " needed");
@@ -385,7 +397,7 @@ void bindBenchmarks(py::module_& m) {
       "_cxx_generate_ns",
       [](const Array& samples, double alpha, const std::string& method, const Options& options,
          int reps) {
-        const GeneratorPtr g = makeGenerator(method, methodOptions(options));
+        const GeneratorPtr g = registry().make(method, methodOptions(options));
         const Samples s(toPoints(samples, "samples"));
         py::gil_scoped_release release;
         return medianNs(reps, [&] { (void)g->generateSpace(s, alpha); });
@@ -421,6 +433,7 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "obspace's compiled core (no LibTorch); use the obspace package.";
   m.attr("__version__") = kVersion;
   m.attr("revision") = buildRevision();
+  m.attr("_runtime") = py::capsule(&ownRuntime(), kRuntimeCapsule);
   m.attr("revision_dirty") = buildRevisionDirty();
   registerExceptions();
   bindSpace(m);
@@ -435,13 +448,13 @@ PYBIND11_MODULE(_core, m) {
   m.def("_certify", &certify);
   m.def("_methods", [] {
     std::vector<std::pair<std::string, std::string>> out;
-    for (const std::string& name : GeneratorRegistry::instance().names())
-      out.emplace_back(name, GeneratorRegistry::instance().description(name));
+    for (const std::string& name : registry().names())
+      out.emplace_back(name, registry().description(name));
     return out;
   });
   m.def("_method_options", [](const std::string& name) {
     std::vector<std::tuple<std::string, std::string, std::string>> out;
-    for (const OptionSpec& o : GeneratorRegistry::instance().options(name))
+    for (const OptionSpec& o : registry().options(name))
       out.emplace_back(o.key, o.fallback, o.description);
     return out;
   });

@@ -1,6 +1,6 @@
 // obspace._nn: the learned generator. Importing it loads LibTorch and registers `nn` in the
-// generator registry that obspace._core uses (one registry: both modules link the same
-// libobspace_obstacle_space), so obspace.generate(..., method="nn") works after it.
+// package's generator registry (runtime.hpp, owned by obspace._core), so
+// obspace.generate(..., method="nn") works after it.
 
 #include <string>
 #include <vector>
@@ -13,29 +13,46 @@
 #include <obspace/scenarios/family.hpp>
 #include <obspace/scenarios/records.hpp>
 
+#include <cstdlib>
+#include <filesystem>
+
 #include "arrays.hpp"
+#include "runtime.hpp"
+
+namespace {
+// The folders a model name is looked for in first: OBSPACE_MODEL_DIR's, as the CLI (the package
+// is the program here; the libraries read no environment).
+std::vector<std::filesystem::path> modelDirs() {
+  if (const char* env = std::getenv("OBSPACE_MODEL_DIR"); env != nullptr && *env != '\0')
+    return {env};
+  return {};
+}
+}  // namespace
 
 PYBIND11_MODULE(_nn, m) {
   using namespace obspace;
   namespace py = pybind11;
   m.doc() = "obspace's learned generator (LibTorch); imported by obspace on the first nn request.";
   python::registerExceptions();
-  registerLearnedGenerators();
+  python::PackageRuntime& runtime = python::packageRuntime();
+  if (!runtime.registry->contains("nn"))
+    registerLearnedGenerators(*runtime.registry, modelDirs());
   m.def(
       "configure_torch",
       [](int threads) {
         if (threads < 1 || threads > 256)
           throw InvalidInput("threads: 1 to 256 LibTorch threads");
-        configureTorchRuntime(threads);
+        [[maybe_unused]] const TorchProcess torch(threads);  // this thread, and the allocator
+        python::packageRuntime().worker_start = TorchProcess::workerStart(threads);
       },
       py::arg("threads"));
   m.def(
-      "find_model", [](const std::string& name) { return findModel(name).string(); },
+      "find_model", [](const std::string& name) { return findModel(name, modelDirs()).string(); },
       py::arg("name"));
   m.def("models", [] {
     py::module_ json = py::module_::import("json");
     py::list search;
-    for (const auto& dir : modelSearchPath())
+    for (const auto& dir : modelSearchPath(modelDirs()))
       search.append(dir.string());
     py::dict shipped, identities;
     for (const std::string& family : scenarios::familyNames())
@@ -44,7 +61,7 @@ PYBIND11_MODULE(_nn, m) {
         const std::string protocol = scenarios::protocolName(p);
         const std::string name = shippedModelName(family, protocol);
         try {
-          const auto path = shippedModelPath(family, protocol);
+          const auto path = shippedModelPath(family, protocol, modelDirs());
           NnOptions o;
           o.model = path.string();
           shipped[py::str(name)] = path.string();

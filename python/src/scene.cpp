@@ -18,6 +18,7 @@
 #include <obspace/scenarios/records.hpp>
 
 #include "arrays.hpp"
+#include "runtime.hpp"
 
 namespace {
 
@@ -40,7 +41,7 @@ std::string plan(planning::Scene scene, const PlanArgs& a) {
     planning::applyCertificate(scene, cert);
   if (a.iterations > 0)
     scene.plan_iterations = a.iterations;
-  planning::requireKnownMethods(a.methods);
+  planning::requireKnownMethods(scene.registry(), a.methods);
   planning::PlanOptions opt;
   opt.methods = a.methods;
   for (const auto& [method, given] : a.options) {
@@ -53,6 +54,7 @@ std::string plan(planning::Scene scene, const PlanArgs& a) {
   opt.episodes = a.episodes;
   opt.seed = a.seed;
   opt.threads = a.threads;
+  opt.worker_start = python::packageRuntime().worker_start;
   std::string report_json;
   {
     py::gil_scoped_release release;
@@ -88,9 +90,14 @@ void configureOmplOutput(const std::string& level) {
 PYBIND11_MODULE(_scene, m) {
   m.doc() = "obspace's scene runner (links LibTorch); use obspace.Scene.";
   python::registerExceptions();
-  registerLearnedGenerators();
+  py::module_::import("obspace._nn");  // nn in the package's registry
   py::class_<planning::Scene>(m, "SceneData")
-      .def_static("load", &planning::loadScene, py::arg("path"))
+      .def_static(
+          "load",
+          [](const std::string& path) {
+            return planning::loadScene(path, python::packageRuntime().registry);
+          },
+          py::arg("path"))
       .def_readonly("name", &planning::Scene::name)
       .def_readonly("path", &planning::Scene::path)
       .def_readonly("alpha", &planning::Scene::alpha)

@@ -293,7 +293,8 @@ double neededScale(const ObstacleSpace& space, const PointMatrix& truth, double 
 
 Certificate certify(const CertifyConfig& config, const ProgressFn& progress) {
   const FamilyPtr family = makeFamily(config.family);  // throws naming the known families
-  const GeneratorPtr generator = makeGenerator(config.method.method, config.method.options);
+  const GeneratorPtr generator =
+      config.runtime.registry().make(config.method.method, config.method.options);
   validate(config, generator->identity(), family->moving());
   const int K = config.calibration_instances > 0
                     ? config.calibration_instances
@@ -303,7 +304,7 @@ Certificate certify(const CertifyConfig& config, const ProgressFn& progress) {
   const std::size_t nl = at_times ? config.lead_times.size() : 1;
   // Job k: calibration instance k, every lead time and alpha. Every process gets every score.
   const std::vector<std::string> records = runSharded(
-      K, resolveThreads(config.threads),
+      K, config.runtime.workers(resolveThreads(config.threads)),
       [&](int k) {
         const std::uint64_t s =
             streamSeed("certify/instance", config.seed, static_cast<std::uint64_t>(k));

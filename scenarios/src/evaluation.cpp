@@ -73,7 +73,8 @@ std::function<int(int)> ownerGroup(int instances, int tasks, int na, const Clust
 
 // Draws the instances that this process's jobs of ownerGroup(...) use; the others stay empty.
 void prepareOwned(std::vector<InstanceData>& data, const EvaluationConfig& c, const Family& family,
-                  bool calibration, int tasks, int na, const Cluster& cluster, int threads) {
+                  bool calibration, int tasks, int na, const Cluster& cluster,
+                  const Workers& workers) {
   const int n = static_cast<int>(data.size());
   const std::function<int(int)> group = ownerGroup(n, tasks, na, cluster);
   std::vector<int> used;
@@ -85,7 +86,7 @@ void prepareOwned(std::vector<InstanceData>& data, const EvaluationConfig& c, co
       used.push_back(k);
     }
   }
-  parallelFor(static_cast<int>(used.size()), threads, [&](int i) {
+  parallelFor(static_cast<int>(used.size()), workers, [&](int i) {
     const int k = used[static_cast<std::size_t>(i)];
     data[static_cast<std::size_t>(k)] = prepare(c, family, k, calibration);
   });
@@ -132,7 +133,7 @@ int calibrationInstances(const EvaluationConfig& c) {
 std::vector<GeneratorPtr> makeGenerators(const EvaluationConfig& c) {
   std::vector<GeneratorPtr> out;
   for (const MethodSpec& m : c.methods)
-    out.push_back(makeMethod(m, c.family, protocolName(c.protocol)));
+    out.push_back(makeMethod(c.runtime.registry(), m, c.family, protocolName(c.protocol)));
   return out;
 }
 
@@ -302,15 +303,15 @@ Interval clusteredInterval(int tasks, int instances, const std::function<bool(in
 
 }  // namespace
 
-GeneratorPtr makeMethod(const MethodSpec& method, const std::string& family,
-                        const std::string& protocol) {
+GeneratorPtr makeMethod(const GeneratorRegistry& registry, const MethodSpec& method,
+                        const std::string& family, const std::string& protocol) {
   MethodOptions o = method.options;
   o.context.emplace("family", family);
   o.context.emplace("protocol", protocol);
-  return makeGenerator(method.method, o);
+  return registry.make(method.method, o);
 }
 
-std::vector<MethodSpec> parseMethodList(std::string_view list) {
+std::vector<MethodSpec> parseMethodList(std::string_view list, const GeneratorRegistry& registry) {
   std::vector<MethodSpec> out;
   std::stringstream ss{std::string(list)};
   for (std::string item; std::getline(ss, item, ',');) {
@@ -336,7 +337,7 @@ std::vector<MethodSpec> parseMethodList(std::string_view list) {
                          std::to_string(Samples::kMinCount));
     }
     m.samples = static_cast<Eigen::Index>(n);
-    GeneratorRegistry::instance().description(m.method);  // unknown names fail here
+    registry.description(m.method);  // unknown names fail here
     out.push_back(m);
   }
   if (out.empty())
@@ -462,7 +463,7 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
   validate(config);
   const auto start = std::chrono::steady_clock::now();
   const FamilyPtr family = makeFamily(config.family);
-  const int threads = resolveThreads(config.threads);
+  const Workers workers = config.runtime.workers(resolveThreads(config.threads));
   const int ninst = instanceCount(config);
   auto say = [&](const std::string& msg) {
     if (progress)
@@ -475,7 +476,7 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
       std::to_string(poolSize(config)) + " pool samples for the instance(s) of " + config.family +
       " this process's tasks use (of " + std::to_string(ninst) + ")");
   std::vector<InstanceData> data(static_cast<std::size_t>(ninst));
-  prepareOwned(data, config, *family, false, config.tasks, na_jobs, cluster, threads);
+  prepareOwned(data, config, *family, false, config.tasks, na_jobs, cluster, workers);
   const double sampling_s = seconds(start);
   say("evaluate: sampling took " + std::to_string(sampling_s) + " s");
 
@@ -507,10 +508,10 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
     const int ct =
         certifying && config.protocol == Protocol::kFamily ? nc : config.calibration_tasks;
     std::vector<InstanceData> cal(static_cast<std::size_t>(nc));
-    prepareOwned(cal, config, *family, true, ct, na_jobs, cluster, threads);
+    prepareOwned(cal, config, *family, true, ct, na_jobs, cluster, workers);
     // Every process needs every scale: the records go to all.
     const std::vector<std::string> records = runSharded(
-        ct * na_jobs, threads,
+        ct * na_jobs, workers,
         [&](int job) {
           const int t = job / na_jobs;
           const std::size_t a = static_cast<std::size_t>(job % na_jobs);
@@ -591,7 +592,7 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
   std::mutex say_mutex;
   const int every = std::max(1, owned / 20);
   const std::vector<std::string> records = runSharded(
-      jobs, threads,
+      jobs, workers,
       [&](int job) {
         const int t = job / na_jobs;
         const std::size_t a = static_cast<std::size_t>(job % na_jobs);
@@ -757,7 +758,8 @@ TaskExample exampleTask(const EvaluationConfig& config, double alpha) {
     ex.visible.push_back(drawVisible(d.pool, m.samples, rng, index));
     const Samples visible(ex.visible.back());
     ex.polygons.push_back(
-        makeMethod(m, config.family, protocolName(config.protocol))->generateSpace(visible, alpha));
+        makeMethod(config.runtime.registry(), m, config.family, protocolName(config.protocol))
+            ->generateSpace(visible, alpha));
     ex.coverage.push_back(ex.polygons.back().coverage(d.truth));
   }
   return ex;

@@ -14,7 +14,7 @@ namespace obspace {
 namespace {
 
 TEST(Core, ClassicalMethodsAreRegisteredAndNnIsNot) {
-  const std::vector<std::string> names = GeneratorRegistry::instance().names();
+  const std::vector<std::string> names = builtinGenerators().names();
   EXPECT_EQ(names, (std::vector<std::string>{"bb", "expert", "gauss", "hotelling", "ilp", "multi",
                                              "optimal", "tolerance"}));
   const Samples s(test::mixture(300, 3));
@@ -31,7 +31,7 @@ TEST(Core, AskingForNnNamesTheLearnedLibrary) {
   } catch (const InvalidInput& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("obspace::learned"), std::string::npos) << what;
-    EXPECT_NE(what.find("registerLearnedGenerators()"), std::string::npos) << what;
+    EXPECT_NE(what.find("registerLearnedGenerators(registry)"), std::string::npos) << what;
   }
   try {
     makeGenerator("nope");

@@ -67,8 +67,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < 6)
     return 0;
 #ifdef OBSPACE_FUZZ_FULL_MODEL
-  static const bool registered = (registerLearnedGenerators(), true);
-  (void)registered;
+  static const std::shared_ptr<GeneratorRegistry> registry = [] {
+    auto r = std::make_shared<GeneratorRegistry>();
+    registerLearnedGenerators(*r);
+    return r;
+  }();
 #endif
   const std::string& method = methods()[data[0] % methods().size()];
   const double alpha = (static_cast<double>(data[1] | (data[2] << 8)) + 0.5) / 65536.0;

@@ -1,10 +1,8 @@
-// Finding model files (explicit path, environment, installed prefix, build tree) and registering
-// the learned generator.
+// Finding model files (explicit path, the program's folders, the installed prefix) and
+// registering the learned generator.
 
 #include <dlfcn.h>
 
-#include <cstdlib>
-#include <mutex>
 #include <system_error>
 
 #include <obspace/learned/nn.hpp>
@@ -12,9 +10,6 @@
 
 #ifndef OBSPACE_INSTALL_MODEL_DIR
 #error "OBSPACE_INSTALL_MODEL_DIR must be defined by the build"
-#endif
-#ifndef OBSPACE_BUILD_MODEL_DIR
-#error "OBSPACE_BUILD_MODEL_DIR must be defined by the build"
 #endif
 
 namespace obspace {
@@ -46,19 +41,21 @@ std::string shippedModelName(const std::string& family, const std::string& proto
   return family + "_" + protocol + ".obsnn";
 }
 
-std::vector<std::filesystem::path> modelSearchPath() {
+std::vector<std::filesystem::path> modelSearchPath(
+    const std::vector<std::filesystem::path>& first) {
   std::vector<std::filesystem::path> out;
-  if (const char* env = std::getenv("OBSPACE_MODEL_DIR"); env != nullptr && *env != '\0')
-    addUnique(out, env);
-  // <prefix>/lib/libobspace_learned.so or <prefix>/bin/obspace: <prefix>/share/obspace/models.
+  for (const std::filesystem::path& dir : first)
+    addUnique(out, dir);
+  // <prefix>/lib/libobspace_learned.so or <prefix>/bin/obspace: <prefix>/share/obspace/models
+  // (the build tree's too: build/lib and build/bin).
   if (const std::filesystem::path code = codeLocation(); !code.empty())
     addUnique(out, code.parent_path().parent_path() / "share" / "obspace" / "models");
   addUnique(out, OBSPACE_INSTALL_MODEL_DIR);
-  addUnique(out, OBSPACE_BUILD_MODEL_DIR);
   return out;
 }
 
-std::filesystem::path findModel(const std::string& name) {
+std::filesystem::path findModel(const std::string& name,
+                                const std::vector<std::filesystem::path>& first) {
   if (name.empty())
     throw InvalidInput("nn: empty model name");
   const std::filesystem::path given(name);
@@ -70,46 +67,43 @@ std::filesystem::path findModel(const std::string& name) {
     return given;
   }
   std::string looked;
-  for (const std::filesystem::path& dir : modelSearchPath()) {
+  for (const std::filesystem::path& dir : modelSearchPath(first)) {
     const std::filesystem::path candidate = dir / given;
     if (std::filesystem::is_regular_file(candidate, ec))
       return candidate;
     looked += (looked.empty() ? "" : ", ") + dir.string();
   }
   throw MissingFile("model '" + name + "' not found; looked in: " + looked +
-                     " (set OBSPACE_MODEL_DIR or pass the file's path)");
+                    " (pass the file's path; obspace's programs also look in OBSPACE_MODEL_DIR)");
 }
 
-std::filesystem::path shippedModelPath(const std::string& family, const std::string& protocol) {
-  return findModel(shippedModelName(family, protocol));
+std::filesystem::path shippedModelPath(const std::string& family, const std::string& protocol,
+                                       const std::vector<std::filesystem::path>& first) {
+  return findModel(shippedModelName(family, protocol), first);
 }
 
-void registerLearnedGenerators() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    GeneratorRegistry& registry = GeneratorRegistry::instance();
-    if (registry.contains("nn"))
-      return;
-    registry.add(
-        "nn", "learned transformer generator (paper method), from a model file",
-        {{"model", "", "model file or name (default: the shipped model of family and protocol)"},
-         {"family", "", "the family the model must be trained for"},
-         {"protocol", "family", "which shipped model of the family: paper or family"},
-         {"any_family", "off", "accept a model trained for another family (to measure transfer)"},
-         {"fit_check", "on",
-          "refuse spaces that hold far less of their input than on the model's own family"}},
-        [](const MethodOptions& options) -> GeneratorPtr {
-          OptionReader r("nn", options);
-          NnOptions o;
-          o.model = r.text("model", "");
-          o.family = r.text("family", "");
-          o.protocol = r.choice("protocol", o.protocol, {"paper", "family"});
-          o.any_family = r.flag("any_family", o.any_family);
-          o.fit_check = r.flag("fit_check", o.fit_check);
-          r.finish();
-          return std::make_shared<NnGenerator>(o);
-        });
-  });
+void registerLearnedGenerators(GeneratorRegistry& registry,
+                               std::vector<std::filesystem::path> model_dirs) {
+  registry.add(
+      "nn", "learned transformer generator (paper method), from a model file",
+      {{"model", "", "model file or name (default: the shipped model of family and protocol)"},
+       {"family", "", "the family the model must be trained for"},
+       {"protocol", "family", "which shipped model of the family: paper or family"},
+       {"any_family", "off", "accept a model trained for another family (to measure transfer)"},
+       {"fit_check", "on",
+        "refuse spaces that hold far less of their input than on the model's own family"}},
+      [dirs = std::move(model_dirs)](const MethodOptions& options) -> GeneratorPtr {
+        OptionReader r("nn", options);
+        NnOptions o;
+        o.model = r.text("model", "");
+        o.family = r.text("family", "");
+        o.protocol = r.choice("protocol", o.protocol, {"paper", "family"});
+        o.any_family = r.flag("any_family", o.any_family);
+        o.fit_check = r.flag("fit_check", o.fit_check);
+        o.model_dirs = dirs;
+        r.finish();
+        return std::make_shared<NnGenerator>(o);
+      });
 }
 
 }  // namespace obspace

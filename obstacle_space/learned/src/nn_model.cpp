@@ -1,7 +1,5 @@
 // The learned generator: network, inference, model files.
 
-#include <malloc.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -222,25 +220,6 @@ double scaleAt(const std::vector<double>& alphas, const std::vector<double>& sca
 
 }  // namespace
 
-namespace {
-// The intra-op thread count configureTorchRuntime asked for (0: never called). LibTorch's
-// OpenMP thread count belongs to each thread, so inference applies it on the thread it runs on:
-// results then do not depend on which worker runs a task.
-std::atomic<int> g_torch_threads{0};
-}  // namespace
-
-void configureTorchRuntime(int threads) {
-  g_torch_threads = std::max(1, threads);
-  static std::once_flag once;
-  std::call_once(once, [] {
-    // LibTorch's large buffers: keep them in the heap instead of mmap/munmap per allocation
-    // (measured 6x faster batched inference, 2.6x faster training; ../shared/DEPENDENCIES.md).
-    mallopt(M_MMAP_MAX, 0);
-    mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
-  });
-  at::set_num_threads(std::max(1, threads));
-}
-
 NnModel::NnModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 NnModel::~NnModel() = default;
 
@@ -391,8 +370,6 @@ std::vector<ConvexPolygon> NnModel::generate(const std::vector<const Samples*>& 
     return samples[a]->size() < samples[b]->size();
   });
   const std::lock_guard<std::mutex> lock(impl_->mutex);
-  if (const int want = g_torch_threads.load(); want > 0 && at::get_num_threads() != want)
-    at::set_num_threads(want);
   c10::InferenceMode guard;
   for (std::size_t begin = 0; begin < order.size();) {
     std::size_t end = begin;
@@ -443,8 +420,9 @@ std::string hex64(std::uint64_t v) {
 NnModelPtr loadFor(const NnOptions& o) {
   if (o.model.empty() && o.family.empty())
     throw InvalidInput("nn needs a model file (option model) or a family");
-  const std::filesystem::path path =
-      !o.model.empty() ? findModel(o.model) : shippedModelPath(o.family, o.protocol);
+  const std::filesystem::path path = !o.model.empty()
+                                         ? findModel(o.model, o.model_dirs)
+                                         : shippedModelPath(o.family, o.protocol, o.model_dirs);
   NnModelPtr model = NnModel::load(path);
   if (!o.family.empty() && !o.any_family && model->family() != o.family) {
     throw InvalidInput(path.string() + ": model was trained for family '" + model->family() +

@@ -295,6 +295,7 @@ double stepMemory(const NnConfig& net, int batch, int visible, Eigen::Index trut
 }  // namespace
 
 std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
+                                    const TorchProcess& torch,
                                     const std::function<void(const TrainProgress&)>& progress) {
   if (d.validation.empty())
     throw InvalidInput("dataset has no validation instances");
@@ -338,7 +339,7 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
       coverage ? std::min<Eigen::Index>(cfg.coverage_truth, min_pool - vmax) : 0;
   requireMemory(stepMemory(cfg.net, cfg.batch, vmax, truth_m),
                 "a training step (batch, visible_max, network sizes)");
-  torch::manual_seed(cfg.seed);
+  torch.seed(cfg.seed);
   const auto start = std::chrono::steady_clock::now();
 
   auto impl = std::make_unique<NnModel::Impl>();

@@ -407,9 +407,9 @@ ClosedLoopFlight flyClosedLoop(const ClosedLoopContext& c, const std::vector<Way
 
 ClosedLoopSummary flyClosedLoops(const ClosedLoopContext& c, const std::vector<Waypoint>& plan,
                                  const std::vector<std::vector<ObstacleTrack>>& episodes,
-                                 std::uint64_t seed, int threads) {
+                                 std::uint64_t seed, const Workers& workers) {
   std::vector<ClosedLoopFlight> flights(episodes.size());
-  parallelFor(static_cast<int>(episodes.size()), std::max(1, threads), [&](int e) {
+  parallelFor(static_cast<int>(episodes.size()), workers, [&](int e) {
     const auto k = static_cast<std::size_t>(e);
     flights[k] =
         flyClosedLoop(c, plan, episodes[k], scenarios::streamSeed("closed/flight", seed, k));

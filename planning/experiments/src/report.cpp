@@ -94,7 +94,8 @@ std::vector<Identity> methodIdentities(const Scene& scene, const PlanOptions& op
     const auto given = opt.options.find(method);
     const MethodOptions o = given == opt.options.end() ? MethodOptions{} : given->second;
     for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
-      const Identity id = sceneGenerator(method, scene.obstacles[i], o)->identity();
+      const Identity id =
+          sceneGenerator(scene.registry(), method, scene.obstacles[i], o)->identity();
       if (i == 0)
         first.push_back(id);
       if (all)

@@ -91,8 +91,8 @@ std::vector<GeneratorPtr> trackGenerators(const TrackCertifyConfig& c) {
   std::vector<GeneratorPtr> out;
   for (const std::string& m : c.methods) {
     const auto given = c.options.find(m);
-    out.push_back(
-        sceneGenerator(m, proto, given == c.options.end() ? MethodOptions{} : given->second));
+    out.push_back(sceneGenerator(c.runtime.registry(), m, proto,
+                                 given == c.options.end() ? MethodOptions{} : given->second));
     const Generator& g = *out.back();
     if (c.samples < g.minSamples() || (g.maxSamples() > 0 && c.samples > g.maxSamples()))
       throw InvalidInput("certify-track: method " + m + " does not accept " +
@@ -152,7 +152,7 @@ std::vector<TrackCertificate> certifyTracks(
   std::atomic<int> done{0};
   std::mutex report;
   const std::vector<std::string> records = runSharded(
-      K, resolveThreads(c.threads),
+      K, c.runtime.workers(resolveThreads(c.threads)),
       [&](int k) {
         const std::vector<double> scores = instanceScores(*family, c, generators, slices, grid, k);
         const int n = ++done;
@@ -197,7 +197,7 @@ std::size_t applyTrackCertificate(Scene& scene, const TrackCertificate& cert) {
     const std::string who = scene.path + ": obstacles[" + std::to_string(i) + "] (" + o.family +
                             ", method " + method + "): ";
     try {
-      cert.requireFor(sceneGenerator(method, o)->identity(), o.visible, o.family);
+      cert.requireFor(sceneGenerator(scene.registry(), method, o)->identity(), o.visible, o.family);
     } catch (const InvalidInput& e) {
       throw InvalidInput(who + e.what());
     }

@@ -365,13 +365,15 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
     throw InvalidInput("plan: no methods given");
   const int reps = opt.repetitions > 0 ? opt.repetitions : scene.repetitions;
   const int episodes = opt.episodes >= 0 ? opt.episodes : scene.episodes;
-  requireKnownMethods(opt.methods);  // before any work
+  requireKnownMethods(scene.registry(), opt.methods);  // before any work
   if (const std::string why = cullMismatch(scene); !why.empty())
     throw InvalidInput(scene.path + ": spaces.cull: " + why);
   if (const std::string why = leavingMismatch(scene); !why.empty())
     throw InvalidInput(scene.path + ": " + why);  // plan --risk and --closed-loop come here
   const std::vector<PlacedObstacle> obstacles = placeObstacles(scene);
-  const GeneratorSet generators(opt.methods, obstacles, scene.path, opt.options);  // fail early
+  const GeneratorSet generators(scene.registry(), opt.methods, obstacles, scene.path,
+                                opt.options);  // fail early
+  const Workers workers(resolveThreads(opt.threads), opt.worker_start);
 
   PlanReport report;
   report.scene = scene;
@@ -392,7 +394,7 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
                       opt.seed);
     } else {
       rows.push_back(buildSpaces(opt.methods[m], generators, m, report.visible, report.times,
-                                 scene.alpha, opt.threads, reach ? &*reach : nullptr,
+                                 scene.alpha, workers, reach ? &*reach : nullptr,
                                  scene.spaces.batch));
     }
     const double spaces_s =
@@ -443,7 +445,7 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
                                       scenarios::streamSeed("plan/risk-truth", opt.seed, run.method,
                                                             static_cast<std::uint64_t>(run.rep)))
                       : tracks,
-                flight, resolveThreads(opt.threads));
+                flight, workers);
     const bool flown = run.flight.flights > 0;
     run.solved = true;
     run.length = flown ? run.flight.length : planarLength(run.plan);
@@ -519,7 +521,7 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
       ClosedLoopSummary flown;
       const std::uint64_t seed = scenarios::streamSeed("closed/plan", opt.seed);
       if (solved != own.end()) {
-        flown = flyClosedLoops(context, solved->plan, tracks, seed, resolveThreads(opt.threads));
+        flown = flyClosedLoops(context, solved->plan, tracks, seed, workers);
         if (opt.progress)
           opt.progress("plan: " + labels[m] + ": closed loop from run " +
                        std::to_string(solved->rep + 1) + ": " + std::to_string(flown.losses) + "/" +
@@ -608,18 +610,20 @@ std::vector<std::vector<PointMatrix>> drawVisible(const std::vector<PlacedObstac
   return out;
 }
 
-void requireKnownMethods(const std::vector<std::string>& methods) {
+void requireKnownMethods(const GeneratorRegistry& registry,
+                         const std::vector<std::string>& methods) {
   for (const std::string& m : methods) {
-    if (!GeneratorRegistry::instance().contains(m))
-      makeGenerator(m);  // throws InvalidInput naming the known ones
+    if (!registry.contains(m))
+      registry.make(m);  // throws InvalidInput naming the known ones
   }
 }
 
-GeneratorSet::GeneratorSet(const std::vector<std::string>& methods,
+GeneratorSet::GeneratorSet(const GeneratorRegistry& registry,
+                           const std::vector<std::string>& methods,
                            const std::vector<PlacedObstacle>& obstacles,
                            const std::string& scene_path,
                            const std::map<std::string, MethodOptions>& options) {
-  requireKnownMethods(methods);
+  requireKnownMethods(registry, methods);
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     time_offsets_.push_back(obstacles[i].spec.time_offset);
     names_.push_back((scene_path.empty() ? "" : scene_path + ": ") + "obstacles[" +
@@ -635,8 +639,8 @@ GeneratorSet::GeneratorSet(const std::vector<std::string>& methods,
       auto [it, fresh] = seen.emplace(key, cache_.size());
       if (fresh) {
         const auto given = options.find(method);
-        cache_.push_back(
-            sceneGenerator(method, o, given == options.end() ? MethodOptions{} : given->second));
+        cache_.push_back(sceneGenerator(registry, method, o,
+                                        given == options.end() ? MethodOptions{} : given->second));
       }
       const Generator& g = *cache_[it->second];
       if (o.visible < g.minSamples() || (g.maxSamples() > 0 && o.visible > g.maxSamples())) {
@@ -752,7 +756,7 @@ void requireWithinBounds(const std::string& method, const GeneratorSet& generato
 
 MethodResult buildSpaces(const std::string& method, const GeneratorSet& generators, std::size_t m,
                          const std::vector<std::vector<PointMatrix>>& visible,
-                         const std::vector<double>& times, double alpha, int threads,
+                         const std::vector<double>& times, double alpha, const Workers& workers,
                          const ReachableRegion* reach, bool batch) {
   MethodResult row;
   row.method = method;
@@ -760,29 +764,32 @@ MethodResult buildSpaces(const std::string& method, const GeneratorSet& generato
   row.spaces.resize(visible.size());
   std::vector<std::vector<Box>> bounds(visible.size());
   std::vector<std::vector<bool>> generated(visible.size());
-  parallelFor(static_cast<int>(visible.size()), resolveThreads(threads), [&](int job) {
-    const auto i = static_cast<std::size_t>(job);
-    const std::size_t n = visible[i].size();
-    if (reach != nullptr) {
-      for (std::size_t k = 0; k < n; ++k)
-        bounds[i].push_back(spaceBound(visible[i][k], generators.scale(m, i, alpha, times[k])));
-      generated[i] = slicesToGenerate(
-          bounds[i], {times.begin(), times.begin() + std::ssize(bounds[i])}, *reach);
-    } else {
-      generated[i].assign(n, true);
-    }
-    const bool later = batch && generators.at(m, i).batches();  // batchSpaces fills them in
-    MovingObstacle& mo = row.spaces[i];
-    if (n > 1 && n < times.size())  // it leaves (drawVisible): absent after its last slice
-      mo.until = times[n - 1];
-    for (std::size_t k = 0; k < n; ++k) {
-      mo.times.push_back(times[k]);
-      if (!generated[i][k] || later)
-        mo.spaces.push_back(placeholderSpace(reach != nullptr ? bounds[i][k] : Box{}));
-      else
-        mo.spaces.push_back(sliceSpace(method, generators, m, i, visible[i][k], times[k], alpha));
-    }
-  });
+  parallelFor(
+      static_cast<int>(visible.size()), Workers(resolveThreads(workers.threads), workers.start),
+      [&](int job) {
+        const auto i = static_cast<std::size_t>(job);
+        const std::size_t n = visible[i].size();
+        if (reach != nullptr) {
+          for (std::size_t k = 0; k < n; ++k)
+            bounds[i].push_back(spaceBound(visible[i][k], generators.scale(m, i, alpha, times[k])));
+          generated[i] = slicesToGenerate(
+              bounds[i], {times.begin(), times.begin() + std::ssize(bounds[i])}, *reach);
+        } else {
+          generated[i].assign(n, true);
+        }
+        const bool later = batch && generators.at(m, i).batches();  // batchSpaces fills them in
+        MovingObstacle& mo = row.spaces[i];
+        if (n > 1 && n < times.size())  // it leaves (drawVisible): absent after its last slice
+          mo.until = times[n - 1];
+        for (std::size_t k = 0; k < n; ++k) {
+          mo.times.push_back(times[k]);
+          if (!generated[i][k] || later)
+            mo.spaces.push_back(placeholderSpace(reach != nullptr ? bounds[i][k] : Box{}));
+          else
+            mo.spaces.push_back(
+                sliceSpace(method, generators, m, i, visible[i][k], times[k], alpha));
+        }
+      });
   if (batch)
     batchSpaces(method, generators, m, visible, times, alpha, generated, row.spaces);
   if (reach != nullptr)
@@ -1000,9 +1007,9 @@ std::vector<std::vector<ObstacleTrack>> realiseTruths(const Scene& scene,
 
 FlightSummary flyPlan(const std::vector<Waypoint>& plan,
                       const std::vector<std::vector<ObstacleTrack>>& episodes,
-                      const FlightConfig& config, int threads) {
+                      const FlightConfig& config, const Workers& workers) {
   std::vector<FlightResult> results(episodes.size());
-  parallelFor(static_cast<int>(episodes.size()), std::max(1, threads), [&](int e) {
+  parallelFor(static_cast<int>(episodes.size()), workers, [&](int e) {
     results[static_cast<std::size_t>(e)] =
         flyEpisode(plan, episodes[static_cast<std::size_t>(e)], config);
   });

@@ -241,13 +241,13 @@ std::size_t slicesUntil(const std::vector<double>& times, double leaves) {
   return last == times.end() ? times.size() : static_cast<std::size_t>(last - times.begin()) + 1;
 }
 
-GeneratorPtr sceneGenerator(const std::string& method, const SceneObstacle& o,
-                            const MethodOptions& given) {
+GeneratorPtr sceneGenerator(const GeneratorRegistry& registry, const std::string& method,
+                            const SceneObstacle& o, const MethodOptions& given) {
   MethodOptions options = given;
   options.context["family"] = o.family;
   if (!o.model.empty())
     options.context["model"] = o.model;
-  return makeGenerator(method, options);
+  return registry.make(method, options);
 }
 
 void attachCertificate(SceneObstacle& o, std::size_t i, const std::string& method,
@@ -259,7 +259,7 @@ void attachCertificate(SceneObstacle& o, std::size_t i, const std::string& metho
                           ": ";
   try {
     cert.requireFamily(o.family);
-    cert.requireFor(sceneGenerator(method, o)->identity(), o.visible);
+    cert.requireFor(sceneGenerator(scene.registry(), method, o)->identity(), o.visible);
     if (!scenarios::makeFamily(o.family)->moving()) {
       cert.scaleAt(scene.alpha, 0.0);
     } else {
@@ -297,24 +297,27 @@ std::size_t applyCertificate(Scene& scene, const std::string& path, const std::s
 }
 
 namespace {
-Scene parseSceneYaml(const std::string& text, const std::string& path);
+Scene parseSceneYaml(const std::string& text, const std::string& path,
+                     std::shared_ptr<const GeneratorRegistry> generators);
 class Map;
 void parseRisk(Map& top, Scene& s);
 void parseClosedLoop(Map& top, Scene& s);
 }  // namespace
 
-Scene parseScene(const std::string& text, const std::string& path) {
+Scene parseScene(const std::string& text, const std::string& path,
+                 std::shared_ptr<const GeneratorRegistry> generators) {
   // Every YAML node access above is checked; this net turns any yaml-cpp error that escapes the
   // checks (found by fuzzing: a key that is itself a list) into a message naming the file.
   try {
-    return parseSceneYaml(text, path);
+    return parseSceneYaml(text, path, std::move(generators));
   } catch (const YAML::Exception& e) {
     throw InvalidInput(path + ": not a valid scene (" + e.what() + ")");
   }
 }
 
 namespace {
-Scene parseSceneYaml(const std::string& text, const std::string& path) {
+Scene parseSceneYaml(const std::string& text, const std::string& path,
+                     std::shared_ptr<const GeneratorRegistry> generators) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -325,6 +328,7 @@ Scene parseSceneYaml(const std::string& text, const std::string& path) {
     throw InvalidInput(path + ": empty scene file");
   Scene s;
   s.path = path;
+  s.generators = std::move(generators);  // before the certificates, which check identities
   Map top(root, "", path,
           {"name", "alpha", "world", "ego", "time", "planner", "episodes", "obstacles", "risk",
            "sensor", "replan", "spaces"});
@@ -592,7 +596,7 @@ void checkObstacleModel(const Scene& s, std::size_t i) {
   const std::string where = s.path + ": obstacles[" + std::to_string(i) + "]";
   GeneratorPtr nn;
   try {
-    nn = sceneGenerator("nn", o);
+    nn = sceneGenerator(s.registry(), "nn", o);
   } catch (const InvalidInput& e) {
     throw InvalidInput(where + ".model: " + e.what());
   }
@@ -640,13 +644,13 @@ void buildSceneObstacles(Scene& s) {
   }
 }
 
-Scene loadScene(const std::string& path) {
+Scene loadScene(const std::string& path, std::shared_ptr<const GeneratorRegistry> generators) {
   std::ifstream f(path, std::ios::binary);
   if (!std::filesystem::is_regular_file(path) || !f)
     throw MissingFile(path + ": scene file not found");
   std::ostringstream text;
   text << f.rdbuf();
-  Scene s = parseScene(text.str(), path);
+  Scene s = parseScene(text.str(), path, std::move(generators));
   buildSceneObstacles(s);
   return s;
 }

@@ -3,6 +3,7 @@
 // Usage: consumer SCENE.yaml
 
 #include <iostream>
+#include <memory>
 
 #include <obspace/experiments/runner.hpp>
 #include <obspace/learned/nn.hpp>
@@ -15,19 +16,21 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    obspace::registerLearnedGenerators();
+    // The program's registry: the classical generators and nn (the installed models).
+    auto registry = std::make_shared<obspace::GeneratorRegistry>();
+    obspace::registerLearnedGenerators(*registry);
+    const obspace::TorchProcess torch(1);
     const auto model = obspace::shippedModelPath("motion", "family");
     obspace::MethodOptions config;
     config.set("family", "motion");
     const auto instance = obspace::scenarios::makeFamily("motion")->instance(3);
     obspace::scenarios::Rng rng(obspace::scenarios::streamSeed("consumer", 1));
     const obspace::Samples visible(instance->sample(100, rng));
-    const obspace::ConvexPolygon space =
-        obspace::makeGenerator("nn", config)->generate(visible, 0.9);
+    const obspace::ConvexPolygon space = registry->make("nn", config)->generate(visible, 0.9);
     std::cout << "consumer: nn model " << model.string() << ", space of " << space.size()
               << " vertices, area " << space.area() << " m^2\n";
 
-    const obspace::planning::Scene scene = obspace::planning::loadScene(argv[1]);
+    const obspace::planning::Scene scene = obspace::planning::loadScene(argv[1], registry);
     obspace::planning::PlanOptions options;
     options.methods = {"nn", "bb"};
     options.repetitions = 1;

@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include <obspace/obstacle_space/parallel.hpp>
+
 namespace obspace {
 
 /// The processes of one run. Every member function is collective (called by all processes in
@@ -73,13 +75,13 @@ std::vector<std::string> gatherWork(const Cluster& cluster,
                                     const std::function<std::string()>& work, bool everyone);
 
 /// Collective: runs fn(j) for the jobs j in [0, jobs) this process owns (group(j) % size() ==
-/// rank(); group is the identity when empty) on up to `threads` threads, and returns the record
+/// rank(); group is the identity when empty) on `workers` (parallelFor), and returns the record
 /// of every job in job order: on every process with `everyone`, else on process 0 only (the
 /// others get an empty vector). A failing job fails the call on every process as gatherWork
 /// says. With sharding.checkpoint set, finished jobs are recorded under `key` (which names the
 /// run and its configuration) and a rerun skips them. sharding.fail_job makes that job throw (a
 /// fault drill).
-std::vector<std::string> runSharded(int jobs, int threads,
+std::vector<std::string> runSharded(int jobs, const Workers& workers,
                                     const std::function<std::string(int)>& fn,
                                     const Sharding& sharding, const std::string& key,
                                     bool everyone = false,

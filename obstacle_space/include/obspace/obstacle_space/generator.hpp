@@ -60,18 +60,21 @@ class Generator {
 
 using GeneratorPtr = std::shared_ptr<const Generator>;
 
-/// Registry of generators by name. The classical ones (bb, ilp, expert, optimal, gauss, tolerance,
-/// hotelling, multi) are present from the start; the learned generator `nn` is added by
-/// obspace::learned's registerLearnedGenerators() (asking for it before gives an error naming that
-/// library), and add() registers more. Each factory parses and validates its method's own options
-/// (an OptionReader: an option the method does not read is an error naming the method).
+/// Registry of generators by name. A new registry holds the classical ones (bb, ilp, expert,
+/// optimal, gauss, tolerance, hotelling, multi); the learned generator `nn` is added by
+/// obspace::learned's registerLearnedGenerators(registry) (asking for it before gives an error
+/// naming that library), and add() registers more. A program owns its registry and passes it down
+/// (Runtime::generators); none is process-wide. Each factory parses and validates its method's own
+/// options (an OptionReader: an option the method does not read is an error naming the method).
 /// Thread-safe.
 class GeneratorRegistry {
  public:
   using Factory = std::function<GeneratorPtr(const MethodOptions&)>;
 
-  /// The process-wide registry.
-  static GeneratorRegistry& instance();
+  /// A registry of the classical generators.
+  GeneratorRegistry();
+  GeneratorRegistry(const GeneratorRegistry&) = delete;
+  GeneratorRegistry& operator=(const GeneratorRegistry&) = delete;
 
   /// Registers a factory and the options it reads; throws InvalidInput if the name is taken.
   void add(std::string name, std::string description, std::vector<OptionSpec> options,
@@ -93,7 +96,6 @@ class GeneratorRegistry {
   std::string description(std::string_view name) const;
 
  private:
-  GeneratorRegistry();
   struct Entry {
     std::string name;
     std::string description;
@@ -103,9 +105,15 @@ class GeneratorRegistry {
   Entry find(std::string_view name) const;
   mutable std::mutex mutex_;
   std::vector<Entry> entries_;
+  /// The FFT plans of the KDE generators this registry makes (kde.hpp), shared by all of them.
+  std::shared_ptr<const FftPlanCache> plans_ = std::make_shared<const FftPlanCache>();
 };
 
-/// Convenience: GeneratorRegistry::instance().make(name, options).
+/// The classical generators, in a registry nothing can change (a program that adds generators
+/// makes its own GeneratorRegistry).
+const GeneratorRegistry& builtinGenerators();
+
+/// Convenience: builtinGenerators().make(name, options), a classical generator.
 GeneratorPtr makeGenerator(std::string_view name, const MethodOptions& options = {});
 
 }  // namespace obspace

@@ -36,7 +36,9 @@ struct BbOptions {
 /// bb: the axis-aligned bounding box of the KDE's alpha highest-density region (paper baseline).
 class BoundingBoxGenerator final : public Generator {
  public:
-  explicit BoundingBoxGenerator(BbOptions options = {});
+  /// FFT plans from `plans` (a registry's, shared by the generators it makes; null: its own).
+  explicit BoundingBoxGenerator(BbOptions options = {},
+                                std::shared_ptr<const FftPlanCache> plans = nullptr);
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "bb"; }
   Identity identity() const override;
@@ -44,6 +46,7 @@ class BoundingBoxGenerator final : public Generator {
 
  private:
   BbOptions options_;
+  std::shared_ptr<const FftPlanCache> plans_;
 };
 
 /// Options of ilp.
@@ -56,7 +59,9 @@ struct IlpOptions {
 /// the smallest result over frameFamily(principal angle, frames) when frames > 1.
 class IlpGenerator final : public Generator {
  public:
-  explicit IlpGenerator(IlpOptions options = {});
+  /// FFT plans from `plans` (a registry's, shared by the generators it makes; null: its own).
+  explicit IlpGenerator(IlpOptions options = {},
+                        std::shared_ptr<const FftPlanCache> plans = nullptr);
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "ilp"; }
   Identity identity() const override;
@@ -64,6 +69,7 @@ class IlpGenerator final : public Generator {
 
  private:
   IlpOptions options_;
+  std::shared_ptr<const FftPlanCache> plans_;
 };
 
 /// One fine-tuned expert parallelogram.
@@ -88,7 +94,9 @@ struct ExpertOptions {
 /// above where the grid allows; see docs/method.md).
 class ExpertGenerator final : public Generator {
  public:
-  explicit ExpertGenerator(ExpertOptions options = {});
+  /// FFT plans from `plans` (a registry's, shared by the generators it makes; null: its own).
+  explicit ExpertGenerator(ExpertOptions options = {},
+                           std::shared_ptr<const FftPlanCache> plans = nullptr);
   /// The smallest tuned parallelogram over frameFamily(principal angle, frames).
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "expert"; }
@@ -103,6 +111,7 @@ class ExpertGenerator final : public Generator {
 
  private:
   ExpertOptions options_;
+  std::shared_ptr<const FftPlanCache> plans_;
 };
 
 /// Options of optimal.
@@ -122,7 +131,9 @@ struct OptimalOptions {
 /// best refine_starts of them (docs/method.md measures its gap to an exhaustive search).
 class OptimalGenerator final : public Generator {
  public:
-  explicit OptimalGenerator(OptimalOptions options = {});
+  /// FFT plans from `plans` (a registry's, shared by the generators it makes; null: its own).
+  explicit OptimalGenerator(OptimalOptions options = {},
+                            std::shared_ptr<const FftPlanCache> plans = nullptr);
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
   std::string_view name() const override { return "optimal"; }
   Identity identity() const override;
@@ -133,6 +144,7 @@ class OptimalGenerator final : public Generator {
 
  private:
   OptimalOptions options_;
+  std::shared_ptr<const FftPlanCache> plans_;
 };
 
 /// gauss: what most planners do today: fit the sample mean and covariance, take the chi-square

@@ -2,6 +2,9 @@
 /// \file
 /// Kernel density estimate of sample positions, binned on a grid laid in a frame, via FFT.
 
+#include <cstddef>
+#include <memory>
+
 #include <obspace/obstacle_space/frame.hpp>
 #include <obspace/obstacle_space/polygon.hpp>
 #include <obspace/obstacle_space/samples.hpp>
@@ -21,6 +24,31 @@ struct KdeOptions {
   double padding = 4.0;          ///< margin beyond the samples, in kernel std devs per axis; >= 3
 };
 
+class KdeGrid;
+
+/// FFTW plans by transform size, made at first use and kept for the cache's lifetime (executing a
+/// kept plan on fresh, equally aligned buffers is thread-safe). Whoever builds KDEs repeatedly
+/// owns one: a GeneratorRegistry shares one with every generator it makes, a generator made
+/// directly makes its own, and the plans are destroyed with the last owner. FFTW's planner is
+/// process-wide and not thread-safe, so making and destroying a plan take one process-wide lock
+/// inside; the plans themselves do not change results (FFTW_ESTIMATE: the same plan for a size).
+/// Thread-safe.
+class FftPlanCache {
+ public:
+  FftPlanCache();
+  ~FftPlanCache();
+  FftPlanCache(const FftPlanCache&) = delete;
+  FftPlanCache& operator=(const FftPlanCache&) = delete;
+  /// Transform sizes planned so far.
+  std::size_t size() const;
+
+  struct Impl;
+
+ private:
+  friend class KdeGrid;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// Throws InvalidInput unless the options are in range.
 void validate(const KdeOptions& options);
 
@@ -36,8 +64,10 @@ Eigen::Matrix2d bandwidthMatrix(const Samples& samples, const KdeOptions& option
 /// a linear, not circular, convolution.
 class KdeGrid {
  public:
-  /// Estimates the density of the samples on a grid in the frame; thread-safe.
-  KdeGrid(const Samples& samples, const Frame& frame, const KdeOptions& options = {});
+  /// Estimates the density of the samples on a grid in the frame, with the FFT plans of `plans`
+  /// (null: plans made for this estimate and destroyed after it); thread-safe.
+  KdeGrid(const Samples& samples, const Frame& frame, const KdeOptions& options = {},
+          const FftPlanCache* plans = nullptr);
 
   /// Cells along u and along v.
   int size() const { return n_; }

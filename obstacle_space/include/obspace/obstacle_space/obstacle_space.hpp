@@ -10,5 +10,6 @@
 #include <obspace/obstacle_space/kde.hpp>
 #include <obspace/obstacle_space/oracle.hpp>
 #include <obspace/obstacle_space/polygon.hpp>
+#include <obspace/obstacle_space/runtime.hpp>
 #include <obspace/obstacle_space/samples.hpp>
 #include <obspace/obstacle_space/space.hpp>

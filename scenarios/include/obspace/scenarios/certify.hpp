@@ -75,6 +75,8 @@ struct CertifyConfig {
   /// Processes the calibration instances spread over (cluster.hpp); every process gets the
   /// certificate, process 0 writes it.
   Sharding sharding{};
+  /// The program's generators and worker-thread start (runtime.hpp; default: the classical ones).
+  Runtime runtime{};
 };
 
 /// A certificate: per lead time and alpha, the scale about the centroid to apply to the spaces of

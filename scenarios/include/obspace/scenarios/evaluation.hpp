@@ -12,6 +12,7 @@
 
 #include <obspace/obstacle_space/cluster.hpp>
 #include <obspace/obstacle_space/generator.hpp>
+#include <obspace/obstacle_space/runtime.hpp>
 #include <obspace/scenarios/family.hpp>
 
 namespace obspace::scenarios {
@@ -25,14 +26,14 @@ struct MethodSpec {
   std::string label() const { return method + ":" + std::to_string(samples); }
 };
 
-/// The generator of a method spec on a family: its options, with the family and protocol offered
-/// as context (nn takes them to pick or check its model).
-GeneratorPtr makeMethod(const MethodSpec& method, const std::string& family,
-                        const std::string& protocol);
+/// The generator of a method spec on a family, made by the registry: its options, with the
+/// family and protocol offered as context (nn takes them to pick or check its model).
+GeneratorPtr makeMethod(const GeneratorRegistry& registry, const MethodSpec& method,
+                        const std::string& family, const std::string& protocol);
 
 /// Parses "bb:100,ilp:2000"; throws InvalidInput on a malformed entry, a count below
-/// Samples::kMinCount or an unknown method.
-std::vector<MethodSpec> parseMethodList(std::string_view list);
+/// Samples::kMinCount or a method the registry does not know.
+std::vector<MethodSpec> parseMethodList(std::string_view list, const GeneratorRegistry& registry);
 
 /// How a certificate's scale is taken from its K calibration scores (docs/certificates.md):
 ///  - conditional (training-conditional, the default): with probability >= 1 - confidence_delta
@@ -66,6 +67,8 @@ struct EvaluationConfig {
   /// Processes the tasks spread over (cluster.hpp; default: this one). Only process 0 gets the
   /// rows: the others return a result without rows.
   Sharding sharding{};
+  /// The program's generators and worker-thread start (runtime.hpp; default: the classical ones).
+  Runtime runtime{};
   /// > 0: compare at equal correctness. Before the evaluation every method gets, per alpha, the
   /// scale about each polygon's centroid that puts this share of calibration tasks above alpha;
   /// calibration tasks come from their own instances ("evaluate/calibration-instance") or, under

@@ -150,10 +150,38 @@ using NnModelPtr = std::shared_ptr<const NnModel>;
 /// with config's validation and calibration settings); returns the new scales.
 std::vector<double> calibrateModel(NnModel& model, const Dataset& data, const TrainConfig& config);
 
+/// LibTorch's process-wide settings, which belong to the program (docs/architecture.md, "What the
+/// app owns"): glibc's allocator tuned for LibTorch's buffers, LibTorch's intra-op thread count
+/// (an OpenMP setting of each thread) and LibTorch's global generator. obspace's libraries never
+/// build one; a program builds one at start and hands it to what needs it (trainModel, and
+/// workerStart into Runtime::worker_start). The only code of the libraries that touches
+/// process state is this class's (torch_process.cpp).
+class TorchProcess {
+ public:
+  /// Tunes glibc's malloc once per process (M_MMAP_MAX 0, M_TRIM_THRESHOLD 512 MiB: 6x faster
+  /// batched inference, 2.6x faster training, docs/performance.md) and sets the calling thread's
+  /// LibTorch thread count to max(1, threads).
+  explicit TorchProcess(int threads);
+  int threads() const { return threads_; }
+  /// Sets the calling thread's LibTorch thread count to threads().
+  void applyToThisThread() const;
+  /// A worker-thread start (Runtime::worker_start) that sets each worker's LibTorch thread count
+  /// to max(1, threads) (nothing else): with it, nn's results do not depend on which worker
+  /// thread runs a job.
+  static std::function<void()> workerStart(int threads);
+  /// Seeds LibTorch's global generator (weight initialisation and dropout in training).
+  void seed(std::uint64_t seed) const;
+
+ private:
+  int threads_;
+};
+
 /// Trains a model on the dataset; calls progress after every validation (and at the end), and
-/// returns the trained, calibrated model. Deterministic for a seed with one LibTorch thread.
-/// Changes no process-wide setting: the caller sets LibTorch's threads (configureTorchRuntime).
+/// returns the trained, calibrated model. Seeds LibTorch's global generator with config.seed
+/// through the program's TorchProcess (whose thread count it trains with); deterministic for a
+/// seed with one LibTorch thread.
 std::shared_ptr<NnModel> trainModel(const Dataset& data, const TrainConfig& config,
+                                    const TorchProcess& torch,
                                     const std::function<void(const TrainProgress&)>& progress = {});
 
 /// A trained network with its calibration and manifest.
@@ -219,6 +247,9 @@ struct NnOptions {
   /// Refuse a space that holds far less of its own input than the model's spaces do on its own
   /// family (FitRecord); off: an expert's override.
   bool fit_check = true;
+  /// Folders a model name is looked for in before the installed ones (modelSearchPath): the
+  /// program's (the CLI passes OBSPACE_MODEL_DIR's).
+  std::vector<std::filesystem::path> model_dirs;
 };
 
 /// Thrown when a model's space does not fit the samples it was made from (the fit check).
@@ -258,35 +289,32 @@ class NnGenerator final : public Generator {
   bool fit_check_ = true;
 };
 
-/// Registers the learned generator `nn` in GeneratorRegistry::instance() (its factory reads
-/// NnOptions: keys model, family, protocol, any_family, fit_check). Idempotent and thread-safe;
-/// the only way `nn` enters the registry.
-void registerLearnedGenerators();
-
-/// Opt-in process tuning for LibTorch, for applications (the library never calls it): sets
-/// LibTorch's intra-op thread count (on this thread now, and on any thread when it next runs nn
-/// inference: LibTorch's OpenMP count is per thread, and results must not depend on which worker
-/// thread runs a task), and on the first call tunes glibc's malloc so LibTorch's
-/// large buffers stay in the heap (M_MMAP_MAX 0, M_TRIM_THRESHOLD 512 MiB: 6x faster batched
-/// inference, 2.6x faster training, docs/performance.md). Both are process-wide settings.
-void configureTorchRuntime(int threads);
+/// Registers the learned generator `nn` in the registry (its factory reads NnOptions: keys model,
+/// family, protocol, any_family, fit_check) with the program's model folders (NnOptions::
+/// model_dirs); the only way `nn` enters a registry. Throws InvalidInput if it has `nn` already.
+void registerLearnedGenerators(GeneratorRegistry& registry,
+                               std::vector<std::filesystem::path> model_dirs = {});
 
 /// File name of a shipped model: <family>_<protocol>.obsnn.
 std::string shippedModelName(const std::string& family, const std::string& protocol);
 
-/// The folders a shipped model is looked for in, in order (docs/learning.md): the environment
-/// variable OBSPACE_MODEL_DIR (if set), <prefix>/share/obspace/models where <prefix> is the folder
-/// above the one holding the loaded obspace code (an installed or relocated copy), the configured
-/// install prefix's share/obspace/models, and the build tree's share/obspace/models.
-std::vector<std::filesystem::path> modelSearchPath();
+/// The folders a model name is looked for in, in order (docs/learning.md): `first` (the program's,
+/// for example the CLI's OBSPACE_MODEL_DIR), then <prefix>/share/obspace/models where <prefix> is
+/// the folder above the one holding the loaded obspace code (an installed or relocated copy, and
+/// the build tree: build/lib or build/bin), then the configured install prefix's
+/// share/obspace/models. Reads no environment variable.
+std::vector<std::filesystem::path> modelSearchPath(
+    const std::vector<std::filesystem::path>& first = {});
 
 /// Finds a model. A name containing a '/' is an explicit path (an error if no file is there); a
 /// bare name is taken as it is when such a file exists in the working folder, else looked for in
-/// each folder of modelSearchPath(). Throws InvalidInput naming every folder looked in when none
-/// has it.
-std::filesystem::path findModel(const std::string& name);
+/// each folder of modelSearchPath(first). Throws MissingFile naming every folder looked in when
+/// none has it.
+std::filesystem::path findModel(const std::string& name,
+                                const std::vector<std::filesystem::path>& first = {});
 
-/// findModel(shippedModelName(family, protocol)).
-std::filesystem::path shippedModelPath(const std::string& family, const std::string& protocol);
+/// findModel(shippedModelName(family, protocol), first).
+std::filesystem::path shippedModelPath(const std::string& family, const std::string& protocol,
+                                       const std::vector<std::filesystem::path>& first = {});
 
 }  // namespace obspace

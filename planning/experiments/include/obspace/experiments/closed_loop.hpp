@@ -125,10 +125,10 @@ struct ClosedLoopSummary {
 };
 
 /// Flies the plan closed loop against every episode (flight e seeded streamSeed("closed/flight",
-/// seed, e)) on `threads` threads; the same result on any thread count.
+/// seed, e)) on `workers`; the same result on any thread count.
 ClosedLoopSummary flyClosedLoops(const ClosedLoopContext& context,
                                  const std::vector<Waypoint>& plan,
                                  const std::vector<std::vector<ObstacleTrack>>& episodes,
-                                 std::uint64_t seed, int threads);
+                                 std::uint64_t seed, const Workers& workers);
 
 }  // namespace obspace::planning

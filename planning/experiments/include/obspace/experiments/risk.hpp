@@ -16,6 +16,7 @@
 #include <obspace/experiments/scene.hpp>
 #include <obspace/experiments/track_certificate.hpp>
 #include <obspace/obstacle_space/generator.hpp>
+#include <obspace/obstacle_space/runtime.hpp>
 
 namespace obspace::planning {
 
@@ -32,6 +33,8 @@ struct TrackCertifyConfig {
   TrackSchedule schedule;  ///< moving families: the scene's slices and the offsets covered
   std::uint64_t seed = 1;  ///< streams "certify/track-*" (never plan's or certify's)
   int threads = 0;         ///< 0: all cores; any count gives the same certificates
+  /// The program's generators and worker-thread start (runtime.hpp; default: the classical ones).
+  Runtime runtime{};
 };
 
 /// One track certificate per method, in config.methods' order. Instance k is

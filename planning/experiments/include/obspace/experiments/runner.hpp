@@ -17,6 +17,7 @@
 #include <obspace/experiments/scene.hpp>
 #include <obspace/obstacle_space/cluster.hpp>
 #include <obspace/obstacle_space/generator.hpp>
+#include <obspace/obstacle_space/parallel.hpp>
 #include <obspace/obstacle_space/samples.hpp>
 
 namespace ompl::geometric {
@@ -43,6 +44,9 @@ struct PlanOptions {
   /// r % processes, with its flights. Only process 0 gets the rows' results and the log (the
   /// others return rows with their spaces and no runs).
   Sharding sharding{};
+  /// Runs first on every worker thread of the spaces and flights (Runtime::worker_start); the
+  /// generators are the scene's (Scene::generators).
+  std::function<void()> worker_start;
   /// Also fly each solved plan once more in the first episode (process 0), recording the ego's
   /// track (MethodResult::flown, for the HTML viewer); the results are unchanged.
   bool flown_tracks = false;
@@ -148,7 +152,7 @@ Scene planningScene(const Scene& scene);
 
 /// Runs the scene: the stages below in order. Throws InvalidInput for an unknown method or a model
 /// that cannot serve, and rethrows the first error of a planning run or flight (with its message).
-/// Uses the registry: call registerLearnedGenerators() first for `nn`.
+/// Makes its generators from the scene's registry (Scene::generators: the program's, with `nn`).
 PlanReport runScene(const Scene& scene, const PlanOptions& options);
 
 // The stages of runScene, each usable (and tested) on its own.
@@ -169,15 +173,16 @@ std::vector<std::vector<PointMatrix>> drawVisible(const std::vector<PlacedObstac
                                                   const std::vector<double>& times,
                                                   std::uint64_t seed);
 
-/// Throws InvalidInput (naming the registered methods) unless every method is registered.
-void requireKnownMethods(const std::vector<std::string>& methods);
+/// Throws InvalidInput (naming the registered methods) unless the registry has every method.
+void requireKnownMethods(const GeneratorRegistry& registry,
+                         const std::vector<std::string>& methods);
 
-/// Builds the generators of the methods once each (per distinct family and model of the
-/// obstacles, sceneGenerator), failing on an unknown method, a bad option or a visible sample
-/// count a generator does not accept (naming the scene file and obstacle) before any work.
+/// Builds the generators of the methods once each from the registry (per distinct family and model
+/// of the obstacles, sceneGenerator), failing on an unknown method, a bad option or a visible
+/// sample count a generator does not accept (naming the scene file and obstacle) before any work.
 class GeneratorSet {
  public:
-  GeneratorSet(const std::vector<std::string>& methods,
+  GeneratorSet(const GeneratorRegistry& registry, const std::vector<std::string>& methods,
                const std::vector<PlacedObstacle>& obstacles, const std::string& scene_path = "",
                const std::map<std::string, MethodOptions>& options = {});
   /// The generator of method m for obstacle i.
@@ -224,7 +229,7 @@ std::optional<std::vector<Waypoint>> planOn(PlanningProblem& problem, const Scen
 
 class ReachableRegion;
 /// Method m's obstacle spaces: row.spaces (per obstacle, per slice) and row.space_area_mean, the
-/// obstacles spread over `threads` worker threads (0: all cores; any count gives the same row).
+/// obstacles spread over `workers` (a thread count of 0: all cores; any count gives the same row).
 /// With a reachable region (reach.hpp), only the slices that can matter to a plan are generated,
 /// the others hold placeholders (row.culled counts them; the mean area is over the generated
 /// ones), and a generated space outside its assumed bound is refused (InvalidInput). With batch,
@@ -233,7 +238,7 @@ class ReachableRegion;
 /// but fewer than the times (drawVisible: it leaves) gets MovingObstacle::until at its last one.
 MethodResult buildSpaces(const std::string& method, const GeneratorSet& generators, std::size_t m,
                          const std::vector<std::vector<PointMatrix>>& visible,
-                         const std::vector<double>& times, double alpha, int threads = 1,
+                         const std::vector<double>& times, double alpha, const Workers& workers = 1,
                          const ReachableRegion* reach = nullptr, bool batch = false);
 
 /// n true realisations of a placed obstacle (Instance::realise, world frame) as tracks sampled
@@ -268,11 +273,11 @@ struct FlightSummary {
 /// A plan is flown as planned when the largest distance between flown and planned position stays
 /// within this share of the separation radius; rows count the others as not flyable.
 inline constexpr double kTrackingLimit = 0.10;
-/// Flies the plan against every episode on `threads` threads (parallelFor: a failing flight fails
-/// the call with its message). Deterministic whatever the thread count.
+/// Flies the plan against every episode on `workers` (parallelFor: a failing flight fails the call
+/// with its message). Deterministic whatever the thread count.
 FlightSummary flyPlan(const std::vector<Waypoint>& plan,
                       const std::vector<std::vector<ObstacleTrack>>& episodes,
-                      const FlightConfig& config, int threads);
+                      const FlightConfig& config, const Workers& workers);
 
 class PlanningProblem;
 struct SpaceTimeContext;

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -137,7 +138,14 @@ struct Scene {
   double start_time = 0.0;
   std::optional<Point2> approach;
   SpacesConfig spaces;  ///< scene key spaces
+  /// The registry every generator of the scene is made by (sceneGenerator): the program's,
+  /// given to parseScene or loadScene; null: builtinGenerators() (no nn).
+  std::shared_ptr<const GeneratorRegistry> generators;
 
+  /// *generators, or builtinGenerators() when none is set.
+  const GeneratorRegistry& registry() const {
+    return generators ? *generators : builtinGenerators();
+  }
   bool closedLoop() const { return sensor.has_value(); }
 
   /// True if some obstacle moves (then planning is in (x, y, t)); false: planar.
@@ -155,10 +163,11 @@ struct Scene {
 /// those up to and including the first at or after it (all of them for an infinite `leaves`).
 std::size_t slicesUntil(const std::vector<double>& times, double leaves);
 
-/// The generator a scene uses for method on obstacle o: the method's options (none by default)
-/// with the obstacle's family and model offered as context (nn reads them; others ignore them).
-GeneratorPtr sceneGenerator(const std::string& method, const SceneObstacle& o,
-                            const MethodOptions& options = {});
+/// The generator a scene uses for method on obstacle o, made by the registry (the scene's,
+/// Scene::registry()): the method's options (none by default) with the obstacle's family and
+/// model offered as context (nn reads them; others ignore them).
+GeneratorPtr sceneGenerator(const GeneratorRegistry& registry, const std::string& method,
+                            const SceneObstacle& o, const MethodOptions& options = {});
 
 /// Lead time [s] of obstacle o's space at scene time t: the instance's own time, time_offset + t
 /// (what a certificate of a moving family must cover).
@@ -206,9 +215,11 @@ std::string leavingMismatch(const Scene& scene);
 std::string cullMismatch(const Scene& scene);
 
 /// Parses and validates a scene's YAML text (`path` names it in messages and anchors relative
-/// model and certificate paths); the obstacles' family instances are not built yet. Throws
+/// model and certificate paths); the obstacles' family instances are not built yet. The scene's
+/// generators come from `generators` (Scene::generators; null: the classical ones). Throws
 /// InvalidInput naming the file and the bad key.
-Scene parseScene(const std::string& text, const std::string& path);
+Scene parseScene(const std::string& text, const std::string& path,
+                 std::shared_ptr<const GeneratorRegistry> generators = nullptr);
 
 /// Builds each obstacle's family instance (a behavior instance fits its GMM), refuses an obstacle
 /// whose central region overlaps the ego's start or goal, and checks an obstacle's own nn model
@@ -218,6 +229,7 @@ Scene parseScene(const std::string& text, const std::string& path);
 void buildSceneObstacles(Scene& scene);
 
 /// Reads and validates a scene file: parseScene + buildSceneObstacles.
-Scene loadScene(const std::string& path);
+Scene loadScene(const std::string& path,
+                std::shared_ptr<const GeneratorRegistry> generators = nullptr);
 
 }  // namespace obspace::planning
