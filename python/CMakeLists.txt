@@ -45,6 +45,6 @@ if(OBSPACE_BUILD_TESTS)
   add_test(NAME python_pytest
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python_pytest PROPERTIES
-    TIMEOUT 600 LABELS python
+    TIMEOUT 600 LABELS "e2e;python;slow"
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;OBSPACE_CLI=$<TARGET_FILE:obspace>;OBSPACE_SOURCE=${PROJECT_SOURCE_DIR}")
 endif()

@@ -10,25 +10,30 @@ include(GoogleTest)
 set(OBSPACE_TEST_SHARDS 0 CACHE STRING
     "Run each test binary as this many CTest tests (gtest shards); 0: one CTest test per case")
 set(OBSPACE_TEST_TIMEOUT 300 CACHE STRING "Time limit of one CTest test case, seconds")
+# LABEL: the binary's label (unit, e2e, mpi); SLOW: its cases that take over 15 s in the release
+# build, labelled slow as well (ctest -LE slow leaves them out; docs/reliability.md lists the
+# labels). The cases exist only once CTest has run the discovery, so their extra label is set by a
+# file CTest includes after the discovered ones (slow_labels.cmake).
+set(OBSPACE_SLOW_LABELS ${CMAKE_CURRENT_BINARY_DIR}/slow_labels.cmake)
+file(WRITE ${OBSPACE_SLOW_LABELS} "# written by tests/CMakeLists.txt\n")
 function(obspace_add_gtest target)
-  cmake_parse_arguments(arg "" "LABEL" "" ${ARGN})
+  cmake_parse_arguments(arg "" "LABEL" "SLOW" ${ARGN})
   if(OBSPACE_TEST_SHARDS GREATER 0)
     math(EXPR last "${OBSPACE_TEST_SHARDS} - 1")
     math(EXPR limit "${OBSPACE_TEST_TIMEOUT} * 6")
     foreach(i RANGE ${last})
       set(name ${target}.shard${i}of${OBSPACE_TEST_SHARDS})
       add_test(NAME ${name} COMMAND ${target})
-      set_tests_properties(${name} PROPERTIES TIMEOUT ${limit} ENVIRONMENT
+      set_tests_properties(${name} PROPERTIES TIMEOUT ${limit} LABELS ${arg_LABEL} ENVIRONMENT
         "GTEST_TOTAL_SHARDS=${OBSPACE_TEST_SHARDS};GTEST_SHARD_INDEX=${i}")
-      if(arg_LABEL)
-        set_tests_properties(${name} PROPERTIES LABELS ${arg_LABEL})
-      endif()
     endforeach()
-  elseif(arg_LABEL)
+  else()
     gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60
                          PROPERTIES TIMEOUT ${OBSPACE_TEST_TIMEOUT} LABELS ${arg_LABEL})
-  else()
-    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${OBSPACE_TEST_TIMEOUT})
+    foreach(case IN LISTS arg_SLOW)
+      file(APPEND ${OBSPACE_SLOW_LABELS}
+           "set_tests_properties([=[${case}]=] PROPERTIES LABELS \"${arg_LABEL};slow\")\n")
+    endforeach()
   endif()
 endfunction()
 
@@ -54,7 +59,8 @@ target_link_libraries(obspace_tests PRIVATE obspace::experiments obspace_test_su
 target_compile_definitions(obspace_tests PRIVATE OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # test_corrupt.cpp re-seals corrupted files with the container's own checksum (an internal header).
 target_include_directories(obspace_tests PRIVATE ${PROJECT_SOURCE_DIR}/obstacle_space/learned/src)
-obspace_add_gtest(obspace_tests)
+obspace_add_gtest(obspace_tests LABEL unit
+                  SLOW ShippedModel.FamilyModelsCertifiedOnFewInstancesKeepCorrectnessOnFreshOnes)
 
 add_executable(obspace_planning_tests test_planning.cpp test_spacetime.cpp test_scene.cpp
                                       test_runner.cpp test_fixed_wing.cpp test_tubes.cpp
@@ -64,7 +70,9 @@ add_executable(obspace_planning_tests test_planning.cpp test_spacetime.cpp test_
 target_link_libraries(obspace_planning_tests PRIVATE obspace::experiments obspace_test_support
                                                      GTest::gtest_main obspace_warnings)
 target_compile_definitions(obspace_planning_tests PRIVATE OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-obspace_add_gtest(obspace_planning_tests)
+obspace_add_gtest(obspace_planning_tests LABEL unit
+                  SLOW Risk.TrackCertificatesHoldOnFreshBehaviorObstacles
+                       Risk.TrackCertificatesHoldOnFreshMotionAndSensorObstacles)
 
 # End-to-end tests of the CLI: run the real binary, check exit codes, stdout and stderr.
 add_executable(obspace_cli_tests test_cli.cpp test_trust.cpp)
@@ -74,7 +82,7 @@ target_compile_definitions(obspace_cli_tests PRIVATE
   OBSPACE_BIN="$<TARGET_FILE:obspace>"
   OBSPACE_VERSION="${PROJECT_VERSION}"
   OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-obspace_add_gtest(obspace_cli_tests)
+obspace_add_gtest(obspace_cli_tests LABEL e2e SLOW Trust.TheCommandLineBehavesAlikeEverywhere)
 
 # The app under mpirun (docs/scale.md): only where the app was built with MPI. Left out of the
 # sanitizer stage (OpenMPI's own allocations are reported as leaks there).
@@ -86,14 +94,16 @@ if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
     OBSPACE_BIN="$<TARGET_FILE:obspace>"
     OBSPACE_MPIEXEC="${MPIEXEC_EXECUTABLE}"
     OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  obspace_add_gtest(obspace_mpi_tests LABEL mpi)
+  obspace_add_gtest(obspace_mpi_tests LABEL mpi
+                    SLOW Mpi.ShardedCommandsWriteTheOutputsOfOneProcessForOneTwoAndThreeRanks
+                         Mpi.DataParallelTrainingMatchesOneRankTraining)
 endif()
 
 # Planner Arena: the OMPL benchmark log goes through /usr/bin/ompl_benchmark_statistics.
 add_test(NAME planner_arena_log
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/planner_arena.sh $<TARGET_FILE:obspace>
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/scene_small.yaml)
-set_tests_properties(planner_arena_log PROPERTIES TIMEOUT 300)
+set_tests_properties(planner_arena_log PROPERTIES TIMEOUT 300 LABELS e2e)
 
 # The plan viewer (obspace plan --html) in headless Chromium through Selenium (Debian's chromium,
 # chromium-driver and python3-selenium, installed by scripts/deps.sh; hence Debian's python3, not
@@ -103,7 +113,7 @@ add_test(NAME html_viewer_chromium
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/html_viewer.py
                  $<TARGET_FILE:obspace> ${PROJECT_SOURCE_DIR}/scenarios/scenes/motion_crossing.yaml
                  ${CMAKE_CURRENT_BINARY_DIR}/html_viewer)
-set_tests_properties(html_viewer_chromium PROPERTIES TIMEOUT 300 LABELS browser)
+set_tests_properties(html_viewer_chromium PROPERTIES TIMEOUT 300 LABELS "e2e;browser")
 
 # The installed package, used from projects of their own (tests/install_consume.sh):
 # (a) collision only: classical generator + collision layer + an OMPL planner; its link line and
@@ -121,13 +131,13 @@ add_test(NAME install_consume_full
 add_test(NAME add_subdirectory_parent
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/subproject.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_consume_collision install_consume_full add_subdirectory_parent
-                     PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+                     PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE LABELS "install;slow")
 
 # obspace::obstacle_space alone: links no LibTorch, and says which library provides `nn`.
 add_executable(obspace_core_tests core/test_core.cpp)
 target_link_libraries(obspace_core_tests PRIVATE obspace::obstacle_space obspace_test_support
                                                  GTest::gtest_main obspace_warnings)
-obspace_add_gtest(obspace_core_tests)
+obspace_add_gtest(obspace_core_tests LABEL unit)
 
 # Every recorded result names the shipped models (or ablation variants) that made it and carries
 # its provenance, and every table and number of README.md and docs/ equals its JSON
@@ -140,4 +150,8 @@ if(OBSPACE_PYTHON3)
   # obstacle_space/learned/src/torch_process.cpp (docs/architecture.md, "What the app owns").
   add_test(NAME library_process_state
            COMMAND ${OBSPACE_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_process_state.py)
+  set_tests_properties(recorded_results library_process_state PROPERTIES LABELS unit)
 endif()
+
+# After every gtest_discover_tests call above, so the discovered cases exist when it runs.
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${OBSPACE_SLOW_LABELS})

@@ -10,6 +10,7 @@
 
 #include <obspace/collision/collision.hpp>
 
+#include "ompl_budget.hpp"
 #include "test_util.hpp"
 
 namespace obspace::planning {
@@ -99,7 +100,7 @@ TEST(Planning, OmplPlansAroundObstacles) {
   ss.setStartAndGoalStates(start, goal);
   ss.setPlanner(std::make_shared<ompl::geometric::RRTConnect>(si));
   ompl::RNG::setSeed(7);
-  ASSERT_TRUE(ss.solve(5.0));
+  ASSERT_TRUE(ss.solve(test::evaluations(200000)));  // a budget of checks, not of seconds
   const auto& path = ss.getSolutionPath();
   ASSERT_GE(path.getStateCount(), 3u);  // it must go around
   for (std::size_t k = 0; k + 1 < path.getStateCount(); ++k) {

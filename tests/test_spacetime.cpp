@@ -14,6 +14,7 @@
 #include <obspace/experiments/flight.hpp>
 #include <obspace/obstacle_space/error.hpp>
 
+#include "ompl_budget.hpp"
 #include "test_util.hpp"
 
 namespace obspace::planning {
@@ -189,7 +190,8 @@ TEST(SpaceTime, OmplPlansAroundAMovingObstacle) {
   const auto field =
       std::make_shared<SpaceTimeField>(std::vector<MovingObstacle>{o}, 0.5, 1.0, 40.0);
   Problem p = setUp(field, 1.0);
-  ASSERT_EQ(p.ss->solve(10.0), ompl::base::PlannerStatus::EXACT_SOLUTION);
+  // a budget of termination checks (about one per iteration), not of seconds
+  ASSERT_EQ(p.ss->solve(test::evaluations(500000)), ompl::base::PlannerStatus::EXACT_SOLUTION);
   auto& path = p.ss->getSolutionPath();
   path.interpolate(400);
   const auto& states = path.getStates();

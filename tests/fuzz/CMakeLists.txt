@@ -25,7 +25,7 @@ function(obspace_fuzz_target name)
     # The seed corpus and 300 seeded mutations: seconds; the long runs are by hand.
     add_test(NAME fuzz_${name}_replay
              COMMAND fuzz_${name} -runs=300 -seed=1 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
-    set_tests_properties(fuzz_${name}_replay PROPERTIES TIMEOUT 300)
+    set_tests_properties(fuzz_${name}_replay PROPERTIES TIMEOUT 300 LABELS fuzz)
   endif()
 endfunction()
 
