@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(obspace VERSION 0.3.0 LANGUAGES CXX
+project(obspace VERSION 0.4.0 LANGUAGES CXX
         DESCRIPTION "Probabilistic obstacle spaces from few samples, for motion planning")
 
 # Settings that belong to the top-level project: a parent project that add_subdirectory()s obspace

@@ -11,6 +11,7 @@ add_executable(obspace
   obspace/cmd_generate.cpp
   obspace/cmd_models.cpp
   obspace/cmd_plan.cpp
+  obspace/cmd_sample.cpp
   obspace/cmd_scene.cpp
   obspace/cmd_sweep.cpp
   obspace/cmd_qualify.cpp

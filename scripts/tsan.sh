@@ -10,14 +10,18 @@ scripts/deps.sh
 if [[ ! -f build-tsan/build.ninja ]]; then
   cmake --preset tsan >build-tsan-configure.log 2>&1 || { cat build-tsan-configure.log >&2; exit 1; }
 fi
-cmake --build --preset tsan --target obspace obspace_tests obspace_planning_tests
+cmake --build --preset tsan --target obspace obspace_core_tests obspace_collision_tests \
+  obspace_learned_tests obspace_scenarios_tests obspace_experiments_tests
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/sanitizers/tsan.supp"
 bin=build-tsan/bin
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 step() { echo "tsan: $*" >&2; "$@" >"$tmp/out" 2>"$tmp/err" || { cat "$tmp/err" >&2; exit 1; }; }
-step "$bin/obspace_planning_tests" --gtest_filter='Concurrency.*:Workers.*'
-step "$bin/obspace_tests" --gtest_filter='Parallel.*:Generators.SameSeedSameOutputAcrossThreads:Evaluation.DeterministicAcrossThreadsAndMethodLists'
+step "$bin/obspace_collision_tests" --gtest_filter='Concurrency.*'
+step "$bin/obspace_experiments_tests" --gtest_filter='Workers.*'
+step "$bin/obspace_core_tests" --gtest_filter='Parallel.*'
+step "$bin/obspace_learned_tests" --gtest_filter='Generators.SameSeedSameOutputAcrossThreads'
+step "$bin/obspace_scenarios_tests" --gtest_filter='Evaluation.DeterministicAcrossThreadsAndMethodLists'
 step "$bin/obspace" evaluate --family sensor --protocol family --instances 4 \
   --methods nn:100,ilp:100,gauss:100,multi:100 --alphas 0.8,0.9 --tasks 8 --truth 4000 \
   --pool 4000 --threads 2 --json "$tmp/eval.json"

@@ -37,42 +37,48 @@ function(obspace_add_gtest target)
   endif()
 endfunction()
 
-add_executable(obspace_tests
-  test_samples.cpp
-  test_polygon.cpp
-  test_kde.cpp
-  test_generators.cpp
-  test_csv.cpp
-  test_parallel.cpp
-  test_scenarios.cpp
-  test_nn.cpp
-  test_models.cpp
-  test_certify.cpp
-  test_space.cpp
-  test_extremes.cpp
-  test_corrupt.cpp
-  test_oracle.cpp
-)
-target_link_libraries(obspace_tests PRIVATE obspace::experiments obspace_test_support
-                                            GTest::gtest_main nlohmann_json::nlohmann_json
-                                            obspace_warnings)
-target_compile_definitions(obspace_tests PRIVATE OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# test_corrupt.cpp re-seals corrupted files with the container's own checksum (an internal header).
-target_include_directories(obspace_tests PRIVATE ${PROJECT_SOURCE_DIR}/obstacle_space/learned/src)
-obspace_add_gtest(obspace_tests LABEL unit
-                  SLOW ShippedModel.FamilyModelsCertifiedOnFewInstancesKeepCorrectnessOnFreshOnes)
+# One test binary per library, linking that library and what it needs, so the linker enforces
+# the layering (docs/architecture.md): a core or collision test process loads no LibTorch.
+function(obspace_test_binary target)
+  cmake_parse_arguments(arg "" "" "SOURCES;LIBS;SLOW" ${ARGN})
+  add_executable(${target} ${arg_SOURCES})
+  target_link_libraries(${target} PRIVATE ${arg_LIBS} obspace_test_support GTest::gtest_main
+                                          obspace_warnings)
+  target_compile_definitions(${target} PRIVATE OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  obspace_add_gtest(${target} LABEL unit SLOW ${arg_SLOW})
+endfunction()
 
-add_executable(obspace_planning_tests test_planning.cpp test_spacetime.cpp test_scene.cpp
-                                      test_runner.cpp test_fixed_wing.cpp test_tubes.cpp
-                                      test_concurrency.cpp test_workers.cpp test_traffic.cpp
-                                      test_neighbours.cpp test_risk.cpp test_closed_loop.cpp
-                                      test_reach.cpp)
-target_link_libraries(obspace_planning_tests PRIVATE obspace::experiments obspace_test_support
-                                                     GTest::gtest_main obspace_warnings)
-target_compile_definitions(obspace_planning_tests PRIVATE OBSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-obspace_add_gtest(obspace_planning_tests LABEL unit
-                  SLOW Risk.TrackCertificatesHoldOnFreshBehaviorObstacles
-                       Risk.TrackCertificatesHoldOnFreshMotionAndSensorObstacles)
+# obspace::obstacle_space: samples, polygons, KDE, spaces, the worker pool (no LibTorch; also the
+# registry's message naming the library that provides nn, core/test_core.cpp).
+obspace_test_binary(obspace_core_tests
+  SOURCES core/test_core.cpp test_samples.cpp test_polygon.cpp test_kde.cpp test_csv.cpp
+          test_parallel.cpp test_space.cpp
+  LIBS obspace::obstacle_space)
+# obspace::collision: checkers, validators, tubes, neighbours, threads (no LibTorch).
+obspace_test_binary(obspace_collision_tests
+  SOURCES test_concurrency.cpp test_neighbours.cpp test_tubes.cpp
+  LIBS obspace::collision)
+# obspace::learned: nn's generator among the others, model files, extremes of every generator.
+obspace_test_binary(obspace_learned_tests
+  SOURCES test_generators.cpp test_extremes.cpp test_corrupt.cpp
+  LIBS obspace::learned nlohmann_json::nlohmann_json)
+# test_corrupt.cpp re-seals corrupted files with the container's own checksum (an internal header).
+target_include_directories(obspace_learned_tests PRIVATE
+                           ${PROJECT_SOURCE_DIR}/obstacle_space/learned/src)
+# obspace::scenarios: families, evaluation, certificates, the oracle, the shipped models' quality
+# (with obspace::learned for nn).
+obspace_test_binary(obspace_scenarios_tests
+  SOURCES test_scenarios.cpp test_certify.cpp test_oracle.cpp test_models.cpp
+  LIBS obspace::scenarios obspace::learned nlohmann_json::nlohmann_json
+  SLOW ShippedModel.FamilyModelsCertifiedOnFewInstancesKeepCorrectnessOnFreshOnes)
+# obspace::experiments: scenes, the runner, flights, risk, the closed loop, datasets and training.
+obspace_test_binary(obspace_experiments_tests
+  SOURCES test_nn.cpp test_planning.cpp test_spacetime.cpp test_scene.cpp test_runner.cpp
+          test_fixed_wing.cpp test_workers.cpp test_traffic.cpp
+          test_risk.cpp test_closed_loop.cpp test_reach.cpp
+  LIBS obspace::experiments
+  SLOW Risk.TrackCertificatesHoldOnFreshBehaviorObstacles
+       Risk.TrackCertificatesHoldOnFreshMotionAndSensorObstacles)
 
 # End-to-end tests of the CLI: run the real binary, check exit codes, stdout and stderr.
 add_executable(obspace_cli_tests test_cli.cpp test_trust.cpp)
@@ -132,12 +138,6 @@ add_test(NAME add_subdirectory_parent
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/subproject.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_consume_collision install_consume_full add_subdirectory_parent
                      PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE LABELS "install;slow")
-
-# obspace::obstacle_space alone: links no LibTorch, and says which library provides `nn`.
-add_executable(obspace_core_tests core/test_core.cpp)
-target_link_libraries(obspace_core_tests PRIVATE obspace::obstacle_space obspace_test_support
-                                                 GTest::gtest_main obspace_warnings)
-obspace_add_gtest(obspace_core_tests LABEL unit)
 
 # Every recorded result names the shipped models (or ablation variants) that made it and carries
 # its provenance, and every table and number of README.md and docs/ equals its JSON

@@ -16,7 +16,7 @@
 #include "scene_runtime.hpp"
 #include "test_util.hpp"
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 // motion_crossing (holonomic or fixed-wing) with a small budget: one run, 3 flights.
@@ -201,4 +201,4 @@ TEST(ClosedLoop, FixedWingFlightsReplanOnTheirPlansAndRepeat) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

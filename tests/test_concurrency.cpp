@@ -20,7 +20,7 @@
 
 #include "test_util.hpp"
 
-namespace obspace::planning {
+namespace obspace::collision {
 namespace {
 
 namespace ob = ompl::base;
@@ -143,4 +143,4 @@ TEST(Concurrency, SpaceTimeCheckersAnswerFourThreadsAsOne) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::collision

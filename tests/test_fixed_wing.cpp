@@ -30,7 +30,7 @@
 
 #include "test_util.hpp"
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 namespace ob = ompl::base;
@@ -569,4 +569,4 @@ TEST(FixedWing, CornerBlendsAreFeasible) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

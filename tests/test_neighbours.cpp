@@ -16,7 +16,7 @@
 #include <obspace/collision/neighbours.hpp>
 #include <obspace/collision/spacetime.hpp>
 
-namespace obspace::planning {
+namespace obspace::collision {
 namespace {
 
 namespace ob = ompl::base;
@@ -188,4 +188,4 @@ TEST(Neighbours, SqrtNearestExactKAnswersAsOmplsDefaultWithExactK) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::collision

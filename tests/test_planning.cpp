@@ -9,11 +9,12 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 
 #include <obspace/collision/collision.hpp>
+#include <obspace/experiments/planners.hpp>
 
 #include "ompl_budget.hpp"
 #include "test_util.hpp"
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 using test::square;
@@ -112,9 +113,9 @@ TEST(Planning, OmplPlansAroundObstacles) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 // checkMotion's last valid state: a straight motion that enters a square at a known fraction.
@@ -149,13 +150,13 @@ TEST(Planning, MotionValidatorFindsTheLastValidFraction) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments
 
 #include <ompl/base/spaces/DubinsStateSpace.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/base/spaces/SO2StateSpace.h>
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 namespace ob = ompl::base;
@@ -209,9 +210,9 @@ TEST(Planning, CheckersProjectSe2DubinsAndCompoundStates) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 double segmentPointDistance(const Point2& a, const Point2& b, const Point2& p) {
@@ -297,13 +298,11 @@ TEST(ObstacleField, GridAnswersAsAScanOverEveryPart) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments
 
 #include <stdexcept>
 
-#include <obspace/experiments/planners.hpp>
-
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 // A 2-D problem whose goal sits inside a box the ego cannot enter, so no run ever succeeds and a
@@ -402,4 +401,4 @@ TEST(QueryFault, TheRunnersPlannersStopOnAFault) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

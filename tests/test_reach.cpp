@@ -21,7 +21,7 @@
 #include "scene_runtime.hpp"
 #include "test_util.hpp"
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 // motion_crossing (holonomic or fixed-wing) with a small budget: two runs, 2 flights each.
@@ -279,4 +279,4 @@ TEST(Reach, BatchedSpacesEqualOneAtATimeSpaces) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

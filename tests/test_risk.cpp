@@ -17,7 +17,7 @@
 #include "scene_runtime.hpp"
 #include "test_util.hpp"
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 ConvexPolygon box(double x, double y, double w, double h) {
@@ -283,9 +283,9 @@ TEST(Risk, AllocationLiftsFarObstaclesAndFeedsTheOnesThatBind) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 std::string riskScene(const std::string& risk) {
@@ -330,9 +330,9 @@ TEST(Risk, SceneKeysAreParsedAndChecked) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 // Uniform levels block the stand-in planner; at the ladder's lowest level it finds a path that
@@ -374,4 +374,4 @@ TEST(Risk, AllocationFallsBackToTheLevelsARelaxedPlanClears) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

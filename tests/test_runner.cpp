@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <type_traits>
 
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
@@ -11,6 +12,7 @@
 
 #include <obspace/collision/collision.hpp>
 #include <obspace/collision/strrtstar.hpp>
+#include <obspace/experiments/dataset.hpp>
 #include <obspace/experiments/problem.hpp>
 #include <obspace/experiments/runner.hpp>
 #include <obspace/obstacle_space/error.hpp>
@@ -18,7 +20,7 @@
 #include "scene_runtime.hpp"
 #include "test_util.hpp"
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 const std::string kSmall = std::string(OBSPACE_SOURCE_DIR) + "/tests/data/scene_small.yaml";
@@ -57,6 +59,17 @@ TEST(Runner, VisibleSamplesAreSeededPerObstacleAndSlice) {
   EXPECT_GT((m1 - m0).norm(), 100.0);
   const Scene still = test::loadScene(kSmall);
   EXPECT_EQ(drawVisible(placeObstacles(still), {0.0, 5.0}, 3)[1].size(), 1u);  // static: one set
+}
+
+// obspace::planning, the namespace before 0.4.0, still names the collision and experiments
+// libraries' declarations, and obspace::scenarios the dataset's (deprecated until 0.5.0).
+TEST(Runner, TheNamespacesBefore040StillName) {
+  static_assert(std::is_same_v<obspace::planning::ObstacleField, collision::ObstacleField>);
+  static_assert(std::is_same_v<obspace::planning::Scene, experiments::Scene>);
+  static_assert(std::is_same_v<obspace::scenarios::DatasetSpec, experiments::DatasetSpec>);
+  const obspace::planning::Scene s = obspace::planning::loadScene(kSmall);
+  EXPECT_EQ(s.obstacles.size(), 2u);
+  EXPECT_EQ(obspace::planning::placeObstacles(s).size(), 2u);
 }
 
 TEST(Runner, GeneratorsAreBuiltOncePerMethodAndSpacesMatchThem) {
@@ -304,4 +317,4 @@ TEST(Runner, FixedWingSceneFliesItsPlans) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

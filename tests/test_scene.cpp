@@ -15,7 +15,7 @@
 
 #include "scene_runtime.hpp"
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 const std::string kValid = R"(name: t
@@ -199,13 +199,13 @@ TEST(Scene, MotionObstacleNeedsPositiveTimeOffset) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments
 
 #include <obspace/collision/spacetime.hpp>
 #include <obspace/experiments/runner.hpp>
 #include <obspace/scenarios/certify.hpp>
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 scenarios::Certificate sceneCertificate(const std::string& family) {
@@ -262,9 +262,9 @@ TEST(Scene, CertificatesScaleTheirMethodsSpaces) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 const std::string kLeaving = R"(name: leaving
@@ -342,4 +342,4 @@ TEST(Scene, LeavesIsRefusedWhereItCannotHold) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -17,7 +17,7 @@
 #include "ompl_budget.hpp"
 #include "test_util.hpp"
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 using test::square;
@@ -309,9 +309,9 @@ TEST(Flight, BodiesOnlyNearTheEgoFlyTheSameFlight) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 // The space-time validator's last valid state: a static square (a prism over all times) entered
@@ -346,9 +346,9 @@ TEST(SpaceTime, MotionValidatorFindsTheLastValidFraction) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 TEST(SpaceTime, MatchPartsJoinsNearestPartsAndSplitsToAll) {
@@ -398,4 +398,4 @@ TEST(Planning, FieldOfPartsIsTheUnionOfItsPrisms) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

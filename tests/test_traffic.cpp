@@ -16,7 +16,7 @@
 
 #include "scene_runtime.hpp"
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 TrafficConfig aircraftOnly() {
@@ -218,4 +218,4 @@ TEST(Traffic, SweepSummaryPoolsScenes) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

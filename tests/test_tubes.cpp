@@ -20,7 +20,7 @@
 
 #include "../planning/collision/src/shapes.hpp"
 
-namespace obspace::planning {
+namespace obspace::collision {
 namespace {
 
 // A random convex polygon of 3 to 9 vertices about c with radius up to size.
@@ -314,4 +314,4 @@ TEST(Tubes, BadTubesAndQueriesAreRefused) {
 }
 
 }  // namespace
-}  // namespace obspace::planning
+}  // namespace obspace::collision

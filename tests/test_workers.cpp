@@ -142,16 +142,17 @@ TEST(Workers, ADatasetWorkerThatThrowsFailsTheBuild) {
 }
 
 TEST(Workers, AFlightWorkerThatThrowsFailsTheBatch) {
-  const std::vector<planning::Waypoint> plan =
-      planning::timeAtSpeed({Point2(0, 0), Point2(10, 0)}, 2.0);
-  planning::ObstacleTrack ok;
+  const std::vector<experiments::Waypoint> plan =
+      experiments::timeAtSpeed({Point2(0, 0), Point2(10, 0)}, 2.0);
+  experiments::ObstacleTrack ok;
   ok.dt = 0.5;
   ok.positions = {Point2(5, 5)};
-  std::vector<std::vector<planning::ObstacleTrack>> episodes(16, {ok});
+  std::vector<std::vector<experiments::ObstacleTrack>> episodes(16, {ok});
   episodes[11][0].positions.clear();  // a track with no positions: refused by its flight
   for (int threads : {1, 2, 4}) {
-    expectThrowsWith([&] { planning::flyPlan(plan, episodes, planning::FlightConfig{}, threads); },
-                     "obstacle track without positions");
+    expectThrowsWith(
+        [&] { experiments::flyPlan(plan, episodes, experiments::FlightConfig{}, threads); },
+        "obstacle track without positions");
   }
 }
 

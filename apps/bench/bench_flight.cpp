@@ -13,7 +13,7 @@
 namespace {
 
 using namespace obspace;
-using namespace obspace::planning;
+using namespace obspace::experiments;
 
 std::vector<ObstacleTrack> airspaceTracks(int standing, int moving) {
   std::mt19937_64 rng(24);

@@ -20,7 +20,7 @@
 namespace {
 
 using namespace obspace;
-using namespace obspace::planning;
+using namespace obspace::collision;
 
 // n rotated rectangles, 5 to 15 m a side, centres uniform in [-0.9 half, 0.9 half]^2, shifted
 // dx east: 20 with half 100 is the 200 m x 200 m world of the 20-obstacle checks, and the growth

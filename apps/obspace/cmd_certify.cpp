@@ -76,12 +76,12 @@ int runCertify(const CertifyArgs& a, const CLI::App& app, const Context& context
     if (!in)
       throw InvalidInput("--lead-times-from: " + path + ": scene file not found");
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const planning::Scene scene = planning::parseScene(text, path, appRuntime().generators);
-    for (const planning::SceneObstacle& o : scene.obstacles) {
+    const experiments::Scene scene = experiments::parseScene(text, path, appRuntime().generators);
+    for (const experiments::SceneObstacle& o : scene.obstacles) {
       if (o.family != config.family)
         continue;
       for (double t : scene.sliceTimes())
-        config.lead_times.push_back(planning::leadTime(o, t));
+        config.lead_times.push_back(experiments::leadTime(o, t));
     }
   }
   std::sort(config.lead_times.begin(), config.lead_times.end());

@@ -15,7 +15,7 @@ namespace obspace::cli {
 namespace {
 
 struct CertifyTrackArgs {
-  planning::TrackCertifyConfig config;
+  experiments::TrackCertifyConfig config;
   std::string methods = "nn", offsets = "0:0", out_dir;
 };
 
@@ -34,21 +34,21 @@ std::pair<double, double> parseOffsets(const std::string& text) {
 }
 
 int runCertifyTrack(const CertifyTrackArgs& a, const CLI::App& app, const Context& context) {
-  planning::TrackCertifyConfig config = a.config;
+  experiments::TrackCertifyConfig config = a.config;
   config.runtime = appRuntime();
   requireFamily(config.family, "--family");
   config.methods = splitList(a.methods, "--methods");
   if (app.count("--offsets") > 0 || config.schedule.slice > 0.0)
     std::tie(config.schedule.offset_lo, config.schedule.offset_hi) = parseOffsets(a.offsets);
   configureTorch(1);
-  std::vector<planning::TrackCertificate> certs =
-      planning::certifyTracks(config, [](const std::string& line) { progressLine(line); });
+  std::vector<experiments::TrackCertificate> certs =
+      experiments::certifyTracks(config, [](const std::string& line) { progressLine(line); });
   std::filesystem::create_directories(a.out_dir);
-  for (planning::TrackCertificate& c : certs) {
+  for (experiments::TrackCertificate& c : certs) {
     c.provenance = provenance(context, {{"seed", config.seed}}, {c.identity}).dump();
     const std::filesystem::path path =
         std::filesystem::path(a.out_dir) / (c.method() + "_" + c.family + ".track.json");
-    planning::saveTrackCertificate(path, c);
+    experiments::saveTrackCertificate(path, c);
     progressLine("certify-track: wrote " + path.string() + ": " + c.guarantee());
   }
   return 0;
@@ -58,7 +58,7 @@ int runCertifyTrack(const CertifyTrackArgs& a, const CLI::App& app, const Contex
 
 Subcommand addCertifyTrack(CLI::App& parent, const Context& context) {
   auto a = std::make_shared<CertifyTrackArgs>();
-  planning::TrackCertifyConfig& c = a->config;
+  experiments::TrackCertifyConfig& c = a->config;
   CLI::App* sub = parent.add_subcommand(
       "certify-track",
       "track certificates for risk budgets: the scale at which a fresh obstacle's true track "

@@ -5,7 +5,6 @@
 #include <vector>
 
 #include <obspace/learned/nn.hpp>
-#include <obspace/scenarios/evaluation.hpp>
 #include <obspace/scenarios/family.hpp>
 
 #include "common.hpp"
@@ -25,23 +24,15 @@ Subcommand addModels(CLI::App& parent, const Context& context) {
             nlohmann::json identities = nlohmann::json::object();
             std::vector<Identity> found;
             int missing = 0;
-            for (const std::string& family : scenarios::familyNames()) {
-              for (const scenarios::Protocol p :
-                   {scenarios::Protocol::kPaper, scenarios::Protocol::kFamily}) {
-                const std::string protocol = scenarios::protocolName(p);
-                const std::string name = shippedModelName(family, protocol);
-                try {
-                  const auto path = shippedModelPath(family, protocol, modelDirs());
-                  shipped[name] = path.string();
-                  NnOptions o;
-                  o.model = path.string();
-                  found.push_back(NnGenerator(o).identity());
-                  identities[name] = identityObject(found.back());
-                } catch (const InvalidInput&) {
-                  shipped[name] = nullptr;
-                  ++missing;
-                }
+            for (const ShippedModel& m : shippedModels(scenarios::familyNames(), modelDirs())) {
+              if (!m.identity) {  // not found, or a file that does not load
+                shipped[m.name] = nullptr;
+                ++missing;
+                continue;
               }
+              shipped[m.name] = m.path.string();
+              found.push_back(*m.identity);
+              identities[m.name] = identityObject(found.back());
             }
             if (*json != "-") {
               std::cout << "model search path, in order:\n";

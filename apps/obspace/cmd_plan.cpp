@@ -23,10 +23,10 @@ namespace obspace::cli {
 namespace {
 
 struct PlanArgs {
-  planning::PlanOptions options;
+  experiments::PlanOptions options;
   GeneratorFlags flags;
   std::string scene, json, markdown, png, html, ompl_log;
-  std::string methods = joinList(planning::PlanOptions{}.methods);
+  std::string methods = joinList(experiments::PlanOptions{}.methods);
   std::vector<std::string> certificates;        ///< --certificate files
   std::vector<std::string> track_certificates;  ///< --track-certificate files
   double risk = 0.0;                            ///< --risk: the scene's budget instead
@@ -37,7 +37,7 @@ struct PlanArgs {
 };
 
 // Open loop against closed loop, per method: flown arrival, losses, replans and their latency.
-std::string closedLoopMarkdown(const planning::PlanReport& r) {
+std::string closedLoopMarkdown(const experiments::PlanReport& r) {
   std::ostringstream s;
   char buf[512];
   s << "\nClosed loop: flown arrival (until within the goal tolerance) and losses per flight; "
@@ -45,10 +45,10 @@ std::string closedLoopMarkdown(const planning::PlanReport& r) {
     << "| method | flown arrival [s] | vs open loop | losses/flights | LOS 95% upper | "
        "replans/flight | adopted/flight | triggered | stuck | replan ms p50 / p99 / max | "
        "coverage |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const planning::MethodResult& m : r.rows) {
+  for (const experiments::MethodResult& m : r.rows) {
     const bool closed = m.method.ends_with("+cl");
-    const planning::MethodResult* open = nullptr;
-    for (const planning::MethodResult& o : r.rows) {
+    const experiments::MethodResult* open = nullptr;
+    for (const experiments::MethodResult& o : r.rows) {
       if (closed && o.method + "+cl" == m.method)
         open = &o;
     }
@@ -75,18 +75,18 @@ std::string closedLoopMarkdown(const planning::PlanReport& r) {
   return s.str();
 }
 
-std::string reportMarkdown(const planning::PlanReport& r, const nlohmann::json& prov) {
+std::string reportMarkdown(const experiments::PlanReport& r, const nlohmann::json& prov) {
   std::ostringstream s;
   char buf[512];
   s << "Scene `" << r.scene.name << "`: alpha = " << r.scene.alpha << ", planner "
-    << r.scene.planner << " (" << planning::budgetText(r.scene) << " per run), "
+    << r.scene.planner << " (" << experiments::budgetText(r.scene) << " per run), "
     << (r.moving ? "space-time" : "planar") << ", "
     << (r.scene.fixedWing() ? "fixed-wing ego (Dubins)" : "holonomic ego") << ".\n\n";
   s << "| method | solved | flown length [m] | vs bb | arrival [s] | vs bb | plan [ms] | "
        "checks/s | not flyable | flights | LOS rate | LOS 95% upper | max tracking [m] | "
        "min dist [m] | space area [m^2] |\n";
   s << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  const planning::MethodResult* bb = nullptr;
+  const experiments::MethodResult* bb = nullptr;
   for (const auto& m : r.rows) {
     if (m.method == "bb" && m.solved > 0)
       bb = &m;
@@ -140,14 +140,14 @@ std::string reportMarkdown(const planning::PlanReport& r, const nlohmann::json& 
       std::snprintf(buf, sizeof buf,
                     "- %s: %d run(s) stopped at the %.0f s safety limit before their iteration "
                     "budget: this row depends on the machine\n",
-                    m.method.c_str(), m.time_limited, planning::kIterationTimeLimit);
+                    m.method.c_str(), m.time_limited, experiments::kIterationTimeLimit);
       reasons += buf;
     }
   }
   if (r.scene.closedLoop())
     s << closedLoopMarkdown(r);
-  if (r.scene.spaces.cull == planning::Cull::reachable) {
-    for (const planning::MethodResult& m : r.rows)
+  if (r.scene.spaces.cull == experiments::Cull::reachable) {
+    for (const experiments::MethodResult& m : r.rows)
       reasons += "- " + m.method + ": " + std::to_string(m.culled) + " of " +
                  std::to_string(m.slices) +
                  " obstacle slices culled by the reachable region (not generated; the mean "
@@ -160,23 +160,23 @@ std::string reportMarkdown(const planning::PlanReport& r, const nlohmann::json& 
 }
 
 int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
-  planning::Scene scene = planning::loadScene(args.scene, appRuntime().generators);
+  experiments::Scene scene = experiments::loadScene(args.scene, appRuntime().generators);
   for (const std::string& cert : args.certificates)
-    planning::applyCertificate(scene, cert);
+    experiments::applyCertificate(scene, cert);
   for (const std::string& cert : args.track_certificates)
-    planning::applyTrackCertificate(scene, planning::loadTrackCertificate(cert));
+    experiments::applyTrackCertificate(scene, experiments::loadTrackCertificate(cert));
   if (args.risk > 0.0)
     scene.risk = args.risk;
   if (args.closed_loop && !scene.closedLoop()) {
-    scene.sensor = planning::SensorConfig{};
-    if (const std::string error = planning::closedLoopMismatch(scene); !error.empty())
+    scene.sensor = experiments::SensorConfig{};
+    if (const std::string error = experiments::closedLoopMismatch(scene); !error.empty())
       throw InvalidInput("--closed-loop: " + error);
   }
   if (!args.planner.empty()) {
-    if (const std::string error = planning::unknownPlannerMessage(args.planner); !error.empty())
+    if (const std::string error = experiments::unknownPlannerMessage(args.planner); !error.empty())
       throw InvalidInput("--planner: " + error);
     scene.planner = args.planner;
-    if (const std::string error = planning::plannerMismatch(scene); !error.empty())
+    if (const std::string error = experiments::plannerMismatch(scene); !error.empty())
       throw InvalidInput("--planner: " + error);
   }
   if (args.iterations > 0 && args.seconds > 0.0)
@@ -190,7 +190,7 @@ int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
   // Spaces are built one at a time: one LibTorch thread, and nn's spaces do not depend on the
   // machine's core count or on how mpirun binds the ranks.
   configureTorch(1);
-  planning::PlanOptions opt = args.options;
+  experiments::PlanOptions opt = args.options;
   opt.methods = splitList(args.methods, "--methods");
   const std::vector<MethodOptions> options = routeOptions(args.flags, opt.methods);
   for (std::size_t k = 0; k < opt.methods.size(); ++k)
@@ -199,16 +199,16 @@ int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
   opt.sharding = shardingOf(app, opt.sharding);
   opt.worker_start = appRuntime().worker_start;
   opt.flown_tracks = !args.html.empty();
-  const planning::PlanReport report = planning::runScene(scene, opt);
+  const experiments::PlanReport report = experiments::runScene(scene, opt);
   if (!writesOutputs())
     return 0;  // rank 0 has every run and writes
   std::vector<Identity> every;
-  const std::vector<Identity> identities = planning::methodIdentities(scene, opt, &every);
+  const std::vector<Identity> identities = experiments::methodIdentities(scene, opt, &every);
   const nlohmann::json prov = provenance(context, {{"seed", opt.seed}}, every);
-  const planning::ReportInputs inputs{opt.methods, args.certificates, args.track_certificates,
-                                      opt.seed};
+  const experiments::ReportInputs inputs{opt.methods, args.certificates, args.track_certificates,
+                                         opt.seed};
   const nlohmann::json json =
-      nlohmann::json::parse(planning::planReportJson(report, inputs, identities, prov.dump()));
+      nlohmann::json::parse(experiments::planReportJson(report, inputs, identities, prov.dump()));
   if (!args.json.empty())
     writeJson(args.json, json);
   const std::string md = reportMarkdown(report, prov);
@@ -229,7 +229,7 @@ int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
 
 Subcommand addPlan(CLI::App& parent, const Context& context) {
   auto a = std::make_shared<PlanArgs>();
-  planning::PlanOptions& o = a->options;
+  experiments::PlanOptions& o = a->options;
   CLI::App* sub = parent.add_subcommand(
       "plan", "plan a scene with every method's obstacle spaces and fly the plans in Box2D");
   sub->add_option("--scene", a->scene, "scene file (YAML, see docs/planning.md)")->required();

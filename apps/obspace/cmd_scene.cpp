@@ -12,7 +12,7 @@
 
 namespace obspace::cli {
 
-void addTrafficOptions(CLI::App& app, planning::TrafficConfig& c) {
+void addTrafficOptions(CLI::App& app, experiments::TrafficConfig& c) {
   app.add_option("--aircraft", c.aircraft, "motion-family obstacles (0-8)")
       ->capture_default_str()
       ->check(CLI::Range(0, 8));
@@ -37,7 +37,7 @@ void addTrafficOptions(CLI::App& app, planning::TrafficConfig& c) {
 
 namespace {
 
-void addAirspaceOptions(CLI::App& app, planning::AirspaceConfig& c) {
+void addAirspaceOptions(CLI::App& app, experiments::AirspaceConfig& c) {
   app.add_option("--obstacles", c.obstacles, "airspace: sensor-family obstacles (1-100000)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
@@ -68,8 +68,8 @@ void addAirspaceOptions(CLI::App& app, planning::AirspaceConfig& c) {
 }
 
 struct SceneArgs {
-  planning::TrafficConfig traffic;
-  planning::AirspaceConfig airspace;
+  experiments::TrafficConfig traffic;
+  experiments::AirspaceConfig airspace;
   bool is_traffic = false, is_airspace = false;
   std::uint64_t number = 1;
   std::string out = "-";
@@ -78,8 +78,8 @@ struct SceneArgs {
 int runScene(const SceneArgs& a) {
   if (a.is_traffic == a.is_airspace)
     throw InvalidInput("scene: say which generator (--traffic or --airspace)");
-  writeText(a.out, a.is_traffic ? planning::makeTrafficScene(a.traffic, a.number).yaml
-                                : planning::makeAirspaceScene(a.airspace, a.number));
+  writeText(a.out, a.is_traffic ? experiments::makeTrafficScene(a.traffic, a.number).yaml
+                                : experiments::makeAirspaceScene(a.airspace, a.number));
   return 0;
 }
 

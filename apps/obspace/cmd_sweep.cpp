@@ -23,7 +23,7 @@ namespace obspace::cli {
 namespace {
 
 struct SweepArgs {
-  planning::TrafficConfig traffic;
+  experiments::TrafficConfig traffic;
   bool is_traffic = false;
   std::string scenes = "1-20";
   std::string methods = "nn,bb";
@@ -35,7 +35,7 @@ struct SweepArgs {
 };
 
 // Every track certificate of the directory, in file-name order.
-std::vector<planning::TrackCertificate> trackCertificates(const std::string& dir) {
+std::vector<experiments::TrackCertificate> trackCertificates(const std::string& dir) {
   std::vector<std::filesystem::path> files;
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec))
@@ -48,9 +48,9 @@ std::vector<planning::TrackCertificate> trackCertificates(const std::string& dir
   std::sort(files.begin(), files.end());
   if (files.empty())
     throw InvalidInput("--track-certificates: " + dir + ": no *.track.json file");
-  std::vector<planning::TrackCertificate> out;
+  std::vector<experiments::TrackCertificate> out;
   for (const auto& f : files)
-    out.push_back(planning::loadTrackCertificate(f));
+    out.push_back(experiments::loadTrackCertificate(f));
   return out;
 }
 
@@ -73,14 +73,14 @@ nlohmann::json orNull(bool have, double v) {
   return have && std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
 
-nlohmann::json trafficJson(const planning::TrafficConfig& c) {
+nlohmann::json trafficJson(const experiments::TrafficConfig& c) {
   return {{"aircraft", c.aircraft}, {"departures", c.departures}, {"fixed_wing", c.fixed_wing},
           {"window_s", c.window},   {"corridor_m", c.corridor},   {"skew_rad", c.skew},
           {"visible", c.visible},   {"iterations", c.iterations}, {"repetitions", c.repetitions},
           {"episodes", c.episodes}};
 }
 
-std::string ratioText(const planning::SweepMethod& m) {
+std::string ratioText(const experiments::SweepMethod& m) {
   if (m.ratio_scenes == 0)
     return "n/a | n/a | n/a";
   char b[160];
@@ -90,9 +90,9 @@ std::string ratioText(const planning::SweepMethod& m) {
 }
 
 std::string sweepMarkdown(const std::vector<std::uint64_t>& numbers,
-                          const std::vector<std::vector<planning::MethodResult>>& rows,
-                          const std::vector<planning::SweepMethod>& summary,
-                          const planning::TrafficConfig& c, const nlohmann::json& prov) {
+                          const std::vector<std::vector<experiments::MethodResult>>& rows,
+                          const std::vector<experiments::SweepMethod>& summary,
+                          const experiments::TrafficConfig& c, const nlohmann::json& prov) {
   std::ostringstream s;
   s << "Traffic sweep, scenes " << numbers.front() << "-" << numbers.back() << ": " << c.aircraft
     << " aircraft, " << c.departures << " departure(s), "
@@ -149,7 +149,7 @@ int runSweep(const SweepArgs& a, const Context& context) {
     throw InvalidInput("sweep: say which scene generator (--traffic)");
   const auto [first, last] = sceneRange(a.scenes);
   configureTorch(1);
-  planning::PlanOptions opt;
+  experiments::PlanOptions opt;
   opt.methods = splitList(a.methods, "--methods");
   opt.seed = a.seed;
   opt.threads = a.threads;
@@ -157,37 +157,37 @@ int runSweep(const SweepArgs& a, const Context& context) {
   opt.progress = [](const std::string& line) { progressLine(line); };
   if ((a.risk > 0.0) != !a.track_dir.empty())
     throw InvalidInput("sweep: --risk and --track-certificates go together");
-  const std::vector<planning::TrackCertificate> tracks =
-      a.track_dir.empty() ? std::vector<planning::TrackCertificate>{}
+  const std::vector<experiments::TrackCertificate> tracks =
+      a.track_dir.empty() ? std::vector<experiments::TrackCertificate>{}
                           : trackCertificates(a.track_dir);
   std::vector<std::uint64_t> numbers;
-  std::vector<std::vector<planning::MethodResult>> rows;
+  std::vector<std::vector<experiments::MethodResult>> rows;
   std::vector<Identity> identities;
   nlohmann::json scenes = nlohmann::json::array();
   for (std::uint64_t k = first; k <= last; ++k) {
     progressLine("sweep: traffic scene " + std::to_string(k) + " (" +
                  std::to_string(k - first + 1) + "/" + std::to_string(last - first + 1) + ")");
-    const planning::TrafficScene traffic = planning::makeTrafficScene(a.traffic, k);
-    planning::Scene scene = planning::parseScene(traffic.yaml, "traffic scene " + std::to_string(k),
-                                                 appRuntime().generators);
+    const experiments::TrafficScene traffic = experiments::makeTrafficScene(a.traffic, k);
+    experiments::Scene scene = experiments::parseScene(
+        traffic.yaml, "traffic scene " + std::to_string(k), appRuntime().generators);
     for (std::size_t i = 0; i < scene.obstacles.size(); ++i)
       scene.obstacles[i].built = traffic.instances.at(i);  // built once, by the generator
-    planning::buildSceneObstacles(scene);
+    experiments::buildSceneObstacles(scene);
     if (a.risk > 0.0) {
       scene.risk = a.risk;
-      for (const planning::TrackCertificate& c : tracks) {
+      for (const experiments::TrackCertificate& c : tracks) {
         const bool has = std::any_of(scene.obstacles.begin(), scene.obstacles.end(),
                                      [&](const auto& o) { return o.family == c.family; });
         if (has && std::count(opt.methods.begin(), opt.methods.end(), c.method()) > 0)
-          planning::applyTrackCertificate(scene, c);
+          experiments::applyTrackCertificate(scene, c);
       }
     }
     for (const std::string& method : opt.methods)
-      for (const planning::SceneObstacle& o : scene.obstacles)
-        identities.push_back(planning::sceneGenerator(scene.registry(), method, o)->identity());
-    planning::PlanReport report = planning::runScene(scene, opt);
+      for (const experiments::SceneObstacle& o : scene.obstacles)
+        identities.push_back(experiments::sceneGenerator(scene.registry(), method, o)->identity());
+    experiments::PlanReport report = experiments::runScene(scene, opt);
     nlohmann::json js = nlohmann::json::array();
-    for (const planning::MethodResult& r : report.rows) {
+    for (const experiments::MethodResult& r : report.rows) {
       nlohmann::json row = {
           {"method", r.method},
           {"runs", r.runs},
@@ -206,13 +206,13 @@ int runSweep(const SweepArgs& a, const Context& context) {
       js.push_back(row);
     }
     scenes.push_back({{"number", k}, {"name", scene.name}, {"rows", js}});
-    for (planning::MethodResult& r : report.rows)
+    for (experiments::MethodResult& r : report.rows)
       r.paths.clear();
     numbers.push_back(k);
     rows.push_back(std::move(report.rows));
   }
-  const std::vector<planning::SweepMethod> summary = planning::summariseSweep(rows, numbers);
-  auto summaryJson = [&](const std::vector<planning::SweepMethod>& summary) {
+  const std::vector<experiments::SweepMethod> summary = experiments::summariseSweep(rows, numbers);
+  auto summaryJson = [&](const std::vector<experiments::SweepMethod>& summary) {
     nlohmann::json sj = nlohmann::json::array();
     for (const auto& m : summary) {
       const bool have = m.ratio_scenes > 0;
@@ -238,8 +238,8 @@ int runSweep(const SweepArgs& a, const Context& context) {
   const nlohmann::json sj = summaryJson(summary);
   // Risk sweeps also compare every row with uniform nn (allocated nn's first target).
   const bool vs_nn = a.risk > 0.0 && std::count(opt.methods.begin(), opt.methods.end(), "nn") > 0;
-  const nlohmann::json sj_nn =
-      vs_nn ? summaryJson(planning::summariseSweep(rows, numbers, "nn")) : nlohmann::json(nullptr);
+  const nlohmann::json sj_nn = vs_nn ? summaryJson(experiments::summariseSweep(rows, numbers, "nn"))
+                                     : nlohmann::json(nullptr);
   if (!writesOutputs())
     return 0;
   const nlohmann::json prov = provenance(context, {{"seed", a.seed}}, identities);

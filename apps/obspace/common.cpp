@@ -375,7 +375,7 @@ void saveModelWithManifest(NnModel& model, const std::string& path, nlohmann::js
 }
 
 void configureProcess() {
-  planning::sendOmplMessagesToStderr(ompl::msg::LOG_WARN);  // warnings and errors only
+  collision::sendOmplMessagesToStderr(ompl::msg::LOG_WARN);  // warnings and errors only
 }
 
 bool unknownSubcommand(const CLI::App& app, int argc, char** argv) {

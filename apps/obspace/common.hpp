@@ -14,9 +14,9 @@
 #include <obspace/learned/nn.hpp>
 #include <obspace/obstacle_space/obstacle_space.hpp>
 
-namespace obspace::planning {
+namespace obspace::experiments {
 struct TrafficConfig;
-}  // namespace obspace::planning
+}  // namespace obspace::experiments
 
 namespace obspace::cli {
 
@@ -132,7 +132,7 @@ Subcommand addScene(CLI::App& parent, const Context& context);
 Subcommand addSweep(CLI::App& parent, const Context& context);
 
 /// The traffic generator's options (obspace scene and sweep), bound to c (cmd_scene.cpp).
-void addTrafficOptions(CLI::App& app, planning::TrafficConfig& c);
+void addTrafficOptions(CLI::App& app, experiments::TrafficConfig& c);
 
 /// Every subcommand's registration function, in the order --help lists them.
 using AddFn = Subcommand (*)(CLI::App&, const Context&);

@@ -67,7 +67,7 @@ struct PixelMap {
   double py(double y) const { return std::round(10.0 * (kMarginPx + (y1 - y) * scale)) / 10.0; }
 };
 
-PixelMap pixelMap(const planning::Scene& s) {
+PixelMap pixelMap(const experiments::Scene& s) {
   const double w = s.x1 - s.x0, h = s.y1 - s.y0;
   const double scale = (kPanelPx - 2.0 * kMarginPx) / std::max(w, h);
   return {s.x0, s.y1, scale, w * scale + 2.0 * kMarginPx, h * scale + 2.0 * kMarginPx};
@@ -92,7 +92,7 @@ std::string spacePath(const std::vector<ObstacleSpace>& spaces, const PixelMap& 
 }
 
 // The time the viewer spans: the last planned or flown arrival (the horizon when none).
-double viewSpan(const planning::PlanReport& r) {
+double viewSpan(const experiments::PlanReport& r) {
   double t = 0.0;
   for (const auto& row : r.rows) {
     for (const auto& plan : row.paths)
@@ -114,13 +114,13 @@ std::vector<double> frameTimes(double span) {
 }
 
 // Positions [px] of every timed path at each frame, flattened x, y per path.
-nlohmann::json positionsAt(const std::vector<std::vector<planning::Waypoint>>& paths,
+nlohmann::json positionsAt(const std::vector<std::vector<experiments::Waypoint>>& paths,
                            const std::vector<double>& times, const PixelMap& map) {
   nlohmann::json frames = nlohmann::json::array();
   for (double t : times) {
     nlohmann::json xy = nlohmann::json::array();
     for (const auto& path : paths) {
-      const Point2 p = planning::planPosition(path, t);
+      const Point2 p = experiments::planPosition(path, t);
       xy.push_back(map.px(p.x()));
       xy.push_back(map.py(p.y()));
     }
@@ -131,12 +131,12 @@ nlohmann::json positionsAt(const std::vector<std::vector<planning::Waypoint>>& p
 
 // A closed-loop row's recorded flight at each frame: the spaces of the latest tick (regenerated
 // then), the rest of the plan in force, and the latest tick's observations.
-void closedLoopFrames(const planning::PlanReport& r, const planning::MethodResult& row,
+void closedLoopFrames(const experiments::PlanReport& r, const experiments::MethodResult& row,
                       const std::vector<double>& times, const PixelMap& map, nlohmann::json& out) {
-  const planning::Scene& s = r.scene;
+  const experiments::Scene& s = r.scene;
   const std::string open_method = row.method.substr(0, row.method.size() - 3);
-  std::vector<planning::Waypoint> plan;  // the open-loop plan the flight started from
-  for (const planning::MethodResult& o : r.rows) {
+  std::vector<experiments::Waypoint> plan;  // the open-loop plan the flight started from
+  for (const experiments::MethodResult& o : r.rows) {
     if (o.method == open_method && !o.paths.empty())
       plan = o.paths.front();
   }
@@ -145,22 +145,22 @@ void closedLoopFrames(const planning::PlanReport& r, const planning::MethodResul
   std::size_t k = 0, with_spaces = 0;
   for (const double t : times) {
     for (; k < row.closed_record.size() && row.closed_record[k].t <= t + 1e-9; ++k) {
-      const planning::ClosedLoopTick& tick = row.closed_record[k];
+      const experiments::ClosedLoopTick& tick = row.closed_record[k];
       if (!tick.spaces.empty())
         with_spaces = k + 1;
       if (!tick.adopted.empty())
         plan = tick.adopted;
     }
-    const planning::ClosedLoopTick* last = k > 0 ? &row.closed_record[k - 1] : nullptr;
+    const experiments::ClosedLoopTick* last = k > 0 ? &row.closed_record[k - 1] : nullptr;
     if (with_spaces > 0) {
-      const planning::ClosedLoopTick& tick = row.closed_record[with_spaces - 1];
+      const experiments::ClosedLoopTick& tick = row.closed_record[with_spaces - 1];
       const double local = std::clamp(t - tick.t, 0.0, s.horizon - tick.t);
       std::vector<ObstacleSpace> now;
-      for (const planning::MovingObstacle& o : tick.spaces)
-        now.push_back(planning::crossSectionAt(o, local));
+      for (const experiments::MovingObstacle& o : tick.spaces)
+        now.push_back(experiments::crossSectionAt(o, local));
       spaces.push_back(spacePath(now, map));
       std::vector<ObstacleSpace> ahead;  // the predicted slices still to come
-      for (const planning::MovingObstacle& o : tick.spaces) {
+      for (const experiments::MovingObstacle& o : tick.spaces) {
         for (std::size_t j = 0; j < o.times.size(); ++j) {
           if (o.times[j] > local && o.spaces.size() > 1)
             ahead.push_back(o.spaces[j]);
@@ -174,7 +174,7 @@ void closedLoopFrames(const planning::PlanReport& r, const planning::MethodResul
     std::string points;
     if (!plan.empty() && t < plan.back().t) {
       const std::size_t stride = std::max<std::size_t>(1, plan.size() / 200);
-      const Point2 here = planning::planPosition(plan, t);
+      const Point2 here = experiments::planPosition(plan, t);
       points += px1(map.px(here.x())) + "," + px1(map.py(here.y())) + " ";
       for (std::size_t w = 0; w < plan.size(); w += stride) {
         if (plan[w].t > t)
@@ -199,14 +199,14 @@ void closedLoopFrames(const planning::PlanReport& r, const planning::MethodResul
 }
 
 // The viewer's data: frame times, true obstacle positions and each method's spaces and egos.
-nlohmann::json viewerData(const planning::PlanReport& r, const std::vector<double>& times,
+nlohmann::json viewerData(const experiments::PlanReport& r, const std::vector<double>& times,
                           const PixelMap& map) {
-  const planning::Scene& s = r.scene;
+  const experiments::Scene& s = r.scene;
   nlohmann::json truth = nlohmann::json::array();
   for (double t : times) {
     nlohmann::json xy = nlohmann::json::array();
     for (const auto& episode : r.example_tracks) {
-      for (const planning::ObstacleTrack& tr : episode) {
+      for (const experiments::ObstacleTrack& tr : episode) {
         if (t > tr.until)
           continue;  // it left
         const Point2 p = tr.at(t);
@@ -217,10 +217,10 @@ nlohmann::json viewerData(const planning::PlanReport& r, const std::vector<doubl
     truth.push_back(std::move(xy));
   }
   nlohmann::json methods = nlohmann::json::array();
-  for (const planning::MethodResult& row : r.rows) {
+  for (const experiments::MethodResult& row : r.rows) {
     nlohmann::json spaces = nullptr;  // static scenes: drawn once in the SVG
     if (r.moving && row.closed_record.empty() && !row.spaces.empty()) {
-      const planning::SpaceTimeField field(row.spaces, s.separation, s.speed, s.horizon);
+      const experiments::SpaceTimeField field(row.spaces, s.separation, s.speed, s.horizon);
       spaces = nlohmann::json::array();
       for (double t : times)
         spaces.push_back(spacePath(field.crossSections(std::min(t, s.horizon)), map));
@@ -239,20 +239,20 @@ nlohmann::json viewerData(const planning::PlanReport& r, const std::vector<doubl
 }
 
 // A timed path as kPathSegments lines coloured by time (span: the colour key's end).
-void timedPathSvg(std::ostringstream& o, const std::vector<planning::Waypoint>& path,
+void timedPathSvg(std::ostringstream& o, const std::vector<experiments::Waypoint>& path,
                   const PixelMap& map, double span) {
   const double t0 = path.front().t, t1 = path.back().t;
   for (int k = 0; k < kPathSegments; ++k) {
     const double a = t0 + (t1 - t0) * k / kPathSegments,
                  b = t0 + (t1 - t0) * (k + 1) / kPathSegments;
-    const Point2 p = planning::planPosition(path, a), q = planning::planPosition(path, b);
+    const Point2 p = experiments::planPosition(path, a), q = experiments::planPosition(path, b);
     o << "<line x1=\"" << map.px(p.x()) << "\" y1=\"" << map.py(p.y()) << "\" x2=\""
       << map.px(q.x()) << "\" y2=\"" << map.py(q.y()) << "\" stroke=\""
       << hex(timeColour(span > 0.0 ? b / span : 0.0)) << "\"/>";
   }
 }
 
-void polylineSvg(std::ostringstream& o, const std::vector<planning::Waypoint>& track,
+void polylineSvg(std::ostringstream& o, const std::vector<experiments::Waypoint>& track,
                  const PixelMap& map) {
   o << "<polyline points=\"";
   const std::size_t stride = std::max<std::size_t>(1, track.size() / 400);
@@ -261,7 +261,7 @@ void polylineSvg(std::ostringstream& o, const std::vector<planning::Waypoint>& t
   o << map.px(track.back().p.x()) << "," << map.py(track.back().p.y()) << "\"/>";
 }
 
-std::string panelCaption(const planning::MethodResult& row) {
+std::string panelCaption(const experiments::MethodResult& row) {
   char buf[256];
   if (row.solved == 0) {
     std::snprintf(buf, sizeof buf, "%s: solved 0/%d%s%s", row.method.c_str(), row.runs,
@@ -276,10 +276,10 @@ std::string panelCaption(const planning::MethodResult& row) {
 }
 
 // One method's panel: the static layers in SVG; the script fills the dynamic ones.
-void panelSvg(std::ostringstream& o, const planning::PlanReport& r, std::size_t m,
+void panelSvg(std::ostringstream& o, const experiments::PlanReport& r, std::size_t m,
               const PixelMap& map, double span) {
-  const planning::Scene& s = r.scene;
-  const planning::MethodResult& row = r.rows[m];
+  const experiments::Scene& s = r.scene;
+  const experiments::MethodResult& row = r.rows[m];
   const std::string c = hex(methodColour(m));
   o << "<figure class=\"panel\"><figcaption style=\"color:" << c << "\">"
     << escaped(panelCaption(row)) << "</figcaption>\n<svg class=\"scene\" data-method=\"" << m
@@ -293,7 +293,7 @@ void panelSvg(std::ostringstream& o, const planning::PlanReport& r, std::size_t 
     << " fill=\"#f7f7f7\" stroke=\"#999\"/><g clip-path=\"url(#world" << m << ")\">";
   const std::string spaces = r.moving ? std::string() : [&] {
     std::vector<ObstacleSpace> all;
-    for (const planning::MovingObstacle& mo : row.spaces)
+    for (const experiments::MovingObstacle& mo : row.spaces)
       all.insert(all.end(), mo.spaces.begin(), mo.spaces.end());
     return spacePath(all, map);
   }();
@@ -398,9 +398,9 @@ constexpr const char* kScript = R"JS(
 
 }  // namespace
 
-void writePlanHtml(const std::string& path, const planning::PlanReport& report,
+void writePlanHtml(const std::string& path, const experiments::PlanReport& report,
                    const std::string& footer) {
-  const planning::Scene& s = report.scene;
+  const experiments::Scene& s = report.scene;
   const PixelMap map = pixelMap(s);
   const double span = viewSpan(report);
   const std::vector<double> times = frameTimes(span);
@@ -408,7 +408,7 @@ void writePlanHtml(const std::string& path, const planning::PlanReport& report,
   char head[512];
   std::snprintf(head, sizeof head, "alpha %.2f, %s, %s %s, %s ego; %zu example flights", s.alpha,
                 report.moving ? "space-time" : "planar", s.planner.c_str(),
-                planning::budgetText(s).c_str(), s.fixedWing() ? "fixed-wing" : "holonomic",
+                experiments::budgetText(s).c_str(), s.fixedWing() ? "fixed-wing" : "holonomic",
                 report.example_tracks.size());
   o << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>obspace plan: "
     << escaped(s.name) << "</title>\n<style>\n"

@@ -16,7 +16,7 @@ namespace obspace::cli {
 /// example flights (dots). The page opens at the time in its URL's fragment (#t=12.5, seconds)
 /// and exposes window.obspaceViewer {times, show(frame), frame()} for scripts. footer: one line
 /// at the bottom (provenance). Throws InvalidInput if the file cannot be written.
-void writePlanHtml(const std::string& path, const planning::PlanReport& report,
+void writePlanHtml(const std::string& path, const experiments::PlanReport& report,
                    const std::string& footer = "");
 
 }  // namespace obspace::cli

@@ -316,7 +316,7 @@ struct PanelView {
 
 // The scene's world box, light grey with its outline, as the clip region (inside a cairo_save).
 template <class ViewT>
-void worldBox(cairo_t* cr, const ViewT& v, const planning::Scene& s) {
+void worldBox(cairo_t* cr, const ViewT& v, const experiments::Scene& s) {
   cairo_rectangle(cr, v.px(s.x0), v.py(s.y1), (s.x1 - s.x0) * v.scale, (s.y1 - s.y0) * v.scale);
   cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
   cairo_fill_preserve(cr);
@@ -342,7 +342,7 @@ constexpr std::size_t kDenseObstacles = 300;
 
 // Per obstacle of the row: whether any of its spaces comes within `reach` [m] of one of the row's
 // planned paths (by its bounding box's distance to the path's segments).
-std::vector<bool> nearPaths(const planning::MethodResult& row, double reach) {
+std::vector<bool> nearPaths(const experiments::MethodResult& row, double reach) {
   std::vector<bool> near(row.spaces.size(), false);
   for (std::size_t i = 0; i < row.spaces.size(); ++i) {
     for (const ObstacleSpace& space : row.spaces[i].spaces) {
@@ -367,32 +367,32 @@ std::vector<bool> nearPaths(const planning::MethodResult& row, double reach) {
   return near;
 }
 
-bool dense(const planning::Scene& s) {
+bool dense(const experiments::Scene& s) {
   return s.obstacles.size() > kDenseObstacles;
 }
 
 // Per obstacle of the row: whether its spaces and true tracks are drawn in full (a dense scene:
 // those within 5% of the world's side of a planned path, nearPaths; else every one).
-std::vector<bool> drawnInFull(const planning::Scene& s, const planning::MethodResult& row) {
+std::vector<bool> drawnInFull(const experiments::Scene& s, const experiments::MethodResult& row) {
   if (!dense(s))
     return std::vector<bool>(row.spaces.size(), true);
   return nearPaths(row, 0.05 * std::max(s.x1 - s.x0, s.y1 - s.y0));
 }
 
-void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
-  const planning::Scene& s = r.scene;
+void renderPlan(cairo_t* cr, const experiments::PlanReport& r, int cols) {
+  const experiments::Scene& s = r.scene;
   char head[512];
   std::snprintf(head, sizeof head,
                 "%s: alpha %.2f, %s, %s %s; grey: true obstacle tracks of %zu flights%s",
                 s.name.c_str(), s.alpha, r.moving ? "space-time" : "planar", s.planner.c_str(),
-                planning::budgetText(s).c_str(), r.example_tracks.size(),
+                experiments::budgetText(s).c_str(), r.example_tracks.size(),
                 dense(s) ? " near a path; faded: far from every path" : "");
   titlePage(cr, head);
   const double w = s.x1 - s.x0, h = s.y1 - s.y0;
   const double scale =
       std::min((kPanelW - 2.0 * kPanelMargin) / w, (kPanelH - 2.0 * kPanelMargin) / h);
   for (std::size_t m = 0; m < r.rows.size(); ++m) {
-    const planning::MethodResult& row = r.rows[m];
+    const experiments::MethodResult& row = r.rows[m];
     const Colour c = methodColour(m);
     PanelView v{static_cast<double>((m % cols) * kPanelW),
                 static_cast<double>(kHeader + (m / cols) * kPanelH), s.x0, s.y0, scale};
@@ -407,7 +407,7 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
     cairo_set_line_width(cr, 0.8);
     for (const auto& episode : r.example_tracks) {
       for (std::size_t i = 0; i < episode.size(); ++i) {
-        const planning::ObstacleTrack& tr = episode[i];
+        const experiments::ObstacleTrack& tr = episode[i];
         if (i < near.size() && !near[i])
           continue;
         if (tr.positions.size() == 1) {
@@ -425,7 +425,7 @@ void renderPlan(cairo_t* cr, const planning::PlanReport& r, int cols) {
     // Obstacle spaces: every slice, later slices darker; in a dense scene those far from the
     // paths only as a light fill.
     for (std::size_t i = 0; i < row.spaces.size(); ++i) {
-      const planning::MovingObstacle& o = row.spaces[i];
+      const experiments::MovingObstacle& o = row.spaces[i];
       const std::size_t n = o.spaces.size();
       const std::size_t stride = std::max<std::size_t>(1, (n + 7) / 8);  // at most 8 slices drawn
       for (std::size_t k = 0; k < n; k += stride) {
@@ -498,7 +498,7 @@ struct SmallView {
 };
 
 // The last time any plan of the report arrives (the horizon when none was solved).
-double lastArrival(const planning::PlanReport& r) {
+double lastArrival(const experiments::PlanReport& r) {
   double t = 0.0;
   for (const auto& row : r.rows) {
     for (const auto& plan : row.paths)
@@ -509,9 +509,9 @@ double lastArrival(const planning::PlanReport& r) {
 
 // The snapshot times: kSnapshots evenly over (0, span); with obstacles that leave, the first half
 // of them evenly over (0, the last leaving], so the pictures show them.
-std::vector<double> snapshotTimes(const planning::Scene& s, double span) {
+std::vector<double> snapshotTimes(const experiments::Scene& s, double span) {
   double last = 0.0;
-  for (const planning::SceneObstacle& o : s.obstacles)
+  for (const experiments::SceneObstacle& o : s.obstacles)
     last = o.leavesEarly() ? std::max(last, o.leaves) : last;
   std::vector<double> out;
   const int early = last > 0.0 && last < span ? kSnapshots / 2 : 0;
@@ -527,15 +527,15 @@ std::vector<double> snapshotTimes(const planning::Scene& s, double span) {
 // the ego's disc at t.
 // In a dense scene (near: drawnInFull), the spaces and true positions of obstacles far from every
 // path are a light fill only.
-void drawSnapshot(cairo_t* cr, const SmallView& v, const planning::PlanReport& r,
-                  const planning::MethodResult& row, const std::vector<bool>& near, const Colour& c,
-                  double t, double span) {
-  const planning::Scene& s = r.scene;
+void drawSnapshot(cairo_t* cr, const SmallView& v, const experiments::PlanReport& r,
+                  const experiments::MethodResult& row, const std::vector<bool>& near,
+                  const Colour& c, double t, double span) {
+  const experiments::Scene& s = r.scene;
   for (std::size_t i = 0; i < row.spaces.size(); ++i) {
-    const planning::MovingObstacle& o = row.spaces[i];
+    const experiments::MovingObstacle& o = row.spaces[i];
     if (!o.presentAt(t))
       continue;  // it left
-    const ObstacleSpace now = planning::crossSectionAt(o, t);
+    const ObstacleSpace now = experiments::crossSectionAt(o, t);
     for (const ConvexPolygon& part : now.parts()) {
       if (!near[i]) {
         fadedPart(cr, v, part);
@@ -552,7 +552,7 @@ void drawSnapshot(cairo_t* cr, const SmallView& v, const planning::PlanReport& r
   cairo_set_source_rgba(cr, 0.1, 0.1, 0.1, 0.6);
   for (const auto& episode : r.example_tracks) {
     for (std::size_t i = 0; i < episode.size(); ++i) {
-      const planning::ObstacleTrack& tr = episode[i];
+      const experiments::ObstacleTrack& tr = episode[i];
       if (t > tr.until || (i < near.size() && !near[i]))
         continue;  // it left, or far from every path in a dense scene
       const Point2 p = tr.at(t);
@@ -567,12 +567,12 @@ void drawSnapshot(cairo_t* cr, const SmallView& v, const planning::PlanReport& r
       const Colour tc = timeColour(t1 / span);
       cairo_set_source_rgb(cr, tc.r, tc.g, tc.b);
       cairo_set_line_width(cr, 2.0);
-      const Point2 a = planning::planPosition(plan, t0), b = planning::planPosition(plan, t1);
+      const Point2 a = experiments::planPosition(plan, t0), b = experiments::planPosition(plan, t1);
       cairo_move_to(cr, v.px(a.x()), v.py(a.y()));
       cairo_line_to(cr, v.px(b.x()), v.py(b.y()));
       cairo_stroke(cr);
     }
-    const Point2 e = planning::planPosition(plan, t);
+    const Point2 e = experiments::planPosition(plan, t);
     const Colour tc = timeColour(t / span);
     cairo_arc(cr, v.px(e.x()), v.py(e.y()), std::max(2.5, s.separation * v.scale), 0,
               2 * std::numbers::pi);
@@ -604,17 +604,17 @@ void timeLegend(cairo_t* cr, double x, double y, double span) {
   cairo_show_text(cr, label);
 }
 
-void renderPlanInTime(cairo_t* cr, const planning::PlanReport& r) {
-  const planning::Scene& s = r.scene;
+void renderPlanInTime(cairo_t* cr, const experiments::PlanReport& r) {
+  const experiments::Scene& s = r.scene;
   char head[512];
   std::snprintf(head, sizeof head,
                 "%s: alpha %.2f, space-time, %s %s; spaces, planned ego (disc) and true obstacle "
                 "positions (%zu flights, dots) at each time",
-                s.name.c_str(), s.alpha, s.planner.c_str(), planning::budgetText(s).c_str(),
+                s.name.c_str(), s.alpha, s.planner.c_str(), experiments::budgetText(s).c_str(),
                 r.example_tracks.size());
   titlePage(cr, head);
   std::string notes;  // a second line: what the panels leave out
-  if (s.spaces.cull == planning::Cull::reachable)
+  if (s.spaces.cull == experiments::Cull::reachable)
     notes += "culled: no space where no plan can come near";
   if (dense(s))
     notes += std::string(notes.empty() ? "" : "; ") +
@@ -631,7 +631,7 @@ void renderPlanInTime(cairo_t* cr, const planning::PlanReport& r) {
   const double scale =
       std::min((kSmall - 2.0 * kSmallMargin) / w, (kSmall - 2.0 * kSmallMargin) / h);
   for (std::size_t m = 0; m < r.rows.size(); ++m) {
-    const planning::MethodResult& row = r.rows[m];
+    const experiments::MethodResult& row = r.rows[m];
     const Colour c = methodColour(m);
     const std::vector<bool> near = drawnInFull(s, row);
     const double oy = kHeader + 24 + m * kSmall;
@@ -666,7 +666,7 @@ void renderPlanInTime(cairo_t* cr, const planning::PlanReport& r) {
 
 }  // namespace
 
-void drawPlanPicture(const std::string& path, const planning::PlanReport& report,
+void drawPlanPicture(const std::string& path, const experiments::PlanReport& report,
                      const std::string& footer) {
   const int n = std::max<int>(1, static_cast<int>(report.rows.size()));
   if (report.moving) {  // small multiples in time

@@ -30,7 +30,7 @@ void drawPicture(const std::string& path, const Picture& picture);
 /// spaces at that time, the planned ego's disc and trace coloured by time (legend), and the true
 /// obstacle positions of the example flights at that time. footer: one line at the bottom
 /// (provenance).
-void drawPlanPicture(const std::string& path, const planning::PlanReport& report,
+void drawPlanPicture(const std::string& path, const experiments::PlanReport& report,
                      const std::string& footer = "");
 
 }  // namespace obspace::cli

@@ -319,18 +319,6 @@ ConvexPolygon HotellingGenerator::generate(const Samples& samples, double alpha)
   return ellipseRectangle(samples, r2);
 }
 
-double gauge(const ConvexPolygon& polygon, const Point2& p) {
-  const Point2 c = polygon.centroid();
-  const std::vector<Point2>& v = polygon.vertices();
-  double g = 0.0;
-  for (std::size_t k = 0; k < v.size(); ++k) {
-    const Point2 a = v[k], b = v[(k + 1) % v.size()];
-    const Point2 normal(b.y() - a.y(), a.x() - b.x());  // outward for counter-clockwise vertices
-    g = std::max(g, normal.dot(p - c) / normal.dot(a - c));
-  }
-  return g;
-}
-
 int toleranceRank(int m, double alpha, double delta) {
   requireAlpha(alpha);
   if (!(delta > 0.0 && delta < 1.0))

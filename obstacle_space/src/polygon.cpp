@@ -215,4 +215,16 @@ ConvexPolygon ConvexPolygon::scaled(double s) const {
   return transformed(s * Eigen::Matrix2d::Identity(), (1.0 - s) * c);
 }
 
+double gauge(const ConvexPolygon& polygon, const Point2& p) {
+  const Point2 c = polygon.centroid();
+  const std::vector<Point2>& v = polygon.vertices();
+  double g = 0.0;
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const Point2 a = v[k], b = v[(k + 1) % v.size()];
+    const Point2 normal(b.y() - a.y(), a.x() - b.x());  // outward for counter-clockwise vertices
+    g = std::max(g, normal.dot(p - c) / normal.dot(a - c));
+  }
+  return g;
+}
+
 }  // namespace obspace

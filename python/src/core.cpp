@@ -310,7 +310,7 @@ void bindCertificate(py::module_& m) {
 }
 
 void bindField(py::module_& m) {
-  using planning::ObstacleField;
+  using collision::ObstacleField;
   py::class_<ObstacleField>(m, "Field",
                             "Static obstacle spaces with the ego's separation radius, checked\n"
                             "exactly in the plane (the collision layer the planners use).")
@@ -405,7 +405,7 @@ void bindBenchmarks(py::module_& m) {
       "Median C++ time [ns] of one generateSpace call (benchmark helper).");
   m.def(
       "_cxx_field_ns",
-      [](const planning::ObstacleField& f, const Array& a, const Array& b, int reps) {
+      [](const collision::ObstacleField& f, const Array& a, const Array& b, int reps) {
         const PointMatrix pa = toPoints(a, "a"), pb = toPoints(b, "b");
         py::gil_scoped_release release;
         bool sink = false;

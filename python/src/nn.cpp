@@ -55,22 +55,15 @@ PYBIND11_MODULE(_nn, m) {
     for (const auto& dir : modelSearchPath(modelDirs()))
       search.append(dir.string());
     py::dict shipped, identities;
-    for (const std::string& family : scenarios::familyNames())
-      for (const scenarios::Protocol p :
-           {scenarios::Protocol::kPaper, scenarios::Protocol::kFamily}) {
-        const std::string protocol = scenarios::protocolName(p);
-        const std::string name = shippedModelName(family, protocol);
-        try {
-          const auto path = shippedModelPath(family, protocol, modelDirs());
-          NnOptions o;
-          o.model = path.string();
-          shipped[py::str(name)] = path.string();
-          identities[py::str(name)] =
-              json.attr("loads")(scenarios::identityJson(NnGenerator(o).identity()));
-        } catch (const MissingFile&) {
-          shipped[py::str(name)] = py::none();
-        }
-      }
+    for (const ShippedModel& model : shippedModels(scenarios::familyNames(), modelDirs())) {
+      if (!model.error.empty())
+        throw InvalidInput(model.error);  // a shipped model that does not load is an error here
+      shipped[py::str(model.name)] =
+          model.path.empty() ? py::object(py::none()) : py::object(py::str(model.path.string()));
+      if (model.identity)
+        identities[py::str(model.name)] =
+            json.attr("loads")(scenarios::identityJson(*model.identity));
+    }
     py::dict out;
     out["search_path"] = search;
     out["shipped"] = shipped;

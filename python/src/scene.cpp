@@ -36,13 +36,13 @@ struct PlanArgs {
 };
 
 // What `obspace plan --scene S --json -` does with the same arguments, without the pictures.
-std::string plan(planning::Scene scene, const PlanArgs& a) {
+std::string plan(experiments::Scene scene, const PlanArgs& a) {
   for (const std::string& cert : a.certificates)
-    planning::applyCertificate(scene, cert);
+    experiments::applyCertificate(scene, cert);
   if (a.iterations > 0)
     scene.plan_iterations = a.iterations;
-  planning::requireKnownMethods(scene.registry(), a.methods);
-  planning::PlanOptions opt;
+  experiments::requireKnownMethods(scene.registry(), a.methods);
+  experiments::PlanOptions opt;
   opt.methods = a.methods;
   for (const auto& [method, given] : a.options) {
     if (std::find(a.methods.begin(), a.methods.end(), method) == a.methods.end())
@@ -58,13 +58,13 @@ std::string plan(planning::Scene scene, const PlanArgs& a) {
   std::string report_json;
   {
     py::gil_scoped_release release;
-    const planning::PlanReport report = planning::runScene(scene, opt);
+    const experiments::PlanReport report = experiments::runScene(scene, opt);
     std::vector<Identity> every;
-    const std::vector<Identity> identities = planning::methodIdentities(scene, opt, &every);
+    const std::vector<Identity> identities = experiments::methodIdentities(scene, opt, &every);
     const std::string seeds = "{\"seed\": " + std::to_string(opt.seed) + "}";
     report_json =
-        planning::planReportJson(report, {opt.methods, a.certificates, {}, opt.seed}, identities,
-                                 scenarios::provenanceJson(a.command, seeds, every));
+        experiments::planReportJson(report, {opt.methods, a.certificates, {}, opt.seed}, identities,
+                                    scenarios::provenanceJson(a.command, seeds, every));
   }
   return report_json;
 }
@@ -78,7 +78,7 @@ void configureOmplOutput(const std::string& level) {
                                                                 {"none", ompl::msg::LOG_NONE}};
   for (const auto& [name, value] : levels) {
     if (level == name) {
-      planning::sendOmplMessagesToStderr(value);
+      experiments::sendOmplMessagesToStderr(value);
       return;
     }
   }
@@ -91,20 +91,20 @@ PYBIND11_MODULE(_scene, m) {
   m.doc() = "obspace's scene runner (links LibTorch); use obspace.Scene.";
   python::registerExceptions();
   py::module_::import("obspace._nn");  // nn in the package's registry
-  py::class_<planning::Scene>(m, "SceneData")
+  py::class_<experiments::Scene>(m, "SceneData")
       .def_static(
           "load",
           [](const std::string& path) {
-            return planning::loadScene(path, python::packageRuntime().registry);
+            return experiments::loadScene(path, python::packageRuntime().registry);
           },
           py::arg("path"))
-      .def_readonly("name", &planning::Scene::name)
-      .def_readonly("path", &planning::Scene::path)
-      .def_readonly("alpha", &planning::Scene::alpha)
-      .def_readonly("planner", &planning::Scene::planner)
+      .def_readonly("name", &experiments::Scene::name)
+      .def_readonly("path", &experiments::Scene::path)
+      .def_readonly("alpha", &experiments::Scene::alpha)
+      .def_readonly("planner", &experiments::Scene::planner)
       .def_property_readonly("obstacles",
-                             [](const planning::Scene& s) { return s.obstacles.size(); })
-      .def_property_readonly("fixed_wing", &planning::Scene::fixedWing);
+                             [](const experiments::Scene& s) { return s.obstacles.size(); })
+      .def_property_readonly("fixed_wing", &experiments::Scene::fixedWing);
   py::class_<PlanArgs>(m, "PlanArgs")
       .def(py::init<>())
       .def_readwrite("methods", &PlanArgs::methods)

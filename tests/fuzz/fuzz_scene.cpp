@@ -9,7 +9,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
-    const obspace::planning::Scene s = obspace::planning::parseScene(
+    const obspace::experiments::Scene s = obspace::experiments::parseScene(
         std::string(reinterpret_cast<const char*>(data), size), "/nonexistent/fuzz.yaml");
     if (s.obstacles.empty() || !(s.alpha > 0.0 && s.alpha < 1.0))
       __builtin_trap();

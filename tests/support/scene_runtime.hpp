@@ -10,12 +10,12 @@
 
 namespace obspace::test {
 
-inline planning::Scene loadScene(const std::string& path) {
-  return planning::loadScene(path, learnedRuntime().generators);
+inline experiments::Scene loadScene(const std::string& path) {
+  return experiments::loadScene(path, learnedRuntime().generators);
 }
 
-inline planning::Scene parseScene(const std::string& text, const std::string& path) {
-  return planning::parseScene(text, path, learnedRuntime().generators);
+inline experiments::Scene parseScene(const std::string& text, const std::string& path) {
+  return experiments::parseScene(text, path, learnedRuntime().generators);
 }
 
 }  // namespace obspace::test

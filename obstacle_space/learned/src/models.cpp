@@ -82,6 +82,32 @@ std::filesystem::path shippedModelPath(const std::string& family, const std::str
   return findModel(shippedModelName(family, protocol), first);
 }
 
+std::vector<ShippedModel> shippedModels(const std::vector<std::string>& families,
+                                        const std::vector<std::filesystem::path>& first) {
+  std::vector<ShippedModel> out;
+  for (const std::string& family : families) {
+    for (const char* protocol : {"paper", "family"}) {
+      ShippedModel m;
+      m.name = shippedModelName(family, protocol);
+      try {
+        m.path = shippedModelPath(family, protocol, first);
+      } catch (const MissingFile&) {
+        out.push_back(std::move(m));
+        continue;
+      }
+      try {
+        NnOptions o;
+        o.model = m.path.string();
+        m.identity = NnGenerator(o).identity();
+      } catch (const InvalidInput& e) {
+        m.error = e.what();
+      }
+      out.push_back(std::move(m));
+    }
+  }
+  return out;
+}
+
 void registerLearnedGenerators(GeneratorRegistry& registry,
                                std::vector<std::filesystem::path> model_dirs) {
   registry.add(

@@ -1,6 +1,6 @@
 #include <obspace/collision/detail/box_grid.hpp>
 
-namespace obspace::planning::detail {
+namespace obspace::collision::detail {
 namespace {
 
 // The nearest float at or below / at or above x (infinite beyond float's range).
@@ -60,4 +60,4 @@ BoxGrid::BoxGrid(const std::vector<Item>& items) : size_(items.size()) {
     each(e, [&](std::size_t c) { entries_[count[c]++] = e; });
 }
 
-}  // namespace obspace::planning::detail
+}  // namespace obspace::collision::detail

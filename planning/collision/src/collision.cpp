@@ -16,7 +16,7 @@
 
 #include "shapes.hpp"
 
-namespace obspace::planning {
+namespace obspace::collision {
 namespace {
 
 namespace ob = ompl::base;
@@ -533,4 +533,4 @@ void sendOmplMessagesToStderr(ompl::msg::LogLevel min_level) {
   ompl::msg::setLogLevel(min_level);
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::collision

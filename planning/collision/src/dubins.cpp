@@ -7,7 +7,7 @@
 #include <numbers>
 #include <vector>
 
-namespace obspace::planning {
+namespace obspace::collision {
 namespace {
 
 namespace ob = ompl::base;
@@ -177,4 +177,4 @@ void DubinsSpace::interpolate(const ob::State* from, const ob::State* to, double
   getSubspace(1)->enforceBounds(out->as<ob::SO2StateSpace::StateType>(1));  // into [-pi, pi)
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::collision

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-namespace obspace::planning::detail {
+namespace obspace::collision::detail {
 std::shared_ptr<std::vector<int>> prismFaces(int n) {
   auto faces = std::make_shared<std::vector<int>>();
   faces->reserve(static_cast<std::size_t>(2 * (n + 1) + 5 * n));
@@ -62,4 +62,4 @@ std::shared_ptr<fcl::Convexd> makeSweptDisc(const Point2& a, double za, const Po
   return std::make_shared<fcl::Convexd>(vertices, n + 2, prismFaces(n), /*throw_if_invalid=*/false);
 }
 
-}  // namespace obspace::planning::detail
+}  // namespace obspace::collision::detail

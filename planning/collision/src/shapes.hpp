@@ -9,7 +9,7 @@
 
 #include <obspace/obstacle_space/polygon.hpp>
 
-namespace obspace::planning::detail {
+namespace obspace::collision::detail {
 
 /// Sides of the polygon that stands for the ego's disc.
 constexpr int kDiscSides = 16;
@@ -33,4 +33,4 @@ double lastFreeFraction(const std::function<bool(double)>& free_up_to);
 std::shared_ptr<fcl::Convexd> makeSweptDisc(const Point2& a, double za, const Point2& b, double zb,
                                             double r);
 
-}  // namespace obspace::planning::detail
+}  // namespace obspace::collision::detail

@@ -16,7 +16,7 @@
 
 #include "shapes.hpp"
 
-namespace obspace::planning {
+namespace obspace::collision {
 namespace {
 
 using fcl::Vector3d;
@@ -705,4 +705,4 @@ bool SpaceTimeMotionValidator::checkMotion(
   return false;
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::collision

@@ -11,7 +11,7 @@
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/tools/config/SelfConfig.h>
 
-namespace obspace::planning {
+namespace obspace::collision {
 namespace {
 
 namespace ob = ompl::base;
@@ -556,4 +556,4 @@ void STRRTstar::getPlannerData(ob::PlannerData& data) const {
   }
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::collision

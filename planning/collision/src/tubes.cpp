@@ -6,7 +6,7 @@
 #include <limits>
 #include <optional>
 
-namespace obspace::planning {
+namespace obspace::collision {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -319,4 +319,4 @@ bool TubeSet::hitsChain(const std::vector<Point2>& points, const std::vector<dou
   return false;
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::collision

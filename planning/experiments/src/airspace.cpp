@@ -8,7 +8,7 @@
 #include <random>
 #include <sstream>
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 // The airspace (docs/scale.md, "Airspace scenes").
@@ -133,4 +133,4 @@ std::string makeAirspaceScene(const AirspaceConfig& c, std::uint64_t scene) {
   return s.str();
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -12,7 +12,7 @@
 #include <limits>
 #include <random>
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 constexpr double kTimeEps = 1e-9;  // [s] two times this close are the same slice
@@ -437,4 +437,4 @@ ClosedLoopSummary flyClosedLoops(const ClosedLoopContext& c, const std::vector<W
   return s;
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -11,7 +11,9 @@
 #include <span>
 #include <stdexcept>
 
-namespace obspace::scenarios {
+namespace obspace::experiments {
+
+using namespace obspace::scenarios;  // families, streams and protocols
 namespace {
 
 void writePoints(RecordWriter& w, const PointMatrix& m) {
@@ -182,4 +184,4 @@ Dataset buildDataset(const DatasetSpec& spec, const ProgressFn& progress) {
   return d;
 }
 
-}  // namespace obspace::scenarios
+}  // namespace obspace::experiments

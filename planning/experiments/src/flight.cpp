@@ -10,7 +10,7 @@
 
 #include <box2d/box2d.h>
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 // Reference position and velocity of a timed path at time t (held at the end).
@@ -497,4 +497,4 @@ double wilsonUpper95(std::uint64_t k, std::uint64_t n) {
   return scenarios::wilson95(k, n).hi;
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -10,7 +10,7 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 namespace ob = ompl::base;
@@ -111,4 +111,4 @@ ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPt
   throw InvalidInput(unknownPlannerMessage(name));
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -17,7 +17,7 @@
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/SimpleSetup.h>
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 namespace ob = ompl::base;
@@ -375,4 +375,4 @@ std::unique_ptr<PlanningProblem> makePlanningProblem(
   return std::make_unique<PlanarProblem>(scene, spaces);
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

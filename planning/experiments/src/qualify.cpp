@@ -8,7 +8,9 @@
 #include <numeric>
 #include <random>
 
-namespace obspace::scenarios {
+namespace obspace::experiments {
+
+using namespace obspace::scenarios;  // families, streams and protocols
 
 FitRecord measureFit(const NnModel& model, const FitSpec& spec, const ProgressFn& progress) {
   if (spec.tasks < 1000 || spec.tasks > 10000000)
@@ -75,4 +77,4 @@ FitRecord measureFit(const NnModel& model, const FitSpec& spec, const ProgressFn
   return fit;
 }
 
-}  // namespace obspace::scenarios
+}  // namespace obspace::experiments

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-namespace obspace::planning {
+namespace obspace::experiments {
 
 double Box::distance(const Point2& p) const {
   const Point2 d = (lo - p).cwiseMax(p - hi).cwiseMax(Point2::Zero());
@@ -76,4 +76,4 @@ ObstacleSpace placeholderSpace(const Box& bound) {
   return ObstacleSpace(ConvexPolygon({c, c + Point2(kSide, 0.0), c + Point2(0.0, kSide)}));
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -8,7 +8,7 @@
 #include <obspace/experiments/scene.hpp>
 #include <obspace/scenarios/records.hpp>
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 nlohmann::json identityObject(const Identity& identity) {
@@ -151,4 +151,4 @@ std::string planReportJson(const PlanReport& r, const ReportInputs& args,
   return j.dump();
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -15,7 +15,7 @@
 #include <random>
 #include <sstream>
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 constexpr double kMinImprovement = 0.01;  // a round must cut the best arrival by 1% to go on
@@ -317,4 +317,4 @@ RiskAllocation allocateRisk(const Scene& scene, const std::vector<MovingObstacle
   return out;
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

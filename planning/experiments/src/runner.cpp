@@ -24,7 +24,7 @@
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/tools/benchmark/Benchmark.h>
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 namespace ob = ompl::base;
@@ -1133,4 +1133,4 @@ void summarise(MethodResult& row, const RunTotals& t) {
   row.los_upper95 = wilsonUpper95(row.losses, row.flights);
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

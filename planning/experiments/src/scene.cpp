@@ -18,7 +18,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 // Walks one YAML mapping: every key must be read once; leftovers are unknown keys.
@@ -228,7 +228,7 @@ bool Scene::moving() const {
 }
 
 std::vector<double> Scene::sliceTimes() const {
-  return planning::sliceTimes(slice, horizon);
+  return experiments::sliceTimes(slice, horizon);
 }
 
 bool Scene::leaving() const {
@@ -655,4 +655,4 @@ Scene loadScene(const std::string& path, std::shared_ptr<const GeneratorRegistry
   return s;
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 constexpr int kFormat = 1;
@@ -56,7 +56,7 @@ std::vector<double> sliceTimes(double slice, double horizon) {
 }
 
 std::vector<double> TrackSchedule::sliceTimes() const {
-  return planning::sliceTimes(slice, horizon);
+  return experiments::sliceTimes(slice, horizon);
 }
 
 double TrackCertificate::maxLevel() const {
@@ -295,4 +295,4 @@ TrackCertificate loadTrackCertificate(const std::filesystem::path& path) {
   }
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

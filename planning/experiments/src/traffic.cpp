@@ -11,7 +11,7 @@
 
 #include <Eigen/Geometry>
 
-namespace obspace::planning {
+namespace obspace::experiments {
 namespace {
 
 // The airspace every traffic scene shares (docs/planning.md, "Traffic scenes").
@@ -247,4 +247,4 @@ std::vector<SweepMethod> summariseSweep(const std::vector<std::vector<MethodResu
   return out;
 }
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -3,6 +3,6 @@
 cmake_minimum_required(VERSION 3.25)
 project(obspace_collision_consumer LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
-find_package(obspace 0.3 REQUIRED COMPONENTS collision)
+find_package(obspace 0.4 REQUIRED COMPONENTS collision)
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE obspace::collision)

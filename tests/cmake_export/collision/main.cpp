@@ -24,13 +24,14 @@ int main() {
       pts.row(i) << cx + 0.5 * z(rng), 3.0 * z(rng);
     spaces.push_back(obspace::makeGenerator("bb")->generate(obspace::Samples(pts), 0.9));
   }
-  auto field = std::make_shared<obspace::planning::ObstacleField>(spaces, 0.3);
+  auto field = std::make_shared<obspace::collision::ObstacleField>(spaces, 0.3);
   auto space = std::make_shared<ompl::base::RealVectorStateSpace>(2);
   space->setBounds(-10.0, 10.0);
   ompl::geometric::SimpleSetup ss(space);
   auto si = ss.getSpaceInformation();
-  si->setStateValidityChecker(std::make_shared<obspace::planning::FieldValidityChecker>(si, field));
-  si->setMotionValidator(std::make_shared<obspace::planning::SweptMotionValidator>(si, field));
+  si->setStateValidityChecker(
+      std::make_shared<obspace::collision::FieldValidityChecker>(si, field));
+  si->setMotionValidator(std::make_shared<obspace::collision::SweptMotionValidator>(si, field));
   ompl::base::ScopedState<> start(space), goal(space);
   start[0] = -8, start[1] = 0, goal[0] = 8, goal[1] = 0;
   ss.setStartAndGoalStates(start, goal);
@@ -52,15 +53,15 @@ int main() {
             << " obstacle spaces\n";
 
   // The same field for a Dubins vehicle (turning radius 1 m).
-  auto dubins = std::make_shared<obspace::planning::DubinsSpace>(1.0);
+  auto dubins = std::make_shared<obspace::collision::DubinsSpace>(1.0);
   ompl::base::RealVectorBounds bounds(2);
   bounds.setLow(-10.0), bounds.setHigh(10.0);
   dubins->setBounds(bounds);
   ompl::geometric::SimpleSetup ds(dubins);
   auto dsi = ds.getSpaceInformation();
   dsi->setStateValidityChecker(
-      std::make_shared<obspace::planning::FieldValidityChecker>(dsi, field));
-  dsi->setMotionValidator(std::make_shared<obspace::planning::SweptMotionValidator>(dsi, field));
+      std::make_shared<obspace::collision::FieldValidityChecker>(dsi, field));
+  dsi->setMotionValidator(std::make_shared<obspace::collision::SweptMotionValidator>(dsi, field));
   ompl::base::ScopedState<> s0(dubins), s1(dubins);
   s0->as<ompl::base::SE2StateSpace::StateType>()->setXY(-8, 0);
   s1->as<ompl::base::SE2StateSpace::StateType>()->setXY(8, 0);

@@ -30,12 +30,12 @@ int main(int argc, char** argv) {
     std::cout << "consumer: nn model " << model.string() << ", space of " << space.size()
               << " vertices, area " << space.area() << " m^2\n";
 
-    const obspace::planning::Scene scene = obspace::planning::loadScene(argv[1], registry);
-    obspace::planning::PlanOptions options;
+    const obspace::experiments::Scene scene = obspace::experiments::loadScene(argv[1], registry);
+    obspace::experiments::PlanOptions options;
     options.methods = {"nn", "bb"};
     options.repetitions = 1;
     options.episodes = 2;
-    const obspace::planning::PlanReport report = obspace::planning::runScene(scene, options);
+    const obspace::experiments::PlanReport report = obspace::experiments::runScene(scene, options);
     for (const auto& row : report.rows) {
       std::cout << "consumer: " << row.method << " solved " << row.solved << "/" << row.runs << ", "
                 << row.flights << " flights\n";

@@ -221,11 +221,6 @@ class MultiPartGenerator final : public Generator {
   MultiOptions options_;
 };
 
-/// The gauge of p for the polygon about its centroid c: the smallest s >= 0 with p inside
-/// c + s (polygon - c). Scaled copies about the centroid are nested, so p is inside the polygon
-/// scaled by s exactly when s >= gauge.
-double gauge(const ConvexPolygon& polygon, const Point2& p);
-
 /// The distribution-free order-statistic rank for m calibration points: the smallest r with
 /// P(Binomial(m, alpha) <= r - 1) >= 1 - delta. If the region scaled to the r-th smallest gauge
 /// of m fresh exchangeable points, it covers at least alpha of their distribution with probability

@@ -67,4 +67,9 @@ class ConvexPolygon {
 double coverageScale(const ConvexPolygon& polygon, const PointMatrix& points, double target,
                      double lo = 0.3, double hi = 4.0);
 
+/// The gauge of p for the polygon about its centroid c: the smallest s >= 0 with p inside
+/// c + s (polygon - c). Scaled copies about the centroid are nested, so p is inside the polygon
+/// scaled by s exactly when s >= gauge.
+double gauge(const ConvexPolygon& polygon, const Point2& p);
+
 }  // namespace obspace

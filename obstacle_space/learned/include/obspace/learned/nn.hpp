@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -312,6 +313,20 @@ std::vector<std::filesystem::path> modelSearchPath(
 /// none has it.
 std::filesystem::path findModel(const std::string& name,
                                 const std::vector<std::filesystem::path>& first = {});
+
+/// One shipped model as found: its file name, the file (empty: not in the search path) and the
+/// identity of the nn generator it makes (empty when not found or when the file does not load).
+struct ShippedModel {
+  std::string name;  ///< <family>_<protocol>.obsnn
+  std::filesystem::path path;
+  std::optional<Identity> identity;
+  std::string error;  ///< why a file that was found does not load ("" otherwise)
+};
+
+/// The shipped models of the families (protocols paper and family, in that order per family),
+/// each looked for as findModel does (what `obspace models` and obspace.models() list).
+std::vector<ShippedModel> shippedModels(const std::vector<std::string>& families,
+                                        const std::vector<std::filesystem::path>& first = {});
 
 /// findModel(shippedModelName(family, protocol), first).
 std::filesystem::path shippedModelPath(const std::string& family, const std::string& protocol,

@@ -25,7 +25,9 @@
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/space.hpp>
 
-namespace obspace::planning {
+#include <obspace/collision/planning_namespace.hpp>
+
+namespace obspace::collision {
 
 class DubinsSpace;
 
@@ -301,4 +303,4 @@ class SweptMotionValidator : public ompl::base::MotionValidator,
   double max_deviation_;
 };
 
-}  // namespace obspace::planning
+}  // namespace obspace::collision

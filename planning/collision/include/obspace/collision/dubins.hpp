@@ -16,7 +16,9 @@
 
 #include <obspace/obstacle_space/polygon.hpp>
 
-namespace obspace::planning {
+#include <obspace/collision/planning_namespace.hpp>
+
+namespace obspace::collision {
 
 /// A Dubins path in units of the turning radius: three segments (L, R or S) and their lengths.
 struct DubinsWord {
@@ -54,4 +56,4 @@ class DubinsSpace : public ompl::base::DubinsStateSpace {
   DubinsWord word(const ompl::base::State* a, const ompl::base::State* b) const;
 };
 
-}  // namespace obspace::planning
+}  // namespace obspace::collision

@@ -8,7 +8,9 @@
 
 #include <obspace/obstacle_space/space.hpp>
 
-namespace obspace::planning {
+#include <obspace/collision/planning_namespace.hpp>
+
+namespace obspace::collision {
 
 /// One obstacle over time: spaces[k] holds at times[k]; times strictly increasing. A static
 /// obstacle has one space (and any one time): it holds at every time. Each space may have several
@@ -33,4 +35,4 @@ struct MovingObstacle {
 std::vector<std::pair<std::size_t, std::size_t>> matchParts(const ObstacleSpace& a,
                                                             const ObstacleSpace& b);
 
-}  // namespace obspace::planning
+}  // namespace obspace::collision

@@ -39,7 +39,9 @@
 
 #include <obspace/collision/spacetime.hpp>
 
-namespace obspace::planning {
+#include <obspace/collision/planning_namespace.hpp>
+
+namespace obspace::collision {
 
 /// The key of a DubinsSpaceTime state: (x, y, rho cos h, rho sin h, w t), rho the turn radius
 /// and w the compound's time weight.
@@ -280,4 +282,4 @@ class SqrtNearestExactK : public ompl::NearestNeighbors<T> {
   LowerBoundNeighbours<T, D> exact_;
 };
 
-}  // namespace obspace::planning
+}  // namespace obspace::collision

@@ -35,7 +35,9 @@
 #include <obspace/collision/tubes.hpp>
 #include <obspace/obstacle_space/polygon.hpp>
 
-namespace obspace::planning {
+#include <obspace/collision/planning_namespace.hpp>
+
+namespace obspace::collision {
 
 /// The closed convex hull of 3-D points as an FCL convex shape (polygonal faces, counter-clockwise
 /// seen from outside, validated with throw_if_invalid). Throws InvalidInput when the points do
@@ -313,4 +315,4 @@ class SpaceTimeMotionValidator : public ompl::base::MotionValidator,
   double max_deviation_;
 };
 
-}  // namespace obspace::planning
+}  // namespace obspace::collision

@@ -41,7 +41,9 @@
 
 #include <obspace/collision/spacetime.hpp>
 
-namespace obspace::planning {
+#include <obspace/collision/planning_namespace.hpp>
+
+namespace obspace::collision {
 
 /// Arrival time as an OMPL optimisation objective: a motion costs its duration, so a path's
 /// cost is its arrival time minus its start time (the start time is 0 in obspace's problems).
@@ -205,4 +207,4 @@ class STRRTstar : public ompl::base::Planner {
   ompl::base::OptimizationObjectivePtr objective_;
 };
 
-}  // namespace obspace::planning
+}  // namespace obspace::collision

@@ -27,7 +27,9 @@
 #include <obspace/collision/detail/box_grid.hpp>
 #include <obspace/obstacle_space/polygon.hpp>
 
-namespace obspace::planning {
+#include <obspace/collision/planning_namespace.hpp>
+
+namespace obspace::collision {
 
 /// One tube (see the file comment): polygon a at time t0, polygon b at time t1 > t0. A static
 /// part: a == b, t0 = -infinity, t1 = +infinity (TubeSpec::fixed).
@@ -96,4 +98,4 @@ class TubeSet {
   double width_;                          // of a bucket [s]
 };
 
-}  // namespace obspace::planning
+}  // namespace obspace::collision

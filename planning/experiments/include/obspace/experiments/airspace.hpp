@@ -11,7 +11,9 @@
 #include <cstdint>
 #include <string>
 
-namespace obspace::planning {
+#include <obspace/experiments/planning_namespace.hpp>
+
+namespace obspace::experiments {
 
 /// The generator's parameters, with the defaults the recorded airspace results use (fixed before
 /// anything was measured with them).
@@ -41,4 +43,4 @@ inline constexpr double kAircraftClear = 2000.0;
 /// not depend on the aircraft count. Throws InvalidInput for a config out of range.
 std::string makeAirspaceScene(const AirspaceConfig& config, std::uint64_t scene);
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

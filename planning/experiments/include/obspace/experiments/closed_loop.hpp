@@ -18,7 +18,9 @@
 #include <obspace/obstacle_space/samples.hpp>
 #include <obspace/scenarios/family.hpp>
 
-namespace obspace::planning {
+#include <obspace/experiments/planning_namespace.hpp>
+
+namespace obspace::experiments {
 
 /// The predictor's model of one placed obstacle: `particles` independent simulated flights of its
 /// instance (Instance::realise), in the world frame, sampled every dt seconds of scene time from 0
@@ -131,4 +133,4 @@ ClosedLoopSummary flyClosedLoops(const ClosedLoopContext& context,
                                  const std::vector<std::vector<ObstacleTrack>>& episodes,
                                  std::uint64_t seed, const Workers& workers);
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

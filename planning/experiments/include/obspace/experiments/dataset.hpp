@@ -11,12 +11,14 @@
 #include <obspace/obstacle_space/generators.hpp>
 #include <obspace/scenarios/evaluation.hpp>
 
-namespace obspace::scenarios {
+#include <obspace/experiments/planning_namespace.hpp>
+
+namespace obspace::experiments {
 
 /// What to put in a dataset (defaults: docs/learning.md).
 struct DatasetSpec {
   std::string family;
-  Protocol protocol = Protocol::kPaper;
+  scenarios::Protocol protocol = scenarios::Protocol::kPaper;
   int instances = 300;                 ///< family protocol: training instances
   int validation_instances = 40;       ///< family protocol: held-out instances
   std::uint64_t seed = 1;              ///< training streams ("train/...")
@@ -42,6 +44,13 @@ std::uint64_t trainingInstanceSeed(std::uint64_t seed, int k);
 std::uint64_t validationInstanceSeed(std::uint64_t seed, int k);
 
 /// Builds the dataset: instances, their pools and truth, and the expert labels.
-Dataset buildDataset(const DatasetSpec& spec, const ProgressFn& progress = {});
+Dataset buildDataset(const DatasetSpec& spec, const scenarios::ProgressFn& progress = {});
 
+}  // namespace obspace::experiments
+
+namespace obspace::scenarios {  // where these were before 0.4.0 (deprecated, removed in 0.5.0)
+using experiments::buildDataset;
+using experiments::DatasetSpec;
+using experiments::trainingInstanceSeed;
+using experiments::validationInstanceSeed;
 }  // namespace obspace::scenarios

@@ -19,7 +19,9 @@
 
 #include <obspace/obstacle_space/polygon.hpp>
 
-namespace obspace::planning {
+#include <obspace/experiments/planning_namespace.hpp>
+
+namespace obspace::experiments {
 
 /// A point of a timed path: position [m] at time [s].
 struct Waypoint {
@@ -147,4 +149,4 @@ FlightResult flyEpisode(const std::vector<Waypoint>& plan, const std::vector<Obs
 /// Wilson score interval upper bound (95%, z = 1.96) of a rate of k events in n trials.
 double wilsonUpper95(std::uint64_t k, std::uint64_t n);
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -16,7 +16,9 @@ namespace ompl::base {
 class Planner;
 }  // namespace ompl::base
 
-namespace obspace::planning {
+#include <obspace/experiments/planning_namespace.hpp>
+
+namespace obspace::experiments {
 
 /// The planner names a scene may give, sorted: RRT, RRTConnect, RRTstar, STRRTstar (the
 /// project's own time-optimal space-time planner, strrtstar.hpp; space-time scenes only).
@@ -66,4 +68,4 @@ std::shared_ptr<ompl::base::Planner> makePlanner(
     const std::string& name, const std::shared_ptr<ompl::base::SpaceInformation>& si,
     const std::optional<SpaceTimeContext>& space_time = std::nullopt);
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

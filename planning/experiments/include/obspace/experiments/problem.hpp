@@ -20,9 +20,13 @@ class SimpleSetup;
 class PathGeometric;
 }  // namespace ompl::geometric
 
-namespace obspace::planning {
+#include <obspace/experiments/planning_namespace.hpp>
 
+namespace obspace::collision {
 class SeedSequence;
+}  // namespace obspace::collision
+
+namespace obspace::experiments {
 
 /// A scene's OMPL setup with one collision field per method. Built by makePlanningProblem.
 class PlanningProblem {
@@ -61,4 +65,4 @@ class PlanningProblem {
 std::unique_ptr<PlanningProblem> makePlanningProblem(
     const Scene& scene, const std::vector<std::vector<MovingObstacle>>& spaces);
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -8,7 +8,9 @@
 #include <obspace/learned/nn.hpp>
 #include <obspace/scenarios/evaluation.hpp>
 
-namespace obspace::scenarios {
+#include <obspace/experiments/planning_namespace.hpp>
+
+namespace obspace::experiments {
 
 /// What measureFit draws (defaults: docs/learning.md).
 struct FitSpec {
@@ -24,7 +26,13 @@ struct FitSpec {
 /// Per trained alpha, the 0.1% quantile of the in-sample coverage of the model's calibrated
 /// spaces over spec.tasks visible sets of its own family and protocol (sample counts uniform over
 /// the model's accepted range, or spec.samples), task t on instance t % instances. Deterministic
-/// for a spec whatever the thread count (LibTorch on one thread: configureTorchRuntime(1)).
-FitRecord measureFit(const NnModel& model, const FitSpec& spec, const ProgressFn& progress = {});
+/// for a spec whatever the thread count (LibTorch on one thread: TorchProcess(1)).
+FitRecord measureFit(const NnModel& model, const FitSpec& spec,
+                     const scenarios::ProgressFn& progress = {});
 
+}  // namespace obspace::experiments
+
+namespace obspace::scenarios {  // where these were before 0.4.0 (deprecated, removed in 0.5.0)
+using experiments::FitSpec;
+using experiments::measureFit;
 }  // namespace obspace::scenarios

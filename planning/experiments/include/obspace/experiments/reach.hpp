@@ -20,7 +20,9 @@
 #include <obspace/obstacle_space/polygon.hpp>
 #include <obspace/obstacle_space/samples.hpp>
 
-namespace obspace::planning {
+#include <obspace/experiments/planning_namespace.hpp>
+
+namespace obspace::experiments {
 
 /// An axis-aligned box [m].
 struct Box {
@@ -67,4 +69,4 @@ std::vector<bool> slicesToGenerate(const std::vector<Box>& bounds, const std::ve
 /// centre (inside the bound, so the tubes it joins stay where no plan can meet them).
 ObstacleSpace placeholderSpace(const Box& bound);
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

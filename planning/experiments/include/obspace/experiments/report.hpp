@@ -9,7 +9,9 @@
 
 #include <obspace/experiments/runner.hpp>
 
-namespace obspace::planning {
+#include <obspace/experiments/planning_namespace.hpp>
+
+namespace obspace::experiments {
 
 /// What the report states besides the runner's results.
 struct ReportInputs {
@@ -31,4 +33,4 @@ std::vector<Identity> methodIdentities(const Scene& scene, const PlanOptions& op
 std::string planReportJson(const PlanReport& report, const ReportInputs& inputs,
                            const std::vector<Identity>& identities, const std::string& provenance);
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -18,7 +18,9 @@
 #include <obspace/obstacle_space/generator.hpp>
 #include <obspace/obstacle_space/runtime.hpp>
 
-namespace obspace::planning {
+#include <obspace/experiments/planning_namespace.hpp>
+
+namespace obspace::experiments {
 
 /// What to calibrate: one pass over K fresh instances of the family serves every method (a
 /// behavior instance fits its GMM once).
@@ -95,4 +97,4 @@ RiskAllocation allocateRisk(const Scene& scene, const std::vector<MovingObstacle
                             const std::vector<double>& ladder, int rounds, std::uint64_t seed,
                             const PlanFn& plan, double floor = 0.5);
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

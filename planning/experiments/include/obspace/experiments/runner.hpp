@@ -24,7 +24,9 @@ namespace ompl::geometric {
 class PathGeometric;
 }  // namespace ompl::geometric
 
-namespace obspace::planning {
+#include <obspace/experiments/planning_namespace.hpp>
+
+namespace obspace::experiments {
 
 /// The wall-clock limit [s] of a run with an iteration budget: a guard against a budget far
 /// larger than intended, not a budget (runs it ends are counted in MethodResult::time_limited).
@@ -307,4 +309,4 @@ struct RunTotals {
 /// Fills the row's means, spread, rates and Wilson bound from its totals and counts.
 void summarise(MethodResult& row, const RunTotals& totals);
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -20,7 +20,9 @@
 #include <obspace/scenarios/certify.hpp>
 #include <obspace/scenarios/family.hpp>
 
-namespace obspace::planning {
+#include <obspace/experiments/planning_namespace.hpp>
+
+namespace obspace::experiments {
 
 /// One uncertain obstacle of a scene.
 struct SceneObstacle {
@@ -232,4 +234,4 @@ void buildSceneObstacles(Scene& scene);
 Scene loadScene(const std::string& path,
                 std::shared_ptr<const GeneratorRegistry> generators = nullptr);
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -17,7 +17,9 @@
 #include <obspace/obstacle_space/generator.hpp>
 #include <obspace/obstacle_space/polygon.hpp>
 
-namespace obspace::planning {
+#include <obspace/experiments/planning_namespace.hpp>
+
+namespace obspace::experiments {
 
 /// [s] Time between the samples of a true track, in flights (realiseTruths) and in track
 /// certificates: min(0.5, slice / 2) (0.5 for a static scene's slice of 0).
@@ -89,4 +91,4 @@ void saveTrackCertificate(const std::filesystem::path& path, const TrackCertific
 /// Reads and checks every field; throws InvalidInput naming the file.
 TrackCertificate loadTrackCertificate(const std::filesystem::path& path);
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -12,7 +12,9 @@
 #include <obspace/experiments/runner.hpp>
 #include <obspace/scenarios/family.hpp>
 
-namespace obspace::planning {
+#include <obspace/experiments/planning_namespace.hpp>
+
+namespace obspace::experiments {
 
 /// The generator's parameters, with the defaults every recorded traffic result uses. They were
 /// fixed before anything was measured with them.
@@ -53,7 +55,7 @@ struct TrafficScene {
 
 /// Traffic scene number `scene` (>= 1) of the generator: the same text for the same config and
 /// scene number on every machine. The YAML names each obstacle's crossing in a comment and parses
-/// as a valid scene (planning::parseScene + buildSceneObstacles); an obstacle whose central region
+/// as a valid scene (parseScene + buildSceneObstacles); an obstacle whose central region
 /// would cover the ego's start or goal is drawn again. Throws InvalidInput for a config out of
 /// range. Builds each obstacle's family instance to find its predicted mean (a behavior instance
 /// fits its GMM: a few seconds).
@@ -92,4 +94,4 @@ std::vector<SweepMethod> summariseSweep(const std::vector<std::vector<MethodResu
 /// The two-sided 95% quantile of Student's t with df >= 1 degrees of freedom.
 double studentT975(int df);
 
-}  // namespace obspace::planning
+}  // namespace obspace::experiments

@@ -24,7 +24,9 @@
 #include <limits>
 #include <vector>
 
-namespace obspace::planning::detail {
+#include <obspace/collision/planning_namespace.hpp>
+
+namespace obspace::collision::detail {
 
 struct Box {
   double x0, y0, x1, y1;
@@ -136,4 +138,4 @@ class BoxGrid {
   std::vector<Entry> entries_;
 };
 
-}  // namespace obspace::planning::detail
+}  // namespace obspace::collision::detail
