@@ -3,6 +3,7 @@
 obspace_add_library(obstacle_space SOURCES
   src/box_search.cpp
   src/cluster.cpp
+  src/jobs.cpp
   src/csv.cpp
   src/files.cpp
   src/frame.cpp

@@ -52,7 +52,7 @@ endfunction()
 # registry's message naming the library that provides nn, core/test_core.cpp).
 obspace_test_binary(obspace_core_tests
   SOURCES core/test_core.cpp test_samples.cpp test_polygon.cpp test_kde.cpp test_csv.cpp
-          test_parallel.cpp test_space.cpp
+          test_parallel.cpp test_space.cpp test_jobs.cpp
   LIBS obspace::obstacle_space)
 # obspace::collision: checkers, validators, tubes, neighbours, threads (no LibTorch).
 obspace_test_binary(obspace_collision_tests
@@ -150,7 +150,12 @@ if(OBSPACE_PYTHON3)
   # obstacle_space/learned/src/torch_process.cpp (docs/architecture.md, "What the app owns").
   add_test(NAME library_process_state
            COMMAND ${OBSPACE_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_process_state.py)
-  set_tests_properties(recorded_results library_process_state PROPERTIES LABELS unit)
+  # No function in the libraries, the app or the bindings is longer than a screen (60 lines).
+  add_test(NAME functions_fit_a_screen
+           COMMAND ${OBSPACE_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/long_functions.py --top 5
+                   --max 60)
+  set_tests_properties(recorded_results library_process_state functions_fit_a_screen
+                       PROPERTIES LABELS unit)
 endif()
 
 # After every gtest_discover_tests call above, so the discovered cases exist when it runs.

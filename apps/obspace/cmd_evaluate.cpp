@@ -26,6 +26,84 @@ std::string pct(double x) {
   return buf;
 }
 
+// The Markdown tables: one column per method, then the oracle references (rows: methods outer,
+// alphas inner), one row per alpha.
+class MarkdownTables {
+ public:
+  MarkdownTables(std::ostringstream& md, const scenarios::EvaluationConfig& c,
+                 const scenarios::EvaluationResult& r)
+      : md_(md), c_(c), r_(r), columns_(r.rows.size() / c.alphas.size()) {}
+
+  template <class Cell>
+  void table(const std::string& title, Cell cell) {
+    md_ << title << "\n\n| CL |";
+    for (std::size_t m = 0; m < columns_; ++m) {
+      const scenarios::EvaluationRow& row = r_.rows[m * c_.alphas.size()];
+      md_ << ' ' << row.method
+          << (row.reference ? std::string(" (reference)") : '(' + std::to_string(row.samples) + ')')
+          << " |";
+    }
+    md_ << "\n|---|";
+    for (std::size_t k = 0; k < columns_; ++k)
+      md_ << "---|";
+    md_ << '\n';
+    for (std::size_t a = 0; a < c_.alphas.size(); ++a) {
+      md_ << "| " << static_cast<int>(100 * c_.alphas[a] + 0.5) << "% |";
+      for (std::size_t m = 0; m < columns_; ++m)
+        md_ << ' ' << cell(r_.rows[m * c_.alphas.size() + a]) << " |";
+      md_ << '\n';
+    }
+    md_ << '\n';
+  }
+
+ private:
+  std::ostringstream& md_;
+  const scenarios::EvaluationConfig& c_;
+  const scenarios::EvaluationResult& r_;
+  std::size_t columns_;
+};
+
+std::string printed(const char* format, double a, double b) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, format, a, b);
+  return buf;
+}
+
+// The certified rows' table and the sentence on their guarantee.
+void certifiedTable(std::ostringstream& md, MarkdownTables& t, const scenarios::EvaluationConfig& c,
+                    const scenarios::EvaluationResult& r) {
+  bool flagged = false;
+  t.table(
+      "Certified rows: scale / correctness, 95% interval (by instance); ! marks a row whose "
+      "interval stays below 1 - delta",
+      [&](const scenarios::EvaluationRow& row) {
+        if (!row.certified)
+          return std::string("-");
+        const bool by_instance = r.instances >= 2;
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "%.3f / %s [%.1f, %.1f]%s", row.scale,
+                      pct(row.correctness).c_str(),
+                      100.0 * (by_instance ? row.correctness_instance_lo : row.correctness_lo),
+                      100.0 * (by_instance ? row.correctness_instance_hi : row.correctness_hi),
+                      row.consistent ? "" : " !");
+        flagged |= !row.consistent;
+        return std::string(buf);
+      });
+  md << "Certified at delta " << c.certify << " with the " << scenarios::ruleName(c.certify_rule)
+     << " rule"
+     << (c.certify_rule == scenarios::CertificateRule::kConditional
+             ? " (confidence delta " + std::to_string(c.certify_confidence).substr(0, 4) + ")"
+             : std::string())
+     << (r.calibration_instances > 0
+             ? " on " + std::to_string(r.calibration_instances) + " calibration instances"
+             : std::string())
+     << (flagged ? ". Rows marked ! measured a correctness whose 95% interval stays below "
+                   "1 - delta; about 2.5% of rows whose guarantee holds are marked by chance "
+                   "(one-sided at 95%), so a mark is a reason to look, not a proof."
+                 : ". Every certified row is consistent with its guarantee.")
+     << "\n\n";
+}
+
 std::string markdown(const scenarios::EvaluationConfig& c, const scenarios::EvaluationResult& r,
                      const nlohmann::json& prov) {
   std::ostringstream md;
@@ -37,92 +115,31 @@ std::string markdown(const scenarios::EvaluationConfig& c, const scenarios::Eval
                : std::to_string(r.instances) + " instances")
      << "; wall time " << static_cast<int>(r.wall_s + 0.5) << " s (sampling "
      << static_cast<int>(r.sampling_s + 0.5) << " s).\n\n";
-  // One column per method, then the oracle references (rows: methods outer, alphas inner).
-  const std::size_t columns = r.rows.size() / c.alphas.size();
-  auto table = [&](const std::string& title, auto cell) {
-    md << title << "\n\n| CL |";
-    for (std::size_t m = 0; m < columns; ++m) {
-      const scenarios::EvaluationRow& row = r.rows[m * c.alphas.size()];
-      md << ' ' << row.method
-         << (row.reference ? std::string(" (reference)") : '(' + std::to_string(row.samples) + ')')
-         << " |";
-    }
-    md << "\n|---|";
-    for (std::size_t k = 0; k < columns; ++k)
-      md << "---|";
-    md << '\n';
-    for (std::size_t a = 0; a < c.alphas.size(); ++a) {
-      md << "| " << static_cast<int>(100 * c.alphas[a] + 0.5) << "% |";
-      for (std::size_t m = 0; m < columns; ++m) {
-        md << ' ' << cell(r.rows[m * c.alphas.size() + a]) << " |";
-      }
-      md << '\n';
-    }
-    md << '\n';
-  };
-  char buf[96];
-  table("Mean absolute coverage error, pp (coverage range)",
-        [&](const scenarios::EvaluationRow& row) {
-          std::snprintf(buf, sizeof buf, "%.2f (%s - %s)", row.mae_pp,
-                        pct(row.min_coverage).c_str(), pct(row.max_coverage).c_str());
-          return std::string(buf);
-        });
-  table("Correctness rate (share of tasks with coverage > alpha)",
-        [&](const scenarios::EvaluationRow& row) { return pct(row.correctness); });
-  table("Mean area [m^2]", [&](const scenarios::EvaluationRow& row) {
-    std::snprintf(buf, sizeof buf, "%.4g", row.mean_area);
+  using Row = scenarios::EvaluationRow;
+  MarkdownTables t(md, c, r);
+  t.table("Mean absolute coverage error, pp (coverage range)", [&](const Row& row) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%.2f (%s - %s)", row.mae_pp, pct(row.min_coverage).c_str(),
+                  pct(row.max_coverage).c_str());
     return std::string(buf);
   });
-  table("RMSE of coverage, pp / mean time per polygon, ms",
-        [&](const scenarios::EvaluationRow& row) {
-          std::snprintf(buf, sizeof buf, "%.2f / %.3g", row.rmse_pp, row.mean_ms);
-          return std::string(buf);
-        });
+  t.table("Correctness rate (share of tasks with coverage > alpha)",
+          [&](const Row& row) { return pct(row.correctness); });
+  t.table("Mean area [m^2]", [&](const Row& row) { return printed("%.4g", row.mean_area, 0.0); });
+  t.table("RMSE of coverage, pp / mean time per polygon, ms",
+          [&](const Row& row) { return printed("%.2f / %.3g", row.rmse_pp, row.mean_ms); });
   if (c.oracle) {
-    table(
+    t.table(
         "Area over the oracle's, per task: mean / median (single part; multi-oracle: over the "
         "multi-part oracle's)",
-        [&](const scenarios::EvaluationRow& row) {
+        [&](const Row& row) {
           const bool multi = row.method.rfind("multi", 0) == 0;
-          std::snprintf(buf, sizeof buf, "%.3f / %.3f",
-                        multi ? row.multi_oracle_ratio_mean : row.oracle_ratio_mean,
-                        multi ? row.multi_oracle_ratio_median : row.oracle_ratio_median);
-          return std::string(buf);
+          return printed("%.3f / %.3f", multi ? row.multi_oracle_ratio_mean : row.oracle_ratio_mean,
+                         multi ? row.multi_oracle_ratio_median : row.oracle_ratio_median);
         });
   }
-  const bool any_certified =
-      std::any_of(r.rows.begin(), r.rows.end(), [](const auto& row) { return row.certified; });
-  if (any_certified) {
-    bool flagged = false;
-    table(
-        "Certified rows: scale / correctness, 95% interval (by instance); ! marks a row whose "
-        "interval stays below 1 - delta",
-        [&](const scenarios::EvaluationRow& row) {
-          if (!row.certified)
-            return std::string("-");
-          const bool by_instance = r.instances >= 2;
-          std::snprintf(buf, sizeof buf, "%.3f / %s [%.1f, %.1f]%s", row.scale,
-                        pct(row.correctness).c_str(),
-                        100.0 * (by_instance ? row.correctness_instance_lo : row.correctness_lo),
-                        100.0 * (by_instance ? row.correctness_instance_hi : row.correctness_hi),
-                        row.consistent ? "" : " !");
-          flagged |= !row.consistent;
-          return std::string(buf);
-        });
-    md << "Certified at delta " << c.certify << " with the " << scenarios::ruleName(c.certify_rule)
-       << " rule"
-       << (c.certify_rule == scenarios::CertificateRule::kConditional
-               ? " (confidence delta " + std::to_string(c.certify_confidence).substr(0, 4) + ")"
-               : std::string())
-       << (r.calibration_instances > 0
-               ? " on " + std::to_string(r.calibration_instances) + " calibration instances"
-               : std::string())
-       << (flagged ? ". Rows marked ! measured a correctness whose 95% interval stays below "
-                     "1 - delta; about 2.5% of rows whose guarantee holds are marked by chance "
-                     "(one-sided at 95%), so a mark is a reason to look, not a proof."
-                   : ". Every certified row is consistent with its guarantee.")
-       << "\n\n";
-  }
+  if (std::any_of(r.rows.begin(), r.rows.end(), [](const auto& row) { return row.certified; }))
+    certifiedTable(md, t, c, r);
   md << "_" << provenanceFooter(prov) << "_\n";
   return md.str();
 }
@@ -173,7 +190,8 @@ nlohmann::json rowJson(const scenarios::EvaluationRow& row) {
   return j;
 }
 
-int runEvaluate(const EvaluateArgs& args, const CLI::App& app, const Context& context) {
+// The evaluation the command line asks for, checked.
+scenarios::EvaluationConfig evaluationConfig(const EvaluateArgs& args, const CLI::App& app) {
   scenarios::EvaluationConfig c = args.config;
   c.sharding = shardingOf(app, c.sharding);
   c.runtime = appRuntime();
@@ -195,24 +213,14 @@ int runEvaluate(const EvaluateArgs& args, const CLI::App& app, const Context& co
   c.certify_rule = scenarios::parseRule(args.rule);
   if (app.count("--certify-rule") + app.count("--certify-confidence") > 0 && c.certify == 0.0)
     throw InvalidInput("--certify-rule and --certify-confidence apply with --certify D only");
-  configureTorch(1);  // one polygon at a time per worker: one LibTorch thread is fastest
   scenarios::validate(c);
   if (!args.figure.empty() && args.figure_alpha != 0.0)
     requireAlpha(args.figure_alpha);
+  return c;
+}
 
-  const scenarios::EvaluationResult r =
-      scenarios::evaluate(c, [](const std::string& msg) { progressLine(msg); });
-  if (!writesOutputs())
-    return 0;  // rank 0 has every task's result and writes
-
-  nlohmann::json rows = nlohmann::json::array();
-  std::vector<Identity> identities;
-  for (const auto& row : r.rows) {
-    rows.push_back(rowJson(row));
-    identities.push_back(row.identity);
-  }
-  const nlohmann::json prov =
-      provenance(context, {{"seed", c.seed}, {"instance_seed", c.instance_seed}}, identities);
+nlohmann::json evaluationJson(const scenarios::EvaluationConfig& c, const EvaluateArgs& args,
+                              const scenarios::EvaluationResult& r, const nlohmann::json& rows) {
   nlohmann::json out{{"family", c.family},
                      {"protocol", args.protocol},
                      {"seed", c.seed},
@@ -244,6 +252,54 @@ int runEvaluate(const EvaluateArgs& args, const CLI::App& app, const Context& co
                       {"repeats", g.repeats}});
     out["gaussian_references"] = refs;
   }
+  return out;
+}
+
+// Task 0 drawn: its truth, the smallest visible set (the one the paper draws enlarged) and every
+// method's space.
+void evaluationFigure(const scenarios::EvaluationConfig& c, const EvaluateArgs& args,
+                      const nlohmann::json& prov) {
+  const double alpha = args.figure_alpha != 0.0 ? args.figure_alpha : c.alphas.front();
+  const scenarios::TaskExample ex = scenarios::exampleTask(c, alpha);
+  Picture pic;
+  char title[160];
+  std::snprintf(title, sizeof title, "%s, %s protocol, task 0, alpha = %.2f", c.family.c_str(),
+                args.protocol.c_str(), alpha);
+  pic.title = title;
+  pic.footer = provenanceFooter(prov);
+  pic.truth = ex.truth;
+  std::size_t smallest = 0;
+  for (std::size_t m = 0; m < c.methods.size(); ++m) {
+    if (c.methods[m].samples < c.methods[smallest].samples)
+      smallest = m;
+  }
+  pic.visible = ex.visible[smallest];
+  for (std::size_t m = 0; m < c.methods.size(); ++m) {
+    char name[96];
+    std::snprintf(name, sizeof name, "%s (coverage %.1f%%)", c.methods[m].label().c_str(),
+                  100.0 * ex.coverage[m]);
+    pic.polygons.emplace_back(name, ex.polygons[m]);
+  }
+  pic.sketch = ex.instance->sketch();
+  drawPicture(args.figure, pic);
+}
+
+int runEvaluate(const EvaluateArgs& args, const CLI::App& app, const Context& context) {
+  configureTorch(1);  // one polygon at a time per worker: one LibTorch thread is fastest
+  const scenarios::EvaluationConfig c = evaluationConfig(args, app);
+  const scenarios::EvaluationResult r =
+      scenarios::evaluate(c, [](const std::string& msg) { progressLine(msg); });
+  if (!writesOutputs())
+    return 0;  // rank 0 has every task's result and writes
+  nlohmann::json rows = nlohmann::json::array();
+  std::vector<Identity> identities;
+  for (const auto& row : r.rows) {
+    rows.push_back(rowJson(row));
+    identities.push_back(row.identity);
+  }
+  const nlohmann::json prov =
+      provenance(context, {{"seed", c.seed}, {"instance_seed", c.instance_seed}}, identities);
+  nlohmann::json out = evaluationJson(c, args, r, rows);
   out["provenance"] = prov;
   const std::string md = markdown(c, r, prov);
   if (!args.json.empty())
@@ -252,34 +308,47 @@ int runEvaluate(const EvaluateArgs& args, const CLI::App& app, const Context& co
     writeText(args.markdown, md);
   if (args.json != "-" && args.markdown != "-")
     std::cout << md;
-
-  if (!args.figure.empty()) {
-    const double alpha = args.figure_alpha != 0.0 ? args.figure_alpha : c.alphas.front();
-    const scenarios::TaskExample ex = scenarios::exampleTask(c, alpha);
-    Picture pic;
-    char title[160];
-    std::snprintf(title, sizeof title, "%s, %s protocol, task 0, alpha = %.2f", c.family.c_str(),
-                  args.protocol.c_str(), alpha);
-    pic.title = title;
-    pic.footer = provenanceFooter(prov);
-    pic.truth = ex.truth;
-    // The smallest visible set is the one the paper draws enlarged.
-    std::size_t smallest = 0;
-    for (std::size_t m = 0; m < c.methods.size(); ++m) {
-      if (c.methods[m].samples < c.methods[smallest].samples)
-        smallest = m;
-    }
-    pic.visible = ex.visible[smallest];
-    for (std::size_t m = 0; m < c.methods.size(); ++m) {
-      char name[96];
-      std::snprintf(name, sizeof name, "%s (coverage %.1f%%)", c.methods[m].label().c_str(),
-                    100.0 * ex.coverage[m]);
-      pic.polygons.emplace_back(name, ex.polygons[m]);
-    }
-    pic.sketch = ex.instance->sketch();
-    drawPicture(args.figure, pic);
-  }
+  if (!args.figure.empty())
+    evaluationFigure(c, args, prov);
   return 0;
+}
+
+// evaluate's options of equal-correctness and certified comparisons.
+void addCalibrationOptions(CLI::App& app, EvaluateArgs& args) {
+  CLI::App* sub = &app;
+  scenarios::EvaluationConfig& c = args.config;
+  auto* a = &args;
+  sub->add_option("--calibrate-to", c.calibrate,
+                  "compare at equal correctness: scale every method to this share (0: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.999999));
+  sub->add_option("--calibration-instances", c.calibration_instances,
+                  "family protocol: calibration instances (0: 20 for --calibrate-to; for "
+                  "--certify max(100, the rule's minimum))")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
+  sub->add_option("--calibration-tasks", c.calibration_tasks,
+                  "tasks per alpha for --calibrate-to (and --certify under the paper protocol)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000000));
+  sub->add_option("--certify", c.certify,
+                  "compare at certified correctness: certify every method at this delta on "
+                  "--calibration-instances fresh instances (0: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.999999));
+  sub->add_option("--certify-rule", a->rule,
+                  "with --certify: conditional (holds for this calibration with confidence "
+                  "1 - --certify-confidence) or marginal (holds on average over calibrations, not "
+                  "per certificate)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"conditional", "marginal"}));
+  sub->add_option("--certify-confidence", c.certify_confidence,
+                  "conditional rule: the confidence delta over the calibration draw")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-6, 0.999999));
+  sub->add_option("--certificate", c.certificates,
+                  "apply this certificate (obspace certify) to the method whose generator it was "
+                  "made for, instead of calibrating; repeatable");
 }
 
 }  // namespace
@@ -317,37 +386,7 @@ Subcommand addEvaluate(CLI::App& parent, const Context& context) {
   sub->add_option("--markdown", a->markdown, "write the tables as Markdown to FILE ('-': stdout)");
   sub->add_option("--figure", a->figure, "draw task 0 to FILE.png or FILE.svg");
   sub->add_option("--figure-alpha", a->figure_alpha, "alpha of the figure (default: first)");
-  sub->add_option("--calibrate-to", c.calibrate,
-                  "compare at equal correctness: scale every method to this share (0: off)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.999999));
-  sub->add_option("--calibration-instances", c.calibration_instances,
-                  "family protocol: calibration instances (0: 20 for --calibrate-to; for "
-                  "--certify max(100, the rule's minimum))")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 1000000));
-  sub->add_option("--calibration-tasks", c.calibration_tasks,
-                  "tasks per alpha for --calibrate-to (and --certify under the paper protocol)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 10000000));
-  sub->add_option("--certify", c.certify,
-                  "compare at certified correctness: certify every method at this delta on "
-                  "--calibration-instances fresh instances (0: off)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.999999));
-  sub->add_option("--certify-rule", a->rule,
-                  "with --certify: conditional (holds for this calibration with confidence "
-                  "1 - --certify-confidence) or marginal (holds on average over calibrations, not "
-                  "per certificate)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"conditional", "marginal"}));
-  sub->add_option("--certify-confidence", c.certify_confidence,
-                  "conditional rule: the confidence delta over the calibration draw")
-      ->capture_default_str()
-      ->check(CLI::Range(1e-6, 0.999999));
-  sub->add_option("--certificate", c.certificates,
-                  "apply this certificate (obspace certify) to the method whose generator it was "
-                  "made for, instead of calibrating; repeatable");
+  addCalibrationOptions(*sub, *a);
   addGeneratorFlags(*sub, a->flags, NnFlags::kPrefixed);
   addCheckpointOption(*sub, c.sharding);
   return {sub, [a, sub, context] { return runEvaluate(*a, *sub, context); }};

@@ -75,9 +75,74 @@ std::string closedLoopMarkdown(const experiments::PlanReport& r) {
   return s.str();
 }
 
+std::string versusText(double value, double base, bool have) {
+  if (!have || base <= 0.0)
+    return "-";
+  char out[32];
+  std::snprintf(out, sizeof out, "%.3fx", value / base);
+  return out;
+}
+
+std::string fixedText(bool have, const char* format, double v) {
+  if (!have || !std::isfinite(v))
+    return "n/a";
+  char out[64];
+  std::snprintf(out, sizeof out, format, v);
+  return out;
+}
+
+// A method's row of the plan table (bb: the solved bb row, if any).
+std::string planRow(const experiments::MethodResult& m, const experiments::MethodResult* bb) {
+  const bool solved = m.solved > 0, flown = m.flights > 0;
+  const bool have = bb != nullptr && solved;
+  const std::string vs_len = versusText(m.path_length_mean, bb ? bb->path_length_mean : 0.0, have);
+  const std::string vs_arr =
+      versusText(m.arrival_time_mean, bb ? bb->arrival_time_mean : 0.0, have);
+  const std::string length = solved ? fixedText(true, "%.1f", m.path_length_mean) + " ± " +
+                                          fixedText(true, "%.1f", m.path_length_std)
+                                    : "n/a";
+  const std::string arrival = solved ? fixedText(true, "%.1f", m.arrival_time_mean) + " ± " +
+                                           fixedText(true, "%.1f", m.arrival_time_std)
+                                     : "n/a";
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "| %s | %d/%d | %s | %s | %s | %s | %.1f | %.3g | %d | %llu | %s | %s | %s | %s "
+                "| %.4g |\n",
+                m.method.c_str(), m.solved, m.runs, length.c_str(), vs_len.c_str(), arrival.c_str(),
+                vs_arr.c_str(), m.plan_ms_mean, m.checks_per_second, m.not_flyable,
+                static_cast<unsigned long long>(m.flights),
+                fixedText(flown, "%.4f", m.los_rate).c_str(),
+                fixedText(flown, "%.4f", m.los_upper95).c_str(),
+                fixedText(flown, "%.2f", m.max_tracking_error).c_str(),
+                fixedText(flown, "%.2f", m.min_distance).c_str(), m.space_area_mean);
+  return buf;
+}
+
+// The notes under the table on a method's row: why it could not run, unflyable plans, runs
+// stopped by the safety limit.
+std::string rowNotes(const experiments::MethodResult& m) {
+  std::string notes;
+  char buf[512];
+  if (!m.reason.empty())
+    notes += "- " + m.method + ": " + m.reason + "\n";
+  if (m.not_flyable > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "- %s: %d solved plan(s) not flyable (largest tracking error %.1f m)\n",
+                  m.method.c_str(), m.not_flyable, m.unflyable_tracking_error);
+    notes += buf;
+  }
+  if (m.time_limited > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "- %s: %d run(s) stopped at the %.0f s safety limit before their iteration "
+                  "budget: this row depends on the machine\n",
+                  m.method.c_str(), m.time_limited, experiments::kIterationTimeLimit);
+    notes += buf;
+  }
+  return notes;
+}
+
 std::string reportMarkdown(const experiments::PlanReport& r, const nlohmann::json& prov) {
   std::ostringstream s;
-  char buf[512];
   s << "Scene `" << r.scene.name << "`: alpha = " << r.scene.alpha << ", planner "
     << r.scene.planner << " (" << experiments::budgetText(r.scene) << " per run), "
     << (r.moving ? "space-time" : "planar") << ", "
@@ -91,58 +156,10 @@ std::string reportMarkdown(const experiments::PlanReport& r, const nlohmann::jso
     if (m.method == "bb" && m.solved > 0)
       bb = &m;
   }
-  auto versus = [&](double value, double base, bool have) {
-    if (!have || base <= 0.0)
-      return std::string("-");
-    char out[32];
-    std::snprintf(out, sizeof out, "%.3fx", value / base);
-    return std::string(out);
-  };
-  auto fixed = [](bool have, const char* format, double v) {
-    if (!have || !std::isfinite(v))
-      return std::string("n/a");
-    char out[64];
-    std::snprintf(out, sizeof out, format, v);
-    return std::string(out);
-  };
   std::string reasons;
   for (const auto& m : r.rows) {
-    const bool solved = m.solved > 0, flown = m.flights > 0;
-    const bool have = bb != nullptr && solved;
-    const std::string vs_len = versus(m.path_length_mean, bb ? bb->path_length_mean : 0.0, have);
-    const std::string vs_arr = versus(m.arrival_time_mean, bb ? bb->arrival_time_mean : 0.0, have);
-    const std::string length = solved ? fixed(true, "%.1f", m.path_length_mean) + " ± " +
-                                            fixed(true, "%.1f", m.path_length_std)
-                                      : "n/a";
-    const std::string arrival = solved ? fixed(true, "%.1f", m.arrival_time_mean) + " ± " +
-                                             fixed(true, "%.1f", m.arrival_time_std)
-                                       : "n/a";
-    std::snprintf(buf, sizeof buf,
-                  "| %s | %d/%d | %s | %s | %s | %s | %.1f | %.3g | %d | %llu | %s | %s | %s | %s "
-                  "| %.4g |\n",
-                  m.method.c_str(), m.solved, m.runs, length.c_str(), vs_len.c_str(),
-                  arrival.c_str(), vs_arr.c_str(), m.plan_ms_mean, m.checks_per_second,
-                  m.not_flyable, static_cast<unsigned long long>(m.flights),
-                  fixed(flown, "%.4f", m.los_rate).c_str(),
-                  fixed(flown, "%.4f", m.los_upper95).c_str(),
-                  fixed(flown, "%.2f", m.max_tracking_error).c_str(),
-                  fixed(flown, "%.2f", m.min_distance).c_str(), m.space_area_mean);
-    s << buf;
-    if (!m.reason.empty())
-      reasons += "- " + m.method + ": " + m.reason + "\n";
-    if (m.not_flyable > 0) {
-      std::snprintf(buf, sizeof buf,
-                    "- %s: %d solved plan(s) not flyable (largest tracking error %.1f m)\n",
-                    m.method.c_str(), m.not_flyable, m.unflyable_tracking_error);
-      reasons += buf;
-    }
-    if (m.time_limited > 0) {
-      std::snprintf(buf, sizeof buf,
-                    "- %s: %d run(s) stopped at the %.0f s safety limit before their iteration "
-                    "budget: this row depends on the machine\n",
-                    m.method.c_str(), m.time_limited, experiments::kIterationTimeLimit);
-      reasons += buf;
-    }
+    s << planRow(m, bb);
+    reasons += rowNotes(m);
   }
   if (r.scene.closedLoop())
     s << closedLoopMarkdown(r);
@@ -159,7 +176,8 @@ std::string reportMarkdown(const experiments::PlanReport& r, const nlohmann::jso
   return s.str();
 }
 
-int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
+// The scene the command line asks for: the file with its certificates and overrides.
+experiments::Scene commandScene(const PlanArgs& args) {
   experiments::Scene scene = experiments::loadScene(args.scene, appRuntime().generators);
   for (const std::string& cert : args.certificates)
     experiments::applyCertificate(scene, cert);
@@ -187,9 +205,10 @@ int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
     scene.plan_iterations = 0;
     scene.plan_time = args.seconds;
   }
-  // Spaces are built one at a time: one LibTorch thread, and nn's spaces do not depend on the
-  // machine's core count or on how mpirun binds the ranks.
-  configureTorch(1);
+  return scene;
+}
+
+experiments::PlanOptions commandOptions(const PlanArgs& args, const CLI::App& app) {
   experiments::PlanOptions opt = args.options;
   opt.methods = splitList(args.methods, "--methods");
   const std::vector<MethodOptions> options = routeOptions(args.flags, opt.methods);
@@ -199,6 +218,15 @@ int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
   opt.sharding = shardingOf(app, opt.sharding);
   opt.worker_start = appRuntime().worker_start;
   opt.flown_tracks = !args.html.empty();
+  return opt;
+}
+
+int runPlan(const PlanArgs& args, const CLI::App& app, const Context& context) {
+  const experiments::Scene scene = commandScene(args);
+  // Spaces are built one at a time: one LibTorch thread, and nn's spaces do not depend on the
+  // machine's core count or on how mpirun binds the ranks.
+  configureTorch(1);
+  const experiments::PlanOptions opt = commandOptions(args, app);
   const experiments::PlanReport report = experiments::runScene(scene, opt);
   if (!writesOutputs())
     return 0;  // rank 0 has every run and writes

@@ -144,124 +144,154 @@ std::string sweepMarkdown(const std::vector<std::uint64_t>& numbers,
   return s.str();
 }
 
-int runSweep(const SweepArgs& a, const Context& context) {
-  if (!a.is_traffic)
-    throw InvalidInput("sweep: say which scene generator (--traffic)");
-  const auto [first, last] = sceneRange(a.scenes);
-  configureTorch(1);
+// A sweep's per-scene row as JSON (risk sweeps add their allocation).
+nlohmann::json sceneRowJson(const experiments::MethodResult& r) {
+  nlohmann::json row = {
+      {"method", r.method},
+      {"runs", r.runs},
+      {"solved_runs", r.solved},
+      {"reason", r.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.reason)},
+      {"arrival_time_mean", orNull(r.solved > 0, r.arrival_time_mean)},
+      {"flights", r.flights},
+      {"losses", r.losses},
+      {"not_flyable", r.not_flyable}};
+  if (!r.allocation.empty()) {  // risk sweeps only
+    row["allocation"] = r.allocation;
+    row["levels"] = r.levels;
+    row["risk_spent"] = r.risk_spent;
+    row["allocation_arrivals"] = r.allocation_arrivals;
+  }
+  return row;
+}
+
+nlohmann::json summaryJson(const std::vector<experiments::SweepMethod>& summary) {
+  nlohmann::json sj = nlohmann::json::array();
+  for (const auto& m : summary) {
+    const bool have = m.ratio_scenes > 0;
+    sj.push_back({{"method", m.method},
+                  {"runs", m.runs},
+                  {"solved_runs", m.solved},
+                  {"worst_solve_deficit_vs_bb", m.worst_solve_deficit},
+                  {"worst_solve_deficit_scene",
+                   orNull(m.worst_solve_deficit > 0, double(m.worst_solve_scene))},
+                  {"ratio_scenes", m.ratio_scenes},
+                  {"arrival_ratio_mean", orNull(have, m.ratio_mean)},
+                  {"arrival_ratio_ci95",
+                   have ? nlohmann::json{m.ratio_lo, m.ratio_hi} : nlohmann::json(nullptr)},
+                  {"arrival_ratio_worst", orNull(have, m.ratio_worst)},
+                  {"arrival_ratio_worst_scene", orNull(have, double(m.worst_ratio_scene))},
+                  {"flights", m.flights},
+                  {"losses", m.losses},
+                  {"los_upper95", orNull(m.flights > 0, m.los_upper95)},
+                  {"not_flyable", m.not_flyable}});
+  }
+  return sj;
+}
+
+// Traffic scene k as the generator makes it, with its obstacles built once and, for a risk
+// sweep, the track certificates of its families and methods applied.
+experiments::Scene sweepScene(const SweepArgs& a, std::uint64_t k,
+                              const std::vector<std::string>& methods,
+                              const std::vector<experiments::TrackCertificate>& tracks) {
+  const experiments::TrafficScene traffic = experiments::makeTrafficScene(a.traffic, k);
+  experiments::Scene scene = experiments::parseScene(
+      traffic.yaml, "traffic scene " + std::to_string(k), appRuntime().generators);
+  for (std::size_t i = 0; i < scene.obstacles.size(); ++i)
+    scene.obstacles[i].built = traffic.instances.at(i);  // built once, by the generator
+  experiments::buildSceneObstacles(scene);
+  if (a.risk > 0.0) {
+    scene.risk = a.risk;
+    for (const experiments::TrackCertificate& c : tracks) {
+      const bool has = std::any_of(scene.obstacles.begin(), scene.obstacles.end(),
+                                   [&](const auto& o) { return o.family == c.family; });
+      if (has && std::count(methods.begin(), methods.end(), c.method()) > 0)
+        experiments::applyTrackCertificate(scene, c);
+    }
+  }
+  return scene;
+}
+
+// What a sweep collects over its scenes.
+struct SweepTable {
+  std::vector<std::uint64_t> numbers;
+  std::vector<std::vector<experiments::MethodResult>> rows;
+  std::vector<Identity> identities;
+  nlohmann::json scenes = nlohmann::json::array();
+};
+
+experiments::PlanOptions sweepOptions(const SweepArgs& a) {
   experiments::PlanOptions opt;
   opt.methods = splitList(a.methods, "--methods");
   opt.seed = a.seed;
   opt.threads = a.threads;
   opt.worker_start = appRuntime().worker_start;
   opt.progress = [](const std::string& line) { progressLine(line); };
+  return opt;
+}
+
+// The sweep's JSON and Markdown (and the Markdown on stdout unless an output is stdout).
+void writeSweep(const SweepArgs& a, const Context& context, const SweepTable& t,
+                const std::vector<std::string>& methods) {
+  const std::vector<experiments::SweepMethod> summary =
+      experiments::summariseSweep(t.rows, t.numbers);
+  // Risk sweeps also compare every row with uniform nn (allocated nn's first target).
+  const bool vs_nn = a.risk > 0.0 && std::count(methods.begin(), methods.end(), "nn") > 0;
+  const nlohmann::json prov = provenance(context, {{"seed", a.seed}}, t.identities);
+  nlohmann::json json = {{"generator", {{"traffic", trafficJson(a.traffic)}}},
+                         {"scenes_range", {t.numbers.front(), t.numbers.back()}},
+                         {"methods", methods},
+                         {"reference", "bb"},
+                         {"seed", a.seed},
+                         {"scenes", t.scenes},
+                         {"summary", summaryJson(summary)},
+                         {"provenance", prov}};
+  if (a.risk > 0.0) {  // risk sweeps only (others' JSON is as before)
+    json["risk"] = a.risk;
+    json["summary_vs_nn"] = vs_nn
+                                ? summaryJson(experiments::summariseSweep(t.rows, t.numbers, "nn"))
+                                : nlohmann::json(nullptr);
+  }
+  if (!a.json.empty())
+    writeJson(a.json, json);
+  const std::string md = sweepMarkdown(t.numbers, t.rows, summary, a.traffic, prov);
+  if (!a.markdown.empty())
+    writeText(a.markdown, md);
+  if (a.json != "-" && a.markdown != "-")
+    std::cout << md;
+}
+
+int runSweep(const SweepArgs& a, const Context& context) {
+  if (!a.is_traffic)
+    throw InvalidInput("sweep: say which scene generator (--traffic)");
+  const auto [first, last] = sceneRange(a.scenes);
+  configureTorch(1);
+  const experiments::PlanOptions opt = sweepOptions(a);
   if ((a.risk > 0.0) != !a.track_dir.empty())
     throw InvalidInput("sweep: --risk and --track-certificates go together");
   const std::vector<experiments::TrackCertificate> tracks =
       a.track_dir.empty() ? std::vector<experiments::TrackCertificate>{}
                           : trackCertificates(a.track_dir);
-  std::vector<std::uint64_t> numbers;
-  std::vector<std::vector<experiments::MethodResult>> rows;
-  std::vector<Identity> identities;
-  nlohmann::json scenes = nlohmann::json::array();
+  SweepTable t;
   for (std::uint64_t k = first; k <= last; ++k) {
     progressLine("sweep: traffic scene " + std::to_string(k) + " (" +
                  std::to_string(k - first + 1) + "/" + std::to_string(last - first + 1) + ")");
-    const experiments::TrafficScene traffic = experiments::makeTrafficScene(a.traffic, k);
-    experiments::Scene scene = experiments::parseScene(
-        traffic.yaml, "traffic scene " + std::to_string(k), appRuntime().generators);
-    for (std::size_t i = 0; i < scene.obstacles.size(); ++i)
-      scene.obstacles[i].built = traffic.instances.at(i);  // built once, by the generator
-    experiments::buildSceneObstacles(scene);
-    if (a.risk > 0.0) {
-      scene.risk = a.risk;
-      for (const experiments::TrackCertificate& c : tracks) {
-        const bool has = std::any_of(scene.obstacles.begin(), scene.obstacles.end(),
-                                     [&](const auto& o) { return o.family == c.family; });
-        if (has && std::count(opt.methods.begin(), opt.methods.end(), c.method()) > 0)
-          experiments::applyTrackCertificate(scene, c);
-      }
-    }
+    const experiments::Scene scene = sweepScene(a, k, opt.methods, tracks);
     for (const std::string& method : opt.methods)
       for (const experiments::SceneObstacle& o : scene.obstacles)
-        identities.push_back(experiments::sceneGenerator(scene.registry(), method, o)->identity());
+        t.identities.push_back(
+            experiments::sceneGenerator(scene.registry(), method, o)->identity());
     experiments::PlanReport report = experiments::runScene(scene, opt);
     nlohmann::json js = nlohmann::json::array();
-    for (const experiments::MethodResult& r : report.rows) {
-      nlohmann::json row = {
-          {"method", r.method},
-          {"runs", r.runs},
-          {"solved_runs", r.solved},
-          {"reason", r.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.reason)},
-          {"arrival_time_mean", orNull(r.solved > 0, r.arrival_time_mean)},
-          {"flights", r.flights},
-          {"losses", r.losses},
-          {"not_flyable", r.not_flyable}};
-      if (!r.allocation.empty()) {  // risk sweeps only
-        row["allocation"] = r.allocation;
-        row["levels"] = r.levels;
-        row["risk_spent"] = r.risk_spent;
-        row["allocation_arrivals"] = r.allocation_arrivals;
-      }
-      js.push_back(row);
-    }
-    scenes.push_back({{"number", k}, {"name", scene.name}, {"rows", js}});
+    for (const experiments::MethodResult& r : report.rows)
+      js.push_back(sceneRowJson(r));
+    t.scenes.push_back({{"number", k}, {"name", scene.name}, {"rows", js}});
     for (experiments::MethodResult& r : report.rows)
       r.paths.clear();
-    numbers.push_back(k);
-    rows.push_back(std::move(report.rows));
+    t.numbers.push_back(k);
+    t.rows.push_back(std::move(report.rows));
   }
-  const std::vector<experiments::SweepMethod> summary = experiments::summariseSweep(rows, numbers);
-  auto summaryJson = [&](const std::vector<experiments::SweepMethod>& summary) {
-    nlohmann::json sj = nlohmann::json::array();
-    for (const auto& m : summary) {
-      const bool have = m.ratio_scenes > 0;
-      sj.push_back({{"method", m.method},
-                    {"runs", m.runs},
-                    {"solved_runs", m.solved},
-                    {"worst_solve_deficit_vs_bb", m.worst_solve_deficit},
-                    {"worst_solve_deficit_scene",
-                     orNull(m.worst_solve_deficit > 0, double(m.worst_solve_scene))},
-                    {"ratio_scenes", m.ratio_scenes},
-                    {"arrival_ratio_mean", orNull(have, m.ratio_mean)},
-                    {"arrival_ratio_ci95",
-                     have ? nlohmann::json{m.ratio_lo, m.ratio_hi} : nlohmann::json(nullptr)},
-                    {"arrival_ratio_worst", orNull(have, m.ratio_worst)},
-                    {"arrival_ratio_worst_scene", orNull(have, double(m.worst_ratio_scene))},
-                    {"flights", m.flights},
-                    {"losses", m.losses},
-                    {"los_upper95", orNull(m.flights > 0, m.los_upper95)},
-                    {"not_flyable", m.not_flyable}});
-    }
-    return sj;
-  };
-  const nlohmann::json sj = summaryJson(summary);
-  // Risk sweeps also compare every row with uniform nn (allocated nn's first target).
-  const bool vs_nn = a.risk > 0.0 && std::count(opt.methods.begin(), opt.methods.end(), "nn") > 0;
-  const nlohmann::json sj_nn = vs_nn ? summaryJson(experiments::summariseSweep(rows, numbers, "nn"))
-                                     : nlohmann::json(nullptr);
-  if (!writesOutputs())
-    return 0;
-  const nlohmann::json prov = provenance(context, {{"seed", a.seed}}, identities);
-  nlohmann::json json = {{"generator", {{"traffic", trafficJson(a.traffic)}}},
-                         {"scenes_range", {first, last}},
-                         {"methods", opt.methods},
-                         {"reference", "bb"},
-                         {"seed", a.seed},
-                         {"scenes", scenes},
-                         {"summary", sj},
-                         {"provenance", prov}};
-  if (a.risk > 0.0) {  // risk sweeps only (others' JSON is as before)
-    json["risk"] = a.risk;
-    json["summary_vs_nn"] = sj_nn;
-  }
-  if (!a.json.empty())
-    writeJson(a.json, json);
-  const std::string md = sweepMarkdown(numbers, rows, summary, a.traffic, prov);
-  if (!a.markdown.empty())
-    writeText(a.markdown, md);
-  if (a.json != "-" && a.markdown != "-")
-    std::cout << md;
+  if (writesOutputs())
+    writeSweep(a, context, t, opt.methods);
   return 0;
 }
 

@@ -73,59 +73,32 @@ int runTrain(const TrainArgs& a, const Context& context) {
   return 0;
 }
 
-}  // namespace
-
-Subcommand addTrain(CLI::App& parent, const Context& context) {
-  auto a = std::make_shared<TrainArgs>();
-  TrainConfig& c = a->config;
-  CLI::App* sub = parent.add_subcommand("train", "train the network on a dataset");
-  sub->add_option("--data", a->data, "dataset file")->required();
-  sub->add_option("--out", a->out, "model file to write (and FILE.json, its manifest)")->required();
-  sub->add_option("--steps", c.steps, "optimiser steps (0: the untrained network, calibrated)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 100000000));
-  sub->add_option("--batch", c.batch, "examples per step")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 65536));
-  sub->add_option("--targets", c.targets, "expert labels per example")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
-  sub->add_option("--lr", c.learning_rate, "initial learning rate")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--final-lr", c.final_learning_rate, "final learning rate")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--d-model", c.net.d_model, "embedding width (a multiple of --heads)")
+// train's network sizes.
+void addNetworkOptions(CLI::App& app, NnConfig& net) {
+  CLI::App* sub = &app;
+  sub->add_option("--d-model", net.d_model, "embedding width (a multiple of --heads)")
       ->capture_default_str()
       ->check(CLI::Range(4, 4096));
-  sub->add_option("--heads", c.net.heads, "attention heads")
+  sub->add_option("--heads", net.heads, "attention heads")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
-  sub->add_option("--layers", c.net.layers, "encoder layers")
+  sub->add_option("--layers", net.layers, "encoder layers")
       ->capture_default_str()
       ->check(CLI::Range(1, 32));
-  sub->add_option("--ff", c.net.feedforward, "feed-forward width")
+  sub->add_option("--ff", net.feedforward, "feed-forward width")
       ->capture_default_str()
       ->check(CLI::Range(1, 4096));
-  sub->add_option("--head-hidden", c.net.head_hidden, "head width")
+  sub->add_option("--head-hidden", net.head_hidden, "head width")
       ->capture_default_str()
       ->check(CLI::Range(1, 4096));
-  sub->add_option("--dropout", c.net.dropout, "dropout")
+  sub->add_option("--dropout", net.dropout, "dropout")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.9));
-  addThreadsOption(*sub, c.threads, "LibTorch threads");
-  sub->add_option("--fit-tasks", a->fit.tasks,
-                  "visible sets per alpha for the fit record (docs/learning.md; 0: none, and nn "
-                  "then refuses the model unless its fit check is off)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 10000000));
-  sub->add_option("--seed", c.seed, "seed")->capture_default_str();
-  sub->add_option("--validate-every", c.validate_every,
-                  "steps between validation reports (0: never)")
-      ->check(CLI::Range(0, 100000000))
-      ->capture_default_str();
-  addCalibrationOptions(*sub, c);
+}
+
+// train's input, output, loss and sample-count options.
+void addInputOutputOptions(CLI::App& app, TrainConfig& c) {
+  CLI::App* sub = &app;
   sub->add_option("--normalization", c.normalization, "auto, fixed or set")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "fixed", "set"}));
@@ -157,6 +130,45 @@ Subcommand addTrain(CLI::App& parent, const Context& context) {
   sub->add_option("--visible-max", c.visible_max, "most samples per set (0: --visible)")
       ->capture_default_str()
       ->check(CLI::Range(0, 100000));
+}
+
+}  // namespace
+
+Subcommand addTrain(CLI::App& parent, const Context& context) {
+  auto a = std::make_shared<TrainArgs>();
+  TrainConfig& c = a->config;
+  CLI::App* sub = parent.add_subcommand("train", "train the network on a dataset");
+  sub->add_option("--data", a->data, "dataset file")->required();
+  sub->add_option("--out", a->out, "model file to write (and FILE.json, its manifest)")->required();
+  sub->add_option("--steps", c.steps, "optimiser steps (0: the untrained network, calibrated)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000000));
+  sub->add_option("--batch", c.batch, "examples per step")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 65536));
+  sub->add_option("--targets", c.targets, "expert labels per example")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  sub->add_option("--lr", c.learning_rate, "initial learning rate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--final-lr", c.final_learning_rate, "final learning rate")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  addNetworkOptions(*sub, c.net);
+  addThreadsOption(*sub, c.threads, "LibTorch threads");
+  sub->add_option("--fit-tasks", a->fit.tasks,
+                  "visible sets per alpha for the fit record (docs/learning.md; 0: none, and nn "
+                  "then refuses the model unless its fit check is off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10000000));
+  sub->add_option("--seed", c.seed, "seed")->capture_default_str();
+  sub->add_option("--validate-every", c.validate_every,
+                  "steps between validation reports (0: never)")
+      ->check(CLI::Range(0, 100000000))
+      ->capture_default_str();
+  addCalibrationOptions(*sub, c);
+  addInputOutputOptions(*sub, c);
   sub->add_option("--checkpoint", c.checkpoint, "checkpoint file written at each report");
   sub->add_option("--resume", c.resume, "continue from a checkpoint");
   return {sub, [a, context] { return runTrain(*a, context); }};

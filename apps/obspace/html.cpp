@@ -129,11 +129,44 @@ nlohmann::json positionsAt(const std::vector<std::vector<experiments::Waypoint>>
   return frames;
 }
 
+// The spaces of a tick at time t (local time from the tick, within the horizon): now and the
+// predicted slices still to come, as SVG paths.
+std::pair<std::string, std::string> tickSpaces(const experiments::ClosedLoopTick& tick, double t,
+                                               double horizon, const PixelMap& map) {
+  const double local = std::clamp(t - tick.t, 0.0, horizon - tick.t);
+  std::vector<ObstacleSpace> now;
+  for (const experiments::MovingObstacle& o : tick.spaces)
+    now.push_back(experiments::crossSectionAt(o, local));
+  std::vector<ObstacleSpace> ahead;
+  for (const experiments::MovingObstacle& o : tick.spaces) {
+    for (std::size_t j = 0; j < o.times.size(); ++j) {
+      if (o.times[j] > local && o.spaces.size() > 1)
+        ahead.push_back(o.spaces[j]);
+    }
+  }
+  return {spacePath(now, map), spacePath(ahead, map)};
+}
+
+// The rest of a plan after t as SVG polyline points (empty once it is flown).
+std::string planRest(const std::vector<experiments::Waypoint>& plan, double t,
+                     const PixelMap& map) {
+  std::string points;
+  if (plan.empty() || t >= plan.back().t)
+    return points;
+  const std::size_t stride = std::max<std::size_t>(1, plan.size() / 200);
+  const Point2 here = experiments::planPosition(plan, t);
+  points += px1(map.px(here.x())) + "," + px1(map.py(here.y())) + " ";
+  for (std::size_t w = 0; w < plan.size(); w += stride) {
+    if (plan[w].t > t)
+      points += px1(map.px(plan[w].p.x())) + "," + px1(map.py(plan[w].p.y())) + " ";
+  }
+  return points + px1(map.px(plan.back().p.x())) + "," + px1(map.py(plan.back().p.y()));
+}
+
 // A closed-loop row's recorded flight at each frame: the spaces of the latest tick (regenerated
 // then), the rest of the plan in force, and the latest tick's observations.
 void closedLoopFrames(const experiments::PlanReport& r, const experiments::MethodResult& row,
                       const std::vector<double>& times, const PixelMap& map, nlohmann::json& out) {
-  const experiments::Scene& s = r.scene;
   const std::string open_method = row.method.substr(0, row.method.size() - 3);
   std::vector<experiments::Waypoint> plan;  // the open-loop plan the flight started from
   for (const experiments::MethodResult& o : r.rows) {
@@ -151,41 +184,15 @@ void closedLoopFrames(const experiments::PlanReport& r, const experiments::Metho
       if (!tick.adopted.empty())
         plan = tick.adopted;
     }
-    const experiments::ClosedLoopTick* last = k > 0 ? &row.closed_record[k - 1] : nullptr;
-    if (with_spaces > 0) {
-      const experiments::ClosedLoopTick& tick = row.closed_record[with_spaces - 1];
-      const double local = std::clamp(t - tick.t, 0.0, s.horizon - tick.t);
-      std::vector<ObstacleSpace> now;
-      for (const experiments::MovingObstacle& o : tick.spaces)
-        now.push_back(experiments::crossSectionAt(o, local));
-      spaces.push_back(spacePath(now, map));
-      std::vector<ObstacleSpace> ahead;  // the predicted slices still to come
-      for (const experiments::MovingObstacle& o : tick.spaces) {
-        for (std::size_t j = 0; j < o.times.size(); ++j) {
-          if (o.times[j] > local && o.spaces.size() > 1)
-            ahead.push_back(o.spaces[j]);
-        }
-      }
-      future.push_back(spacePath(ahead, map));
-    } else {
-      spaces.push_back("");
-      future.push_back("");
-    }
-    std::string points;
-    if (!plan.empty() && t < plan.back().t) {
-      const std::size_t stride = std::max<std::size_t>(1, plan.size() / 200);
-      const Point2 here = experiments::planPosition(plan, t);
-      points += px1(map.px(here.x())) + "," + px1(map.py(here.y())) + " ";
-      for (std::size_t w = 0; w < plan.size(); w += stride) {
-        if (plan[w].t > t)
-          points += px1(map.px(plan[w].p.x())) + "," + px1(map.py(plan[w].p.y())) + " ";
-      }
-      points += px1(map.px(plan.back().p.x())) + "," + px1(map.py(plan.back().p.y()));
-    }
-    plans.push_back(points);
+    const auto [now, ahead] =
+        with_spaces > 0 ? tickSpaces(row.closed_record[with_spaces - 1], t, r.scene.horizon, map)
+                        : std::pair<std::string, std::string>{};
+    spaces.push_back(now);
+    future.push_back(ahead);
+    plans.push_back(planRest(plan, t, map));
     nlohmann::json xy = nlohmann::json::array();
-    if (last) {
-      for (const auto& [i, z] : last->observations) {
+    if (k > 0) {
+      for (const auto& [i, z] : row.closed_record[k - 1].observations) {
         xy.push_back(map.px(z.x()));
         xy.push_back(map.py(z.y()));
       }

@@ -178,34 +178,27 @@ void axes(cairo_t* cr, const View& v) {
   cairo_show_text(cr, "y [m]");
 }
 
-void render(cairo_t* cr, const Picture& pic) {
-  const View v = fit(pic);
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
-  cairo_save(cr);
-  cairo_rectangle(cr, kMargin, kMargin, kWidth - 2 * kMargin, kHeight - 2 * kMargin);
-  cairo_clip(cr);
-
-  // Sketch: paths dashed grey, circles filled light, markers as triangles.
+// Sketch: paths dashed grey, circles filled light, markers as triangles.
+void drawSketch(cairo_t* cr, const View& v, const scenarios::Sketch& sketch) {
   cairo_set_source_rgb(cr, 0.55, 0.55, 0.55);
   cairo_set_line_width(cr, 1.2);
   const double dash[] = {6.0, 4.0};
   cairo_set_dash(cr, dash, 2, 0.0);
-  for (const auto& path : pic.sketch.paths) {
+  for (const auto& path : sketch.paths) {
     for (std::size_t k = 0; k < path.size(); ++k) {
       (k == 0 ? cairo_move_to : cairo_line_to)(cr, v.px(path[k].x()), v.py(path[k].y()));
     }
     cairo_stroke(cr);
   }
   cairo_set_dash(cr, nullptr, 0, 0.0);
-  for (const auto& [c, r] : pic.sketch.circles) {
+  for (const auto& [c, r] : sketch.circles) {
     cairo_arc(cr, v.px(c.x()), v.py(c.y()), r * v.scale, 0, 2 * std::numbers::pi);
     cairo_set_source_rgba(cr, 0.3, 0.3, 0.3, 0.25);
     cairo_fill_preserve(cr);
     cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
     cairo_stroke(cr);
   }
-  for (const Point2& m : pic.sketch.markers) {
+  for (const Point2& m : sketch.markers) {
     cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
     cairo_move_to(cr, v.px(m.x()), v.py(m.y()) - 7);
     cairo_line_to(cr, v.px(m.x()) - 6, v.py(m.y()) + 5);
@@ -213,16 +206,17 @@ void render(cairo_t* cr, const Picture& pic) {
     cairo_close_path(cr);
     cairo_fill(cr);
   }
+}
 
-  // Truth: small black dots, subsampled.
+// Truth: small black dots, subsampled; polygons, one colour each; visible samples enlarged
+// yellow with a dark rim.
+void drawSamplesAndSpaces(cairo_t* cr, const View& v, const Picture& pic) {
   cairo_set_source_rgba(cr, 0.0, 0.0, 0.0, 0.35);
   const Eigen::Index stride = std::max<Eigen::Index>(1, pic.truth.rows() / 20000);
   for (Eigen::Index i = 0; i < pic.truth.rows(); i += stride) {
     cairo_rectangle(cr, v.px(pic.truth(i, 0)) - 0.6, v.py(pic.truth(i, 1)) - 0.6, 1.2, 1.2);
   }
   cairo_fill(cr);
-
-  // Polygons, one colour each.
   cairo_set_line_width(cr, 2.2);
   std::size_t k = 0;
   for (const auto& [name, space] : pic.polygons) {
@@ -235,8 +229,6 @@ void render(cairo_t* cr, const Picture& pic) {
       cairo_stroke(cr);
     }
   }
-
-  // Visible samples: enlarged yellow with a dark rim.
   for (Eigen::Index i = 0; i < pic.visible.rows(); ++i) {
     cairo_arc(cr, v.px(pic.visible(i, 0)), v.py(pic.visible(i, 1)), 3.2, 0, 2 * std::numbers::pi);
     cairo_set_source_rgb(cr, 1.0, 0.85, 0.0);
@@ -245,10 +237,10 @@ void render(cairo_t* cr, const Picture& pic) {
     cairo_set_line_width(cr, 0.6);
     cairo_stroke(cr);
   }
-  cairo_restore(cr);
-  axes(cr, v);
+}
 
-  // Title and legend.
+// Title and legend.
+void drawLegend(cairo_t* cr, const Picture& pic) {
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_set_font_size(cr, 14.0);
   cairo_move_to(cr, kMargin, kMargin - 22);
@@ -279,17 +271,30 @@ void render(cairo_t* cr, const Picture& pic) {
     cairo_fill(cr);
     entry("visible samples (" + std::to_string(pic.visible.rows()) + ")");
   }
-  k = 0;
+  std::size_t k = 0;
   for (const auto& entry_space : pic.polygons) {
-    const std::string& name = entry_space.first;
     const Colour c = kPalette[k++ % std::size(kPalette)];
     cairo_set_source_rgb(cr, c.r, c.g, c.b);
     cairo_set_line_width(cr, 2.5);
     cairo_move_to(cr, lx, y);
     cairo_line_to(cr, lx + 18, y);
     cairo_stroke(cr);
-    entry(name);
+    entry(entry_space.first);
   }
+}
+
+void render(cairo_t* cr, const Picture& pic) {
+  const View v = fit(pic);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  cairo_save(cr);
+  cairo_rectangle(cr, kMargin, kMargin, kWidth - 2 * kMargin, kHeight - 2 * kMargin);
+  cairo_clip(cr);
+  drawSketch(cr, v, pic.sketch);
+  drawSamplesAndSpaces(cr, v, pic);
+  cairo_restore(cr);
+  axes(cr, v);
+  drawLegend(cr, pic);
   footerLine(cr, pic.footer, kHeight);
 }
 
@@ -379,6 +384,103 @@ std::vector<bool> drawnInFull(const experiments::Scene& s, const experiments::Me
   return nearPaths(row, 0.05 * std::max(s.x1 - s.x0, s.y1 - s.y0));
 }
 
+// True tracks of a few episodes (in a dense scene only those near a path).
+void drawExampleTracks(cairo_t* cr, const PanelView& v, const experiments::PlanReport& r,
+                       const std::vector<bool>& near) {
+  cairo_set_source_rgba(cr, 0.2, 0.2, 0.2, 0.35);
+  cairo_set_line_width(cr, 0.8);
+  for (const auto& episode : r.example_tracks) {
+    for (std::size_t i = 0; i < episode.size(); ++i) {
+      const experiments::ObstacleTrack& tr = episode[i];
+      if (i < near.size() && !near[i])
+        continue;
+      if (tr.positions.size() == 1) {
+        cairo_arc(cr, v.px(tr.positions[0].x()), v.py(tr.positions[0].y()), 1.5, 0,
+                  2 * std::numbers::pi);
+        cairo_fill(cr);
+        continue;
+      }
+      for (std::size_t k = 0; k < tr.positions.size(); ++k)
+        (k == 0 ? cairo_move_to : cairo_line_to)(cr, v.px(tr.positions[k].x()),
+                                                 v.py(tr.positions[k].y()));
+      cairo_stroke(cr);
+    }
+  }
+}
+
+// Obstacle spaces: every slice, later slices darker; in a dense scene those far from the paths
+// only as a light fill.
+void drawRowSpaces(cairo_t* cr, const PanelView& v, const experiments::MethodResult& row,
+                   const std::vector<bool>& near, const Colour& c) {
+  for (std::size_t i = 0; i < row.spaces.size(); ++i) {
+    const experiments::MovingObstacle& o = row.spaces[i];
+    const std::size_t n = o.spaces.size();
+    const std::size_t stride = std::max<std::size_t>(1, (n + 7) / 8);  // at most 8 slices drawn
+    for (std::size_t k = 0; k < n; k += stride) {
+      const double shade = n == 1 ? 1.0 : 0.25 + 0.75 * static_cast<double>(k) / (n - 1);
+      for (const ConvexPolygon& part : o.spaces[k].parts()) {
+        if (!near[i]) {
+          fadedPart(cr, v, part);
+          continue;
+        }
+        polygonPath(cr, v, part);
+        cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.03 + 0.07 * shade);
+        cairo_fill_preserve(cr);
+        cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.25 + 0.6 * shade);
+        cairo_set_line_width(cr, 1.0);
+        cairo_stroke(cr);
+      }
+    }
+  }
+}
+
+// Planned paths, then the start (with the separation radius) and the goal.
+void drawPathsAndEnds(cairo_t* cr, const PanelView& v, const experiments::Scene& s,
+                      const experiments::MethodResult& row) {
+  cairo_set_source_rgb(cr, 0.05, 0.05, 0.05);
+  cairo_set_line_width(cr, 1.8);
+  for (const auto& path : row.paths) {
+    for (std::size_t k = 0; k < path.size(); ++k)
+      (k == 0 ? cairo_move_to : cairo_line_to)(cr, v.px(path[k].p.x()), v.py(path[k].p.y()));
+    cairo_stroke(cr);
+  }
+  for (const auto& [p, rgb] :
+       {std::pair{s.start, Colour{0.1, 0.6, 0.1}}, std::pair{s.goal, Colour{0.8, 0.1, 0.1}}}) {
+    cairo_set_source_rgb(cr, rgb.r, rgb.g, rgb.b);
+    cairo_arc(cr, v.px(p.x()), v.py(p.y()), 5.0, 0, 2 * std::numbers::pi);
+    cairo_fill(cr);
+    cairo_arc(cr, v.px(p.x()), v.py(p.y()), std::max(2.0, s.separation * v.scale), 0,
+              2 * std::numbers::pi);
+    cairo_set_line_width(cr, 1.0);
+    cairo_stroke(cr);
+  }
+}
+
+// A panel's title (the row's numbers) and its scale bar.
+void panelTitle(cairo_t* cr, const PanelView& v, const experiments::Scene& s,
+                const experiments::MethodResult& row, const Colour& c) {
+  char title[512];
+  std::snprintf(
+      title, sizeof title, "%s: solved %d/%d, length %.0f m, arrival %.1f s, LOS %llu/%llu",
+      row.method.c_str(), row.solved, row.runs, row.path_length_mean, row.arrival_time_mean,
+      static_cast<unsigned long long>(row.losses), static_cast<unsigned long long>(row.flights));
+  cairo_set_source_rgb(cr, c.r, c.g, c.b);
+  cairo_set_font_size(cr, 14.0);
+  cairo_move_to(cr, v.ox + kPanelMargin, v.oy + kPanelMargin - 14);
+  cairo_show_text(cr, title);
+  cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
+  cairo_set_font_size(cr, 11.0);
+  const double bar = niceStep(s.x1 - s.x0);
+  cairo_move_to(cr, v.px(s.x0), v.py(s.y0) + 18);
+  cairo_line_to(cr, v.px(s.x0 + bar), v.py(s.y0) + 18);
+  cairo_set_line_width(cr, 2.0);
+  cairo_stroke(cr);
+  char label[64];
+  std::snprintf(label, sizeof label, "%g m", bar);
+  cairo_move_to(cr, v.px(s.x0 + bar) + 6, v.py(s.y0) + 22);
+  cairo_show_text(cr, label);
+}
+
 void renderPlan(cairo_t* cr, const experiments::PlanReport& r, int cols) {
   const experiments::Scene& s = r.scene;
   char head[512];
@@ -402,89 +504,11 @@ void renderPlan(cairo_t* cr, const experiments::PlanReport& r, int cols) {
     cairo_save(cr);
     worldBox(cr, v, s);
     const std::vector<bool> near = drawnInFull(s, row);
-    // True tracks of a few episodes.
-    cairo_set_source_rgba(cr, 0.2, 0.2, 0.2, 0.35);
-    cairo_set_line_width(cr, 0.8);
-    for (const auto& episode : r.example_tracks) {
-      for (std::size_t i = 0; i < episode.size(); ++i) {
-        const experiments::ObstacleTrack& tr = episode[i];
-        if (i < near.size() && !near[i])
-          continue;
-        if (tr.positions.size() == 1) {
-          cairo_arc(cr, v.px(tr.positions[0].x()), v.py(tr.positions[0].y()), 1.5, 0,
-                    2 * std::numbers::pi);
-          cairo_fill(cr);
-          continue;
-        }
-        for (std::size_t k = 0; k < tr.positions.size(); ++k)
-          (k == 0 ? cairo_move_to : cairo_line_to)(cr, v.px(tr.positions[k].x()),
-                                                   v.py(tr.positions[k].y()));
-        cairo_stroke(cr);
-      }
-    }
-    // Obstacle spaces: every slice, later slices darker; in a dense scene those far from the
-    // paths only as a light fill.
-    for (std::size_t i = 0; i < row.spaces.size(); ++i) {
-      const experiments::MovingObstacle& o = row.spaces[i];
-      const std::size_t n = o.spaces.size();
-      const std::size_t stride = std::max<std::size_t>(1, (n + 7) / 8);  // at most 8 slices drawn
-      for (std::size_t k = 0; k < n; k += stride) {
-        const double shade = n == 1 ? 1.0 : 0.25 + 0.75 * static_cast<double>(k) / (n - 1);
-        for (const ConvexPolygon& part : o.spaces[k].parts()) {
-          if (!near[i]) {
-            fadedPart(cr, v, part);
-            continue;
-          }
-          polygonPath(cr, v, part);
-          cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.03 + 0.07 * shade);
-          cairo_fill_preserve(cr);
-          cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.25 + 0.6 * shade);
-          cairo_set_line_width(cr, 1.0);
-          cairo_stroke(cr);
-        }
-      }
-    }
-    // Planned paths.
-    cairo_set_source_rgb(cr, 0.05, 0.05, 0.05);
-    cairo_set_line_width(cr, 1.8);
-    for (const auto& path : row.paths) {
-      for (std::size_t k = 0; k < path.size(); ++k)
-        (k == 0 ? cairo_move_to : cairo_line_to)(cr, v.px(path[k].p.x()), v.py(path[k].p.y()));
-      cairo_stroke(cr);
-    }
-    // Start (with the separation radius) and goal.
-    for (const auto& [p, rgb] :
-         {std::pair{s.start, Colour{0.1, 0.6, 0.1}}, std::pair{s.goal, Colour{0.8, 0.1, 0.1}}}) {
-      cairo_set_source_rgb(cr, rgb.r, rgb.g, rgb.b);
-      cairo_arc(cr, v.px(p.x()), v.py(p.y()), 5.0, 0, 2 * std::numbers::pi);
-      cairo_fill(cr);
-      cairo_arc(cr, v.px(p.x()), v.py(p.y()), std::max(2.0, s.separation * scale), 0,
-                2 * std::numbers::pi);
-      cairo_set_line_width(cr, 1.0);
-      cairo_stroke(cr);
-    }
+    drawExampleTracks(cr, v, r, near);
+    drawRowSpaces(cr, v, row, near, c);
+    drawPathsAndEnds(cr, v, s, row);
     cairo_restore(cr);
-    // Panel title and scale.
-    char title[512];
-    std::snprintf(
-        title, sizeof title, "%s: solved %d/%d, length %.0f m, arrival %.1f s, LOS %llu/%llu",
-        row.method.c_str(), row.solved, row.runs, row.path_length_mean, row.arrival_time_mean,
-        static_cast<unsigned long long>(row.losses), static_cast<unsigned long long>(row.flights));
-    cairo_set_source_rgb(cr, c.r, c.g, c.b);
-    cairo_set_font_size(cr, 14.0);
-    cairo_move_to(cr, v.ox + kPanelMargin, v.oy + kPanelMargin - 14);
-    cairo_show_text(cr, title);
-    cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
-    cairo_set_font_size(cr, 11.0);
-    const double bar = niceStep(w);
-    cairo_move_to(cr, v.px(s.x0), v.py(s.y0) + 18);
-    cairo_line_to(cr, v.px(s.x0 + bar), v.py(s.y0) + 18);
-    cairo_set_line_width(cr, 2.0);
-    cairo_stroke(cr);
-    char label[64];
-    std::snprintf(label, sizeof label, "%g m", bar);
-    cairo_move_to(cr, v.px(s.x0 + bar) + 6, v.py(s.y0) + 22);
-    cairo_show_text(cr, label);
+    panelTitle(cr, v, s, row, c);
   }
 }
 

@@ -120,56 +120,70 @@ Identity ExpertGenerator::identity() const {
   return id;
 }
 
-ExpertSpace ExpertGenerator::tune(const Samples& samples, double alpha, const Frame& frame) const {
-  requireAlpha(alpha);
-  const KdeGrid grid(samples, frame, options_.kde, plans_.get());
-  const std::vector<detail::BoxStep> steps = detail::boxSequence(grid);
-  const PointMatrix q = frame.toFrame(samples.points());
-  const double* q0 = q.col(0).data();
-  const double* q1 = q.col(1).data();
-  const Eigen::Index n = q.rows();
-  const Point2 lo = grid.lo();
-  const Point2 d = grid.cell();
+namespace {
 
-  // The box of Algorithm 1 as a continuous function of its stopping mass tau: between two
-  // consecutive distinct boxes (masses m_k < m_k+1) the edges move linearly with tau, so the box,
-  // and with it the coverage, grows monotonically in tau and can be bisected to sub-cell precision.
-  struct FrameBox {
-    double a0, b0, a1, b1;  // frame-coordinate extent
-  };
-  auto edges = [&](const detail::BoxStep& s) {
-    return FrameBox{lo.x() + s.i0 * d.x(), lo.y() + s.j0 * d.y(), lo.x() + (s.i1 + 1) * d.x(),
-                    lo.y() + (s.j1 + 1) * d.y()};
-  };
-  auto boxAt = [&](double tau) {
-    auto it = std::lower_bound(steps.begin(), steps.end(), tau,
+// The box of Algorithm 1 as a continuous function of its stopping mass tau: between two
+// consecutive distinct boxes (masses m_k < m_k+1) the edges move linearly with tau, so the box,
+// and with it the coverage, grows monotonically in tau and can be bisected to sub-cell precision.
+struct FrameBox {
+  double a0, b0, a1, b1;  // frame-coordinate extent
+};
+
+class ContinuousBox {
+ public:
+  ContinuousBox(const KdeGrid& grid, const PointMatrix& q)
+      : steps_(detail::boxSequence(grid)), lo_(grid.lo()), d_(grid.cell()), q_(q) {}
+
+  FrameBox at(double tau) const {
+    auto it = std::lower_bound(steps_.begin(), steps_.end(), tau,
                                [](const detail::BoxStep& s, double t) { return s.mass < t; });
-    if (it == steps.begin())
-      return edges(steps.front());
-    if (it == steps.end())
-      return edges(steps.back());
+    if (it == steps_.begin())
+      return edges(steps_.front());
+    if (it == steps_.end())
+      return edges(steps_.back());
     const FrameBox a = edges(*(it - 1));
     const FrameBox b = edges(*it);
     const double t = (tau - (it - 1)->mass) / (it->mass - (it - 1)->mass);
     return FrameBox{a.a0 + t * (b.a0 - a.a0), a.b0 + t * (b.b0 - a.b0), a.a1 + t * (b.a1 - a.a1),
                     a.b1 + t * (b.b1 - a.b1)};
-  };
-  auto coverageOf = [&](const FrameBox& box) {
-    Eigen::Index inside = 0;
-    for (Eigen::Index s = 0; s < n; ++s) {
-      inside += (q0[s] >= box.a0) & (q0[s] <= box.a1) & (q1[s] >= box.b0) & (q1[s] <= box.b1);
-    }
-    return static_cast<double>(inside) / static_cast<double>(n);
-  };
+  }
 
+  // The share of the samples (frame coordinates q) inside the box.
+  double coverage(const FrameBox& box) const {
+    const double* q0 = q_.col(0).data();
+    const double* q1 = q_.col(1).data();
+    const Eigen::Index n = q_.rows();
+    Eigen::Index inside = 0;
+    for (Eigen::Index s = 0; s < n; ++s)
+      inside += (q0[s] >= box.a0) & (q0[s] <= box.a1) & (q1[s] >= box.b0) & (q1[s] <= box.b1);
+    return static_cast<double>(inside) / static_cast<double>(n);
+  }
+
+ private:
+  FrameBox edges(const detail::BoxStep& s) const {
+    return FrameBox{lo_.x() + s.i0 * d_.x(), lo_.y() + s.j0 * d_.y(), lo_.x() + (s.i1 + 1) * d_.x(),
+                    lo_.y() + (s.j1 + 1) * d_.y()};
+  }
+  std::vector<detail::BoxStep> steps_;
+  Point2 lo_, d_;
+  const PointMatrix& q_;
+};
+
+}  // namespace
+
+ExpertSpace ExpertGenerator::tune(const Samples& samples, double alpha, const Frame& frame) const {
+  requireAlpha(alpha);
+  const KdeGrid grid(samples, frame, options_.kde, plans_.get());
+  const PointMatrix q = frame.toFrame(samples.points());
+  const ContinuousBox boxes(grid, q);
   double tau_lo = 0.0, tau_hi = 1.0;
-  FrameBox best = boxAt(tau_hi);
-  double best_cov = coverageOf(best);
+  FrameBox best = boxes.at(tau_hi);
+  double best_cov = boxes.coverage(best);
   double best_tau = tau_hi;
   for (int iter = 0; iter < 64; ++iter) {
     const double tau = 0.5 * (tau_lo + tau_hi);
-    const FrameBox box = boxAt(tau);
-    const double cov = coverageOf(box);
+    const FrameBox box = boxes.at(tau);
+    const double cov = boxes.coverage(box);
     if (cov >= alpha) {
       best = box;
       best_cov = cov;
@@ -229,6 +243,44 @@ Identity OptimalGenerator::identity() const {
   return id;
 }
 
+namespace {
+
+// Compass search over (rotation, skew) from a start frame: at most `evaluations` boxes, the
+// step halved whenever no neighbour improves; skew stays in [45, 90] deg, the frame family's
+// range. box(frame) is the minimum-area box in a frame.
+template <class BoxIn>
+ConvexPolygon compassSearch(const Frame& start, double first_step, int evaluations, BoxIn box) {
+  constexpr double kQuarterPi = Frame::kHalfPi / 2.0;
+  double theta = start.theta(), skew = start.skew();
+  ConvexPolygon here = box(start);
+  double step = first_step;
+  for (int evals = 0; evals < evaluations && step > 1e-3;) {
+    bool moved = false;
+    for (const auto& [dt, ds] : {std::pair{1.0, 0.0}, {-1.0, 0.0}, {0.0, 1.0}, {0.0, -1.0}}) {
+      const double nt = theta + dt * step;
+      const double ns = std::clamp(skew + ds * step, kQuarterPi, Frame::kHalfPi);
+      if (ds != 0.0 && ns == skew)
+        continue;
+      ConvexPolygon candidate = box(Frame(nt, ns));
+      ++evals;
+      if (candidate.area() < here.area()) {
+        here = std::move(candidate);
+        theta = nt;
+        skew = ns;
+        moved = true;
+        break;
+      }
+      if (evals >= evaluations)
+        break;
+    }
+    if (!moved)
+      step *= 0.5;
+  }
+  return here;
+}
+
+}  // namespace
+
 ConvexPolygon OptimalGenerator::generate(const Samples& samples, double alpha) const {
   requireAlpha(alpha);
   auto boxIn = [&](const Frame& frame, const KdeOptions& kde) {
@@ -240,51 +292,23 @@ ConvexPolygon OptimalGenerator::generate(const Samples& samples, double alpha) c
     return smallestOverFrames(samples, options_.frames,
                               [&](const Frame& f) { return boxIn(f, options_.kde); });
   }
-
   // Coarse pass: every frame of the family on a grid of half the size.
   KdeOptions coarse = options_.kde;
   coarse.grid_size = std::max(16, options_.kde.grid_size / 2);
   const std::vector<Frame> frames =
       frameFamily(Frame::principalAxes(samples).theta(), options_.frames);
   std::vector<std::pair<double, std::size_t>> ranked;
-  for (std::size_t k = 0; k < frames.size(); ++k) {
+  for (std::size_t k = 0; k < frames.size(); ++k)
     ranked.emplace_back(boxIn(frames[k], coarse).area(), k);
-  }
   std::sort(ranked.begin(), ranked.end());
-
-  // Fine pass: compass search over (rotation, skew) on the full grid from the best coarse
-  // frames; skew stays in [45, 90] deg, the family's range. The first step is about the
-  // family's spacing, halved whenever no neighbour improves.
-  constexpr double kQuarterPi = Frame::kHalfPi / 2.0;
-  const double spacing = std::sqrt(2.0 * Frame::kHalfPi * kQuarterPi / options_.frames);
+  // Fine pass: compass search on the full grid from the best coarse frames, the first step
+  // about half the family's spacing.
+  const double spacing = std::sqrt(2.0 * Frame::kHalfPi * (Frame::kHalfPi / 2.0) / options_.frames);
   std::optional<ConvexPolygon> best;
   for (int s = 0; s < options_.refine_starts; ++s) {
-    const Frame& start = frames[ranked[static_cast<std::size_t>(s)].second];
-    double theta = start.theta(), skew = start.skew();
-    ConvexPolygon here = boxIn(start, options_.kde);
-    double step = 0.5 * spacing;
-    for (int evals = 0; evals < options_.refine_evaluations && step > 1e-3;) {
-      bool moved = false;
-      for (const auto& [dt, ds] : {std::pair{1.0, 0.0}, {-1.0, 0.0}, {0.0, 1.0}, {0.0, -1.0}}) {
-        const double nt = theta + dt * step;
-        const double ns = std::clamp(skew + ds * step, kQuarterPi, Frame::kHalfPi);
-        if (ds != 0.0 && ns == skew)
-          continue;
-        ConvexPolygon candidate = boxIn(Frame(nt, ns), options_.kde);
-        ++evals;
-        if (candidate.area() < here.area()) {
-          here = std::move(candidate);
-          theta = nt;
-          skew = ns;
-          moved = true;
-          break;
-        }
-        if (evals >= options_.refine_evaluations)
-          break;
-      }
-      if (!moved)
-        step *= 0.5;
-    }
+    ConvexPolygon here = compassSearch(frames[ranked[static_cast<std::size_t>(s)].second],
+                                       0.5 * spacing, options_.refine_evaluations,
+                                       [&](const Frame& f) { return boxIn(f, options_.kde); });
     if (!best || here.area() < best->area())
       best = std::move(here);
   }

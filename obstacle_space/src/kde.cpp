@@ -131,6 +131,90 @@ struct FftWorkspace {
   }
 };
 
+// Linear binning onto cell centres: each sample splits its unit weight over the 4 nearest.
+const std::vector<double>& binSamples(const PointMatrix& q, const Point2& lo, const Point2& cell,
+                                      int n) {
+  thread_local std::vector<double> binned;
+  binned.assign(static_cast<std::size_t>(n) * n, 0.0);
+  for (Eigen::Index s = 0; s < q.rows(); ++s) {
+    const double t0 = (q(s, 0) - lo.x()) / cell.x() - 0.5;
+    const double t1 = (q(s, 1) - lo.y()) / cell.y() - 0.5;
+    const int i = std::clamp(static_cast<int>(std::floor(t0)), 0, n - 2);
+    const int j = std::clamp(static_cast<int>(std::floor(t1)), 0, n - 2);
+    const double f0 = std::clamp(t0 - i, 0.0, 1.0);
+    const double f1 = std::clamp(t1 - j, 0.0, 1.0);
+    binned[static_cast<std::size_t>(i) * n + j] += (1 - f0) * (1 - f1);
+    binned[static_cast<std::size_t>(i + 1) * n + j] += f0 * (1 - f1);
+    binned[static_cast<std::size_t>(i) * n + j + 1] += (1 - f0) * f1;
+    binned[static_cast<std::size_t>(i + 1) * n + j + 1] += f0 * f1;
+  }
+  return binned;
+}
+
+// The kernel's reach in cells per axis (4 standard deviations, at most the grid) and the
+// zero-padded FFT sizes that keep the convolution from wrapping around.
+struct Convolution {
+  int n, k0, k1, l0, l1;
+  Convolution(int grid, const Point2& sigma, const Point2& cell)
+      : n(grid),
+        k0(std::min(grid, static_cast<int>(std::ceil(4.0 * sigma.x() / cell.x())))),
+        k1(std::min(grid, static_cast<int>(std::ceil(4.0 * sigma.y() / cell.y())))),
+        l0(fftSize(grid + 2 * k0)),
+        l1(fftSize(grid + 2 * k1)) {}
+};
+
+// The binned counts convolved with the Gaussian kernel of bandwidth h_frame by FFT, as cell
+// masses that sum to one. FFTW's inverse is unnormalised (factor l0 * l1); the kernel sum and
+// the sample count make the cell masses a probability. Round-off can leave tiny negatives:
+// they are clamped.
+std::vector<double> smoothed(const std::vector<double>& binned, const Convolution& z,
+                             const Point2& cell, const Eigen::Matrix2d& h_frame,
+                             const FftPlans& plans) {
+  const int n = z.n, l0 = z.l0, l1 = z.l1;
+  const Eigen::Matrix2d hinv = h_frame.inverse();
+  const std::size_t nreal = static_cast<std::size_t>(l0) * l1;
+  const std::size_t ncomplex = static_cast<std::size_t>(l0) * (l1 / 2 + 1);
+  thread_local FftWorkspace workspace;
+  workspace.reserve(nreal, ncomplex);
+  double* data = workspace.data.get();
+  double* kern = workspace.kern.get();
+  fftw_complex* data_hat = workspace.data_hat.get();
+  fftw_complex* kern_hat = workspace.kern_hat.get();
+  std::fill(data, data + nreal, 0.0);
+  std::fill(kern, kern + nreal, 0.0);
+  for (int i = 0; i < n; ++i)
+    std::copy_n(&binned[static_cast<std::size_t>(i) * n], n,
+                &data[static_cast<std::size_t>(i) * l1]);
+  for (int a = -z.k0; a <= z.k0; ++a) {
+    for (int b = -z.k1; b <= z.k1; ++b) {
+      const Eigen::Vector2d d(a * cell.x(), b * cell.y());
+      kern[static_cast<std::size_t>((a + l0) % l0) * l1 + (b + l1) % l1] =
+          std::exp(-0.5 * d.dot(hinv * d));
+    }
+  }
+  fftw_execute_dft_r2c(plans.forward, data, data_hat);
+  fftw_execute_dft_r2c(plans.forward, kern, kern_hat);
+  for (std::size_t k = 0; k < ncomplex; ++k) {
+    const double re = data_hat[k][0] * kern_hat[k][0] - data_hat[k][1] * kern_hat[k][1];
+    const double im = data_hat[k][0] * kern_hat[k][1] + data_hat[k][1] * kern_hat[k][0];
+    data_hat[k][0] = re;
+    data_hat[k][1] = im;
+  }
+  fftw_execute_dft_c2r(plans.backward, data_hat, data);
+  std::vector<double> weights(static_cast<std::size_t>(n) * n, 0.0);
+  double total = 0.0;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const double v = std::max(0.0, data[static_cast<std::size_t>(i) * l1 + j]);
+      weights[static_cast<std::size_t>(i) * n + j] = v;
+      total += v;
+    }
+  }
+  for (double& w : weights)
+    w /= total;
+  return weights;
+}
+
 }  // namespace
 
 void validate(const KdeOptions& options) {
@@ -170,77 +254,11 @@ KdeGrid::KdeGrid(const Samples& samples, const Frame& frame, const KdeOptions& o
   if (!(cell_.x() > 0.0 && cell_.y() > 0.0) || !cell_.allFinite() || !lo_.allFinite())
     throw InvalidInput("the samples are too concentrated for a KDE grid in this frame");
 
-  // Linear binning onto cell centres: each sample splits its unit weight over the 4 nearest.
-  const int n = n_;
-  thread_local std::vector<double> binned;
-  binned.assign(static_cast<std::size_t>(n) * n, 0.0);
-  for (Eigen::Index s = 0; s < q.rows(); ++s) {
-    const double t0 = (q(s, 0) - lo_.x()) / cell_.x() - 0.5;
-    const double t1 = (q(s, 1) - lo_.y()) / cell_.y() - 0.5;
-    const int i = std::clamp(static_cast<int>(std::floor(t0)), 0, n - 2);
-    const int j = std::clamp(static_cast<int>(std::floor(t1)), 0, n - 2);
-    const double f0 = std::clamp(t0 - i, 0.0, 1.0);
-    const double f1 = std::clamp(t1 - j, 0.0, 1.0);
-    binned[static_cast<std::size_t>(i) * n + j] += (1 - f0) * (1 - f1);
-    binned[static_cast<std::size_t>(i + 1) * n + j] += f0 * (1 - f1);
-    binned[static_cast<std::size_t>(i) * n + j + 1] += (1 - f0) * f1;
-    binned[static_cast<std::size_t>(i + 1) * n + j + 1] += f0 * f1;
-  }
-
-  // Kernel on cell offsets within 4 standard deviations per axis, normalised to unit sum.
-  const int k0 = std::min(n, static_cast<int>(std::ceil(4.0 * sigma.x() / cell_.x())));
-  const int k1 = std::min(n, static_cast<int>(std::ceil(4.0 * sigma.y() / cell_.y())));
-  const int l0 = fftSize(n + 2 * k0);
-  const int l1 = fftSize(n + 2 * k1);
-  const int c1 = l1 / 2 + 1;
-  const Eigen::Matrix2d hinv = h_frame.inverse();
-  const std::size_t nreal = static_cast<std::size_t>(l0) * l1;
-  const std::size_t ncomplex = static_cast<std::size_t>(l0) * c1;
-  thread_local FftWorkspace workspace;
-  workspace.reserve(nreal, ncomplex);
-  double* data = workspace.data.get();
-  double* kern = workspace.kern.get();
-  fftw_complex* data_hat = workspace.data_hat.get();
-  fftw_complex* kern_hat = workspace.kern_hat.get();
-  std::fill(data, data + nreal, 0.0);
-  std::fill(kern, kern + nreal, 0.0);
-  for (int i = 0; i < n; ++i) {
-    std::copy_n(&binned[static_cast<std::size_t>(i) * n], n,
-                &data[static_cast<std::size_t>(i) * l1]);
-  }
-  for (int a = -k0; a <= k0; ++a) {
-    for (int b = -k1; b <= k1; ++b) {
-      const Eigen::Vector2d d(a * cell_.x(), b * cell_.y());
-      const double v = std::exp(-0.5 * d.dot(hinv * d));
-      kern[static_cast<std::size_t>((a + l0) % l0) * l1 + (b + l1) % l1] = v;
-    }
-  }
+  const Convolution z(n_, sigma, cell_);
   std::unique_ptr<FftPlans> own;  // without a cache: plans for this estimate alone
-  const FftPlans& plans =
-      cache != nullptr ? cache->impl_->get(l0, l1) : *(own = std::make_unique<FftPlans>(l0, l1));
-  fftw_execute_dft_r2c(plans.forward, data, data_hat);
-  fftw_execute_dft_r2c(plans.forward, kern, kern_hat);
-  for (std::size_t k = 0; k < ncomplex; ++k) {
-    const double re = data_hat[k][0] * kern_hat[k][0] - data_hat[k][1] * kern_hat[k][1];
-    const double im = data_hat[k][0] * kern_hat[k][1] + data_hat[k][1] * kern_hat[k][0];
-    data_hat[k][0] = re;
-    data_hat[k][1] = im;
-  }
-  fftw_execute_dft_c2r(plans.backward, data_hat, data);
-
-  // FFTW's inverse is unnormalised (factor l0 * l1); the kernel sum and the sample count make
-  // the cell masses a probability. Round-off can leave tiny negatives: clamp them.
-  weights_.assign(static_cast<std::size_t>(n) * n, 0.0);
-  double total = 0.0;
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) {
-      const double v = std::max(0.0, data[static_cast<std::size_t>(i) * l1 + j]);
-      weights_[static_cast<std::size_t>(i) * n + j] = v;
-      total += v;
-    }
-  }
-  for (double& w : weights_)
-    w /= total;
+  const FftPlans& plans = cache != nullptr ? cache->impl_->get(z.l0, z.l1)
+                                           : *(own = std::make_unique<FftPlans>(z.l0, z.l1));
+  weights_ = smoothed(binSamples(q, lo_, cell_, n_), z, cell_, h_frame, plans);
 }
 
 ConvexPolygon KdeGrid::boxPolygon(int i0, int j0, int i1, int j1) const {

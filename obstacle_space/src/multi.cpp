@@ -118,6 +118,67 @@ std::vector<double> allocate(const std::vector<double>& w, const std::vector<dou
   return {};
 }
 
+// The best of the seeded k-means starts on the whitened samples z whose every cluster holds at
+// least min_size samples (sse infinite when none does).
+Clustering bestClustering(const PointMatrix& z, int k, int restarts, std::uint64_t seed,
+                          Eigen::Index min_size) {
+  Clustering c;
+  for (int restart = 0; restart <= restarts; ++restart) {
+    Clustering here = lloyd(z, startCentres(z, k, restart, seed));
+    std::vector<Eigen::Index> size(static_cast<std::size_t>(k), 0);
+    for (int l : here.label)
+      ++size[static_cast<std::size_t>(l)];
+    if (*std::min_element(size.begin(), size.end()) >= min_size && here.sse < c.sse)
+      c = std::move(here);
+  }
+  return c;
+}
+
+// A k-part candidate: its members and allocated levels, the parts with a positive level kept,
+// and the area of its Gaussian proxy scaled to hold alpha of x (infinite when the clustering
+// gives no candidate: a degenerate cluster, or no allocation).
+struct Candidate {
+  std::vector<std::vector<Eigen::Index>> members;
+  std::vector<double> levels;
+  double area = std::numeric_limits<double>::infinity();
+  bool made = false;
+};
+
+Candidate candidateOf(const Clustering& c, int k, const PointMatrix& x, double alpha) {
+  const Eigen::Index n = x.rows();
+  std::vector<std::vector<Eigen::Index>> members(static_cast<std::size_t>(k));
+  for (Eigen::Index i = 0; i < n; ++i)
+    members[static_cast<std::size_t>(c.label[static_cast<std::size_t>(i)])].push_back(i);
+  std::vector<double> w, cdet;
+  std::vector<Samples> parts;
+  try {
+    for (const auto& m : members) {
+      parts.emplace_back(x(m, Eigen::all));
+      w.push_back(static_cast<double>(m.size()) / static_cast<double>(n));
+      cdet.push_back(std::sqrt(std::max(parts.back().covariance().determinant(), 0.0)));
+    }
+  } catch (const InvalidInput&) {
+    return {};  // a degenerate (collinear) cluster: no candidate
+  }
+  const std::vector<double> levels = allocate(w, cdet, alpha);
+  if (levels.empty())
+    return {};
+  const GaussGenerator gauss;
+  Candidate out;
+  out.made = true;
+  std::vector<ConvexPolygon> proxy;
+  for (std::size_t j = 0; j < parts.size(); ++j) {
+    if (levels[j] <= 0.0)
+      continue;
+    proxy.push_back(gauss.generate(parts[j], levels[j]));
+    out.members.push_back(members[j]);
+    out.levels.push_back(levels[j]);
+  }
+  const ObstacleSpace space(std::move(proxy));
+  out.area = space.scaled(coverageScale(space, x, alpha, 0.02, 50.0)).area();
+  return out;
+}
+
 }  // namespace
 
 // ---- multi --------------------------------------------------------------------------------------
@@ -174,54 +235,17 @@ MultiPlan MultiPartGenerator::plan(const Samples& samples, double alpha) const {
   const auto min_size = std::max<Eigen::Index>(
       base_->minSamples(), static_cast<Eigen::Index>(std::ceil(options_.min_share * n)));
   for (int k = 2; k <= options_.max_parts; ++k) {
-    Clustering c;
-    for (int restart = 0; restart <= options_.kmeans_restarts; ++restart) {
-      Clustering here = lloyd(z, startCentres(z, k, restart, options_.seed));
-      std::vector<Eigen::Index> size(static_cast<std::size_t>(k), 0);
-      for (int l : here.label)
-        ++size[static_cast<std::size_t>(l)];
-      if (*std::min_element(size.begin(), size.end()) >= min_size && here.sse < c.sse)
-        c = std::move(here);
-    }
+    const Clustering c = bestClustering(z, k, options_.kmeans_restarts, options_.seed, min_size);
     if (!std::isfinite(c.sse))
       continue;
-    MultiPlan candidate;
-    candidate.members.resize(static_cast<std::size_t>(k));
-    for (Eigen::Index i = 0; i < n; ++i)
-      candidate.members[static_cast<std::size_t>(c.label[static_cast<std::size_t>(i)])].push_back(
-          i);
-    std::vector<double> w, cdet;
-    std::vector<Samples> parts;
-    try {
-      for (const auto& m : candidate.members) {
-        parts.emplace_back(x(m, Eigen::all));
-        w.push_back(static_cast<double>(m.size()) / static_cast<double>(n));
-        cdet.push_back(std::sqrt(std::max(parts.back().covariance().determinant(), 0.0)));
-      }
-    } catch (const InvalidInput&) {
-      continue;  // a degenerate (collinear) cluster: no candidate
-    }
-    candidate.levels = allocate(w, cdet, alpha);
-    if (candidate.levels.empty())
+    Candidate candidate = candidateOf(c, k, x, alpha);
+    if (!candidate.made)
       continue;
-    std::vector<ConvexPolygon> proxy;
-    std::vector<std::vector<Eigen::Index>> kept;
-    std::vector<double> kept_levels;
-    for (std::size_t j = 0; j < parts.size(); ++j) {
-      if (candidate.levels[j] <= 0.0)
-        continue;
-      proxy.push_back(gauss.generate(parts[j], candidate.levels[j]));
-      kept.push_back(candidate.members[j]);
-      kept_levels.push_back(candidate.levels[j]);
-    }
-    const ObstacleSpace space(std::move(proxy));
-    const double s = coverageScale(space, x, alpha, 0.02, 50.0);
-    const double area = space.scaled(s).area();
-    best.proxy_areas[static_cast<std::size_t>(k - 1)] = area;
-    if (area < options_.prefer_fewer * best_area) {
-      best_area = area;
-      best.members = std::move(kept);
-      best.levels = std::move(kept_levels);
+    best.proxy_areas[static_cast<std::size_t>(k - 1)] = candidate.area;
+    if (candidate.area < options_.prefer_fewer * best_area) {
+      best_area = candidate.area;
+      best.members = std::move(candidate.members);
+      best.levels = std::move(candidate.levels);
     }
   }
   return best;

@@ -38,88 +38,107 @@ GeneratorRegistry::Factory withReader(std::string method, Make make) {
   };
 }
 
+// bb and expert: the KDE's baseline and the tuned ILP heuristic.
+void addKdeBaselines(GeneratorRegistry& g, const std::shared_ptr<const FftPlanCache>& plans) {
+  g.add("bb", "bounding box of the KDE's alpha highest-density region (baseline)", kdeSpecs({}),
+        withReader("bb", [plans](OptionReader& r) {
+          return std::make_shared<BoundingBoxGenerator>(BbOptions{readKde(r)}, plans);
+        }));
+  g.add("expert", "ILP heuristic with its mass target tuned until sample coverage is alpha",
+        kdeSpecs({{"frames", "16", "frames tried, the smallest kept"},
+                  {"tolerance", "0.005", "coverage may exceed alpha by at most this"}}),
+        withReader("expert", [plans](OptionReader& r) {
+          ExpertOptions o;
+          o.kde = readKde(r);
+          o.frames = r.integer("frames", o.frames, 1, 100000);
+          o.tolerance = r.number("tolerance", o.tolerance, 1e-6, 0.499999);
+          return std::make_shared<ExpertGenerator>(o, plans);
+        }));
+}
+
+// gauss and hotelling: the Gaussian closed forms.
+void addGaussians(GeneratorRegistry& g) {
+  g.add("gauss", "principal-axis rectangle of the chi-square Gaussian ellipse", {},
+        withReader("gauss", [](OptionReader&) { return std::make_shared<GaussGenerator>(); }));
+  g.add("hotelling", "Gaussian fit, rectangle of the Hotelling T^2 prediction ellipse", {},
+        withReader("hotelling",
+                   [](OptionReader&) { return std::make_shared<HotellingGenerator>(); }));
+}
+
+// multi: a union of parts, each made by a base method of the same registry.
+void addMulti(GeneratorRegistry& g) {
+  g.add("multi", "union of up to `parts` convex parts (k-means modes, allocated mass)",
+        {{"base", "ilp", "the single-part method of each part (options base.KEY go to it)"},
+         {"parts", "3", "most parts, in [1, 8] (1: exactly the base method)"},
+         {"prefer_fewer", "0.8", "k parts replace fewer only below this share of their area"},
+         {"min_share", "0.08", "a part's cluster holds at least this share of the samples"},
+         {"kmeans_restarts", "4", "seeded k-means++ starts besides the farthest-point one"},
+         {"seed", "1", "seed of the k-means++ starts"}},
+        withReader("multi", [&g](OptionReader& r) {
+          const std::string base = r.text("base", "ilp");
+          if (base == "multi" || base.starts_with(kMultiPrefix))
+            throw InvalidInput("multi: the base method cannot be multi itself");
+          MultiOptions o;
+          o.max_parts = r.integer("parts", o.max_parts, 1, 8);
+          o.prefer_fewer = r.number("prefer_fewer", o.prefer_fewer, 0.01, 1.0);
+          o.min_share = r.number("min_share", o.min_share, 1e-3, 0.49);
+          o.kmeans_restarts = r.integer("kmeans_restarts", o.kmeans_restarts, 0, 1000);
+          o.seed = r.seed("seed", o.seed);
+          return std::make_shared<MultiPartGenerator>(g.make(base, r.nested("base")), o);
+        }));
+}
+
+// ilp: paper Algorithm 1.
+void addIlp(GeneratorRegistry& g, const std::shared_ptr<const FftPlanCache>& plans) {
+  g.add("ilp", "paper Algorithm 1 (ILP heuristic) on the KDE grid, parallelogram",
+        kdeSpecs({{"frames", "1", "frames searched (1: the principal axes)"}}),
+        withReader("ilp", [plans](OptionReader& r) {
+          IlpOptions o;
+          o.kde = readKde(r);
+          o.frames = r.integer("frames", o.frames, 1, 100000);
+          return std::make_shared<IlpGenerator>(o, plans);
+        }));
+}
+
+// tolerance: the distribution-free per-task region.
+void addTolerance(GeneratorRegistry& g) {
+  g.add("tolerance", "distribution-free per-task tolerance region (split samples, order statistic)",
+        {{"delta", "0.05", "allowed probability of coverage below alpha"},
+         {"seed", "1", "seed of the sample split"}},
+        withReader("tolerance", [](OptionReader& r) {
+          ToleranceOptions o;
+          o.delta = r.number("delta", o.delta, 1e-6, 0.999999);
+          o.seed = r.seed("seed", o.seed);
+          return std::make_shared<ToleranceGenerator>(o);
+        }));
+}
+
+// optimal: the minimum-area box of KDE mass alpha (the reference).
+void addOptimal(GeneratorRegistry& g, const std::shared_ptr<const FftPlanCache>& plans) {
+  g.add("optimal", "minimum-area box of KDE mass alpha over a dense frame set",
+        kdeSpecs({{"frames", "48", "frames of the coarse pass"},
+                  {"refine", "2", "best coarse frames refined on the full grid (0: exhaustive)"},
+                  {"refine_evaluations", "10", "boxes each refinement evaluates"}}),
+        withReader("optimal", [plans](OptionReader& r) {
+          OptimalOptions o;
+          o.kde = readKde(r);
+          o.frames = r.integer("frames", o.frames, 1, 100000);
+          o.refine_starts = r.integer("refine", o.refine_starts, 0, 100000);
+          o.refine_evaluations = r.integer("refine_evaluations", o.refine_evaluations, 1, 100000);
+          return std::make_shared<OptimalGenerator>(o, plans);
+        }));
+}
+
 }  // namespace
 
+// The classical generators, in the order the registry lists them.
 GeneratorRegistry::GeneratorRegistry() {
-  entries_.push_back({"bb", "bounding box of the KDE's alpha highest-density region (baseline)",
-                      kdeSpecs({}), withReader("bb", [plans = plans_](OptionReader& r) {
-                        return std::make_shared<BoundingBoxGenerator>(BbOptions{readKde(r)}, plans);
-                      })});
-  entries_.push_back(
-      {"expert", "ILP heuristic with its mass target tuned until sample coverage is alpha",
-       kdeSpecs({{"frames", "16", "frames tried, the smallest kept"},
-                 {"tolerance", "0.005", "coverage may exceed alpha by at most this"}}),
-       withReader("expert", [plans = plans_](OptionReader& r) {
-         ExpertOptions o;
-         o.kde = readKde(r);
-         o.frames = r.integer("frames", o.frames, 1, 100000);
-         o.tolerance = r.number("tolerance", o.tolerance, 1e-6, 0.499999);
-         return std::make_shared<ExpertGenerator>(o, plans);
-       })});
-  entries_.push_back(
-      {"gauss",
-       "principal-axis rectangle of the chi-square Gaussian ellipse",
-       {},
-       withReader("gauss", [](OptionReader&) { return std::make_shared<GaussGenerator>(); })});
-  entries_.push_back({"hotelling",
-                      "Gaussian fit, rectangle of the Hotelling T^2 prediction ellipse",
-                      {},
-                      withReader("hotelling", [](OptionReader&) {
-                        return std::make_shared<HotellingGenerator>();
-                      })});
-  entries_.push_back(
-      {"multi",
-       "union of up to `parts` convex parts (k-means modes, allocated mass)",
-       {{"base", "ilp", "the single-part method of each part (options base.KEY go to it)"},
-        {"parts", "3", "most parts, in [1, 8] (1: exactly the base method)"},
-        {"prefer_fewer", "0.8", "k parts replace fewer only below this share of their area"},
-        {"min_share", "0.08", "a part's cluster holds at least this share of the samples"},
-        {"kmeans_restarts", "4", "seeded k-means++ starts besides the farthest-point one"},
-        {"seed", "1", "seed of the k-means++ starts"}},
-       withReader("multi", [this](OptionReader& r) {
-         const std::string base = r.text("base", "ilp");
-         if (base == "multi" || base.starts_with(kMultiPrefix))
-           throw InvalidInput("multi: the base method cannot be multi itself");
-         MultiOptions o;
-         o.max_parts = r.integer("parts", o.max_parts, 1, 8);
-         o.prefer_fewer = r.number("prefer_fewer", o.prefer_fewer, 0.01, 1.0);
-         o.min_share = r.number("min_share", o.min_share, 1e-3, 0.49);
-         o.kmeans_restarts = r.integer("kmeans_restarts", o.kmeans_restarts, 0, 1000);
-         o.seed = r.seed("seed", o.seed);
-         return std::make_shared<MultiPartGenerator>(make(base, r.nested("base")), o);
-       })});
-  entries_.push_back({"ilp", "paper Algorithm 1 (ILP heuristic) on the KDE grid, parallelogram",
-                      kdeSpecs({{"frames", "1", "frames searched (1: the principal axes)"}}),
-                      withReader("ilp", [plans = plans_](OptionReader& r) {
-                        IlpOptions o;
-                        o.kde = readKde(r);
-                        o.frames = r.integer("frames", o.frames, 1, 100000);
-                        return std::make_shared<IlpGenerator>(o, plans);
-                      })});
-  entries_.push_back(
-      {"tolerance",
-       "distribution-free per-task tolerance region (split samples, order statistic)",
-       {{"delta", "0.05", "allowed probability of coverage below alpha"},
-        {"seed", "1", "seed of the sample split"}},
-       withReader("tolerance", [](OptionReader& r) {
-         ToleranceOptions o;
-         o.delta = r.number("delta", o.delta, 1e-6, 0.999999);
-         o.seed = r.seed("seed", o.seed);
-         return std::make_shared<ToleranceGenerator>(o);
-       })});
-  entries_.push_back(
-      {"optimal", "minimum-area box of KDE mass alpha over a dense frame set",
-       kdeSpecs({{"frames", "48", "frames of the coarse pass"},
-                 {"refine", "2", "best coarse frames refined on the full grid (0: exhaustive)"},
-                 {"refine_evaluations", "10", "boxes each refinement evaluates"}}),
-       withReader("optimal", [plans = plans_](OptionReader& r) {
-         OptimalOptions o;
-         o.kde = readKde(r);
-         o.frames = r.integer("frames", o.frames, 1, 100000);
-         o.refine_starts = r.integer("refine", o.refine_starts, 0, 100000);
-         o.refine_evaluations = r.integer("refine_evaluations", o.refine_evaluations, 1, 100000);
-         return std::make_shared<OptimalGenerator>(o, plans);
-       })});
+  addKdeBaselines(*this, plans_);
+  addGaussians(*this);
+  addMulti(*this);
+  addIlp(*this, plans_);
+  addTolerance(*this);
+  addOptimal(*this, plans_);
 }
 
 const GeneratorRegistry& builtinGenerators() {

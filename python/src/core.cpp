@@ -178,40 +178,16 @@ double medianNs(int reps, F&& f) {
   return t[t.size() / 2];
 }
 
-void bindSpace(py::module_& m) {
-  py::class_<Space>(m, "Space",
-                    "A probabilistic obstacle space: the union of one or more convex parts [m],\n"
-                    "with the identity of the generator that made it (what certificates check).")
-      .def_property_readonly(
-          "parts",
-          [](const Space& s) {
-            py::list parts;
-            for (const ConvexPolygon& p : s.space.parts())
-              parts.append(fromVertices(p.vertices()));
-            return parts;
-          },
-          "The convex parts, each a (k, 2) array of counter-clockwise vertices [m].")
-      .def_property_readonly(
-          "area", [](const Space& s) { return s.space.area(); },
-          "Exact area of the union of the parts [m^2].")
-      .def_property_readonly(
-          "identity", [](const Space& s) { return identityDict(s.identity); },
-          "What made the space: the method and every option that changes it (for nn the\n"
-          "model's checksum); descriptive entries under 'noted'.")
-      .def_readonly("alpha", &Space::alpha, "The confidence level the space was made for.")
-      .def_readonly("samples", &Space::samples, "How many samples it was made from.")
-      .def_readonly("certified_scale", &Space::scale,
-                    "The certificate's scale applied to it (1.0: none).")
-      .def_property_readonly(
-          "method", [](const Space& s) { return s.identity.method(); }, "The generator's name.")
-      .def(
-          "contains",
-          [](const Space& s, const Array& points) {
-            return eachPoint<bool>(points, [&](const Point2& p) { return s.space.contains(p); });
-          },
-          py::arg("points"),
-          "contains(points) -> bool array: True where a point (a row of an (m, 2) array) lies\n"
-          "inside or on the boundary of some part; a (2,) point gives one bool.")
+// Space's queries: contains, distance, coverage and scaled.
+void bindSpaceQueries(py::class_<Space>& c) {
+  c.def(
+       "contains",
+       [](const Space& s, const Array& points) {
+         return eachPoint<bool>(points, [&](const Point2& p) { return s.space.contains(p); });
+       },
+       py::arg("points"),
+       "contains(points) -> bool array: True where a point (a row of an (m, 2) array) lies\n"
+       "inside or on the boundary of some part; a (2,) point gives one bool.")
       .def(
           "distance",
           [](const Space& s, const Array& points) {
@@ -239,7 +215,35 @@ void bindSpace(py::module_& m) {
           },
           py::arg("factor"),
           "scaled(factor) -> Space: every part scaled about its own centroid. The result no\n"
-          "longer matches a certificate (it is refused by Certificate.apply).")
+          "longer matches a certificate (it is refused by Certificate.apply).");
+}
+
+void bindSpace(py::module_& m) {
+  py::class_<Space> c(m, "Space",
+                      "A probabilistic obstacle space: the union of one or more convex parts [m],\n"
+                      "with the identity of the generator that made it (what certificates check).");
+  c.def_property_readonly(
+       "parts",
+       [](const Space& s) {
+         py::list parts;
+         for (const ConvexPolygon& p : s.space.parts())
+           parts.append(fromVertices(p.vertices()));
+         return parts;
+       },
+       "The convex parts, each a (k, 2) array of counter-clockwise vertices [m].")
+      .def_property_readonly(
+          "area", [](const Space& s) { return s.space.area(); },
+          "Exact area of the union of the parts [m^2].")
+      .def_property_readonly(
+          "identity", [](const Space& s) { return identityDict(s.identity); },
+          "What made the space: the method and every option that changes it (for nn the\n"
+          "model's checksum); descriptive entries under 'noted'.")
+      .def_readonly("alpha", &Space::alpha, "The confidence level the space was made for.")
+      .def_readonly("samples", &Space::samples, "How many samples it was made from.")
+      .def_readonly("certified_scale", &Space::scale,
+                    "The certificate's scale applied to it (1.0: none).")
+      .def_property_readonly(
+          "method", [](const Space& s) { return s.identity.method(); }, "The generator's name.")
       .def("__len__", [](const Space& s) { return s.space.size(); })
       .def("__repr__", [](const Space& s) {
         return "<obspace.Space method=" + s.identity.method() +
@@ -247,6 +251,7 @@ void bindSpace(py::module_& m) {
                " parts=" + std::to_string(s.space.size()) +
                " area=" + py::repr(py::float_(s.space.area())).cast<std::string>() + ">";
       });
+  bindSpaceQueries(c);
 }
 
 void bindCertificate(py::module_& m) {

@@ -2,6 +2,7 @@
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/files.hpp>
 #include <obspace/obstacle_space/generators.hpp>
+#include <obspace/obstacle_space/jobs.hpp>
 #include <obspace/obstacle_space/limits.hpp>
 #include <obspace/obstacle_space/parallel.hpp>
 #include <obspace/obstacle_space/version.hpp>
@@ -291,49 +292,44 @@ double neededScale(const ObstacleSpace& space, const PointMatrix& truth, double 
 
 // ---- certify ------------------------------------------------------------------------------------
 
-Certificate certify(const CertifyConfig& config, const ProgressFn& progress) {
-  const FamilyPtr family = makeFamily(config.family);  // throws naming the known families
-  const GeneratorPtr generator =
-      config.runtime.registry().make(config.method.method, config.method.options);
-  validate(config, generator->identity(), family->moving());
-  const int K = config.calibration_instances > 0
-                    ? config.calibration_instances
-                    : defaultCalibration(config.rule, config.delta, config.confidence_delta);
-  const std::size_t na = config.alphas.size();
-  const bool at_times = !config.lead_times.empty();
-  const std::size_t nl = at_times ? config.lead_times.size() : 1;
-  // Job k: calibration instance k, every lead time and alpha. Every process gets every score.
-  const std::vector<std::string> records = runSharded(
-      K, config.runtime.workers(resolveThreads(config.threads)),
-      [&](int k) {
-        const std::uint64_t s =
-            streamSeed("certify/instance", config.seed, static_cast<std::uint64_t>(k));
-        const InstancePtr instance = family->instance(s);
-        std::vector<double> out(nl * na);
-        for (std::size_t l = 0; l < nl; ++l) {
-          Rng truth_rng(at_times ? streamSeed("certify/truth-at", s, config.seed, l)
-                                 : streamSeed("certify/truth", s, config.seed));
-          Rng visible_rng(at_times ? streamSeed("certify/visible-at", s, config.seed, l)
-                                   : streamSeed("certify/visible", s, config.seed));
-          const double t = at_times ? config.lead_times[l] : 0.0;
-          const PointMatrix truth = at_times ? instance->sampleAt(t, config.truth, truth_rng)
-                                             : instance->sample(config.truth, truth_rng);
-          const Samples visible(at_times ? instance->sampleAt(t, config.method.samples, visible_rng)
-                                         : instance->sample(config.method.samples, visible_rng));
-          for (std::size_t a = 0; a < na; ++a) {
-            const ObstacleSpace space = generator->generateSpace(visible, config.alphas[a]);
-            out[l * na + a] = neededScale(space, truth, config.alphas[a]);
-          }
-        }
-        return RecordWriter().f64s(out).take();
-      },
-      config.sharding, "certify " + config.sharding.key, true);
+namespace {
 
+// Calibration instance k's needed scale at every lead time and alpha (index l * alphas + a).
+std::vector<double> certifyJob(const CertifyConfig& config, const Family& family,
+                               const Generator& generator, int k) {
+  const std::uint64_t s =
+      streamSeed("certify/instance", config.seed, static_cast<std::uint64_t>(k));
+  const InstancePtr instance = family.instance(s);
+  const bool at_times = !config.lead_times.empty();
+  const std::size_t na = config.alphas.size();
+  const std::size_t nl = at_times ? config.lead_times.size() : 1;
+  std::vector<double> out(nl * na);
+  for (std::size_t l = 0; l < nl; ++l) {
+    Rng truth_rng(at_times ? streamSeed("certify/truth-at", s, config.seed, l)
+                           : streamSeed("certify/truth", s, config.seed));
+    Rng visible_rng(at_times ? streamSeed("certify/visible-at", s, config.seed, l)
+                             : streamSeed("certify/visible", s, config.seed));
+    const double t = at_times ? config.lead_times[l] : 0.0;
+    const PointMatrix truth = at_times ? instance->sampleAt(t, config.truth, truth_rng)
+                                       : instance->sample(config.truth, truth_rng);
+    const Samples visible(at_times ? instance->sampleAt(t, config.method.samples, visible_rng)
+                                   : instance->sample(config.method.samples, visible_rng));
+    for (std::size_t a = 0; a < na; ++a) {
+      const ObstacleSpace space = generator.generateSpace(visible, config.alphas[a]);
+      out[l * na + a] = neededScale(space, truth, config.alphas[a]);
+    }
+  }
+  return out;
+}
+
+// A certificate's header: what it certifies and how (no scales yet).
+Certificate certificateHeader(const CertifyConfig& config, const Identity& identity, bool moves,
+                              int K) {
   Certificate c;
-  c.identity = generator->identity();
+  c.identity = identity;
   c.samples = config.method.samples;
   c.family = config.family;
-  c.family_moves = family->moving();
+  c.family_moves = moves;
   c.lead_times = config.lead_times;
   c.alphas = config.alphas;
   c.rule = config.rule;
@@ -343,30 +339,58 @@ Certificate certify(const CertifyConfig& config, const ProgressFn& progress) {
   c.truth = config.truth;
   c.seed = config.seed;
   c.version = kVersion;
-  std::vector<std::vector<double>> need(nl * na, std::vector<double>(static_cast<std::size_t>(K)));
-  for (int k = 0; k < K; ++k) {
-    RecordReader r(records[static_cast<std::size_t>(k)]);
-    const std::vector<double> v = r.f64s();
-    for (std::size_t j = 0; j < nl * na; ++j)
-      need[j][static_cast<std::size_t>(k)] = v.at(j);
+  return c;
+}
+
+// The certified scale at lead time l and alpha a from every instance's needed scale.
+double certifiedScale(const CertifyConfig& config, const std::vector<std::vector<double>>& need,
+                      std::size_t l, std::size_t a) {
+  const std::size_t j = l * config.alphas.size() + a;
+  std::vector<double> v;
+  for (const std::vector<double>& record : need)
+    v.push_back(record.at(j));
+  const double scale = certifiedQuantile(v, config.rule, config.delta, config.confidence_delta);
+  if (!std::isfinite(scale)) {
+    const bool at_times = !config.lead_times.empty();
+    throw InvalidInput(
+        "certify: " + config.method.label() + " cannot be certified at alpha " +
+        number(config.alphas[a]) +
+        (at_times ? " and lead time " + number(config.lead_times[l]) + " s" : std::string()) +
+        ": too many calibration tasks need more than a 50x scale");
   }
-  for (std::size_t l = 0; l < nl; ++l) {
+  return scale;
+}
+
+}  // namespace
+
+Certificate certify(const CertifyConfig& config, const ProgressFn& progress) {
+  const FamilyPtr family = makeFamily(config.family);  // throws naming the known families
+  const GeneratorPtr generator =
+      config.runtime.registry().make(config.method.method, config.method.options);
+  validate(config, generator->identity(), family->moving());
+  const int K = config.calibration_instances > 0
+                    ? config.calibration_instances
+                    : defaultCalibration(config.rule, config.delta, config.confidence_delta);
+  // Job k: calibration instance k, every lead time and alpha. Every process gets every score.
+  JobTable table;
+  table.name = "certify";
+  table.jobs = K;
+  table.everyone = true;
+  table.unit = "calibration instances";
+  const std::vector<std::vector<double>> need = runJobs<std::vector<double>>(
+      table, config.runtime.workers(resolveThreads(config.threads)), config.sharding, progress,
+      [&](int k) { return certifyJob(config, *family, *generator, k); });
+
+  Certificate c = certificateHeader(config, generator->identity(), family->moving(), K);
+  const bool at_times = !config.lead_times.empty();
+  for (std::size_t l = 0; l < (at_times ? config.lead_times.size() : 1); ++l) {
     std::vector<double> row;
-    for (std::size_t a = 0; a < na; ++a) {
-      const double scale =
-          certifiedQuantile(need[l * na + a], config.rule, config.delta, config.confidence_delta);
-      if (!std::isfinite(scale)) {
-        throw InvalidInput(
-            "certify: " + config.method.label() + " cannot be certified at alpha " +
-            number(config.alphas[a]) +
-            (at_times ? " and lead time " + number(config.lead_times[l]) + " s" : std::string()) +
-            ": too many calibration tasks need more than a 50x scale");
-      }
-      row.push_back(scale);
+    for (std::size_t a = 0; a < config.alphas.size(); ++a) {
+      row.push_back(certifiedScale(config, need, l, a));
       if (progress)
         progress("certify: alpha " + number(config.alphas[a]) +
                  (at_times ? ", lead time " + number(config.lead_times[l]) + " s" : "") +
-                 ": scale " + std::to_string(scale));
+                 ": scale " + std::to_string(row.back()));
     }
     c.scales.push_back(std::move(row));
   }
@@ -436,6 +460,76 @@ void saveCertificate(const std::filesystem::path& path, const Certificate& c) {
   writeFileAtomically(path.string(), certificateJson(c) + "\n");
 }
 
+namespace {
+
+// The certificate's fields from its JSON (text: the file, for the identity in its own key order,
+// which messages follow), after the kind, the identity and the format are checked.
+Certificate certificateFrom(const nlohmann::json& j, const std::string& text,
+                            const std::string& where) {
+  if (!j.is_object() || j.value("kind", std::string()) != "obspace certificate")
+    throw InvalidInput(where + ": not an obspace certificate");
+  if (!j.contains("identity")) {
+    throw InvalidInput(
+        where + ": the certificate names no generator identity (made by obspace " +
+        j.value("version", std::string("0.2")) +
+        "), so it cannot be matched to a generator; regenerate it: " + remakeCommand(j));
+  }
+  if (j.value("format", 0) != kFormat)
+    throw InvalidInput(where + ": certificate format " + std::to_string(j.value("format", 0)) +
+                       " is not supported (" + std::to_string(kFormat) + " is)");
+  Certificate c;
+  c.source = where;
+  c.identity = identityFromJson(nlohmann::ordered_json::parse(text).at("identity").dump(), where);
+  c.samples = j.at("samples").get<Eigen::Index>();
+  c.family = j.at("family").get<std::string>();
+  c.family_moves = j.at("family_moves").get<bool>();
+  c.lead_times = j.at("lead_times").get<std::vector<double>>();
+  c.alphas = j.at("alphas").get<std::vector<double>>();
+  c.scales = j.at("scales").get<std::vector<std::vector<double>>>();
+  c.rule = parseRule(j.at("rule").get<std::string>());
+  c.delta = j.at("delta").get<double>();
+  c.confidence_delta = j.at("confidence_delta").get<double>();
+  c.calibration_instances = j.at("calibration_instances").get<int>();
+  c.truth = j.at("truth").get<Eigen::Index>();
+  c.seed = j.at("seed").get<std::uint64_t>();
+  c.version = j.at("version").get<std::string>();
+  if (j.contains("provenance"))
+    c.provenance = j.at("provenance").dump();
+  return c;
+}
+
+// Throws unless the certificate's numbers make a certificate.
+void checkCertificate(const Certificate& c, const std::string& where) {
+  if (c.samples < Samples::kMinCount)
+    throw InvalidInput(where + ": the sample count is below " + std::to_string(Samples::kMinCount));
+  const std::size_t rows = c.lead_times.empty() ? 1 : c.lead_times.size();
+  if (c.alphas.empty() || c.scales.size() != rows)
+    throw InvalidInput(where + ": one row of scales per lead time is needed");
+  if (!c.family_moves && !c.lead_times.empty())
+    throw InvalidInput(where + ": lead times given for a static family");
+  for (std::size_t k = 0; k < c.lead_times.size(); ++k) {
+    if (!std::isfinite(c.lead_times[k]) || c.lead_times[k] < 0.0 ||
+        (k > 0 && !(c.lead_times[k] > c.lead_times[k - 1])))
+      throw InvalidInput(where + ": lead times must be finite, >= 0 and increasing");
+  }
+  for (const std::vector<double>& row : c.scales) {
+    if (row.size() != c.alphas.size())
+      throw InvalidInput(where + ": one scale per alpha is needed");
+    for (double s : row) {
+      if (!(s > 0.0) || !std::isfinite(s))
+        throw InvalidInput(where + ": scales must be positive and finite");
+    }
+  }
+  for (double a : c.alphas)
+    requireAlpha(a);
+  if (c.calibration_instances < 1)
+    throw InvalidInput(where + ": calibration instances must be >= 1");
+  certificateRank(static_cast<std::size_t>(c.calibration_instances), c.rule, c.delta,
+                  c.rule == CertificateRule::kConditional ? c.confidence_delta : 0.0);
+}
+
+}  // namespace
+
 Certificate loadCertificate(const std::filesystem::path& path) {
   const std::string where = path.string();
   std::error_code ec;
@@ -446,65 +540,8 @@ Certificate loadCertificate(const std::filesystem::path& path) {
     throw InvalidInput(where + ": cannot open the certificate");
   try {
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const nlohmann::json j = nlohmann::json::parse(text);
-    if (!j.is_object() || j.value("kind", std::string()) != "obspace certificate")
-      throw InvalidInput(where + ": not an obspace certificate");
-    if (!j.contains("identity")) {
-      throw InvalidInput(
-          where + ": the certificate names no generator identity (made by obspace " +
-          j.value("version", std::string("0.2")) +
-          "), so it cannot be matched to a generator; regenerate it: " + remakeCommand(j));
-    }
-    if (j.value("format", 0) != kFormat)
-      throw InvalidInput(where + ": certificate format " + std::to_string(j.value("format", 0)) +
-                         " is not supported (" + std::to_string(kFormat) + " is)");
-    // The identity in the file's own key order (the generator's), which messages follow.
-    const std::string identityText = nlohmann::ordered_json::parse(text).at("identity").dump();
-    Certificate c;
-    c.source = where;
-    c.identity = identityFromJson(identityText, where);
-    c.samples = j.at("samples").get<Eigen::Index>();
-    c.family = j.at("family").get<std::string>();
-    c.family_moves = j.at("family_moves").get<bool>();
-    c.lead_times = j.at("lead_times").get<std::vector<double>>();
-    c.alphas = j.at("alphas").get<std::vector<double>>();
-    c.scales = j.at("scales").get<std::vector<std::vector<double>>>();
-    c.rule = parseRule(j.at("rule").get<std::string>());
-    c.delta = j.at("delta").get<double>();
-    c.confidence_delta = j.at("confidence_delta").get<double>();
-    c.calibration_instances = j.at("calibration_instances").get<int>();
-    c.truth = j.at("truth").get<Eigen::Index>();
-    c.seed = j.at("seed").get<std::uint64_t>();
-    c.version = j.at("version").get<std::string>();
-    if (j.contains("provenance"))
-      c.provenance = j.at("provenance").dump();
-    if (c.samples < Samples::kMinCount)
-      throw InvalidInput(where + ": the sample count is below " +
-                         std::to_string(Samples::kMinCount));
-    const std::size_t rows = c.lead_times.empty() ? 1 : c.lead_times.size();
-    if (c.alphas.empty() || c.scales.size() != rows)
-      throw InvalidInput(where + ": one row of scales per lead time is needed");
-    if (!c.family_moves && !c.lead_times.empty())
-      throw InvalidInput(where + ": lead times given for a static family");
-    for (std::size_t k = 0; k < c.lead_times.size(); ++k) {
-      if (!std::isfinite(c.lead_times[k]) || c.lead_times[k] < 0.0 ||
-          (k > 0 && !(c.lead_times[k] > c.lead_times[k - 1])))
-        throw InvalidInput(where + ": lead times must be finite, >= 0 and increasing");
-    }
-    for (const std::vector<double>& row : c.scales) {
-      if (row.size() != c.alphas.size())
-        throw InvalidInput(where + ": one scale per alpha is needed");
-      for (double s : row) {
-        if (!(s > 0.0) || !std::isfinite(s))
-          throw InvalidInput(where + ": scales must be positive and finite");
-      }
-    }
-    for (double a : c.alphas)
-      requireAlpha(a);
-    if (c.calibration_instances < 1)
-      throw InvalidInput(where + ": calibration instances must be >= 1");
-    certificateRank(static_cast<std::size_t>(c.calibration_instances), c.rule, c.delta,
-                    c.rule == CertificateRule::kConditional ? c.confidence_delta : 0.0);
+    Certificate c = certificateFrom(nlohmann::json::parse(text), text, where);
+    checkCertificate(c, where);
     return c;
   } catch (const nlohmann::json::exception& e) {
     throw InvalidInput(where + ": corrupt certificate (" + e.what() + ")");

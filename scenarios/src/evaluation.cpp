@@ -1,6 +1,7 @@
 #include <obspace/obstacle_space/cluster.hpp>
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/obstacle_space/generators.hpp>
+#include <obspace/obstacle_space/jobs.hpp>
 #include <obspace/obstacle_space/limits.hpp>
 #include <obspace/obstacle_space/oracle.hpp>
 #include <obspace/obstacle_space/parallel.hpp>
@@ -64,11 +65,11 @@ InstanceData prepare(const EvaluationConfig& c, const Family& family, int k,
 // The owner group of job (task t = job / na, alpha job % na): the task's instance when there are
 // at least as many instances as processes (so each process samples only its instances), else the
 // task. Either way by index alone.
-std::function<int(int)> ownerGroup(int instances, int tasks, int na, const Cluster& cluster) {
+JobOwner ownerGroup(int instances, int tasks, int na, const Cluster& cluster) {
   const int used = std::min(instances, tasks);
   if (used >= cluster.size())
-    return [=](int job) { return (job / na) % used; };
-  return [=](int job) { return job / na; };
+    return {[=](int job) { return (job / na) % used; }};
+  return {[=](int job) { return job / na; }};
 }
 
 // Draws the instances that this process's jobs of ownerGroup(...) use; the others stay empty.
@@ -76,12 +77,14 @@ void prepareOwned(std::vector<InstanceData>& data, const EvaluationConfig& c, co
                   bool calibration, int tasks, int na, const Cluster& cluster,
                   const Workers& workers) {
   const int n = static_cast<int>(data.size());
-  const std::function<int(int)> group = ownerGroup(n, tasks, na, cluster);
+  JobTable table;
+  table.jobs = tasks * na;
+  table.owner = ownerGroup(n, tasks, na, cluster);
   std::vector<int> used;
   std::vector<char> seen(data.size(), 0);
-  for (int job = 0; job < tasks * na; ++job) {
+  for (const int job : table.owned(cluster)) {
     const int k = (job / na) % n;
-    if (group(job) % cluster.size() == cluster.rank() && !seen[static_cast<std::size_t>(k)]) {
+    if (!seen[static_cast<std::size_t>(k)]) {
       seen[static_cast<std::size_t>(k)] = 1;
       used.push_back(k);
     }
@@ -392,6 +395,32 @@ double memoryEstimate(const EvaluationConfig& c, double grid_size) {
   return instances * per_instance + cells + resolveThreads(c.threads) * 48.0 * grid * grid;
 }
 
+// A given certificate must be for the family protocol, the family, one of the evaluated
+// generators and its sample count, and every evaluated alpha.
+void checkCertificateFor(const EvaluationConfig& c, const std::vector<GeneratorPtr>& generators,
+                         const std::string& path) {
+  const Certificate cert = loadCertificate(path);  // messages name the file
+  if (c.protocol != Protocol::kFamily)
+    throw InvalidInput(path + ": certificates apply under the family protocol only");
+  cert.requireFamily(c.family);
+  std::string why = "its method " + cert.label() + " is not evaluated";
+  bool matched = false;
+  for (std::size_t m = 0; m < c.methods.size() && !matched; ++m) {
+    if (generators[m]->identity().method() != cert.method())
+      continue;
+    try {
+      cert.requireFor(generators[m]->identity(), c.methods[m].samples);
+      matched = true;
+    } catch (const InvalidInput& e) {
+      why = e.what();
+    }
+  }
+  if (!matched)
+    throw InvalidInput(why.rfind(path, 0) == 0 ? why : path + ": " + why);
+  for (double a : c.alphas)
+    cert.scaleAt(a);  // throws naming the certified alphas, or that it covers lead times
+}
+
 }  // namespace
 
 void validate(const EvaluationConfig& c) {
@@ -419,28 +448,8 @@ void validate(const EvaluationConfig& c) {
     throw InvalidInput("calibration tasks must be between 1 and " + std::to_string(kMaxTasks));
   if (c.calibration_instances < 0)
     throw InvalidInput("calibration instances must be >= 0 (0: the default)");
-  for (const std::string& path : c.certificates) {
-    const Certificate cert = loadCertificate(path);  // messages name the file
-    if (c.protocol != Protocol::kFamily)
-      throw InvalidInput(path + ": certificates apply under the family protocol only");
-    cert.requireFamily(c.family);
-    std::string why = "its method " + cert.label() + " is not evaluated";
-    bool matched = false;
-    for (std::size_t m = 0; m < c.methods.size() && !matched; ++m) {
-      if (generators[m]->identity().method() != cert.method())
-        continue;
-      try {
-        cert.requireFor(generators[m]->identity(), c.methods[m].samples);
-        matched = true;
-      } catch (const InvalidInput& e) {
-        why = e.what();
-      }
-    }
-    if (!matched)
-      throw InvalidInput(why.rfind(path, 0) == 0 ? why : path + ": " + why);
-    for (double a : c.alphas)
-      cert.scaleAt(a);  // throws naming the certified alphas, or that it covers lead times
-  }
+  for (const std::string& path : c.certificates)
+    checkCertificateFor(c, generators, path);
   if (c.truth < 1000)
     throw InvalidInput("truth samples must be at least 1000");
   if (c.protocol == Protocol::kFamily && c.instances < 1) {
@@ -459,237 +468,289 @@ void validate(const EvaluationConfig& c) {
   }
 }
 
-EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& progress) {
-  validate(config);
-  const auto start = std::chrono::steady_clock::now();
-  const FamilyPtr family = makeFamily(config.family);
-  const Workers workers = config.runtime.workers(resolveThreads(config.threads));
-  const int ninst = instanceCount(config);
-  auto say = [&](const std::string& msg) {
+namespace {
+
+// One evaluation under way: its configuration and what every stage shares.
+struct Run {
+  Run(const EvaluationConfig& config, const ProgressFn& p)
+      : c(config),
+        family(makeFamily(config.family)),
+        workers(config.runtime.workers(resolveThreads(config.threads))),
+        cluster(orLocal(config.sharding.cluster)),
+        ninst(instanceCount(config)),
+        na_jobs(static_cast<int>(config.alphas.size())),
+        nm(config.methods.size()),
+        na(config.alphas.size()),
+        certifying(config.certify > 0.0),
+        progress(p),
+        start(std::chrono::steady_clock::now()) {}
+  void say(const std::string& msg) const {
     if (progress)
       progress(msg);
-  };
-
-  const Cluster& cluster = orLocal(config.sharding.cluster);
-  const int na_jobs = static_cast<int>(config.alphas.size());
-  say("evaluate: drawing " + std::to_string(config.truth) + " truth and " +
-      std::to_string(poolSize(config)) + " pool samples for the instance(s) of " + config.family +
-      " this process's tasks use (of " + std::to_string(ninst) + ")");
-  std::vector<InstanceData> data(static_cast<std::size_t>(ninst));
-  prepareOwned(data, config, *family, false, config.tasks, na_jobs, cluster, workers);
-  const double sampling_s = seconds(start);
-  say("evaluate: sampling took " + std::to_string(sampling_s) + " s");
-
-  const std::vector<GeneratorPtr> generators = makeGenerators(config);
-  std::set<Eigen::Index> counts;
-  for (const MethodSpec& m : config.methods)
-    counts.insert(m.samples);
-
-  const std::size_t nm = config.methods.size();
-  const std::size_t na = config.alphas.size();
-  const int nt = config.tasks;
-  struct Cell {
-    double coverage, area, ms;
-  };
-  std::vector<Cell> cells(nm * na * static_cast<std::size_t>(nt));
-  auto at = [&](std::size_t m, std::size_t a, int t) -> Cell& {
-    return cells[(m * na + a) * static_cast<std::size_t>(nt) + static_cast<std::size_t>(t)];
-  };
-
-  // Equal-correctness comparison: per method and alpha, the scale that puts the wanted share of
-  // calibration tasks above alpha.
-  std::vector<double> scale(nm * na, 1.0);
-  const bool certifying = config.certify > 0.0;
-  if (config.calibrate > 0.0 || certifying) {
-    const int nc = calibrationInstances(config);
-    say("evaluate: calibrating every method on " + std::to_string(config.calibration_tasks) +
-        " tasks per alpha from " + std::to_string(nc) + " calibration instance(s)");
-    // Certifying under the family protocol: one task on each calibration instance.
-    const int ct =
-        certifying && config.protocol == Protocol::kFamily ? nc : config.calibration_tasks;
-    std::vector<InstanceData> cal(static_cast<std::size_t>(nc));
-    prepareOwned(cal, config, *family, true, ct, na_jobs, cluster, workers);
-    // Every process needs every scale: the records go to all.
-    const std::vector<std::string> records = runSharded(
-        ct * na_jobs, workers,
-        [&](int job) {
-          const int t = job / na_jobs;
-          const std::size_t a = static_cast<std::size_t>(job % na_jobs);
-          const InstanceData& d = cal[static_cast<std::size_t>(t % nc)];
-          thread_local std::vector<Eigen::Index> index;
-          std::vector<double> out(nm);
-          for (Eigen::Index count : counts) {
-            Rng rng(streamSeed("evaluate/calibration-visible", config.seed,
-                               static_cast<std::uint64_t>(t) * 64 + a,
-                               static_cast<std::uint64_t>(count)));
-            const Samples visible(drawVisible(d.pool, count, rng, index));
-            for (std::size_t m = 0; m < nm; ++m) {
-              if (config.methods[m].samples != count)
-                continue;
-              const ObstacleSpace poly = generators[m]->generateSpace(visible, config.alphas[a]);
-              out[m] = certifying ? neededScale(poly, d.truth, config.alphas[a])
-                                  : coverageScale(poly, d.truth, config.alphas[a], 0.2, 5.0);
-            }
-          }
-          return RecordWriter().f64s(out).take();
-        },
-        config.sharding, "evaluate/calibration " + config.sharding.key, true,
-        ownerGroup(nc, ct, na_jobs, cluster));
-    std::vector<double> need(nm * na * static_cast<std::size_t>(ct));
-    for (int job = 0; job < ct * na_jobs; ++job) {
-      RecordReader r(records[static_cast<std::size_t>(job)]);
-      const std::vector<double> v = r.f64s();
-      const auto t = static_cast<std::size_t>(job / na_jobs);
-      const auto a = static_cast<std::size_t>(job % na_jobs);
-      for (std::size_t m = 0; m < nm; ++m)
-        need[(m * na + a) * static_cast<std::size_t>(ct) + t] = v.at(m);
-    }
-    for (std::size_t k = 0; k < nm * na; ++k) {
-      std::vector<double> v(need.begin() + static_cast<long>(k * ct),
-                            need.begin() + static_cast<long>((k + 1) * ct));
-      if (certifying) {
-        scale[k] =
-            certifiedQuantile(v, config.certify_rule, config.certify, config.certify_confidence);
-        if (!std::isfinite(scale[k])) {
-          throw InvalidInput("evaluate: " + config.methods[k / na].label() +
-                             " cannot be certified at alpha " +
-                             std::to_string(config.alphas[k % na]));
-        }
-        continue;
-      }
-      std::sort(v.begin(), v.end());
-      const std::size_t q = std::min(
-          v.size() - 1, static_cast<std::size_t>(std::ceil(config.calibrate * v.size())) - 1);
-      scale[k] = v[q];
-    }
+  }
+  // The jobs of `tasks` tasks (job = task * alphas + alpha) on `instances` instances.
+  JobTable table(std::string name, int instances, int tasks, std::string unit) const {
+    JobTable t;
+    t.name = std::move(name);
+    t.jobs = tasks * na_jobs;
+    t.owner = ownerGroup(instances, tasks, na_jobs, cluster);
+    t.unit = std::move(unit);
+    return t;
   }
 
-  // Given certificates replace the calibration of their method.
-  std::vector<double> delta(nm * na, config.certify);
-  std::vector<char> certified(nm * na, certifying ? 1 : 0);
-  for (const std::string& path : config.certificates) {
+  const EvaluationConfig& c;
+  FamilyPtr family;
+  Workers workers;
+  const Cluster& cluster;
+  int ninst, na_jobs;
+  std::size_t nm, na;
+  bool certifying;
+  ProgressFn progress;
+  std::chrono::steady_clock::time_point start;
+  std::vector<GeneratorPtr> generators;
+  std::set<Eigen::Index> counts;  // the methods' sample counts
+};
+
+// Per method and alpha (index m * na + a): the scale applied to its spaces, the delta of its
+// guarantee and whether it is certified.
+struct Scales {
+  std::vector<double> scale, delta;
+  std::vector<char> certified;
+};
+
+// Calibration job (task t = job / na, alpha job % na): each method's needed scale on the task's
+// calibration instance (the certified one, or the coverage scale under --calibrate).
+std::vector<double> calibrationJob(const Run& run, const std::vector<InstanceData>& cal, int job) {
+  const int t = job / run.na_jobs;
+  const auto a = static_cast<std::size_t>(job % run.na_jobs);
+  const InstanceData& d = cal[static_cast<std::size_t>(t) % cal.size()];
+  const double alpha = run.c.alphas[a];
+  thread_local std::vector<Eigen::Index> index;
+  std::vector<double> out(run.nm);
+  for (Eigen::Index count : run.counts) {
+    Rng rng(streamSeed("evaluate/calibration-visible", run.c.seed,
+                       static_cast<std::uint64_t>(t) * 64 + a, static_cast<std::uint64_t>(count)));
+    const Samples visible(drawVisible(d.pool, count, rng, index));
+    for (std::size_t m = 0; m < run.nm; ++m) {
+      if (run.c.methods[m].samples != count)
+        continue;
+      const ObstacleSpace poly = run.generators[m]->generateSpace(visible, alpha);
+      out[m] = run.certifying ? neededScale(poly, d.truth, alpha)
+                              : coverageScale(poly, d.truth, alpha, 0.2, 5.0);
+    }
+  }
+  return out;
+}
+
+// The scale of method and alpha k = m * na + a from its calibration tasks' needed scales: the
+// certified quantile, or the --calibrate quantile.
+double scaleFrom(const Run& run, std::vector<double> need, std::size_t k) {
+  const EvaluationConfig& c = run.c;
+  if (run.certifying) {
+    const double s = certifiedQuantile(need, c.certify_rule, c.certify, c.certify_confidence);
+    if (!std::isfinite(s))
+      throw InvalidInput("evaluate: " + c.methods[k / run.na].label() +
+                         " cannot be certified at alpha " + std::to_string(c.alphas[k % run.na]));
+    return s;
+  }
+  std::sort(need.begin(), need.end());
+  const std::size_t q =
+      std::min(need.size() - 1, static_cast<std::size_t>(std::ceil(c.calibrate * need.size())) - 1);
+  return need[q];
+}
+
+// Equal-correctness comparison: per method and alpha, the scale that puts the wanted share of
+// calibration tasks above alpha (1 without --calibrate or --certify).
+std::vector<double> calibrationScales(const Run& run) {
+  const EvaluationConfig& c = run.c;
+  std::vector<double> scale(run.nm * run.na, 1.0);
+  if (!(c.calibrate > 0.0 || run.certifying))
+    return scale;
+  const int nc = calibrationInstances(c);
+  run.say("evaluate: calibrating every method on " + std::to_string(c.calibration_tasks) +
+          " tasks per alpha from " + std::to_string(nc) + " calibration instance(s)");
+  // Certifying under the family protocol: one task on each calibration instance.
+  const int ct = run.certifying && c.protocol == Protocol::kFamily ? nc : c.calibration_tasks;
+  std::vector<InstanceData> cal(static_cast<std::size_t>(nc));
+  prepareOwned(cal, c, *run.family, true, ct, run.na_jobs, run.cluster, run.workers);
+  JobTable table = run.table("evaluate/calibration", nc, ct, "calibration tasks");
+  table.everyone = true;  // every process needs every scale
+  const std::vector<std::vector<double>> need =
+      runJobs<std::vector<double>>(table, run.workers, c.sharding, run.progress,
+                                   [&](int job) { return calibrationJob(run, cal, job); });
+  for (std::size_t k = 0; k < scale.size(); ++k) {
+    std::vector<double> v;
+    for (int t = 0; t < ct; ++t)
+      v.push_back(need[static_cast<std::size_t>(t * run.na_jobs) + k % run.na].at(k / run.na));
+    scale[k] = scaleFrom(run, std::move(v), k);
+  }
+  return scale;
+}
+
+// The calibrated scales, then the given certificates in place of their methods' calibration.
+Scales scalesOf(const Run& run) {
+  const EvaluationConfig& c = run.c;
+  Scales s{calibrationScales(run), std::vector<double>(run.nm * run.na, c.certify),
+           std::vector<char>(run.nm * run.na, run.certifying ? 1 : 0)};
+  for (const std::string& path : c.certificates) {
     const Certificate cert = loadCertificate(path);
-    for (std::size_t m = 0; m < nm; ++m) {
-      if (config.methods[m].samples != cert.samples ||
-          !cert.identity.difference(generators[m]->identity()).empty())
+    for (std::size_t m = 0; m < run.nm; ++m) {
+      if (c.methods[m].samples != cert.samples ||
+          !cert.identity.difference(run.generators[m]->identity()).empty())
         continue;
-      for (std::size_t a = 0; a < na; ++a) {
-        scale[m * na + a] = cert.scaleAt(config.alphas[a]);
-        delta[m * na + a] = cert.delta;
-        certified[m * na + a] = 1;
+      for (std::size_t a = 0; a < run.na; ++a) {
+        s.scale[m * run.na + a] = cert.scaleAt(c.alphas[a]);
+        s.delta[m * run.na + a] = cert.delta;
+        s.certified[m * run.na + a] = 1;
       }
-      say("evaluate: " + config.methods[m].label() + " scaled by the certificate " + path);
+      run.say("evaluate: " + c.methods[m].label() + " scaled by the certificate " + path);
     }
   }
+  return s;
+}
 
-  OracleCache oracles(config.oracle ? ninst : 0, na);
-  const int jobs = nt * na_jobs;
-  const std::function<int(int)> group = ownerGroup(ninst, nt, na_jobs, cluster);
-  int owned = 0;
-  for (int job = 0; job < jobs; ++job)
-    owned += group(job) % cluster.size() == cluster.rank();
-  std::atomic<int> done{0};
-  std::mutex say_mutex;
-  const int every = std::max(1, owned / 20);
-  const std::vector<std::string> records = runSharded(
-      jobs, workers,
-      [&](int job) {
-        const int t = job / na_jobs;
-        const std::size_t a = static_cast<std::size_t>(job % na_jobs);
-        const InstanceData& d = data[static_cast<std::size_t>(t % ninst)];
-        thread_local std::vector<Eigen::Index> index;
-        std::vector<double> out(3 * nm);  // coverage, area, ms of each method
-        if (config.oracle) {
-          const OracleCache::Values& o = oracles.get(d, t % ninst, a, config.alphas[a]);
-          out.insert(out.end(), o.begin(), o.end());
-        }
-        for (Eigen::Index count : counts) {
-          Rng rng = visibleRng(config, t, a, count);
-          const Samples visible(drawVisible(d.pool, count, rng, index));
-          for (std::size_t m = 0; m < nm; ++m) {
-            if (config.methods[m].samples != count)
-              continue;
-            const auto t0 = std::chrono::steady_clock::now();
-            ObstacleSpace poly = generators[m]->generateSpace(visible, config.alphas[a]);
-            out[3 * m + 2] = 1e3 * seconds(t0);
-            if (scale[m * na + a] != 1.0)
-              poly = poly.scaled(scale[m * na + a]);
-            out[3 * m] = poly.coverage(d.truth);
-            out[3 * m + 1] = poly.area();
-          }
-        }
-        const int finished = ++done;
-        if (finished % every == 0 || finished == owned) {
-          const std::lock_guard<std::mutex> lock(say_mutex);
-          say("evaluate: " + std::to_string(finished) + "/" + std::to_string(owned) + " tasks, " +
-              std::to_string(static_cast<int>(seconds(start))) + " s");
-        }
-        return RecordWriter().f64s(out).take();
-      },
-      config.sharding, "evaluate/tasks " + config.sharding.key, false, group);
+// Task job (task t = job / na, alpha job % na): coverage, area and generation time [ms] of each
+// method's scaled space, then (with oracles) the task's oracle values.
+std::vector<double> taskJob(const Run& run, const std::vector<InstanceData>& data,
+                            const std::vector<double>& scale, OracleCache& oracles, int job) {
+  const int t = job / run.na_jobs;
+  const auto a = static_cast<std::size_t>(job % run.na_jobs);
+  const InstanceData& d = data[static_cast<std::size_t>(t % run.ninst)];
+  const double alpha = run.c.alphas[a];
+  thread_local std::vector<Eigen::Index> index;
+  std::vector<double> out(3 * run.nm);
+  if (run.c.oracle) {
+    const OracleCache::Values& o = oracles.get(d, t % run.ninst, a, alpha);
+    out.insert(out.end(), o.begin(), o.end());
+  }
+  for (Eigen::Index count : run.counts) {
+    Rng rng = visibleRng(run.c, t, a, count);
+    const Samples visible(drawVisible(d.pool, count, rng, index));
+    for (std::size_t m = 0; m < run.nm; ++m) {
+      if (run.c.methods[m].samples != count)
+        continue;
+      const auto t0 = std::chrono::steady_clock::now();
+      ObstacleSpace poly = run.generators[m]->generateSpace(visible, alpha);
+      out[3 * m + 2] = 1e3 * seconds(t0);
+      if (scale[m * run.na + a] != 1.0)
+        poly = poly.scaled(scale[m * run.na + a]);
+      out[3 * m] = poly.coverage(d.truth);
+      out[3 * m + 1] = poly.area();
+    }
+  }
+  return out;
+}
 
+// The records of every task, read back: per method, alpha and task (records[t * na + a]).
+class TaskRecords {
+ public:
+  TaskRecords(const Run& run, std::vector<std::vector<double>> records)
+      : na_(run.na), records_(std::move(records)) {}
+  double coverage(std::size_t m, std::size_t a, int t) const { return at(t, a).at(3 * m); }
+  double area(std::size_t m, std::size_t a, int t) const { return at(t, a).at(3 * m + 1); }
+  double ms(std::size_t m, std::size_t a, int t) const { return at(t, a).at(3 * m + 2); }
+  // Task t's oracle values at alpha a (nm: the methods before them in the record).
+  OracleCache::Values oracle(std::size_t nm, std::size_t a, int t) const {
+    OracleCache::Values o;
+    std::copy_n(at(t, a).begin() + static_cast<long>(3 * nm), o.size(), o.begin());
+    return o;
+  }
+
+ private:
+  const std::vector<double>& at(int t, std::size_t a) const {
+    return records_[static_cast<std::size_t>(t) * na_ + a];
+  }
+  std::size_t na_;
+  std::vector<std::vector<double>> records_;
+};
+
+// Method m's row at alpha a over the run's tasks.
+EvaluationRow methodRow(const Run& run, const Scales& s, const TaskRecords& r, std::size_t m,
+                        std::size_t a) {
+  const int nt = run.c.tasks;
+  const std::size_t k = m * run.na + a;
+  EvaluationRow row;
+  row.method = run.c.methods[m].method;
+  row.samples = run.c.methods[m].samples;
+  row.alpha = run.c.alphas[a];
+  row.tasks = nt;
+  row.scale = s.scale[k];
+  const int correct = coverageStats(row, nt, [&](int t) { return r.coverage(m, a, t); });
+  double area = 0.0, ms = 0.0;
+  for (int t = 0; t < nt; ++t) {
+    area += r.area(m, a, t);
+    ms += r.ms(m, a, t);
+  }
+  const Interval ci = wilson95(static_cast<std::uint64_t>(correct), static_cast<std::uint64_t>(nt));
+  row.correctness_lo = ci.lo;
+  row.correctness_hi = ci.hi;
+  const Interval clustered =
+      clusteredInterval(nt, run.ninst, [&](int t) { return r.coverage(m, a, t) > row.alpha; });
+  row.correctness_instance_lo = clustered.lo;
+  row.correctness_instance_hi = clustered.hi;
+  row.certified = s.certified[k] != 0;
+  row.delta = s.delta[k];
+  row.identity = run.generators[m]->identity();
+  // Consistent with the guarantee when the interval reaches 1 - delta (the clustered one when
+  // the tasks spread over several instances).
+  const double upper = run.ninst >= 2 ? row.correctness_instance_hi : row.correctness_hi;
+  row.consistent = !row.certified || upper >= 1.0 - row.delta;
+  row.mean_area = area / nt;
+  row.mean_ms = ms / nt;
+  return row;
+}
+
+// Every method's rows, then (with oracles) the oracle rows and the Gaussian references.
+void foldRows(const Run& run, const Scales& s, const TaskRecords& r, EvaluationResult& result) {
+  for (std::size_t m = 0; m < run.nm; ++m) {
+    for (std::size_t a = 0; a < run.na; ++a)
+      result.rows.push_back(methodRow(run, s, r, m, a));
+  }
+  if (!run.c.oracle)
+    return;
+  const int nt = run.c.tasks;
+  std::vector<OracleCache::Values> oracle;
+  for (std::size_t a = 0; a < run.na; ++a) {
+    for (int t = 0; t < nt; ++t)
+      oracle.push_back(r.oracle(run.nm, a, t));
+  }
+  addOracleRows(result, run.c, oracle,
+                [&](std::size_t m, std::size_t a, int t) { return r.area(m, a, t); });
+  if (run.certifying)
+    result.gaussian_references = gaussianReferences(run.c, run.counts);
+}
+
+}  // namespace
+
+EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& progress) {
+  validate(config);
+  Run run(config, progress);
+  run.say("evaluate: drawing " + std::to_string(config.truth) + " truth and " +
+          std::to_string(poolSize(config)) + " pool samples for the instance(s) of " +
+          config.family + " this process's tasks use (of " + std::to_string(run.ninst) + ")");
+  std::vector<InstanceData> data(static_cast<std::size_t>(run.ninst));
+  prepareOwned(data, config, *run.family, false, config.tasks, run.na_jobs, run.cluster,
+               run.workers);
   EvaluationResult result;
-  result.instances = ninst;
+  result.sampling_s = seconds(run.start);
+  run.say("evaluate: sampling took " + std::to_string(result.sampling_s) + " s");
+  run.generators = makeGenerators(config);
+  for (const MethodSpec& m : config.methods)
+    run.counts.insert(m.samples);
+
+  const Scales scales = scalesOf(run);
+  OracleCache oracles(config.oracle ? run.ninst : 0, run.na);
+  TaskRecords records(
+      run, runJobs<std::vector<double>>(run.table("evaluate", run.ninst, config.tasks, "tasks"),
+                                        run.workers, config.sharding, progress, [&](int job) {
+                                          return taskJob(run, data, scales.scale, oracles, job);
+                                        }));
+  result.instances = run.ninst;
   result.calibration_instances =
-      config.calibrate > 0.0 || certifying ? calibrationInstances(config) : 0;
-  result.sampling_s = sampling_s;
-  if (!cluster.root()) {  // process 0 alone has the records and reports
-    result.wall_s = seconds(start);
-    return result;
-  }
-  std::vector<OracleCache::Values> oracle(config.oracle ? na * static_cast<std::size_t>(nt) : 0);
-  for (int job = 0; job < jobs; ++job) {
-    RecordReader r(records[static_cast<std::size_t>(job)]);
-    const std::vector<double> v = r.f64s();
-    const int t = job / na_jobs;
-    const auto a = static_cast<std::size_t>(job % na_jobs);
-    for (std::size_t m = 0; m < nm; ++m)
-      at(m, a, t) = Cell{v.at(3 * m), v.at(3 * m + 1), v.at(3 * m + 2)};
-    if (config.oracle)
-      std::copy_n(v.begin() + static_cast<long>(3 * nm), std::tuple_size_v<OracleCache::Values>,
-                  oracle[a * static_cast<std::size_t>(nt) + static_cast<std::size_t>(t)].begin());
-  }
-  for (std::size_t m = 0; m < nm; ++m) {
-    for (std::size_t a = 0; a < na; ++a) {
-      EvaluationRow row;
-      row.method = config.methods[m].method;
-      row.samples = config.methods[m].samples;
-      row.alpha = config.alphas[a];
-      row.tasks = nt;
-      row.scale = scale[m * na + a];
-      const int correct = coverageStats(row, nt, [&](int t) { return at(m, a, t).coverage; });
-      double area = 0.0, ms = 0.0;
-      for (int t = 0; t < nt; ++t) {
-        area += at(m, a, t).area;
-        ms += at(m, a, t).ms;
-      }
-      const Interval ci =
-          wilson95(static_cast<std::uint64_t>(correct), static_cast<std::uint64_t>(nt));
-      row.correctness_lo = ci.lo;
-      row.correctness_hi = ci.hi;
-      const Interval clustered =
-          clusteredInterval(nt, ninst, [&](int t) { return at(m, a, t).coverage > row.alpha; });
-      row.correctness_instance_lo = clustered.lo;
-      row.correctness_instance_hi = clustered.hi;
-      row.certified = certified[m * na + a] != 0;
-      row.delta = delta[m * na + a];
-      row.identity = generators[m]->identity();
-      // Consistent with the guarantee when the interval reaches 1 - delta (the clustered one
-      // when the tasks spread over several instances).
-      const double upper = ninst >= 2 ? row.correctness_instance_hi : row.correctness_hi;
-      row.consistent = !row.certified || upper >= 1.0 - row.delta;
-      row.mean_area = area / nt;
-      row.mean_ms = ms / nt;
-      result.rows.push_back(row);
-    }
-  }
-  if (config.oracle) {
-    addOracleRows(result, config, oracle,
-                  [&](std::size_t m, std::size_t a, int t) { return at(m, a, t).area; });
-    if (certifying)
-      result.gaussian_references = gaussianReferences(config, counts);
-  }
-  result.wall_s = seconds(start);
+      config.calibrate > 0.0 || run.certifying ? calibrationInstances(config) : 0;
+  if (run.cluster.root())  // process 0 alone has the records and reports
+    foldRows(run, scales, records, result);
+  result.wall_s = seconds(run.start);
   return result;
 }
 

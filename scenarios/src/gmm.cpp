@@ -47,41 +47,13 @@ Eigen::VectorXd logSumExp(const Eigen::MatrixXd& m) {
   return top.array() + (m.colwise() - top).array().exp().rowwise().sum().log();
 }
 
-}  // namespace
-
-double GaussianMixture::logLikelihood(const Eigen::MatrixXd& data) const {
-  Eigen::MatrixXd lp(data.rows(), static_cast<Eigen::Index>(size()));
-  for (std::size_t j = 0; j < size(); ++j) {
-    lp.col(static_cast<Eigen::Index>(j)) =
-        logPdf(data, means[j], covariances[j]).array() + std::log(weights[j]);
-  }
-  return logSumExp(lp).mean();
-}
-
-GaussianMixture fitGmm(const Eigen::MatrixXd& data, const EmOptions& options) {
+// k-means++ seeding, then 10 Lloyd steps: a deterministic, well-spread start for EM. Returns
+// each row's cluster.
+std::vector<int> kMeansLabels(const Eigen::MatrixXd& data, int k, std::uint64_t seed) {
   const Eigen::Index n = data.rows();
-  const Eigen::Index d = data.cols();
-  const int k = options.components;
-  if (k < 1)
-    throw InvalidInput("GMM needs at least one component");
-  if (n < 2 * k) {
-    throw InvalidInput("GMM with " + std::to_string(k) + " components needs at least " +
-                       std::to_string(2 * k) + " rows, got " + std::to_string(n));
-  }
-  if (!data.allFinite())
-    throw InvalidInput("GMM data has NaN or infinite values");
-  if (data.cols() < 1 || data.cols() > 8)
-    throw InvalidInput("GMM supports 1 to 8 dimensions");
-
-  const Eigen::RowVectorXd mu = data.colwise().mean();
-  const Eigen::VectorXd var = (data.rowwise() - mu).array().square().colwise().mean().transpose();
-  const Eigen::MatrixXd reg =
-      (options.regularization * var.array().max(1e-300)).matrix().asDiagonal();
-
-  // k-means++ seeding, then 10 Lloyd steps: a deterministic, well-spread start for EM.
-  std::mt19937_64 rng(options.seed);
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  Eigen::MatrixXd centers(k, d);
+  Eigen::MatrixXd centers(k, data.cols());
   centers.row(0) = data.row(static_cast<Eigen::Index>(unit(rng) * n) % n);
   Eigen::VectorXd d2 = (data.rowwise() - centers.row(0)).rowwise().squaredNorm();
   for (int j = 1; j < k; ++j) {
@@ -104,7 +76,7 @@ GaussianMixture fitGmm(const Eigen::MatrixXd& data, const EmOptions& options) {
       (centers.rowwise() - data.row(i)).rowwise().squaredNorm().minCoeff(&best);
       label[static_cast<std::size_t>(i)] = static_cast<int>(best);
     }
-    Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(k, d);
+    Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(k, data.cols());
     Eigen::VectorXd counts = Eigen::VectorXd::Zero(k);
     for (Eigen::Index i = 0; i < n; ++i) {
       sums.row(label[i]) += data.row(i);
@@ -115,6 +87,97 @@ GaussianMixture fitGmm(const Eigen::MatrixXd& data, const EmOptions& options) {
         centers.row(j) = sums.row(j) / counts(j);
     }
   }
+  return label;
+}
+
+// The data's mean and per-column variance (what an empty component restarts from).
+struct Moments {
+  Eigen::RowVectorXd mu;
+  Eigen::VectorXd var;
+};
+
+// Component j's weighted covariance about m with responsibilities r (lower triangle summed,
+// then mirrored).
+Eigen::MatrixXd weightedCovariance(const Eigen::MatrixXd& data, const Eigen::VectorXd& r,
+                                   const Eigen::VectorXd& m) {
+  const Eigen::Index d = data.cols();
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(d, d);
+  double diff[8];
+  for (Eigen::Index i = 0; i < data.rows(); ++i) {
+    for (Eigen::Index a = 0; a < d; ++a)
+      diff[a] = data(i, a) - m(a);
+    for (Eigen::Index a = 0; a < d; ++a) {
+      for (Eigen::Index b = 0; b <= a; ++b)
+        c(a, b) += r(i) * diff[a] * diff[b];
+    }
+  }
+  for (Eigen::Index a = 0; a < d; ++a) {
+    for (Eigen::Index b = 0; b < a; ++b)
+      c(b, a) = c(a, b);
+  }
+  return c;
+}
+
+// EM's M step: weights, means and regularised covariances from the responsibilities.
+void mStep(GaussianMixture& g, const Eigen::MatrixXd& data, const Eigen::MatrixXd& resp,
+           const Moments& all, const Eigen::MatrixXd& reg) {
+  const Eigen::Index n = data.rows();
+  for (int j = 0; j < static_cast<int>(g.weights.size()); ++j) {
+    const double nk = resp.col(j).sum();
+    if (nk < 1e-9 * static_cast<double>(n)) {  // an empty component: restart it at the mean
+      g.weights[j] = 1e-9;
+      g.means[j] = all.mu.transpose();
+      g.covariances[j] = all.var.asDiagonal();
+      continue;
+    }
+    g.weights[j] = nk / static_cast<double>(n);
+    Eigen::VectorXd m = Eigen::VectorXd::Zero(data.cols());
+    for (Eigen::Index i = 0; i < n; ++i)
+      m += resp(i, j) * data.row(i).transpose();
+    m /= nk;
+    g.means[j] = m;
+    g.covariances[j] = weightedCovariance(data, resp.col(j), m) / nk + reg;
+  }
+  const double total = std::accumulate(g.weights.begin(), g.weights.end(), 0.0);
+  for (double& w : g.weights)
+    w /= total;
+}
+
+void checkGmmData(const Eigen::MatrixXd& data, int k) {
+  if (k < 1)
+    throw InvalidInput("GMM needs at least one component");
+  if (data.rows() < 2 * k) {
+    throw InvalidInput("GMM with " + std::to_string(k) + " components needs at least " +
+                       std::to_string(2 * k) + " rows, got " + std::to_string(data.rows()));
+  }
+  if (!data.allFinite())
+    throw InvalidInput("GMM data has NaN or infinite values");
+  if (data.cols() < 1 || data.cols() > 8)
+    throw InvalidInput("GMM supports 1 to 8 dimensions");
+}
+
+}  // namespace
+
+double GaussianMixture::logLikelihood(const Eigen::MatrixXd& data) const {
+  Eigen::MatrixXd lp(data.rows(), static_cast<Eigen::Index>(size()));
+  for (std::size_t j = 0; j < size(); ++j) {
+    lp.col(static_cast<Eigen::Index>(j)) =
+        logPdf(data, means[j], covariances[j]).array() + std::log(weights[j]);
+  }
+  return logSumExp(lp).mean();
+}
+
+GaussianMixture fitGmm(const Eigen::MatrixXd& data, const EmOptions& options) {
+  const Eigen::Index n = data.rows();
+  const Eigen::Index d = data.cols();
+  const int k = options.components;
+  checkGmmData(data, k);
+  Moments all;
+  all.mu = data.colwise().mean();
+  all.var = (data.rowwise() - all.mu).array().square().colwise().mean().transpose();
+  const Eigen::MatrixXd reg =
+      (options.regularization * all.var.array().max(1e-300)).matrix().asDiagonal();
+  const std::vector<int> label = kMeansLabels(data, k, options.seed);
   Eigen::MatrixXd resp = Eigen::MatrixXd::Zero(n, k);
   for (Eigen::Index i = 0; i < n; ++i)
     resp(i, label[static_cast<std::size_t>(i)]) = 1.0;
@@ -123,54 +186,16 @@ GaussianMixture fitGmm(const Eigen::MatrixXd& data, const EmOptions& options) {
   g.weights.assign(static_cast<std::size_t>(k), 1.0 / k);
   g.means.assign(static_cast<std::size_t>(k), Eigen::VectorXd::Zero(d));
   g.covariances.assign(static_cast<std::size_t>(k), Eigen::MatrixXd::Identity(d, d));
-  auto mStep = [&]() {
-    for (int j = 0; j < k; ++j) {
-      const double nk = resp.col(j).sum();
-      if (nk < 1e-9 * static_cast<double>(n)) {  // an empty component: restart it at the mean
-        g.weights[j] = 1e-9;
-        g.means[j] = mu.transpose();
-        g.covariances[j] = var.asDiagonal();
-        continue;
-      }
-      g.weights[j] = nk / static_cast<double>(n);
-      Eigen::VectorXd m = Eigen::VectorXd::Zero(d);
-      for (Eigen::Index i = 0; i < n; ++i)
-        m += resp(i, j) * data.row(i).transpose();
-      m /= nk;
-      Eigen::MatrixXd c = Eigen::MatrixXd::Zero(d, d);
-      double diff[8];
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const double r = resp(i, j);
-        for (Eigen::Index a = 0; a < d; ++a)
-          diff[a] = data(i, a) - m(a);
-        for (Eigen::Index a = 0; a < d; ++a) {
-          for (Eigen::Index b = 0; b <= a; ++b)
-            c(a, b) += r * diff[a] * diff[b];
-        }
-      }
-      for (Eigen::Index a = 0; a < d; ++a) {
-        for (Eigen::Index b = 0; b < a; ++b)
-          c(b, a) = c(a, b);
-      }
-      g.means[j] = m;
-      g.covariances[j] = c / nk + reg;
-    }
-    const double total = std::accumulate(g.weights.begin(), g.weights.end(), 0.0);
-    for (double& w : g.weights)
-      w /= total;
-  };
-  mStep();
-
+  mStep(g, data, resp, all, reg);
   double previous = -std::numeric_limits<double>::infinity();
   Eigen::MatrixXd lp(n, k);
   for (int iter = 0; iter < options.max_iterations; ++iter) {
-    for (int j = 0; j < k; ++j) {
+    for (int j = 0; j < k; ++j)
       lp.col(j) = logPdf(data, g.means[j], g.covariances[j]).array() + std::log(g.weights[j]);
-    }
     const Eigen::VectorXd norm = logSumExp(lp);
     const double ll = norm.mean();
     resp = (lp.colwise() - norm).array().exp();
-    mStep();
+    mStep(g, data, resp, all, reg);
     if (ll - previous < options.tolerance * std::max(1.0, std::abs(ll)))
       break;
     previous = ll;

@@ -88,64 +88,78 @@ Dataset loadDataset(const std::filesystem::path& path) {
       path.string());
 }
 
+namespace {
+
+// A dataset's header fields (everything but the instances), checked.
+void readHeader(const nlohmann::json& h, const std::string& where, Dataset& d) {
+  d.family = h.at("family").get<std::string>();
+  d.protocol = h.at("protocol").get<std::string>();
+  d.seed = h.at("seed").get<std::uint64_t>();
+  d.alphas = h.at("alphas").get<std::vector<double>>();
+  d.command = h.value("command", "");
+  d.instance_seed = h.value("instance_seed", std::uint64_t{0});
+  if (h.contains("provenance")) {
+    if (!h["provenance"].is_object())
+      throw InvalidInput(where + ": corrupt dataset header (provenance is not an object)");
+    d.provenance = h["provenance"].dump();
+  }
+  for (std::size_t k = 0; k < d.alphas.size(); ++k) {
+    if (!(d.alphas[k] > 0.0 && d.alphas[k] < 1.0) || (k > 0 && !(d.alphas[k] > d.alphas[k - 1])))
+      throw InvalidInput(where + ": corrupt dataset header (alphas must increase within (0, 1))");
+  }
+  if (d.alphas.empty())
+    throw InvalidInput(where + ": corrupt dataset header (no alphas)");
+}
+
+// One instance from its header entry e and its three sections from `section` on (pool, truth,
+// labels); validation instances need a truth.
+DatasetInstance readInstance(const nlohmann::json& e, const detail::Container& c,
+                             std::size_t& section, bool validation, std::size_t alphas,
+                             const std::string& where) {
+  if (section + 3 > c.sections.size())
+    throw InvalidInput(where + ": missing sections");
+  DatasetInstance inst;
+  inst.description = e.value("description", "");
+  inst.pool = pointsFrom(c.sections[section++], where);
+  inst.truth = pointsFrom(c.sections[section++], where);
+  const std::string& lb = c.sections[section++];
+  const auto counts = e.at("labels").get<std::vector<std::size_t>>();
+  std::size_t total = 0;
+  for (std::size_t n : counts) {
+    if (n > lb.size() / sizeof(Quad) - total)
+      throw InvalidInput(where + ": dataset header does not match its data");
+    total += n;
+  }
+  if (inst.pool.rows() != e.at("pool").get<Eigen::Index>() ||
+      inst.truth.rows() != e.at("truth").get<Eigen::Index>() || lb.size() != total * sizeof(Quad) ||
+      inst.pool.rows() == 0 || (validation && inst.truth.rows() == 0) ||
+      (!counts.empty() && counts.size() != alphas)) {
+    throw InvalidInput(where + ": dataset header does not match its data");
+  }
+  const double* q = reinterpret_cast<const double*>(lb.data());
+  for (std::size_t n : counts) {
+    std::vector<Quad> per_alpha(n);
+    for (Quad& quad : per_alpha) {
+      std::copy_n(q, 8, quad.begin());
+      q += 8;
+    }
+    inst.labels.push_back(std::move(per_alpha));
+  }
+  return inst;
+}
+
+}  // namespace
+
 Dataset detail::datasetFrom(const detail::Container& c, const std::string& where) {
   Dataset d;
   try {
     const auto h = nlohmann::json::parse(c.header);
-    d.family = h.at("family").get<std::string>();
-    d.protocol = h.at("protocol").get<std::string>();
-    d.seed = h.at("seed").get<std::uint64_t>();
-    d.alphas = h.at("alphas").get<std::vector<double>>();
-    d.command = h.value("command", "");
-    d.instance_seed = h.value("instance_seed", std::uint64_t{0});
-    if (h.contains("provenance")) {
-      if (!h["provenance"].is_object())
-        throw InvalidInput(where + ": corrupt dataset header (provenance is not an object)");
-      d.provenance = h["provenance"].dump();
-    }
-    for (std::size_t k = 0; k < d.alphas.size(); ++k) {
-      if (!(d.alphas[k] > 0.0 && d.alphas[k] < 1.0) || (k > 0 && !(d.alphas[k] > d.alphas[k - 1])))
-        throw InvalidInput(where + ": corrupt dataset header (alphas must increase within (0, 1))");
-    }
-    if (d.alphas.empty())
-      throw InvalidInput(where + ": corrupt dataset header (no alphas)");
+    readHeader(h, where, d);
     std::size_t section = 0;
-    for (const char* key : {"train", "validation"}) {
-      auto& set = std::string(key) == "train" ? d.train : d.validation;
-      for (const auto& e : h.at(key)) {
-        if (section + 3 > c.sections.size())
-          throw InvalidInput(where + ": missing sections");
-        DatasetInstance inst;
-        inst.description = e.value("description", "");
-        inst.pool = pointsFrom(c.sections[section++], where);
-        inst.truth = pointsFrom(c.sections[section++], where);
-        const std::string& lb = c.sections[section++];
-        const auto counts = e.at("labels").get<std::vector<std::size_t>>();
-        std::size_t total = 0;
-        for (std::size_t n : counts) {
-          if (n > lb.size() / sizeof(Quad) - total)
-            throw InvalidInput(where + ": dataset header does not match its data");
-          total += n;
-        }
-        if (inst.pool.rows() != e.at("pool").get<Eigen::Index>() ||
-            inst.truth.rows() != e.at("truth").get<Eigen::Index>() ||
-            lb.size() != total * sizeof(Quad) || inst.pool.rows() == 0 ||
-            (&set == &d.validation && inst.truth.rows() == 0) ||
-            (!counts.empty() && counts.size() != d.alphas.size())) {
-          throw InvalidInput(where + ": dataset header does not match its data");
-        }
-        const double* q = reinterpret_cast<const double*>(lb.data());
-        for (std::size_t n : counts) {
-          std::vector<Quad> per_alpha(n);
-          for (Quad& quad : per_alpha) {
-            std::copy_n(q, 8, quad.begin());
-            q += 8;
-          }
-          inst.labels.push_back(std::move(per_alpha));
-        }
-        set.push_back(std::move(inst));
-      }
-    }
+    for (const auto& e : h.at("train"))
+      d.train.push_back(readInstance(e, c, section, false, d.alphas.size(), where));
+    for (const auto& e : h.at("validation"))
+      d.validation.push_back(readInstance(e, c, section, true, d.alphas.size(), where));
     if (section != c.sections.size())
       throw InvalidInput(where + ": extra sections in dataset");
   } catch (const nlohmann::json::exception& e) {

@@ -5,13 +5,16 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/jobs.hpp>
 #include <obspace/obstacle_space/limits.hpp>
 
 #include "container.hpp"
@@ -73,12 +76,36 @@ std::vector<Task> validationTasks(const Dataset& d, int per_alpha, int visible,
   return tasks;
 }
 
-struct Validation {
-  double mae_pp = 0.0, correctness = 0.0;
-  std::vector<std::vector<ConvexPolygon>> raw;  // [alpha][task] uncalibrated polygons
+// How a validation runs: its workers and processes (every process gets every task's score), and
+// for the final one the calibration margin in binomial standard errors (NaN: no calibration).
+struct ValidationJobs {
+  Workers workers;
+  Sharding sharding;
+  double margin_sigmas = std::numeric_limits<double>::quiet_NaN();
 };
 
-Validation validate(const NnModel& model, const Dataset& d, const std::vector<Task>& tasks) {
+ValidationJobs validationJobs(const TrainConfig& cfg, bool calibrating) {
+  ValidationJobs v;
+  v.workers = resolveThreads(cfg.threads);
+  v.sharding.cluster = cfg.cluster;
+  if (calibrating)
+    v.margin_sigmas = cfg.calibration_margin_sigmas;
+  return v;
+}
+
+struct Validation {
+  double mae_pp = 0.0, correctness = 0.0;
+  // [alpha][task of that alpha] the scale about the centroid that puts the uncalibrated space
+  // above alpha + margin on its validation truth (empty without calibration).
+  std::vector<std::vector<double>> need;
+};
+
+// The model's spaces for every task in one batch, then a job per task: its coverage of the
+// instance's validation truth and (calibrating) its needed scale, by bisection. The margin,
+// `sigmas` binomial standard errors of a coverage measured on the validation truth, keeps a
+// near-constant output from landing a hair under alpha on other truth samples.
+Validation validate(const NnModel& model, const Dataset& d, const std::vector<Task>& tasks,
+                    const ValidationJobs& jobs) {
   std::vector<const Samples*> sets;
   std::vector<double> alphas;
   for (const Task& t : tasks) {
@@ -86,39 +113,42 @@ Validation validate(const NnModel& model, const Dataset& d, const std::vector<Ta
     alphas.push_back(d.alphas[t.alpha]);
   }
   const std::vector<ConvexPolygon> polys = model.generate(sets, alphas, false);
+  const bool calibrating = !std::isnan(jobs.margin_sigmas);
+  JobTable table;
+  table.name = "train/validation";
+  table.jobs = static_cast<int>(tasks.size());
+  table.everyone = true;
+  table.reports = 0;
+  const std::vector<std::vector<double>> scores =
+      runJobs<std::vector<double>>(table, jobs.workers, jobs.sharding, {}, [&](int k) {
+        const auto i = static_cast<std::size_t>(k);
+        const PointMatrix& truth = d.validation[tasks[i].instance].truth;
+        std::vector<double> out{polys[i].coverage(truth)};
+        if (calibrating) {
+          const double a = alphas[i], n = static_cast<double>(truth.rows());
+          out.push_back(coverageScale(polys[i], truth,
+                                      a + jobs.margin_sigmas * std::sqrt(a * (1.0 - a) / n)));
+        }
+        return out;
+      });
   Validation v;
-  v.raw.resize(d.alphas.size());
+  v.need.resize(calibrating ? d.alphas.size() : 0);
   for (std::size_t k = 0; k < tasks.size(); ++k) {
-    const double cov = polys[k].coverage(d.validation[tasks[k].instance].truth);
-    v.mae_pp += 100.0 * std::abs(cov - alphas[k]);
-    v.correctness += cov > alphas[k];
-    v.raw[tasks[k].alpha].push_back(polys[k]);
+    v.mae_pp += 100.0 * std::abs(scores[k].at(0) - alphas[k]);
+    v.correctness += scores[k].at(0) > alphas[k];
+    if (calibrating)
+      v.need[tasks[k].alpha].push_back(scores[k].at(1));
   }
   v.mae_pp /= static_cast<double>(tasks.size());
   v.correctness /= static_cast<double>(tasks.size());
   return v;
 }
 
-// Per alpha, the scale about the centroid that puts the wanted share of validation tasks above
-// alpha + margin: each task's smallest sufficient scale by bisection, then their quantile. The
-// margin, `sigmas` binomial standard errors of a coverage measured on the validation truth,
-// keeps a near-constant output from landing a hair under alpha on other truth samples.
-std::vector<double> calibrate(const Dataset& d, const std::vector<Task>& tasks, const Validation& v,
-                              double correctness, double sigmas) {
+// Per alpha, the quantile of the validation tasks' needed scales that puts the wanted share of
+// them above alpha + margin.
+std::vector<double> calibrate(const Validation& v, double correctness) {
   std::vector<double> scales;
-  for (std::size_t a = 0; a < d.alphas.size(); ++a) {
-    std::vector<double> need;
-    std::size_t k = 0;
-    for (const Task& t : tasks) {
-      if (t.alpha != a)
-        continue;
-      const ConvexPolygon& p = v.raw[a][k++];
-      const PointMatrix& truth = d.validation[t.instance].truth;
-      const double alpha = d.alphas[a];
-      const double target =
-          alpha + sigmas * std::sqrt(alpha * (1.0 - alpha) / static_cast<double>(truth.rows()));
-      need.push_back(coverageScale(p, truth, target));
-    }
+  for (std::vector<double> need : v.need) {
     std::sort(need.begin(), need.end());
     const std::size_t q = std::min(
         need.size() - 1, static_cast<std::size_t>(std::ceil(correctness * need.size())) - 1);
@@ -274,9 +304,8 @@ std::vector<double> calibrateModel(NnModel& model, const Dataset& d, const Train
     throw InvalidInput("dataset is not the model's (family or alphas differ)");
   }
   const std::vector<Task> tasks = validationTasks(d, cfg.validation_tasks, cfg.visible, cfg.seed);
-  const Validation v = validate(model, d, tasks);
-  std::vector<double> scales =
-      calibrate(d, tasks, v, cfg.calibration_correctness, cfg.calibration_margin_sigmas);
+  const Validation v = validate(model, d, tasks, validationJobs(cfg, true));
+  std::vector<double> scales = calibrate(v, cfg.calibration_correctness);
   model.setCalibration(scales);
   return scales;
 }
@@ -292,39 +321,21 @@ double stepMemory(const NnConfig& net, int batch, int visible, Eigen::Index trut
   return 3.0 * 4.0 * tokens * net.layers * per_token + 16.0 * batch * static_cast<double>(truth);
 }
 
-}  // namespace
+// What a training run does, checked once before any work: the loss, the visible counts and the
+// held-out samples per example of the coverage loss.
+struct TrainPlan {
+  std::string loss;
+  bool support = false, coverage = false;
+  int vmin = 0, vmax = 0;
+  Eigen::Index truth_m = 0;
+};
 
-std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
-                                    const TorchProcess& torch,
-                                    const std::function<void(const TrainProgress&)>& progress) {
-  if (d.validation.empty())
-    throw InvalidInput("dataset has no validation instances");
-  if (cfg.steps < 0 || cfg.batch < 1 || cfg.targets < 1 || cfg.visible < Samples::kMinCount) {
-    throw InvalidInput(
-        "training needs steps >= 0 (0: the untrained network, calibrated), batch and targets >= 1 "
-        "and visible >= 10");
-  }
-  detail::checkConfig(cfg.net);
-  const bool support = detail::supportOutput(cfg.net);
-  const std::string loss_kind = cfg.loss == "auto" ? (support ? "coverage" : "mse") : cfg.loss;
-  if (loss_kind != "mse" && loss_kind != "coverage")
-    throw InvalidInput("loss must be auto, mse or coverage, not '" + cfg.loss + "'");
-  if ((loss_kind == "mse") == support) {
-    throw InvalidInput(
-        "the multi-label mse loss needs quad output, the coverage loss support "
-        "output");
-  }
-  const bool coverage = loss_kind == "coverage";
-  const int vmin = cfg.visible_min > 0 ? cfg.visible_min : cfg.visible;
-  const int vmax = cfg.visible_max > 0 ? cfg.visible_max : cfg.visible;
-  if (vmin < Samples::kMinCount || vmax < vmin || cfg.visible < vmin || cfg.visible > vmax)
-    throw InvalidInput("training sample counts need 10 <= visible_min <= visible <= visible_max");
-  if (coverage && !(cfg.coverage_tail_z >= 0.0 && cfg.coverage_truth >= 20))
-    throw InvalidInput("coverage loss needs tail_z >= 0 and at least 20 truth samples");
+// Throws unless every training instance has the pool and labels the plan needs.
+void checkInstances(const Dataset& d, const TrainPlan& p) {
   Eigen::Index min_pool = std::numeric_limits<Eigen::Index>::max();
   for (const DatasetInstance& inst : d.train) {
     min_pool = std::min(min_pool, inst.pool.rows());
-    if (coverage)
+    if (p.coverage)
       continue;
     if (inst.labels.size() != d.alphas.size())
       throw InvalidInput("training instance without labels (the mse loss needs them)");
@@ -333,36 +344,86 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
         throw InvalidInput("training instance with no label for an alpha");
     }
   }
-  if (min_pool < vmax + (coverage ? 20 : 0))
+  if (min_pool < p.vmax + (p.coverage ? 20 : 0))
     throw InvalidInput("training pool smaller than a visible set (plus 20 held-out samples)");
-  const Eigen::Index truth_m =
-      coverage ? std::min<Eigen::Index>(cfg.coverage_truth, min_pool - vmax) : 0;
-  requireMemory(stepMemory(cfg.net, cfg.batch, vmax, truth_m),
-                "a training step (batch, visible_max, network sizes)");
-  torch.seed(cfg.seed);
-  const auto start = std::chrono::steady_clock::now();
+}
 
+TrainPlan trainPlan(const Dataset& d, const TrainConfig& cfg) {
+  if (d.validation.empty())
+    throw InvalidInput("dataset has no validation instances");
+  if (cfg.steps < 0 || cfg.batch < 1 || cfg.targets < 1 || cfg.visible < Samples::kMinCount) {
+    throw InvalidInput(
+        "training needs steps >= 0 (0: the untrained network, calibrated), batch and targets >= 1 "
+        "and visible >= 10");
+  }
+  detail::checkConfig(cfg.net);
+  TrainPlan p;
+  p.support = detail::supportOutput(cfg.net);
+  p.loss = cfg.loss == "auto" ? (p.support ? "coverage" : "mse") : cfg.loss;
+  if (p.loss != "mse" && p.loss != "coverage")
+    throw InvalidInput("loss must be auto, mse or coverage, not '" + cfg.loss + "'");
+  if ((p.loss == "mse") == p.support)
+    throw InvalidInput(
+        "the multi-label mse loss needs quad output, the coverage loss support output");
+  p.coverage = p.loss == "coverage";
+  p.vmin = cfg.visible_min > 0 ? cfg.visible_min : cfg.visible;
+  p.vmax = cfg.visible_max > 0 ? cfg.visible_max : cfg.visible;
+  if (p.vmin < Samples::kMinCount || p.vmax < p.vmin || cfg.visible < p.vmin ||
+      cfg.visible > p.vmax)
+    throw InvalidInput("training sample counts need 10 <= visible_min <= visible <= visible_max");
+  if (p.coverage && !(cfg.coverage_tail_z >= 0.0 && cfg.coverage_truth >= 20))
+    throw InvalidInput("coverage loss needs tail_z >= 0 and at least 20 truth samples");
+  checkInstances(d, p);
+  Eigen::Index min_pool = std::numeric_limits<Eigen::Index>::max();
+  for (const DatasetInstance& inst : d.train)
+    min_pool = std::min(min_pool, inst.pool.rows());
+  p.truth_m = p.coverage ? std::min<Eigen::Index>(cfg.coverage_truth, min_pool - p.vmax) : 0;
+  requireMemory(stepMemory(cfg.net, cfg.batch, p.vmax, p.truth_m),
+                "a training step (batch, visible_max, network sizes)");
+  const int ranks = orLocal(cfg.cluster).size();
+  if (cfg.batch < ranks)
+    throw InvalidInput("the batch (" + std::to_string(cfg.batch) + ") is smaller than the " +
+                       std::to_string(ranks) + " processes it is split over");
+  return p;
+}
+
+// The normalisation training data gets: "whiten" (per set), "fixed" (one min-max for the whole
+// training data: the model serves one known obstacle) or "set".
+std::string normalization(const Dataset& d, const TrainConfig& cfg) {
+  if (cfg.normalization != "fixed" && cfg.normalization != "set" && cfg.normalization != "auto")
+    throw InvalidInput("normalization must be auto, fixed or set");
+  const bool whiten = detail::whitened(cfg.net);
+  if (whiten && cfg.normalization == "fixed")
+    throw InvalidInput("whitened input normalises each set; it has no fixed normaliser");
+  if (whiten)
+    return "whiten";
+  const bool fixed =
+      cfg.normalization == "fixed" || (cfg.normalization == "auto" && d.protocol == "paper");
+  return fixed ? "fixed" : "set";
+}
+
+// An untrained model for the dataset, its network initialised from LibTorch's generator; the
+// network and normaliser are shared with the model.
+struct Untrained {
+  std::shared_ptr<NnModel> model;
+  detail::Net net;
+  std::optional<detail::Normalizer> norm;
+};
+
+Untrained untrainedModel(const Dataset& d, const TrainConfig& cfg, const TrainPlan& p,
+                         const std::string& norm) {
   auto impl = std::make_unique<NnModel::Impl>();
   impl->state.config = cfg.net;
   impl->state.family = d.family;
   impl->state.protocol = d.protocol;
   impl->state.alphas = d.alphas;
   impl->state.scales.assign(d.alphas.size(), 1.0);
-  const bool whiten = detail::whitened(cfg.net);
-  if (whiten) {
+  if (norm == "whiten") {
     // Whitened models serve the counts they were trained on (docs/learning.md).
-    impl->state.visible_min = vmin;
-    impl->state.visible_max = vmax;
+    impl->state.visible_min = p.vmin;
+    impl->state.visible_max = p.vmax;
   }
-  const bool fixed = !whiten && (cfg.normalization == "fixed" ||
-                                 (cfg.normalization == "auto" && d.protocol == "paper"));
-  if (cfg.normalization != "fixed" && cfg.normalization != "set" && cfg.normalization != "auto") {
-    throw InvalidInput("normalization must be auto, fixed or set");
-  }
-  if (whiten && cfg.normalization == "fixed")
-    throw InvalidInput("whitened input normalises each set; it has no fixed normaliser");
-  if (fixed) {
-    // One min-max for the whole training data: the model serves one known obstacle.
+  if (norm == "fixed") {
     Point2 lo = Point2::Constant(1e300), hi = Point2::Constant(-1e300);
     for (const DatasetInstance& inst : d.train) {
       lo = lo.cwiseMin(inst.pool.colwise().minCoeff().transpose());
@@ -370,185 +431,254 @@ std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
     }
     impl->state.fixed = detail::Normalizer{lo, (hi - lo).cwiseMax(1e-12)};
   }
-  const std::optional<detail::Normalizer> norm = impl->state.fixed;
   impl->net = detail::Net(cfg.net);
-  detail::Net net = impl->net;
-  auto model = std::make_shared<NnModel>(std::move(impl));
-  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(cfg.learning_rate));
-  const Cluster& cluster = orLocal(cfg.cluster);
-  const int ranks = cluster.size();
-  if (cfg.batch < ranks)
-    throw InvalidInput("the batch (" + std::to_string(cfg.batch) + ") is smaller than the " +
-                       std::to_string(ranks) + " processes it is split over");
-  const std::vector<torch::Tensor> params = net->parameters();
-  std::mt19937_64 rng(cfg.seed);
-  int step0 = 0;
+  Untrained u{nullptr, impl->net, impl->state.fixed};
+  u.model = std::make_shared<NnModel>(std::move(impl));
+  return u;
+}
+
+// Where training stands: the next step, the loss of every step so far and the batch generator.
+struct TrainState {
+  int step = 0;
   std::vector<double> trace;
+  std::mt19937_64 rng;
+};
 
-  if (!cfg.resume.empty()) {
-    const detail::Container c =
-        detail::readContainer(cfg.resume, kCheckpointMagic, kCheckpointVersion, "checkpoint");
-    const auto h = nlohmann::json::parse(c.header);
-    step0 = h.at("step").get<int>();
-    trace = h.at("trace").get<std::vector<double>>();
-    std::istringstream(h.at("rng").get<std::string>()) >> rng;
-    fromBytes(c.sections.at(0), [&](auto& a) { net->load(a); });
-    fromBytes(c.sections.at(1), [&](auto& a) { adam.load(a); });
-  }
+void resumeTraining(const std::string& path, detail::Net& net, torch::optim::Adam& adam,
+                    TrainState& s) {
+  const detail::Container c =
+      detail::readContainer(path, kCheckpointMagic, kCheckpointVersion, "checkpoint");
+  const auto h = nlohmann::json::parse(c.header);
+  s.step = h.at("step").get<int>();
+  s.trace = h.at("trace").get<std::vector<double>>();
+  std::istringstream(h.at("rng").get<std::string>()) >> s.rng;
+  fromBytes(c.sections.at(0), [&](auto& a) { net->load(a); });
+  fromBytes(c.sections.at(1), [&](auto& a) { adam.load(a); });
+}
 
-  const std::vector<Task> tasks = validationTasks(d, cfg.validation_tasks, cfg.visible, cfg.seed);
+void saveTraining(const std::string& path, detail::Net& net, torch::optim::Adam& adam,
+                  const TrainState& s) {
+  detail::Container c;
+  std::ostringstream rs;
+  rs << s.rng;
+  c.header = nlohmann::json{{"step", s.step}, {"trace", s.trace}, {"rng", rs.str()}}.dump();
+  c.sections.push_back(archiveBytes([&](auto& a) { net->save(a); }));
+  c.sections.push_back(archiveBytes([&](auto& a) { adam.save(a); }));
+  detail::writeContainer(path, kCheckpointMagic, kCheckpointVersion, c);
+}
+
+// One step's examples: visible sets (and the coverage loss's held-out samples), instances and
+// alphas. The coverage loss takes one alpha per batch (its spread term is over the batch).
+struct Examples {
+  std::vector<PointMatrix> sets, truths;
+  std::vector<double> alphas;
+  std::vector<std::size_t> instance, alpha;
+};
+
+Examples drawExamples(const Dataset& d, const TrainConfig& cfg, const TrainPlan& p,
+                      std::mt19937_64& rng) {
   std::uniform_int_distribution<std::size_t> pick_instance(0, d.train.size() - 1);
   std::uniform_int_distribution<std::size_t> pick_alpha(0, d.alphas.size() - 1);
+  Examples e;
+  const std::size_t batch_alpha = p.coverage ? pick_alpha(rng) : 0;
+  const int n = p.vmin == p.vmax ? p.vmin : std::uniform_int_distribution<int>(p.vmin, p.vmax)(rng);
+  for (int b = 0; b < cfg.batch; ++b) {
+    e.instance.push_back(pick_instance(rng));
+    e.alpha.push_back(p.coverage ? batch_alpha : pick_alpha(rng));
+    const PointMatrix& pool = d.train[e.instance.back()].pool;
+    if (p.coverage) {
+      const std::vector<Eigen::Index> idx = shuffledPrefix(pool.rows(), n + p.truth_m, rng);
+      e.sets.push_back(pool(std::vector<Eigen::Index>(idx.begin(), idx.begin() + n), Eigen::all));
+      e.truths.push_back(pool(std::vector<Eigen::Index>(idx.begin() + n, idx.end()), Eigen::all));
+    } else {
+      e.sets.push_back(pool(distinctIndices(pool.rows(), n, rng), Eigen::all));
+    }
+    e.alphas.push_back(d.alphas[e.alpha.back()]);
+  }
+  return e;
+}
+
+// The network and optimiser of a run, and this process's share [lo, hi) of each batch.
+struct Trainer {
+  Trainer(Untrained u, const TrainConfig& c, const TrainPlan& p)
+      : cfg(c),
+        plan(p),
+        model(std::move(u.model)),
+        net(u.net),
+        norm(u.norm),
+        adam(net->parameters(), torch::optim::AdamOptions(c.learning_rate)),
+        cluster(orLocal(c.cluster)),
+        ranks(cluster.size()),
+        lo(static_cast<int>(static_cast<long>(c.batch) * cluster.rank() / ranks)),
+        hi(static_cast<int>(static_cast<long>(c.batch) * (cluster.rank() + 1) / ranks)) {}
+
+  const TrainConfig& cfg;
+  const TrainPlan& plan;
+  std::shared_ptr<NnModel> model;
+  detail::Net net;
+  std::optional<detail::Normalizer> norm;
+  torch::optim::Adam adam;
+  const Cluster& cluster;
+  int ranks, lo, hi;
+};
+
+// The coverage loss of this process's share of the batch; `l` gets its share's value when split.
+torch::Tensor coverageBatchLoss(Trainer& tr, const Dataset& d, const Examples& e,
+                                const detail::Batch& batch, const torch::Tensor& out, double& l) {
+  // Held-out pool samples in each set's whitened coordinates.
+  torch::Tensor truth = torch::empty({tr.hi - tr.lo, static_cast<long>(tr.plan.truth_m), 2});
+  float* pt = truth.data_ptr<float>();
+  for (int b = tr.lo; b < tr.hi; ++b) {
+    const auto k = static_cast<std::size_t>(b);
+    detail::writeLocal(e.truths[k], batch.frames[k - tr.lo], pt);
+  }
+  const CoverageTerms terms = coverageTerms(out, truth, d.alphas[e.alpha.front()], tr.cfg.net);
+  return tr.ranks == 1
+             ? coverageLoss(terms, tr.cfg.coverage_tail_z)
+             : coverageLossShare(terms, tr.cfg.coverage_tail_z, tr.cfg.batch, tr.cluster, l);
+}
+
+// Paper Eq. (Loss): the minimum over `targets` labels of the example's alpha (with replacement
+// when fewer exist, in its normalised coordinates) of the 8-element MSE. Every process draws
+// every example's label order.
+torch::Tensor mseBatchLoss(Trainer& tr, const Dataset& d, const Examples& e,
+                           const detail::Batch& batch, const torch::Tensor& out,
+                           std::mt19937_64& rng, double& l) {
+  torch::Tensor target = torch::empty({tr.hi - tr.lo, tr.cfg.targets, 8});
+  float* pt = target.data_ptr<float>();
+  for (int b = 0; b < tr.cfg.batch; ++b) {
+    const auto& labels = d.train[e.instance[b]].labels[e.alpha[b]];
+    std::vector<std::size_t> order(labels.size());
+    for (std::size_t k = 0; k < order.size(); ++k)
+      order[k] = k;
+    std::shuffle(order.begin(), order.end(), rng);
+    if (b >= tr.lo && b < tr.hi)
+      writeTargets(labels, order, tr.cfg.targets, batch.frames[b - tr.lo],
+                   detail::whitened(tr.cfg.net), pt);
+  }
+  const torch::Tensor mse = (out.unsqueeze(1) - target).pow(2).mean(2);  // (B, T)
+  const torch::Tensor loss =
+      tr.ranks == 1 ? std::get<0>(mse.min(1)).mean()
+                    : std::get<0>(mse.min(1)).sum() / static_cast<double>(tr.cfg.batch);
+  if (tr.ranks > 1)
+    l = loss.item<double>();
+  return loss;
+}
+
+// One optimiser step at learning rate lr on a fresh batch; returns the batch's loss.
+double trainStep(Trainer& tr, const Dataset& d, TrainState& s, double lr) {
+  for (auto& group : tr.adam.param_groups())
+    static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+  const Examples e = drawExamples(d, tr.cfg, tr.plan, s.rng);
+  std::vector<const PointMatrix*> ptrs;
+  for (int b = tr.lo; b < tr.hi; ++b)
+    ptrs.push_back(&e.sets[static_cast<std::size_t>(b)]);
+  const std::vector<double> alphas(e.alphas.begin() + tr.lo, e.alphas.begin() + tr.hi);
+  const detail::Batch batch = detail::makeBatch(ptrs, alphas, tr.cfg.net, tr.norm);
+  const torch::Tensor out = tr.net->forward(batch.points, batch.features);
+  double l = 0.0;  // the batch's loss
+  const torch::Tensor loss = tr.plan.coverage ? coverageBatchLoss(tr, d, e, batch, out, l)
+                                              : mseBatchLoss(tr, d, e, batch, out, s.rng, l);
+  tr.adam.zero_grad();
+  loss.backward();
+  if (tr.ranks > 1)
+    allreduceGradients(tr.net->parameters(), tr.cluster, l);
+  else
+    l = loss.item<double>();
+  tr.adam.step();
+  return l;
+}
+
+// The model's training manifest (docs/learning.md lists the keys).
+nlohmann::json trainManifest(const TrainConfig& cfg, const TrainPlan& p, const std::string& norm,
+                             const Validation& v, const std::vector<double>& scales,
+                             const std::vector<double>& trace, double train_s, int ranks) {
+  nlohmann::json tail = nlohmann::json::array();
+  for (std::size_t k = trace.size() > 10 ? trace.size() - 10 : 0; k < trace.size(); ++k)
+    tail.push_back(trace[k]);
+  const auto when = [&](bool on, const nlohmann::json& value) {
+    return on ? value : nlohmann::json();
+  };
+  nlohmann::json m{{"steps", cfg.steps},
+                   {"batch", cfg.batch},
+                   {"visible", cfg.visible},
+                   {"targets", cfg.targets},
+                   {"visible_min", p.vmin},
+                   {"visible_max", p.vmax},
+                   {"loss", p.loss},
+                   {"coverage_tail_z", when(p.coverage, cfg.coverage_tail_z)},
+                   {"coverage_truth", when(p.coverage, p.truth_m)},
+                   {"input", cfg.net.input},
+                   {"output", cfg.net.output},
+                   {"directions", when(p.support, cfg.net.directions)},
+                   {"learning_rate", cfg.learning_rate},
+                   {"final_learning_rate", cfg.final_learning_rate},
+                   {"threads", cfg.threads},
+                   {"normalization", norm},
+                   {"seed", cfg.seed},
+                   {"validation_tasks_per_alpha", cfg.validation_tasks},
+                   {"validation_mae_pp_uncalibrated", v.mae_pp},
+                   {"validation_correctness_uncalibrated", v.correctness},
+                   {"calibration_correctness", cfg.calibration_correctness},
+                   {"calibration_margin_sigmas", cfg.calibration_margin_sigmas},
+                   {"scales", scales},
+                   {"last_losses", tail},
+                   {"train_s", train_s}};
+  if (ranks > 1)
+    m["ranks"] = ranks;  // data-parallel: the batch was split over this many processes
+  return m;
+}
+
+double since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+std::shared_ptr<NnModel> trainModel(const Dataset& d, const TrainConfig& cfg,
+                                    const TorchProcess& torch,
+                                    const std::function<void(const TrainProgress&)>& progress) {
+  const TrainPlan plan = trainPlan(d, cfg);
+  const std::string norm = normalization(d, cfg);
+  torch.seed(cfg.seed);
+  const auto start = std::chrono::steady_clock::now();
+  Trainer tr(untrainedModel(d, cfg, plan, norm), cfg, plan);
+  TrainState s{0, {}, std::mt19937_64(cfg.seed)};
+  if (!cfg.resume.empty())
+    resumeTraining(cfg.resume, tr.net, tr.adam, s);
+  const std::vector<Task> tasks = validationTasks(d, cfg.validation_tasks, cfg.visible, cfg.seed);
   double loss_sum = 0.0;
   int loss_count = 0;
-  net->train();
-  for (int step = step0; step < cfg.steps; ++step) {
+  tr.net->train();
+  for (; s.step < cfg.steps;) {
     // Cosine decay of the learning rate.
     const double lr =
         cfg.final_learning_rate + 0.5 * (cfg.learning_rate - cfg.final_learning_rate) *
-                                      (1.0 + std::cos(std::numbers::pi * step / cfg.steps));
-    for (auto& group : adam.param_groups()) {
-      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-    }
-    std::vector<PointMatrix> sets, truths;
-    std::vector<double> alphas;
-    std::vector<std::size_t> inst, alpha_idx;
-    // The coverage loss takes one alpha per batch (its spread term is over the batch).
-    const std::size_t batch_alpha = coverage ? pick_alpha(rng) : 0;
-    const int n = vmin == vmax ? vmin : std::uniform_int_distribution<int>(vmin, vmax)(rng);
-    for (int b = 0; b < cfg.batch; ++b) {
-      inst.push_back(pick_instance(rng));
-      alpha_idx.push_back(coverage ? batch_alpha : pick_alpha(rng));
-      const PointMatrix& pool = d.train[inst.back()].pool;
-      if (coverage) {
-        const std::vector<Eigen::Index> idx = shuffledPrefix(pool.rows(), n + truth_m, rng);
-        sets.push_back(pool(std::vector<Eigen::Index>(idx.begin(), idx.begin() + n), Eigen::all));
-        truths.push_back(pool(std::vector<Eigen::Index>(idx.begin() + n, idx.end()), Eigen::all));
-      } else {
-        sets.push_back(pool(distinctIndices(pool.rows(), n, rng), Eigen::all));
-      }
-      alphas.push_back(d.alphas[alpha_idx.back()]);
-    }
-    // This process's contiguous share [lo, hi) of the batch (all of it alone).
-    const int lo = static_cast<int>(static_cast<long>(cfg.batch) * cluster.rank() / ranks);
-    const int hi = static_cast<int>(static_cast<long>(cfg.batch) * (cluster.rank() + 1) / ranks);
-    const int local = hi - lo;
-    std::vector<const PointMatrix*> ptrs;
-    for (int b = lo; b < hi; ++b)
-      ptrs.push_back(&sets[static_cast<std::size_t>(b)]);
-    const std::vector<double> local_alphas(alphas.begin() + lo, alphas.begin() + hi);
-    const detail::Batch batch = detail::makeBatch(ptrs, local_alphas, cfg.net, norm);
-    const torch::Tensor out = net->forward(batch.points, batch.features);
-    torch::Tensor loss;
-    double l = 0.0;  // the batch's loss
-    if (coverage) {
-      // Held-out pool samples in each set's whitened coordinates.
-      torch::Tensor truth = torch::empty({local, static_cast<long>(truth_m), 2});
-      float* pt = truth.data_ptr<float>();
-      for (int b = lo; b < hi; ++b) {
-        const auto k = static_cast<std::size_t>(b);
-        detail::writeLocal(truths[k], batch.frames[k - lo], pt);
-      }
-      const CoverageTerms terms = coverageTerms(out, truth, d.alphas[batch_alpha], cfg.net);
-      loss = ranks == 1 ? coverageLoss(terms, cfg.coverage_tail_z)
-                        : coverageLossShare(terms, cfg.coverage_tail_z, cfg.batch, cluster, l);
-    } else {
-      // Targets: `targets` labels of the example's alpha (with replacement when fewer exist),
-      // in the example's normalised coordinates. Every process draws every example's order.
-      torch::Tensor target = torch::empty({local, cfg.targets, 8});
-      float* pt = target.data_ptr<float>();
-      for (int b = 0; b < cfg.batch; ++b) {
-        const auto& labels = d.train[inst[b]].labels[alpha_idx[b]];
-        std::vector<std::size_t> order(labels.size());
-        for (std::size_t k = 0; k < order.size(); ++k)
-          order[k] = k;
-        std::shuffle(order.begin(), order.end(), rng);
-        if (b >= lo && b < hi)
-          writeTargets(labels, order, cfg.targets, batch.frames[b - lo], whiten, pt);
-      }
-      // Paper Eq. (Loss): the minimum over the targets of the 8-element MSE.
-      const torch::Tensor mse = (out.unsqueeze(1) - target).pow(2).mean(2);  // (B, T)
-      loss = ranks == 1 ? std::get<0>(mse.min(1)).mean()
-                        : std::get<0>(mse.min(1)).sum() / static_cast<double>(cfg.batch);
-      if (ranks > 1)
-        l = loss.item<double>();
-    }
-    adam.zero_grad();
-    loss.backward();
-    if (ranks > 1)
-      allreduceGradients(params, cluster, l);
-    else
-      l = loss.item<double>();
-    adam.step();
-    trace.push_back(l);
-    loss_sum += l;
+                                      (1.0 + std::cos(std::numbers::pi * s.step / cfg.steps));
+    s.trace.push_back(trainStep(tr, d, s, lr));
+    loss_sum += s.trace.back();
     ++loss_count;
-
-    const bool last = step + 1 == cfg.steps;
-    if ((cfg.validate_every > 0 && (step + 1) % cfg.validate_every == 0) || last) {
-      net->eval();
-      const Validation v = validate(*model, d, tasks);
-      net->train();
-      TrainProgress p;
-      p.step = step + 1;
-      p.loss = loss_sum / std::max(1, loss_count);
-      p.validation_mae_pp = v.mae_pp;
-      p.validation_correctness = v.correctness;
-      p.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ++s.step;
+    if ((cfg.validate_every > 0 && s.step % cfg.validate_every == 0) || s.step == cfg.steps) {
+      tr.net->eval();
+      const Validation v = validate(*tr.model, d, tasks, validationJobs(cfg, false));
+      tr.net->train();
+      if (progress)
+        progress(
+            {s.step, loss_sum / std::max(1, loss_count), v.mae_pp, v.correctness, since(start)});
       loss_sum = 0.0;
       loss_count = 0;
-      if (progress)
-        progress(p);
-      if (!cfg.checkpoint.empty() && cluster.root()) {
-        detail::Container c;
-        std::ostringstream rs;
-        rs << rng;
-        c.header = nlohmann::json{{"step", step + 1}, {"trace", trace}, {"rng", rs.str()}}.dump();
-        c.sections.push_back(archiveBytes([&](auto& a) { net->save(a); }));
-        c.sections.push_back(archiveBytes([&](auto& a) { adam.save(a); }));
-        detail::writeContainer(cfg.checkpoint, kCheckpointMagic, kCheckpointVersion, c);
-      }
+      if (!cfg.checkpoint.empty() && tr.cluster.root())
+        saveTraining(cfg.checkpoint, tr.net, tr.adam, s);
     }
   }
-  net->eval();
-  const Validation v = validate(*model, d, tasks);
-  std::vector<double> scales =
-      calibrate(d, tasks, v, cfg.calibration_correctness, cfg.calibration_margin_sigmas);
-  model->setCalibration(scales);
-  nlohmann::json trace_tail = nlohmann::json::array();
-  for (std::size_t k = trace.size() > 10 ? trace.size() - 10 : 0; k < trace.size(); ++k) {
-    trace_tail.push_back(trace[k]);
-  }
-  nlohmann::json manifest{
-      {"steps", cfg.steps},
-      {"batch", cfg.batch},
-      {"visible", cfg.visible},
-      {"targets", cfg.targets},
-      {"visible_min", vmin},
-      {"visible_max", vmax},
-      {"loss", loss_kind},
-      {"coverage_tail_z", coverage ? nlohmann::json(cfg.coverage_tail_z) : nlohmann::json()},
-      {"coverage_truth", coverage ? nlohmann::json(truth_m) : nlohmann::json()},
-      {"input", cfg.net.input},
-      {"output", cfg.net.output},
-      {"directions", support ? nlohmann::json(cfg.net.directions) : nlohmann::json()},
-      {"learning_rate", cfg.learning_rate},
-      {"final_learning_rate", cfg.final_learning_rate},
-      {"threads", cfg.threads},
-      {"normalization", whiten ? "whiten" : (fixed ? "fixed" : "set")},
-      {"seed", cfg.seed},
-      {"validation_tasks_per_alpha", cfg.validation_tasks},
-      {"validation_mae_pp_uncalibrated", v.mae_pp},
-      {"validation_correctness_uncalibrated", v.correctness},
-      {"calibration_correctness", cfg.calibration_correctness},
-      {"calibration_margin_sigmas", cfg.calibration_margin_sigmas},
-      {"scales", scales},
-      {"last_losses", trace_tail},
-      {"train_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
-  if (ranks > 1)
-    manifest["ranks"] = ranks;  // data-parallel: the batch was split over this many processes
-  model->setManifest(manifest.dump());
-  return model;
+  tr.net->eval();
+  const Validation v = validate(*tr.model, d, tasks, validationJobs(cfg, true));
+  const std::vector<double> scales = calibrate(v, cfg.calibration_correctness);
+  tr.model->setCalibration(scales);
+  tr.model->setManifest(
+      trainManifest(cfg, plan, norm, v, scales, s.trace, since(start), tr.ranks).dump());
+  return tr.model;
 }
 
 }  // namespace obspace

@@ -49,12 +49,13 @@ std::vector<int> hull2dIndices(const std::vector<Point2>& p, double tol) {
   return h;
 }
 
-}  // namespace
+// The input's distinct points (closer than tol counts as one), with its extent and tolerance.
+struct HullPoints {
+  std::vector<Vector3d> pts;
+  double extent = 0.0, tol = 0.0;
+};
 
-std::shared_ptr<fcl::Convexd> convexHull3d(const std::vector<Vector3d>& input) {
-  // A brute-force hull: every plane through three points with all points on one side is a face
-  // plane; each face is the 2-D hull of the points on its plane. O(n^4), for the few dozen points
-  // of two slices, built once per scene.
+HullPoints distinctPoints(const std::vector<Vector3d>& input) {
   if (input.size() < 4)
     throw InvalidInput("3-D hull needs at least 4 points");
   Vector3d lo = input[0], hi = input[0];
@@ -64,26 +65,33 @@ std::shared_ptr<fcl::Convexd> convexHull3d(const std::vector<Vector3d>& input) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  const double extent = (hi - lo).norm();
-  const double tol = 1e-9 * std::max(extent, 1e-300);
-  std::vector<Vector3d> pts;
+  HullPoints h;
+  h.extent = (hi - lo).norm();
+  h.tol = 1e-9 * std::max(h.extent, 1e-300);
   for (const Vector3d& p : input) {
-    if (std::none_of(pts.begin(), pts.end(),
-                     [&](const Vector3d& q) { return (p - q).norm() <= tol; }))
-      pts.push_back(p);
+    if (std::none_of(h.pts.begin(), h.pts.end(),
+                     [&](const Vector3d& q) { return (p - q).norm() <= h.tol; }))
+      h.pts.push_back(p);
   }
+  return h;
+}
+
+struct Plane {
+  Vector3d normal;
+  double offset;
+};
+
+// Every plane through three points with all points on one side, outward, each once.
+std::vector<Plane> facePlanes(const HullPoints& h) {
+  const std::vector<Vector3d>& pts = h.pts;
   const int n = static_cast<int>(pts.size());
-  struct Plane {
-    Vector3d normal;
-    double offset;
-  };
   std::vector<Plane> planes;
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
       for (int k = j + 1; k < n; ++k) {
         Vector3d normal = (pts[j] - pts[i]).cross(pts[k] - pts[i]);
         const double len = normal.norm();
-        if (len <= 1e-12 * extent * extent)
+        if (len <= 1e-12 * h.extent * h.extent)
           continue;
         normal /= len;
         double offset = normal.dot(pts[i]);
@@ -93,55 +101,73 @@ std::shared_ptr<fcl::Convexd> convexHull3d(const std::vector<Vector3d>& input) {
           above = std::max(above, d);
           below = std::min(below, d);
         }
-        if (above > tol && below < -tol)
+        if (above > h.tol && below < -h.tol)
           continue;  // points on both sides: not a face plane
-        if (above > tol) {
+        if (above > h.tol) {
           normal = -normal;
           offset = -offset;
         }
         const bool known = std::any_of(planes.begin(), planes.end(), [&](const Plane& q) {
-          return (q.normal - normal).norm() < 1e-7 && std::abs(q.offset - offset) <= 10.0 * tol;
+          return (q.normal - normal).norm() < 1e-7 && std::abs(q.offset - offset) <= 10.0 * h.tol;
         });
         if (!known)
           planes.push_back({normal, offset});
       }
     }
   }
+  return planes;
+}
+
+// The points on a plane as a counter-clockwise ring seen from outside (indices into h.pts).
+std::vector<int> faceRing(const HullPoints& h, const Plane& plane) {
+  // Basis (u, v) of the plane with u x v = normal: counter-clockwise in (u, v) is
+  // counter-clockwise seen from outside.
+  const Vector3d any = std::abs(plane.normal.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
+  const Vector3d u = plane.normal.cross(any).normalized();
+  const Vector3d v = plane.normal.cross(u);
+  std::vector<int> members;
+  std::vector<Point2> flat;
+  for (int i = 0; i < static_cast<int>(h.pts.size()); ++i) {
+    if (std::abs(plane.normal.dot(h.pts[i]) - plane.offset) <= 10.0 * h.tol) {
+      members.push_back(i);
+      flat.emplace_back(u.dot(h.pts[i]), v.dot(h.pts[i]));
+    }
+  }
+  std::vector<int> ring;
+  for (int r : hull2dIndices(flat, 1e-12 * h.extent * h.extent))
+    ring.push_back(members[static_cast<std::size_t>(r)]);
+  return ring;
+}
+
+}  // namespace
+
+std::shared_ptr<fcl::Convexd> convexHull3d(const std::vector<Vector3d>& input) {
+  // A brute-force hull: every plane through three points with all points on one side is a face
+  // plane; each face is the 2-D hull of the points on its plane. O(n^4), for the few dozen points
+  // of two slices, built once per scene.
+  const HullPoints h = distinctPoints(input);
+  const std::vector<Plane> planes = facePlanes(h);
   if (planes.size() < 4)
     throw InvalidInput("3-D hull: the points do not span a volume");
-  std::vector<int> used(static_cast<std::size_t>(n), -1);
+  std::vector<int> used(h.pts.size(), -1);
   auto vertices = std::make_shared<std::vector<Vector3d>>();
   auto faces = std::make_shared<std::vector<int>>();
+  int face_count = 0;
   for (const Plane& plane : planes) {
-    // Basis (u, v) of the plane with u x v = normal: counter-clockwise in (u, v) is
-    // counter-clockwise seen from outside.
-    const Vector3d any = std::abs(plane.normal.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
-    const Vector3d u = plane.normal.cross(any).normalized();
-    const Vector3d v = plane.normal.cross(u);
-    std::vector<int> members;
-    std::vector<Point2> flat;
-    for (int i = 0; i < n; ++i) {
-      if (std::abs(plane.normal.dot(pts[i]) - plane.offset) <= 10.0 * tol) {
-        members.push_back(i);
-        flat.emplace_back(u.dot(pts[i]), v.dot(pts[i]));
-      }
-    }
-    const std::vector<int> ring = hull2dIndices(flat, 1e-12 * extent * extent);
+    const std::vector<int> ring = faceRing(h, plane);
     if (ring.size() < 3)
       continue;
+    ++face_count;
     faces->push_back(static_cast<int>(ring.size()));
-    for (int r : ring) {
-      int& id = used[static_cast<std::size_t>(members[static_cast<std::size_t>(r)])];
+    for (int i : ring) {
+      int& id = used[static_cast<std::size_t>(i)];
       if (id < 0) {
         id = static_cast<int>(vertices->size());
-        vertices->push_back(pts[static_cast<std::size_t>(members[static_cast<std::size_t>(r)])]);
+        vertices->push_back(h.pts[static_cast<std::size_t>(i)]);
       }
       faces->push_back(id);
     }
   }
-  int face_count = 0;
-  for (std::size_t f = 0; f < faces->size(); f += static_cast<std::size_t>((*faces)[f]) + 1)
-    ++face_count;
   try {
     return std::make_shared<fcl::Convexd>(vertices, face_count, faces, /*throw_if_invalid=*/true);
   } catch (const std::exception& e) {

@@ -283,30 +283,34 @@ STRRTstar::Motion* STRRTstar::extend(bool forward, const ob::State* target) {
   const double d = si_->distance(near->state, target);
   const double range = config_.range > 0.0 ? config_.range : si_->getMaximumExtent() * 0.2;
   si_->getStateSpace()->interpolate(near->state, target, d > range ? range / d : 1.0, m->state);
-  // The motion's time window from its planar length and the speed bounds.
-  const double length = forward ? view_.plane().length(near->state, m->state)
-                                : view_.plane().length(m->state, near->state);
-  const double fast = length / speeds_.max;
+  return forward ? extendForward(near, m) : extendBackward(near, m);
+}
+
+// The motion's time window comes from its planar length and the speed bounds.
+STRRTstar::Motion* STRRTstar::extendForward(Motion* near, Motion* m) {
+  const double length = view_.plane().length(near->state, m->state);
   const double slow = speeds_.min > 0.0 ? length / speeds_.min : kInf;
   const double tn = view_.time(near->state);
-  double t = view_.time(m->state);
-  if (forward) {
-    t = std::clamp(t, tn + fast, tn + slow);
-    view_.setTime(m->state, t);
-    if (arrivalBound(m->state) >= bound_ || !si_->checkMotion(near->state, m->state) ||
-        !cornerAllowed(near->parent ? near->parent->state : nullptr, near->state, m->state))
-      return nullptr;
-    m->parent = near;
-    start_tree_->add(m);
-    return m;
-  }
-  t = std::clamp(t, tn - slow, tn - fast);
+  view_.setTime(m->state, std::clamp(view_.time(m->state), tn + length / speeds_.max, tn + slow));
+  if (arrivalBound(m->state) >= bound_ || !si_->checkMotion(near->state, m->state) ||
+      !cornerAllowed(near->parent ? near->parent->state : nullptr, near->state, m->state))
+    return nullptr;
+  m->parent = near;
+  start_tree_->add(m);
+  return m;
+}
+
+// Parent: the reachable neighbour whose root arrives first, else the nearest.
+STRRTstar::Motion* STRRTstar::extendBackward(Motion* near, Motion* m) {
+  const double length = view_.plane().length(m->state, near->state);
+  const double slow = speeds_.min > 0.0 ? length / speeds_.min : kInf;
+  const double tn = view_.time(near->state);
+  const double t = std::clamp(view_.time(m->state), tn - slow, tn - length / speeds_.max);
   view_.setTime(m->state, t);
   const Point2 start = view_.xy(all_.front()->state);
   if (t < view_.time(all_.front()->state) + (view_.xy(m->state) - start).norm() / speeds_.max ||
       !si_->isValid(m->state))
     return nullptr;
-  // Choose parent: the reachable neighbour whose root arrives first, else the nearest.
   auto reaches = [&](const Motion* g) {
     return si_->checkMotion(m->state, g->state) &&
            cornerAllowed(m->state, g->state, g->parent ? g->parent->state : nullptr);

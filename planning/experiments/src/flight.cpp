@@ -368,6 +368,119 @@ std::vector<Waypoint> withoutSteadyWaypoints(const std::vector<Waypoint>& plan) 
   return out;
 }
 
+namespace {
+
+// Box2D works best with bodies of about one unit: one unit is one separation radius, and the
+// step keeps every body's motion per step well under Box2D's 2-unit translation cap. Box2D
+// stores float positions: the flight works relative to its start so large world coordinates
+// keep their precision.
+struct FlightFrame {
+  double unit;
+  Point2 origin;
+  b2Vec2 toB2(const Point2& p) const {
+    return b2Vec2(static_cast<float>(p.x() / unit), static_cast<float>(p.y() / unit));
+  }
+  Point2 position(const b2Body& b) const {
+    return Point2(b.GetPosition().x, b.GetPosition().y) * unit + origin;
+  }
+  Point2 velocity(const b2Body& b) const {
+    return Point2(b.GetLinearVelocity().x, b.GetLinearVelocity().y) * unit;
+  }
+};
+
+// The ego: a sensor disc of the separation radius at the start, flying along the plan's first
+// motion.
+b2Body* createEgo(b2World& world, const FlightFrame& f, const std::vector<Waypoint>& first,
+                  const FlightConfig& c) {
+  b2BodyDef def;
+  def.type = b2_dynamicBody;
+  def.allowSleep = false;
+  def.position = f.toB2(Point2::Zero());
+  def.linearVelocity = f.toB2(reference(first, 0.5 * c.step).second);
+  b2Body* ego = world.CreateBody(&def);
+  b2CircleShape shape;
+  shape.m_radius = 1.0f;  // the separation radius
+  b2FixtureDef fixture;
+  fixture.shape = &shape;
+  fixture.isSensor = true;
+  fixture.density = 1.0f;
+  ego->CreateFixture(&fixture);
+  return ego;
+}
+
+// The plan in force: the first one until a hook replaces it at one of its ticks.
+class PlanInForce {
+ public:
+  PlanInForce(const std::vector<Waypoint>& first, const FlightHook* hook)
+      : in_force_(&first), hook_(hook) {}
+  const std::vector<Waypoint>& plan() const { return *in_force_; }
+  void tick(double t, const Point2& p, const Point2& v, const FlightObstacles& obstacles) {
+    if (!hook_ || t < next_tick_ - 1e-9)
+      return;
+    if (std::optional<std::vector<Waypoint>> next = hook_->tick(t, p, v, obstacles.positions())) {
+      if (next->empty())
+        throw InvalidInput("flight: a hook returned an empty plan");
+      replaced_ = std::move(*next);
+      in_force_ = &replaced_;
+    }
+    next_tick_ += hook_->period;
+  }
+
+ private:
+  std::vector<Waypoint> replaced_;
+  const std::vector<Waypoint>* in_force_;
+  const FlightHook* hook_;
+  double next_tick_ = 0.0;
+};
+
+// Fixed-wing state and L1 guidance to the virtual target: lateral acceleration
+// 2 v^2 sin(eta) / L1 toward it, speed chosen to reach it in `lookahead` seconds.
+struct FixedWing {
+  double heading = 0.0, speed = 0.0;
+
+  FixedWing(const std::vector<Waypoint>& first, const FlightConfig& c) {
+    const auto [p0, v0] = reference(first, 0.5 * c.step);
+    heading = std::atan2(v0.y(), v0.x());
+    speed = std::clamp(v0.norm(), c.min_speed, c.max_speed);
+  }
+
+  void steer(b2Body& ego, const FlightFrame& f, const std::vector<Waypoint>& plan, double t,
+             const Point2& p, const FlightConfig& c) {
+    const Point2 to = reference(plan, t + c.lookahead).first - p;
+    const double l1 = to.norm();
+    double turn = 0.0, wanted = c.min_speed;
+    if (l1 > 1e-9) {
+      const double eta =
+          std::remainder(std::atan2(to.y(), to.x()) - heading, 2.0 * std::numbers::pi);
+      turn = 2.0 * speed * std::sin(eta) / l1;
+      wanted = l1 / c.lookahead;
+      if (std::cos(eta) < 0.0)  // target behind: turn hard toward it, slowly
+        turn = std::copysign(c.max_turn_rate, eta), wanted = c.min_speed;
+    }
+    turn = std::clamp(turn, -c.max_turn_rate, c.max_turn_rate);
+    wanted = std::clamp(wanted, c.min_speed, c.max_speed);
+    speed += std::clamp(wanted - speed, -c.acceleration * c.step, c.acceleration * c.step);
+    heading += turn * c.step;
+    ego.SetLinearVelocity(f.toB2(speed * Point2(std::cos(heading), std::sin(heading))));
+    ego.SetAngularVelocity(static_cast<float>(turn));
+  }
+};
+
+// Velocity tracking: the velocity that reaches the reference's next position in one step (what
+// Box2D's semi-implicit step flies exactly) plus position feedback, within the acceleration limit.
+void steerHolonomic(b2Body& ego, const FlightFrame& f, const std::vector<Waypoint>& plan, double t,
+                    const Point2& p, const Point2& ref, const FlightConfig& c) {
+  const Point2 v = f.velocity(ego);
+  const Point2 next = reference(plan, t + c.step).first;
+  const Point2 wanted = (next - ref) / c.step + c.bandwidth * (ref - p);
+  Point2 a = (wanted - v) / c.step;
+  if (a.norm() > c.acceleration)
+    a *= c.acceleration / a.norm();
+  ego.ApplyForceToCenter(f.toB2(ego.GetMass() * a), true);
+}
+
+}  // namespace
+
 FlightResult flyEpisode(const std::vector<Waypoint>& first,
                         const std::vector<ObstacleTrack>& tracks, const FlightConfig& c,
                         std::vector<Waypoint>* track, const FlightHook* hook) {
@@ -375,67 +488,24 @@ FlightResult flyEpisode(const std::vector<Waypoint>& first,
     throw InvalidInput("flight: empty plan");
   if (hook && !(hook->period > 0.0))
     throw InvalidInput("flight: a hook's period must be > 0 s");
-  // The plan in force: the first one until a hook replaces it.
-  std::vector<Waypoint> replaced;
-  const std::vector<Waypoint>* in_force = &first;
-  double next_tick = 0.0;
-  // Box2D works best with bodies of about one unit: one unit is one separation radius, and the
-  // step keeps every body's motion per step well under Box2D's 2-unit translation cap.
-  const double unit = c.separation;
-  auto toB2 = [&](const Point2& p) {
-    return b2Vec2(static_cast<float>(p.x() / unit), static_cast<float>(p.y() / unit));
-  };
-  // Box2D stores float positions: work relative to the start so large world coordinates keep
-  // their precision.
-  const Point2 origin = first.front().p;
+  const FlightFrame f{c.separation, first.front().p};
   b2World world(b2Vec2(0.0f, 0.0f));
   Touches touches;
   world.SetContactListener(&touches);
-
-  b2BodyDef ego_def;
-  ego_def.type = b2_dynamicBody;
-  ego_def.allowSleep = false;
-  ego_def.position = toB2(Point2::Zero());
-  ego_def.linearVelocity = toB2(reference(first, 0.5 * c.step).second);  // flying at the start
-  b2Body* ego = world.CreateBody(&ego_def);
-  b2CircleShape ego_shape;
-  ego_shape.m_radius = 1.0f;  // the separation radius
-  b2FixtureDef ego_fixture;
-  ego_fixture.shape = &ego_shape;
-  ego_fixture.isSensor = true;
-  ego_fixture.density = 1.0f;
-  ego->CreateFixture(&ego_fixture);
-
-  FlightObstacles obstacles(world, tracks, origin, unit, c.activation);
-
+  b2Body* ego = createEgo(world, f, first, c);
+  FlightObstacles obstacles(world, tracks, f.origin, f.unit, c.activation);
+  PlanInForce in_force(first, hook);
+  std::optional<FixedWing> wing;
+  if (c.fixed_wing)
+    wing.emplace(first, c);
   FlightResult r;
   r.min_distance = std::numeric_limits<double>::infinity();
-  const float mass = ego->GetMass();
-  // Fixed-wing state: heading and forward speed, starting along the plan's first motion.
-  double heading = 0.0, speed = 0.0;
-  if (c.fixed_wing) {
-    const auto [p0, v0] = reference(first, 0.5 * c.step);
-    heading = std::atan2(v0.y(), v0.x());
-    speed = std::clamp(v0.norm(), c.min_speed, c.max_speed);
-  }
   double t = 0.0;
   Point2 last = first.front().p;
   for (;;) {
-    const Point2 p = Point2(ego->GetPosition().x, ego->GetPosition().y) * unit + origin;
-    if (hook && t >= next_tick - 1e-9) {
-      const Point2 velocity = Point2(ego->GetLinearVelocity().x, ego->GetLinearVelocity().y) * unit;
-      if (std::optional<std::vector<Waypoint>> next =
-              hook->tick(t, p, velocity, obstacles.positions())) {
-        if (next->empty())
-          throw InvalidInput("flight: a hook returned an empty plan");
-        replaced = std::move(*next);
-        in_force = &replaced;
-      }
-      next_tick += hook->period;
-    }
-    const std::vector<Waypoint>& plan = *in_force;
-    const double end = plan.back().t + c.settle;
-    const Point2 v = Point2(ego->GetLinearVelocity().x, ego->GetLinearVelocity().y) * unit;
+    const Point2 p = f.position(*ego);
+    in_force.tick(t, p, f.velocity(*ego), obstacles);
+    const std::vector<Waypoint>& plan = in_force.plan();
     r.length += (p - last).norm();
     last = p;
     if (track)
@@ -448,42 +518,15 @@ FlightResult flyEpisode(const std::vector<Waypoint>& first,
     obstacles.activate(ego->GetPosition());
     if (touches.count > 0)
       r.loss = true;
-    if ((t >= plan.back().t && (p - plan.back().p).norm() <= c.goal_tolerance) || t >= end) {
-      r.reached = (p - plan.back().p).norm() <= c.goal_tolerance;
+    const double to_goal = (p - plan.back().p).norm();
+    if ((t >= plan.back().t && to_goal <= c.goal_tolerance) || t >= plan.back().t + c.settle) {
+      r.reached = to_goal <= c.goal_tolerance;
       break;
     }
-    if (c.fixed_wing) {
-      // L1 guidance to the virtual target: lateral acceleration 2 v^2 sin(eta) / L1 toward it,
-      // speed chosen to reach it in `lookahead` seconds.
-      const Point2 target = reference(plan, t + c.lookahead).first;
-      const Point2 to = target - p;
-      const double l1 = to.norm();
-      double turn = 0.0, wanted = c.min_speed;
-      if (l1 > 1e-9) {
-        const double eta =
-            std::remainder(std::atan2(to.y(), to.x()) - heading, 2.0 * std::numbers::pi);
-        turn = 2.0 * speed * std::sin(eta) / l1;
-        wanted = l1 / c.lookahead;
-        if (std::cos(eta) < 0.0)  // target behind: turn hard toward it, slowly
-          turn = std::copysign(c.max_turn_rate, eta), wanted = c.min_speed;
-      }
-      turn = std::clamp(turn, -c.max_turn_rate, c.max_turn_rate);
-      wanted = std::clamp(wanted, c.min_speed, c.max_speed);
-      speed += std::clamp(wanted - speed, -c.acceleration * c.step, c.acceleration * c.step);
-      heading += turn * c.step;
-      ego->SetLinearVelocity(toB2(speed * Point2(std::cos(heading), std::sin(heading))));
-      ego->SetAngularVelocity(static_cast<float>(turn));
-    } else {
-      // Velocity tracking: the velocity that reaches the reference's next position in one step
-      // (what Box2D's semi-implicit step flies exactly) plus position feedback, reached within
-      // the acceleration limit.
-      const Point2 next = reference(plan, t + c.step).first;
-      const Point2 wanted = (next - ref) / c.step + c.bandwidth * (ref - p);
-      Point2 a = (wanted - v) / c.step;
-      if (a.norm() > c.acceleration)
-        a *= c.acceleration / a.norm();
-      ego->ApplyForceToCenter(toB2(mass * a), true);
-    }
+    if (wing)
+      wing->steer(*ego, f, plan, t, p, c);
+    else
+      steerHolonomic(*ego, f, plan, t, p, ref, c);
     obstacles.steer(t + c.step, c.step);
     world.Step(static_cast<float>(c.step), 8, 3);
     obstacles.advance(static_cast<float>(c.step));

@@ -1,8 +1,8 @@
 #include <obspace/collision/collision.hpp>
 #include <obspace/collision/spacetime.hpp>
 #include <obspace/experiments/risk.hpp>
-#include <obspace/obstacle_space/cluster.hpp>
 #include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/jobs.hpp>
 #include <obspace/obstacle_space/parallel.hpp>
 #include <obspace/obstacle_space/version.hpp>
 #include <obspace/scenarios/family.hpp>
@@ -148,22 +148,14 @@ std::vector<TrackCertificate> certifyTracks(
   const std::vector<GeneratorPtr> generators = trackGenerators(c);
   const std::vector<double> slices = moves ? c.schedule.sliceTimes() : std::vector<double>{0.0};
   const std::vector<double> grid = moves ? trackGrid(c.schedule) : std::vector<double>{0.0};
-  const int K = c.calibration_instances;
-  std::atomic<int> done{0};
-  std::mutex report;
-  const std::vector<std::string> records = runSharded(
-      K, c.runtime.workers(resolveThreads(c.threads)),
-      [&](int k) {
-        const std::vector<double> scores = instanceScores(*family, c, generators, slices, grid, k);
-        const int n = ++done;
-        if (progress && (n % 100 == 0 || n == K)) {
-          std::lock_guard lock(report);
-          progress("certify-track " + c.family + ": " + std::to_string(n) + "/" +
-                   std::to_string(K) + " calibration instances");
-        }
-        return RecordWriter().f64s(scores).take();
-      },
-      Sharding{}, "certify-track", true);
+  JobTable table;  // job k: calibration instance k; every process gets every score
+  table.name = "certify-track " + c.family;
+  table.jobs = c.calibration_instances;
+  table.everyone = true;
+  table.unit = "calibration instances";
+  const std::vector<std::vector<double>> records = runJobs<std::vector<double>>(
+      table, c.runtime.workers(resolveThreads(c.threads)), Sharding{}, progress,
+      [&](int k) { return instanceScores(*family, c, generators, slices, grid, k); });
 
   std::vector<TrackCertificate> out(c.methods.size());
   for (std::size_t m = 0; m < c.methods.size(); ++m) {
@@ -177,8 +169,8 @@ std::vector<TrackCertificate> certifyTracks(
       t.schedule = c.schedule;
     t.seed = c.seed;
     t.version = kVersion;
-    for (const std::string& r : records)
-      t.scores.push_back(RecordReader(r).f64s().at(m));
+    for (const std::vector<double>& r : records)
+      t.scores.push_back(r.at(m));
     std::sort(t.scores.begin(), t.scores.end());
     if (!std::isfinite(t.scores.back()))
       throw InvalidInput("certify-track: method " + c.methods[m] +
@@ -253,55 +245,52 @@ bool pathClears(const Scene& scene, const MovingObstacle& obstacle,
   return true;
 }
 
-RiskAllocation allocateRisk(const Scene& scene, const std::vector<MovingObstacle>& base,
-                            const std::vector<const TrackCertificate*>& certs, double budget,
-                            const std::vector<double>& ladder, int rounds, std::uint64_t seed,
-                            const PlanFn& plan, double floor) {
-  RiskAllocation out;
-  out.levels = uniformLevels(base.size(), budget);
-  auto spacesAt = [&](const std::vector<double>& levels) {
+namespace {
+
+// One allocation under way: the obstacles' base spaces and certificates, the budget and ladder.
+struct RiskSearch {
+  const Scene& scene;
+  const std::vector<MovingObstacle>& base;
+  const std::vector<const TrackCertificate*>& certs;
+  double budget;
+  const std::vector<double>& ladder;
+  std::uint64_t seed;
+  const PlanFn& plan;
+
+  std::vector<MovingObstacle> spacesAt(const std::vector<double>& levels) const {
     std::vector<MovingObstacle> s;
     for (std::size_t i = 0; i < base.size(); ++i)
       s.push_back(atLevel(base[i], *certs.at(i), levels[i]));
     return s;
-  };
-  std::optional<std::vector<Waypoint>> best;
-  for (int r = 0; r < rounds; ++r) {
-    const double before = best ? best->back().t : std::numeric_limits<double>::infinity();
-    ++out.rounds;
+  }
+  std::optional<std::vector<Waypoint>> planAt(const std::vector<double>& levels, int round) const {
+    return plan(spacesAt(levels),
+                scenarios::streamSeed("plan/risk-round", seed, static_cast<std::uint64_t>(round)));
+  }
+
+  // Uniform levels leave no plan: plan at the ladder's lowest level and keep that plan if the
+  // levels it clears (the highest for each obstacle) fit the budget.
+  std::optional<std::vector<Waypoint>> relaxed(RiskAllocation& out, int round) const {
     std::optional<std::vector<Waypoint>> p =
-        plan(spacesAt(out.levels),
-             scenarios::streamSeed("plan/risk-round", seed, static_cast<std::uint64_t>(r)));
-    if (p && (!best || p->back().t < best->back().t))
-      best = std::move(p);
-    if (!best && r == 0 && rounds > 1) {
-      // Uniform levels leave no plan: plan at the ladder's lowest level and keep that plan if the
-      // levels it clears (the highest for each obstacle) fit the budget.
-      ++out.rounds;
-      ++r;
-      std::optional<std::vector<Waypoint>> relaxed =
-          plan(spacesAt(std::vector<double>(base.size(), ladder.front())),
-               scenarios::streamSeed("plan/risk-round", seed, static_cast<std::uint64_t>(r)));
-      if (relaxed) {
-        std::vector<double> cleared(base.size(), ladder.front());
-        for (std::size_t i = 0; i < base.size(); ++i)
-          cleared[i] = highestCleared(scene, base[i], *certs[i], ladder, 0.0, *relaxed);
-        if (spent(cleared) <= budget + 1e-12) {
-          out.levels = cleared;
-          best = std::move(relaxed);
-        }
-      }
-    }
-    if (!best)
-      break;
-    out.arrivals.push_back(best->back().t);
-    if ((r > 0 && best->back().t > (1.0 - kMinImprovement) * before) || r + 1 == rounds)
-      break;
-    // Raise each obstacle to the highest ladder level the best plan clears (nested: the first
-    // level it does not clear ends the climb); those that stop below the ladder's top bind.
+        planAt(std::vector<double>(base.size(), ladder.front()), round);
+    if (!p)
+      return p;
+    std::vector<double> cleared(base.size(), ladder.front());
+    for (std::size_t i = 0; i < base.size(); ++i)
+      cleared[i] = highestCleared(scene, base[i], *certs[i], ladder, 0.0, *p);
+    if (spent(cleared) > budget + 1e-12)
+      return std::nullopt;
+    out.levels = cleared;
+    return p;
+  }
+
+  // Raises each obstacle to the highest ladder level the best plan clears (nested: the first
+  // level it does not clear ends the climb); those that stop below the ladder's top bind and
+  // share the budget that frees, down to floor. False when nothing binds or nothing is freed.
+  bool rebalance(RiskAllocation& out, const std::vector<Waypoint>& best, double floor) const {
     std::vector<std::size_t> binding;
     for (std::size_t i = 0; i < base.size(); ++i) {
-      out.levels[i] = highestCleared(scene, base[i], *certs[i], ladder, out.levels[i], *best);
+      out.levels[i] = highestCleared(scene, base[i], *certs[i], ladder, out.levels[i], best);
       const double level = out.levels[i];
       if (std::any_of(ladder.begin(), ladder.end(),
                       [&](double l) { return l > level && l <= certs[i]->maxLevel(); }))
@@ -309,9 +298,41 @@ RiskAllocation allocateRisk(const Scene& scene, const std::vector<MovingObstacle
     }
     const double freed = budget - spent(out.levels);
     if (binding.empty() || freed <= 1e-12)
-      break;
+      return false;
     for (std::size_t j : binding)
       out.levels[j] = std::max(floor, out.levels[j] - freed / static_cast<double>(binding.size()));
+    return true;
+  }
+};
+
+}  // namespace
+
+RiskAllocation allocateRisk(const Scene& scene, const std::vector<MovingObstacle>& base,
+                            const std::vector<const TrackCertificate*>& certs, double budget,
+                            const std::vector<double>& ladder, int rounds, std::uint64_t seed,
+                            const PlanFn& plan, double floor) {
+  const RiskSearch alloc{scene, base, certs, budget, ladder, seed, plan};
+  RiskAllocation out;
+  out.levels = uniformLevels(base.size(), budget);
+  std::optional<std::vector<Waypoint>> best;
+  for (int r = 0; r < rounds; ++r) {
+    const double before = best ? best->back().t : std::numeric_limits<double>::infinity();
+    ++out.rounds;
+    std::optional<std::vector<Waypoint>> p = alloc.planAt(out.levels, r);
+    if (p && (!best || p->back().t < best->back().t))
+      best = std::move(p);
+    if (!best && r == 0 && rounds > 1) {
+      ++out.rounds;
+      ++r;
+      best = alloc.relaxed(out, r);
+    }
+    if (!best)
+      break;
+    out.arrivals.push_back(best->back().t);
+    if ((r > 0 && best->back().t > (1.0 - kMinImprovement) * before) || r + 1 == rounds)
+      break;
+    if (!alloc.rebalance(out, *best, floor))
+      break;
   }
   out.spent = spent(out.levels);
   return out;

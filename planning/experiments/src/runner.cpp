@@ -4,8 +4,8 @@
 #include <obspace/experiments/reach.hpp>
 #include <obspace/experiments/risk.hpp>
 #include <obspace/experiments/runner.hpp>
-#include <obspace/obstacle_space/cluster.hpp>
 #include <obspace/obstacle_space/error.hpp>
+#include <obspace/obstacle_space/jobs.hpp>
 #include <obspace/obstacle_space/limits.hpp>
 #include <obspace/obstacle_space/parallel.hpp>
 #include <obspace/scenarios/certify.hpp>
@@ -49,6 +49,9 @@ struct RunRecord {
   double length = 0.0, arrival = 0.0;
   bool flyable = false;
   FlightSummary flight;
+  // Its record, as the job engine carries it (RecordCodec's default).
+  void write(RecordWriter& w) const;
+  static RunRecord read(RecordReader& r);
 };
 
 void writeMap(RecordWriter& w, const std::map<std::string, std::string>& m) {
@@ -66,8 +69,8 @@ std::map<std::string, std::string> readMap(RecordReader& r) {
   return m;
 }
 
-std::string runRecordBytes(const RunRecord& run) {
-  RecordWriter w;
+void RunRecord::write(RecordWriter& w) const {
+  const RunRecord& run = *this;
   w.u64(run.method).u64(static_cast<std::uint64_t>(run.rep));
   writeMap(w, run.properties);
   w.u64(run.progress.size());
@@ -82,11 +85,9 @@ std::string runRecordBytes(const RunRecord& run) {
   const FlightSummary& f = run.flight;
   w.u64(f.flights).u64(f.losses).f64(f.min_distance).f64(f.max_tracking_error).f64(f.length);
   w.f64(f.duration);
-  return w.take();
 }
 
-RunRecord runRecordFrom(const std::string& bytes) {
-  RecordReader r(bytes);
+RunRecord RunRecord::read(RecordReader& r) {
   RunRecord run;
   run.method = r.u64();
   run.rep = static_cast<int>(r.u64());
@@ -157,102 +158,163 @@ class ShardedBenchmark : public ompl::tools::Benchmark {
   CompleteExperiment& experiment() { return exp_; }
 };
 
-// Plans every method on this process's repetitions (rep % processes == rank) through one
-// ompl::tools::Benchmark (so the runs also come out as an OMPL benchmark log), each run seeded
-// from opt.seed and its repetition; solved(run, waypoints) completes the record of each solved
-// run (flights). Returns the bench and this process's run records.
+// Plans every method on this process's repetitions through one ompl::tools::Benchmark (so the
+// runs also come out as an OMPL benchmark log), each run seeded from opt.seed and its
+// repetition; solved(run, waypoints) completes the record of each solved run (flights). The
+// state across OMPL's three callbacks lives here; an exception inside them is kept and rethrown
+// after the benchmark (OMPL's benchmark would log and swallow it).
 using SolvedFn = std::function<void(RunRecord&, const std::vector<Waypoint>&)>;
-std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& bench,
-                                 const Scene& scene, const std::vector<std::string>& methods,
-                                 const std::vector<std::string>& reasons,
-                                 const std::vector<int>& reps, const PlanOptions& opt,
-                                 const SolvedFn& solved) {
-  og::SimpleSetup& ss = problem.setup();
-  const std::optional<SpaceTimeContext> context = problem.spaceTimeContext();
-  std::map<std::string, std::size_t> index;
-  for (std::size_t m = 0; m < methods.size(); ++m) {
-    ob::PlannerPtr planner =
-        makePlanner(scene.planner, ss.getSpaceInformation(), problem.spaceTimeContext());
-    planner->setName(scene.planner + "_" + methods[m]);
-    dynamic_cast<IterationBudgeted&>(*planner).setIterationLimit(scene.plan_iterations);
-    index[planner->getName()] = m;
-    bench.addPlanner(planner);
+class OwnedRuns {
+ public:
+  OwnedRuns(PlanningProblem& problem, const Scene& scene, const std::vector<std::string>& methods,
+            const std::vector<std::string>& reasons, const std::vector<int>& reps,
+            const PlanOptions& opt, const SolvedFn& solved)
+      : problem_(problem),
+        scene_(scene),
+        methods_(methods),
+        reasons_(reasons),
+        reps_(reps),
+        opt_(opt),
+        solved_(solved),
+        context_(problem.spaceTimeContext()) {}
+
+  // A planner per method, named "<planner>_<method>", on the bench with the three callbacks.
+  void addTo(ShardedBenchmark& bench) {
+    og::SimpleSetup& ss = problem_.setup();
+    for (std::size_t m = 0; m < methods_.size(); ++m) {
+      ob::PlannerPtr planner =
+          makePlanner(scene_.planner, ss.getSpaceInformation(), problem_.spaceTimeContext());
+      planner->setName(scene_.planner + "_" + methods_[m]);
+      dynamic_cast<IterationBudgeted&>(*planner).setIterationLimit(scene_.plan_iterations);
+      index_[planner->getName()] = m;
+      bench.addPlanner(planner);
+    }
+    bench.setPlannerSwitchEvent([this](const ob::PlannerPtr& p) {
+      current_ = index_.at(p->getName());
+      next_ = 0;
+      problem_.useField(current_);
+    });
+    bench.setPreRunEvent([this](const ob::PlannerPtr& p) { beginRun(*p); });
+    bench.setPostRunEvent([this](const ob::PlannerPtr& p,
+                                 ompl::tools::Benchmark::RunProperties& run) { endRun(*p, run); });
   }
-  std::vector<RunRecord> records;
-  std::size_t current = 0;
-  std::size_t next = 0;  // into reps
-  std::exception_ptr error;
-  bench.setPlannerSwitchEvent([&](const ob::PlannerPtr& p) {
-    current = index.at(p->getName());
-    next = 0;
-    problem.useField(current);
-  });
-  bench.setPreRunEvent([&](const ob::PlannerPtr& p) {
-    records.push_back({});
-    records.back().method = current;
-    records.back().rep = reps.at(next++);
-    const std::uint32_t planner_seed = problem.beginRun(runSeed(opt.seed, records.back().rep));
-    if (auto* r = dynamic_cast<Reseedable*>(p.get()))
+
+  // Rethrows a kept exception (from the last run's flights' checks too); else the records.
+  std::vector<RunRecord> take() {
+    keepFault();
+    if (error_)
+      std::rethrow_exception(error_);
+    return std::move(records_);
+  }
+
+ private:
+  void beginRun(ob::Planner& p) {
+    records_.push_back({});
+    records_.back().method = current_;
+    records_.back().rep = reps_.at(next_++);
+    const std::uint32_t planner_seed = problem_.beginRun(runSeed(opt_.seed, records_.back().rep));
+    if (auto* r = dynamic_cast<Reseedable*>(&p))
       r->reseed(planner_seed);
-  });
-  bench.setPostRunEvent([&](const ob::PlannerPtr& p, ompl::tools::Benchmark::RunProperties& run) {
-    RunRecord& rec = records.back();
-    rec.seconds = std::stod(run["time REAL"]);
-    rec.iterations = dynamic_cast<const IterationBudgeted&>(*p).iterations();
-    rec.time_limited = scene.plan_iterations > 0 && rec.iterations < scene.plan_iterations &&
-                       rec.seconds >= 0.99 * kIterationTimeLimit;
-    run["budget iterations INTEGER"] = std::to_string(rec.iterations);
-    rec.state_checks = static_cast<double>(problem.stateChecks());
-    rec.motion_checks = static_cast<double>(problem.motionChecks());
-    run["validity checks INTEGER"] = std::to_string(static_cast<std::uint64_t>(rec.state_checks));
-    run["motion checks INTEGER"] = std::to_string(static_cast<std::uint64_t>(rec.motion_checks));
-    const std::string label = "plan: " + methods[current] + " run " + std::to_string(rec.rep + 1) +
-                              "/" + std::to_string(scene.repetitions);
-    if (std::exception_ptr fault = takeQueryFault(*ss.getSpaceInformation()); fault && !error)
-      error = fault;  // an exception in a check: the planner stopped; rethrown after the bench
-    if (!ss.getProblemDefinition()->hasExactSolution()) {
-      if (opt.progress)
-        opt.progress(label + ": not solved" +
-                     (reasons[current].empty() ? "" : " (" + reasons[current] + ")"));
+  }
+
+  // An exception in a check: the planner stopped through its termination condition.
+  void keepFault() {
+    if (std::exception_ptr fault = takeQueryFault(*problem_.setup().getSpaceInformation());
+        fault && !error_)
+      error_ = fault;
+  }
+
+  void endRun(const ob::Planner& p, ompl::tools::Benchmark::RunProperties& run) {
+    RunRecord& rec = records_.back();
+    countRun(rec, p, run);
+    const std::string label = "plan: " + methods_[current_] + " run " +
+                              std::to_string(rec.rep + 1) + "/" +
+                              std::to_string(scene_.repetitions);
+    keepFault();
+    const ob::ProblemDefinitionPtr& pdef = problem_.setup().getProblemDefinition();
+    if (!pdef->hasExactSolution()) {
+      if (opt_.progress)
+        opt_.progress(label + ": not solved" +
+                      (reasons_[current_].empty() ? "" : " (" + reasons_[current_] + ")"));
       rec.properties = run;
       return;
     }
-    og::PathGeometric path(*ss.getProblemDefinition()->getSolutionPath()->as<og::PathGeometric>());
-    shortcutPath(path, context ? &*context : nullptr);
-    if (std::exception_ptr fault = takeQueryFault(*ss.getSpaceInformation()); fault && !error)
-      error = fault;
+    og::PathGeometric path(*pdef->getSolutionPath()->as<og::PathGeometric>());
+    shortcutPath(path, context_ ? &*context_ : nullptr);
+    keepFault();
     try {
-      if (!error)
-        solved(rec, problem.waypoints(path));
+      if (!error_)
+        solved_(rec, problem_.waypoints(path));
     } catch (...) {
-      error = std::current_exception();  // OMPL's benchmark would log and swallow it
+      error_ = std::current_exception();  // rethrown by take()
     }
+    logFlight(rec, run);
+    rec.properties = run;
+    if (opt_.progress && !error_)
+      opt_.progress(label + ": " + solvedLine(rec));
+  }
+
+  // The run's time, iterations and checks, in the record and in OMPL's properties.
+  void countRun(RunRecord& rec, const ob::Planner& p, ompl::tools::Benchmark::RunProperties& run) {
+    rec.seconds = std::stod(run["time REAL"]);
+    rec.iterations = dynamic_cast<const IterationBudgeted&>(p).iterations();
+    rec.time_limited = scene_.plan_iterations > 0 && rec.iterations < scene_.plan_iterations &&
+                       rec.seconds >= 0.99 * kIterationTimeLimit;
+    run["budget iterations INTEGER"] = std::to_string(rec.iterations);
+    rec.state_checks = static_cast<double>(problem_.stateChecks());
+    rec.motion_checks = static_cast<double>(problem_.motionChecks());
+    run["validity checks INTEGER"] = std::to_string(static_cast<std::uint64_t>(rec.state_checks));
+    run["motion checks INTEGER"] = std::to_string(static_cast<std::uint64_t>(rec.motion_checks));
+  }
+
+  static void logFlight(const RunRecord& rec, ompl::tools::Benchmark::RunProperties& run) {
     run["flown path length REAL"] = std::to_string(rec.length);
     run["arrival time REAL"] = std::to_string(rec.arrival);
     run["max tracking error REAL"] = std::to_string(rec.flight.max_tracking_error);
     run["flights INTEGER"] = std::to_string(rec.flight.flights);
     run["loss of separation flights INTEGER"] = std::to_string(rec.flight.losses);
-    rec.properties = run;
-    if (opt.progress && !error) {
-      std::string what = label + ": length " + std::to_string(std::lround(rec.length)) +
-                         " m, arrival " + std::to_string(std::lround(rec.arrival)) + " s, ";
-      what += rec.flyable ? std::to_string(rec.flight.losses) + "/" +
-                                std::to_string(rec.flight.flights) + " flights lost separation"
-                          : "not flyable (tracking error " +
-                                std::to_string(rec.flight.max_tracking_error) + " m)";
-      opt.progress(what);
-    }
-  });
+  }
+
+  static std::string solvedLine(const RunRecord& rec) {
+    std::string what = "length " + std::to_string(std::lround(rec.length)) + " m, arrival " +
+                       std::to_string(std::lround(rec.arrival)) + " s, ";
+    return what + (rec.flyable ? std::to_string(rec.flight.losses) + "/" +
+                                     std::to_string(rec.flight.flights) + " flights lost separation"
+                               : "not flyable (tracking error " +
+                                     std::to_string(rec.flight.max_tracking_error) + " m)");
+  }
+
+  PlanningProblem& problem_;
+  const Scene& scene_;
+  const std::vector<std::string>& methods_;
+  const std::vector<std::string>& reasons_;
+  const std::vector<int>& reps_;
+  const PlanOptions& opt_;
+  const SolvedFn& solved_;
+  const std::optional<SpaceTimeContext> context_;
+  std::map<std::string, std::size_t> index_;
+  std::vector<RunRecord> records_;
+  std::size_t current_ = 0;
+  std::size_t next_ = 0;  // into reps_
+  std::exception_ptr error_;
+};
+
+// Plans every method on this process's repetitions (rep % processes == rank) through the bench
+// and returns this process's run records, with the progress data OMPL logged for them.
+std::vector<RunRecord> planOwned(PlanningProblem& problem, ShardedBenchmark& bench,
+                                 const Scene& scene, const std::vector<std::string>& methods,
+                                 const std::vector<std::string>& reasons,
+                                 const std::vector<int>& reps, const PlanOptions& opt,
+                                 const SolvedFn& solved) {
+  OwnedRuns runs(problem, scene, methods, reasons, reps, opt, solved);
+  runs.addTo(bench);
   if (!reps.empty()) {
     const double seconds = scene.plan_iterations > 0 ? kIterationTimeLimit : scene.plan_time;
     ompl::tools::Benchmark::Request request(seconds, 4096.0, static_cast<unsigned>(reps.size()),
                                             0.05, false, false, false);
     bench.benchmark(request);
   }
-  if (!error)
-    error = takeQueryFault(*ss.getSpaceInformation());  // from the last run's flights' checks
-  if (error)
-    std::rethrow_exception(error);
+  std::vector<RunRecord> records = runs.take();
   // Runs OMPL logged, with their progress data, in the records' order (planner, then run).
   std::size_t k = 0;
   for (const auto& planner : bench.experiment().planners) {
@@ -358,133 +420,152 @@ ObstacleSpace sliceSpace(const std::string& method, const GeneratorSet& generato
   }
 }
 
-}  // namespace
-
-PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
+// Everything a scene's planning run needs before it plans, checked at the edge.
+void checkScene(const Scene& scene, const PlanOptions& opt) {
   if (opt.methods.empty())
     throw InvalidInput("plan: no methods given");
-  const int reps = opt.repetitions > 0 ? opt.repetitions : scene.repetitions;
-  const int episodes = opt.episodes >= 0 ? opt.episodes : scene.episodes;
   requireKnownMethods(scene.registry(), opt.methods);  // before any work
   if (const std::string why = cullMismatch(scene); !why.empty())
     throw InvalidInput(scene.path + ": spaces.cull: " + why);
   if (const std::string why = leavingMismatch(scene); !why.empty())
     throw InvalidInput(scene.path + ": " + why);  // plan --risk and --closed-loop come here
-  const std::vector<PlacedObstacle> obstacles = placeObstacles(scene);
-  const GeneratorSet generators(scene.registry(), opt.methods, obstacles, scene.path,
-                                opt.options);  // fail early
-  const Workers workers(resolveThreads(opt.threads), opt.worker_start);
+}
 
-  PlanReport report;
-  report.scene = scene;
-  report.moving = scene.moving();
-  report.times = report.moving ? scene.sliceTimes() : std::vector<double>{0.0};
-  const bool risky = scene.risk > 0.0;
-  requireMemory(spacesBytes(obstacles, report.times.size(), opt.methods.size(), risky),
-                scene.path + ": visible samples, obstacle spaces and collision fields");
-  report.visible = drawVisible(obstacles, report.times, opt.seed);
-  const std::optional<ReachableRegion> reach =
-      scene.spaces.cull == Cull::reachable ? std::optional<ReachableRegion>(scene) : std::nullopt;
-  std::vector<std::vector<MovingObstacle>> spaces;
-  for (std::size_t m = 0; m < opt.methods.size(); ++m) {
-    std::vector<MethodResult> rows;
-    const auto began = std::chrono::steady_clock::now();
-    if (risky) {
-      rows = riskRows(scene, opt.methods[m], generators, m, obstacles, report.visible, report.times,
-                      opt.seed);
-    } else {
-      rows.push_back(buildSpaces(opt.methods[m], generators, m, report.visible, report.times,
-                                 scene.alpha, workers, reach ? &*reach : nullptr,
-                                 scene.spaces.batch));
-    }
-    const double spaces_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
-    for (MethodResult& row : rows) {
-      row.generator = opt.methods[m];
-      row.spaces_s = spaces_s;
-      spaces.push_back(row.spaces);
+// One scene's run under way: what its stages share.
+struct SceneRun {
+  SceneRun(const Scene& s, const PlanOptions& o)
+      : scene(s),
+        opt(o),
+        reps(o.repetitions > 0 ? o.repetitions : s.repetitions),
+        episodes(o.episodes >= 0 ? o.episodes : s.episodes),
+        risky(s.risk > 0.0),
+        obstacles(placeObstacles(s)),
+        generators(s.registry(), o.methods, obstacles, s.path, o.options),  // fail early
+        workers(resolveThreads(o.threads), o.worker_start),
+        reach(s.spaces.cull == Cull::reachable ? std::optional<ReachableRegion>(s) : std::nullopt) {
+  }
+  void say(const std::string& line) const {
+    if (opt.progress)
+      opt.progress(line);
+  }
+
+  const Scene& scene;
+  const PlanOptions& opt;
+  int reps, episodes;
+  bool risky;
+  std::vector<PlacedObstacle> obstacles;
+  GeneratorSet generators;
+  Workers workers;
+  std::optional<ReachableRegion> reach;
+  std::vector<std::vector<MovingObstacle>> spaces;  // per row
+  std::vector<std::string> labels, reasons;         // per row
+  std::vector<std::vector<ObstacleTrack>> tracks;   // the flights' true tracks
+  std::vector<TrackPool> pools;                     // closed loop: the predictor's
+};
+
+// Method m's rows (two for a risk budget) with their spaces, timed.
+std::vector<MethodResult> methodRows(SceneRun& run, const PlanReport& report, std::size_t m) {
+  const auto began = std::chrono::steady_clock::now();
+  std::vector<MethodResult> rows;
+  const std::string& method = run.opt.methods[m];
+  if (run.risky) {
+    rows = riskRows(run.scene, method, run.generators, m, run.obstacles, report.visible,
+                    report.times, run.opt.seed);
+  } else {
+    rows.push_back(buildSpaces(method, run.generators, m, report.visible, report.times,
+                               run.scene.alpha, run.workers, run.reach ? &*run.reach : nullptr,
+                               run.scene.spaces.batch));
+  }
+  const double spaces_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  for (MethodResult& row : rows) {
+    row.generator = method;
+    row.spaces_s = spaces_s;
+  }
+  return rows;
+}
+
+// Every method's rows and spaces into the report and the run.
+void buildRows(SceneRun& run, PlanReport& report) {
+  for (std::size_t m = 0; m < run.opt.methods.size(); ++m) {
+    for (MethodResult& row : methodRows(run, report, m)) {
+      run.spaces.push_back(row.spaces);
+      run.labels.push_back(row.method);
       std::size_t built = 0;
-      for (const MovingObstacle& mo : spaces.back())
+      for (const MovingObstacle& mo : row.spaces)
         built += mo.spaces.size();
-      if (opt.progress)
-        opt.progress("plan: " + row.method + " obstacle spaces built (" +
-                     std::to_string(built - row.culled) +
-                     (reach ? ", " + std::to_string(row.culled) + " culled" : std::string()) + ")");
+      run.say("plan: " + row.method + " obstacle spaces built (" +
+              std::to_string(built - row.culled) +
+              (run.reach ? ", " + std::to_string(row.culled) + " culled" : std::string()) + ")");
       report.rows.push_back(std::move(row));
     }
   }
-  std::vector<std::string> labels;
-  for (const MethodResult& row : report.rows)
-    labels.push_back(row.method);
-  const auto tracks = realiseTruths(scene, obstacles, episodes, opt.seed);
-  report.example_tracks.assign(tracks.begin(),
-                               tracks.begin() + std::min<std::ptrdiff_t>(std::ssize(tracks), 20));
-  // Closed loop: the predictor's pools, the same for every method.
-  const std::vector<TrackPool> pools =
-      scene.closedLoop() ? makeTrackPools(scene, obstacles, opt.seed) : std::vector<TrackPool>{};
+}
 
-  const std::unique_ptr<PlanningProblem> problem =
-      makePlanningProblem(risky ? planningScene(scene) : scene, spaces);
-  // A method whose space holds the start (or the goal at every slice) leaves no run a chance.
-  std::vector<std::string> reasons;
-  for (std::size_t m = 0; m < labels.size(); ++m) {
-    problem->useField(m);
-    reasons.push_back(problem->blockedEndpoint());
-    report.rows[m].reason = reasons.back();
-    if (opt.progress && !reasons.back().empty())
-      opt.progress("plan: " + labels[m] + ": " + reasons.back());
+// A method whose space holds the start (or the goal at every slice) leaves no run a chance.
+void blockedReasons(SceneRun& run, PlanningProblem& problem, PlanReport& report) {
+  for (std::size_t m = 0; m < run.labels.size(); ++m) {
+    problem.useField(m);
+    run.reasons.push_back(problem.blockedEndpoint());
+    report.rows[m].reason = run.reasons.back();
+    if (!run.reasons.back().empty())
+      run.say("plan: " + run.labels[m] + ": " + run.reasons.back());
   }
-  problem->useField(0);
-  const FlightConfig flight = flightConfig(scene);
-  auto fly = [&](RunRecord& run, const std::vector<Waypoint>& planned) {
-    run.plan = flyable(planned, scene, *problem);
-    // A risk budget is validated on fresh true tracks for every flight of every plan.
-    run.flight =
-        flyPlan(run.plan,
-                risky ? realiseTruths(scene, obstacles, episodes,
-                                      scenarios::streamSeed("plan/risk-truth", opt.seed, run.method,
-                                                            static_cast<std::uint64_t>(run.rep)))
-                      : tracks,
-                flight, workers);
-    const bool flown = run.flight.flights > 0;
-    run.solved = true;
-    run.length = flown ? run.flight.length : planarLength(run.plan);
-    run.arrival = report.moving || !flown ? run.plan.back().t : run.flight.duration;
-    run.flyable = run.flight.max_tracking_error <= kTrackingLimit * scene.separation;
-  };
+  problem.useField(0);
+}
 
-  // Repetition r runs on process r % processes; process 0 gathers every run and logs them all.
-  const Cluster& cluster = orLocal(opt.sharding.cluster);
+// Completes a solved run's record: its flyable plan flown on the true tracks (a risk budget is
+// validated on fresh true tracks for every flight of every plan).
+void flyRun(const SceneRun& run, const PlanningProblem& problem, bool moving, RunRecord& rec,
+            const std::vector<Waypoint>& planned) {
+  rec.plan = flyable(planned, run.scene, problem);
+  rec.flight = flyPlan(
+      rec.plan,
+      run.risky ? realiseTruths(run.scene, run.obstacles, run.episodes,
+                                scenarios::streamSeed("plan/risk-truth", run.opt.seed, rec.method,
+                                                      static_cast<std::uint64_t>(rec.rep)))
+                : run.tracks,
+      flightConfig(run.scene), run.workers);
+  const bool flown = rec.flight.flights > 0;
+  rec.solved = true;
+  rec.length = flown ? rec.flight.length : planarLength(rec.plan);
+  rec.arrival = moving || !flown ? rec.plan.back().t : rec.flight.duration;
+  rec.flyable = rec.flight.max_tracking_error <= kTrackingLimit * run.scene.separation;
+}
+
+// Job m * reps + r: row m's run of repetition r, on the process that owns r (OMPL's benchmark
+// runs this process's repetitions); process 0 gets every run, the others none.
+std::vector<RunRecord> planRuns(const SceneRun& run, PlanningProblem& problem,
+                                ShardedBenchmark& bench, bool moving) {
+  const Cluster& cluster = orLocal(run.opt.sharding.cluster);
+  const int reps = run.reps;
+  JobTable table;
+  table.name = "plan";
+  table.jobs = static_cast<int>(run.labels.size()) * reps;
+  table.owner = {[reps](int job) { return job % reps; }};
   std::vector<int> owned;
-  for (int r = cluster.rank(); r < reps; r += cluster.size())
-    owned.push_back(r);
-  ShardedBenchmark bench(problem->setup(), scene.name);
-  Scene logged = scene;
-  logged.repetitions = reps;
-  const std::vector<std::string> parts = gatherWork(
-      cluster,
-      [&] {
-        RecordWriter w;
-        const std::vector<RunRecord> runs =
-            planOwned(*problem, bench, logged, labels, reasons, owned, opt, fly);
-        w.u64(runs.size());
-        for (const RunRecord& run : runs)
-          w.str(runRecordBytes(run));
-        return w.take();
-      },
-      false);
-  if (!cluster.root())
-    return report;  // process 0 alone reports
-
-  std::vector<RunRecord> runs(labels.size() * static_cast<std::size_t>(reps));
-  for (const std::string& part : parts) {
-    RecordReader r(part);
-    for (std::uint64_t n = r.u64(); n > 0; --n) {
-      RunRecord run = runRecordFrom(r.str());
-      runs.at(run.method * static_cast<std::size_t>(reps) + static_cast<std::size_t>(run.rep)) =
-          std::move(run);
-    }
+  for (int r = 0; r < reps; ++r) {
+    if (table.owner.owns(cluster, r))
+      owned.push_back(r);
   }
+  Scene logged = run.scene;
+  logged.repetitions = reps;
+  const SolvedFn fly = [&](RunRecord& rec, const std::vector<Waypoint>& planned) {
+    flyRun(run, problem, moving, rec, planned);
+  };
+  return gatherJobs<RunRecord>(table, cluster, [&] {
+    std::vector<std::pair<int, RunRecord>> mine;
+    for (RunRecord& rec :
+         planOwned(problem, bench, logged, run.labels, run.reasons, owned, run.opt, fly))
+      mine.emplace_back(static_cast<int>(rec.method) * reps + rec.rep, std::move(rec));
+    return mine;
+  });
+}
+
+// Every run folded into its row, and OMPL's log given every process's runs.
+void foldRuns(const SceneRun& run, const std::vector<RunRecord>& runs, ShardedBenchmark& bench,
+              PlanReport& report) {
+  const auto reps = static_cast<std::size_t>(run.reps);
   std::vector<RunTotals> totals(report.rows.size());
   auto& planners = bench.experiment().planners;
   for (std::size_t m = 0; m < report.rows.size(); ++m) {
@@ -492,12 +573,12 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
       planners[m].runs.clear();
       planners[m].runsProgressData.clear();
     }
-    for (int r = 0; r < reps; ++r) {
-      const RunRecord& run = runs[m * static_cast<std::size_t>(reps) + static_cast<std::size_t>(r)];
-      foldRun(report.rows[m], totals[m], run, risky);
+    for (std::size_t r = 0; r < reps; ++r) {
+      const RunRecord& rec = runs[m * reps + r];
+      foldRun(report.rows[m], totals[m], rec, run.risky);
       if (m < planners.size()) {
-        planners[m].runs.push_back(run.properties);
-        planners[m].runsProgressData.push_back(run.progress);
+        planners[m].runs.push_back(rec.properties);
+        planners[m].runsProgressData.push_back(rec.progress);
       }
     }
     summarise(report.rows[m], totals[m]);
@@ -507,51 +588,88 @@ PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
                     [](const auto& p) { return p.empty(); }))
       planners[m].runsProgressData.clear();
   }
+}
+
+// Row m's "<method>+cl" row: closed-loop flights from its first solved plan that it could fly,
+// with the same observation noise and planner seeds for every method.
+MethodResult closedLoopOf(const SceneRun& run, const std::vector<RunRecord>& runs, std::size_t m,
+                          PlanReport& report) {
+  const auto first =
+      runs.begin() + static_cast<std::ptrdiff_t>(m * static_cast<std::size_t>(run.reps));
+  const std::vector<RunRecord> own(first, first + run.reps);
+  const auto solved = std::find_if(own.begin(), own.end(),
+                                   [](const RunRecord& r) { return r.solved && r.flyable; });
+  const ClosedLoopContext context{&run.scene, &run.generators, m, &run.spaces[m], &run.pools};
+  ClosedLoopSummary flown;
+  const std::uint64_t seed = scenarios::streamSeed("closed/plan", run.opt.seed);
+  if (solved != own.end()) {
+    flown = flyClosedLoops(context, solved->plan, run.tracks, seed, run.workers);
+    run.say("plan: " + run.labels[m] + ": closed loop from run " + std::to_string(solved->rep + 1) +
+            ": " + std::to_string(flown.losses) + "/" + std::to_string(flown.flights) +
+            " flights lost separation, " + std::to_string(flown.replans) + " replans");
+  }
+  MethodResult cl = closedLoopRow(report.rows[m], own, flown);
+  if (run.opt.flown_tracks && !run.tracks.empty() && solved != own.end()) {
+    // The viewer's flight: the first flight again, recorded tick by tick.
+    std::vector<Waypoint> track, final_plan;
+    flyClosedLoop(context, solved->plan, run.tracks.front(),
+                  scenarios::streamSeed("closed/flight", seed, 0), &cl.closed_record, &track,
+                  &final_plan);
+    cl.paths.push_back(std::move(final_plan));
+    cl.flown.push_back(std::move(track));
+  }
+  return cl;
+}
+
+// With flown_tracks: every row's plans flown again on the first true tracks, tick by tick.
+void recordFlights(const SceneRun& run, PlanReport& report) {
+  if (!run.opt.flown_tracks || run.tracks.empty())
+    return;
+  const FlightConfig flight = flightConfig(run.scene);
+  for (MethodResult& row : report.rows) {
+    if (!row.flown.empty())
+      continue;  // a closed-loop row's recorded flight
+    for (const std::vector<Waypoint>& plan : row.paths) {
+      std::vector<Waypoint> track;
+      flyEpisode(plan, run.tracks.front(), flight, &track);
+      row.flown.push_back(std::move(track));
+    }
+  }
+}
+
+}  // namespace
+
+PlanReport runScene(const Scene& scene, const PlanOptions& opt) {
+  checkScene(scene, opt);
+  SceneRun run(scene, opt);
+  PlanReport report;
+  report.scene = scene;
+  report.moving = scene.moving();
+  report.times = report.moving ? scene.sliceTimes() : std::vector<double>{0.0};
+  requireMemory(spacesBytes(run.obstacles, report.times.size(), opt.methods.size(), run.risky),
+                scene.path + ": visible samples, obstacle spaces and collision fields");
+  report.visible = drawVisible(run.obstacles, report.times, opt.seed);
+  buildRows(run, report);
+  run.tracks = realiseTruths(scene, run.obstacles, run.episodes, opt.seed);
+  report.example_tracks.assign(
+      run.tracks.begin(),
+      run.tracks.begin() + std::min<std::ptrdiff_t>(std::ssize(run.tracks), 20));
+  if (scene.closedLoop())  // the predictor's pools, the same for every method
+    run.pools = makeTrackPools(scene, run.obstacles, opt.seed);
+  const std::unique_ptr<PlanningProblem> problem =
+      makePlanningProblem(run.risky ? planningScene(scene) : scene, run.spaces);
+  blockedReasons(run, *problem, report);
+  ShardedBenchmark bench(problem->setup(), scene.name);
+  const std::vector<RunRecord> runs = planRuns(run, *problem, bench, report.moving);
+  if (!orLocal(opt.sharding.cluster).root())
+    return report;  // process 0 alone reports
+  foldRuns(run, runs, bench, report);
   if (scene.closedLoop()) {
     const std::size_t methods = report.rows.size();
-    for (std::size_t m = 0; m < methods; ++m) {
-      const auto first =
-          runs.begin() + static_cast<std::ptrdiff_t>(m * static_cast<std::size_t>(reps));
-      const std::vector<RunRecord> own(first, first + reps);
-      // Closed-loop flights from the method's first solved plan that it could fly, with the
-      // same observation noise and planner seeds for every method.
-      const auto solved = std::find_if(own.begin(), own.end(),
-                                       [](const RunRecord& r) { return r.solved && r.flyable; });
-      const ClosedLoopContext context{&scene, &generators, m, &spaces[m], &pools};
-      ClosedLoopSummary flown;
-      const std::uint64_t seed = scenarios::streamSeed("closed/plan", opt.seed);
-      if (solved != own.end()) {
-        flown = flyClosedLoops(context, solved->plan, tracks, seed, workers);
-        if (opt.progress)
-          opt.progress("plan: " + labels[m] + ": closed loop from run " +
-                       std::to_string(solved->rep + 1) + ": " + std::to_string(flown.losses) + "/" +
-                       std::to_string(flown.flights) + " flights lost separation, " +
-                       std::to_string(flown.replans) + " replans");
-      }
-      MethodResult cl = closedLoopRow(report.rows[m], own, flown);
-      if (opt.flown_tracks && !tracks.empty() && solved != own.end()) {
-        // The viewer's flight: the first flight again, recorded tick by tick.
-        std::vector<Waypoint> track, final_plan;
-        flyClosedLoop(context, solved->plan, tracks.front(),
-                      scenarios::streamSeed("closed/flight", seed, 0), &cl.closed_record, &track,
-                      &final_plan);
-        cl.paths.push_back(std::move(final_plan));
-        cl.flown.push_back(std::move(track));
-      }
-      report.rows.push_back(std::move(cl));
-    }
+    for (std::size_t m = 0; m < methods; ++m)
+      report.rows.push_back(closedLoopOf(run, runs, m, report));
   }
-  if (opt.flown_tracks && !tracks.empty()) {
-    for (MethodResult& row : report.rows) {
-      if (!row.flown.empty())
-        continue;  // a closed-loop row's recorded flight
-      for (const std::vector<Waypoint>& plan : row.paths) {
-        std::vector<Waypoint> track;
-        flyEpisode(plan, tracks.front(), flight, &track);
-        row.flown.push_back(std::move(track));
-      }
-    }
-  }
+  recordFlights(run, report);
   std::ostringstream log;
   bench.saveResultsToStream(log);
   report.ompl_log = log.str();
@@ -1028,73 +1146,95 @@ FlightSummary flyPlan(const std::vector<Waypoint>& plan,
   return s;
 }
 
+namespace {
+
+// The shortcut pass over an interpolated path's states s: the corners a shortcut makes must be
+// flyable under the context's corner rule (when it has one).
+class Shortcutter {
+ public:
+  Shortcutter(const std::vector<ob::State*>& s, const SpaceTimeContext* context)
+      : s_(s),
+        context_(context),
+        rule_(context && context->corners ? &*context->corners : nullptr) {}
+
+  bool ruled() const { return rule_ != nullptr; }
+
+  // A shortcut from s[i] (out's last state) to s[j] makes corners at both its ends and shortens
+  // the motions next to them, so the corners at their other ends are checked again.
+  bool cornersFlyable(const std::vector<ob::State*>& out, std::size_t i, std::size_t j) const {
+    if (out.size() == 1 && context_->approach) {  // the start's corner, from the approach
+      const auto& [p, t] = *context_->approach;
+      const SpaceTimeView& v = context_->view;
+      if (!rule_->allows(p, t, v.xy(s_[i]), v.time(s_[i]), v.xy(s_[j]), v.time(s_[j])))
+        return false;
+    }
+    if (out.size() >= 2) {
+      const std::size_t b = legStart(out, out.size() - 2, s_[i]);
+      if (!corner(out[b], s_[i], s_[j]))
+        return false;
+      if (b >= 1 && !corner(out[legStart(out, b - 1, out[b])], out[b], s_[i]))
+        return false;
+    }
+    if (j + 1 < s_.size()) {
+      const std::size_t e = legEnd(j);
+      if (!corner(s_[i], s_[j], s_[e]))
+        return false;
+      if (e + 1 < s_.size() && !corner(s_[j], s_[e], s_[legEnd(e)]))
+        return false;
+    }
+    return true;
+  }
+
+ private:
+  // The velocity of the straight motion a -> b, and whether b -> c goes on at it.
+  Point2 velocity(const ob::State* a, const ob::State* b) const {
+    const SpaceTimeView& v = context_->view;
+    return Point2((v.xy(b) - v.xy(a)) / (v.time(b) - v.time(a)));
+  }
+  bool steady(const ob::State* a, const ob::State* b, const ob::State* c) const {
+    return goesOnSteadily(velocity(a, b), velocity(b, c));
+  }
+  bool corner(const ob::State* a, const ob::State* b, const ob::State* c) const {
+    const SpaceTimeView& v = context_->view;
+    return rule_->allows(v.xy(a), v.time(a), v.xy(b), v.time(b), v.xy(c), v.time(c));
+  }
+  // Where the straight motion that ends at `at` (after kept[k]) begins: an index into kept.
+  std::size_t legStart(const std::vector<ob::State*>& kept, std::size_t k,
+                       const ob::State* at) const {
+    while (k > 0 && steady(kept[k - 1], kept[k], at))
+      --k;
+    return k;
+  }
+  // Where the straight motion from s[j] through s[j + 1] ends: an index into s.
+  std::size_t legEnd(std::size_t j) const {
+    std::size_t e = j + 1;
+    while (e + 1 < s_.size() && steady(s_[j], s_[e], s_[e + 1]))
+      ++e;
+    return e;
+  }
+
+  const std::vector<ob::State*>& s_;
+  const SpaceTimeContext* context_;
+  const CornerRule* rule_;
+};
+
+}  // namespace
+
 void shortcutPath(og::PathGeometric& path, const SpaceTimeContext* context) {
   if (path.getStateCount() < 3)
     return;
   const ob::SpaceInformationPtr& si = path.getSpaceInformation();
   path.interpolate(std::min<unsigned>(64, 4 * static_cast<unsigned>(path.getStateCount())));
   const auto& s = path.getStates();
-  const CornerRule* rule = context && context->corners ? &*context->corners : nullptr;
-  // The velocity of the straight motion a -> b, and whether b -> c goes on at it.
-  auto velocity = [&](const ob::State* a, const ob::State* b) {
-    const SpaceTimeView& v = context->view;
-    return Point2((v.xy(b) - v.xy(a)) / (v.time(b) - v.time(a)));
-  };
-  auto steady = [&](const ob::State* a, const ob::State* b, const ob::State* c) {
-    return goesOnSteadily(velocity(a, b), velocity(b, c));
-  };
-  auto corner = [&](const ob::State* a, const ob::State* b, const ob::State* c) {
-    const SpaceTimeView& v = context->view;
-    return rule->allows(v.xy(a), v.time(a), v.xy(b), v.time(b), v.xy(c), v.time(c));
-  };
-  // Where the straight motion that ends at `at` (after kept[k]) begins: an index into kept.
-  auto legStart = [&](const std::vector<ob::State*>& kept, std::size_t k, const ob::State* at) {
-    while (k > 0 && steady(kept[k - 1], kept[k], at))
-      --k;
-    return k;
-  };
-  // Where the straight motion from s[j] through s[j + 1] ends: an index into s.
-  auto legEnd = [&](std::size_t j) {
-    std::size_t e = j + 1;
-    while (e + 1 < s.size() && steady(s[j], s[e], s[e + 1]))
-      ++e;
-    return e;
-  };
+  const Shortcutter cut(s, context);
   std::vector<ob::State*> out{s.front()};
-  // A shortcut from s[i] (out's last state) to s[j] makes corners at both its ends and shortens
-  // the motions next to them, so the corners at their other ends are checked again.
-  auto cornersFlyable = [&](std::size_t i, std::size_t j) {
-    if (out.size() == 1 && context->approach) {  // the start's corner, from the approach
-      const auto& [p, t] = *context->approach;
-      const SpaceTimeView& v = context->view;
-      if (!rule->allows(p, t, v.xy(s[i]), v.time(s[i]), v.xy(s[j]), v.time(s[j])))
-        return false;
-    }
-    if (out.size() >= 2) {
-      const std::size_t b = legStart(out, out.size() - 2, s[i]);
-      if (!corner(out[b], s[i], s[j]))
-        return false;
-      if (b >= 1 && !corner(out[legStart(out, b - 1, out[b])], out[b], s[i]))
-        return false;
-    }
-    if (j + 1 < s.size()) {
-      const std::size_t e = legEnd(j);
-      if (!corner(s[i], s[j], s[e]))
-        return false;
-      if (e + 1 < s.size() && !corner(s[j], s[e], s[legEnd(e)]))
-        return false;
-    }
-    return true;
-  };
   std::size_t i = 0;
   while (i + 1 < s.size()) {
     std::size_t j = s.size() - 1;
     for (; j > i + 1; --j) {
       if (!si->checkMotion(s[i], s[j]))
         continue;
-      if (rule == nullptr)
-        break;
-      if (cornersFlyable(i, j))
+      if (!cut.ruled() || cut.cornersFlyable(out, i, j))
         break;
     }
     out.push_back(s[j]);

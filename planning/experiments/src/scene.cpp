@@ -316,42 +316,20 @@ Scene parseScene(const std::string& text, const std::string& path,
 }
 
 namespace {
-Scene parseSceneYaml(const std::string& text, const std::string& path,
-                     std::shared_ptr<const GeneratorRegistry> generators) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InvalidInput(path + ": not a valid YAML scene (" + e.what() + ")");
-  }
-  if (!root || root.IsNull())
-    throw InvalidInput(path + ": empty scene file");
-  Scene s;
-  s.path = path;
-  s.generators = std::move(generators);  // before the certificates, which check identities
-  Map top(root, "", path,
-          {"name", "alpha", "world", "ego", "time", "planner", "episodes", "obstacles", "risk",
-           "sensor", "replan", "spaces"});
-  s.name = top.scalar<std::string>("name");
-  s.alpha = top.number("alpha", 0.0, 1.0, true);
-  if (s.alpha >= 1.0)
-    top.fail("alpha", "must be < 1");
+bool insideWorld(const Scene& s, const Point2& p) {
+  return p.x() >= s.x0 && p.x() <= s.x1 && p.y() >= s.y0 && p.y() <= s.y1;
+}
 
-  Map world(top.get("world"), "world", path, {"x", "y"});
-  std::tie(s.x0, s.x1) = world.range("x");
-  std::tie(s.y0, s.y1) = world.range("y");
-  auto inside = [&](const Point2& p) {
-    return p.x() >= s.x0 && p.x() <= s.x1 && p.y() >= s.y0 && p.y() <= s.y1;
-  };
-
+// ego: {start, goal, speed, separation, acceleration, goal_tolerance, model, ...}.
+void parseEgo(Map& top, Scene& s, const std::string& path) {
   Map ego(top.get("ego"), "ego", path,
           {"start", "goal", "speed", "separation", "acceleration", "goal_tolerance", "model",
            "turn_radius", "min_speed", "heading"});
   s.start = ego.point("start");
   s.goal = ego.point("goal");
-  if (!inside(s.start))
+  if (!insideWorld(s, s.start))
     ego.fail("ego.start", "lies outside the world");
-  if (!inside(s.goal))
+  if (!insideWorld(s, s.goal))
     ego.fail("ego.goal", "lies outside the world");
   s.speed = ego.number("speed", 0.0, 1000.0, true);
   s.separation = ego.number("separation", 0.0, 1e5, true);
@@ -378,7 +356,10 @@ Scene parseSceneYaml(const std::string& text, const std::string& path,
   } else {
     ego.fail("ego.model", "'" + model + "' is not holonomic or fixed_wing");
   }
+}
 
+// time: {horizon, slice, control_step}.
+void parseTime(Map& top, Scene& s, const std::string& path) {
   Map time(top.get("time"), "time", path, {"horizon", "slice", "control_step"});
   s.horizon = time.number("horizon", 0.0, 1e5, true);
   s.slice = time.number("slice", 0.0, s.horizon, true);
@@ -389,17 +370,18 @@ Scene parseSceneYaml(const std::string& text, const std::string& path,
   s.control_step = time.number("control_step", 0.0, 1.0, true, std::min(s.control_step, most));
   if (s.horizon / s.slice > 2000.0)
     time.fail("time.slice", "gives more than 2000 slices");
-  if (s.fixedWing()) {
-    if (s.control_step > most) {
-      std::ostringstream m;
-      m << "too coarse for fixed-wing guidance with this turn radius and speed (at most " << most
-        << " s)";
-      time.fail("time.control_step", m.str());
-    }
+  if (s.fixedWing() && s.control_step > most) {
+    std::ostringstream m;
+    m << "too coarse for fixed-wing guidance with this turn radius and speed (at most " << most
+      << " s)";
+    time.fail("time.control_step", m.str());
   }
   if ((s.goal - s.start).norm() - s.goal_tolerance > s.speed * s.horizon)
     top.fail("time.horizon", "too short: the goal cannot be reached at ego.speed");
+}
 
+// planner: {name, time | iterations, repetitions}, and the top level's episodes.
+void parsePlanner(Map& top, Scene& s, const std::string& path) {
   Map planner(top.get("planner"), "planner", path, {"name", "time", "iterations", "repetitions"});
   s.planner = planner.scalar<std::string>("name");
   if (const std::string error = unknownPlannerMessage(s.planner); !error.empty())
@@ -414,97 +396,137 @@ Scene parseSceneYaml(const std::string& text, const std::string& path,
     s.plan_time = planner.number("time", 0.0, 600.0, true);
   s.repetitions = planner.integer("repetitions", 1, 10000);
   s.episodes = top.integer("episodes", 0, 1e6);
+}
 
+// A path in a scene file, relative to the scene's folder.
+std::filesystem::path besideScene(const std::string& scene_path, const std::string& file) {
+  std::filesystem::path p(file);
+  return p.is_relative() ? std::filesystem::path(scene_path).parent_path() / p : p;
+}
+
+// obstacles[i].certificates: {method: certificate file}, each attached to obstacle o (index i).
+void parseCertificates(Map& m, const std::string& where, SceneObstacle& o, std::size_t i, Scene& s,
+                       const std::string& path) {
+  const YAML::Node certs = m.get("certificates");
+  if (!certs.IsMap())
+    m.fail(where + ".certificates", "must map methods to certificate files");
+  for (const auto& kv : certs) {
+    if (!kv.first.IsScalar())
+      m.fail(where + ".certificates", "must map method names to certificate files");
+    const std::string method = kv.first.as<std::string>();
+    const std::string key = where + ".certificates." + method;
+    if (!kv.second.IsScalar())
+      m.fail(key, "must be a certificate file");
+    // A certificate's messages name the scene, the obstacle and the file.
+    scenarios::Certificate cert;
+    try {
+      cert = scenarios::loadCertificate(besideScene(path, kv.second.as<std::string>()));
+    } catch (const InvalidInput& e) {
+      m.fail(key, e.what());
+    }
+    attachCertificate(o, i, method, cert, s, key);
+  }
+}
+
+// obstacles[i]: {family, instance, position, rotation, time_offset, visible, model, ...}.
+SceneObstacle parseObstacle(const YAML::Node& node, std::size_t i, Scene& s,
+                            const std::string& path) {
+  const std::string where = "obstacles[" + std::to_string(i) + "]";
+  Map m(node, where, path,
+        {"family", "instance", "position", "rotation", "time_offset", "visible", "model",
+         "certificates", "leaves"});
+  SceneObstacle o;
+  o.family = m.scalar<std::string>("family");
+  scenarios::FamilyPtr family;
+  try {
+    family = scenarios::makeFamily(o.family);
+  } catch (const InvalidInput& e) {
+    m.fail(where + ".family", e.what());
+  }
+  const double instance = m.number("instance", 0.0, 1e15);
+  if (instance != std::floor(instance))
+    m.fail(where + ".instance", "must be a whole number");
+  o.instance = static_cast<std::uint64_t>(instance);
+  o.position = m.point("position");
+  o.rotation = m.number("rotation", -360.0, 360.0, false, 0.0) * std::numbers::pi / 180.0;
+  o.visible = m.integer("visible", 10, 100000);
+  o.time_offset = m.number("time_offset", 0.0, 1e5, false, 0.0);
+  if (m.has("leaves")) {
+    if (!family->moving())
+      m.fail(where + ".leaves", "applies to a moving family (motion, behavior) only");
+    o.leaves = m.number("leaves", 0.0, 1e5, true);
+    if (o.leaves >= s.horizon)
+      m.fail(where + ".leaves",
+             "must be before time.horizon (an obstacle there all the horizon leaves it out)");
+  }
+  if (m.has("model")) {
+    const std::filesystem::path p = besideScene(path, m.scalar<std::string>("model"));
+    if (!std::filesystem::is_regular_file(p))
+      m.fail(where + ".model", "model file '" + p.string() + "' not found");
+    o.model = p.string();
+  }
+  if (m.has("certificates"))
+    parseCertificates(m, where, o, i, s, path);
+  if (o.family == "motion" && !(o.time_offset > 0.0))
+    m.fail(where + ".time_offset",
+           "must be > 0 s for a motion obstacle (at 0 s all its flights are at one point)");
+  if (o.family == "behavior" && o.time_offset + (family->moving() ? s.horizon : 0.0) > 150.0)
+    m.fail(where + ".time_offset",
+           "time_offset + time.horizon must be <= 150 s (the behavior predictor's span)");
+  return o;
+}
+
+// spaces: {cull, batch}.
+void parseSpaces(Map& top, Scene& s, const std::string& path) {
+  Map spaces(top.get("spaces"), "spaces", path, {"cull", "batch"});
+  const auto cull = spaces.scalar<std::string>("cull", "none");
+  if (cull != "none" && cull != "reachable")
+    spaces.fail("spaces.cull", "must be none or reachable (got '" + cull + "')");
+  s.spaces.cull = cull == "reachable" ? Cull::reachable : Cull::none;
+  s.spaces.batch = spaces.scalar<bool>("batch", false);
+  s.spaces.given = true;
+  if (const std::string why = cullMismatch(s); !why.empty())
+    spaces.fail("spaces.cull", why);
+}
+
+Scene parseSceneYaml(const std::string& text, const std::string& path,
+                     std::shared_ptr<const GeneratorRegistry> generators) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InvalidInput(path + ": not a valid YAML scene (" + e.what() + ")");
+  }
+  if (!root || root.IsNull())
+    throw InvalidInput(path + ": empty scene file");
+  Scene s;
+  s.path = path;
+  s.generators = std::move(generators);  // before the certificates, which check identities
+  Map top(root, "", path,
+          {"name", "alpha", "world", "ego", "time", "planner", "episodes", "obstacles", "risk",
+           "sensor", "replan", "spaces"});
+  s.name = top.scalar<std::string>("name");
+  s.alpha = top.number("alpha", 0.0, 1.0, true);
+  if (s.alpha >= 1.0)
+    top.fail("alpha", "must be < 1");
+  Map world(top.get("world"), "world", path, {"x", "y"});
+  std::tie(s.x0, s.x1) = world.range("x");
+  std::tie(s.y0, s.y1) = world.range("y");
+  parseEgo(top, s, path);
+  parseTime(top, s, path);
+  parsePlanner(top, s, path);
   const YAML::Node list = top.get("obstacles");
   if (!list.IsSequence() || list.size() == 0)
     top.fail("obstacles", "must be a non-empty list");
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const std::string where = "obstacles[" + std::to_string(i) + "]";
-    Map m(list[i], where, path,
-          {"family", "instance", "position", "rotation", "time_offset", "visible", "model",
-           "certificates", "leaves"});
-    SceneObstacle o;
-    o.family = m.scalar<std::string>("family");
-    scenarios::FamilyPtr family;
-    try {
-      family = scenarios::makeFamily(o.family);
-    } catch (const InvalidInput& e) {
-      m.fail(where + ".family", e.what());
-    }
-    const double instance = m.number("instance", 0.0, 1e15);
-    if (instance != std::floor(instance))
-      m.fail(where + ".instance", "must be a whole number");
-    o.instance = static_cast<std::uint64_t>(instance);
-    o.position = m.point("position");
-    o.rotation = m.number("rotation", -360.0, 360.0, false, 0.0) * std::numbers::pi / 180.0;
-    o.visible = m.integer("visible", 10, 100000);
-    o.time_offset = m.number("time_offset", 0.0, 1e5, false, 0.0);
-    if (m.has("leaves")) {
-      if (!family->moving())
-        m.fail(where + ".leaves", "applies to a moving family (motion, behavior) only");
-      o.leaves = m.number("leaves", 0.0, 1e5, true);
-      if (o.leaves >= s.horizon)
-        m.fail(where + ".leaves",
-               "must be before time.horizon (an obstacle there all the horizon leaves it out)");
-    }
-    if (m.has("model")) {
-      o.model = m.scalar<std::string>("model");
-      std::filesystem::path p(o.model);
-      if (p.is_relative())
-        p = std::filesystem::path(path).parent_path() / p;
-      if (!std::filesystem::is_regular_file(p))
-        m.fail(where + ".model", "model file '" + p.string() + "' not found");
-      o.model = p.string();
-    }
-    if (m.has("certificates")) {
-      const YAML::Node certs = m.get("certificates");
-      if (!certs.IsMap())
-        m.fail(where + ".certificates", "must map methods to certificate files");
-      for (const auto& kv : certs) {
-        if (!kv.first.IsScalar())
-          m.fail(where + ".certificates", "must map method names to certificate files");
-        const std::string method = kv.first.as<std::string>();
-        const std::string key = where + ".certificates." + method;
-        if (!kv.second.IsScalar())
-          m.fail(key, "must be a certificate file");
-        std::filesystem::path p(kv.second.as<std::string>());
-        if (p.is_relative())
-          p = std::filesystem::path(path).parent_path() / p;
-        // A certificate's messages name the scene, the obstacle and the file.
-        scenarios::Certificate cert;
-        try {
-          cert = scenarios::loadCertificate(p);
-        } catch (const InvalidInput& e) {
-          m.fail(key, e.what());
-        }
-        attachCertificate(o, i, method, cert, s, key);
-      }
-    }
-    if (o.family == "motion" && !(o.time_offset > 0.0))
-      m.fail(where + ".time_offset",
-             "must be > 0 s for a motion obstacle (at 0 s all its "
-             "flights are at one point)");
-    if (o.family == "behavior" && o.time_offset + (family->moving() ? s.horizon : 0.0) > 150.0)
-      m.fail(where + ".time_offset",
-             "time_offset + time.horizon must be <= 150 s (the behavior predictor's span)");
-    s.obstacles.push_back(std::move(o));
-  }
+  for (std::size_t i = 0; i < list.size(); ++i)
+    s.obstacles.push_back(parseObstacle(list[i], i, s, path));
   if (top.has("risk"))
     parseRisk(top, s);
   parseClosedLoop(top, s);
-  if (top.has("spaces")) {
-    Map spaces(top.get("spaces"), "spaces", path, {"cull", "batch"});
-    const auto cull = spaces.scalar<std::string>("cull", "none");
-    if (cull != "none" && cull != "reachable")
-      spaces.fail("spaces.cull", "must be none or reachable (got '" + cull + "')");
-    s.spaces.cull = cull == "reachable" ? Cull::reachable : Cull::none;
-    s.spaces.batch = spaces.scalar<bool>("batch", false);
-    s.spaces.given = true;
-    if (const std::string why = cullMismatch(s); !why.empty())
-      spaces.fail("spaces.cull", why);
-  }
+  if (top.has("spaces"))
+    parseSpaces(top, s, path);
   if (const std::string error = plannerMismatch(s); !error.empty())
-    planner.fail("planner.name", error);
+    top.fail("planner.name", error);
   return s;
 }
 

@@ -232,6 +232,34 @@ void saveTrackCertificate(const std::filesystem::path& path, const TrackCertific
   writeFileAtomically(path.string(), trackCertificateJson(c) + "\n");
 }
 
+namespace {
+
+// A moving family's schedule, checked.
+TrackSchedule scheduleFrom(const nlohmann::json& s, const std::string& where) {
+  const TrackSchedule t{s.at("slice").get<double>(), s.at("horizon").get<double>(),
+                        s.at("offset_lo").get<double>(), s.at("offset_hi").get<double>()};
+  if (!(t.slice > 0.0) || !(t.horizon >= t.slice) || !(t.offset_lo >= 0.0) ||
+      !(t.offset_hi >= t.offset_lo) || !std::isfinite(t.horizon) || !std::isfinite(t.offset_hi))
+    throw InvalidInput(where +
+                       ": the schedule needs slice > 0, horizon >= slice and "
+                       "0 <= offset_lo <= offset_hi, all finite");
+  return t;
+}
+
+// One score per calibration instance, finite, >= 0 and increasing.
+std::vector<double> scoresFrom(const nlohmann::json& j, const std::string& where) {
+  std::vector<double> scores = j.at("scores").get<std::vector<double>>();
+  if (scores.empty() || scores.size() != j.at("calibration_instances").get<std::size_t>())
+    throw InvalidInput(where + ": one score per calibration instance is needed");
+  for (std::size_t k = 0; k < scores.size(); ++k) {
+    if (!std::isfinite(scores[k]) || scores[k] < 0.0 || (k > 0 && scores[k] < scores[k - 1]))
+      throw InvalidInput(where + ": scores must be finite, >= 0 and increasing");
+  }
+  return scores;
+}
+
+}  // namespace
+
 TrackCertificate loadTrackCertificate(const std::filesystem::path& path) {
   const std::string where = path.string();
   std::error_code ec;
@@ -258,25 +286,9 @@ TrackCertificate loadTrackCertificate(const std::filesystem::path& path) {
     c.family_moves = j.at("family_moves").get<bool>();
     c.base_alpha = j.at("base_alpha").get<double>();
     requireAlpha(c.base_alpha);
-    if (c.family_moves) {
-      const nlohmann::json& s = j.at("schedule");
-      c.schedule = {s.at("slice").get<double>(), s.at("horizon").get<double>(),
-                    s.at("offset_lo").get<double>(), s.at("offset_hi").get<double>()};
-      const TrackSchedule& t = c.schedule;
-      if (!(t.slice > 0.0) || !(t.horizon >= t.slice) || !(t.offset_lo >= 0.0) ||
-          !(t.offset_hi >= t.offset_lo) || !std::isfinite(t.horizon) || !std::isfinite(t.offset_hi))
-        throw InvalidInput(where +
-                           ": the schedule needs slice > 0, horizon >= slice and "
-                           "0 <= offset_lo <= offset_hi, all finite");
-    }
-    c.scores = j.at("scores").get<std::vector<double>>();
-    if (c.scores.empty() || c.scores.size() != j.at("calibration_instances").get<std::size_t>())
-      throw InvalidInput(where + ": one score per calibration instance is needed");
-    for (std::size_t k = 0; k < c.scores.size(); ++k) {
-      if (!std::isfinite(c.scores[k]) || c.scores[k] < 0.0 ||
-          (k > 0 && c.scores[k] < c.scores[k - 1]))
-        throw InvalidInput(where + ": scores must be finite, >= 0 and increasing");
-    }
+    if (c.family_moves)
+      c.schedule = scheduleFrom(j.at("schedule"), where);
+    c.scores = scoresFrom(j, where);
     if (c.samples < Samples::kMinCount)
       throw InvalidInput(where + ": the sample count is below " +
                          std::to_string(Samples::kMinCount));

@@ -5,9 +5,9 @@
 /// library never starts MPI itself: the app supplies the Cluster, so obspace's libraries do not
 /// link MPI and a one-process run takes the same code path with a cluster of one.
 ///
-/// Sharded work is owned by index: job j (a task, an instance, a planning run) belongs to process
-/// owner(j) % size(), never to whichever process is free, and every random stream is keyed by
-/// the job index, so results do not depend on the process count. Records come back in job order.
+/// Sharded work runs through the job engine (jobs.hpp): job j (a task, an instance, a planning
+/// run) belongs to process owner(j) % size(), never to whichever process is free, and every
+/// random stream is keyed by the job index, so results do not depend on the process count.
 
 #include <cstdint>
 #include <functional>
@@ -15,8 +15,6 @@
 #include <span>
 #include <string>
 #include <vector>
-
-#include <obspace/obstacle_space/parallel.hpp>
 
 namespace obspace {
 
@@ -73,19 +71,6 @@ struct Sharding {
 /// with results that are not all there.
 std::vector<std::string> gatherWork(const Cluster& cluster,
                                     const std::function<std::string()>& work, bool everyone);
-
-/// Collective: runs fn(j) for the jobs j in [0, jobs) this process owns (group(j) % size() ==
-/// rank(); group is the identity when empty) on `workers` (parallelFor), and returns the record
-/// of every job in job order: on every process with `everyone`, else on process 0 only (the
-/// others get an empty vector). A failing job fails the call on every process as gatherWork
-/// says. With sharding.checkpoint set, finished jobs are recorded under `key` (which names the
-/// run and its configuration) and a rerun skips them. sharding.fail_job makes that job throw (a
-/// fault drill).
-std::vector<std::string> runSharded(int jobs, const Workers& workers,
-                                    const std::function<std::string(int)>& fn,
-                                    const Sharding& sharding, const std::string& key,
-                                    bool everyone = false,
-                                    const std::function<int(int)>& group = {});
 
 /// Little-endian packing of the records sharded jobs exchange.
 class RecordWriter {

@@ -159,6 +159,10 @@ class STRRTstar : public ompl::base::Planner {
   void addGoalRoot();
   bool sampleInBound(ompl::base::State* state);
   Motion* extend(bool forward, const ompl::base::State* target);
+  /// The new node m, steered from near, timed within the speed bounds and added to its tree
+  /// when its motion is valid (else null).
+  Motion* extendForward(Motion* near, Motion* m);
+  Motion* extendBackward(Motion* near, Motion* m);
   void tryConnect(Motion* fresh, bool forward);
   /// True if the motion from a start-tree node to a goal-tree node is valid and both its corners
   /// obey the corner rule.
