@@ -19,7 +19,7 @@ trap 'rm -rf "$tmp"' EXIT
 step() { echo "tsan: $*" >&2; "$@" >"$tmp/out" 2>"$tmp/err" || { cat "$tmp/err" >&2; exit 1; }; }
 step "$bin/obspace_collision_tests" --gtest_filter='Concurrency.*'
 step "$bin/obspace_experiments_tests" --gtest_filter='Workers.*'
-step "$bin/obspace_core_tests" --gtest_filter='Parallel.*'
+step "$bin/obspace_core_tests" --gtest_filter='Parallel.*:Jobs.*'
 step "$bin/obspace_learned_tests" --gtest_filter='Generators.SameSeedSameOutputAcrossThreads'
 step "$bin/obspace_scenarios_tests" --gtest_filter='Evaluation.DeterministicAcrossThreadsAndMethodLists'
 step "$bin/obspace" evaluate --family sensor --protocol family --instances 4 \
