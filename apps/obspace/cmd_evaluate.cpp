@@ -63,9 +63,10 @@ class MarkdownTables {
   std::size_t columns_;
 };
 
-std::string printed(const char* format, double a, double b) {
+template <class... Values>
+std::string printed(const char* format, Values... values) {
   char buf[96];
-  std::snprintf(buf, sizeof buf, format, a, b);
+  std::snprintf(buf, sizeof buf, format, values...);
   return buf;
 }
 
@@ -125,7 +126,7 @@ std::string markdown(const scenarios::EvaluationConfig& c, const scenarios::Eval
   });
   t.table("Correctness rate (share of tasks with coverage > alpha)",
           [&](const Row& row) { return pct(row.correctness); });
-  t.table("Mean area [m^2]", [&](const Row& row) { return printed("%.4g", row.mean_area, 0.0); });
+  t.table("Mean area [m^2]", [&](const Row& row) { return printed("%.4g", row.mean_area); });
   t.table("RMSE of coverage, pp / mean time per polygon, ms",
           [&](const Row& row) { return printed("%.2f / %.3g", row.rmse_pp, row.mean_ms); });
   if (c.oracle) {

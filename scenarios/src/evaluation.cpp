@@ -72,14 +72,12 @@ JobOwner ownerGroup(int instances, int tasks, int na, const Cluster& cluster) {
   return {[=](int job) { return job / na; }};
 }
 
-// Draws the instances that this process's jobs of ownerGroup(...) use; the others stay empty.
+// Draws the instances that this process's jobs of `table` use (job = task * na + alpha, task t
+// on instance t % data.size()); the others stay empty.
 void prepareOwned(std::vector<InstanceData>& data, const EvaluationConfig& c, const Family& family,
-                  bool calibration, int tasks, int na, const Cluster& cluster,
+                  bool calibration, const JobTable& table, int na, const Cluster& cluster,
                   const Workers& workers) {
   const int n = static_cast<int>(data.size());
-  JobTable table;
-  table.jobs = tasks * na;
-  table.owner = ownerGroup(n, tasks, na, cluster);
   std::vector<int> used;
   std::vector<char> seen(data.size(), 0);
   for (const int job : table.owned(cluster)) {
@@ -572,9 +570,9 @@ std::vector<double> calibrationScales(const Run& run) {
   // Certifying under the family protocol: one task on each calibration instance.
   const int ct = run.certifying && c.protocol == Protocol::kFamily ? nc : c.calibration_tasks;
   std::vector<InstanceData> cal(static_cast<std::size_t>(nc));
-  prepareOwned(cal, c, *run.family, true, ct, run.na_jobs, run.cluster, run.workers);
   JobTable table = run.table("evaluate/calibration", nc, ct, "calibration tasks");
   table.everyone = true;  // every process needs every scale
+  prepareOwned(cal, c, *run.family, true, table, run.na_jobs, run.cluster, run.workers);
   const std::vector<std::vector<double>> need =
       runJobs<std::vector<double>>(table, run.workers, c.sharding, run.progress,
                                    [&](int job) { return calibrationJob(run, cal, job); });
@@ -728,9 +726,9 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
   run.say("evaluate: drawing " + std::to_string(config.truth) + " truth and " +
           std::to_string(poolSize(config)) + " pool samples for the instance(s) of " +
           config.family + " this process's tasks use (of " + std::to_string(run.ninst) + ")");
+  const JobTable tasks = run.table("evaluate", run.ninst, config.tasks, "tasks");
   std::vector<InstanceData> data(static_cast<std::size_t>(run.ninst));
-  prepareOwned(data, config, *run.family, false, config.tasks, run.na_jobs, run.cluster,
-               run.workers);
+  prepareOwned(data, config, *run.family, false, tasks, run.na_jobs, run.cluster, run.workers);
   EvaluationResult result;
   result.sampling_s = seconds(run.start);
   run.say("evaluate: sampling took " + std::to_string(result.sampling_s) + " s");
@@ -740,11 +738,10 @@ EvaluationResult evaluate(const EvaluationConfig& config, const ProgressFn& prog
 
   const Scales scales = scalesOf(run);
   OracleCache oracles(config.oracle ? run.ninst : 0, run.na);
-  TaskRecords records(
-      run, runJobs<std::vector<double>>(run.table("evaluate", run.ninst, config.tasks, "tasks"),
-                                        run.workers, config.sharding, progress, [&](int job) {
-                                          return taskJob(run, data, scales.scale, oracles, job);
-                                        }));
+  TaskRecords records(run, runJobs<std::vector<double>>(
+                               tasks, run.workers, config.sharding, progress, [&](int job) {
+                                 return taskJob(run, data, scales.scale, oracles, job);
+                               }));
   result.instances = run.ninst;
   result.calibration_instances =
       config.calibrate > 0.0 || run.certifying ? calibrationInstances(config) : 0;

@@ -330,8 +330,9 @@ struct TrainPlan {
   Eigen::Index truth_m = 0;
 };
 
-// Throws unless every training instance has the pool and labels the plan needs.
-void checkInstances(const Dataset& d, const TrainPlan& p) {
+// Throws unless every training instance has the pool and labels the plan needs; returns the
+// smallest training pool.
+Eigen::Index checkInstances(const Dataset& d, const TrainPlan& p) {
   Eigen::Index min_pool = std::numeric_limits<Eigen::Index>::max();
   for (const DatasetInstance& inst : d.train) {
     min_pool = std::min(min_pool, inst.pool.rows());
@@ -346,6 +347,7 @@ void checkInstances(const Dataset& d, const TrainPlan& p) {
   }
   if (min_pool < p.vmax + (p.coverage ? 20 : 0))
     throw InvalidInput("training pool smaller than a visible set (plus 20 held-out samples)");
+  return min_pool;
 }
 
 TrainPlan trainPlan(const Dataset& d, const TrainConfig& cfg) {
@@ -373,10 +375,7 @@ TrainPlan trainPlan(const Dataset& d, const TrainConfig& cfg) {
     throw InvalidInput("training sample counts need 10 <= visible_min <= visible <= visible_max");
   if (p.coverage && !(cfg.coverage_tail_z >= 0.0 && cfg.coverage_truth >= 20))
     throw InvalidInput("coverage loss needs tail_z >= 0 and at least 20 truth samples");
-  checkInstances(d, p);
-  Eigen::Index min_pool = std::numeric_limits<Eigen::Index>::max();
-  for (const DatasetInstance& inst : d.train)
-    min_pool = std::min(min_pool, inst.pool.rows());
+  const Eigen::Index min_pool = checkInstances(d, p);
   p.truth_m = p.coverage ? std::min<Eigen::Index>(cfg.coverage_truth, min_pool - p.vmax) : 0;
   requireMemory(stepMemory(cfg.net, cfg.batch, p.vmax, p.truth_m),
                 "a training step (batch, visible_max, network sizes)");

@@ -442,8 +442,8 @@ struct SceneRun {
         obstacles(placeObstacles(s)),
         generators(s.registry(), o.methods, obstacles, s.path, o.options),  // fail early
         workers(resolveThreads(o.threads), o.worker_start),
-        reach(s.spaces.cull == Cull::reachable ? std::optional<ReachableRegion>(s) : std::nullopt) {
-  }
+        reach(s.spaces.cull == Cull::reachable ? std::optional<ReachableRegion>(s) : std::nullopt),
+        flight(flightConfig(s)) {}
   void say(const std::string& line) const {
     if (opt.progress)
       opt.progress(line);
@@ -457,6 +457,7 @@ struct SceneRun {
   GeneratorSet generators;
   Workers workers;
   std::optional<ReachableRegion> reach;
+  FlightConfig flight;                              // the scene's flights' settings
   std::vector<std::vector<MovingObstacle>> spaces;  // per row
   std::vector<std::string> labels, reasons;         // per row
   std::vector<std::vector<ObstacleTrack>> tracks;   // the flights' true tracks
@@ -525,7 +526,7 @@ void flyRun(const SceneRun& run, const PlanningProblem& problem, bool moving, Ru
                                 scenarios::streamSeed("plan/risk-truth", run.opt.seed, rec.method,
                                                       static_cast<std::uint64_t>(rec.rep)))
                 : run.tracks,
-      flightConfig(run.scene), run.workers);
+      run.flight, run.workers);
   const bool flown = rec.flight.flights > 0;
   rec.solved = true;
   rec.length = flown ? rec.flight.length : planarLength(rec.plan);
@@ -625,13 +626,12 @@ MethodResult closedLoopOf(const SceneRun& run, const std::vector<RunRecord>& run
 void recordFlights(const SceneRun& run, PlanReport& report) {
   if (!run.opt.flown_tracks || run.tracks.empty())
     return;
-  const FlightConfig flight = flightConfig(run.scene);
   for (MethodResult& row : report.rows) {
     if (!row.flown.empty())
       continue;  // a closed-loop row's recorded flight
     for (const std::vector<Waypoint>& plan : row.paths) {
       std::vector<Waypoint> track;
-      flyEpisode(plan, run.tracks.front(), flight, &track);
+      flyEpisode(plan, run.tracks.front(), run.flight, &track);
       row.flown.push_back(std::move(track));
     }
   }

@@ -589,11 +589,8 @@ void parseRisk(Map& top, Scene& s) {
       for (const YAML::Node& f : c) {
         if (!f.IsScalar())
           risk.fail("risk.certificates", "must be a list of track certificate files");
-        std::filesystem::path p(f.as<std::string>());
-        if (p.is_relative())
-          p = std::filesystem::path(s.path).parent_path() / p;
         try {
-          applyTrackCertificate(s, loadTrackCertificate(p));
+          applyTrackCertificate(s, loadTrackCertificate(besideScene(s.path, f.as<std::string>())));
         } catch (const InvalidInput& e) {
           risk.fail("risk.certificates", e.what());
         }

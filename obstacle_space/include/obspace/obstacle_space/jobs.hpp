@@ -106,17 +106,23 @@ std::string encodeRecord(const Record& record) {
   return w.take();
 }
 
+/// Every job's record decoded, in job order.
+template <class Record>
+std::vector<Record> decodeRecords(const JobTable& table, const std::vector<std::string>& bytes) {
+  std::vector<Record> out;
+  out.reserve(bytes.size());
+  for (std::size_t j = 0; j < bytes.size(); ++j)
+    out.push_back(decodeRecord<Record>(table, static_cast<int>(j), bytes[j]));
+  return out;
+}
+
 /// runJobBytes with typed records.
 template <class Record>
 std::vector<Record> runJobs(const JobTable& table, const Workers& workers, const Sharding& sharding,
                             const ProgressLine& progress, const std::function<Record(int)>& fn) {
   const std::vector<std::string> bytes =
       runJobBytes(table, workers, sharding, progress, [&](int j) { return encodeRecord(fn(j)); });
-  std::vector<Record> out;
-  out.reserve(bytes.size());
-  for (std::size_t j = 0; j < bytes.size(); ++j)
-    out.push_back(decodeRecord<Record>(table, static_cast<int>(j), bytes[j]));
-  return out;
+  return decodeRecords<Record>(table, bytes);
 }
 
 /// gatherJobBytes with typed records.
@@ -129,11 +135,7 @@ std::vector<Record> gatherJobs(const JobTable& table, const Cluster& cluster,
       mine.emplace_back(job, encodeRecord(record));
     return mine;
   });
-  std::vector<Record> out;
-  out.reserve(bytes.size());
-  for (std::size_t j = 0; j < bytes.size(); ++j)
-    out.push_back(decodeRecord<Record>(table, static_cast<int>(j), bytes[j]));
-  return out;
+  return decodeRecords<Record>(table, bytes);
 }
 
 }  // namespace obspace
