@@ -15,11 +15,7 @@ aircraft=300
 mkdir -p build/airspace docs/planning
 for n in 5000 20000; do
   scene=build/airspace/airspace_${n}_${aircraft}ac.yaml
-  # 20,000: 1,400,000 STRRTstar iterations (tried by hand: 300,000 and 1,000,000 solved neither
-  # method with a 20-30 m/s ego).
-  iterations=$([[ $n == 20000 ]] && echo 1400000 || echo 0)
-  "$bin" scene --airspace --obstacles "$n" --airspace-aircraft "$aircraft" --number 1 \
-    --airspace-iterations "$iterations" --out "$scene"
+  "$bin" scene --airspace --obstacles "$n" --airspace-aircraft "$aircraft" --number 1 --out "$scene"
   out=docs/planning/airspace_aircraft_$n
   /usr/bin/time -v "$bin" plan --scene "$scene" --seed 1 --methods nn,bb --json "$out.json" \
     --markdown "$out.md" --png "$out.png" >/dev/null 2>build/airspace/airspace_aircraft_$n.time

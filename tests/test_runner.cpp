@@ -254,6 +254,20 @@ TEST(Runner, HolonomicSpaceTimePlansAreFlownAsPlanned) {
   }
 }
 
+// The scene's planner.range reaches every run's planner (OMPL's benchmark log lists the planner's
+// parameters), and a planner left at its default range reports its own.
+TEST(Runner, PlannerRangeReachesThePlanner) {
+  Scene scene = movingSpaceTimeScene(1);
+  PlanOptions opt;
+  opt.methods = {"bb"};
+  const PlanReport plain = runScene(scene, opt);
+  scene.plan_range = 1.25;
+  const PlanReport r = runScene(scene, opt);
+  EXPECT_NE(r.ompl_log.find("range = 1.25\n"), std::string::npos) << r.ompl_log;
+  EXPECT_EQ(plain.ompl_log.find("range = 1.25\n"), std::string::npos);
+  EXPECT_NE(plain.ompl_log.find("range = "), std::string::npos);
+}
+
 // PlanOptions::flown_tracks (the HTML viewer's flown tracks) records, per solved plan, the ego's
 // track in the first episode, every simulation step from the start to the goal and as close to
 // the plan as the flights' tracking error, and changes no result.

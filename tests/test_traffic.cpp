@@ -64,6 +64,7 @@ TEST(Airspace, ScenesAreReproducibleValidAndSpread) {
   EXPECT_FALSE(s.moving());
   EXPECT_EQ(s.planner, "RRTConnect");
   EXPECT_EQ(s.plan_iterations, 3000000u);  // the planar default
+  EXPECT_EQ(s.plan_range, 0.0);            // RRTConnect's own
   int quadrant[4] = {0, 0, 0, 0};
   for (const SceneObstacle& o : s.obstacles) {
     EXPECT_EQ(o.family, "sensor");
@@ -97,6 +98,7 @@ TEST(Airspace, AircraftLeaveWithinTheirWindowAndKeepTheStandingObstacles) {
   EXPECT_TRUE(s.leaving());
   EXPECT_EQ(s.planner, "STRRTstar");
   EXPECT_EQ(s.plan_iterations, 300000u);
+  EXPECT_DOUBLE_EQ(s.plan_range, 2000.0);  // the mean free path of 300 obstacles, capped
   EXPECT_DOUBLE_EQ(s.slice, 10.0);
   double lo = 1e9, hi = 0.0;
   for (std::size_t i = 0; i < s.obstacles.size(); ++i) {

@@ -276,10 +276,10 @@ int runSweep(const SweepArgs& a, const Context& context) {
     progressLine("sweep: traffic scene " + std::to_string(k) + " (" +
                  std::to_string(k - first + 1) + "/" + std::to_string(last - first + 1) + ")");
     const experiments::Scene scene = sweepScene(a, k, opt.methods, tracks);
+    experiments::SceneGenerators generators(scene.registry());
     for (const std::string& method : opt.methods)
       for (const experiments::SceneObstacle& o : scene.obstacles)
-        t.identities.push_back(
-            experiments::sceneGenerator(scene.registry(), method, o)->identity());
+        t.identities.push_back(generators.at(method, o).identity());
     experiments::PlanReport report = experiments::runScene(scene, opt);
     nlohmann::json js = nlohmann::json::array();
     for (const experiments::MethodResult& r : report.rows)

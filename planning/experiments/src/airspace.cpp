@@ -2,6 +2,7 @@
 #include <obspace/obstacle_space/error.hpp>
 #include <obspace/scenarios/family.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <numbers>
@@ -15,9 +16,20 @@ namespace {
 constexpr double kWorld = 5000.0;  // m: x and y in [-kWorld, kWorld]
 constexpr double kMargin = 0.0;    // m: obstacles up to the edge (no free border to fly along)
 constexpr double kStartX = -4500.0, kGoalX = 4500.0;   // m, at y = 0
+constexpr double kSeparation = 10.0;                   // m: the ego's
 constexpr double kClear = 500.0;                       // m: no obstacle this near start or goal
 constexpr std::uint64_t kIterations = 3000000;         // planar RRTConnect, per run
 constexpr std::uint64_t kAircraftIterations = 300000;  // space-time STRRTstar, per run
+constexpr double kSpaceRadius = 5.0;  // m: a sensor-family space's size, rounded up (20-30 m^2)
+
+// STRRTstar's range [m] in a scene with aircraft: the mean free path of a straight extension
+// among the standing obstacles, area / (obstacles x 2 (separation + kSpaceRadius)), to 10 m (an
+// extension of that length is clear with chance about 1/e), at most the planner's default scale.
+double aircraftRange(int obstacles, double separation) {
+  const double area = 4.0 * kWorld * kWorld;
+  const double path = area / (obstacles * 2.0 * (separation + kSpaceRadius));
+  return std::min(2000.0, 10.0 * std::round(path / 10.0));
+}
 
 std::string header(const AirspaceConfig& c, std::uint64_t scene) {
   std::ostringstream s;
@@ -43,7 +55,7 @@ std::string header(const AirspaceConfig& c, std::uint64_t scene) {
     << (c.aircraft > 0 ? "  min_speed: 27        # m/s: speed steps within the tracking limit\n"
                        : "  min_speed: 20        # m/s\n")
     << "  turn_radius: 50      # m: at top speed\n"
-    << "  separation: 10       # m\n"
+    << "  separation: " << kSeparation << "       # m\n"
     << "  acceleration: 6      # m/s^2\n"
     << "  goal_tolerance: 40   # m\n"
     << "time:\n"
@@ -60,8 +72,11 @@ std::string header(const AirspaceConfig& c, std::uint64_t scene) {
     << (c.iterations > 0 ? c.iterations
         : c.aircraft > 0 ? kAircraftIterations
                          : kIterations)
-    << "\n"
-    << "  repetitions: " << c.repetitions << "\n"
+    << "\n";
+  if (c.aircraft > 0)
+    s << "  range: " << aircraftRange(c.obstacles, kSeparation)
+      << "          # m: the standing obstacles' mean free path\n";
+  s << "  repetitions: " << c.repetitions << "\n"
     << "episodes: " << c.episodes << "\n";
   if (c.aircraft > 0)  // only the aircraft slices a plan can meet, nn batched (docs/scale.md)
     s << "spaces: {cull: reachable, batch: true}\n";

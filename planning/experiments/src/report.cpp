@@ -90,12 +90,12 @@ nlohmann::json rowJson(const MethodResult& m, const Identity& identity) {
 std::vector<Identity> methodIdentities(const Scene& scene, const PlanOptions& opt,
                                        std::vector<Identity>* all) {
   std::vector<Identity> first;
+  SceneGenerators generators(scene.registry());
   for (const std::string& method : opt.methods) {
     const auto given = opt.options.find(method);
     const MethodOptions o = given == opt.options.end() ? MethodOptions{} : given->second;
     for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
-      const Identity id =
-          sceneGenerator(scene.registry(), method, scene.obstacles[i], o)->identity();
+      const Identity id = generators.at(method, scene.obstacles[i], o).identity();
       if (i == 0)
         first.push_back(id);
       if (all)

@@ -182,6 +182,7 @@ std::vector<TrackCertificate> certifyTracks(
 std::size_t applyTrackCertificate(Scene& scene, const TrackCertificate& cert) {
   const std::string method = cert.method();
   std::size_t applied = 0;
+  SceneGenerators generators(scene.registry());
   for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
     SceneObstacle& o = scene.obstacles[i];
     if (o.family != cert.family)
@@ -189,7 +190,7 @@ std::size_t applyTrackCertificate(Scene& scene, const TrackCertificate& cert) {
     const std::string who = scene.path + ": obstacles[" + std::to_string(i) + "] (" + o.family +
                             ", method " + method + "): ";
     try {
-      cert.requireFor(sceneGenerator(scene.registry(), method, o)->identity(), o.visible, o.family);
+      cert.requireFor(generators.at(method, o).identity(), o.visible, o.family);
     } catch (const InvalidInput& e) {
       throw InvalidInput(who + e.what());
     }

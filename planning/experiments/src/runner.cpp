@@ -54,6 +54,21 @@ struct RunRecord {
   static RunRecord read(RecordReader& r);
 };
 
+// The scene's planner for one run: its name, iteration budget and range (planner.range).
+ob::PlannerPtr scenePlanner(const Scene& scene, const ob::SpaceInformationPtr& si,
+                            const std::optional<SpaceTimeContext>& context) {
+  ob::PlannerPtr planner = makePlanner(scene.planner, si, context);
+  dynamic_cast<IterationBudgeted&>(*planner).setIterationLimit(scene.plan_iterations);
+  if (scene.plan_range > 0.0) {
+    std::ostringstream range;
+    range.precision(17);
+    range << scene.plan_range;
+    if (!planner->params().setParam("range", range.str()))
+      throw InvalidInput("planner.range: " + scene.planner + " has no range to set");
+  }
+  return planner;
+}
+
 void writeMap(RecordWriter& w, const std::map<std::string, std::string>& m) {
   w.u64(m.size());
   for (const auto& [k, v] : m)
@@ -183,9 +198,8 @@ class OwnedRuns {
     og::SimpleSetup& ss = problem_.setup();
     for (std::size_t m = 0; m < methods_.size(); ++m) {
       ob::PlannerPtr planner =
-          makePlanner(scene_.planner, ss.getSpaceInformation(), problem_.spaceTimeContext());
+          scenePlanner(scene_, ss.getSpaceInformation(), problem_.spaceTimeContext());
       planner->setName(scene_.planner + "_" + methods_[m]);
-      dynamic_cast<IterationBudgeted&>(*planner).setIterationLimit(scene_.plan_iterations);
       index_[planner->getName()] = m;
       bench.addPlanner(planner);
     }
@@ -949,8 +963,7 @@ std::optional<std::vector<Waypoint>> planOn(PlanningProblem& problem, const Scen
     return std::nullopt;
   og::SimpleSetup& ss = problem.setup();
   const std::optional<SpaceTimeContext> context = problem.spaceTimeContext();
-  ob::PlannerPtr planner = makePlanner(scene.planner, ss.getSpaceInformation(), context);
-  dynamic_cast<IterationBudgeted&>(*planner).setIterationLimit(scene.plan_iterations);
+  ob::PlannerPtr planner = scenePlanner(scene, ss.getSpaceInformation(), context);
   const std::uint32_t planner_seed = problem.beginRun(seed);
   if (auto* r = dynamic_cast<Reseedable*>(planner.get()))
     r->reseed(planner_seed);

@@ -141,11 +141,10 @@ class Map {
   const std::string& file_;
 };
 
-// Distance [m] from p to the convex hull of the central share alpha of the obstacle's true
-// positions at scene time t (4000 samples; the farthest 1 - alpha by Mahalanobis distance left
-// out).
-double distanceToCentralRegion(const scenarios::Instance& instance, const SceneObstacle& o,
-                               const Point2& p, double t, double alpha) {
+// The convex hull of the central share alpha of the obstacle's true positions at scene time t
+// (4000 samples; the farthest 1 - alpha by Mahalanobis distance left out), in the world.
+ConvexPolygon centralRegion(const scenarios::Instance& instance, const SceneObstacle& o, double t,
+                            double alpha) {
   constexpr Eigen::Index kSamples = 4000;
   scenarios::Rng rng(scenarios::streamSeed("scene/overlap", o.instance));
   const PointMatrix s = instance.sampleAt(o.time_offset + t, kSamples, rng);
@@ -165,7 +164,7 @@ double distanceToCentralRegion(const scenarios::Instance& instance, const SceneO
   for (std::size_t k = 0; k < keep; ++k)
     central.push_back(rot * (Point2(s.row(d[k].second).transpose()) - instance.anchor()) +
                       o.position);
-  return ConvexPolygon::convexHull(central).distance(p);
+  return ConvexPolygon::convexHull(central);
 }
 
 }  // namespace
@@ -250,16 +249,26 @@ GeneratorPtr sceneGenerator(const GeneratorRegistry& registry, const std::string
   return registry.make(method, options);
 }
 
-void attachCertificate(SceneObstacle& o, std::size_t i, const std::string& method,
-                       const scenarios::Certificate& cert, const Scene& scene,
-                       const std::string& where) {
+const Generator& SceneGenerators::at(const std::string& method, const SceneObstacle& o,
+                                     const MethodOptions& options) {
+  GeneratorPtr& g = made_[std::make_tuple(method, o.family, o.model)];
+  if (!g)
+    g = sceneGenerator(*registry_, method, o, options);
+  return *g;
+}
+
+namespace {
+
+void attachFor(SceneObstacle& o, std::size_t i, const std::string& method,
+               const scenarios::Certificate& cert, const Scene& scene, const std::string& where,
+               SceneGenerators& generators) {
   const std::string who = (where.empty() ? "obstacles[" + std::to_string(i) + "] (" + o.family +
                                                ", method " + method + ")"
                                          : where) +
                           ": ";
   try {
     cert.requireFamily(o.family);
-    cert.requireFor(sceneGenerator(scene.registry(), method, o)->identity(), o.visible);
+    cert.requireFor(generators.at(method, o).identity(), o.visible);
     if (!scenarios::makeFamily(o.family)->moving()) {
       cert.scaleAt(scene.alpha, 0.0);
     } else {
@@ -281,14 +290,24 @@ void attachCertificate(SceneObstacle& o, std::size_t i, const std::string& metho
   o.certificates.insert_or_assign(method, cert);
 }
 
+}  // namespace
+
+void attachCertificate(SceneObstacle& o, std::size_t i, const std::string& method,
+                       const scenarios::Certificate& cert, const Scene& scene,
+                       const std::string& where) {
+  SceneGenerators generators(scene.registry());
+  attachFor(o, i, method, cert, scene, where, generators);
+}
+
 std::size_t applyCertificate(Scene& scene, const std::string& path, const std::string& method) {
   const scenarios::Certificate cert = scenarios::loadCertificate(path);
   const std::string m = method.empty() ? cert.method() : method;
   std::size_t applied = 0;
+  SceneGenerators generators(scene.registry());
   for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
     if (scene.obstacles[i].family != cert.family)
       continue;
-    attachCertificate(scene.obstacles[i], i, m, cert, scene);
+    attachFor(scene.obstacles[i], i, m, cert, scene, "", generators);
     ++applied;
   }
   if (applied == 0)
@@ -380,9 +399,10 @@ void parseTime(Map& top, Scene& s, const std::string& path) {
     top.fail("time.horizon", "too short: the goal cannot be reached at ego.speed");
 }
 
-// planner: {name, time | iterations, repetitions}, and the top level's episodes.
+// planner: {name, time | iterations, repetitions, range}, and the top level's episodes.
 void parsePlanner(Map& top, Scene& s, const std::string& path) {
-  Map planner(top.get("planner"), "planner", path, {"name", "time", "iterations", "repetitions"});
+  Map planner(top.get("planner"), "planner", path,
+              {"name", "time", "iterations", "repetitions", "range"});
   s.planner = planner.scalar<std::string>("name");
   if (const std::string error = unknownPlannerMessage(s.planner); !error.empty())
     planner.fail("planner.name", error);
@@ -395,6 +415,7 @@ void parsePlanner(Map& top, Scene& s, const std::string& path) {
   else
     s.plan_time = planner.number("time", 0.0, 600.0, true);
   s.repetitions = planner.integer("repetitions", 1, 10000);
+  s.plan_range = planner.number("range", 0.0, 1e7, true, 0.0);
   s.episodes = top.integer("episodes", 0, 1e6);
 }
 
@@ -637,6 +658,29 @@ void checkObstacleModel(const Scene& s, std::size_t i) {
   }
 }
 
+// Refuses an obstacle whose central alpha region lies within the separation radius of the start
+// at t = 0 or of the goal at the horizon. A standing obstacle's region is the same at both times
+// (the same seed and distribution), so it is drawn once.
+void checkClearOfEndpoints(const Scene& s, std::size_t i) {
+  const SceneObstacle& o = s.obstacles[i];
+  std::optional<ConvexPolygon> region;
+  for (const auto& [what, p, t] : {std::tuple{"start at t = 0", s.start, 0.0},
+                                   std::tuple{"goal at the horizon", s.goal, s.horizon}}) {
+    if (t > o.leaves)
+      continue;  // it has left by the horizon
+    if (!region || o.built->moving())
+      region = centralRegion(*o.built, o, t, s.alpha);
+    const double d = region->distance(p);
+    if (d <= s.separation) {
+      std::ostringstream msg;
+      msg << s.path << ": obstacles[" << i << "]: overlaps the ego's " << what
+          << ": the region holding alpha of its positions is " << d
+          << " m from it, within the separation radius " << s.separation << " m";
+      throw InvalidInput(msg.str());
+    }
+  }
+}
+
 }  // namespace
 
 void buildSceneObstacles(Scene& s) {
@@ -645,21 +689,7 @@ void buildSceneObstacles(Scene& s) {
     if (!o.built)
       o.built = scenarios::makeFamily(o.family)->instance(o.instance);
     checkObstacleModel(s, i);
-    // Refuse an obstacle whose central alpha region lies within the separation radius of the
-    // start at t = 0 or of the goal at the horizon.
-    for (const auto& [what, p, t] : {std::tuple{"start at t = 0", s.start, 0.0},
-                                     std::tuple{"goal at the horizon", s.goal, s.horizon}}) {
-      if (t > o.leaves)
-        continue;  // it has left by the horizon
-      const double d = distanceToCentralRegion(*o.built, o, p, t, s.alpha);
-      if (d <= s.separation) {
-        std::ostringstream msg;
-        msg << s.path << ": obstacles[" << i << "]: overlaps the ego's " << what
-            << ": the region holding alpha of its positions is " << d
-            << " m from it, within the separation radius " << s.separation << " m";
-        throw InvalidInput(msg.str());
-      }
-    }
+    checkClearOfEndpoints(s, i);
   }
 }
 

@@ -12,6 +12,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <obspace/experiments/track_certificate.hpp>
@@ -121,8 +122,12 @@ struct Scene {
   /// plan_time (planner.time) is a wall-clock budget [s]. A scene gives one of the two.
   std::uint64_t plan_iterations = 0;
   double plan_time = 1.0;  ///< wall-clock budget per run [s] (plan_iterations == 0)
-  int repetitions = 10;    ///< planning runs per method
-  int episodes = 100;      ///< flights per solved plan
+  /// Largest step of one tree extension (scene key planner.range), in the planner's distance
+  /// (metres in the plane; a space-time ego's Dubins length plus the weighted time gap); 0: the
+  /// planner's own default (OMPL's and STRRTstar's: 20% of the space's maximum extent).
+  double plan_range = 0.0;
+  int repetitions = 10;  ///< planning runs per method
+  int episodes = 100;    ///< flights per solved plan
   std::vector<SceneObstacle> obstacles;
   /// Flight-level risk budget D in (0, 1) (scene key risk, plan --risk; 0: none, every space
   /// holds alpha): each method plans with every obstacle's track-certified tube at a level a_i,
@@ -170,6 +175,20 @@ std::size_t slicesUntil(const std::vector<double>& times, double leaves);
 /// model offered as context (nn reads them; others ignore them).
 GeneratorPtr sceneGenerator(const GeneratorRegistry& registry, const std::string& method,
                             const SceneObstacle& o, const MethodOptions& options = {});
+
+/// sceneGenerator made once per (method, family, model): the obstacles of one family and model
+/// share their generator, so nn loads a model once, not once per obstacle. A method's options are
+/// those of its first request.
+class SceneGenerators {
+ public:
+  explicit SceneGenerators(const GeneratorRegistry& registry) : registry_(&registry) {}
+  const Generator& at(const std::string& method, const SceneObstacle& o,
+                      const MethodOptions& options = {});
+
+ private:
+  const GeneratorRegistry* registry_;
+  std::map<std::tuple<std::string, std::string, std::string>, GeneratorPtr> made_;
+};
 
 /// Lead time [s] of obstacle o's space at scene time t: the instance's own time, time_offset + t
 /// (what a certificate of a moving family must cover).
