@@ -64,7 +64,7 @@ TEST(Airspace, ScenesAreReproducibleValidAndSpread) {
   EXPECT_FALSE(s.moving());
   EXPECT_EQ(s.planner, "RRTConnect");
   EXPECT_EQ(s.plan_iterations, 3000000u);  // the planar default
-  EXPECT_EQ(s.plan_range, 0.0);            // RRTConnect's own
+  EXPECT_DOUBLE_EQ(s.plan_range, 2000.0);  // the mean free path of 400 obstacles, capped
   int quadrant[4] = {0, 0, 0, 0};
   for (const SceneObstacle& o : s.obstacles) {
     EXPECT_EQ(o.family, "sensor");
@@ -75,6 +75,8 @@ TEST(Airspace, ScenesAreReproducibleValidAndSpread) {
   }
   for (int q : quadrant)  // uniform: about 100 a quadrant
     EXPECT_GT(q, 60);
+  c.obstacles = 20000;  // 100 km^2 / (20,000 x 2 (10 m + 5 m)) = 167 m
+  EXPECT_NE(makeAirspaceScene(c, 2).find("\n  range: 170 "), std::string::npos);
   c.obstacles = 0;
   EXPECT_THROW(makeAirspaceScene(c, 1), InvalidInput);
   c.obstacles = 10;

@@ -22,10 +22,10 @@ constexpr std::uint64_t kIterations = 3000000;         // planar RRTConnect, per
 constexpr std::uint64_t kAircraftIterations = 300000;  // space-time STRRTstar, per run
 constexpr double kSpaceRadius = 5.0;  // m: a sensor-family space's size, rounded up (20-30 m^2)
 
-// STRRTstar's range [m] in a scene with aircraft: the mean free path of a straight extension
-// among the standing obstacles, area / (obstacles x 2 (separation + kSpaceRadius)), to 10 m (an
-// extension of that length is clear with chance about 1/e), at most the planner's default scale.
-double aircraftRange(int obstacles, double separation) {
+// The planner's range [m]: the mean free path of a straight extension among the standing
+// obstacles, area / (obstacles x 2 (separation + kSpaceRadius)), to 10 m (an extension of that
+// length is clear with chance about 1/e), at most 2 km (a fifth of the area's side).
+double airspaceRange(int obstacles, double separation) {
   const double area = 4.0 * kWorld * kWorld;
   const double path = area / (obstacles * 2.0 * (separation + kSpaceRadius));
   return std::min(2000.0, 10.0 * std::round(path / 10.0));
@@ -73,10 +73,9 @@ std::string header(const AirspaceConfig& c, std::uint64_t scene) {
         : c.aircraft > 0 ? kAircraftIterations
                          : kIterations)
     << "\n";
-  if (c.aircraft > 0)
-    s << "  range: " << aircraftRange(c.obstacles, kSeparation)
-      << "          # m: the standing obstacles' mean free path\n";
-  s << "  repetitions: " << c.repetitions << "\n"
+  s << "  range: " << airspaceRange(c.obstacles, kSeparation)
+    << "          # m: the standing obstacles' mean free path\n"
+    << "  repetitions: " << c.repetitions << "\n"
     << "episodes: " << c.episodes << "\n";
   if (c.aircraft > 0)  // only the aircraft slices a plan can meet, nn batched (docs/scale.md)
     s << "spaces: {cull: reachable, batch: true}\n";
