@@ -7,7 +7,7 @@ recorded_results; docs/architecture.md, "Provenance").
   scenarios/certificates/{,track/}*.json,
   docs/performance/*.json) carries a provenance object with the keys every output has; every
   model it names (provenance.models, and any identity's *model_fnv1a64) is a shipped model, or,
-  under docs/results/ablation/, a variant recorded in variants.json.
+  under docs/results/D/ (ablation, retrain), a variant recorded in that folder's variants.json.
 - Every certificate names the identity of the generator it was made for.
 - A file listed in scripts/pending_results.json (not yet regenerated, with the reason) is
   reported, not checked; a listed file that carries a provenance is a problem (drop its entry).
@@ -61,11 +61,11 @@ def main():
             problems.append(f"{os.path.relpath(manifest, ROOT)}: model_fnv1a64 is not the "
                             f"checksum of {os.path.basename(model)} ({want})")
         shipped[want] = os.path.basename(model)
-    variants_path = os.path.join(ROOT, "docs", "results", "ablation", "variants.json")
-    variants = {}
-    if os.path.exists(variants_path):
-        for name, v in json.load(open(variants_path))["variants"].items():
-            variants[v["model_fnv1a64"]] = name
+    # Trained variants, each allowed in its own folder: docs/results/D/variants.json.
+    variants = {}  # D -> {checksum: name}
+    for path in sorted(glob.glob(os.path.join(ROOT, "docs", "results", "*", "variants.json"))):
+        variants[os.path.basename(os.path.dirname(path))] = {
+            v["model_fnv1a64"]: name for name, v in json.load(open(path))["variants"].items()}
 
     recorded = sorted(
         glob.glob(os.path.join(ROOT, "docs", "results", "**", "*.json"), recursive=True) +
@@ -96,8 +96,9 @@ def main():
             problems.append(f"{rel}: no provenance with the keys {sorted(KEYS)}")
             continue
         allowed = dict(shipped)
-        if "ablation" in rel.split(os.sep):
-            allowed.update(variants)
+        parts = rel.split(os.sep)
+        if parts[:2] == ["docs", "results"] and len(parts) > 3:
+            allowed.update(variants.get(parts[2], {}))
         for fnv in sorted(models_named(d, set())):
             if fnv not in allowed:
                 problems.append(f"{rel}: names model {fnv}, neither a shipped model nor a "
@@ -124,7 +125,8 @@ def main():
             print(f"check_recorded: pending, not checked: {len(waiting[entry['glob']])} files "
                   f"{entry['glob']}: {entry['reason']}", file=sys.stderr)
     print(f"check_recorded: {len(recorded)} recorded files, {len(shipped)} shipped models, "
-          f"{len(variants)} variants; {len(problems)} problems", file=sys.stderr)
+          f"{sum(len(v) for v in variants.values())} variants; {len(problems)} problems",
+          file=sys.stderr)
     sys.exit(1 if problems else 0)
 
 

@@ -21,7 +21,9 @@
 #                 the track certificates' coverage on fresh
 #                 instances, scripts/track_coverage.py)
 #   ablation      docs/results/ablation/ (variants trained into datasets/ablation/, their
-#                 identities recorded in docs/results/ablation/variants.json)
+#                 identities recorded in docs/results/ablation/variants.json) and the
+#                 retraining spread, docs/results/retrain/ (scripts/retrain_spread.sh: models
+#                 in datasets/retrain/models/, identities in docs/results/retrain/variants.json)
 #   performance   docs/performance/*.json (Google Benchmark; run alone on the machine) and
 #                 docs/results/python_bench.json (python/bench/bench_python.py)
 #   docs          the generated tables and values of README.md and docs/*.md (scripts/doc_tables.py)
@@ -138,6 +140,7 @@ part_planning() {
 
 part_ablation() {
   scripts/ablation.sh
+  scripts/retrain_spread.sh  # each family model retrained with two more seeds, and their gap
 }
 
 part_performance() {
