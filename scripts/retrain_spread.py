@@ -17,15 +17,10 @@ import os
 import re
 import statistics
 
+from check_recorded import fnv1a64  # the checksum check_recorded.py compares
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 OUT = os.path.join(ROOT, "docs", "results", "retrain")
-
-
-def fnv1a64(path):
-    h = 0xcbf29ce484222325
-    for b in open(path, "rb").read():
-        h = ((h ^ b) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
-    return "%016x" % h
 
 
 def load_runs():

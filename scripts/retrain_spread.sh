@@ -15,7 +15,8 @@ out=docs/results/retrain
 models=datasets/retrain/models
 mkdir -p "$out" "$models"
 began=$(date +%s)
-# A manifest's command with this build's binary, and --seed, --out and --checkpoint replaced.
+# A manifest's command, optionally with --seed, --out and --checkpoint replaced (the caller runs
+# it with this build's binary in place of the recorded build/bin/obspace).
 command_of() {  # manifest key [seed out]
   python3 - "$@" <<'PY'
 import json, re, sys

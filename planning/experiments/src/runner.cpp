@@ -761,27 +761,24 @@ GeneratorSet::GeneratorSet(const GeneratorRegistry& registry,
     names_.push_back((scene_path.empty() ? "" : scene_path + ": ") + "obstacles[" +
                      std::to_string(i) + "] (" + obstacles[i].spec.family + ")");
   }
-  std::map<std::tuple<std::string, std::string, std::string>, std::size_t> seen;
+  SceneGenerators made(registry);
+  const MethodOptions none;
   for (const std::string& method : methods) {
-    std::vector<std::size_t> row;
+    const auto given = options.find(method);
+    const MethodOptions& method_options = given == options.end() ? none : given->second;
+    std::vector<GeneratorPtr> row;
     std::vector<std::optional<scenarios::Certificate>> certs;
     for (std::size_t i = 0; i < obstacles.size(); ++i) {
       const SceneObstacle& o = obstacles[i].spec;
-      const auto key = std::make_tuple(method, o.family, o.model);
-      auto [it, fresh] = seen.emplace(key, cache_.size());
-      if (fresh) {
-        const auto given = options.find(method);
-        cache_.push_back(sceneGenerator(registry, method, o,
-                                        given == options.end() ? MethodOptions{} : given->second));
-      }
-      const Generator& g = *cache_[it->second];
+      GeneratorPtr shared = made.shared(method, o, method_options);
+      const Generator& g = *shared;
       if (o.visible < g.minSamples() || (g.maxSamples() > 0 && o.visible > g.maxSamples())) {
         throw InvalidInput(names_[i] + ": visible: " + std::to_string(o.visible) +
                            " is outside the " + std::to_string(g.minSamples()) + " to " +
                            std::to_string(g.maxSamples()) + " samples method " + method +
                            " accepts (" + g.identity().text() + ")");
       }
-      row.push_back(it->second);
+      row.push_back(std::move(shared));
       const auto cert = o.certificates.find(method);
       try {  // checked at load too; the method's options may differ here
         if (cert != o.certificates.end())
@@ -793,9 +790,10 @@ GeneratorSet::GeneratorSet(const GeneratorRegistry& registry,
                           ? std::nullopt
                           : std::optional<scenarios::Certificate>(cert->second));
     }
-    index_.push_back(std::move(row));
+    generators_.push_back(std::move(row));
     certificates_.push_back(std::move(certs));
   }
+  built_ = made.size();
 }
 
 double GeneratorSet::scale(std::size_t m, std::size_t i, double alpha, double t) const {
@@ -808,7 +806,7 @@ std::string GeneratorSet::obstacleName(std::size_t i) const {
 }
 
 const Generator& GeneratorSet::at(std::size_t m, std::size_t i) const {
-  return *cache_.at(index_.at(m).at(i));
+  return *generators_.at(m).at(i);
 }
 
 namespace {

@@ -249,12 +249,12 @@ GeneratorPtr sceneGenerator(const GeneratorRegistry& registry, const std::string
   return registry.make(method, options);
 }
 
-const Generator& SceneGenerators::at(const std::string& method, const SceneObstacle& o,
+GeneratorPtr SceneGenerators::shared(const std::string& method, const SceneObstacle& o,
                                      const MethodOptions& options) {
   GeneratorPtr& g = made_[std::make_tuple(method, o.family, o.model)];
   if (!g)
     g = sceneGenerator(*registry_, method, o, options);
-  return *g;
+  return g;
 }
 
 namespace {

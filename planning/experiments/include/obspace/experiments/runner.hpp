@@ -194,13 +194,14 @@ class GeneratorSet {
   double scale(std::size_t m, std::size_t i, double alpha, double t) const;
   /// "FILE: obstacles[i] (family)": how messages name obstacle i.
   std::string obstacleName(std::size_t i) const;
-  std::size_t built() const { return cache_.size(); }
+  /// Distinct generators built (one per method, family and model: SceneGenerators).
+  std::size_t built() const { return built_; }
 
  private:
-  std::vector<std::vector<std::size_t>> index_;  // [method][obstacle] -> cache_
+  std::vector<std::vector<GeneratorPtr>> generators_;  // [method][obstacle], shared
   // [method][obstacle]: the obstacle's certificate for the method, if any
   std::vector<std::vector<std::optional<scenarios::Certificate>>> certificates_;
-  std::vector<GeneratorPtr> cache_;
+  std::size_t built_ = 0;
   std::vector<double> time_offsets_;  // per obstacle [s]
   std::vector<std::string> names_;    // per obstacle, for messages
 };

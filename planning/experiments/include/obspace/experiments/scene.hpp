@@ -183,7 +183,14 @@ class SceneGenerators {
  public:
   explicit SceneGenerators(const GeneratorRegistry& registry) : registry_(&registry) {}
   const Generator& at(const std::string& method, const SceneObstacle& o,
+                      const MethodOptions& options = {}) {
+    return *shared(method, o, options);
+  }
+  /// The same generator, shared (to keep it beyond this object).
+  GeneratorPtr shared(const std::string& method, const SceneObstacle& o,
                       const MethodOptions& options = {});
+  /// Generators made so far.
+  std::size_t size() const { return made_.size(); }
 
  private:
   const GeneratorRegistry* registry_;
