@@ -24,6 +24,7 @@
 #                 identities recorded in docs/results/ablation/variants.json) and the
 #                 retraining spread, docs/results/retrain/ (scripts/retrain_spread.sh: models
 #                 in datasets/retrain/models/, identities in docs/results/retrain/variants.json)
+#                 with the selection and ensemble tries (scripts/retrain_tries.sh)
 #   performance   docs/performance/*.json (Google Benchmark; run alone on the machine) and
 #                 docs/results/python_bench.json (python/bench/bench_python.py)
 #   docs          the generated tables and values of README.md and docs/*.md (scripts/doc_tables.py)
@@ -141,6 +142,7 @@ part_planning() {
 part_ablation() {
   scripts/ablation.sh
   scripts/retrain_spread.sh  # each family model retrained with two more seeds, and their gap
+  scripts/retrain_tries.sh   # choosing among the three trainings, and their ensemble
 }
 
 part_performance() {

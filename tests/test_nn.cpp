@@ -341,5 +341,57 @@ TEST(Nn, WhitenedSupportModelIsEquivariantAndRefusesUntrainedCounts) {
             std::string::npos);
 }
 
+// An ensemble's space is the Minkowski mean of its members' calibrated spaces, batched or one at
+// a time; its identity names every member; members of another family are refused.
+TEST(Nn, EnsembleAveragesItsMembersSpaces) {
+  const NnModelPtr a = trainModel(smallDataset(), tinyTraining(4), torch());
+  const NnModelPtr b = trainModel(smallDataset(), tinyTraining(5), torch());
+  const Samples s(smallDataset().validation[0].pool.topRows(100));
+  const Samples s2(smallDataset().validation[1].pool.topRows(80));
+  const NnGenerator ensemble(std::vector<NnModelPtr>{a, b}, false);
+  const std::vector<ConvexPolygon> members{NnGenerator(a, false).generate(s, 0.9),
+                                           NnGenerator(b, false).generate(s, 0.9)};
+  const ConvexPolygon expected = minkowskiMean(members);
+  const ConvexPolygon got = ensemble.generate(s, 0.9);
+  EXPECT_NEAR(got.area(), expected.area(), 1e-9 * expected.area());
+  EXPECT_LT((got.centroid() - expected.centroid()).norm(), 1e-9);
+  // Brunn-Minkowski: the mean of two convex sets has at least the area of the mean of their
+  // square roots, squared.
+  const double ra = std::sqrt(members[0].area()), rb = std::sqrt(members[1].area());
+  EXPECT_GE(got.area(), 0.25 * (ra + rb) * (ra + rb) * (1.0 - 1e-9));
+  EXPECT_GT(std::abs(members[0].area() - members[1].area()), 0.0);  // two different members
+  const auto batched = ensemble.generateSpaces({&s2, &s}, 0.9);
+  EXPECT_NEAR(batched[1].area(), got.area(), 1e-9 * got.area());
+  const Identity id = ensemble.identity();
+  EXPECT_EQ(id.value("member2.model_fnv1a64"),
+            NnGenerator(b, false).identity().value("model_fnv1a64"));
+  EXPECT_NE(id.difference(NnGenerator(a, false).identity()).find("member2.model_fnv1a64"),
+            std::string::npos);
+  // Through the registry: the option ensemble, an empty member and another family refused.
+  const auto pa = temp("ens_a.obsnn"), pb = temp("ens_b.obsnn");
+  a->save(pa);
+  b->save(pb);
+  MethodOptions o;
+  o.set("model", pa.string());
+  o.set("fit_check", "off");
+  MethodOptions good = o;
+  good.set("ensemble", pb.string());
+  EXPECT_NEAR(test::generators().make("nn", good)->generate(s, 0.9).area(), got.area(),
+              1e-9 * got.area());
+  MethodOptions empty = o;
+  empty.set("ensemble", pb.string() + ",");
+  EXPECT_NE(errorOf([&] { test::generators().make("nn", empty); }).find("empty model name"),
+            std::string::npos);
+  Dataset motion = smallDataset();
+  motion.family = "motion";
+  const NnModelPtr other = trainModel(motion, tinyTraining(6), torch());
+  EXPECT_NE(errorOf([&] {
+              NnGenerator g(std::vector<NnModelPtr>{a, other}, false);
+            }).find("does not match"),
+            std::string::npos);
+  std::filesystem::remove(pa);
+  std::filesystem::remove(pb);
+}
+
 }  // namespace
 }  // namespace obspace

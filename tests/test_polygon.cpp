@@ -159,6 +159,41 @@ TEST(ConvexPolygon, EmptyPointSetHasZeroCoverage) {
   EXPECT_EQ(unitSquare().coverage(PointMatrix(0, 2)), 0.0);
 }
 
+// The Minkowski mean's support function is the mean of the addends' in every direction, and
+// the mean of scaled copies of one polygon about one point is the mean scale's copy.
+TEST(ConvexPolygon, MinkowskiMeanAveragesSupportFunctions) {
+  const auto support = [](const ConvexPolygon& p, const Point2& u) {
+    double h = -1e300;
+    for (const Point2& v : p.vertices())
+      h = std::max(h, u.dot(v));
+    return h;
+  };
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::vector<ConvexPolygon> parts;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<Point2> pts;
+    for (int i = 0; i < 12; ++i)
+      pts.emplace_back(3.0 * k + n(rng), n(rng) * (1.0 + k));
+    parts.push_back(ConvexPolygon::convexHull(pts));
+  }
+  const ConvexPolygon mean = minkowskiMean(parts);
+  for (int d = 0; d < 64; ++d) {
+    const double th = 2.0 * std::numbers::pi * d / 64.0;
+    const Point2 u(std::cos(th), std::sin(th));
+    const double expected =
+        (support(parts[0], u) + support(parts[1], u) + support(parts[2], u)) / 3.0;
+    EXPECT_NEAR(support(mean, u), expected, 1e-12) << th;
+  }
+  const ConvexPolygon sq = unitSquare();
+  const std::vector<ConvexPolygon> copies{
+      sq, sq.transformed(3.0 * Eigen::Matrix2d::Identity(), Point2::Zero())};
+  EXPECT_NEAR(minkowskiMean(copies).area(), 4.0, 1e-12);
+  const std::vector<ConvexPolygon> one{sq};
+  EXPECT_EQ(minkowskiMean(one).vertices(), sq.vertices());
+  EXPECT_THROW(minkowskiMean(std::span<const ConvexPolygon>{}), InvalidInput);
+}
+
 }  // namespace
 // Far from the origin the area and centroid keep their precision (they are computed relative to
 // the first vertex: with absolute coordinates at 1e6 m a centroid was off by tenths of a metre).

@@ -87,8 +87,33 @@ void nn(benchmark::State& state, const char* protocol) {
   state.counters["repaired"] = repaired;  // outputs that needed the convex-hull repair, per call
 }
 
+// nn's generator with the shipped motion family model as an ensemble of `members` copies (the
+// time of members forward passes and the Minkowski means; the values do not matter): 256 spaces
+// per call on 2 LibTorch threads, fit check on, as evaluate and the scene runner batch them.
+void nnEnsemble(benchmark::State& state) {
+  const auto path = shippedModelPath("motion", "family");
+  if (!std::filesystem::exists(path)) {
+    state.SkipWithError("no shipped model");
+    return;
+  }
+  const TorchProcess torch(2);
+  const NnModelPtr model = NnModel::load(path);
+  const NnGenerator gen(std::vector<NnModelPtr>(static_cast<std::size_t>(state.range(0)), model));
+  std::vector<Samples> sets;
+  for (int k = 0; k < 256; ++k)
+    sets.emplace_back(mixture(100, 100 + k));
+  std::vector<const Samples*> ptrs;
+  for (const Samples& s : sets)
+    ptrs.push_back(&s);
+  gen.generateSpaces(ptrs, 0.9);  // warm-up
+  for (auto _ : state)
+    benchmark::DoNotOptimize(gen.generateSpaces(ptrs, 0.9));
+  state.SetItemsProcessed(state.iterations() * 256);
+}
+
 }  // namespace
 
+BENCHMARK(nnEnsemble)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(nn, paper, "paper")
     ->Args({1, 1})
     ->Args({256, 1})

@@ -32,7 +32,8 @@ struct FlagRoute {
   const char* help;
 };
 
-const std::vector<FlagRoute>& flagRoutes(NnFlags nn) {
+// The flags every command with generators has.
+const std::vector<FlagRoute>& commonRoutes() {
   static const std::vector<std::string> kde{"bb", "ilp", "expert", "optimal"};
   static const std::vector<FlagRoute> common{
       {"--grid", "grid", kde, "KDE grid cells per axis (bb, ilp, expert, optimal; default 128)"},
@@ -69,19 +70,28 @@ const std::vector<FlagRoute>& flagRoutes(NnFlags nn) {
        "any_family",
        {"nn"},
        "nn: on to accept a model trained for another family (to measure transfer)"},
+      {"--nn-ensemble",
+       "ensemble",
+       {"nn"},
+       "nn: more model files, comma-separated; the space is the Minkowski mean of every model's "
+       "(docs/learning.md, Ensembles)"},
       {"--nn-fit-check",
        "fit_check",
        {"nn"},
        "nn: off to keep spaces that hold far less of their input than on the model's own family "
        "(default on; docs/learning.md)"}};
+  return common;
+}
+
+const std::vector<FlagRoute>& flagRoutes(NnFlags nn) {
   static const std::vector<FlagRoute> own = [] {
-    std::vector<FlagRoute> r = common;
+    std::vector<FlagRoute> r = commonRoutes();
     r.push_back({"--model", "model", {"nn"}, "nn: model file, or a model name in the search path"});
     r.push_back({"--protocol", "protocol", {"nn"}, "nn: which shipped model: paper or family"});
     return r;
   }();
   static const std::vector<FlagRoute> prefixed = [] {
-    std::vector<FlagRoute> r = common;
+    std::vector<FlagRoute> r = commonRoutes();
     r.push_back({"--nn-model",
                  "model",
                  {"nn"},

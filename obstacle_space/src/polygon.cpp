@@ -215,6 +215,26 @@ ConvexPolygon ConvexPolygon::scaled(double s) const {
   return transformed(s * Eigen::Matrix2d::Identity(), (1.0 - s) * c);
 }
 
+ConvexPolygon minkowskiMean(std::span<const ConvexPolygon> polygons) {
+  if (polygons.empty())
+    throw InvalidInput("the Minkowski mean needs at least one polygon");
+  // The sum's vertices are among the pairwise sums of the addends' vertices: the hull of those.
+  std::vector<Point2> sum = polygons.front().vertices();
+  for (std::size_t k = 1; k < polygons.size(); ++k) {
+    std::vector<Point2> pairs;
+    pairs.reserve(sum.size() * polygons[k].size());
+    for (const Point2& a : sum) {
+      for (const Point2& b : polygons[k].vertices())
+        pairs.push_back(a + b);
+    }
+    sum = ConvexPolygon::convexHull(pairs).vertices();
+  }
+  const double m = static_cast<double>(polygons.size());
+  for (Point2& v : sum)
+    v /= m;
+  return polygons.size() == 1 ? polygons.front() : ConvexPolygon::convexHull(sum);
+}
+
 double gauge(const ConvexPolygon& polygon, const Point2& p) {
   const Point2 c = polygon.centroid();
   const std::vector<Point2>& v = polygon.vertices();

@@ -35,6 +35,18 @@ void addUnique(std::vector<std::filesystem::path>& out, const std::filesystem::p
   out.push_back(p);
 }
 
+// "a,b,c" -> {a, b, c}; "" -> {}. An empty item stays (loadFor refuses it by name).
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> out;
+  if (text.empty())
+    return out;
+  std::size_t begin = 0;
+  for (std::size_t comma; (comma = text.find(',', begin)) != std::string::npos; begin = comma + 1)
+    out.push_back(text.substr(begin, comma - begin));
+  out.push_back(text.substr(begin));
+  return out;
+}
+
 }  // namespace
 
 std::string shippedModelName(const std::string& family, const std::string& protocol) {
@@ -117,7 +129,10 @@ void registerLearnedGenerators(GeneratorRegistry& registry,
        {"protocol", "family", "which shipped model of the family: paper or family"},
        {"any_family", "off", "accept a model trained for another family (to measure transfer)"},
        {"fit_check", "on",
-        "refuse spaces that hold far less of their input than on the model's own family"}},
+        "refuse spaces that hold far less of their input than on the model's own family"},
+       {"ensemble", "",
+        "more model files or names, comma-separated: the space is the Minkowski mean of every "
+        "model's (docs/learning.md, Ensembles)"}},
       [dirs = std::move(model_dirs)](const MethodOptions& options) -> GeneratorPtr {
         OptionReader r("nn", options);
         NnOptions o;
@@ -126,6 +141,7 @@ void registerLearnedGenerators(GeneratorRegistry& registry,
         o.protocol = r.choice("protocol", o.protocol, {"paper", "family"});
         o.any_family = r.flag("any_family", o.any_family);
         o.fit_check = r.flag("fit_check", o.fit_check);
+        o.ensemble = splitList(r.text("ensemble", ""));
         o.model_dirs = dirs;
         r.finish();
         return std::make_shared<NnGenerator>(o);

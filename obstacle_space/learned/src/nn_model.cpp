@@ -417,11 +417,9 @@ std::string hex64(std::uint64_t v) {
   return buf;
 }
 
-NnModelPtr loadFor(const NnOptions& o) {
-  if (o.model.empty() && o.family.empty())
-    throw InvalidInput("nn needs a model file (option model) or a family");
-  const std::filesystem::path path = !o.model.empty()
-                                         ? findModel(o.model, o.model_dirs)
+NnModelPtr loadModel(const std::string& name, const NnOptions& o) {
+  const std::filesystem::path path = !name.empty()
+                                         ? findModel(name, o.model_dirs)
                                          : shippedModelPath(o.family, o.protocol, o.model_dirs);
   NnModelPtr model = NnModel::load(path);
   if (!o.family.empty() && !o.any_family && model->family() != o.family) {
@@ -431,29 +429,76 @@ NnModelPtr loadFor(const NnOptions& o) {
   return model;
 }
 
+std::vector<NnModelPtr> loadFor(const NnOptions& o) {
+  if (o.model.empty() && o.family.empty())
+    throw InvalidInput("nn needs a model file (option model) or a family");
+  std::vector<NnModelPtr> models{loadModel(o.model, o)};
+  for (const std::string& name : o.ensemble) {
+    if (name.empty())
+      throw InvalidInput("nn: an empty model name in the ensemble");
+    models.push_back(loadModel(name, o));
+  }
+  return models;
+}
+
+// An ensemble's members must make spaces of one kind: the first model's family, protocol and
+// accepted counts.
+void requireCompatible(const std::vector<NnModelPtr>& models) {
+  const NnModel& first = *models.front();
+  for (std::size_t k = 1; k < models.size(); ++k) {
+    const NnModel& m = *models[k];
+    if (m.family() != first.family() || m.protocol() != first.protocol() ||
+        m.acceptedCounts() != first.acceptedCounts()) {
+      const auto name = [](const NnModel& x) {
+        return x.fileName().empty() ? std::string("a model in memory") : x.fileName();
+      };
+      throw InvalidInput("nn ensemble: " + name(m) + " (" + m.family() + ", " + m.protocol() +
+                         ") does not match " + name(first) + " (" + first.family() + ", " +
+                         first.protocol() +
+                         "): members need one family, protocol and sample "
+                         "count range");
+    }
+  }
+}
+
 }  // namespace
 
 NnGenerator::NnGenerator(const NnOptions& options)
     : NnGenerator(loadFor(options), options.fit_check) {}
 
 NnGenerator::NnGenerator(NnModelPtr model, bool fit_check)
-    : model_(std::move(model)), fit_check_(fit_check) {
-  if (!model_)
+    : NnGenerator(std::vector<NnModelPtr>{std::move(model)}, fit_check) {}
+
+NnGenerator::NnGenerator(std::vector<NnModelPtr> models, bool fit_check)
+    : models_(std::move(models)), fit_check_(fit_check) {
+  if (models_.empty() || std::find(models_.begin(), models_.end(), nullptr) != models_.end())
     throw InvalidInput("nn generator needs a model");
-  if (fit_check_ && model_->fit().empty()) {
-    const std::string name = model_->fileName().empty() ? "the model" : model_->fileName();
-    throw InvalidInput("nn: " + name +
-                       " has no fit record, so spaces that do not fit their samples cannot be "
-                       "refused: run `obspace qualify --model FILE` (or set fit_check off)");
+  requireCompatible(models_);
+  model_ = models_.front();
+  for (const NnModelPtr& m : models_) {
+    if (fit_check_ && m->fit().empty()) {
+      const std::string name = m->fileName().empty() ? "the model" : m->fileName();
+      throw InvalidInput("nn: " + name +
+                         " has no fit record, so spaces that do not fit their samples cannot be "
+                         "refused: run `obspace qualify --model FILE` (or set fit_check off)");
+    }
   }
 }
 
 Identity NnGenerator::identity() const {
-  Identity id("nn");
-  id.add("model_fnv1a64", hex64(model_->checksum()));
-  id.add("family", model_->family()).add("protocol", model_->protocol());
-  if (!model_->fileName().empty())
-    id.note("model", model_->fileName());
+  const auto of = [](const NnModel& m) {
+    Identity id("nn");
+    id.add("model_fnv1a64", hex64(m.checksum()));
+    id.add("family", m.family()).add("protocol", m.protocol());
+    if (!m.fileName().empty())
+      id.note("model", m.fileName());
+    return id;
+  };
+  Identity id = of(*model_);
+  // An ensemble's other members, in order: member2.model_fnv1a64, ... (every output's
+  // provenance lists each model an identity names).
+  for (std::size_t k = 1; k < models_.size(); ++k)
+    id.nest("member" + std::to_string(k + 1), of(*models_[k]));
   return id;
 }
 
@@ -461,14 +506,33 @@ Eigen::Index NnGenerator::minSamples() const {
   return std::max<Eigen::Index>(Samples::kMinCount, model_->acceptedCounts().first);
 }
 
+std::vector<ConvexPolygon> NnGenerator::meanSpaces(const std::vector<const Samples*>& sets,
+                                                   double alpha) const {
+  const std::vector<double> alphas(sets.size(), alpha);
+  std::vector<ConvexPolygon> spaces = model_->generate(sets, alphas);
+  if (models_.size() == 1)
+    return spaces;
+  std::vector<std::vector<ConvexPolygon>> members{std::move(spaces)};
+  for (std::size_t k = 1; k < models_.size(); ++k)
+    members.push_back(models_[k]->generate(sets, alphas));
+  std::vector<ConvexPolygon> out;
+  out.reserve(sets.size());
+  for (std::size_t i = 0; i < sets.size(); ++i) {
+    std::vector<ConvexPolygon> of_set;
+    for (const auto& m : members)
+      of_set.push_back(m[i]);
+    out.push_back(minkowskiMean(of_set));
+  }
+  return out;
+}
+
 ConvexPolygon NnGenerator::generate(const Samples& samples, double alpha) const {
-  return checked(model_->generate({&samples}, {alpha}).front(), samples, alpha);
+  return checked(meanSpaces({&samples}, alpha).front(), samples, alpha);
 }
 
 std::vector<ObstacleSpace> NnGenerator::generateSpaces(const std::vector<const Samples*>& sets,
                                                        double alpha) const {
-  std::vector<ConvexPolygon> spaces =
-      model_->generate(sets, std::vector<double>(sets.size(), alpha));
+  std::vector<ConvexPolygon> spaces = meanSpaces(sets, alpha);
   std::vector<ObstacleSpace> out;
   out.reserve(spaces.size());
   for (std::size_t k = 0; k < spaces.size(); ++k)
@@ -480,15 +544,22 @@ ConvexPolygon NnGenerator::checked(ConvexPolygon space, const Samples& samples,
                                    double alpha) const {
   if (!fit_check_)
     return space;
-  const double threshold = model_->fitThreshold(alpha);
+  // An ensemble refuses below its most lenient member's threshold.
+  const NnModel* lenient = model_.get();
+  for (const NnModelPtr& m : models_) {
+    if (m->fitThreshold(alpha) < lenient->fitThreshold(alpha))
+      lenient = m.get();
+  }
+  const double threshold = lenient->fitThreshold(alpha);
   const double held = space.coverage(samples.points());
   if (held < threshold) {
-    const FitRecord& f = model_->fit();
+    const FitRecord& f = lenient->fit();
     throw ModelMismatch(
         "nn: this model does not fit these samples: " +
-        (model_->fileName().empty() ? std::string("the model") : model_->fileName()) + " (" +
-        model_->family() + ", " + model_->protocol() + " protocol) holds " + percent(held) +
-        " of its " + std::to_string(samples.size()) + " input samples at alpha " +
+        (lenient->fileName().empty() ? std::string("the model") : lenient->fileName()) +
+        (models_.size() > 1 ? " (the ensemble's most lenient member, " : " (") + model_->family() +
+        ", " + model_->protocol() + " protocol) holds " + percent(held) + " of its " +
+        std::to_string(samples.size()) + " input samples at alpha " +
         std::to_string(alpha).substr(0, 5) + ", where on its own obstacles the 0.1% quantile is " +
         percent(threshold + kFitMargin) + " over " + std::to_string(f.tasks) +
         " tasks (refused below " + percent(threshold) +

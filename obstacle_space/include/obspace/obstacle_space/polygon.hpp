@@ -67,6 +67,11 @@ class ConvexPolygon {
 double coverageScale(const ConvexPolygon& polygon, const PointMatrix& points, double target,
                      double lo = 0.3, double hi = 4.0);
 
+/// The Minkowski mean (P_1 + ... + P_m) / m of m >= 1 convex polygons: the convex polygon whose
+/// support function in every direction is the mean of theirs (an ensemble's space, nn's
+/// option ensemble). The mean of one polygon is that polygon.
+ConvexPolygon minkowskiMean(std::span<const ConvexPolygon> polygons);
+
 /// The gauge of p for the polygon about its centroid c: the smallest s >= 0 with p inside
 /// c + s (polygon - c). Scaled copies about the centroid are nested, so p is inside the polygon
 /// scaled by s exactly when s >= gauge.

@@ -251,6 +251,10 @@ struct NnOptions {
   /// Folders a model name is looked for in before the installed ones (modelSearchPath): the
   /// program's (the CLI passes OBSPACE_MODEL_DIR's).
   std::vector<std::filesystem::path> model_dirs;
+  /// More model files or names (an ensemble, docs/learning.md "Ensembles"): nn's space is then the
+  /// Minkowski mean of every model's calibrated space, the model's first. Each must be of the
+  /// model's family, protocol and accepted sample counts. Empty: the model alone.
+  std::vector<std::string> ensemble;
 };
 
 /// Thrown when a model's space does not fit the samples it was made from (the fit check).
@@ -267,6 +271,10 @@ class NnGenerator final : public Generator {
   explicit NnGenerator(const NnOptions& options);
   /// A model in memory (fit_check applies as in options).
   explicit NnGenerator(NnModelPtr model, bool fit_check = true);
+  /// An ensemble in memory: the Minkowski mean of the models' calibrated spaces (at least one
+  /// model; all of one family, protocol and accepted counts). The fit check refuses below the
+  /// most lenient member's fitThreshold.
+  explicit NnGenerator(std::vector<NnModelPtr> models, bool fit_check = true);
   /// The calibrated space; throws ModelMismatch when fit_check is on and the space holds less of
   /// the samples than model().fitThreshold(alpha).
   ConvexPolygon generate(const Samples& samples, double alpha) const override;
@@ -276,17 +284,25 @@ class NnGenerator final : public Generator {
                                             double alpha) const override;
   bool batches() const override { return true; }
   std::string_view name() const override { return "nn"; }
-  /// method nn, the model's checksum, family and protocol (its file name noted, not compared).
+  /// method nn, the model's checksum, family and protocol (its file name noted, not compared);
+  /// an ensemble adds each other member's, nested as member2, member3, ... in order.
   Identity identity() const override;
   Eigen::Index minSamples() const override;
   Eigen::Index maxSamples() const override { return model_->acceptedCounts().second; }
+  /// The (first) model.
   const NnModel& model() const { return *model_; }
+  /// Every model: the first, then the ensemble's others.
+  const std::vector<NnModelPtr>& models() const { return models_; }
 
  private:
   // The space, or ModelMismatch when fit_check is on and it holds too little of its samples.
   ConvexPolygon checked(ConvexPolygon space, const Samples& samples, double alpha) const;
+  // Every model's calibrated spaces of the sets, averaged (Minkowski mean) for an ensemble.
+  std::vector<ConvexPolygon> meanSpaces(const std::vector<const Samples*>& sets,
+                                        double alpha) const;
 
-  NnModelPtr model_;
+  std::vector<NnModelPtr> models_;
+  NnModelPtr model_;  // models_.front()
   bool fit_check_ = true;
 };
 
