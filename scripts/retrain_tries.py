@@ -17,6 +17,7 @@ import json
 import os
 import statistics
 
+from built import built, provenance
 from nn_ablation import best_classical, rows
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -47,8 +48,17 @@ def ensemble_gaps(fam):
             for a in sorted(runs[0])}
 
 
-def bench():
-    data = json.load(open(os.path.join(OUT, "ensemble_bench.json")))
+def bench(obspace_bin):
+    path = os.path.join(OUT, "ensemble_bench.json")
+    data = json.load(open(path))
+    if "provenance" not in data:  # Google Benchmark's file: add what made it (its motion model)
+        data["provenance"] = provenance(
+            built(obspace_bin), "build/bin/obspace_bench --benchmark_filter='nnEnsemble|"
+            "generator/bb/100$' --benchmark_repetitions=5 --benchmark_report_aggregates_only=true",
+            ("motion_family.obsnn",))
+        with open(path, "w") as f:
+            json.dump(data, f, indent=2)
+            f.write("\n")
     med = {b["run_name"]: b["real_time"] for b in data["benchmarks"]
            if b.get("aggregate_name") == "median"}
     bb = med["generator/bb/100"]
@@ -108,6 +118,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--wall-s", type=float, default=None)
     ap.add_argument("--command", default="scripts/retrain_tries.sh")
+    ap.add_argument("--bin", default=os.environ.get("OBSPACE_BIN", "build/bin/obspace"))
     args = ap.parse_args()
     spread = json.load(open(os.path.join(OUT, "spread.json")))
     runs = [json.load(open(os.path.join(OUT, n))) for n in sorted(os.listdir(OUT))
@@ -119,7 +130,7 @@ def main():
     provenance["command"] = args.command
     provenance["models"] = [json.loads(m) for m in sorted(
         {json.dumps(m, sort_keys=True) for d in runs for m in d["provenance"]["models"]})]
-    fams, speed = families(spread), bench()
+    fams, speed = families(spread), bench(args.bin)
     out = {"command": args.command, "wall_s": args.wall_s, "families": fams, "speed": speed,
            "gaps_of_trainings_from": "docs/results/retrain/spread.json",
            "provenance": provenance}
