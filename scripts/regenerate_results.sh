@@ -9,7 +9,10 @@
 #   evaluation    docs/results/*.json, *.md, docs/img/eval_*.png, docs/results.md, the README's
 #                 compare table (docs/results/compare_motion_arc.json), the oracle gap
 #                 (docs/results/oracle/, scripts/oracle_gap.sh), and each
-#                 shipped model's recorded quality (its manifest's `evaluation`)
+#                 shipped model's recorded quality (its manifest's `evaluation`); its three
+#                 pieces run alone too, in this order: quality (the compare table and the
+#                 models' quality), certified (the certified and calibrated tables),
+#                 classical (the classical tables and figures, the oracle and the gap)
 #   figures       docs/img/family_*.png, docs/img/nn_family_behavior.png, docs/img/python_example.png
 #   planning      docs/planning/ (every bundled scene; multi-part and certified variants; the
 #                 holonomic and fixed-wing traffic sweeps; the risk-budget sweeps and scenes,
@@ -47,8 +50,10 @@ from built import built, revision_text
 path = "docs/results/regeneration.json"
 d = json.load(open(path)) if os.path.exists(path) else {"parts": {}}
 rev = revision_text(built(os.environ["OBSPACE_BIN"]))  # the binary's, not the checkout's HEAD
-d["parts"][sys.argv[1]] = {"wall_s": float(sys.argv[2]), "revision": rev,
-                           "date": time.strftime("%Y-%m-%d", time.gmtime())}
+# The evaluation part's pieces run alone go under "pieces" (the total counts whole parts only).
+group = "pieces" if sys.argv[1] in ("quality", "certified", "classical") else "parts"
+d.setdefault(group, {})[sys.argv[1]] = {"wall_s": float(sys.argv[2]), "revision": rev,
+                                        "date": time.strftime("%Y-%m-%d", time.gmtime())}
 d["command"] = "scripts/regenerate_results.sh PART"
 d["total_wall_s"] = sum(p["wall_s"] for p in d["parts"].values())
 with open(path, "w") as f:
@@ -71,6 +76,12 @@ part_certificates() {
 }
 
 part_evaluation() {  # the short runs first: the models' recorded quality and the certified tables
+  part_quality
+  part_certified
+  part_classical
+}
+
+part_quality() {  # the README's compare table and each shipped model's recorded quality
   echo "== compare motion_arc_2000" >&2
   "$bin" compare --input scenarios/examples/motion_arc_2000.csv \
     --json docs/results/compare_motion_arc.json > /dev/null
@@ -84,6 +95,9 @@ part_evaluation() {  # the short runs first: the models' recorded quality and th
         "build/bin/obspace evaluate --family $family --protocol $protocol --methods nn:100 --tasks 1000 --truth 100000 --seed 1 --json docs/results/${family}_${protocol}_nn.json"
     done
   done
+}
+
+part_certified() {  # the certified tables
   local certified=gauss:100,hotelling:100,ilp:100,bb:100,nn:100,tolerance:100,multi:100,multi-gauss:100,multi-nn:100
   for family in motion behavior sensor; do
     evaluate "${family}_family_certified_conditional" --family "$family" --protocol family \
@@ -95,6 +109,10 @@ part_evaluation() {  # the short runs first: the models' recorded quality and th
       --methods nn:100,gauss:100,bb:100,ilp:100 --tasks 1000 --truth 100000 \
       --calibrate-to 0.99 --calibration-tasks 200
   done
+  python3 scripts/results_tables.py
+}
+
+part_classical() {  # the classical tables and figures, the oracle and the gap
   local counts
   for family in motion behavior sensor; do
     if [[ $family == behavior ]]; then counts=(300 6000 30000); else counts=(100 2000 10000); fi
@@ -158,7 +176,7 @@ part_docs() {
 
 for part in "${parts[@]}"; do
   if ! declare -F "part_$part" > /dev/null; then
-    echo "regenerate_results.sh: unknown part '$part' (certificates evaluation figures planning ablation performance docs)" >&2
+    echo "regenerate_results.sh: unknown part '$part' (certificates evaluation figures planning ablation performance docs; evaluation's pieces: quality certified classical)" >&2
     exit 2
   fi
   start=$SECONDS
