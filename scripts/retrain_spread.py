@@ -34,9 +34,10 @@ def load_runs():
     return runs
 
 
-def variants():
+def variants(folder=os.path.join(ROOT, "datasets", "retrain", "models")):
+    """The identities of the models in folder (what a docs/results/D/variants.json lists)."""
     out = {}
-    for model in sorted(glob.glob(os.path.join(ROOT, "datasets", "retrain", "models", "*.obsnn"))):
+    for model in sorted(glob.glob(os.path.join(folder, "*.obsnn"))):
         manifest = json.load(open(model + ".json"))
         name = os.path.basename(model)[:-len(".obsnn")]
         out[name] = {"file": os.path.relpath(model, ROOT), "family": manifest["family"],

@@ -30,12 +30,14 @@ def nn_rows(path):
     return {round(r["alpha"], 4): r for r in rows(path) if r["method"] == "nn"}
 
 
-def yardstick(fam):
+def yardstick(fam, paths=None):
+    """Per candidate (default: CANDIDATES' files here) and alpha: nn's yardstick cell."""
     base = os.path.join(ROOT, "docs", "results", f"{fam}_family_certified_conditional.json")
     best = {round(a, 4): area for a, (_, area) in best_classical(rows(base)).items()}
+    paths = paths or {c: os.path.join(OUT, f"yardstick_{c}_{fam}.json") for c in CANDIDATES}
     cells = {}
-    for c in CANDIDATES:
-        got = nn_rows(os.path.join(OUT, f"yardstick_{c}_{fam}.json"))
+    for c, path in paths.items():
+        got = nn_rows(path)
         cells[c] = {str(a): {"ratio": got[a]["mean_area"] / best[a],
                              "correctness": got[a]["correctness"]} for a in sorted(got)}
     return cells

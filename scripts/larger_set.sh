@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# A larger training set (issue 26, docs/results.md "A larger training set"): family F's model
+# trained as shipped (its manifest's dataset and train commands) but on N instances instead of
+# 1,000, into datasets/larger/; evaluated by the ablation's yardstick (certified, evaluation seed
+# 1, 1000 tasks per alpha) and by the gap's evaluation (seeds 2 and 3, 300 tasks, with the
+# oracle); then scripts/larger_set.py records docs/results/larger/{larger.json,larger.md} and the
+# variant's identity (docs/results/larger/variants.json).
+# Usage: scripts/larger_set.sh [F ...]   (default: sensor; N = OBSPACE_LARGER_INSTANCES, 3000)
+# Run alone on the machine after scripts/build.sh (sensor: about 25 minutes).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin=${OBSPACE_BIN:-build/bin/obspace}
+n=${OBSPACE_LARGER_INSTANCES:-3000}
+families=("$@")
+[[ ${#families[@]} -gt 0 ]] || families=(sensor)
+out=docs/results/larger
+mkdir -p "$out" datasets/larger/models
+began=$(date +%s)
+# The manifest's command KEY with each "--flag value" of the rest replaced.
+command_of() {  # manifest key flag value ...
+  python3 - "$@" <<'PY'
+import json, re, sys
+c = json.load(open(sys.argv[1]))[sys.argv[2]]
+for flag, value in zip(sys.argv[3::2], sys.argv[4::2]):
+    c, k = re.subn(flag + r" \S+", flag + " " + value, c)
+    assert k == 1, (flag, c)
+print(c)
+PY
+}
+for f in "${families[@]}"; do
+  manifest=scenarios/models/${f}_family.obsnn.json
+  data=datasets/larger/${f}_cov$n.obsds
+  model=datasets/larger/models/${f}_family_cov$n.obsnn
+  if [[ ! -f $data ]]; then
+    cmd=$(command_of "$manifest" dataset_command --instances "$n" --out "$data")
+    "$bin" ${cmd#build/bin/obspace } >/dev/null
+  fi
+  echo "larger_set: $f dataset ($(($(date +%s) - began)) s)" >&2
+  if [[ ! -f $model ]]; then
+    cmd=$(command_of "$manifest" train_command --data "$data" --out "$model" \
+      --checkpoint "$model.ckpt")
+    "$bin" ${cmd#build/bin/obspace } >/dev/null 2>"$model.log"
+    rm -rf "$model.ckpt"
+  fi
+  echo "larger_set: $f trained ($(($(date +%s) - began)) s)" >&2
+  "$bin" evaluate --family "$f" --protocol family --methods nn:100 --alphas 0.8,0.9,0.95 \
+    --certify 0.05 --tasks 1000 --truth 20000 --seed 1 --nn-model "$model" \
+    --json "$out/yardstick_${f}_cov$n.json" >/dev/null
+  for s in 2 3; do
+    "$bin" evaluate --family "$f" --protocol family --methods nn:100,oracle \
+      --alphas 0.8,0.9,0.95 --certify 0.05 --tasks 300 --truth 20000 --seed "$s" \
+      --nn-model "$model" --json "$out/${f}_cov${n}_seed$s.json" >/dev/null
+  done
+  echo "larger_set: $f evaluated ($(($(date +%s) - began)) s)" >&2
+done
+python3 scripts/larger_set.py --wall-s $(($(date +%s) - began))
