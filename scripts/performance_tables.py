@@ -69,9 +69,10 @@ def nn(m):
 
 
 def checks(m):
-    before = medians("bench_checks_4820efd.json")
-    print("| check | time | per second | before: 4820efd, same day | speed-up |")
-    print("|---|---|---|---|---|")
+    # The speed-up over 4820efd compares one day's runs (2026-12-18): 4820efd against d63c6f6.
+    before, after = medians("bench_checks_4820efd.json"), medians("bench_checks_d63c6f6.json")
+    print("| check | time | per second | 2026-12-18: 4820efd | 2026-12-18: d63c6f6 | speed-up |")
+    print("|---|---|---|---|---|---|")
     for name, label in (
             ("planar_validity_20", "planar state validity (`FieldValidityChecker`)"),
             ("planar_motion_20", "planar straight motion (`SweptMotionValidator`, exact swept disc)"),
@@ -79,8 +80,8 @@ def checks(m):
             ("spacetime_validity_20x12", "space-time state validity (`SpaceTimeValidityChecker`)"),
             ("spacetime_motion_20x12", "space-time straight motion (`SpaceTimeMotionValidator`)"),
             ("dubins_spacetime_motion_20x12", "space-time Dubins motion (along the arcs)")):
-        t, b = m[f"check/{name}"], before[f"check/{name}"]
-        print(f"| {label} | {short(t)} | {rate(t)} | {short(b)} | {b / t:.1f}x |")
+        t, b, a = m[f"check/{name}"], before[f"check/{name}"], after[f"check/{name}"]
+        print(f"| {label} | {short(t)} | {rate(t)} | {short(b)} | {short(a)} | {b / a:.1f}x |")
 
 
 def memory():
