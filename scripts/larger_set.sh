@@ -6,7 +6,8 @@
 # oracle); then scripts/larger_set.py records docs/results/larger/{larger.json,larger.md} and the
 # variant's identity (docs/results/larger/variants.json).
 # Usage: scripts/larger_set.sh [F ...]   (default: sensor; N = OBSPACE_LARGER_INSTANCES, 3000)
-# Run alone on the machine after scripts/build.sh (sensor: about 25 minutes).
+# Run alone on the machine after scripts/build.sh (sensor about 6 minutes, behavior about 30,
+# most of it its dataset); a dataset or model already in datasets/larger/ is kept.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${OBSPACE_BIN:-build/bin/obspace}

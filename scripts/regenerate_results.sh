@@ -27,7 +27,8 @@
 #                 identities recorded in docs/results/ablation/variants.json) and the
 #                 retraining spread, docs/results/retrain/ (scripts/retrain_spread.sh: models
 #                 in datasets/retrain/models/, identities in docs/results/retrain/variants.json)
-#                 with the selection and ensemble tries (scripts/retrain_tries.sh)
+#                 with the selection and ensemble tries (scripts/retrain_tries.sh), and
+#                 a larger training set, docs/results/larger/ (scripts/larger_set.sh)
 #   performance   docs/performance/*.json (Google Benchmark; run alone on the machine) and
 #                 docs/results/python_bench.json (python/bench/bench_python.py)
 #   docs          the generated tables and values of README.md and docs/*.md (scripts/doc_tables.py)
@@ -161,6 +162,7 @@ part_ablation() {
   scripts/ablation.sh
   scripts/retrain_spread.sh  # each family model retrained with two more seeds, and their gap
   scripts/retrain_tries.sh   # choosing among the three trainings, and their ensemble
+  scripts/larger_set.sh sensor behavior  # the family models on 3,000 instances
 }
 
 part_performance() {
