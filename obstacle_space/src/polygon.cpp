@@ -218,6 +218,8 @@ ConvexPolygon ConvexPolygon::scaled(double s) const {
 ConvexPolygon minkowskiMean(std::span<const ConvexPolygon> polygons) {
   if (polygons.empty())
     throw InvalidInput("the Minkowski mean needs at least one polygon");
+  if (polygons.size() == 1)
+    return polygons.front();
   // The sum's vertices are among the pairwise sums of the addends' vertices: the hull of those.
   std::vector<Point2> sum = polygons.front().vertices();
   for (std::size_t k = 1; k < polygons.size(); ++k) {
@@ -232,7 +234,7 @@ ConvexPolygon minkowskiMean(std::span<const ConvexPolygon> polygons) {
   const double m = static_cast<double>(polygons.size());
   for (Point2& v : sum)
     v /= m;
-  return polygons.size() == 1 ? polygons.front() : ConvexPolygon::convexHull(sum);
+  return ConvexPolygon::convexHull(sum);
 }
 
 double gauge(const ConvexPolygon& polygon, const Point2& p) {

@@ -474,7 +474,6 @@ NnGenerator::NnGenerator(std::vector<NnModelPtr> models, bool fit_check)
   if (models_.empty() || std::find(models_.begin(), models_.end(), nullptr) != models_.end())
     throw InvalidInput("nn generator needs a model");
   requireCompatible(models_);
-  model_ = models_.front();
   for (const NnModelPtr& m : models_) {
     if (fit_check_ && m->fit().empty()) {
       const std::string name = m->fileName().empty() ? "the model" : m->fileName();
@@ -494,7 +493,7 @@ Identity NnGenerator::identity() const {
       id.note("model", m.fileName());
     return id;
   };
-  Identity id = of(*model_);
+  Identity id = of(model());
   // An ensemble's other members, in order: member2.model_fnv1a64, ... (every output's
   // provenance lists each model an identity names).
   for (std::size_t k = 1; k < models_.size(); ++k)
@@ -503,13 +502,13 @@ Identity NnGenerator::identity() const {
 }
 
 Eigen::Index NnGenerator::minSamples() const {
-  return std::max<Eigen::Index>(Samples::kMinCount, model_->acceptedCounts().first);
+  return std::max<Eigen::Index>(Samples::kMinCount, model().acceptedCounts().first);
 }
 
 std::vector<ConvexPolygon> NnGenerator::meanSpaces(const std::vector<const Samples*>& sets,
                                                    double alpha) const {
   const std::vector<double> alphas(sets.size(), alpha);
-  std::vector<ConvexPolygon> spaces = model_->generate(sets, alphas);
+  std::vector<ConvexPolygon> spaces = model().generate(sets, alphas);
   if (models_.size() == 1)
     return spaces;
   std::vector<std::vector<ConvexPolygon>> members{std::move(spaces)};
@@ -545,20 +544,22 @@ ConvexPolygon NnGenerator::checked(ConvexPolygon space, const Samples& samples,
   if (!fit_check_)
     return space;
   // An ensemble refuses below its most lenient member's threshold.
-  const NnModel* lenient = model_.get();
+  const NnModel* lenient = &model();
+  double threshold = lenient->fitThreshold(alpha);
   for (const NnModelPtr& m : models_) {
-    if (m->fitThreshold(alpha) < lenient->fitThreshold(alpha))
+    if (const double t = m->fitThreshold(alpha); t < threshold) {
+      threshold = t;
       lenient = m.get();
+    }
   }
-  const double threshold = lenient->fitThreshold(alpha);
   const double held = space.coverage(samples.points());
   if (held < threshold) {
     const FitRecord& f = lenient->fit();
     throw ModelMismatch(
         "nn: this model does not fit these samples: " +
         (lenient->fileName().empty() ? std::string("the model") : lenient->fileName()) +
-        (models_.size() > 1 ? " (the ensemble's most lenient member, " : " (") + model_->family() +
-        ", " + model_->protocol() + " protocol) holds " + percent(held) + " of its " +
+        (models_.size() > 1 ? " (the ensemble's most lenient member, " : " (") + model().family() +
+        ", " + model().protocol() + " protocol) holds " + percent(held) + " of its " +
         std::to_string(samples.size()) + " input samples at alpha " +
         std::to_string(alpha).substr(0, 5) + ", where on its own obstacles the 0.1% quantile is " +
         percent(threshold + kFitMargin) + " over " + std::to_string(f.tasks) +

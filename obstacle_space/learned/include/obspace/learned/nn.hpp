@@ -288,9 +288,9 @@ class NnGenerator final : public Generator {
   /// an ensemble adds each other member's, nested as member2, member3, ... in order.
   Identity identity() const override;
   Eigen::Index minSamples() const override;
-  Eigen::Index maxSamples() const override { return model_->acceptedCounts().second; }
+  Eigen::Index maxSamples() const override { return model().acceptedCounts().second; }
   /// The (first) model.
-  const NnModel& model() const { return *model_; }
+  const NnModel& model() const { return *models_.front(); }
   /// Every model: the first, then the ensemble's others.
   const std::vector<NnModelPtr>& models() const { return models_; }
 
@@ -301,8 +301,7 @@ class NnGenerator final : public Generator {
   std::vector<ConvexPolygon> meanSpaces(const std::vector<const Samples*>& sets,
                                         double alpha) const;
 
-  std::vector<NnModelPtr> models_;
-  NnModelPtr model_;  // models_.front()
+  std::vector<NnModelPtr> models_;  // never empty
   bool fit_check_ = true;
 };
 
