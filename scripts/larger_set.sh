@@ -17,17 +17,7 @@ families=("$@")
 out=docs/results/larger
 mkdir -p "$out" datasets/larger/models
 began=$(date +%s)
-# The manifest's command KEY with each "--flag value" of the rest replaced.
-command_of() {  # manifest key flag value ...
-  python3 - "$@" <<'PY'
-import json, re, sys
-c = json.load(open(sys.argv[1]))[sys.argv[2]]
-for flag, value in zip(sys.argv[3::2], sys.argv[4::2]):
-    c, k = re.subn(flag + r" \S+", flag + " " + value, c)
-    assert k == 1, (flag, c)
-print(c)
-PY
-}
+source scripts/family_runs.sh
 for f in "${families[@]}"; do
   manifest=scenarios/models/${f}_family.obsnn.json
   data=datasets/larger/${f}_cov$n.obsds
@@ -44,13 +34,9 @@ for f in "${families[@]}"; do
     rm -rf "$model.ckpt"
   fi
   echo "larger_set: $f trained ($(($(date +%s) - began)) s)" >&2
-  "$bin" evaluate --family "$f" --protocol family --methods nn:100 --alphas 0.8,0.9,0.95 \
-    --certify 0.05 --tasks 1000 --truth 20000 --seed 1 --nn-model "$model" \
-    --json "$out/yardstick_${f}_cov$n.json" >/dev/null
+  yardstick_run "$f" "$out/yardstick_${f}_cov$n.json" --nn-model "$model"
   for s in 2 3; do
-    "$bin" evaluate --family "$f" --protocol family --methods nn:100,oracle \
-      --alphas 0.8,0.9,0.95 --certify 0.05 --tasks 300 --truth 20000 --seed "$s" \
-      --nn-model "$model" --json "$out/${f}_cov${n}_seed$s.json" >/dev/null
+    gap_run "$f" "$s" "$out/${f}_cov${n}_seed$s.json" --nn-model "$model"
   done
   echo "larger_set: $f evaluated ($(($(date +%s) - began)) s)" >&2
 done

@@ -15,19 +15,7 @@ out=docs/results/retrain
 models=datasets/retrain/models
 mkdir -p "$out" "$models"
 began=$(date +%s)
-# A manifest's command, optionally with --seed, --out and --checkpoint replaced (the caller runs
-# it with this build's binary in place of the recorded build/bin/obspace).
-command_of() {  # manifest key [seed out]
-  python3 - "$@" <<'PY'
-import json, re, sys
-c = json.load(open(sys.argv[1]))[sys.argv[2]]
-if len(sys.argv) > 3:
-    c = re.sub(r"--seed \d+", "--seed " + sys.argv[3], c)
-    c = re.sub(r"--out \S+", "--out " + sys.argv[4], c)
-    c = re.sub(r"--checkpoint \S+", "--checkpoint " + sys.argv[4] + ".ckpt", c)
-print(c)
-PY
-}
+source scripts/family_runs.sh
 for f in sensor behavior motion; do
   manifest=scenarios/models/${f}_family.obsnn.json
   if [[ ! -f datasets/${f}_cov1000.obsds ]]; then
@@ -38,15 +26,14 @@ for f in sensor behavior motion; do
     model=$models/${f}_family_seed$seed.obsnn
     [[ $seed == 1 ]] && model=scenarios/models/${f}_family.obsnn
     if [[ ! -f $model ]]; then
-      cmd=$(command_of "$manifest" train_command "$seed" "$model")
+      cmd=$(command_of "$manifest" train_command --seed "$seed" --out "$model" \
+        --checkpoint "$model.ckpt")
       "$bin" ${cmd#build/bin/obspace } >/dev/null 2>"$model.log"
       rm -rf "$model.ckpt"
     fi
     echo "retrain: $f seed $seed trained ($(($(date +%s) - began)) s)" >&2
     for eval_seed in 2 3; do
-      "$bin" evaluate --family "$f" --protocol family --methods nn:100,oracle \
-        --alphas 0.8,0.9,0.95 --certify 0.05 --tasks 300 --truth 20000 --seed "$eval_seed" \
-        --nn-model "$model" --json "$out/${f}_train${seed}_seed$eval_seed.json" >/dev/null
+      gap_run "$f" "$eval_seed" "$out/${f}_train${seed}_seed$eval_seed.json" --nn-model "$model"
     done
     echo "retrain: $f seed $seed evaluated ($(($(date +%s) - began)) s)" >&2
   done

@@ -16,24 +16,20 @@ bin=${OBSPACE_BIN:-build/bin/obspace}
 out=docs/results/retrain
 models=datasets/retrain/models
 began=$(date +%s)
+source scripts/family_runs.sh
 for f in sensor behavior motion; do
   members=(scenarios/models/${f}_family.obsnn $models/${f}_family_seed2.obsnn
            $models/${f}_family_seed3.obsnn)
   for m in "${members[@]}"; do
     [[ -f $m ]] || { echo "retrain_tries: $m is missing: run scripts/retrain_spread.sh" >&2; exit 1; }
   done
-  ensemble="--nn-model ${members[0]} --nn-ensemble ${members[1]},${members[2]}"
-  yardstick="evaluate --family $f --protocol family --methods nn:100 --alphas 0.8,0.9,0.95
-    --certify 0.05 --tasks 1000 --truth 20000 --seed 1"
+  ensemble=(--nn-model "${members[0]}" --nn-ensemble "${members[1]},${members[2]}")
   for k in 1 2 3; do
-    $bin $yardstick --nn-model "${members[$((k - 1))]}" \
-      --json "$out/yardstick_train${k}_$f.json" >/dev/null
+    yardstick_run "$f" "$out/yardstick_train${k}_$f.json" --nn-model "${members[$((k - 1))]}"
   done
-  $bin $yardstick $ensemble --json "$out/yardstick_ensemble_$f.json" >/dev/null
+  yardstick_run "$f" "$out/yardstick_ensemble_$f.json" "${ensemble[@]}"
   for s in 2 3; do
-    $bin evaluate --family "$f" --protocol family --methods nn:100,oracle --alphas 0.8,0.9,0.95 \
-      --certify 0.05 --tasks 300 --truth 20000 --seed "$s" $ensemble \
-      --json "$out/${f}_ensemble_seed$s.json" >/dev/null
+    gap_run "$f" "$s" "$out/${f}_ensemble_seed$s.json" "${ensemble[@]}"
   done
   echo "retrain_tries: $f done ($(($(date +%s) - began)) s)" >&2
 done
