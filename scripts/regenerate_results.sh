@@ -22,7 +22,7 @@
 #                 scripts/closed_loop.sh, culling by the reachable region against none,
 #                 scripts/cull_scenes.sh, batched nn spaces, scripts/batch_spaces.sh, and
 #                 the track certificates' coverage on fresh
-#                 instances, scripts/track_coverage.py)
+#                 instances, scripts/track_coverage.py, and on 2,000 fresh motion instances)
 #   ablation      docs/results/ablation/ (variants trained into datasets/ablation/, their
 #                 identities recorded in docs/results/ablation/variants.json) and the
 #                 retraining spread, docs/results/retrain/ (scripts/retrain_spread.sh: models
@@ -155,6 +155,12 @@ part_planning() {
   fresh=$(mktemp -d)
   scripts/track_certificates.sh --fresh "$fresh" 400
   python3 scripts/track_coverage.py "$fresh"
+  rm -rf "$fresh"
+  # The larger fresh draw of motion (docs/planning.md, "Risk budgets"): 2,000 instances, seed 3
+  fresh=$(mktemp -d)
+  "$bin" certify-track --family motion --methods bb,gauss,nn --slice 5 --horizon 140 \
+    --offsets 3:3 --calibration-instances 2000 --seed 3 --out-dir "$fresh"
+  python3 scripts/track_coverage.py "$fresh" track_coverage_motion_2000
   rm -rf "$fresh"
 }
 
