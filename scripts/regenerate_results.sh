@@ -169,6 +169,7 @@ part_ablation() {
   scripts/retrain_spread.sh  # each family model retrained with two more seeds, and their gap
   scripts/retrain_tries.sh   # choosing among the three trainings, and their ensemble
   scripts/larger_set.sh sensor behavior  # the family models on 3,000 instances
+  OBSPACE_LARGER_STEPS=12000 scripts/larger_set.sh sensor  # and trained 3x longer there
 }
 
 part_performance() {
