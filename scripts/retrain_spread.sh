@@ -7,7 +7,7 @@
 # then scripts/retrain_spread.py records the retrained models' identities
 # (docs/results/retrain/variants.json) and gap(nn) per training seed with its spread
 # (docs/results/retrain/spread.{json,md}). Run alone on the machine after scripts/build.sh
-# (about 50 minutes; a model or dataset already there is kept).
+# (about an hour; a model or dataset already there is kept).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${OBSPACE_BIN:-build/bin/obspace}

@@ -9,7 +9,7 @@
 #   by the same yardstick and by the gap's evaluation (seeds 2 and 3, with the oracle), and its
 #   speed (obspace_bench nnEnsemble against bb).
 # Writes docs/results/retrain/yardstick_*.json, *_ensemble_seed*.json, ensemble_bench.json and
-# tries.{json,md}. Run alone on the machine after scripts/build.sh (about 20 minutes).
+# tries.{json,md}. Run alone on the machine after scripts/build.sh (20-25 minutes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${OBSPACE_BIN:-build/bin/obspace}
