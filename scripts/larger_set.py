@@ -79,11 +79,8 @@ def main():
     if not found:
         raise SystemExit(f"larger_set: no yardstick_F_covN.json in {OUT}")
     old = os.path.join(OUT, "larger.json")
-    walls = {}
-    if os.path.exists(old):  # a record from before runs were kept apart is one run of both
-        prev = json.load(open(old))
-        walls = prev.get("wall_s_per_run", {"sensor behavior cov3000": prev["wall_s"]})
-    if args.run:
+    walls = json.load(open(old)).get("wall_s_per_run", {}) if os.path.exists(old) else {}
+    if args.run:  # keyed by the run's families and tag: the regenerate command's two runs
         walls[args.run] = args.wall_s
     runs = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(OUT, "*_cov*.json")))]
     provenance = dict(runs[0]["provenance"])
